@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.21)
+project(accelid VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "High-precision linear acceleration from an oscillating sensitive element")
+
+option(ACCELID_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(ACCELID_BUILD_BENCHMARKS "Build the Google Benchmark executable" ${PROJECT_IS_TOP_LEVEL})
+option(ACCELID_BUILD_APPS "Build the accelid command-line tool" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/warnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)              # header-only: Odeint, Math (elliptic integrals)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(FastFloat REQUIRED)
+
+# ---- the library ------------------------------------------------------------------------------------
+# Sources are listed by folder so the tree reads as the data flow: model -> simulate -> estimate ->
+# evaluate, with io beside them. CONFIGURE_DEPENDS makes a new file show up without re-running cmake.
+file(GLOB_RECURSE ACCELID_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(accelid ${ACCELID_SOURCES})
+add_library(accelid::accelid ALIAS accelid)
+target_compile_features(accelid PUBLIC cxx_std_20)
+set_target_properties(accelid PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
+target_include_directories(accelid PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(accelid PUBLIC Eigen3::Eigen
+  PRIVATE Boost::headers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json FastFloat::fast_float)
+target_compile_definitions(accelid PUBLIC ACCELID_VERSION="${PROJECT_VERSION}"
+  # Debug builds get Eigen's allocation guard everywhere, so a test can prove that a per-sample path
+  # never allocates (Eigen::internal::set_is_malloc_allowed(false)).
+  $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
+accelid_set_warnings(accelid)
+
+# ---- the command line -------------------------------------------------------------------------------
+if(ACCELID_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  find_package(Threads REQUIRED)
+  file(GLOB ACCELID_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
+  add_executable(accelid_cli ${ACCELID_APP_SOURCES})
+  set_target_properties(accelid_cli PROPERTIES OUTPUT_NAME accelid)
+  target_link_libraries(accelid_cli PRIVATE accelid::accelid CLI11::CLI11 Threads::Threads)
+  accelid_set_warnings(accelid_cli)
+  install(TARGETS accelid_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# ---- install and package export --------------------------------------------------------------------
+install(TARGETS accelid EXPORT accelidTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/accelid DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT accelidTargets NAMESPACE accelid:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accelid)
+configure_package_config_file(cmake/accelidConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/accelidConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accelid)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/accelidConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/accelidConfig.cmake ${PROJECT_BINARY_DIR}/accelidConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accelid)
+
+if(ACCELID_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ACCELID_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB ACCELID_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(ACCELID_BENCH_SOURCES)
+  add_executable(accelid_bench ${ACCELID_BENCH_SOURCES})
+  target_link_libraries(accelid_bench PRIVATE accelid::accelid benchmark::benchmark_main)
+endif()

@@ -1,0 +1,7 @@
+# Warnings go on targets, never globally.
+function(accelid_set_warnings target)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+      -Wno-sign-conversion $<$<BOOL:${ACCELID_WERROR}>:-Werror>)
+  endif()
+endfunction()

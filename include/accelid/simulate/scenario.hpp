@@ -1,0 +1,94 @@
+// accelid/simulate/scenario.hpp: every disturbance of MODEL.md 5.2 as a named scenario parameter.
+//
+// The simulator integrates the exact nonlinear equation (1),
+//     a'' + 2 xi a' + s w0(t)^2 sin(a) = w0^2 f(t),   s = +1 (stable) or -1 (unstable equilibrium),
+// with a = alpha - alpha_P, and builds the measured angle (MODEL.md 5.2)
+//     alpha* = alpha_P(t) + R_th(t) + a + k2 a^2 + h(t) + coloured + white + outliers    (quantised)
+//     alpha_P(t) = alpha_p + alpha_p_step (1 + tanh((t - step_time)/step_width)) / 2
+//     R_th(t)    = thermal_drift (1 - exp(-t / thermal_tau))
+//     h(t)       = harmonic_amp (1 + harmonic_mod sin(2 pi t / harmonic_mod_period))
+//                  * sin(harmonic_ratio w0 t + harmonic_phase)
+//     f(t)       = forcing_amp sin(forcing_ratio w0 t)
+//     w0(t)      = omega0 (1 + omega0_drift t / duration)
+// Initial condition: a(0) = A sin(phase), a'(0) = A w0 cos(phase), A = amplitude_deg.
+//
+// Units: every angle-valued key is in arcseconds (") whatever the output `units`, except amplitude_deg
+// (degrees) and k2 (per radian, applied to a in radians); times in s, frequencies in rad/s.
+// The TOML keys and `accelid simulate --set KEY=VALUE` use exactly the field names below.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "accelid/model/parameters.hpp"
+
+namespace accelid {
+
+struct Scenario {
+  std::string name = "default";
+  // The element and the sampling.
+  double omega0 = 0.1;          ///< true w0 at t = 0, rad/s
+  double xi = 0.005;            ///< true damping, 1/s
+  double dt = 0.1;              ///< sampling interval, s
+  double duration = 600.0;      ///< record length, s (samples at t = 0, dt, ..., < duration + dt/2)
+  Equilibrium equilibrium = Equilibrium::kStable;
+  AngleUnit units = AngleUnit::kArcsec;  ///< units of the written signal and truth columns
+  double amplitude_deg = 0.5;   ///< release amplitude A, degrees
+  double phase = 0.7;           ///< release phase, rad
+  // What is measured.
+  double alpha_p = 100.0;       ///< alpha_P, "
+  double alpha_p_step = 0.0;    ///< smooth change of alpha_P, "
+  double step_time = 300.0;     ///< centre of the change, s
+  double step_width = 30.0;     ///< tanh width of the change, s
+  // Disturbances.
+  double thermal_drift = 0.0;   ///< zero drift R_th final value, "
+  double thermal_tau = 300.0;   ///< its time constant, s
+  double harmonic_amp = 0.0;    ///< harmonic disturbance amplitude, "
+  double harmonic_ratio = 0.97; ///< its frequency / w0
+  double harmonic_mod = 0.0;    ///< relative amplitude modulation
+  double harmonic_mod_period = 300.0;  ///< s
+  double harmonic_phase = 1.1;  ///< rad
+  double forcing_amp = 0.0;     ///< base-motion forcing f amplitude, "
+  double forcing_ratio = 1.0;   ///< its frequency / w0
+  double omega0_drift = 0.0;    ///< relative linear drift of w0 over `duration`
+  double k2 = 0.0;              ///< pick-off nonlinearity, per rad
+  double sigma = 1.0;           ///< white sensor noise sigma_DK, "
+  double ar1_sigma = 0.0;       ///< stationary rms of the AR(1) coloured noise, "
+  double ar1_tau = 5.0;         ///< its correlation time, s
+  double outlier_rate = 0.0;    ///< probability per sample of an outlier
+  double outlier_amp = 20.0;    ///< outlier size, " (random sign)
+  double quantisation = 0.0;    ///< quantisation step of the reading, " (0: none)
+  double dropout_rate = 0.0;    ///< probability per sample that the sample is missing (NaN)
+  // What the estimators are told (the "assumed" parameters of MODEL.md 5.4).
+  double assumed_omega0 = 0.1;  ///< rad/s
+  double assumed_xi = 0.005;    ///< 1/s
+
+  /// Throws std::invalid_argument naming the key and its valid range.
+  void validate() const;
+  /// The parameters an estimator is given: assumed w0/xi, the true dt, equilibrium and units.
+  OscillatorParameters assumed_parameters() const;
+  /// The true parameters at t = 0.
+  OscillatorParameters true_parameters() const;
+  /// Number of samples in the record.
+  std::size_t sample_count() const;
+
+  /// Sets one key from its text value (TOML and --set use this); throws naming the key on failure.
+  void set(std::string_view key, std::string_view value);
+  /// The keys `set` accepts, in declaration order.
+  static const std::vector<std::string>& keys();
+};
+
+/// MODEL.md 5.3: w0 = 0.1, xi = 0.005, dt = 0.1, 600 s, A = 0.5 deg, phase 0.7, alpha_P = 100", sigma 1".
+Scenario default_scenario();
+/// MODEL.md 5.4: the hard, non-stationary scenario.
+Scenario hard_scenario();
+/// "default", "hard", or a TOML file (keys as above; `base = "hard"` starts from a built-in).
+/// Throws std::invalid_argument / std::runtime_error naming the file, line and key on failure.
+Scenario load_scenario(std::string_view name_or_path);
+/// Parses TOML text (`source` names it in messages).
+Scenario parse_scenario_toml(std::string_view text, std::string_view source);
+
+}  // namespace accelid

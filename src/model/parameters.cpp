@@ -1,0 +1,79 @@
+#include "accelid/model/parameters.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace accelid {
+
+double radians_per_unit(AngleUnit unit) noexcept {
+  switch (unit) {
+    case AngleUnit::kRad: return 1.0;
+    case AngleUnit::kDeg: return std::numbers::pi / 180.0;
+    case AngleUnit::kArcsec: return std::numbers::pi / 648000.0;
+  }
+  return 1.0;
+}
+
+AngleUnit parse_angle_unit(std::string_view text, std::string_view what) {
+  if (text == "rad") return AngleUnit::kRad;
+  if (text == "deg") return AngleUnit::kDeg;
+  if (text == "arcsec") return AngleUnit::kArcsec;
+  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                              "' is not a unit of angle: use rad, deg or arcsec");
+}
+
+Equilibrium parse_equilibrium(std::string_view text, std::string_view what) {
+  if (text == "stable") return Equilibrium::kStable;
+  if (text == "unstable") return Equilibrium::kUnstable;
+  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                              "' is not an equilibrium: use stable or unstable");
+}
+
+std::string_view to_string(AngleUnit unit) noexcept {
+  switch (unit) {
+    case AngleUnit::kRad: return "rad";
+    case AngleUnit::kDeg: return "deg";
+    case AngleUnit::kArcsec: return "arcsec";
+  }
+  return "rad";
+}
+
+std::string_view to_string(Equilibrium equilibrium) noexcept {
+  return equilibrium == Equilibrium::kStable ? "stable" : "unstable";
+}
+
+void require_parameter(bool ok, std::string_view name, double value, std::string_view requirement) {
+  if (ok) return;
+  std::ostringstream message;
+  message.precision(17);
+  message << name << " = " << value << " is out of range: " << requirement;
+  throw std::invalid_argument(message.str());
+}
+
+void OscillatorParameters::validate() const {
+  require_parameter(std::isfinite(omega0) && omega0 > 0.0, "omega0", omega0, "must be > 0 rad/s");
+  require_parameter(std::isfinite(xi) && xi >= 0.0, "xi", xi, "must be >= 0 1/s");
+  require_parameter(std::isfinite(dt) && dt > 0.0, "dt", dt, "must be > 0 s");
+  if (equilibrium == Equilibrium::kStable) {
+    // An over-damped element does not oscillate: alpha_C/alpha_S and every estimator here lose meaning.
+    require_parameter(xi < omega0, "xi", xi,
+                      "must be < omega0 near the stable equilibrium (the element must oscillate)");
+  }
+}
+
+double OscillatorParameters::damped_rate() const noexcept {
+  return equilibrium == Equilibrium::kStable ? std::sqrt(omega0 * omega0 - xi * xi)
+                                             : std::sqrt(omega0 * omega0 + xi * xi);
+}
+
+double OscillatorParameters::period() const noexcept {
+  return equilibrium == Equilibrium::kStable ? 2.0 * std::numbers::pi / damped_rate()
+                                             : std::numeric_limits<double>::infinity();
+}
+
+double OscillatorParameters::samples_per_period() const noexcept { return period() / dt; }
+
+}  // namespace accelid
