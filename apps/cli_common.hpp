@@ -1,0 +1,44 @@
+// apps/cli_common.hpp: what the subcommands share (output files, the exit-code convention).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace accelid::cli {
+
+/// Exit codes (README "Exit codes"): 0 ok, 1 bad input data (file, line named), 2 bad usage or parameter,
+/// 3 I/O failure (cannot open or write a file).
+enum ExitCode : int { kExitOk = 0, kExitBadInput = 1, kExitUsage = 2, kExitIo = 3 };
+
+/// An error the command line reports with a given exit code.
+class CliError : public std::runtime_error {
+ public:
+  CliError(int code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  int code() const noexcept { return code_; }
+
+ private:
+  int code_;
+};
+
+struct FileCloser {
+  void operator()(std::FILE* f) const noexcept {
+    if (f != nullptr && f != stdout) std::fclose(f);
+  }
+};
+using OutputFile = std::unique_ptr<std::FILE, FileCloser>;
+
+/// "-" or "" = stdout; otherwise the file is created (CliError kExitIo if it cannot be).
+OutputFile open_output(const std::string& path);
+
+/// Set by SIGINT: loops stop reading, flush what they have and exit.
+bool interrupted() noexcept;
+void install_signal_handlers();
+
+void add_simulate_command(CLI::App& app);
+void add_estimate_command(CLI::App& app);
+
+}  // namespace accelid::cli

@@ -1,0 +1,77 @@
+// accelid simulate: writes a simulated record (scenario.hpp) as CSV.
+#include <optional>
+
+#include "cli_common.hpp"
+#include "accelid/io/record_csv.hpp"
+#include "accelid/simulate/simulator.hpp"
+
+namespace accelid::cli {
+namespace {
+
+struct SimulateFlags {
+  std::string scenario = "default";
+  std::uint64_t seed = 1;
+  std::optional<double> omega0, xi, dt, duration, amplitude_deg, phase, alpha_p, sigma;
+  std::string units, equilibrium;
+  std::vector<std::string> set;
+  std::string output = "-";
+};
+
+void apply_overrides(Scenario& s, const SimulateFlags& f) {
+  const auto put = [&](const char* key, const std::optional<double>& v) {
+    if (v) s.set(key, format_number(*v));
+  };
+  put("omega0", f.omega0);
+  put("xi", f.xi);
+  put("dt", f.dt);
+  put("duration", f.duration);
+  put("amplitude_deg", f.amplitude_deg);
+  put("phase", f.phase);
+  put("alpha_p", f.alpha_p);
+  put("sigma", f.sigma);
+  if (!f.units.empty()) s.set("units", f.units);
+  if (!f.equilibrium.empty()) s.set("equilibrium", f.equilibrium);
+  for (const auto& assignment : f.set) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos) {
+      throw std::invalid_argument("--set '" + assignment + "': expected KEY=VALUE");
+    }
+    s.set(assignment.substr(0, eq), assignment.substr(eq + 1));
+  }
+}
+
+void run_simulate(const SimulateFlags& flags) {
+  Scenario scenario = load_scenario(flags.scenario);
+  apply_overrides(scenario, flags);
+  const SimulatedRecord record = simulate(scenario, flags.seed);
+  OutputFile out = open_output(flags.output);
+  CsvWriter writer(out.get());
+  write_record_csv(writer, record);
+  writer.flush();
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto flags = std::make_shared<SimulateFlags>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
+  cmd->add_option("--scenario", flags->scenario, "Built-in scenario (default, hard) or a TOML file")
+      ->capture_default_str();
+  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")->capture_default_str();
+  cmd->add_option("--omega0", flags->omega0, "True w0, rad/s");
+  cmd->add_option("--xi", flags->xi, "True damping xi, 1/s");
+  cmd->add_option("--dt", flags->dt, "Sampling interval, s");
+  cmd->add_option("--duration", flags->duration, "Record length, s");
+  cmd->add_option("--amplitude-deg", flags->amplitude_deg, "Release amplitude A, degrees");
+  cmd->add_option("--phase", flags->phase, "Release phase, rad: a(0) = A sin(phase), a'(0) = A w0 cos(phase)");
+  cmd->add_option("--alpha-p", flags->alpha_p, "alpha_P, arcsec");
+  cmd->add_option("--sigma", flags->sigma, "White sensor noise sigma, arcsec");
+  cmd->add_option("--units", flags->units, "Units of the written angles")->check(CLI::IsMember({"rad", "deg", "arcsec"}));
+  cmd->add_option("--equilibrium", flags->equilibrium, "stable or unstable")
+      ->check(CLI::IsMember({"stable", "unstable"}));
+  cmd->add_option("--set", flags->set, "Any scenario key, KEY=VALUE (repeatable; see README)");
+  cmd->add_option("-o,--output", flags->output, "Output CSV file ('-' = stdout)")->capture_default_str();
+  cmd->callback([flags] { run_simulate(*flags); });
+}
+
+}  // namespace accelid::cli

@@ -1,0 +1,69 @@
+// accelid/io/csv_reader.hpp: a streaming CSV reader (constant memory whatever the file size).
+//
+// Format: the first non-comment, non-blank line is the header (column names); then one row per line with
+// exactly as many comma-separated fields as the header. Lines starting with '#' and blank lines are
+// skipped; CRLF is accepted. An empty field or "nan" is a gap (NaN), kept, never dropped. Anything else that
+// is not a number is an error naming the source, line and column. A NUL byte means a binary file (error).
+// Only the selected columns are parsed; the others are counted, so unknown columns cost almost nothing.
+#pragma once
+
+#include <cstddef>
+#include <istream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accelid {
+
+/// A malformed input file: what() is "<source>:<line>[:<column name>]: <problem>".
+class CsvError : public std::runtime_error {
+ public:
+  CsvError(const std::string& source, std::size_t line, const std::string& problem);
+  std::size_t line() const noexcept { return line_; }
+
+ private:
+  std::size_t line_;
+};
+
+class CsvReader {
+ public:
+  /// Reads up to and including the header line; throws CsvError for an empty file or a bad header.
+  CsvReader(std::istream& in, std::string source);
+
+  const std::vector<std::string>& header() const noexcept { return header_; }
+  const std::string& source() const noexcept { return source_; }
+  /// Index of the column called `name`, or -1.
+  int find_column(std::string_view name) const noexcept;
+  /// Index of `name`; throws CsvError listing the columns that exist.
+  int require_column(std::string_view name) const;
+  /// Chooses the columns `read_row` parses and `value` returns (by position in `columns`).
+  void select(std::vector<int> columns);
+
+  /// Reads the next data row; false at the end of the input. Throws CsvError on a malformed row.
+  bool read_row();
+  /// Value of the i-th selected column of the current row (NaN for a gap).
+  double value(std::size_t i) const noexcept { return values_[i]; }
+  /// 1-based line number of the current row.
+  std::size_t line() const noexcept { return line_; }
+
+ private:
+  bool next_line(std::string_view& line);
+  void fill_buffer();
+  void parse_row(std::string_view line);
+  [[noreturn]] void fail(const std::string& problem) const;
+
+  std::istream& in_;
+  std::string source_;
+  std::vector<std::string> header_;
+  std::vector<int> selected_;       // column indices, in the caller's order
+  std::vector<int> slot_of_column_;  // column index -> position in selected_, or -1
+  std::vector<double> values_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  std::string carry_;  // a line that straddles two buffer fills
+  std::size_t line_ = 0;
+  bool eof_ = false;
+};
+
+}  // namespace accelid

@@ -1,0 +1,22 @@
+// accelid/io/record_csv.hpp: the CSV layout of a simulated record (`accelid simulate`).
+//
+// Columns: t, alpha (the measured angle, empty at dropouts), then the truth: alpha_p_true (the equilibrium
+// reading alpha_P + thermal drift, what an estimator can see), alpha_zm_true (the oscillation a),
+// alpha_c_true, alpha_s_true (amplitudes at the current time, types.hpp), omega0_true (w0(t), rad/s),
+// xi_true (1/s), alpha_p_accel_true (alpha_P alone) and noise_true (everything left: white + coloured +
+// outliers + quantisation). Angles in the scenario's units.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "accelid/io/csv_writer.hpp"
+#include "accelid/simulate/simulator.hpp"
+
+namespace accelid {
+
+const std::vector<std::string>& record_csv_columns();
+/// Writes the header and one row per sample.
+void write_record_csv(CsvWriter& writer, const SimulatedRecord& record);
+
+}  // namespace accelid

@@ -1,0 +1,55 @@
+// accelid/io/signal_reader.hpp: reads the (t, alpha) stream an estimator consumes, from our CSV.
+//
+// Checks what the estimators rely on: time is finite and strictly increasing (a repeat or a step back is an
+// error naming the line), and the sampling is regular. The sampling interval is `dt` if given, else the
+// first time step. A step of m * dt (m >= 2, within 1e-3 dt) is a run of m - 1 missing samples: `next`
+// reports it in `missing_before` so the caller predicts through them (lossless; no output row is invented
+// or dropped). Any other irregular step is an error naming the line. A NaN/empty alpha is a gap, kept.
+#pragma once
+
+#include <array>
+#include <istream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accelid/io/csv_reader.hpp"
+
+namespace accelid {
+
+struct SignalSample {
+  double t = 0.0;
+  double alpha = 0.0;               ///< NaN for a gap
+  std::array<double, 3> reference{};  ///< optional reference columns (NaN where absent)
+  std::size_t missing_before = 0;   ///< samples missing between the previous row and this one
+  std::size_t line = 0;
+};
+
+struct SignalColumns {
+  std::string time = "t";
+  std::string signal = "alpha";
+  /// Optional reference columns (e.g. alpha_p_true, alpha_c_true, alpha_s_true); "" = not wanted.
+  std::array<std::string, 3> reference{};
+  bool references_required = false;  ///< throw if a named reference column is missing
+};
+
+class SignalReader {
+ public:
+  /// `dt`: the expected sampling interval (s), or nullopt to take it from the first two rows.
+  SignalReader(std::istream& in, std::string source, const SignalColumns& columns, std::optional<double> dt);
+
+  /// Next row; false at the end. Throws CsvError naming the line on a time or format problem.
+  bool next(SignalSample& sample);
+  /// The sampling interval once known (after two rows, or from the constructor).
+  std::optional<double> dt() const noexcept { return dt_; }
+  bool has_reference(std::size_t i) const noexcept { return reference_present_[i]; }
+  const std::string& source() const noexcept { return csv_.source(); }
+
+ private:
+  CsvReader csv_;
+  std::optional<double> dt_;
+  std::optional<double> previous_t_;
+  std::array<bool, 3> reference_present_{};
+};
+
+}  // namespace accelid

@@ -1,0 +1,151 @@
+#include "accelid/io/csv_reader.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "accelid/io/number_parse.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr std::size_t kBufferSize = 1 << 16;
+
+bool skippable(std::string_view line) {
+  const std::string_view content = trim(line);
+  return content.empty() || content.front() == '#';
+}
+
+bool is_nan_word(std::string_view text) {
+  return text == "nan" || text == "NaN" || text == "NAN" || text == "-nan";
+}
+
+}  // namespace
+
+CsvError::CsvError(const std::string& source, std::size_t line, const std::string& problem)
+    : std::runtime_error(source + ":" + std::to_string(line) + ": " + problem), line_(line) {}
+
+CsvReader::CsvReader(std::istream& in, std::string source)
+    : in_(in), source_(std::move(source)), buffer_(kBufferSize) {
+  std::string_view line;
+  do {
+    if (!next_line(line)) {
+      throw CsvError(source_, line_, "empty input: expected a header line such as 't,alpha'");
+    }
+  } while (skippable(line));
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    const std::string_view name = trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start));
+    if (name.empty()) fail("empty column name in the header (field " + std::to_string(header_.size() + 1) + ")");
+    if (parse_number(name)) fail("the header line holds a number ('" + std::string(name) + "'); the first line must name the columns, e.g. 't,alpha'");
+    header_.emplace_back(name);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  slot_of_column_.assign(header_.size(), -1);
+}
+
+int CsvReader::find_column(std::string_view name) const noexcept {
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+int CsvReader::require_column(std::string_view name) const {
+  const int index = find_column(name);
+  if (index >= 0) return index;
+  std::string known;
+  for (const auto& h : header_) known += (known.empty() ? "" : ", ") + h;
+  throw CsvError(source_, 1, "no column named '" + std::string(name) + "' (columns: " + known + ")");
+}
+
+void CsvReader::select(std::vector<int> columns) {
+  selected_ = std::move(columns);
+  slot_of_column_.assign(header_.size(), -1);
+  for (std::size_t i = 0; i < selected_.size(); ++i) slot_of_column_.at(selected_[i]) = static_cast<int>(i);
+  values_.assign(selected_.size(), std::numeric_limits<double>::quiet_NaN());
+}
+
+void CsvReader::fail(const std::string& problem) const { throw CsvError(source_, line_, problem); }
+
+void CsvReader::fill_buffer() {
+  in_.read(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  begin_ = 0;
+  end_ = static_cast<std::size_t>(in_.gcount());
+  if (end_ == 0) eof_ = true;
+}
+
+bool CsvReader::next_line(std::string_view& line) {
+  carry_.clear();
+  while (true) {
+    if (begin_ == end_) {
+      if (eof_) break;
+      fill_buffer();
+      if (end_ == 0) break;
+    }
+    const char* start = buffer_.data() + begin_;
+    const void* newline = std::memchr(start, '\n', end_ - begin_);
+    if (newline != nullptr) {
+      const std::size_t length = static_cast<const char*>(newline) - start;
+      begin_ += length + 1;
+      ++line_;
+      if (carry_.empty()) {
+        line = std::string_view(start, length);
+      } else {
+        carry_.append(start, length);
+        line = carry_;
+      }
+      return true;
+    }
+    carry_.append(start, end_ - begin_);
+    begin_ = end_;
+  }
+  if (carry_.empty()) return false;
+  ++line_;  // a last line without a newline (a truncated file) is still read and checked
+  line = carry_;
+  return true;
+}
+
+void CsvReader::parse_row(std::string_view line) {
+  if (std::memchr(line.data(), '\0', line.size()) != nullptr) fail("binary data (a NUL byte): not a CSV text file");
+  std::size_t field = 0;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    const std::size_t stop = comma == std::string_view::npos ? line.size() : comma;
+    if (field >= header_.size()) {
+      fail("too many fields: expected " + std::to_string(header_.size()) + " (the header's count)");
+    }
+    const int slot = slot_of_column_[field];
+    if (slot >= 0) {
+      const std::string_view text = trim(line.substr(start, stop - start));
+      if (text.empty() || is_nan_word(text)) {
+        values_[slot] = std::numeric_limits<double>::quiet_NaN();
+      } else if (auto number = parse_number(text)) {
+        values_[slot] = *number;
+      } else {
+        fail("column '" + header_[field] + "' (field " + std::to_string(field + 1) + "): '" + std::string(text) +
+             "' is not a number");
+      }
+    }
+    ++field;
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  if (field != header_.size()) {
+    fail("too few fields: " + std::to_string(field) + " of " + std::to_string(header_.size()) +
+         " (a short or truncated row)");
+  }
+}
+
+bool CsvReader::read_row() {
+  std::string_view line;
+  do {
+    if (!next_line(line)) return false;
+  } while (skippable(line));
+  parse_row(line);
+  return true;
+}
+
+}  // namespace accelid

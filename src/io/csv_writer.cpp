@@ -1,0 +1,86 @@
+#include "accelid/io/csv_writer.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+namespace accelid {
+namespace {
+constexpr std::size_t kBufferSize = 1 << 16;
+constexpr std::size_t kMaxNumberChars = 32;  // "-1.2345678901234567e-308" fits
+
+[[noreturn]] void raise_write_error(std::FILE* out) {
+  const int error = errno;
+  std::clearerr(out);
+  if (error == EPIPE) throw BrokenPipe();
+  throw std::runtime_error(std::string("write failed: ") + std::strerror(error));
+}
+}  // namespace
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return {};
+  char text[kMaxNumberChars];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
+
+CsvWriter::CsvWriter(std::FILE* out, bool flush_each_row)
+    : out_(out), flush_each_row_(flush_each_row), buffer_(kBufferSize) {}
+
+CsvWriter::~CsvWriter() {
+  try {
+    flush();
+  } catch (...) {
+    // A destructor must not throw; a failed final flush was already reported by an explicit flush().
+  }
+}
+
+void CsvWriter::reserve(std::size_t bytes) {
+  if (used_ + bytes > buffer_.size()) flush();
+  if (bytes > buffer_.size()) buffer_.resize(bytes);
+}
+
+void CsvWriter::separator() {
+  if (row_started_) buffer_[used_++] = ',';
+  row_started_ = true;
+}
+
+CsvWriter& CsvWriter::add(double value) {
+  reserve(kMaxNumberChars + 1);
+  separator();
+  if (!std::isnan(value)) {
+    const auto result = std::to_chars(buffer_.data() + used_, buffer_.data() + buffer_.size(), value);
+    used_ = static_cast<std::size_t>(result.ptr - buffer_.data());
+  }
+  return *this;
+}
+
+CsvWriter& CsvWriter::add(std::string_view text) {
+  reserve(text.size() + 1);
+  separator();
+  std::memcpy(buffer_.data() + used_, text.data(), text.size());
+  used_ += text.size();
+  return *this;
+}
+
+void CsvWriter::end_row() {
+  reserve(1);
+  buffer_[used_++] = '\n';
+  row_started_ = false;
+  if (flush_each_row_) flush();
+}
+
+void CsvWriter::write_header(const std::vector<std::string>& names) {
+  for (const auto& name : names) add(std::string_view(name));
+  end_row();
+}
+
+void CsvWriter::flush() {
+  const std::size_t pending = used_;
+  used_ = 0;
+  if (pending > 0 && std::fwrite(buffer_.data(), 1, pending, out_) != pending) raise_write_error(out_);
+  if (std::fflush(out_) != 0) raise_write_error(out_);
+}
+
+}  // namespace accelid

@@ -1,0 +1,35 @@
+#include "accelid/io/number_parse.hpp"
+
+#include <fast_float/fast_float.h>
+
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace accelid {
+
+std::string_view trim(std::string_view text) noexcept {
+  std::size_t begin = 0;
+  std::size_t end = text.size();
+  while (begin < end && (text[begin] == ' ' || text[begin] == '\t')) ++begin;
+  while (end > begin && (text[end - 1] == ' ' || text[end - 1] == '\t' || text[end - 1] == '\r')) --end;
+  return text.substr(begin, end - begin);
+}
+
+std::optional<double> parse_number(std::string_view text) noexcept {
+  text = trim(text);
+  if (text.empty()) return std::nullopt;
+  // fast_float rejects a leading '+', which people (and some loggers) write.
+  if (text.front() == '+' && text.size() > 1 && text[1] != '-') text.remove_prefix(1);
+  double value = 0.0;
+  const auto result = fast_float::from_chars(text.data(), text.data() + text.size(), value);
+  if (result.ec != std::errc() || result.ptr != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+double parse_number_or_throw(std::string_view text, std::string_view what) {
+  if (auto value = parse_number(text)) return *value;
+  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) + "' is not a number");
+}
+
+}  // namespace accelid

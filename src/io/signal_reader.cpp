@@ -1,0 +1,76 @@
+#include "accelid/io/signal_reader.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace accelid {
+namespace {
+
+constexpr double kJitterTolerance = 1e-3;  // relative to dt: clock jitter we accept as regular sampling
+
+std::string format_time(double t) {
+  std::ostringstream out;
+  out.precision(17);
+  out << t;
+  return out.str();
+}
+
+}  // namespace
+
+SignalReader::SignalReader(std::istream& in, std::string source, const SignalColumns& columns,
+                           std::optional<double> dt)
+    : csv_(in, std::move(source)), dt_(dt) {
+  if (dt_ && !(*dt_ > 0.0 && std::isfinite(*dt_))) {
+    throw std::invalid_argument("dt = " + format_time(*dt_) + " is out of range: must be > 0 s");
+  }
+  std::vector<int> selected{csv_.require_column(columns.time), csv_.require_column(columns.signal)};
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (columns.reference[i].empty()) {
+      selected.push_back(-1);
+      continue;
+    }
+    const int index = columns.references_required ? csv_.require_column(columns.reference[i])
+                                                  : csv_.find_column(columns.reference[i]);
+    reference_present_[i] = index >= 0;
+    selected.push_back(index);
+  }
+  // Absent references read as column 0 but are overwritten with NaN in next().
+  std::vector<int> parsed;
+  for (int index : selected) parsed.push_back(index < 0 ? selected[0] : index);
+  csv_.select(parsed);
+}
+
+bool SignalReader::next(SignalSample& sample) {
+  if (!csv_.read_row()) return false;
+  sample.line = csv_.line();
+  sample.t = csv_.value(0);
+  sample.alpha = csv_.value(1);
+  for (std::size_t i = 0; i < 3; ++i) {
+    sample.reference[i] = reference_present_[i] ? csv_.value(2 + i) : std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!std::isfinite(sample.alpha)) sample.alpha = std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(sample.t)) throw CsvError(csv_.source(), sample.line, "time is missing or not finite");
+  sample.missing_before = 0;
+  if (previous_t_) {
+    const double step = sample.t - *previous_t_;
+    if (!(step > 0.0)) {
+      throw CsvError(csv_.source(), sample.line,
+                     "time " + format_time(sample.t) + (step == 0.0 ? " repeats" : " goes backwards") +
+                         " (previous row: " + format_time(*previous_t_) + "); time must increase");
+    }
+    if (!dt_) dt_ = step;
+    const double ratio = step / *dt_;
+    const double whole = std::round(ratio);
+    if (whole < 1.0 || std::abs(ratio - whole) > kJitterTolerance * std::max(1.0, whole)) {
+      throw CsvError(csv_.source(), sample.line,
+                     "irregular sampling: time step " + format_time(step) + " s is not a whole multiple of dt = " +
+                         format_time(*dt_) + " s (resample the record, or give --dt)");
+    }
+    sample.missing_before = static_cast<std::size_t>(whole) - 1;
+  }
+  previous_t_ = sample.t;
+  return true;
+}
+
+}  // namespace accelid

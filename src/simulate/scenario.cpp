@@ -1,0 +1,226 @@
+#include "accelid/simulate/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <toml++/toml.h>
+
+#include "accelid/io/number_parse.hpp"
+
+namespace accelid {
+namespace {
+
+// One table drives set(), keys() and validation, so a key cannot be added to one and forgotten in another.
+struct NumericKey {
+  const char* name;
+  double Scenario::*field;
+};
+
+constexpr NumericKey kNumericKeys[] = {
+    {"omega0", &Scenario::omega0},
+    {"xi", &Scenario::xi},
+    {"dt", &Scenario::dt},
+    {"duration", &Scenario::duration},
+    {"amplitude_deg", &Scenario::amplitude_deg},
+    {"phase", &Scenario::phase},
+    {"alpha_p", &Scenario::alpha_p},
+    {"alpha_p_step", &Scenario::alpha_p_step},
+    {"step_time", &Scenario::step_time},
+    {"step_width", &Scenario::step_width},
+    {"thermal_drift", &Scenario::thermal_drift},
+    {"thermal_tau", &Scenario::thermal_tau},
+    {"harmonic_amp", &Scenario::harmonic_amp},
+    {"harmonic_ratio", &Scenario::harmonic_ratio},
+    {"harmonic_mod", &Scenario::harmonic_mod},
+    {"harmonic_mod_period", &Scenario::harmonic_mod_period},
+    {"harmonic_phase", &Scenario::harmonic_phase},
+    {"forcing_amp", &Scenario::forcing_amp},
+    {"forcing_ratio", &Scenario::forcing_ratio},
+    {"omega0_drift", &Scenario::omega0_drift},
+    {"omega0_drift_time", &Scenario::omega0_drift_time},
+    {"k2", &Scenario::k2},
+    {"sigma", &Scenario::sigma},
+    {"ar1_sigma", &Scenario::ar1_sigma},
+    {"ar1_tau", &Scenario::ar1_tau},
+    {"outlier_rate", &Scenario::outlier_rate},
+    {"outlier_amp", &Scenario::outlier_amp},
+    {"quantisation", &Scenario::quantisation},
+    {"dropout_rate", &Scenario::dropout_rate},
+    {"assumed_omega0", &Scenario::assumed_omega0},
+    {"assumed_xi", &Scenario::assumed_xi},
+};
+
+void require_finite_all(const Scenario& s) {
+  for (const auto& key : kNumericKeys) {
+    require_parameter(std::isfinite(s.*(key.field)), key.name, s.*(key.field), "must be a finite number");
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& Scenario::keys() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out{"name", "equilibrium", "units"};
+    for (const auto& key : kNumericKeys) out.emplace_back(key.name);
+    return out;
+  }();
+  return names;
+}
+
+void Scenario::set(std::string_view key, std::string_view value) {
+  if (key == "name") {
+    name = std::string(value);
+    return;
+  }
+  if (key == "equilibrium") {
+    equilibrium = parse_equilibrium(value, "equilibrium");
+    return;
+  }
+  if (key == "units") {
+    units = parse_angle_unit(value, "units");
+    return;
+  }
+  for (const auto& k : kNumericKeys) {
+    if (key == k.name) {
+      this->*(k.field) = parse_number_or_throw(value, key);
+      return;
+    }
+  }
+  std::string known;
+  for (const auto& k : keys()) known += (known.empty() ? "" : ", ") + k;
+  throw std::invalid_argument("unknown scenario key '" + std::string(key) + "'; known keys: " + known);
+}
+
+void Scenario::validate() const {
+  require_finite_all(*this);
+  true_parameters().validate();
+  OscillatorParameters assumed = assumed_parameters();
+  try {
+    assumed.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("assumed parameters: ") + e.what());
+  }
+  require_parameter(duration > 0.0, "duration", duration, "must be > 0 s");
+  require_parameter(duration / dt <= 1e9, "duration", duration, "must be <= 1e9 samples (duration/dt)");
+  require_parameter(std::abs(amplitude_deg) < 180.0, "amplitude_deg", amplitude_deg,
+                    "must be within (-180, 180) degrees");
+  require_parameter(step_width > 0.0, "step_width", step_width, "must be > 0 s");
+  require_parameter(thermal_tau > 0.0, "thermal_tau", thermal_tau, "must be > 0 s");
+  require_parameter(harmonic_ratio >= 0.0, "harmonic_ratio", harmonic_ratio, "must be >= 0");
+  require_parameter(harmonic_mod_period > 0.0, "harmonic_mod_period", harmonic_mod_period, "must be > 0 s");
+  require_parameter(forcing_ratio >= 0.0, "forcing_ratio", forcing_ratio, "must be >= 0");
+  require_parameter(omega0_drift_time > 0.0, "omega0_drift_time", omega0_drift_time, "must be > 0 s");
+  require_parameter(1.0 + omega0_drift * duration / omega0_drift_time > 0.0, "omega0_drift", omega0_drift,
+                    "must keep w0 > 0 over the record");
+  require_parameter(sigma >= 0.0, "sigma", sigma, "must be >= 0 arcsec");
+  require_parameter(ar1_sigma >= 0.0, "ar1_sigma", ar1_sigma, "must be >= 0 arcsec");
+  require_parameter(ar1_tau > 0.0, "ar1_tau", ar1_tau, "must be > 0 s");
+  require_parameter(outlier_rate >= 0.0 && outlier_rate <= 1.0, "outlier_rate", outlier_rate, "must be in [0, 1]");
+  require_parameter(quantisation >= 0.0, "quantisation", quantisation, "must be >= 0 arcsec");
+  require_parameter(dropout_rate >= 0.0 && dropout_rate < 1.0, "dropout_rate", dropout_rate, "must be in [0, 1)");
+}
+
+OscillatorParameters Scenario::assumed_parameters() const {
+  return {.omega0 = assumed_omega0, .xi = assumed_xi, .dt = dt, .equilibrium = equilibrium, .units = units};
+}
+
+OscillatorParameters Scenario::true_parameters() const {
+  return {.omega0 = omega0, .xi = xi, .dt = dt, .equilibrium = equilibrium, .units = units};
+}
+
+std::size_t Scenario::sample_count() const {
+  return static_cast<std::size_t>(std::floor(duration / dt + 0.5)) + 1;
+}
+
+Scenario default_scenario() { return Scenario{}; }
+
+Scenario hard_scenario() {
+  Scenario s;
+  s.name = "hard";
+  s.xi = 0.0075;             // true damping; the estimators are told 0.005
+  s.omega0_drift = 0.03;     // +3 % over the record
+  s.assumed_omega0 = 0.098;  // the algorithm's w0 is 2 % low
+  s.assumed_xi = 0.005;
+  s.amplitude_deg = 5.0;     // nonlinearity dw/w = -A^2/16 = -4.8e-4
+  s.alpha_p_step = 10.0;     // +10" anomaly around t = 300 s
+  s.thermal_drift = 5.0;
+  s.thermal_tau = 300.0;
+  s.harmonic_amp = 20.0;
+  s.harmonic_ratio = 0.97;
+  s.harmonic_mod = 0.5;
+  s.forcing_amp = 1.0;
+  s.forcing_ratio = 1.0;
+  s.k2 = 0.005;
+  s.sigma = 2.0;
+  s.ar1_sigma = 1.0;
+  s.ar1_tau = 5.0;
+  s.outlier_rate = 0.005;
+  s.outlier_amp = 20.0;
+  s.quantisation = 0.5;
+  return s;
+}
+
+Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
+  toml::table table;
+  try {
+    table = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream message;
+    message << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw std::invalid_argument(message.str());
+  }
+  Scenario s;
+  if (auto base = table["base"].value<std::string>()) {
+    if (*base == "hard") s = hard_scenario();
+    else if (*base != "default")
+      throw std::invalid_argument(std::string(source) + ": base = '" + *base + "': use \"default\" or \"hard\"");
+  }
+  s.name = std::string(source);
+  for (const auto& [key, node] : table) {
+    const std::string_view name = key.str();
+    if (name == "base") continue;
+    const auto where = [&] {
+      std::ostringstream m;
+      m << source << ":" << node.source().begin.line << ": key '" << name << "'";
+      return m.str();
+    };
+    std::string value;
+    if (auto str = node.value_exact<std::string>()) value = *str;
+    else if (auto num = node.value<double>()) {
+      std::ostringstream m;
+      m.precision(17);
+      m << *num;
+      value = m.str();
+    } else {
+      throw std::invalid_argument(where() + ": expected a number or a string");
+    }
+    try {
+      s.set(name, value);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where() + ": " + e.what());
+    }
+  }
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(source) + ": " + e.what());
+  }
+  return s;
+}
+
+Scenario load_scenario(std::string_view name_or_path) {
+  if (name_or_path == "default") return default_scenario();
+  if (name_or_path == "hard") return hard_scenario();
+  const std::filesystem::path path{std::string(name_or_path)};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error("scenario '" + std::string(name_or_path) +
+                             "' is neither a built-in (default, hard) nor a readable file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario_toml(text.str(), path.string());
+}
+
+}  // namespace accelid

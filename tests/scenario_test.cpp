@@ -1,0 +1,62 @@
+#include "accelid/simulate/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace accelid {
+namespace {
+
+std::string error_of(std::string_view toml) {
+  try {
+    parse_scenario_toml(toml, "test.toml");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(Scenario, TomlSetsKeysAndStartsFromABase) {
+  const Scenario s = parse_scenario_toml("base = \"hard\"\nsigma = 0.5\nunits = \"deg\"\nduration = 100\n", "x.toml");
+  EXPECT_EQ(s.sigma, 0.5);
+  EXPECT_EQ(s.units, AngleUnit::kDeg);
+  EXPECT_EQ(s.duration, 100.0);
+  EXPECT_EQ(s.harmonic_amp, 20.0);  // from the hard base
+}
+
+TEST(Scenario, EveryKeyRoundTripsThroughSet) {
+  Scenario s;
+  for (const auto& key : Scenario::keys()) {
+    if (key == "name" || key == "equilibrium" || key == "units") continue;
+    EXPECT_NO_THROW(s.set(key, "0.5")) << key;
+  }
+}
+
+TEST(Scenario, ErrorsNameTheFileLineAndKey) {
+  EXPECT_NE(error_of("sigma = 1\nsigmaa = 2\n").find("test.toml:2"), std::string::npos);
+  EXPECT_NE(error_of("sigma = 1\nsigmaa = 2\n").find("sigmaa"), std::string::npos);
+  EXPECT_NE(error_of("omega0 = -1\n").find("omega0"), std::string::npos);
+  EXPECT_NE(error_of("units = \"furlong\"\n").find("units"), std::string::npos);
+  EXPECT_NE(error_of("sigma = [1, 2]\n").find("sigma"), std::string::npos);
+  EXPECT_NE(error_of("sigma = \n").find("test.toml:1"), std::string::npos);  // TOML syntax error
+  EXPECT_NE(error_of("base = \"easy\"\n").find("base"), std::string::npos);
+  EXPECT_NE(error_of("dropout_rate = 1.5\n").find("dropout_rate"), std::string::npos);
+  EXPECT_NE(error_of("assumed_omega0 = 0\n").find("assumed"), std::string::npos);
+}
+
+TEST(Scenario, UnknownFileIsReported) {
+  try {
+    load_scenario("/nonexistent/scenario.toml");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.toml"), std::string::npos);
+  }
+}
+
+TEST(Scenario, SampleCount) {
+  Scenario s;
+  EXPECT_EQ(s.sample_count(), 6001u);  // t = 0, 0.1, ..., 600
+}
+
+}  // namespace
+}  // namespace accelid
