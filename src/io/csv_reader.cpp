@@ -63,7 +63,11 @@ int CsvReader::require_column(std::string_view name) const {
 void CsvReader::select(std::vector<int> columns) {
   selected_ = std::move(columns);
   slot_of_column_.assign(header_.size(), -1);
-  for (std::size_t i = 0; i < selected_.size(); ++i) slot_of_column_.at(selected_[i]) = static_cast<int>(i);
+  for (std::size_t i = 0; i < selected_.size(); ++i) {
+    int& slot = slot_of_column_.at(static_cast<std::size_t>(selected_[i]));
+    if (slot >= 0) throw std::invalid_argument("CsvReader::select: column selected twice: " + header_[selected_[i]]);
+    slot = static_cast<int>(i);
+  }
   values_.assign(selected_.size(), std::numeric_limits<double>::quiet_NaN());
 }
 

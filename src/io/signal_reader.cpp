@@ -26,19 +26,14 @@ SignalReader::SignalReader(std::istream& in, std::string source, const SignalCol
   }
   std::vector<int> selected{csv_.require_column(columns.time), csv_.require_column(columns.signal)};
   for (std::size_t i = 0; i < 3; ++i) {
-    if (columns.reference[i].empty()) {
-      selected.push_back(-1);
-      continue;
-    }
+    if (columns.reference[i].empty()) continue;
     const int index = columns.references_required ? csv_.require_column(columns.reference[i])
                                                   : csv_.find_column(columns.reference[i]);
-    reference_present_[i] = index >= 0;
+    if (index < 0) continue;
+    reference_slot_[i] = static_cast<int>(selected.size());
     selected.push_back(index);
   }
-  // Absent references read as column 0 but are overwritten with NaN in next().
-  std::vector<int> parsed;
-  for (int index : selected) parsed.push_back(index < 0 ? selected[0] : index);
-  csv_.select(parsed);
+  csv_.select(selected);
 }
 
 bool SignalReader::next(SignalSample& sample) {
@@ -47,7 +42,8 @@ bool SignalReader::next(SignalSample& sample) {
   sample.t = csv_.value(0);
   sample.alpha = csv_.value(1);
   for (std::size_t i = 0; i < 3; ++i) {
-    sample.reference[i] = reference_present_[i] ? csv_.value(2 + i) : std::numeric_limits<double>::quiet_NaN();
+    sample.reference[i] = reference_slot_[i] >= 0 ? csv_.value(static_cast<std::size_t>(reference_slot_[i]))
+                                                 : std::numeric_limits<double>::quiet_NaN();
   }
   if (!std::isfinite(sample.alpha)) sample.alpha = std::numeric_limits<double>::quiet_NaN();
   if (!std::isfinite(sample.t)) throw CsvError(csv_.source(), sample.line, "time is missing or not finite");

@@ -42,14 +42,14 @@ class SignalReader {
   bool next(SignalSample& sample);
   /// The sampling interval once known (after two rows, or from the constructor).
   std::optional<double> dt() const noexcept { return dt_; }
-  bool has_reference(std::size_t i) const noexcept { return reference_present_[i]; }
+  bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
   const std::string& source() const noexcept { return csv_.source(); }
 
  private:
   CsvReader csv_;
   std::optional<double> dt_;
   std::optional<double> previous_t_;
-  std::array<bool, 3> reference_present_{};
+  std::array<int, 3> reference_slot_{-1, -1, -1};  // position among the parsed columns, or -1
 };
 
 }  // namespace accelid

@@ -1,0 +1,185 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "accelid/io/csv_reader.hpp"
+#include "accelid/io/csv_writer.hpp"
+#include "accelid/io/number_parse.hpp"
+#include "accelid/io/signal_reader.hpp"
+#include "test_util.hpp"
+
+namespace accelid {
+namespace {
+
+// Writes rows through CsvWriter into memory (open_memstream) and returns the text.
+template <typename Fill>
+std::string write_to_string(Fill fill) {
+  char* data = nullptr;
+  std::size_t size = 0;
+  std::FILE* memory = open_memstream(&data, &size);
+  {
+    CsvWriter writer(memory);
+    fill(writer);
+    writer.flush();
+  }
+  std::fclose(memory);
+  std::string text(data, size);
+  std::free(data);
+  return text;
+}
+
+std::string reader_error(const std::string& text) {
+  try {
+    std::istringstream in(text);
+    CsvReader reader(in, "in.csv");
+    reader.select({reader.require_column("t"), reader.require_column("alpha")});
+    while (reader.read_row()) {
+    }
+  } catch (const CsvError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(Csv, RoundTripIsExactIncludingGaps) {
+  const std::uint64_t seed = test::test_seed(3);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1e3);
+  std::vector<double> values(2000);
+  for (auto& v : values) v = normal(rng) * std::pow(10.0, static_cast<double>(rng() % 40) - 20.0);
+  values[5] = std::numeric_limits<double>::quiet_NaN();
+  values[6] = std::numeric_limits<double>::denorm_min();
+  values[7] = -0.0;
+  const std::string text = write_to_string([&](CsvWriter& w) {
+    w.write_header({"t", "alpha"});
+    for (std::size_t i = 0; i < values.size(); ++i) w.add(static_cast<double>(i) * 0.1).add(values[i]).end_row();
+  });
+  std::istringstream in(text);
+  CsvReader reader(in, "memory");
+  reader.select({0, 1});
+  std::size_t i = 0;
+  while (reader.read_row()) {
+    ASSERT_LT(i, values.size());
+    EXPECT_EQ(reader.value(0), static_cast<double>(i) * 0.1);
+    if (std::isnan(values[i])) EXPECT_TRUE(std::isnan(reader.value(1)));
+    else EXPECT_EQ(reader.value(1), values[i]) << "row " << i;
+    EXPECT_EQ(reader.line(), i + 2);
+    ++i;
+  }
+  EXPECT_EQ(i, values.size());
+}
+
+TEST(Csv, CommentsBlankLinesCrlfAndColumnsByName) {
+  std::istringstream in("# a comment\r\n\r\nalpha, t ,extra\r\n1.5,0,x\r\n\r\n# mid comment\n,0.1,y\nnan,0.2,z");
+  CsvReader reader(in, "memory");
+  reader.select({reader.require_column("t"), reader.require_column("alpha")});
+  ASSERT_TRUE(reader.read_row());
+  EXPECT_EQ(reader.value(0), 0.0);
+  EXPECT_EQ(reader.value(1), 1.5);
+  EXPECT_EQ(reader.line(), 4u);
+  ASSERT_TRUE(reader.read_row());
+  EXPECT_TRUE(std::isnan(reader.value(1)));  // empty cell = gap, kept
+  EXPECT_EQ(reader.line(), 7u);
+  ASSERT_TRUE(reader.read_row());  // a last line without newline is still read
+  EXPECT_TRUE(std::isnan(reader.value(1)));
+  EXPECT_FALSE(reader.read_row());
+}
+
+TEST(Csv, EveryMalformedCaseNamesTheLine) {
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1,abc\n").find("in.csv:3"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1,abc\n").find("'alpha'"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1\n").find("in.csv:3: too few fields"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1,2\n").find("in.csv:2: too many fields"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1,1.0e\n").find("in.csv:3"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1,1\xff\n").find("in.csv:3"), std::string::npos);
+  EXPECT_NE(reader_error(std::string("t,alpha\n0,1\n0.1,\0\0\n", 19)).find("binary"), std::string::npos);
+  EXPECT_NE(reader_error("").find("empty input"), std::string::npos);
+  EXPECT_NE(reader_error("# only a comment\n").find("empty input"), std::string::npos);
+  EXPECT_NE(reader_error("time,signal\n0,1\n").find("no column named 't'"), std::string::npos);
+  EXPECT_NE(reader_error("0,1\n0.1,2\n").find("header"), std::string::npos);
+  EXPECT_NE(reader_error("t,,alpha\n").find("empty column name"), std::string::npos);
+  EXPECT_NE(reader_error("t,alpha\n0,1\n0.1,2\n0.2").find("in.csv:4: too few fields"), std::string::npos);
+}
+
+TEST(Csv, LongLinesAcrossBufferBoundaries) {
+  // A row longer than the reader's 64 KiB buffer is still one row.
+  std::string header = "t,alpha,pad\n";
+  std::string row = "0,1," + std::string(200000, '7') + "\n";
+  std::istringstream in(header + row + row);
+  CsvReader reader(in, "memory");
+  reader.select({0, 1});
+  int rows = 0;
+  while (reader.read_row()) ++rows;
+  EXPECT_EQ(rows, 2);
+}
+
+TEST(Csv, WriterFormatsShortestRoundTripAndEmptyForNaN) {
+  const std::string text = write_to_string([](CsvWriter& w) {
+    w.add(0.1).add(std::numeric_limits<double>::quiet_NaN()).add(1e300).add(-2.0).add("ok").end_row();
+  });
+  EXPECT_EQ(text, "0.1,,1e+300,-2,ok\n");
+}
+
+TEST(NumberParse, StrictWholeField) {
+  EXPECT_EQ(parse_number(" 1.25 "), 1.25);
+  EXPECT_EQ(parse_number("+3"), 3.0);
+  EXPECT_EQ(parse_number("-1e-3"), -1e-3);
+  EXPECT_FALSE(parse_number("1.2.3"));
+  EXPECT_FALSE(parse_number(""));
+  EXPECT_FALSE(parse_number("0x10"));
+  EXPECT_FALSE(parse_number("++1"));
+  EXPECT_THROW(parse_number_or_throw("abc", "--omega0"), std::invalid_argument);
+}
+
+std::string signal_error(const std::string& text, std::optional<double> dt = std::nullopt) {
+  try {
+    std::istringstream in(text);
+    SignalReader reader(in, "s.csv", SignalColumns{}, dt);
+    SignalSample sample;
+    while (reader.next(sample)) {
+    }
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(SignalReader, TimeMustIncreaseAndSampleRegularly) {
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.1,3\n").find("s.csv:4: time 0.10000000000000001 repeats"),
+            std::string::npos);
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.05,3\n").find("s.csv:4: time 0.050000000000000003 goes backwards"),
+            std::string::npos);
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.25,3\n").find("s.csv:4: irregular sampling"), std::string::npos);
+  EXPECT_NE(signal_error("t,alpha\n0,1\n,2\n").find("s.csv:3: time is missing"), std::string::npos);
+  EXPECT_NE(signal_error("t,alpha\n0,1\n", -1.0).find("dt"), std::string::npos);
+  EXPECT_EQ(signal_error("t,alpha\n0,1\n0.1,2\n0.20001,3\n"), "");  // 1e-4 dt jitter is accepted
+}
+
+TEST(SignalReader, MissingRowsAreCountedNotInvented) {
+  std::istringstream in("t,alpha,alpha_p_true\n0,1,5\n0.1,2,5\n0.4,3,5\n0.5,inf,5\n");
+  SignalColumns columns;
+  columns.reference = {"alpha_p_true", "alpha_c_true", ""};
+  SignalReader reader(in, "s.csv", columns, std::nullopt);
+  SignalSample sample;
+  std::vector<std::size_t> missing;
+  std::vector<double> alpha;
+  while (reader.next(sample)) {
+    missing.push_back(sample.missing_before);
+    alpha.push_back(sample.alpha);
+    EXPECT_EQ(sample.reference[0], 5.0);
+    EXPECT_TRUE(std::isnan(sample.reference[1]));
+  }
+  EXPECT_EQ(missing, (std::vector<std::size_t>{0, 0, 2, 0}));
+  EXPECT_TRUE(reader.has_reference(0));
+  EXPECT_FALSE(reader.has_reference(1));
+  EXPECT_TRUE(std::isnan(alpha[3]));  // Inf is a gap too
+  EXPECT_DOUBLE_EQ(*reader.dt(), 0.1);
+}
+
+}  // namespace
+}  // namespace accelid
