@@ -177,8 +177,9 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
       throw std::invalid_argument(std::string(source) + ": base = '" + *base + "': use \"default\" or \"hard\"");
   }
   s.name = std::string(source);
-  for (const auto& [key, node] : table) {
-    const std::string_view name = key.str();
+  for (const auto& entry : table) {
+    const std::string_view name = entry.first.str();
+    const toml::node& node = entry.second;
     if (name == "base") continue;
     const auto where = [&] {
       std::ostringstream m;
