@@ -1,0 +1,163 @@
+#include "accelid/estimate/adaline.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "accelid/estimate/lsq_coefficients.hpp"
+
+namespace accelid {
+
+std::string_view to_string(WeightInit init) noexcept {
+  return init == WeightInit::kLeastSquares ? "lsq" : "zero";
+}
+
+WeightInit parse_weight_init(std::string_view text, std::string_view what) {
+  if (text == "lsq") return WeightInit::kLeastSquares;
+  if (text == "zero") return WeightInit::kZero;
+  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                              "' is not a weight initialisation: use lsq or zero");
+}
+
+AdalineWeights initial_weights(const OscillatorParameters& nominal, int window, WeightInit init) {
+  nominal.validate();
+  require_parameter(window >= 3, "window", window, "must be >= 3 samples (three unknowns)");
+  if (init == WeightInit::kZero) return AdalineWeights::Zero(3, window);
+  const LsqCoefficients lsq = lsq_coefficients(nominal, window);
+  require_parameter(lsq.full_rank(), "window", window,
+                    "the nominal least-squares problem is rank-deficient (alpha_P not separable)");
+  return lsq.rows;
+}
+
+void require_widrow_hoff_gain(double gamma, std::string_view name) {
+  require_parameter(std::isfinite(gamma) && gamma > 0.0 && gamma < 1.0, name, gamma,
+                    "must satisfy 0 < 2 gamma < 2 (normalised LMS stability), i.e. 0 < gamma < 1");
+}
+
+void widrow_hoff_update(AdalineWeights& weights, const Eigen::Ref<const Eigen::VectorXd>& x, double x_norm2,
+                        const Vector3& error, unsigned neurons, double gamma, double eps) noexcept {
+  assert(weights.cols() == x.size());
+  // Normalised step of eq. (21): mu / (eps + x^T x) with mu = 2 gamma.
+  const double step = 2.0 * gamma / (eps + x_norm2);
+  for (int i = 0; i < 3; ++i) {
+    if ((neurons & (1u << i)) == 0u) continue;
+    // l_i <- l_i + mu e_i x / (eps + x^T x)
+    weights.row(i) += (step * error(i)) * x.transpose();
+  }
+}
+
+void Adaline::Options::validate() const {
+  nominal.validate();
+  require_parameter(window >= 3, "window", window, "must be >= 3 samples (three unknowns)");
+  require_widrow_hoff_gain(gamma);
+  require_parameter(std::isfinite(eps) && eps > 0.0, "eps", eps, "must be > 0 (signal units^2)");
+  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
+                    "must be > 0 (signal units), or NaN for no alpha_p_std");
+}
+
+Adaline::Adaline(const Options& options)
+    : Adaline(options, initial_weights(options.nominal, options.window, options.init)) {}
+
+Adaline::Adaline(const Options& options, const AdalineWeights& weights) : options_(options) {
+  options_.validate();
+  if (weights.rows() != 3 || weights.cols() != options_.window) {
+    throw std::invalid_argument("weights are " + std::to_string(weights.rows()) + " x " +
+                                std::to_string(weights.cols()) + ", expected 3 x window = 3 x " +
+                                std::to_string(options_.window));
+  }
+  if (!weights.allFinite()) throw std::invalid_argument("weights must all be finite");
+  initial_weights_ = weights;
+  weights_ = weights;
+  line_ = Eigen::VectorXd::Zero(2 * options_.window);
+  next_basis_ = oscillation_basis(options_.nominal).at(options_.nominal.dt);
+  reset();
+}
+
+void Adaline::reset() noexcept {
+  weights_ = initial_weights_;  // same size: no reallocation
+  line_.setZero();
+  head_ = 0;
+  known_run_ = 0;
+  measured_run_ = 0;
+  since_recompute_ = 0;
+  norm2_ = 0.0;
+  noise_gain_ = weights_.row(0).norm();
+  last_.setConstant(kNaN);
+  have_last_ = false;
+  adaptations_ = 0;
+}
+
+void Adaline::push(double sample) noexcept {
+  const int k = options_.window;
+  const double oldest = line_(head_);
+  line_(head_) = sample;
+  line_(head_ + k) = sample;
+  head_ = head_ + 1 == k ? 0 : head_ + 1;
+  // O(1) update of x^T x; recomputed from the window every K samples so that the rounding error of the
+  // running sum cannot accumulate beyond K additions.
+  norm2_ += sample * sample - oldest * oldest;
+  if (++since_recompute_ >= k) {
+    norm2_ = delay_line().squaredNorm();
+    since_recompute_ = 0;
+  }
+}
+
+double Adaline::predicted_next_sample() const noexcept {
+  // alpha(t_n + dt) = alpha_P + alpha_C b_C(dt) + alpha_S b_S(dt): the amplitudes are "at the current time".
+  return last_(0) + next_basis_(0) * last_(1) + next_basis_(1) * last_(2);
+}
+
+Estimate Adaline::step(double alpha) noexcept {
+  const int k = options_.window;
+  const bool gap = !std::isfinite(alpha);
+  if (!gap) {
+    push(alpha);
+    known_run_ = std::min(known_run_ + 1, k);
+    measured_run_ = std::min(measured_run_ + 1, k);
+  } else if (have_last_) {
+    push(predicted_next_sample());
+    known_run_ = std::min(known_run_ + 1, k);
+    measured_run_ = 0;
+  } else {
+    // Nothing to predict with: a placeholder that the window must flush before any output.
+    push(0.0);
+    known_run_ = 0;
+    measured_run_ = 0;
+  }
+
+  Estimate out;
+  if (known_run_ < k) {
+    out.status = gap ? Status::kGap : Status::kWarmup;
+    return out;
+  }
+  const auto x = delay_line();
+  // Eqs. (19)-(20): each neuron is one dot product with the delay line.
+  for (int i = 0; i < 3; ++i) last_(i) = weights_.row(i).dot(x);
+  have_last_ = true;
+  out.alpha_p = last_(0);
+  out.alpha_c = last_(1);
+  out.alpha_s = last_(2);
+  if (!std::isnan(options_.sigma)) out.alpha_p_std = options_.sigma * noise_gain_;
+  out.status = gap ? Status::kGap : Status::kOk;
+  return out;
+}
+
+Estimate Adaline::step(double alpha, const Vector3& reference, unsigned neurons) noexcept {
+  assert((neurons & ~kAllNeurons) == 0u);
+  const Estimate out = step(alpha);
+  if (out.status != Status::kOk || measured_run_ < options_.window) return out;
+  unsigned usable = 0u;
+  for (int i = 0; i < 3; ++i) {
+    if ((neurons & (1u << i)) != 0u && std::isfinite(reference(i))) usable |= 1u << i;
+  }
+  if (usable == 0u) return out;
+  const Vector3 error = reference - last_;
+  widrow_hoff_update(weights_, delay_line(), norm2_, error, usable, options_.gamma, options_.eps);
+  if ((usable & kNeuronP) != 0u) noise_gain_ = weights_.row(0).norm();
+  ++adaptations_;
+  return out;
+}
+
+}  // namespace accelid
