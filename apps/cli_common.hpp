@@ -40,5 +40,9 @@ void install_signal_handlers();
 
 void add_simulate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);
+void add_evaluate_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
+void add_coefficients_command(CLI::App& app);
+void add_train_command(CLI::App& app);
 
 }  // namespace accelid::cli

@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   add_simulate_command(app);
   add_estimate_command(app);
+  add_evaluate_command(app);
+  add_demo_command(app);
+  add_coefficients_command(app);
+  add_train_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,116 @@
+// accelid demo: the default and hard scenarios through every estimator, one comparison table and a report.
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "accelid/evaluate/figures.hpp"
+#include "accelid/evaluate/monte_carlo.hpp"
+#include "accelid/evaluate/report.hpp"
+#include "accelid/evaluate/sweep.hpp"
+
+namespace accelid::cli {
+namespace {
+
+struct DemoFlags {
+  std::string output = "accelid-demo";
+  int runs = 10;
+  int sweep_runs = 4;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::vector<std::string> set;
+};
+
+/// The mismatch sweep of MODEL.md 3.4 on the default scenario: assumed w0 from 5 % low to 5 % high.
+constexpr const char* kDemoSweep = "omega0_error=-0.05:0.05:11";
+
+std::function<void(int, int)> progress_for(const std::string& label) {
+  if (isatty(STDERR_FILENO) != 1) return {};
+  const auto start = std::chrono::steady_clock::now();
+  return [label, start](int done, int total) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cerr << "\r\033[K" << label << ' ' << format_progress(done, total, elapsed) << std::flush;
+    if (done == total) std::cerr << "\r\033[K" << std::flush;
+  };
+}
+
+EvaluationSetup setup_for(Scenario scenario, const DemoFlags& f) {
+  EvaluationSetup setup{std::move(scenario), MethodOptions{}};
+  for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
+  setup.scenario.validate();
+  return setup;
+}
+
+void write_demo(const std::filesystem::path& dir, EvaluationReport& report) {
+  try {
+    std::filesystem::create_directories(dir);
+    for (const auto& evaluation : report.evaluations) {
+      const FigureResult figures = write_evaluation_figures(dir, evaluation.scenario.name + "_", evaluation);
+      report.figures.insert(report.figures.end(), figures.figures.begin(), figures.figures.end());
+      if (report.figure_message.empty()) report.figure_message = figures.message;
+    }
+    if (report.sweep) {
+      const FigureResult sweep = write_sweep_figures(dir, "default_", *report.sweep);
+      report.figures.insert(report.figures.end(), sweep.figures.begin(), sweep.figures.end());
+      if (report.figure_message.empty()) report.figure_message = sweep.message;
+    }
+    write_text_file(dir / "demo.json", report_json(report));
+    write_text_file(dir / "report.md", markdown_report(report));
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw CliError(kExitIo, e.what());
+  } catch (const std::runtime_error& e) {
+    throw CliError(kExitIo, e.what());
+  }
+  if (!report.figure_message.empty()) std::cerr << "accelid: " << report.figure_message << "\n";
+}
+
+void run_demo(const DemoFlags& f) {
+  const std::vector<Method>& methods = all_methods();
+  MonteCarloOptions mc;
+  mc.runs = f.runs;
+  mc.base_seed = f.seed;
+  mc.threads = f.threads;
+  mc.validate();
+  EvaluationReport report;
+  report.settings = {.command = "demo", .scenario_source = "default, hard", .seed = f.seed, .runs = f.runs,
+                     .threads = f.threads, .assignments = f.set};
+  const EvaluationSetup base = setup_for(default_scenario(), f);
+  for (const Scenario& scenario : {default_scenario(), hard_scenario()}) {
+    const EvaluationSetup setup = setup_for(scenario, f);
+    const MethodFactory factory(setup.scenario, methods, setup.methods);
+    report.evaluations.push_back(run_monte_carlo(factory, mc, progress_for(scenario.name)));
+  }
+  if (f.sweep_runs > 0) {
+    MonteCarloOptions sweep_mc = mc;
+    sweep_mc.runs = f.sweep_runs;
+    report.sweep = run_sweep(base, methods, parse_sweep(kDemoSweep), sweep_mc, progress_for("sweep omega0_error"));
+  }
+  std::cout << "## accelid demo: " << f.runs << " runs per scenario, seed " << f.seed << "\n\n"
+            << markdown_comparison(report.evaluations) << '\n'
+            << verdict(report.evaluations) << "\n\n"
+            << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n"
+            << std::flush;
+  write_demo(f.output, report);
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app) {
+  auto f = std::make_shared<DemoFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "Default and hard scenarios through every estimator: comparison table, report with figures");
+  cmd->add_option("-o,--output", f->output, "Report directory (report.md, demo.json, CSV, figures)")
+      ->capture_default_str();
+  cmd->add_option("--runs", f->runs, "Seeded runs per scenario")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--sweep-runs", f->sweep_runs, "Runs per point of the assumed-w0 sweep (0 = no sweep)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores)")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--set", f->set, "Key applied to both scenarios, KEY=VALUE (repeatable)");
+  cmd->callback([f] { run_demo(*f); });
+}
+
+}  // namespace accelid::cli

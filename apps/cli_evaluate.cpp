@@ -1,0 +1,141 @@
+// accelid evaluate: Monte Carlo of a scenario through the estimators; Markdown on stdout, files in --output.
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "accelid/evaluate/figures.hpp"
+#include "accelid/evaluate/monte_carlo.hpp"
+#include "accelid/evaluate/report.hpp"
+#include "accelid/evaluate/sweep.hpp"
+
+namespace accelid::cli {
+namespace {
+
+struct EvaluateFlags {
+  std::string scenario = "default";
+  int runs = 20;
+  std::uint64_t seed = 1;
+  std::string methods = "all";
+  int threads = 0;
+  std::string sweep;
+  std::vector<std::string> set;
+  std::string output;
+  std::optional<double> span_begin, span_end;
+  std::optional<double> settling_threshold;
+};
+
+/// A progress bar on stderr, drawn only when stderr is a terminal.
+class ProgressBar {
+ public:
+  ProgressBar() : active_(isatty(STDERR_FILENO) == 1), start_(std::chrono::steady_clock::now()) {}
+  ~ProgressBar() {
+    if (drawn_) std::cerr << "\r\033[K" << std::flush;
+  }
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+
+  std::function<void(int, int)> callback(std::string label) {
+    if (!active_) return {};
+    return [this, label](int done, int total) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      std::cerr << "\r\033[K" << label << ' ' << format_progress(done, total, elapsed) << std::flush;
+      drawn_ = true;
+    };
+  }
+
+ private:
+  bool active_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void write_outputs(const std::filesystem::path& dir, EvaluationReport& report) {
+  try {
+    std::filesystem::create_directories(dir);
+    const FigureResult figures = write_evaluation_figures(dir, "", report.evaluations.front());
+    report.figures = figures.figures;
+    report.figure_message = figures.message;
+    if (report.sweep) {
+      const FigureResult sweep = write_sweep_figures(dir, "", *report.sweep);
+      report.figures.insert(report.figures.end(), sweep.figures.begin(), sweep.figures.end());
+      if (report.figure_message.empty()) report.figure_message = sweep.message;
+    }
+    write_text_file(dir / "evaluation.json", report_json(report));
+    write_text_file(dir / "report.md", markdown_report(report));
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw CliError(kExitIo, e.what());
+  } catch (const std::runtime_error& e) {
+    throw CliError(kExitIo, e.what());
+  }
+  if (!report.figure_message.empty()) std::cerr << "accelid: " << report.figure_message << "\n";
+}
+
+void run_evaluate(const EvaluateFlags& f) {
+  EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
+  for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
+  setup.scenario.validate();
+  const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
+  std::optional<SweepSpec> sweep;
+  if (!f.sweep.empty()) sweep = parse_sweep(f.sweep, "--sweep");
+
+  MonteCarloOptions mc;
+  mc.runs = f.runs;
+  mc.base_seed = f.seed;
+  mc.threads = f.threads;
+  if (f.span_begin) mc.span_begin = *f.span_begin;
+  if (f.span_end) mc.span_end = *f.span_end;
+  if (f.settling_threshold) mc.settling_threshold = *f.settling_threshold;
+  mc.validate();
+
+  EvaluationReport report;
+  report.settings = {.command = "evaluate", .scenario_source = f.scenario, .seed = f.seed, .runs = f.runs,
+                     .threads = f.threads, .assignments = f.set};
+  {
+    ProgressBar bar;
+    const MethodFactory factory(setup.scenario, methods, setup.methods);
+    report.evaluations.push_back(run_monte_carlo(factory, mc, bar.callback("evaluate")));
+  }
+  if (sweep) {
+    ProgressBar bar;
+    report.sweep = run_sweep(setup, methods, *sweep, mc, bar.callback("sweep " + sweep->key));
+  }
+  const MonteCarloResult& result = report.evaluations.front();
+  std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed " << f.seed
+            << "\n\n"
+            << "CRLB (alpha_P, " << format_metric(result.crlb.periods) << "-period window): "
+            << format_metric(result.crlb.known) << ' ' << angle_unit_label(result.scenario.units)
+            << " with w0, xi known; " << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
+            << markdown_table(result);
+  if (report.sweep) std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
+  std::cout << std::flush;
+  if (!f.output.empty()) write_outputs(f.output, report);
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app) {
+  auto f = std::make_shared<EvaluateFlags>();
+  CLI::App* cmd = app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
+  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard) or a TOML file")->capture_default_str();
+  cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str();
+  cmd->add_option("--methods", f->methods, "Comma-separated methods (kalman,lsq,adaline,...) or all")
+      ->capture_default_str();
+  cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--sweep", f->sweep, "Sweep one key, KEY=FROM:TO:STEPS (e.g. omega0_error=-0.05:0.05:11)");
+  cmd->add_option("--set", f->set, "Scenario or method key, KEY=VALUE (repeatable; omega0_error, xi_error, "
+                                   "window_periods, kalman_q_r, ... too)");
+  cmd->add_option("-o,--output", f->output, "Directory for evaluation.json, report.md, CSV curves and figures");
+  cmd->add_option("--span-begin", f->span_begin, "Evaluation span start, s (default: end of the first 2-period CRLB window)");
+  cmd->add_option("--span-end", f->span_end, "Evaluation span end, s (default: the last sample)");
+  cmd->add_option("--settling-threshold", f->settling_threshold,
+                  "Settling threshold on the ensemble RMSE, signal units (default: 3 CRLB)");
+  cmd->callback([f] { run_evaluate(*f); });
+}
+
+}  // namespace accelid::cli

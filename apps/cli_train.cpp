@@ -1,0 +1,178 @@
+// accelid train: Widrow-Hoff training of the ADALINE from a calibration record or from the simulator.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/io/signal_reader.hpp"
+#include "accelid/io/weights_json.hpp"
+#include "accelid/simulate/scenario.hpp"
+
+namespace accelid::cli {
+namespace {
+
+struct TrainFlags {
+  std::string calibration;        // CSV with t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]
+  std::string scenario;           // or: a scenario to simulate
+  std::optional<double> omega0, xi, dt, sigma;
+  std::string equilibrium = "stable", units = "arcsec";
+  std::optional<int> window;
+  std::optional<double> window_periods;
+  std::string init = "lsq";
+  std::string time_col = "t", signal_col = "alpha";
+  std::size_t records = 20, stride = 10;
+  std::uint64_t seed = 1000;
+  double validation_fraction = 0.2;
+  TrainingOptions training;
+  std::string stopping = "validation";
+  std::string output;
+};
+
+// Column storage for a calibration record on the regular time grid (RecordColumns holds spans into it).
+struct RecordColumnsStore {
+  std::vector<double> alpha, p, c, s;
+  bool has_c = false, has_s = false;
+};
+
+/// Reads the calibration CSV; missing rows (a time step of m dt) become NaN samples.
+RecordColumnsStore read_calibration(const TrainFlags& f, double& dt) {
+  std::ifstream in(f.calibration, std::ios::binary);
+  if (!in) throw CliError(kExitIo, "cannot read '" + f.calibration + "'");
+  SignalColumns columns;
+  columns.time = f.time_col;
+  columns.signal = f.signal_col;
+  columns.reference = {"alpha_p_true", "alpha_c_true", "alpha_s_true"};
+  SignalReader reader(in, f.calibration, columns, f.dt);
+  // alpha_p_true is required: without a reference there is nothing to learn from.
+  RecordColumnsStore store;
+  SignalSample sample;
+  bool first = true;
+  while (reader.next(sample)) {
+    if (first && !reader.has_reference(0)) {
+      throw CsvError(f.calibration, 1, "no column named 'alpha_p_true': a calibration record needs the reference");
+    }
+    first = false;
+    for (std::size_t m = 0; m < sample.missing_before; ++m) {
+      for (auto* v : {&store.alpha, &store.p, &store.c, &store.s}) v->push_back(kNaN);
+    }
+    store.alpha.push_back(sample.alpha);
+    store.p.push_back(sample.reference[0]);
+    store.c.push_back(sample.reference[1]);
+    store.s.push_back(sample.reference[2]);
+  }
+  if (!reader.dt()) throw CsvError(f.calibration, 2, "a calibration record needs at least two rows");
+  store.has_c = reader.has_reference(1);
+  store.has_s = reader.has_reference(2);
+  dt = *reader.dt();
+  return store;
+}
+
+void print_progress(const TrainingProgress& p) {
+  std::fprintf(stderr, "\repoch %4d  updates %9zu  train MSE %.4g  validation MSE %.4g  bound %.4g   ", p.epoch,
+               p.updates, p.train_mse, p.validation_mse, p.bound);
+  std::fflush(stderr);
+}
+
+void run_train(TrainFlags f) {
+  if (f.output.empty()) throw CliError(kExitUsage, "give the weights file to write: -o weights.json");
+  if (f.calibration.empty() == f.scenario.empty()) {
+    throw CliError(kExitUsage, "give exactly one source of training data: --calibration FILE.csv or --scenario NAME|FILE");
+  }
+  std::optional<Scenario> scenario;
+  if (!f.scenario.empty()) scenario = load_scenario(f.scenario);
+  // Nominal parameters: the flags, else the scenario's assumed ones.
+  OscillatorParameters nominal = scenario ? scenario->assumed_parameters() : OscillatorParameters{};
+  if (f.omega0) nominal.omega0 = *f.omega0;
+  if (f.xi) nominal.xi = *f.xi;
+  if (!scenario) {
+    if (!f.omega0 || !f.xi) throw CliError(kExitUsage, "--calibration needs the nominal --omega0 and --xi");
+    nominal.equilibrium = parse_equilibrium(f.equilibrium, "--equilibrium");
+    nominal.units = parse_angle_unit(f.units, "--units");
+  }
+  RecordColumnsStore store;
+  if (!scenario) store = read_calibration(f, nominal.dt);
+  nominal.validate();
+  const int window = f.window ? *f.window : lsq_window_from_periods(nominal, f.window_periods.value_or(2.0));
+  f.training.stopping = parse_stopping_rule(f.stopping, "--stopping");
+  if (f.sigma) f.training.sigma_dk = *f.sigma;
+  else if (scenario) f.training.sigma_dk = scenario->sigma * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(nominal.units);
+  require_parameter(f.validation_fraction > 0.0 && f.validation_fraction < 1.0, "--validation-fraction",
+                    f.validation_fraction, "must be in (0, 1)");
+
+  TrainingSet all(window);
+  if (scenario) {
+    SimulatedTrainingOptions sim;
+    sim.records = f.records;
+    sim.stride = f.stride;
+    all = simulated_training_set(*scenario, window, f.seed, sim);
+  } else {
+    RecordColumns columns{store.alpha, store.p, store.has_c ? std::span<const double>(store.c) : std::span<const double>{},
+                          store.has_s ? std::span<const double>(store.s) : std::span<const double>{}};
+    all.add_record(columns, f.stride);
+  }
+  if (all.size() < 2) {
+    throw CliError(kExitBadInput, "only " + std::to_string(all.size()) + " complete training windows of " +
+                                      std::to_string(window) + " samples (" + std::to_string(all.skipped_windows()) +
+                                      " skipped for gaps): use a longer record or a shorter --window");
+  }
+  auto [training, validation] = all.split_tail(f.validation_fraction);
+  AdalineWeights weights = initial_weights(nominal, window, parse_weight_init(f.init, "--init"));
+  f.training.neurons &= training.neurons();
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  const TrainingResult result =
+      AdalineTrainer(f.training).train(weights, training, validation, tty ? ProgressCallback(print_progress) : ProgressCallback{});
+  if (tty) std::fputc('\n', stderr);
+
+  AdalineWeightsFile file;
+  file.nominal = nominal;
+  file.init = parse_weight_init(f.init, "--init");
+  file.training = f.training;
+  file.training_windows = training.size();
+  file.validation_windows = validation.size();
+  file.result = result;
+  file.weights = weights;
+  save_weights_json(f.output, file);
+  std::fprintf(stderr, "trained %d epochs (%zu updates) on %zu windows: %s; validation MSE %.4g (bound %.4g)\n",
+               result.epochs, result.updates, training.size(), std::string(to_string(result.reason)).c_str(),
+               result.validation_mse, result.bound);
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  auto f = std::make_shared<TrainFlags>();
+  CLI::App* cmd = app.add_subcommand("train", "Train the ADALINE (Widrow-Hoff) and write a weights JSON file");
+  cmd->add_option("--calibration", f->calibration, "Calibration CSV: t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]");
+  cmd->add_option("--scenario", f->scenario, "Or: simulate training records of this scenario (default, hard, FILE)");
+  cmd->add_option("--omega0", f->omega0, "Nominal w0, rad/s (start weights; default: the scenario's assumed one)");
+  cmd->add_option("--xi", f->xi, "Nominal xi, 1/s");
+  cmd->add_option("--dt", f->dt, "Sampling interval of the calibration record, s (default: its first step)");
+  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")->capture_default_str();
+  cmd->add_option("--units", f->units, "Units of the calibration signal")->capture_default_str()
+      ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
+  cmd->add_option("--window", f->window, "K, samples (default: 2 periods)");
+  cmd->add_option("--window-periods", f->window_periods, "K in damped periods");
+  cmd->add_option("--init", f->init, "Start weights: lsq | zero")->capture_default_str();
+  cmd->add_option("--time-col", f->time_col, "Time column of the calibration CSV")->capture_default_str();
+  cmd->add_option("--signal-col", f->signal_col, "Signal column of the calibration CSV")->capture_default_str();
+  cmd->add_option("--records", f->records, "Simulated training records")->capture_default_str();
+  cmd->add_option("--stride", f->stride, "Samples between consecutive training windows")->capture_default_str();
+  cmd->add_option("--seed", f->seed, "First seed of the simulated records")->capture_default_str();
+  cmd->add_option("--validation-fraction", f->validation_fraction, "Share of windows held out")->capture_default_str();
+  cmd->add_option("--gamma", f->training.gamma, "Gain gamma of eq. (21); 0 < 2 gamma < 2")->capture_default_str();
+  cmd->add_option("--eps", f->training.eps, "Regularisation of x^T x")->capture_default_str();
+  cmd->add_option("--max-epochs", f->training.max_epochs, "Maximum passes over the training set")->capture_default_str();
+  cmd->add_option("--stopping", f->stopping, "validation (default, sound) | paper (eq. 22)")->capture_default_str()
+      ->check(CLI::IsMember({"validation", "paper"}));
+  cmd->add_option("--patience", f->training.patience, "Epochs without validation improvement")->capture_default_str();
+  cmd->add_option("--sigma", f->sigma, "Sensor noise std sigma_DK, signal units (default: the scenario's)");
+  cmd->add_option("-o,--output", f->output, "Weights JSON file to write")->required();
+  cmd->callback([f] { run_train(*f); });
+}
+
+}  // namespace accelid::cli

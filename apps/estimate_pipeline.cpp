@@ -1,0 +1,68 @@
+#include "estimate_pipeline.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <cerrno>
+#include <cstring>
+
+#include "cli_common.hpp"
+#include "accelid/io/csv_writer.hpp"
+
+namespace accelid::cli {
+namespace {
+
+std::unique_ptr<std::istream> open_input(const std::string& path) {
+  if (path == "-") return nullptr;
+  auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*file) throw CliError(kExitIo, "cannot read '" + path + "': " + std::strerror(errno));
+  return file;
+}
+
+}  // namespace
+
+std::vector<std::string> estimate_columns(const PipelineOptions& options) {
+  std::vector<std::string> columns{"t", "alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "nis"};
+  if (options.adaptive_columns) columns.insert(columns.end(), {"omega0", "omega0_std", "xi", "xi_std"});
+  columns.insert(columns.end(), options.extra_columns.begin(), options.extra_columns.end());
+  columns.emplace_back("status");
+  return columns;
+}
+
+void run_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
+                  const PipelineOptions& options) {
+  std::unique_ptr<std::istream> file = open_input(input);
+  std::istream& in = file ? *file : std::cin;
+  SignalReader reader(in, input == "-" ? "<stdin>" : input, options.columns, options.dt);
+
+  // The estimator needs dt: take it from --dt, or read the second row first.
+  std::vector<SignalSample> pending;
+  SignalSample sample;
+  while (!reader.dt() && reader.next(sample)) pending.push_back(sample);
+  if (!reader.dt()) {
+    if (pending.empty()) throw CsvError(reader.source(), 1, "no data rows after the header");
+    throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
+  }
+  std::unique_ptr<Estimator> estimator = factory(*reader.dt());
+
+  OutputFile out = open_output(output);
+  CsvWriter writer(out.get(), options.follow);
+  writer.write_header(estimate_columns(options));
+  std::vector<double> extra(options.extra_columns.size());
+  auto process = [&](const SignalSample& s) {
+    for (std::size_t m = 0; m < s.missing_before; ++m) (void)estimator->step(kNaN);
+    const Estimate e = options.step ? options.step(*estimator, s) : estimator->step(s.alpha);
+    writer.add(s.t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
+    if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
+    if (options.extra) {
+      options.extra(*estimator, s.t, e, extra.data());
+      for (double v : extra) writer.add(v);
+    }
+    writer.add(to_string(e.status));
+    writer.end_row();
+  };
+  for (const auto& s : pending) process(s);
+  while (!interrupted() && reader.next(sample)) process(sample);
+  writer.flush();
+}
+
+}  // namespace accelid::cli

@@ -1,0 +1,38 @@
+// apps/estimate_pipeline.hpp: the streaming loop of `accelid estimate` (one output row per input row).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accelid/estimate/estimator.hpp"
+#include "accelid/io/signal_reader.hpp"
+
+namespace accelid::cli {
+
+/// Builds the estimator once the sampling interval (s) is known.
+using EstimatorFactory = std::function<std::unique_ptr<Estimator>(double dt)>;
+
+struct PipelineOptions {
+  SignalColumns columns;
+  std::optional<double> dt;
+  bool follow = false;
+  /// Method-specific columns written between `nis` (or the adaptive columns) and `status`.
+  std::vector<std::string> extra_columns;
+  std::function<void(const Estimator&, double t, const Estimate&, double* values)> extra;
+  bool adaptive_columns = false;  ///< write omega0, omega0_std, xi, xi_std
+  /// Replaces estimator.step(sample.alpha) for rows that carry references (online adaptation).
+  std::function<Estimate(Estimator&, const SignalSample&)> step;
+};
+
+/// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], status.
+std::vector<std::string> estimate_columns(const PipelineOptions& options);
+
+/// Reads `input` ('-' = stdin), runs the estimator, writes `output` ('-' = stdout). Missing rows (a time step
+/// of m dt) are predicted through without output rows; every input row gets exactly one output row.
+void run_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
+                  const PipelineOptions& options);
+
+}  // namespace accelid::cli

@@ -1,0 +1,116 @@
+// bench/lsq_bench.cpp: sliding-window LSQ cost per sample, direct (O(K)) against recursive (O(1)), the
+// gap path (one QR per output), and the bare Eigen dot product floor.
+//
+// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2);
+// the same lengths as bench/adaline_bench.cpp, so the rows compare directly. items_per_second is samples/s.
+// BM_LsqRecursiveSoak runs the issue's 1e7-sample comparison of the two forms once and reports the largest
+// relative difference as the counter max_rel_diff (the test suite asserts it, in optimised builds, at 1e-12).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/model/parameters.hpp"
+
+namespace {
+
+using accelid::LsqForm;
+using accelid::SlidingLsq;
+
+constexpr std::size_t kSignalLength = 8192;  // a power of two: the index wraps with a mask
+
+void window_lengths(benchmark::internal::Benchmark* b) {
+  for (const int k : {64, 128, 256, 512, 1024, 1257, 2048, 4096}) b->Arg(k);
+}
+
+/// A noisy oscillation around 100", the default element sampled at 10 Hz.
+std::vector<double> signal(std::size_t n) {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s[i] = 100.0 + 1800.0 * std::sin(0.1 * 0.1 * static_cast<double>(i) + 0.7) + noise(rng);
+  }
+  return s;
+}
+
+void run_steps(benchmark::State& state, SlidingLsq& lsq, const std::vector<double>& input) {
+  for (const double x : input) lsq.step(x);  // past the warm-up
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const accelid::Estimate e = lsq.step(input[i]);
+    benchmark::DoNotOptimize(e);
+    i = (i + 1) & (kSignalLength - 1);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
+/// One SlidingLsq::step in the direct form: ring-buffer write and three dot products of length K.
+void BM_LsqDirect(benchmark::State& state) {
+  SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
+  run_steps(state, lsq, signal(kSignalLength));
+}
+BENCHMARK(BM_LsqDirect)->Apply(window_lengths);
+
+/// One step in the recursive form: O(1) sliding sums, plus one O(K) re-anchor every N = K samples.
+void BM_LsqRecursive(benchmark::State& state) {
+  SlidingLsq lsq(accelid::OscillatorParameters{},
+                 {.window = static_cast<int>(state.range(0)), .form = LsqForm::kRecursive});
+  run_steps(state, lsq, signal(kSignalLength));
+}
+BENCHMARK(BM_LsqRecursive)->Apply(window_lengths);
+
+/// One step while a gap is inside the window: the masked pivoted QR of the K x 3 window (the worst case).
+void BM_LsqGapWindow(benchmark::State& state) {
+  SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
+  std::vector<double> input = signal(kSignalLength);
+  for (std::size_t i = 0; i < input.size(); i += 32) input[i] = accelid::kNaN;  // always a gap in view
+  run_steps(state, lsq, input);
+}
+BENCHMARK(BM_LsqGapWindow)->Apply(window_lengths);
+
+/// The floor: one Eigen dot product of length K on contiguous memory (the direct form does three).
+void BM_EigenDot(benchmark::State& state) {
+  const auto k = static_cast<Eigen::Index>(state.range(0));
+  const Eigen::VectorXd a = Eigen::VectorXd::Random(k);
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(k);
+  for (auto _ : state) {
+    double d = a.dot(x);
+    benchmark::DoNotOptimize(d);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+BENCHMARK(BM_EigenDot)->Apply(window_lengths);
+
+/// Soak: 1e7 samples through both forms (K = 1257), the largest relative difference of their outputs.
+void BM_LsqRecursiveSoak(benchmark::State& state) {
+  constexpr long long kSamples = 10'000'000;
+  const accelid::OscillatorParameters p{};
+  double worst = 0.0;
+  for (auto _ : state) {
+    SlidingLsq direct(p, {.window = 1257});
+    SlidingLsq recursive(p, {.window = 1257, .form = LsqForm::kRecursive});
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    for (long long n = 0; n < kSamples; ++n) {
+      const double t = 0.1 * static_cast<double>(n % 3000);  // released again every 300 s
+      const double y = 100.0 + 1800.0 * std::exp(-0.005 * t) * std::sin(0.0999 * t + 0.7) + noise(rng);
+      const accelid::Estimate d = direct.step(y), r = recursive.step(y);
+      if (d.status != accelid::Status::kOk) continue;
+      const double scale = std::max({std::abs(d.alpha_p), std::abs(d.alpha_c), std::abs(d.alpha_s)});
+      const double diff = std::max({std::abs(r.alpha_p - d.alpha_p), std::abs(r.alpha_c - d.alpha_c),
+                                    std::abs(r.alpha_s - d.alpha_s)});
+      worst = std::max(worst, diff / scale);
+    }
+  }
+  state.counters["max_rel_diff"] = worst;
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kSamples);
+}
+BENCHMARK(BM_LsqRecursiveSoak)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace

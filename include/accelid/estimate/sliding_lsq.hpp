@@ -1,0 +1,155 @@
+// accelid/estimate/sliding_lsq.hpp: the paper's least squares with constant coefficients, streamed over a
+// sliding window of the latest K samples (MODEL.md 3.1-3.2).
+//
+// Purpose. alpha_P_hat(n) = sum_j l_P,j alpha*_{n-K+1+j} (and likewise alpha_C, alpha_S with l_C, l_S), with
+// the constant coefficients L = (H^T H)^{-1} H^T of lsq_coefficients.hpp, computed once by QR at construction.
+// Every window uses its own time origin at its newest sample, which is what makes the coefficients constant;
+// (alpha_C, alpha_S) are therefore the amplitudes at the current time (types.hpp). lsq_analysis.hpp converts
+// them to MODEL.md 3.2's window-start convention and to the absolute time axis.
+//
+// Real-time guarantees. The constructor validates, computes the coefficients and allocates everything;
+// step() and reset() never allocate (tested with Eigen's malloc guard) and never throw.
+//   * kDirect: a doubled ring buffer (every sample written at p and p + K) keeps the window contiguous, so each
+//     output is three contiguous dot products of length K (Eigen-vectorised): O(K) per sample, exact to
+//     rounding at every sample.
+//   * kRecursive: O(1) per sample, except one O(K) re-anchor (as costly as one direct output) every N
+//     samples, N = `reanchor_period` (automatic by default: N = K for the default element). It keeps u = H^T y = (sum y_j, sum y_j b_C(tau_j), sum y_j b_S(tau_j)) and
+//     slides it with the shift matrix M(-dt) of lsq_analysis.hpp (b(tau - dt) = M(-dt) b(tau)):
+//         u_P(n+1)  = u_P(n) + y_new - y_old
+//         u_CS(n+1) = M(-dt) u_CS(n) - y_old b(-K dt) + y_new b(0)
+//     and outputs Z = (H^T H)^{-1} u, with (H^T H)^{-1} = L L^T taken from the QR coefficients. Every N
+//     samples u is recomputed exactly from the buffer (three dot products), so rounding cannot accumulate. Between re-anchors the sums pick up ~eps |u| per step and old errors grow
+//     by ||M(-dt)|| = e^{g dt} per step, g = xi (stable) or xi + nu (unstable); Z = (H^T H)^{-1} u turns that
+//     into a relative error of up to ~ N eps kappa(H)^2 e^{g N dt}. For windows of a period or more near the
+//     stable equilibrium kappa(H) ~ 1-5 and the two forms agree to ~1e-13 (tested: 1e-12 over 1e7 samples in optimised builds, 1e6 in Debug);
+//     for ill-conditioned windows (much shorter than a period, or long near the unstable equilibrium, where
+//     cosh/sinh columns become collinear with the offset) prefer kDirect.
+//
+// Gaps (NaN/Inf samples). A gap is stored as "missing". While the window holds a gap, the estimate is the LS
+// solution on the samples that are present: the missing rows of H are zeroed (a zero row changes neither
+// H^T H nor H^T y), the columns are equilibrated and a pivoted Householder QR is computed into workspace
+// preallocated at construction; Z = D^{-1} P R^{-1} Q^T y and alpha_p_std = sigma sqrt([(H^T H)^{-1}]_11) of
+// that reduced window. Such outputs carry status kGap; this costs one O(K) QR per output while a gap is in
+// the window (about 20 direct steps; bench/lsq_bench.cpp BM_LsqGapWindow), in either form. If the present samples cannot separate alpha_P (rank < 3 at `rank_tolerance`) the status is
+// kRankDeficient and every estimate field is NaN. With LsqGapPolicy::kFlag the estimate is not recomputed:
+// status kGap and NaN fields. Either way a gap never yields a silently wrong number. The recursive sums
+// treat a gap as 0 and need no repair once it leaves the window.
+//
+// Status per output: kWarmup (fewer than K samples since reset; NaN fields), kGap, kRankDeficient, kOk.
+//
+// Stability conditions. K >= 3; the full window must have rank 3 (else every full window reports
+// kRankDeficient: e.g. w dt a multiple of pi aliases the oscillation onto the offset); windows shorter than one
+// period are legal but inflate the CRLB (MODEL.md 3.3 table), see shorter_than_period(). The estimate is
+// unbiased only if w and xi are right: a relative error eps in w biases alpha_P by about |eps| A
+// (MODEL.md 3.4; lsq_analysis.hpp gives the exact response).
+//
+// Reference: "Algorithmic methods of high-precision determination of linear accelerations", the LS method with
+// constant coefficients over j = n-k+1..n (MODEL.md 3.1-3.3); QR least squares: Golub & Van Loan, Matrix
+// Computations, 4th ed., 5.3; sliding (recursive) DFT-style updates: Jacobsen & Lyons, "The sliding DFT",
+// IEEE Signal Processing Magazine 20(2), 2003.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/QR>
+#include <cstdint>
+#include <vector>
+
+#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/model/oscillation.hpp"
+#include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
+
+namespace accelid {
+
+enum class LsqForm : std::uint8_t {
+  kDirect,    ///< ring buffer and three dot products per output: O(K), exact every sample
+  kRecursive  ///< sliding sums u = H^T y, O(1) per sample, re-anchored periodically
+};
+
+enum class LsqGapPolicy : std::uint8_t {
+  kRecompute,  ///< estimate from the samples present (QR into preallocated workspace), status kGap
+  kFlag        ///< no estimate while a gap is in the window: NaN fields, status kGap
+};
+
+struct SlidingLsqOptions {
+  int window = 1257;               ///< K, samples per window; >= 3 (1257 = 2 periods at w0 = 0.1 rad/s, dt = 0.1 s)
+  LsqForm form = LsqForm::kDirect; ///< how each output is computed (same numbers to rounding)
+  int reanchor_period = 0;         ///< kRecursive: exact recompute of the sums every N samples, >= 0; 0 = automatic:
+                                   ///< N = K, or less so that the error growth e^{(xi + nu_h) N dt} stays <= 2
+  LsqGapPolicy gaps = LsqGapPolicy::kRecompute;  ///< what a window with NaN samples yields
+  double sigma = kNaN;             ///< white noise std of alpha*, signal units; > 0 gives alpha_p_std, NaN = none
+  double rank_tolerance = kDefaultRankTolerance;  ///< relative rank threshold of the (reduced) window; in (0, 1)
+};
+
+class SlidingLsq {
+ public:
+  using Options = SlidingLsqOptions;
+
+  /// Validates `params` and `options` (std::invalid_argument naming the field and its range), computes the
+  /// coefficients and allocates all workspace.
+  SlidingLsq(const OscillatorParameters& params, const Options& options);
+
+  /// Consumes one sample (signal units; NaN/Inf = gap), taken dt after the previous one, and returns the
+  /// estimate for the window ending at it. Never allocates.
+  Estimate step(double alpha) noexcept;
+  /// Empties the window (back to warm-up).
+  void reset() noexcept;
+
+  const Options& options() const noexcept { return options_; }
+  const OscillatorParameters& parameters() const noexcept { return params_; }
+  /// The constant coefficients of a complete window (rows l_P, l_C, l_S; column K-1 = newest sample).
+  const LsqCoefficients& coefficients() const noexcept { return coefficients_; }
+  int window() const noexcept { return window_; }
+  /// Rank of the complete window's H; < 3 means every full window reports kRankDeficient.
+  int rank() const noexcept { return coefficients_.rank; }
+  /// Warning: the window is shorter than one damped period (stable equilibrium), see lsq_analysis.hpp.
+  bool shorter_than_period() const noexcept { return shorter_than_period_; }
+  /// The re-anchor period N in use by the recursive form (Options::reanchor_period resolved).
+  int reanchor_period() const noexcept { return reanchor_period_; }
+  /// sigma ||l_P|| of a complete window (NaN when sigma is not given).
+  double crlb() const noexcept { return full_window_std_; }
+  /// Missing samples in the current window.
+  int gaps_in_window() const noexcept { return gaps_in_window_; }
+
+ private:
+  // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
+  Eigen::Map<const Eigen::VectorXd> window_values() const noexcept;
+  void push(double value, bool present) noexcept;
+  void update_sums(double y_new, double y_old) noexcept;
+  void reanchor() noexcept;
+  Estimate estimate_full_window() const noexcept;
+  Estimate estimate_with_gaps() noexcept;
+
+  OscillatorParameters params_;
+  Options options_;
+  OscillationBasis basis_;
+  int window_;
+  int reanchor_period_;
+  bool shorter_than_period_;
+  LsqCoefficients coefficients_;
+  double full_window_std_;
+
+  Eigen::MatrixXd design_;        // H, K x 3, rows oldest..newest
+  Eigen::MatrixXd filters_;       // L^T, K x 3: column k = coefficient row k, contiguous for the dot products
+  Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
+  Matrix2 shift_back_;            // M(-dt)
+  Vector2 basis_leaving_;         // b(-K dt): the weight the leaving sample had after the shift
+
+  // Doubled ring buffer: sample i of the stream lives at i mod K and at i mod K + K.
+  Eigen::VectorXd values_;              // 2K, gaps stored as 0
+  std::vector<std::uint8_t> present_;   // 2K, 1 = sample present
+  int head_ = 0;                        // slot of the newest sample (0..K-1)
+  long long samples_ = 0;               // samples since reset (saturates at K)
+  int gaps_in_window_ = 0;
+
+  // Recursive form.
+  Vector3 sums_ = Vector3::Zero();  // u = H^T y of the current window
+  int since_reanchor_ = 0;
+
+  // Gap path workspace (sized at construction).
+  Eigen::MatrixXd masked_design_;                   // K x 3
+  Eigen::VectorXd rotated_values_;                  // K: Q^T y
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;  // (K, 3)
+};
+
+}  // namespace accelid
