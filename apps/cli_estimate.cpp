@@ -8,6 +8,8 @@
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
 #include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive_smoother.hpp"
 #include "accelid/estimate/kalman_filter.hpp"
 #include "accelid/io/weights_json.hpp"
 #include "accelid/estimate/lsq_analysis.hpp"
@@ -36,6 +38,9 @@ struct EstimateFlags {
   std::optional<int> window;
   std::optional<double> window_s, window_periods;
   std::string form = "direct", gaps = "recompute";
+  // adaptive
+  bool smooth = false;
+  double alpha_p_walk = 0.0, outlier_gate = 5.0;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -77,6 +82,14 @@ int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {
   if (f.window_periods) return lsq_window_from_periods(p, *f.window_periods);
   if (f.window) return *f.window;
   return lsq_window_from_periods(p, 2.0);  // MODEL.md 4.2: a 2-period window
+}
+
+AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
+  AdaptiveEkf::Options o;
+  o.noise_std = f.sigma ? *f.sigma : 0.0;  // 0: the robust std of the start-up fit's residuals
+  o.alpha_p_walk = f.alpha_p_walk;
+  o.outlier_gate = f.outlier_gate;
+  return o;
 }
 
 EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& extra_columns) {
@@ -125,6 +138,12 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       return estimator;
     };
   }
+  if (f.method == "adaptive") {
+    return [f](double dt) -> std::unique_ptr<Estimator> {
+      const OscillatorParameters p = parameters_from(f, dt);
+      return make_estimator<AdaptiveEkf>("adaptive", p, adaptive_options(f));
+    };
+  }
   if (f.method == "adaline") {
     if (f.weights.empty()) throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
     return [f](double dt) -> std::unique_ptr<Estimator> {
@@ -161,6 +180,15 @@ void run_estimate(const EstimateFlags& f) {
       values[0] = abs[0];
       values[1] = abs[1];
     };
+  }
+  if (f.method == "adaptive") options.adaptive_columns = true;
+  if (f.smooth) {
+    if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
+    run_batch_pipeline(f.input, f.output, [&f](const std::vector<double>& alpha, double dt) {
+      const OscillatorParameters p = parameters_from(f, dt);
+      return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
+    }, options);
+    return;
   }
   if (f.method == "adaline" && f.adapt) {
     options.columns.reference = split_reference_columns(f.reference_cols);
@@ -214,6 +242,12 @@ void add_estimate_command(CLI::App& app) {
   lsq->add_option("--window-periods", f->window_periods, "Window, damped periods");
   lsq->add_option("--form", f->form, "direct | recursive")->capture_default_str();
   lsq->add_option("--gaps", f->gaps, "Windows with gaps: recompute (from the samples present) | flag")
+      ->capture_default_str();
+  auto* adaptive = cmd->add_option_group("adaptive", "--method adaptive (--omega0/--xi are first guesses)");
+  adaptive->add_flag("--smooth", f->smooth, "Fixed-interval (RTS) smoothing of the whole record");
+  adaptive->add_option("--alpha-p-walk", f->alpha_p_walk, "Random walk of alpha_P, signal units/sqrt(s); 0 = constant")
+      ->capture_default_str();
+  adaptive->add_option("--outlier-gate", f->outlier_gate, "Reject innovations beyond this many sqrt(S)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -18,7 +18,39 @@ std::unique_ptr<std::istream> open_input(const std::string& path) {
   return file;
 }
 
+
+void write_estimate_row(CsvWriter& writer, const PipelineOptions& options, double t, const Estimate& e) {
+  writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
+  if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
+  writer.add(to_string(e.status));
+  writer.end_row();
+}
+
 }  // namespace
+
+void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
+                        const PipelineOptions& options) {
+  std::unique_ptr<std::istream> file = open_input(input);
+  std::istream& in = file ? *file : std::cin;
+  SignalReader reader(in, input == "-" ? "<stdin>" : input, options.columns, options.dt);
+  std::vector<double> alpha, times;
+  std::vector<std::size_t> row_index;  // grid index of each input row
+  SignalSample sample;
+  while (!interrupted() && reader.next(sample)) {
+    alpha.insert(alpha.end(), sample.missing_before, kNaN);
+    row_index.push_back(alpha.size());
+    alpha.push_back(sample.alpha);
+    times.push_back(sample.t);
+  }
+  if (times.empty()) throw CsvError(reader.source(), 1, "no data rows after the header");
+  if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
+  const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
+  OutputFile out = open_output(output);
+  CsvWriter writer(out.get(), options.follow);
+  writer.write_header(estimate_columns(options));
+  for (std::size_t i = 0; i < times.size(); ++i) write_estimate_row(writer, options, times[i], estimates[row_index[i]]);
+  writer.flush();
+}
 
 std::vector<std::string> estimate_columns(const PipelineOptions& options) {
   std::vector<std::string> columns{"t", "alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "nis"};

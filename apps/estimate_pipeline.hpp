@@ -30,6 +30,14 @@ struct PipelineOptions {
 /// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], status.
 std::vector<std::string> estimate_columns(const PipelineOptions& options);
 
+/// A whole-record estimator (e.g. a fixed-interval smoother): samples on the regular grid -> one Estimate each.
+using BatchEstimator = std::function<std::vector<Estimate>(const std::vector<double>& alpha, double dt)>;
+
+/// Reads the whole input, runs `batch` on the regular time grid (missing rows are NaN samples) and writes one
+/// row per input row.
+void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
+                        const PipelineOptions& options);
+
 /// Reads `input` ('-' = stdin), runs the estimator, writes `output` ('-' = stdout). Missing rows (a time step
 /// of m dt) are predicted through without output rows; every input row gets exactly one output row.
 void run_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
