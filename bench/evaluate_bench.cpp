@@ -1,0 +1,29 @@
+// bench/evaluate_bench.cpp: the Monte Carlo driver on 1 and 2 threads (the speed-up of the thread pool).
+//
+// One iteration = 8 runs of the default scenario (600 s at 10 Hz, 6001 samples) through the Kalman filter
+// and the sliding LSQ (K = 1258), simulation included. Real time is measured (UseRealTime), because the work
+// happens on the pool's threads; the speed-up of 2 threads is the ratio of the two rows' times (ideally 2 on
+// two idle cores; less when the cores are shared). items_per_second counts runs. The results are identical
+// for both rows (tests/evaluate_monte_carlo_test.cpp), only the time differs.
+#include <benchmark/benchmark.h>
+
+#include "accelid/evaluate/monte_carlo.hpp"
+
+namespace {
+
+void BM_MonteCarloThreads(benchmark::State& state) {
+  const accelid::MethodFactory factory(accelid::default_scenario(), {accelid::Method::kKalman, accelid::Method::kLsq});
+  accelid::MonteCarloOptions options;
+  options.runs = 8;
+  options.threads = static_cast<int>(state.range(0));
+  options.keep_curves = false;
+  for (auto _ : state) {
+    const accelid::MonteCarloResult result = accelid::run_monte_carlo(factory, options);
+    benchmark::DoNotOptimize(result.methods.front().alpha_p.sum);
+  }
+  state.SetItemsProcessed(state.iterations() * options.runs);
+  state.counters["threads"] = static_cast<double>(options.threads);
+}
+BENCHMARK(BM_MonteCarloThreads)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace

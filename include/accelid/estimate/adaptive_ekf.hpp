@@ -1,0 +1,184 @@
+// accelid/estimate/adaptive_ekf.hpp: the self-calibrating estimator (issue 7): alpha_P, alpha_C, alpha_S
+// together with w0 and xi, sample by sample, on the exact nonlinear equation (1).
+//
+// Purpose. The paper's estimators (LSQ, Kalman filter, ADALINE) need w0 and xi; an error eps in w0 biases
+// alpha_P by about |eps| A (MODEL.md 3.4), and the sin(alpha) of (1) acts as an amplitude-dependent frequency
+// error. This filter identifies w0 and xi from the signal itself, as it goes, and uses sin, not its
+// linearisation, so amplitudes of tens of degrees are handled. Only first guesses of w0 and xi are needed.
+//
+// Method (chosen on evidence, measured with the tests and the benchmark of this estimator):
+//  * An extended Kalman filter on the augmented state x = [a, a', R, w0, xi, d] (adaptive_model.hpp; d is the
+//    drift dw0/dt, so a w0 drift of several percent per record is followed without lag), with the RK4
+//    discretisation of (1) and its exact Jacobian F, and the linear measurement z = R + a + v,
+//    H = [1 0 1 0 0 0]. The measurement is linear, so the EKF's only approximation is the propagation of P
+//    through F about the estimate, which the start-up fit puts within ~1e-5 (relative, in w0) of the truth:
+//    a second-order effect. A UKF would cost 2n + 1 = 13 propagations per sample for no measurable gain
+//    (the filter already attains the Cramer-Rao bound, see below). Equations, Q from the random walks below:
+//        predict:  x- = f(x),  P- = F P F^T + Q
+//        update:   y = z - H x-,  S = H P- H^T + sigma^2,  K = P- H^T / S,  x = x- + K y,
+//                  P = (I - K H) P- (I - K H)^T + K sigma^2 K^T              (Joseph form, symmetrised)
+//  * Start-up. An EKF started from the first guesses with a broad prior is fragile: the phase error grows by
+//    2 pi eps per period while R and a are still confounded. Measured on 12 seeded default records with w0
+//    10 % off and xi 50 % off: in 4 of them it went through hundreds of gated samples and ended 7-12 of its
+//    own stds off in alpha_P. So the first `startup_periods` periods are buffered and fitted by batch
+//    nonlinear least squares (adaptive_fit.hpp: a variable-projection frequency search, then
+//    Levenberg-Marquardt on the exact model); the filter starts at the first buffered sample from that fit,
+//    its covariance inflated by `startup_inflation` (the window's information then counts 1 + 1/inflation
+//    times, not twice), and re-reads the buffer. During the start-up the estimates are Status::kWarmup with
+//    NaN values. With it, the filter's normalised errors of w0, xi and alpha_P are chi-square consistent and
+//    its alpha_P RMSE equals the Cramer-Rao bound with w0, xi unknown (tests).
+//  * sigma_DK: noise_std, or the robust std (1.4826 MAD) of the start-up fit's residuals: everything the model
+//    does not explain sample by sample, sensor noise and model error alike.
+//  * Process noise (random walks; continuous densities times dt per sample): on R (alpha_p_walk), on w0, d
+//    and xi (omega0_walk, drift_walk, xi_walk, expressed per period of the first guess so one value means the
+//    same for a 0.1 rad/s gravimeter and a 10 rad/s pendulum), and an optional white torque on a''
+//    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
+//    The defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over 40 records). A
+//    non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s), omega0_walk 5e-4,
+//    xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real pendulum with dry
+//    friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp).
+//  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
+//    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
+//    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes
+//    this innovation a 1-sigma one (covariance matching). Inflating all of P instead (a fading factor) was
+//    tried: one burst of model error on the real pendulum then threw w0 and xi anywhere. NaN/Inf input =>
+//    Status::kGap (predict only). P is symmetrised after every step; a non-positive S or a negative diagonal
+//    => Status::kNumericalFailure with the state and covariance of before the update kept.
+// Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
+// identified w0 and xi; alpha_p_std, omega0_std, xi_std from P; nis = y^2 / S.
+//
+// Real-time guarantees. step() and filter() are noexcept and allocate nothing (the start-up buffer and the
+// fit's workspace are allocated by the constructor; a test proves it with Eigen's malloc guard and a
+// counting operator new). A step costs one RK4 propagation with sensitivities (4 x substeps sin/cos pairs)
+// and ~700 flops of covariance algebra (the structure of F and H is used). The step that ends the start-up
+// also runs the batch fit and re-reads the buffer: a one-off cost of a few milliseconds (benchmark).
+//
+// Stability and observability conditions: the oscillation must be visible (amplitude >> sigma) for w0 and
+// xi to be observable; when it has decayed into the noise their variances simply stop shrinking. R is
+// separated from a after about half a period (MODEL.md 3.3: the CRB of alpha_P with w0, xi unknown is
+// 3.2" for 0.48 period, 0.086" for 1 period, 0.031" for 2 at sigma = 1", A = 1800"). The RK4 sub-step keeps
+// w0 h <= max_substep_phase (adaptive_model.hpp). Near the unstable equilibrium (s = -1) the filter is valid
+// while |a| stays well below pi.
+//
+// References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
+// equations (1), (9)-(13) and (18) (MODEL.md 1, 2.4, 2.5); A. H. Jazwinski, "Stochastic Processes and
+// Filtering Theory", Academic Press 1970, ch. 8 (extended Kalman filter); Y. Bar-Shalom, X. R. Li,
+// T. Kirubarajan, "Estimation with Applications to Tracking and Navigation", Wiley 2001, ch. 5 (Joseph form,
+// NIS and NEES consistency tests) and ch. 10 (EKF); D. Simon, "Optimal State Estimation", Wiley 2006,
+// ch. 13 (EKF, parameter estimation by state augmentation).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "accelid/estimate/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
+
+namespace accelid {
+
+class AdaptiveEkf {
+ public:
+  struct Options {
+    double noise_std = 0.0;            ///< white sensor noise sigma_DK, signal units; >= 0 (0: robust std of the start-up fit's residuals)
+    double startup_periods = 2.0;      ///< start-up fit window, periods of the first-guess w0; >= 0.5
+    double alpha_p_walk = 0.0;         ///< random walk of alpha_P, signal units / sqrt(s); >= 0 (0: constant, the paper's model)
+    double omega0_walk = 1e-5;         ///< random walk of w0: relative std of its change over one period; >= 0
+    double xi_walk = 1e-5;             ///< random walk of xi: std of its change over one period, units of w0; >= 0
+    double drift_walk = 1e-5;          ///< random walk of d: std of the change of d T / w0 (relative drift per period) over one period; >= 0
+    bool estimate_drift = true;        ///< d in the state (else held at 0: w0 follows its random walk only)
+    double amplitude_walk = 0.0;       ///< white torque on a'': std of the amplitude change it causes per period, signal units; >= 0
+    double omega0_initial_std = 0.1;   ///< relative std of the first-guess w0 (only if the start-up fit fails); > 0
+    double xi_initial_std = 0.05;      ///< std of the first-guess xi, units of w0 (only if the start-up fit fails); > 0
+    double drift_initial_std = 0.01;   ///< std of d T / w0 at the start (only if the start-up fit fails); > 0
+    double startup_inflation = 100.0;  ///< factor on the start-up fit's covariance before the buffer is re-read; >= 1
+    double outlier_gate = 5.0;         ///< innovations beyond this many sqrt(S) are outliers; > 0 (inf: no gate)
+    int max_consecutive_outliers = 20; ///< after this many rejections in a row the sample is used anyway; >= 1
+    double max_substep_phase = 0.02;   ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
+    AdaptiveFitOptions fit;            ///< the start-up fit (frequency search, LM, its own outlier refit)
+
+    /// Throws std::invalid_argument naming the field and its valid range.
+    void validate() const;
+  };
+
+  /// `first_guess`: w0 and xi only as starting points; dt, equilibrium and units are taken as they are.
+  /// Throws std::invalid_argument for invalid parameters or options.
+  explicit AdaptiveEkf(const OscillatorParameters& first_guess);
+  AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options);
+
+  /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
+  Estimate step(double alpha) noexcept;
+  /// Back to the state right after construction (start-up buffer empty).
+  void reset() noexcept;
+  /// Skips the start-up: the prior (x0, P0) (internal units, adaptive_model.hpp) holds at the time of the
+  /// next sample; `noise_std` is sigma_DK in signal units (> 0). Misuse (noise_std <= 0) is asserted.
+  void reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept;
+  /// Fits `window` (signal units, the first samples of a record) as the start-up does and resets the filter
+  /// to the fit, at the time of window[0]; the samples themselves are not filtered. Allocation-free for
+  /// window.size() <= startup_samples(). Returns the fit's status (on failure a broad prior from the
+  /// window's spread and the first guesses is used instead).
+  Status initialise_from(std::span<const double> window) noexcept;
+  /// Predict (unless the prior is already at this sample's time) and update with `alpha`. step() is this
+  /// plus the start-up and the Estimate; the smoother calls it directly.
+  Status filter(double alpha) noexcept;
+  /// The Estimate of the current state, in signal units, with `status`.
+  Estimate estimate(Status status) const noexcept;
+
+  bool started() const noexcept { return started_; }
+  /// Samples buffered before the filter starts (startup_periods periods of the first guess).
+  std::size_t startup_samples() const noexcept { return startup_buffer_.size(); }
+  const adaptive::State& state() const noexcept { return x_; }
+  const adaptive::Covariance& covariance() const noexcept { return p_; }
+  /// Of the last filter() call: the predicted state and covariance, and F of that prediction (the prior
+  /// and the identity if that call did not predict).
+  const adaptive::State& predicted_state() const noexcept { return x_predicted_; }
+  const adaptive::Covariance& predicted_covariance() const noexcept { return p_predicted_; }
+  const adaptive::Jacobian& transition() const noexcept { return transition_; }
+  /// Q per sample, internal units.
+  const adaptive::Covariance& process_noise() const noexcept { return q_; }
+  /// sigma_DK in use, signal units (NaN before the start).
+  double noise_std() const noexcept { return std::sqrt(r_) / radians_per_signal_unit_; }
+  /// NIS y^2 / S of the last update (NaN after a gap).
+  double nis() const noexcept { return nis_; }
+  /// The start-up fit (status kWarmup before it ran).
+  const AdaptiveFit& startup_fit() const noexcept { return startup_fit_; }
+  const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
+  const Options& options() const noexcept { return options_; }
+
+ private:
+  void predict() noexcept;
+  Status update(double z_radians) noexcept;
+  void reset_to_broad_prior(std::span<const double> window) noexcept;
+  // Robust sigma_DK (signal units) from the third differences of the window; NaN if none are finite.
+  double difference_noise(std::span<const double> window) noexcept;
+  // options.noise_std, or the estimate from the window, floored.
+  double noise_for(std::span<const double> window) noexcept;
+
+  OscillatorParameters first_guess_;
+  Options options_;
+  double radians_per_signal_unit_;
+  adaptive::OscillatorPropagator propagator_;
+  AdaptiveFitter fitter_;
+  adaptive::Covariance q_;
+
+  std::vector<double> startup_buffer_;
+  std::vector<double> scratch_;
+  std::size_t buffered_ = 0;
+  AdaptiveFit startup_fit_;
+
+  bool started_ = false;
+  bool at_sample_time_ = false;  // the prior already refers to the next sample (right after a reset)
+  int consecutive_outliers_ = 0;
+  double r_ = kNaN;  // sigma_DK^2, rad^2
+  double nis_ = kNaN;
+  adaptive::State x_ = adaptive::State::Constant(kNaN);
+  adaptive::Covariance p_ = adaptive::Covariance::Constant(kNaN);
+  adaptive::State x_predicted_ = adaptive::State::Constant(kNaN);
+  adaptive::Covariance p_predicted_ = adaptive::Covariance::Constant(kNaN);
+  adaptive::Jacobian transition_ = adaptive::Jacobian::Identity();
+};
+
+}  // namespace accelid

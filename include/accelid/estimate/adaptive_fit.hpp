@@ -1,0 +1,141 @@
+// accelid/estimate/adaptive_fit.hpp: batch nonlinear least squares of equation (1) over a span of samples.
+//
+// Purpose. Fits the six numbers theta = x(t_0) = [a_0, a'_0, R, w0, xi, d] (adaptive_model.hpp, internal
+// units; d, the drift of w0, only if estimate_drift, else held at 0) that make the exact nonlinear model
+// reproduce a recorded span of the angle signal:
+//     min_theta  sum_k (alpha*_k - R - a_k(theta))^2,   a_k(theta) = the RK4 solution of (1) at t_k = k dt.
+// It is used twice: (a) to start the adaptive EKF (adaptive_ekf.hpp) from the first couple of periods, so
+// first guesses 10 % off in w0 and 50 % off in xi (or worse) do not matter; (b) as the batch reference of the
+// whole record that the fixed-interval smoother (adaptive_smoother.hpp) must reproduce.
+//
+// Method.
+//  1. Frequency search (MODEL.md 3.3, variable projection). On the first `search_periods` periods of the
+//     first guess, the damped-sinusoid model alpha* = P + e^{-xi t}(C sin mu t + S cos mu t) is linear in
+//     (P, C, S); for each trial rate mu on a geometric grid [search_min_ratio, search_max_ratio] times the
+//     first-guess rate its residual is a 3-column least-squares problem (RowQr<3>); the best grid point is
+//     refined by a parabola in log(mu). Near the unstable equilibrium the basis is (sinh, cosh).
+//  2. Start values: a_0 = S, a'_0 = mu C - xi S, R = P, w0^2 = mu_lin^2 + s xi^2 with the amplitude
+//     correction of the pendulum, mu_lin = mu 2 K(k) / pi, k = sin(A/2) (K: complete elliptic integral of
+//     the first kind; the period of (1) is 4 K(k) / w0), A the fitted amplitude in the middle of the window.
+//  3. Levenberg-Marquardt on the exact nonlinear model, with the residual Jacobian from the variational
+//     equations (the cumulative product of the exact one-step Jacobians of adaptive_model.hpp), solved by
+//     QR (RowQr<5> with the damping rows sqrt(lambda) D e_i, D = running maximum of the column norms;
+//     More 1978). The span is fitted in doubling lengths (2, 4, 8, ... search windows) so that the
+//     phase extrapolated from the previous length stays well inside the basin of convergence.
+//  4. Robust refit: residuals beyond `outlier_gate` times the robust scale 1.4826 median|r| are excluded and
+//     the fit is repeated once. NaN/Inf samples are gaps and never enter.
+// Covariance: noise_std^2 (J^T J)^{-1} at the solution (the Gauss-Newton / Cramer-Rao approximation), with
+// noise_std the rms residual of the used samples (n - 5 degrees of freedom).
+//
+// Guarantees: fit() and refine() allocate nothing when the span is no longer than `capacity` (the EKF sizes
+// it to its start-up window); they never throw for bad data: failure is reported in AdaptiveFit::status.
+// Cost: (grid points) x (search samples) x 40 flops for the search, then about 300 flops per sample and
+// LM iteration.
+//
+// Conditions: the span should hold at least about one period of a visible oscillation (amplitude well above
+// the noise) or w0/xi are not identifiable: that is reported as Status::kRankDeficient.
+//
+// References: the paper (see MODEL.md 3.3 for the 5-parameter model and its Cramer-Rao bound);
+// G. H. Golub, V. Pereyra, "Separable nonlinear least squares: the variable projection method and its
+// applications", Inverse Problems 19 (2003) R1-R26; J. J. More, "The Levenberg-Marquardt algorithm:
+// implementation and theory", Lecture Notes in Mathematics 630 (1978) 105-116; H. B. Nielsen, "Damping
+// parameter in Marquardt's method", IMM-REP-1999-05 (the lambda update); for the pendulum period,
+// M. Abramowitz, I. Stegun, "Handbook of Mathematical Functions", 17.3.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/adaptive_row_qr.hpp"
+#include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
+
+namespace accelid {
+
+struct AdaptiveFitOptions {
+  double search_periods = 2.0;     ///< frequency-search window, in periods of the first guess; >= 0.5
+  double search_min_ratio = 0.4;   ///< lowest trial rate / first-guess rate; in (0, search_max_ratio)
+  double search_max_ratio = 1.6;   ///< highest trial rate / first-guess rate; > search_min_ratio
+  double search_step = 0.01;       ///< relative spacing of the trial rates; in (0, 0.1]
+  int max_iterations = 60;         ///< Levenberg-Marquardt iterations per stage; >= 1
+  double tolerance = 1e-10;        ///< stop when ||D step|| <= tolerance (||D theta|| + tolerance); in (0, 1e-3]
+  double outlier_gate = 5.0;       ///< refit without residuals beyond this many robust stds; > 1 (inf: never)
+  double max_substep_phase = 0.02; ///< RK4 sub-step bound w0 h, rad; in (0, 0.5] (adaptive_model.hpp)
+  bool estimate_drift = true;      ///< fit d = dw0/dt too (else d = 0); AdaptiveEkf sets it from its own option
+
+  /// Throws std::invalid_argument naming the field and its valid range.
+  void validate() const;
+};
+
+/// Result of a batch fit. States are in internal units (adaptive_model.hpp).
+struct AdaptiveFit {
+  adaptive::State x0 = adaptive::State::Constant(kNaN);  ///< theta: the state at the first sample of the span
+  adaptive::Covariance covariance = adaptive::Covariance::Constant(kNaN);  ///< noise_std^2 (J^T J)^{-1}; d row 0 if not fitted
+  double noise_std = kNaN;       ///< rms residual of the used samples (n - p dof, p = 5 or 6), rad
+  double robust_std = kNaN;      ///< 1.4826 median |residual| of all finite samples, rad
+  double cost = kNaN;            ///< sum of squared residuals of the used samples, rad^2
+  long used_samples = 0;         ///< finite samples inside the outlier gate
+  long rejected_samples = 0;     ///< finite samples outside it
+  int iterations = 0;            ///< Levenberg-Marquardt iterations, all stages
+  /// kOk; kWarmup (fewer than 7 finite samples); kRankDeficient (w0/xi/R not separable on this span, or the
+  /// oscillation is too weak to identify them: std(w0) >= 1 % of w0 or std(xi) >= 0.1 w0);
+  /// kNumericalFailure (the model could not be integrated, e.g. a search that diverged).
+  Status status = Status::kNumericalFailure;
+
+  bool ok() const noexcept { return status == Status::kOk; }
+};
+
+class AdaptiveFitter {
+ public:
+  /// `first_guess`: w0, xi (only as starting points), dt, equilibrium, units of the signal. `capacity`: the
+  /// longest span fitted without allocating. Throws std::invalid_argument on bad parameters or options.
+  AdaptiveFitter(const OscillatorParameters& first_guess, const AdaptiveFitOptions& options = {},
+                 std::size_t capacity = 0);
+
+  /// Full fit of `alpha` (signal units; NaN = gap): search, LM in doubling lengths, robust refit.
+  AdaptiveFit fit(std::span<const double> alpha);
+  /// LM over the whole span from `start` (internal units), then the robust refit; no search.
+  AdaptiveFit refine(std::span<const double> alpha, const adaptive::State& start);
+  /// Step 1 and 2 only: the start values from the damped-sinusoid search on the first search window.
+  /// Returns NaNs when the span holds fewer than 6 finite samples.
+  adaptive::State search(std::span<const double> alpha) const noexcept;
+
+  /// Sum of squared residuals of the model started at `x0` against `alpha` (gaps skipped), rad^2.
+  double cost(std::span<const double> alpha, const adaptive::State& x0) const noexcept;
+  /// Cramer-Rao bound of theta for `samples` consecutive samples with white noise `noise_std` (rad):
+  /// noise_std^2 (J^T J)^{-1} with J evaluated at the true `x0` (the Fisher information of the model).
+  /// `with_drift` false: d known (the 5-parameter bound of MODEL.md 3.3); its row is then 0.
+  adaptive::Covariance cramer_rao_bound(const adaptive::State& x0, long samples, double noise_std,
+                                        bool with_drift) const noexcept;
+
+  /// Number of samples in the search window (search_periods periods of the first guess, >= 6).
+  long search_samples() const noexcept { return search_samples_; }
+  const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
+  const AdaptiveFitOptions& options() const noexcept { return options_; }
+
+ private:
+  // Integrates from x0 over alpha[0, count): cost of the samples with mask 1 (all finite ones if the mask is
+  // not used), and, if qr != nullptr, the rows of the residual Jacobian. Returns +inf if the model blows up.
+  double march(std::span<const double> alpha, const adaptive::State& x0, bool use_mask,
+               RowQr<adaptive::kStateSize>* qr) const noexcept;
+  // Levenberg-Marquardt from `theta` over `alpha`; returns the iterations used (theta updated in place).
+  int levenberg_marquardt(std::span<const double> alpha, adaptive::State& theta, bool use_mask) const noexcept;
+  // Gating, the covariance and the bookkeeping of the result, given the LM solution.
+  AdaptiveFit finish(std::span<const double> alpha, adaptive::State theta, int iterations);
+  void ensure_capacity(std::size_t samples);
+  // Number of fitted parameters (leading columns): 6 with the drift, 5 without.
+  int parameters() const noexcept { return options_.estimate_drift ? adaptive::kStateSize : adaptive::kStateSize - 1; }
+
+  OscillatorParameters first_guess_;
+  AdaptiveFitOptions options_;
+  double radians_per_signal_unit_;
+  adaptive::OscillatorPropagator propagator_;
+  long search_samples_;
+  std::vector<double> residual_workspace_;
+  std::vector<std::uint8_t> mask_;
+};
+
+}  // namespace accelid

@@ -1,0 +1,384 @@
+#include "accelid/estimate/adaptive_ekf.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace accelid {
+namespace {
+
+using adaptive::kAngle;
+using adaptive::kDrift;
+using adaptive::kOffset;
+using adaptive::kOmega0;
+using adaptive::kRate;
+using adaptive::kXi;
+
+// 1 / Phi^{-1}(3/4) (median absolute deviation -> std for Gaussian data).
+constexpr double kMadToStd = 1.482602218505602;
+// Floor of sigma_DK, rad (2e-7"): keeps S away from 0 on noise-free synthetic data.
+constexpr double kMinimumNoise = 1e-12;
+// Fewer finite samples than this in the start-up window: keep warming up.
+constexpr long kMinimumStartupSamples = adaptive::kStateSize + 1;
+
+const OscillatorParameters& validated(const OscillatorParameters& p) {
+  p.validate();
+  return p;
+}
+const AdaptiveEkf::Options& validated(const AdaptiveEkf::Options& o) {
+  o.validate();
+  return o;
+}
+
+AdaptiveFitOptions fit_options_of(const AdaptiveEkf::Options& o) {
+  AdaptiveFitOptions fit = o.fit;
+  fit.estimate_drift = o.estimate_drift;
+  return fit;
+}
+
+std::size_t startup_length(const OscillatorParameters& p, double periods) {
+  const double samples = periods * 2.0 * std::numbers::pi / (p.damped_rate() * p.dt);
+  return static_cast<std::size_t>(std::max<long>(kMinimumStartupSamples, std::lround(samples)));
+}
+
+// Q per sample from the continuous random-walk densities of the options (adaptive_ekf.hpp).
+adaptive::Covariance process_noise_of(const OscillatorParameters& p, const AdaptiveEkf::Options& o,
+                                      double radians_per_signal_unit) {
+  const double dt = p.dt;
+  const double period = 2.0 * std::numbers::pi / p.omega0;
+  // "std of the change over one period" -> density (variance per second) = std^2 / period.
+  const double omega0_density = std::pow(o.omega0_walk * p.omega0, 2) / period;
+  const double xi_density = std::pow(o.xi_walk * p.omega0, 2) / period;
+  // d T / w0 changes by drift_walk per period: d by drift_walk w0 / T.
+  const double drift_density = o.estimate_drift ? std::pow(o.drift_walk * p.omega0 / period, 2) / period : 0.0;
+  const double offset_density = std::pow(o.alpha_p_walk * radians_per_signal_unit, 2);
+  // A white torque of density q on a'' changes a' by sqrt(q T) over a period, i.e. the amplitude by
+  // sqrt(q T) / w0: q = (amplitude change * w0)^2 / T.
+  const double torque_density = std::pow(o.amplitude_walk * radians_per_signal_unit * p.omega0, 2) / period;
+  adaptive::Covariance q = adaptive::Covariance::Zero();
+  // Integrated white noise over dt (Bar-Shalom et al. 6.2.2): [[dt^3/3, dt^2/2], [dt^2/2, dt]] q.
+  q(kAngle, kAngle) = torque_density * dt * dt * dt / 3.0;
+  q(kAngle, kRate) = q(kRate, kAngle) = torque_density * dt * dt / 2.0;
+  q(kRate, kRate) = torque_density * dt;
+  q(kOffset, kOffset) = offset_density * dt;
+  // w0: its own walk plus the integrated walk of d.
+  q(kOmega0, kOmega0) = omega0_density * dt + drift_density * dt * dt * dt / 3.0;
+  q(kOmega0, kDrift) = q(kDrift, kOmega0) = drift_density * dt * dt / 2.0;
+  q(kDrift, kDrift) = drift_density * dt;
+  q(kXi, kXi) = xi_density * dt;
+  return q;
+}
+
+constexpr int kN = adaptive::kStateSize;
+
+// Column-major element (i, j) of a kN x kN matrix's storage. The two covariance kernels below work on the
+// raw storage: they are most of the filter's per-sample work, and Eigen's element access is a chain of
+// function calls in unoptimised (Debug, sanitizer) builds, where the tests run.
+constexpr int at(int i, int j) { return i + kN * j; }
+
+// P- = F P F^T + Q (symmetrised) through the structure of F (adaptive_model.hpp): only the rows of a and a'
+// (the RK4 sensitivities) and of w0 (w0 + d dt) differ from the identity's. M = F P, then M F^T: 150
+// instead of 432 multiplications.
+void predict_covariance(const adaptive::Jacobian& transition, const adaptive::Covariance& covariance,
+                        const adaptive::Covariance& process_noise, adaptive::Covariance& predicted) noexcept {
+  const double* f = transition.data();
+  const double* p = covariance.data();
+  const double f_drift = f[at(kOmega0, kDrift)];
+  double m[kN * kN];
+  for (int j = 0; j < kN; ++j) {
+    for (int i = 0; i < kN; ++i) m[at(i, j)] = p[at(i, j)];
+    for (int i = 0; i < 2; ++i) {
+      double sum = 0.0;
+      for (int k = 0; k < kN; ++k) sum += f[at(i, k)] * p[at(k, j)];
+      m[at(i, j)] = sum;
+    }
+    m[at(kOmega0, j)] += f_drift * p[at(kDrift, j)];
+  }
+  double* out = predicted.data();
+  for (int i = 0; i < kN; ++i) {
+    for (int j = 0; j < kN; ++j) out[at(i, j)] = m[at(i, j)];
+    for (int j = 0; j < 2; ++j) {
+      double sum = 0.0;
+      for (int k = 0; k < kN; ++k) sum += m[at(i, k)] * f[at(j, k)];
+      out[at(i, j)] = sum;
+    }
+    out[at(i, kOmega0)] += f_drift * m[at(i, kDrift)];
+  }
+  const double* q = process_noise.data();
+  for (int j = 0; j < kN; ++j) {
+    for (int i = 0; i <= j; ++i) {
+      const double value = 0.5 * (out[at(i, j)] + out[at(j, i)]) + q[at(i, j)];
+      out[at(i, j)] = value;
+      out[at(j, i)] = value;
+    }
+  }
+}
+
+// P <- (I - K H) P (I - K H)^T + K r K^T (symmetrised) for H = e_a^T + e_R^T (z = a + R), the two products
+// evaluated through the structure of H: A = (I - K H) P = P - K (H P), then A (I - K H)^T = A - (A H^T) K^T.
+// This is the Joseph form itself (not its algebraic shortcut P - K S K^T): insensitive to first order to
+// errors in K, and positive semi-definite by construction.
+void joseph_update(const adaptive::State& gain, double r, adaptive::Covariance& covariance) noexcept {
+  double* p = covariance.data();
+  const double* k = gain.data();
+  double left[kN * kN];
+  for (int j = 0; j < kN; ++j) {
+    const double hp = p[at(kAngle, j)] + p[at(kOffset, j)];  // (H P)_j
+    for (int i = 0; i < kN; ++i) left[at(i, j)] = p[at(i, j)] - k[i] * hp;
+  }
+  for (int i = 0; i < kN; ++i) {
+    const double left_ht = left[at(i, kAngle)] + left[at(i, kOffset)];  // (A H^T)_i
+    for (int j = 0; j < kN; ++j) p[at(i, j)] = left[at(i, j)] - left_ht * k[j] + r * k[i] * k[j];
+  }
+  for (int j = 0; j < kN; ++j) {
+    for (int i = 0; i < j; ++i) {
+      const double value = 0.5 * (p[at(i, j)] + p[at(j, i)]);
+      p[at(i, j)] = value;
+      p[at(j, i)] = value;
+    }
+  }
+}
+
+}  // namespace
+
+void AdaptiveEkf::Options::validate() const {
+  require_parameter(std::isfinite(noise_std) && noise_std >= 0.0, "noise_std", noise_std, "must be >= 0 (0: estimated)");
+  require_parameter(startup_periods >= 0.5 && std::isfinite(startup_periods), "startup_periods", startup_periods,
+                    "must be >= 0.5 periods");
+  require_parameter(std::isfinite(alpha_p_walk) && alpha_p_walk >= 0.0, "alpha_p_walk", alpha_p_walk, "must be >= 0");
+  require_parameter(std::isfinite(omega0_walk) && omega0_walk >= 0.0, "omega0_walk", omega0_walk, "must be >= 0");
+  require_parameter(std::isfinite(xi_walk) && xi_walk >= 0.0, "xi_walk", xi_walk, "must be >= 0");
+  require_parameter(std::isfinite(drift_walk) && drift_walk >= 0.0, "drift_walk", drift_walk, "must be >= 0");
+  require_parameter(std::isfinite(drift_initial_std) && drift_initial_std > 0.0, "drift_initial_std",
+                    drift_initial_std, "must be > 0");
+  require_parameter(std::isfinite(amplitude_walk) && amplitude_walk >= 0.0, "amplitude_walk", amplitude_walk,
+                    "must be >= 0");
+  require_parameter(std::isfinite(omega0_initial_std) && omega0_initial_std > 0.0, "omega0_initial_std",
+                    omega0_initial_std, "must be > 0");
+  require_parameter(std::isfinite(xi_initial_std) && xi_initial_std > 0.0, "xi_initial_std", xi_initial_std,
+                    "must be > 0");
+  require_parameter(std::isfinite(startup_inflation) && startup_inflation >= 1.0, "startup_inflation",
+                    startup_inflation, "must be >= 1");
+  require_parameter(outlier_gate > 0.0, "outlier_gate", outlier_gate, "must be > 0 (inf: no gate)");
+  require_parameter(max_consecutive_outliers >= 1, "max_consecutive_outliers", max_consecutive_outliers,
+                    "must be >= 1");
+  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase", max_substep_phase,
+                    "must be in (0, 0.5] rad");
+  fit.validate();
+}
+
+AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}
+
+AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options)
+    : first_guess_(validated(first_guess)),
+      options_(validated(options)),
+      radians_per_signal_unit_(radians_per_unit(first_guess.units)),
+      // Sub-steps sized for the fastest w0 the start-up search may find.
+      propagator_(first_guess.equilibrium, first_guess.dt,
+                  adaptive::substeps_for(first_guess.omega0 * std::max(1.0, options.fit.search_max_ratio),
+                                         first_guess.dt, options.max_substep_phase)),
+      fitter_(first_guess, fit_options_of(options), startup_length(first_guess, options.startup_periods)),
+      q_(process_noise_of(first_guess, options, radians_per_signal_unit_)),
+      startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
+      scratch_(startup_buffer_.size(), 0.0) {
+  reset();
+}
+
+void AdaptiveEkf::reset() noexcept {
+  buffered_ = 0;
+  started_ = false;
+  at_sample_time_ = false;
+  consecutive_outliers_ = 0;
+  r_ = kNaN;
+  nis_ = kNaN;
+  startup_fit_ = AdaptiveFit{};
+  startup_fit_.status = Status::kWarmup;
+  x_.setConstant(kNaN);
+  p_.setConstant(kNaN);
+  x_predicted_.setConstant(kNaN);
+  p_predicted_.setConstant(kNaN);
+  transition_.setIdentity();
+}
+
+void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept {
+  assert(noise_std > 0.0 && "AdaptiveEkf::reset: noise_std must be > 0");
+  x_ = x0;
+  p_ = 0.5 * (p0 + p0.transpose());
+  const double sigma = std::max(noise_std * radians_per_signal_unit_, kMinimumNoise);
+  r_ = sigma * sigma;
+  started_ = true;
+  at_sample_time_ = true;
+  consecutive_outliers_ = 0;
+  nis_ = kNaN;
+  x_predicted_ = x_;
+  p_predicted_ = p_;
+  transition_.setIdentity();
+}
+
+double AdaptiveEkf::difference_noise(std::span<const double> window) noexcept {
+  // The third difference alpha_{k+2} - 3 alpha_{k+1} + 3 alpha_k - alpha_{k-1} holds (w0 dt)^3 A of the
+  // oscillation (2e-6 A at 60 samples per period) and sqrt(20) sigma of white noise (1 + 9 + 9 + 1). Unlike
+  // the fit's residual it is blind to model errors of the start-up window (a drifting w0, a harmonic
+  // disturbance), and its median is blind to outliers. Coloured noise slower than a few samples is
+  // differenced away: it is not white measurement noise and the filter should not treat it as such.
+  std::size_t count = 0;
+  for (std::size_t k = 1; k + 2 < window.size(); ++k) {
+    const double d = window[k + 2] - 3.0 * window[k + 1] + 3.0 * window[k] - window[k - 1];
+    if (std::isfinite(d)) scratch_[count++] = std::abs(d);
+  }
+  if (count == 0) return kNaN;
+  const auto middle = scratch_.begin() + static_cast<std::ptrdiff_t>(count / 2);
+  std::nth_element(scratch_.begin(), middle, scratch_.begin() + static_cast<std::ptrdiff_t>(count));
+  return kMadToStd * *middle / std::sqrt(20.0);
+}
+
+void AdaptiveEkf::reset_to_broad_prior(std::span<const double> window) noexcept {
+  // Offset: the window mean; amplitude scale: the largest excursion from it. Everything else broad.
+  double sum = 0.0;
+  long count = 0;
+  for (const double v : window) {
+    if (std::isfinite(v)) {
+      sum += v * radians_per_signal_unit_;
+      ++count;
+    }
+  }
+  const double offset = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  double amplitude = 0.0;
+  for (const double v : window) {
+    if (std::isfinite(v)) amplitude = std::max(amplitude, std::abs(v * radians_per_signal_unit_ - offset));
+  }
+  amplitude = std::max(amplitude, kMinimumNoise);
+  const double omega0 = first_guess_.omega0;
+  adaptive::State x0;
+  x0(kAngle) = window.empty() || !std::isfinite(window[0]) ? 0.0 : window[0] * radians_per_signal_unit_ - offset;
+  x0(kRate) = 0.0;
+  x0(kOffset) = offset;
+  x0(kOmega0) = omega0;
+  x0(kXi) = first_guess_.xi;
+  x0(kDrift) = 0.0;
+  const double period = 2.0 * std::numbers::pi / omega0;
+  adaptive::State variances;
+  variances << amplitude * amplitude, std::pow(omega0 * amplitude, 2), amplitude * amplitude,
+      std::pow(options_.omega0_initial_std * omega0, 2), std::pow(options_.xi_initial_std * omega0, 2),
+      options_.estimate_drift ? std::pow(options_.drift_initial_std * omega0 / period, 2) : 0.0;
+  reset(x0, variances.asDiagonal(), noise_for(window));
+}
+
+double AdaptiveEkf::noise_for(std::span<const double> window) noexcept {
+  if (options_.noise_std > 0.0) return options_.noise_std;
+  // Preferred: the robust scale of the start-up fit's residuals: what the model does not explain at the
+  // sample level, sensor noise and model error alike (friction that is not viscous, a harmonic disturbance),
+  // which is what the filter must expect of an innovation. Without a fit: the white noise alone.
+  const double sigma = startup_fit_.ok() && startup_fit_.robust_std > 0.0
+                           ? startup_fit_.robust_std / radians_per_signal_unit_
+                           : difference_noise(window);
+  const double floor = kMinimumNoise / radians_per_signal_unit_;
+  return std::isfinite(sigma) ? std::max(sigma, floor) : floor;
+}
+
+Status AdaptiveEkf::initialise_from(std::span<const double> window) noexcept {
+  startup_fit_ = fitter_.fit(window);
+  if (startup_fit_.ok()) {
+    reset(startup_fit_.x0, options_.startup_inflation * startup_fit_.covariance, noise_for(window));
+  } else {
+    reset_to_broad_prior(window);
+  }
+  return startup_fit_.status;
+}
+
+void AdaptiveEkf::predict() noexcept {
+  // x- = f(x)
+  x_predicted_ = propagator_.propagate(x_, transition_);
+  // P- = F P F^T + Q
+  predict_covariance(transition_, p_, q_, p_predicted_);
+  x_ = x_predicted_;
+  p_ = p_predicted_;
+}
+
+Status AdaptiveEkf::update(double z) noexcept {
+  if (!std::isfinite(z)) {
+    nis_ = kNaN;
+    return Status::kGap;
+  }
+  // y = z - H x-, with H = [1 0 1 0 0]: P- H^T is the sum of the a and R columns.
+  const double innovation = z - (x_(kAngle) + x_(kOffset));
+  adaptive::State p_ht = p_.col(kAngle) + p_.col(kOffset);
+  double s = p_ht(kAngle) + p_ht(kOffset) + r_;
+  if (!(std::isfinite(s) && s > 0.0) || !std::isfinite(innovation)) return Status::kNumericalFailure;
+  nis_ = innovation * innovation / s;
+  if (nis_ > options_.outlier_gate * options_.outlier_gate) {
+    if (consecutive_outliers_ < options_.max_consecutive_outliers) {
+      ++consecutive_outliers_;
+      return Status::kOutlier;
+    }
+    // A run of rejections means the model, not the data, is off: the oscillation has been lost (phase or
+    // amplitude; a level shift of R shows up the same way and is sorted out by the next half period).
+    // Re-acquire it: covariance matching on this innovation, E[y^2] = S + delta, adds delta = y^2 - S to the
+    // variance of a (and w0^2 delta to that of a', the same amplitude), the states the measurement sees.
+    // The parameters are left alone: inflating them too (a fading factor on all of P) lets one burst of
+    // model error throw w0 and xi anywhere.
+    const double excess = innovation * innovation - s;
+    p_(kAngle, kAngle) += excess;
+    p_(kRate, kRate) += x_(kOmega0) * x_(kOmega0) * excess;
+    p_ht = p_.col(kAngle) + p_.col(kOffset);
+    s = p_ht(kAngle) + p_ht(kOffset) + r_;
+  }
+  consecutive_outliers_ = 0;
+  const adaptive::State x_before = x_;
+  const adaptive::Covariance p_before = p_;
+  // K = P- H^T / S,  x = x- + K y
+  const adaptive::State gain = p_ht / s;
+  x_ += gain * innovation;
+  // P = (I - K H) P- (I - K H)^T + K sigma^2 K^T (Joseph form)
+  joseph_update(gain, r_, p_);
+  if (!p_.allFinite() || !x_.allFinite() || (p_.diagonal().array() < 0.0).any()) {
+    x_ = x_before;
+    p_ = p_before;
+    return Status::kNumericalFailure;
+  }
+  return Status::kOk;
+}
+
+Status AdaptiveEkf::filter(double alpha) noexcept {
+  assert(started_ && "AdaptiveEkf::filter before the start-up (call step, reset(x0, P0, sigma) or initialise_from)");
+  if (at_sample_time_) {
+    at_sample_time_ = false;
+    x_predicted_ = x_;
+    p_predicted_ = p_;
+    transition_.setIdentity();
+  } else {
+    predict();
+  }
+  return update(alpha * radians_per_signal_unit_);
+}
+
+Estimate AdaptiveEkf::estimate(Status status) const noexcept {
+  if (!started_) {
+    Estimate warmup;
+    warmup.status = Status::kWarmup;
+    return warmup;
+  }
+  Estimate e = adaptive::to_estimate(x_, p_, first_guess_.equilibrium, radians_per_signal_unit_, status);
+  e.nis = nis_;
+  return e;
+}
+
+Estimate AdaptiveEkf::step(double alpha) noexcept {
+  if (started_) return estimate(filter(alpha));
+  startup_buffer_[buffered_++] = alpha;
+  if (buffered_ < startup_buffer_.size()) return estimate(Status::kWarmup);
+  const std::span<const double> window(startup_buffer_);
+  if (initialise_from(window) == Status::kWarmup) {
+    // Too few finite samples to fit anything: start the window again.
+    started_ = false;
+    buffered_ = 0;
+    return estimate(Status::kWarmup);
+  }
+  Status status = Status::kOk;
+  for (const double value : window) status = filter(value);
+  buffered_ = 0;
+  return estimate(status);
+}
+
+}  // namespace accelid

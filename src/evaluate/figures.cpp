@@ -1,0 +1,332 @@
+#include "accelid/evaluate/figures.hpp"
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "accelid/evaluate/report.hpp"
+#include "accelid/io/csv_writer.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr const char* kFigureNames[] = {"signal", "error", "rmse"};
+
+/// Quotes `text` for /bin/sh: '...' with every ' written as '\''.
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+/// A gnuplot single-quoted string ('' is a literal quote inside).
+std::string gp_string(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string gp_column(const std::string& name) { return "(column(\"" + name + "\"))"; }
+
+/// One colour per method, the same in every figure.
+std::string method_colour(Method m) {
+  switch (m) {
+    case Method::kKalman: return "lc rgb '#1f77b4'";
+    case Method::kLsq: return "lc rgb '#d62728'";
+    case Method::kAdaline: return "lc rgb '#2ca02c'";
+    case Method::kAdaptive: return "lc rgb '#ff7f0e'";
+  }
+  return "";
+}
+
+/// Time curves are thinned to about kCurvePoints points per line: a figure 1000 pixels wide shows no more,
+/// and gnuplot's time and the SVG size grow with every point. The CSV keeps every sample.
+constexpr std::size_t kCurvePoints = 2000;
+
+std::string every(const MonteCarloResult& r) {
+  const std::size_t stride = std::max<std::size_t>(1, (r.t.size() + kCurvePoints - 1) / kCurvePoints);
+  return stride == 1 ? std::string() : " every " + std::to_string(stride);
+}
+
+struct Terminal {
+  std::string extension;
+  std::string command;  // gnuplot commands selecting the terminal
+};
+
+std::vector<Terminal> terminals(const FigureOptions& o, double height_factor) {
+  const std::string size =
+      std::to_string(o.width) + "," + std::to_string(static_cast<int>(std::lround(o.height * height_factor)));
+  std::vector<Terminal> out;
+  if (o.png) {
+    // pngcairo draws anti-aliased lines; the libgd `png` terminal is the fallback of minimal gnuplot builds.
+    out.push_back({"png", "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n  set terminal pngcairo noenhanced size " +
+                              size + " font ',10'\n} else {\n  set terminal png noenhanced size " + size + "\n}\n"});
+  }
+  if (o.svg) out.push_back({"svg", "set terminal svg noenhanced size " + size + " font 'sans,10' background '#ffffff'\n"});
+  return out;
+}
+
+const char* kPreamble =
+    "reset\n"
+    "set datafile separator comma\n"
+    "set datafile columnheaders\n"
+    "set grid\n"
+    "set key top right opaque box\n";
+
+std::string unit(const MonteCarloResult& r) { return std::string(angle_unit_label(r.scenario.units)); }
+
+/// y range [lo, hi] of run 0's estimates (and the truth) in the second half of the span, padded.
+std::string estimate_range(const MonteCarloResult& r) {
+  double lo = INFINITY, hi = -INFINITY;
+  const double middle = 0.5 * (r.span_begin + r.span_end);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    if (r.t[i] < middle || r.t[i] > r.span_end) continue;
+    const auto take = [&](double v) {
+      if (!std::isfinite(v)) return;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    };
+    take(r.run0_alpha_p_true[i]);
+    for (const auto& m : r.methods) take(m.run0_alpha_p[i]);
+  }
+  if (!(lo <= hi)) return "set yrange [*:*]\n";
+  const double crlb = std::isfinite(r.crlb.known) ? r.crlb.known : 0.0;
+  const double pad = std::max({0.25 * (hi - lo), 3.0 * crlb, 1e-9 * std::max(std::abs(lo), 1.0)});
+  return "set yrange [" + format_number(lo - pad) + ":" + format_number(hi + pad) + "]\n";
+}
+
+/// Symmetric error range: the CRLB band and the largest method RMSE must both be visible.
+std::string error_range(const MonteCarloResult& r) {
+  double y = std::isfinite(r.crlb.known) ? 4.0 * r.crlb.known : 0.0;
+  for (const auto& m : r.methods) {
+    if (std::isfinite(m.alpha_p.rmse())) y = std::max(y, 3.0 * m.alpha_p.rmse());
+  }
+  if (!(y > 0.0)) return "set yrange [*:*]\n";
+  return "set yrange [" + format_number(-y) + ":" + format_number(y) + "]\n";
+}
+
+std::string signal_plot(const MonteCarloResult& r, const std::string& data, const std::string& title) {
+  const std::string u = unit(r);
+  std::ostringstream s;
+  s << "set multiplot layout 2,1 title " << gp_string(title) << "\n";
+  const std::string e = every(r);
+  s << "set xlabel 'time (s)'\nset ylabel " << gp_string("angle (" + u + ")") << "\n";
+  s << "plot " << data << e << " using " << gp_column("t") << ":" << gp_column("alpha")
+    << " with lines lw 1 lc rgb '#a0a0a0' title 'measured alpha* (run 0)', \\\n     ''" << e << " using " << gp_column("t")
+    << ":" << gp_column("alpha_p_true") << " with lines lw 2 lc rgb '#000000' title 'true alpha_P'\n";
+  s << "set xlabel 'time (s)'\nset ylabel " << gp_string("alpha_P (" + u + ")") << "\n" << estimate_range(r);
+  s << "plot ";
+  for (const auto& m : r.methods) {
+    const std::string n(to_string(m.method));
+    s << data << e << " using " << gp_column("t") << ":" << gp_column(n + "_alpha_p") << " with lines lw 1.5 "
+      << method_colour(m.method) << " title " << gp_string(n) << ", \\\n     ";
+  }
+  s << "''" << e << " using " << gp_column("t") << ":" << gp_column("alpha_p_true")
+    << " with lines lw 2 dt 2 lc rgb '#000000' title 'truth'\n";
+  s << "unset multiplot\n";
+  return s.str();
+}
+
+std::string error_plot(const MonteCarloResult& r, const std::string& data, const std::string& title) {
+  const std::string u = unit(r);
+  std::ostringstream s;
+  s << "set title " << gp_string(title) << "\nset xlabel 'time (s)'\nset ylabel "
+    << gp_string("alpha_P error, run 0 (" + u + ")") << "\n" << error_range(r);
+  s << "plot ";
+  std::string source = data + every(r);
+  if (std::isfinite(r.crlb.known)) {
+    const std::string c = format_number(r.crlb.known);
+    s << source << " using " << gp_column("t") << ":(-" << c << "):(" << c
+      << ") with filledcurves fc rgb '#c8d8f0' fs solid 0.7 noborder title "
+      << gp_string("+-CRLB (w0, xi known) = " + format_metric(r.crlb.known) + " " + u) << ", \\\n     ";
+    source = "''" + every(r);
+  }
+  for (std::size_t k = 0; k < r.methods.size(); ++k) {
+    const std::string n(to_string(r.methods[k].method));
+    s << source << " using " << gp_column("t") << ":" << gp_column(n + "_error") << " with lines lw 1.2 "
+      << method_colour(r.methods[k].method) << " title " << gp_string(n)
+      << (k + 1 < r.methods.size() ? ", \\\n     " : "\n");
+    source = "''" + every(r);
+  }
+  return s.str();
+}
+
+std::string bound_lines(const CramerRaoBounds& c, const std::string& u) {
+  std::string out;
+  if (std::isfinite(c.known) && c.known > 0.0) {
+    out += ", \\\n     " + format_number(c.known) + " with lines dt 2 lw 1.5 lc rgb '#000000' title " +
+           gp_string("CRLB, w0 and xi known (" + format_metric(c.known) + " " + u + ")");
+  }
+  if (std::isfinite(c.unknown) && c.unknown > 0.0) {
+    out += ", \\\n     " + format_number(c.unknown) + " with lines dt 3 lw 1.5 lc rgb '#606060' title " +
+           gp_string("CRLB, w0 and xi unknown (" + format_metric(c.unknown) + " " + u + ")");
+  }
+  return out;
+}
+
+std::string rmse_plot(const MonteCarloResult& r, const std::string& data, const std::string& title) {
+  const std::string u = unit(r);
+  std::ostringstream s;
+  s << "set title " << gp_string(title) << "\nset xlabel 'time (s)'\nset ylabel "
+    << gp_string("alpha_P RMSE over " + std::to_string(r.options.runs) + " runs (" + u + ")")
+    << "\nset logscale y\nset format y '%g'\n";
+  s << "plot ";
+  std::string source = data + every(r);
+  for (std::size_t k = 0; k < r.methods.size(); ++k) {
+    const std::string n(to_string(r.methods[k].method));
+    s << (k == 0 ? "" : ", \\\n     ") << source << " using " << gp_column("t") << ":" << gp_column(n + "_rmse")
+      << " with lines lw 1.5 " << method_colour(r.methods[k].method) << " title " << gp_string(n);
+    source = "''" + every(r);
+  }
+  s << bound_lines(r.crlb, u) << "\n";
+  return s.str();
+}
+
+/// Writes each figure for each terminal: reset, preamble, terminal, output, plot.
+std::string assemble(const FigureOptions& o, const std::vector<std::pair<std::string, std::string>>& figures,
+                     const std::vector<double>& height_factors) {
+  std::ostringstream script;
+  script << "# Generated by accelid " << ACCELID_VERSION << "; run `gnuplot <this file>` in its directory.\n";
+  for (std::size_t k = 0; k < figures.size(); ++k) {
+    for (const auto& terminal : terminals(o, height_factors[k])) {
+      script << kPreamble << terminal.command << "set output " << gp_string(figures[k].first + "." + terminal.extension)
+             << "\n" << figures[k].second << "set output\n\n";
+    }
+  }
+  return script.str();
+}
+
+std::vector<std::string> expected_files(const FigureOptions& o, const std::vector<std::string>& stems) {
+  std::vector<std::string> out;
+  for (const auto& stem : stems) {
+    if (o.png) out.push_back(stem + ".png");
+    if (o.svg) out.push_back(stem + ".svg");
+  }
+  return out;
+}
+
+/// Runs gnuplot on `script` in `directory`, and lists which of `files` exist afterwards.
+void render(const std::filesystem::path& directory, const std::string& script, const std::string& log,
+            const std::vector<std::string>& files, const FigureOptions& o, FigureResult& result) {
+  if (!program_available(o.gnuplot)) {
+    result.message = "gnuplot ('" + o.gnuplot + "') was not found, so no figures were drawn; the data and the " +
+                     "script are in " + directory.string() + " (install gnuplot-nox, then run `gnuplot " + script +
+                     "` there)";
+    return;
+  }
+  const std::string command = "cd " + shell_quote(directory.string()) + " && " + shell_quote(o.gnuplot) + " " +
+                              shell_quote(script) + " >" + shell_quote(log) + " 2>&1";
+  const int status = std::system(command.c_str());
+  const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  for (const auto& f : files) {
+    std::error_code ec;
+    if (std::filesystem::file_size(directory / f, ec) > 0 && !ec) result.figures.push_back(f);
+  }
+  result.rendered = ok && result.figures.size() == files.size();
+  if (!result.rendered) {
+    result.message = "gnuplot failed on " + (directory / script).string() + " (see " + (directory / log).string() +
+                     "); the data are still written";
+  }
+}
+
+/// Keeps file-name prefixes to [A-Za-z0-9._-], so a scenario file path cannot escape the directory.
+std::string safe_prefix(const std::string& prefix) {
+  std::string out = prefix;
+  for (char& c : out) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '_' || c == '-';
+    if (!ok) c = '_';
+  }
+  return out;
+}
+
+}  // namespace
+
+void FigureOptions::validate() const {
+  if (gnuplot.empty()) throw std::invalid_argument("gnuplot = '' is out of range: must name a program");
+  require_parameter(width >= 200 && width <= 10000, "width", width, "must be in [200, 10000] pixels");
+  require_parameter(height >= 150 && height <= 10000, "height", height, "must be in [150, 10000] pixels");
+}
+
+bool program_available(const std::string& program) {
+  const std::string command = "command -v " + shell_quote(program) + " >/dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  return status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+std::string evaluation_gnuplot_script(const MonteCarloResult& r, const std::string& curves_csv,
+                                      const std::string& prefix, const FigureOptions& o) {
+  const std::string data = gp_string(curves_csv);
+  const std::string where = "scenario " + r.scenario.name + ", " + std::to_string(r.options.runs) + " runs, seed " +
+                            std::to_string(r.options.base_seed);
+  return assemble(o,
+                  {{prefix + "signal", signal_plot(r, data, "Signal and alpha_P estimates (run 0; " + where + ")")},
+                   {prefix + "error", error_plot(r, data, "alpha_P error of run 0 (" + where + ")")},
+                   {prefix + "rmse", rmse_plot(r, data, "alpha_P RMSE against time (" + where + ")")}},
+                  {1.4, 1.0, 1.0});
+}
+
+std::string sweep_gnuplot_script(const SweepResult& sweep, const std::string& sweep_csv, const std::string& prefix,
+                                 const FigureOptions& o) {
+  const std::string u =
+      sweep.points.empty() ? "arcsec" : std::string(angle_unit_label(sweep.points.front().result.scenario.units));
+  std::ostringstream s;
+  s << "set title " << gp_string("alpha_P RMSE against " + sweep.spec.key) << "\nset xlabel "
+    << gp_string(sweep_axis_label(sweep.spec.key)) << "\nset ylabel " << gp_string("alpha_P RMSE (" + u + ")")
+    << "\nset logscale y\nset format y '%g'\nset key outside right\n";
+  s << "plot " << gp_string(sweep_csv) << " using " << gp_column("axis") << ":" << gp_column("crlb_known")
+    << " with lines dt 2 lw 1.5 lc rgb '#000000' title 'CRLB, w0 and xi known'";
+  if (!sweep.points.empty()) {
+    for (const auto& m : sweep.points.front().result.methods) {
+      const std::string n(to_string(m.method));
+      s << ", \\\n     '' using " << gp_column("axis") << ":" << gp_column(n + "_rmse")
+        << " with linespoints lw 1.5 pt 7 ps 0.8 " << method_colour(m.method) << " title " << gp_string(n);
+    }
+  }
+  s << "\n";
+  return assemble(o, {{prefix + "sweep", s.str()}}, {1.0});
+}
+
+FigureResult write_evaluation_figures(const std::filesystem::path& directory, const std::string& prefix,
+                                      const MonteCarloResult& result, const FigureOptions& options) {
+  options.validate();
+  if (result.t.empty()) throw std::invalid_argument("figures: the result has no curves (keep_curves = false)");
+  std::filesystem::create_directories(directory);
+  const std::string p = safe_prefix(prefix);
+  FigureResult out;
+  const std::string csv = p + "curves.csv", script = p + "figures.gp";
+  write_curves_csv(directory / csv, result);
+  write_text_file(directory / script, evaluation_gnuplot_script(result, csv, p, options));
+  out.data_files = {csv, script};
+  std::vector<std::string> stems;
+  for (const char* name : kFigureNames) stems.push_back(p + name);
+  render(directory, script, p + "gnuplot.log", expected_files(options, stems), options, out);
+  return out;
+}
+
+FigureResult write_sweep_figures(const std::filesystem::path& directory, const std::string& prefix,
+                                 const SweepResult& sweep, const FigureOptions& options) {
+  options.validate();
+  std::filesystem::create_directories(directory);
+  const std::string p = safe_prefix(prefix);
+  FigureResult out;
+  const std::string csv = p + "sweep.csv", script = p + "sweep.gp";
+  write_sweep_csv(directory / csv, sweep);
+  write_text_file(directory / script, sweep_gnuplot_script(sweep, csv, p, options));
+  out.data_files = {csv, script};
+  render(directory, script, p + "sweep_gnuplot.log", expected_files(options, {p + "sweep"}), options, out);
+  return out;
+}
+
+}  // namespace accelid

@@ -1,0 +1,200 @@
+#include "accelid/evaluate/methods.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/sliding_lsq.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr Method kEveryMethod[] = {Method::kKalman, Method::kLsq, Method::kAdaline, Method::kAdaptive};
+
+std::string available_names() {
+  std::string names;
+  for (const Method m : all_methods()) names += (names.empty() ? "" : ", ") + std::string(to_string(m));
+  return names;
+}
+
+/// K for `periods` periods of `p`: damped periods near the stable equilibrium, 2 pi / w0 near the unstable one.
+int window_for(const OscillatorParameters& p, double periods) {
+  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods, "must be > 0 periods");
+  if (p.equilibrium == Equilibrium::kStable) return lsq_window_from_periods(p, periods);
+  const double samples = std::round(periods * 2.0 * std::numbers::pi / (p.omega0 * p.dt));
+  require_parameter(samples >= 3.0, "window_periods", periods, "must give a window of >= 3 samples");
+  return static_cast<int>(samples);
+}
+
+}  // namespace
+
+std::string_view to_string(Method method) noexcept {
+  switch (method) {
+    case Method::kKalman: return "kalman";
+    case Method::kLsq: return "lsq";
+    case Method::kAdaline: return "adaline";
+    case Method::kAdaptive: return "adaptive";
+  }
+  return "unknown";
+}
+
+bool method_available(Method method) noexcept {
+  switch (method) {
+    case Method::kKalman:
+    case Method::kLsq:
+    case Method::kAdaline:
+    case Method::kAdaptive: return true;
+  }
+  return false;
+}
+
+const std::vector<Method>& all_methods() {
+  static const std::vector<Method> methods = [] {
+    std::vector<Method> out;
+    for (const Method m : kEveryMethod) {
+      if (method_available(m)) out.push_back(m);
+    }
+    return out;
+  }();
+  return methods;
+}
+
+Method parse_method(std::string_view text, std::string_view what) {
+  for (const Method m : kEveryMethod) {
+    if (text != to_string(m)) continue;
+    if (!method_available(m)) {
+      throw std::invalid_argument(std::string(what) + ": method '" + std::string(text) +
+                                  "' is not implemented yet; available: " + available_names());
+    }
+    return m;
+  }
+  throw std::invalid_argument(std::string(what) + ": unknown method '" + std::string(text) +
+                              "'; available: " + available_names() + " (or all)");
+}
+
+std::vector<Method> parse_method_list(std::string_view text, std::string_view what) {
+  if (text == "all") return all_methods();
+  std::vector<Method> methods;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string_view name = text.substr(begin, comma - begin);
+    if (name.empty()) {
+      throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                                  "': empty method name; use a comma-separated list of " + available_names());
+    }
+    const Method m = parse_method(name, what);
+    if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+    begin = comma + 1;
+  }
+  return methods;
+}
+
+double arcsec_to_units(double arcsec, AngleUnit units) noexcept {
+  return arcsec * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(units);
+}
+
+void MethodOptions::validate() const {
+  require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
+                    "must be > 0 periods");
+  require_parameter(std::isfinite(kalman_q_r) && kalman_q_r >= 0.0, "kalman_q_r", kalman_q_r,
+                    "must be >= 0 (signal units^2 per step)");
+  require_parameter(adaline_records >= 1, "adaline_records", static_cast<double>(adaline_records), "must be >= 1");
+  require_parameter(adaline_stride >= 1, "adaline_stride", static_cast<double>(adaline_stride),
+                    "must be >= 1 sample");
+  require_parameter(adaline_epochs >= 1, "adaline_epochs", adaline_epochs, "must be >= 1");
+  require_parameter(std::isfinite(adaline_gamma) && adaline_gamma > 0.0 && adaline_gamma < 1.0, "adaline_gamma",
+                    adaline_gamma, "must be in (0, 1) (0 < 2 gamma < 2)");
+  require_parameter(std::isfinite(adaline_validation) && adaline_validation > 0.0 && adaline_validation < 1.0,
+                    "adaline_validation", adaline_validation, "must be in (0, 1)");
+}
+
+MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> methods, const MethodOptions& options)
+    : scenario_(scenario), methods_(std::move(methods)), options_(options) {
+  scenario_.validate();
+  options_.validate();
+  if (methods_.empty()) throw std::invalid_argument("methods: the list is empty; give at least one method");
+  for (const Method m : methods_) {
+    if (!method_available(m)) {
+      throw std::invalid_argument("methods: '" + std::string(to_string(m)) + "' is not implemented yet");
+    }
+  }
+  const double sigma_arcsec = scenario_.sigma > 0.0 ? scenario_.sigma : kNoiseFreeSigmaArcsec;
+  sigma_ = arcsec_to_units(sigma_arcsec, scenario_.units);
+  window_ = window_for(scenario_.assumed_parameters(), options_.window_periods);
+  if (std::find(methods_.begin(), methods_.end(), Method::kAdaline) != methods_.end()) train_adaline();
+}
+
+void MethodFactory::train_adaline() {
+  const OscillatorParameters assumed = scenario_.assumed_parameters();
+  AdalineWeights weights = initial_weights(assumed, window_, WeightInit::kLeastSquares);
+  SimulatedTrainingOptions simulated;
+  simulated.records = options_.adaline_records;
+  simulated.stride = options_.adaline_stride;
+  const TrainingSet all = simulated_training_set(scenario_, window_, options_.adaline_seed, simulated);
+  if (all.size() < 2) {
+    throw std::invalid_argument("adaline: the training records hold " + std::to_string(all.size()) +
+                                " complete window(s) of " + std::to_string(window_) +
+                                " samples; make the scenario duration longer than the window");
+  }
+  auto [training, validation] = all.split_tail(options_.adaline_validation);
+  TrainingOptions train;
+  train.gamma = options_.adaline_gamma;
+  train.max_epochs = options_.adaline_epochs;
+  train.sigma_dk = sigma_;
+  train.neurons = all.neurons();
+  train.seed = options_.adaline_seed;
+  AdalineTrainingSummary summary;
+  summary.training_windows = training.size();
+  summary.validation_windows = validation.size();
+  summary.first_seed = options_.adaline_seed;
+  summary.records = options_.adaline_records;
+  summary.result = AdalineTrainer(train).train(weights, training, validation);
+  adaline_weights_ = std::move(weights);
+  training_ = summary;
+}
+
+std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
+  if (std::find(methods_.begin(), methods_.end(), method) == methods_.end()) {
+    throw std::invalid_argument("method '" + std::string(to_string(method)) + "' is not in this factory's list");
+  }
+  const OscillatorParameters assumed = scenario_.assumed_parameters();
+  switch (method) {
+    case Method::kKalman: {
+      KalmanFilter::Options o;
+      o.sigma = sigma_;
+      o.q_r = options_.kalman_q_r;
+      const double amplitude = arcsec_to_units(std::abs(scenario_.amplitude_deg) * 3600.0, scenario_.units);
+      if (amplitude > 0.0) o.a_max = amplitude;  // else the (17) default, 0.5 deg
+      return make_estimator<KalmanFilter>("kalman", assumed, o);
+    }
+    case Method::kLsq: {
+      SlidingLsq::Options o;
+      o.window = window_;
+      o.sigma = sigma_;
+      return make_estimator<SlidingLsq>("lsq", assumed, o);
+    }
+    case Method::kAdaline: {
+      Adaline::Options o;
+      o.nominal = assumed;
+      o.window = window_;
+      o.sigma = sigma_;
+      return make_estimator<Adaline>("adaline", o, adaline_weights_);
+    }
+    case Method::kAdaptive: {
+      // The assumed w0 and xi are only its first guesses; everything else is the estimator's own default.
+      AdaptiveEkf::Options o;
+      o.noise_std = sigma_;
+      return make_estimator<AdaptiveEkf>("adaptive", assumed, o);
+    }
+  }
+  throw std::invalid_argument("method '" + std::string(to_string(method)) + "' is not implemented yet");
+}
+
+}  // namespace accelid

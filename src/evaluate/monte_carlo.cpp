@@ -1,0 +1,322 @@
+#include "accelid/evaluate/monte_carlo.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "accelid/simulate/simulator.hpp"
+
+namespace accelid {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// What one run yields for one method.
+struct MethodRun {
+  ErrorStats alpha_p, alpha_p_second_half, alpha_c, alpha_s, omega0;
+  double nis_sum = 0.0;
+  std::int64_t nis_count = 0;
+  double step_ns = 0.0;
+  std::vector<double> alpha_p_error;  // per sample (NaN: no estimate), for the ensemble curves
+  std::vector<double> alpha_p_estimate;  // run 0 only
+};
+
+struct RunOutcome {
+  std::vector<MethodRun> methods;
+  std::vector<double> t, alpha, alpha_p_true;  // run 0 only
+};
+
+/// Sample index range [first, last) of the span, and where its second half starts.
+struct SpanIndices {
+  std::size_t first = 0, second_half = 0, last = 0;
+};
+
+SpanIndices span_indices(const std::vector<double>& t, double begin, double end) {
+  // Sample times are i dt up to rounding: compare with a tolerance far below dt.
+  const double tolerance = 1e-9 * std::max(1.0, std::abs(t.back()));
+  const auto at_or_after = [&](double time) {
+    return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), time - tolerance) - t.begin());
+  };
+  SpanIndices s;
+  s.first = at_or_after(begin);
+  s.last = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), end + tolerance) - t.begin());
+  s.second_half = std::max(s.first, at_or_after(0.5 * (begin + end)));
+  s.second_half = std::min(s.second_half, s.last);
+  return s;
+}
+
+MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const SpanIndices& span,
+                     bool keep_estimate) {
+  const std::size_t n = record.size();
+  std::vector<Estimate> out(n);
+  const auto start = Clock::now();
+  for (std::size_t i = 0; i < n; ++i) out[i] = estimator.step(record.alpha[i]);
+  const auto stop = Clock::now();
+  MethodRun run;
+  run.step_ns = std::chrono::duration<double, std::nano>(stop - start).count();
+  run.alpha_p_error.resize(n);
+  if (keep_estimate) run.alpha_p_estimate.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Estimate& e = out[i];
+    run.alpha_p_error[i] = e.alpha_p - record.alpha_p_true[i];
+    if (keep_estimate) run.alpha_p_estimate[i] = e.alpha_p;
+    if (i < span.first || i >= span.last) continue;
+    run.alpha_p.add(e.alpha_p, record.alpha_p_true[i]);
+    if (i >= span.second_half) run.alpha_p_second_half.add(e.alpha_p, record.alpha_p_true[i]);
+    run.alpha_c.add(e.alpha_c, record.alpha_c_true[i]);
+    run.alpha_s.add(e.alpha_s, record.alpha_s_true[i]);
+    run.omega0.add(e.omega0, record.omega0_true[i]);
+    if (std::isfinite(e.nis)) {
+      run.nis_sum += e.nis;
+      ++run.nis_count;
+    }
+  }
+  return run;
+}
+
+/// Accumulates the runs in run order.
+class Reducer {
+ public:
+  Reducer(std::size_t methods, std::size_t samples) : totals_(methods), ensemble_(methods) {
+    for (auto& curve : ensemble_) curve.assign(samples, ErrorStats{});
+  }
+
+  void add(const RunOutcome& run) {
+    for (std::size_t m = 0; m < totals_.size(); ++m) {
+      const MethodRun& r = run.methods[m];
+      MethodRun& total = totals_[m];
+      total.alpha_p.merge(r.alpha_p);
+      total.alpha_p_second_half.merge(r.alpha_p_second_half);
+      total.alpha_c.merge(r.alpha_c);
+      total.alpha_s.merge(r.alpha_s);
+      total.omega0.merge(r.omega0);
+      total.nis_sum += r.nis_sum;
+      total.nis_count += r.nis_count;
+      total.step_ns += r.step_ns;
+      std::vector<ErrorStats>& curve = ensemble_[m];
+      for (std::size_t i = 0; i < curve.size(); ++i) curve[i].add_error(r.alpha_p_error[i]);
+    }
+    ++runs_;
+  }
+
+  const MethodRun& total(std::size_t m) const { return totals_[m]; }
+  const std::vector<ErrorStats>& ensemble(std::size_t m) const { return ensemble_[m]; }
+  int runs() const { return runs_; }
+
+ private:
+  std::vector<MethodRun> totals_;
+  std::vector<std::vector<ErrorStats>> ensemble_;  // per method, per sample: over runs
+  int runs_ = 0;
+};
+
+void check_seed_ranges(const MethodFactory& factory, const MonteCarloOptions& o) {
+  const auto& training = factory.adaline_training();
+  if (!training) return;
+  const std::uint64_t a0 = o.base_seed, a1 = o.base_seed + static_cast<std::uint64_t>(o.runs);
+  const std::uint64_t b0 = training->first_seed, b1 = training->first_seed + training->records;
+  if (a0 < b1 && b0 < a1) {
+    throw std::invalid_argument("seed: the evaluation seeds [" + std::to_string(a0) + ", " + std::to_string(a1) +
+                                ") overlap the ADALINE training seeds [" + std::to_string(b0) + ", " +
+                                std::to_string(b1) + "); choose another seed or adaline_seed");
+  }
+}
+
+double ratio(double value, double bound) {
+  return std::isfinite(bound) && bound > 0.0 ? value / bound : kNaN;
+}
+
+/// Runs produce(r) for r = 0..runs-1 on `threads` threads (the caller's included) and hands each outcome to
+/// consume(r, outcome) strictly in run order, one at a time: whatever thread finished a run, the reduction
+/// sees the same sequence, so its sums are bit-identical for any thread count. A run that finishes early
+/// waits in `pending` for its predecessors. The first exception stops the pool and is rethrown here.
+template <typename Produce, typename Consume>
+void run_in_order(int runs, int threads, const Produce& produce, const Consume& consume) {
+  std::mutex mutex;
+  std::map<int, RunOutcome> pending;
+  int next_to_consume = 0;
+  std::atomic<int> next_run{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  const auto worker = [&] {
+    try {
+      for (int r = next_run++; r < runs && !failed; r = next_run++) {
+        RunOutcome outcome = produce(r);
+        const std::lock_guard<std::mutex> lock(mutex);
+        pending.emplace(r, std::move(outcome));
+        while (!pending.empty() && pending.begin()->first == next_to_consume) {
+          consume(next_to_consume, pending.begin()->second);
+          pending.erase(pending.begin());
+          ++next_to_consume;
+        }
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& thread : pool) thread.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// Sample times of every run: t_i = i dt (they depend on dt and duration only).
+std::vector<double> sample_times(const Scenario& scenario) {
+  std::vector<double> t(scenario.sample_count());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) * scenario.dt;
+  return t;
+}
+
+/// The result's settings: scenario, options, bounds, span and settling threshold (no metrics yet).
+MonteCarloResult result_settings(const MethodFactory& factory, const MonteCarloOptions& options) {
+  const Scenario& scenario = factory.scenario();
+  MonteCarloResult result;
+  result.scenario = scenario;
+  result.options = options;
+  result.method_options = factory.options();
+  result.crlb = cramer_rao_bounds(scenario, options.crlb_window_periods);
+  result.window = factory.window();
+  result.sigma = factory.sigma();
+  result.adaline = factory.adaline_training();
+  result.settling_threshold = std::isfinite(options.settling_threshold)
+                                  ? options.settling_threshold
+                                  : options.settling_crlb_multiple * result.crlb.known;
+  // Default start: the end of the first reference window of the bound. Before it no estimator has seen the
+  // samples the CRLB assumes, and a recursive filter's start-up transient would swamp its steady error.
+  const std::size_t samples = scenario.sample_count();
+  const std::size_t reference_end = std::min<std::size_t>(static_cast<std::size_t>(result.crlb.window), samples) - 1;
+  const double last = static_cast<double>(samples - 1) * scenario.dt;
+  result.span_begin = std::isfinite(options.span_begin) ? options.span_begin
+                                                        : static_cast<double>(reference_end) * scenario.dt;
+  result.span_end = std::isfinite(options.span_end) ? options.span_end : last;
+  return result;
+}
+
+/// The metrics of method `m` from the reduced runs.
+MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m, const std::vector<double>& t,
+                            const MonteCarloResult& result, RunOutcome& first_run) {
+  const MonteCarloOptions& options = result.options;
+  const Scenario& scenario = result.scenario;
+  const MethodRun& total = reducer.total(m);
+  MethodMetrics metrics;
+  metrics.method = method;
+  metrics.alpha_p = total.alpha_p;
+  metrics.alpha_p_second_half = total.alpha_p_second_half;
+  metrics.alpha_c = total.alpha_c;
+  metrics.alpha_s = total.alpha_s;
+  metrics.omega0 = total.omega0;
+  metrics.crlb_ratio_known = ratio(total.alpha_p.rmse(), result.crlb.known);
+  metrics.crlb_ratio_unknown = ratio(total.alpha_p.rmse(), result.crlb.unknown);
+  metrics.nis_count = total.nis_count;
+  metrics.mean_nis = total.nis_count > 0 ? total.nis_sum / static_cast<double>(total.nis_count) : kNaN;
+  metrics.cost_ns_per_sample = total.step_ns / (static_cast<double>(t.size()) * options.runs);
+  // Ensemble curves: a sample counts only if every run has an estimate there.
+  const std::vector<ErrorStats>& ensemble = reducer.ensemble(m);
+  std::vector<double> rmse(t.size()), bias(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const bool complete = ensemble[i].count == options.runs;
+    rmse[i] = complete ? ensemble[i].rmse() : kNaN;
+    bias[i] = complete ? ensemble[i].bias() : kNaN;
+  }
+  const bool has_step = scenario.alpha_p_step != 0.0;
+  const double start_end = has_step ? scenario.step_time - 3.0 * scenario.step_width : t.back();
+  metrics.settling_start = settling_time(t, rmse, result.settling_threshold, t.front(), start_end);
+  if (has_step) metrics.settling_step = settling_time(t, rmse, result.settling_threshold, scenario.step_time, t.back());
+  if (options.keep_curves) {
+    metrics.run0_alpha_p = std::move(first_run.methods[m].alpha_p_estimate);
+    metrics.ensemble_rmse = std::move(rmse);
+    metrics.ensemble_bias = std::move(bias);
+  }
+  return metrics;
+}
+
+}  // namespace
+
+void MonteCarloOptions::validate() const {
+  require_parameter(runs >= 1, "runs", runs, "must be >= 1");
+  require_parameter(threads >= 0, "threads", threads, "must be >= 0 (0 = all cores)");
+  require_parameter(std::isnan(span_begin) || std::isfinite(span_begin), "span_begin", span_begin,
+                    "must be a time in s, or NaN for the first sample");
+  require_parameter(std::isnan(span_end) || std::isfinite(span_end), "span_end", span_end,
+                    "must be a time in s, or NaN for the last sample");
+  if (std::isfinite(span_begin) && std::isfinite(span_end)) {
+    require_parameter(span_end >= span_begin, "span_end", span_end, "must be >= span_begin");
+  }
+  require_parameter(std::isnan(settling_threshold) || (std::isfinite(settling_threshold) && settling_threshold > 0.0),
+                    "settling_threshold", settling_threshold, "must be > 0 (signal units), or NaN for a CRLB multiple");
+  require_parameter(std::isfinite(settling_crlb_multiple) && settling_crlb_multiple > 0.0, "settling_crlb_multiple",
+                    settling_crlb_multiple, "must be > 0");
+  require_parameter(std::isfinite(crlb_window_periods) && crlb_window_periods > 0.0, "crlb_window_periods",
+                    crlb_window_periods, "must be > 0 periods");
+}
+
+const MethodMetrics* MonteCarloResult::find(Method method) const noexcept {
+  for (const auto& m : methods) {
+    if (m.method == method) return &m;
+  }
+  return nullptr;
+}
+
+int resolve_thread_count(int threads, int runs) noexcept {
+  int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  return std::clamp(n, 1, std::max(runs, 1));
+}
+
+MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloOptions& options,
+                                 const MonteCarloProgress& progress) {
+  options.validate();
+  check_seed_ranges(factory, options);
+  const auto wall_start = Clock::now();
+  MonteCarloResult result = result_settings(factory, options);
+  const Scenario& scenario = factory.scenario();
+  const std::vector<Method>& methods = factory.methods();
+  const std::vector<double> t = sample_times(scenario);
+  const SpanIndices span = span_indices(t, result.span_begin, result.span_end);
+
+  Reducer reducer(methods.size(), t.size());
+  RunOutcome first_run;
+  const auto run_one = [&](int r) {
+    const SimulatedRecord record = simulate(scenario, options.base_seed + static_cast<std::uint64_t>(r));
+    RunOutcome outcome;
+    const bool keep = options.keep_curves && r == 0;
+    for (const Method m : methods) {
+      std::unique_ptr<Estimator> estimator = factory.make(m);
+      outcome.methods.push_back(run_method(*estimator, record, span, keep));
+    }
+    if (keep) {
+      outcome.t = record.t;
+      outcome.alpha = record.alpha;
+      outcome.alpha_p_true = record.alpha_p_true;
+    }
+    return outcome;
+  };
+  const auto consume = [&](int r, RunOutcome& outcome) {
+    reducer.add(outcome);
+    if (r == 0) first_run = std::move(outcome);
+    if (progress) progress(reducer.runs(), options.runs);
+  };
+  run_in_order(options.runs, resolve_thread_count(options.threads, options.runs), run_one, consume);
+
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    result.methods.push_back(finish_method(methods[m], reducer, m, t, result, first_run));
+  }
+  if (options.keep_curves) {
+    result.t = std::move(first_run.t);
+    result.run0_alpha = std::move(first_run.alpha);
+    result.run0_alpha_p_true = std::move(first_run.alpha_p_true);
+  }
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace accelid

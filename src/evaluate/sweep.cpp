@@ -1,0 +1,227 @@
+#include "accelid/evaluate/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <optional>
+#include <string>
+
+#include "accelid/io/csv_writer.hpp"
+#include "accelid/io/number_parse.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr std::string_view kDerivedKeys[] = {"omega0_error", "xi_error"};
+constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records", "adaline_stride",
+                                             "adaline_epochs", "adaline_gamma",   "adaline_seed",
+                                             "kalman_q_r"};
+constexpr int kMaxSweepSteps = 10000;
+
+bool is_numeric_scenario_key(std::string_view key) {
+  if (key == "name" || key == "units" || key == "equilibrium") return false;
+  const auto& keys = Scenario::keys();
+  return std::find(keys.begin(), keys.end(), key) != keys.end();
+}
+
+std::string known_keys_text() {
+  std::string text;
+  for (const auto& k : numeric_evaluation_keys()) text += (text.empty() ? "" : ", ") + k;
+  return text;
+}
+
+/// A non-negative whole number for a count or a seed field.
+double whole_number(std::string_view key, double value, double minimum) {
+  require_parameter(std::isfinite(value) && value == std::floor(value) && value >= minimum && value < 1.8e19, key,
+                    value, "must be a whole number >= " + format_number(minimum));
+  return value;
+}
+
+void set_method_key(MethodOptions& o, std::string_view key, double value) {
+  if (key == "window_periods") o.window_periods = value;
+  else if (key == "kalman_q_r") o.kalman_q_r = value;
+  else if (key == "adaline_gamma") o.adaline_gamma = value;
+  else if (key == "adaline_records") o.adaline_records = static_cast<std::size_t>(whole_number(key, value, 1));
+  else if (key == "adaline_stride") o.adaline_stride = static_cast<std::size_t>(whole_number(key, value, 1));
+  else if (key == "adaline_epochs") {
+    require_parameter(value <= 1e6, key, value, "must be <= 1e6");
+    o.adaline_epochs = static_cast<int>(whole_number(key, value, 1));
+  } else if (key == "adaline_seed") {
+    o.adaline_seed = static_cast<std::uint64_t>(whole_number(key, value, 0));
+  }
+  o.validate();
+}
+
+/// The part of `text` between `begin` and the next ':' (or the end).
+std::string_view field(std::string_view text, std::size_t& begin) {
+  const std::size_t colon = std::min(text.find(':', begin), text.size());
+  const std::string_view part = text.substr(begin, colon - begin);
+  begin = colon + 1;
+  return part;
+}
+
+}  // namespace
+
+const std::vector<std::string>& numeric_evaluation_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> out;
+    for (const auto& k : Scenario::keys()) {
+      if (is_numeric_scenario_key(k)) out.push_back(k);
+    }
+    for (const auto k : kDerivedKeys) out.emplace_back(k);
+    for (const auto k : kMethodKeys) out.emplace_back(k);
+    return out;
+  }();
+  return keys;
+}
+
+void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double value) {
+  const auto& keys = numeric_evaluation_keys();
+  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+    throw std::invalid_argument("unknown or non-numeric key '" + std::string(key) + "'; numeric keys: " +
+                                known_keys_text());
+  }
+  Scenario& s = setup.scenario;
+  if (key == "omega0_error") {
+    require_parameter(std::isfinite(value) && value > -1.0, key, value,
+                      "must be > -1 (relative error: assumed_omega0 = omega0 (1 + value))");
+    s.assumed_omega0 = s.omega0 * (1.0 + value);
+  } else if (key == "xi_error") {
+    require_parameter(std::isfinite(value) && value >= -1.0, key, value,
+                      "must be >= -1 (relative error: assumed_xi = xi (1 + value))");
+    s.assumed_xi = s.xi * (1.0 + value);
+  } else if (is_numeric_scenario_key(key)) {
+    s.set(key, format_number(value));
+  } else {
+    set_method_key(setup.methods, key, value);
+  }
+}
+
+void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::string_view value) {
+  const auto& keys = numeric_evaluation_keys();
+  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+    const auto& scenario_keys = Scenario::keys();
+    if (std::find(scenario_keys.begin(), scenario_keys.end(), key) != scenario_keys.end()) {
+      setup.scenario.set(key, value);  // name, units, equilibrium
+      return;
+    }
+    throw std::invalid_argument("unknown key '" + std::string(key) + "'; keys: name, units, equilibrium, " +
+                                known_keys_text());
+  }
+  set_evaluation_key(setup, key, parse_number_or_throw(value, key));
+}
+
+void apply_assignment(EvaluationSetup& setup, std::string_view assignment, std::string_view what) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    throw std::invalid_argument(std::string(what) + " '" + std::string(assignment) + "': expected KEY=VALUE");
+  }
+  try {
+    set_evaluation_key(setup, trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1)));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(what) + " '" + std::string(assignment) + "': " + e.what());
+  }
+}
+
+std::vector<double> SweepSpec::values() const {
+  std::vector<double> out(static_cast<std::size_t>(std::max(steps, 0)));
+  for (int k = 0; k < steps; ++k) {
+    const double exact = from + (to - from) * static_cast<double>(k) / static_cast<double>(steps - 1);
+    // Rounded to 12 significant digits: -0.05:0.05:11 gives -0.03, not -0.030000000000000002, so the
+    // value is the one a user would type (and reads back from the JSON and CSV as such).
+    char text[32];
+    std::snprintf(text, sizeof text, "%.12g", exact);
+    out[static_cast<std::size_t>(k)] = k == 0 ? from : k == steps - 1 ? to : std::strtod(text, nullptr);
+  }
+  return out;
+}
+
+SweepSpec parse_sweep(std::string_view text, std::string_view what) {
+  const std::string where = std::string(what) + " '" + std::string(text) + "'";
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos) throw std::invalid_argument(where + ": expected KEY=FROM:TO:STEPS (no '=')");
+  SweepSpec spec;
+  spec.key = std::string(trim(text.substr(0, eq)));
+  const auto& keys = numeric_evaluation_keys();
+  if (std::find(keys.begin(), keys.end(), spec.key) == keys.end()) {
+    throw std::invalid_argument(where + ": KEY '" + spec.key + "' is not a numeric key; sweepable keys: " +
+                                known_keys_text());
+  }
+  const std::string_view range = text.substr(eq + 1);
+  if (std::count(range.begin(), range.end(), ':') != 2) {
+    throw std::invalid_argument(where + ": expected FROM:TO:STEPS after '=' (three fields separated by ':')");
+  }
+  std::size_t begin = 0;
+  const std::string_view from = field(range, begin), to = field(range, begin), steps = field(range, begin);
+  const auto number = [&](std::string_view part, const char* name) {
+    const std::optional<double> v = parse_number(part);
+    if (!v || !std::isfinite(*v)) {
+      throw std::invalid_argument(where + ": " + name + " = '" + std::string(part) + "' is not a finite number");
+    }
+    return *v;
+  };
+  spec.from = number(from, "FROM");
+  spec.to = number(to, "TO");
+  const std::optional<double> n = parse_number(steps);
+  if (!n || *n != std::floor(*n) || *n < 1.0 || *n > kMaxSweepSteps) {
+    throw std::invalid_argument(where + ": STEPS = '" + std::string(steps) + "' must be an integer in [1, " +
+                                std::to_string(kMaxSweepSteps) + "]");
+  }
+  spec.steps = static_cast<int>(*n);
+  if (spec.steps == 1 && spec.from != spec.to) {
+    throw std::invalid_argument(where + ": STEPS = 1 needs FROM == TO (a single value)");
+  }
+  return spec;
+}
+
+std::string sweep_axis_label(std::string_view key) {
+  if (key == "omega0_error") return "assumed w0 error (%)";
+  if (key == "xi_error") return "assumed xi error (%)";
+  if (key == "window_periods") return "window (periods)";
+  if (key == "amplitude_deg") return "release amplitude (deg)";
+  if (key == "omega0" || key == "assumed_omega0") return std::string(key) + " (rad/s)";
+  if (key == "xi" || key == "assumed_xi") return std::string(key) + " (1/s)";
+  if (key == "dt" || key == "duration" || key == "step_time" || key == "step_width" || key == "thermal_tau" ||
+      key == "harmonic_mod_period" || key == "omega0_drift_time" || key == "ar1_tau") {
+    return std::string(key) + " (s)";
+  }
+  if (key == "sigma" || key == "alpha_p" || key == "alpha_p_step" || key == "thermal_drift" ||
+      key == "harmonic_amp" || key == "forcing_amp" || key == "ar1_sigma" || key == "outlier_amp" ||
+      key == "quantisation") {
+    return std::string(key) + " (arcsec)";
+  }
+  return std::string(key);
+}
+
+double sweep_axis_scale(std::string_view key) noexcept {
+  return key == "omega0_error" || key == "xi_error" ? 100.0 : 1.0;
+}
+
+SweepResult run_sweep(const EvaluationSetup& base, const std::vector<Method>& methods, const SweepSpec& spec,
+                      const MonteCarloOptions& options, const SweepProgress& progress) {
+  SweepResult result;
+  result.spec = spec;
+  MonteCarloOptions point_options = options;
+  point_options.keep_curves = false;
+  const std::vector<double> values = spec.values();
+  const int total = static_cast<int>(values.size()) * options.runs;
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    EvaluationSetup setup = base;
+    try {
+      set_evaluation_key(setup, spec.key, values[k]);
+      setup.scenario.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("sweep " + spec.key + " = " + format_number(values[k]) + ": " + e.what());
+    }
+    const MethodFactory factory(setup.scenario, methods, setup.methods);
+    const int done_before = static_cast<int>(k) * options.runs;
+    MonteCarloProgress point_progress;
+    if (progress) point_progress = [&](int done, int) { progress(done_before + done, total); };
+    result.points.push_back({values[k], run_monte_carlo(factory, point_options, point_progress)});
+  }
+  return result;
+}
+
+}  // namespace accelid
