@@ -158,6 +158,9 @@ TEST(SignalReader, TimeMustIncreaseAndSampleRegularly) {
   EXPECT_NE(signal_error("t,alpha\n0,1\n,2\n").find("s.csv:3: time is missing"), std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n", -1.0).find("dt"), std::string::npos);
   EXPECT_EQ(signal_error("t,alpha\n0,1\n0.1,2\n0.20001,3\n"), "");  // 1e-4 dt jitter is accepted
+  // Regression (libFuzzer, csv_reader): a time jump of 4e30 s overflowed the missing-sample count.
+  EXPECT_NE(signal_error("t,alpha,alpha_p_true\r\n0,1,40\r\n01.,3e2,00\r\n.4e30,,210\r\n").find("s.csv:4: time jumps"),
+            std::string::npos);
 }
 
 TEST(SignalReader, MissingRowsAreCountedNotInvented) {

@@ -8,6 +8,9 @@ namespace accelid {
 namespace {
 
 constexpr double kJitterTolerance = 1e-3;  // relative to dt: clock jitter we accept as regular sampling
+// The longest run of missing samples predicted through (1e7 samples: 11.6 days at 10 Hz). A longer jump is
+// almost surely a wrong time stamp, and predicting through it would take unbounded time.
+constexpr double kMaxMissingSamples = 1e7;
 
 std::string format_time(double t) {
   std::ostringstream out;
@@ -62,6 +65,11 @@ bool SignalReader::next(SignalSample& sample) {
       throw CsvError(csv_.source(), sample.line,
                      "irregular sampling: time step " + format_time(step) + " s is not a whole multiple of dt = " +
                          format_time(*dt_) + " s (resample the record, or give --dt)");
+    }
+    if (whole - 1.0 > kMaxMissingSamples) {
+      throw CsvError(csv_.source(), sample.line,
+                     "time jumps by " + format_time(step) + " s, " + format_time(whole - 1.0) +
+                         " missing samples (more than 1e7): check the time column");
     }
     sample.missing_before = static_cast<std::size_t>(whole) - 1;
   }
