@@ -25,6 +25,8 @@ struct DemoFlags {
 
 /// The mismatch sweep of MODEL.md 3.4 on the default scenario: assumed w0 from 5 % low to 5 % high.
 constexpr const char* kDemoSweep = "omega0_error=-0.05:0.05:11";
+/// File-name prefixes of the two scenarios' figures, in the order they are run.
+constexpr const char* kPrefixes[] = {"default_", "hard_"};
 
 std::function<void(int, int)> progress_for(const std::string& label) {
   if (isatty(STDERR_FILENO) != 1) return {};
@@ -46,8 +48,9 @@ EvaluationSetup setup_for(Scenario scenario, const DemoFlags& f) {
 void write_demo(const std::filesystem::path& dir, EvaluationReport& report) {
   try {
     std::filesystem::create_directories(dir);
-    for (const auto& evaluation : report.evaluations) {
-      const FigureResult figures = write_evaluation_figures(dir, evaluation.scenario.name + "_", evaluation);
+    for (std::size_t k = 0; k < report.evaluations.size(); ++k) {
+      // Fixed prefixes (not the scenario names, which --set name=... could make equal).
+      const FigureResult figures = write_evaluation_figures(dir, kPrefixes[k], report.evaluations[k]);
       report.figures.insert(report.figures.end(), figures.figures.begin(), figures.figures.end());
       if (report.figure_message.empty()) report.figure_message = figures.message;
     }

@@ -194,10 +194,9 @@ TEST(AdaptiveFit, RejectsOutliersAndSkipsGaps) {
   EXPECT_NEAR(fit.noise_std / kArcsec, s.sigma, 0.05 * s.sigma);
 }
 
-// DISABLED (open, see the closing note of issue 7): the start-up fit does not yet report a record with no
-// oscillation as rank-deficient (it returns kOk with std(w0)/w0 = 0.14, which the caller can see in the
-// covariance). Run it with --gtest_also_run_disabled_tests.
-TEST(AdaptiveFit, DISABLED_ReportsWhatCannotBeFitted) {
+// A record without an oscillation is reported, not fitted: the fit's identification check (std(w0) < 1 % of
+// w0, adaptive_fit.cpp) turns the spurious fit of noise (std(w0)/w0 = 0.14 here) into kRankDeficient.
+TEST(AdaptiveFit, ReportsWhatCannotBeFitted) {
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
   AdaptiveFitter fitter(p);
   // Too few samples for six parameters.
@@ -231,6 +230,39 @@ TEST(AdaptiveFit, RejectsBadOptionsNamingThem) {
   EXPECT_NE(message({.outlier_gate = 1.0}).find("outlier_gate"), std::string::npos);
   EXPECT_EQ(message({}), "");
   EXPECT_THROW(AdaptiveFitter(OscillatorParameters{.omega0 = -1.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace accelid
+
+namespace accelid {
+namespace {
+
+// Near the unstable equilibrium (MODEL.md 5.5, optional S test): a'' + 2 xi a' - w0^2 sin(a) = 0, released
+// 0.5 deg from R_S and growing like e^{(nu - xi) t} to ~20 deg in 40 s, where sin(a) departs from a and
+// separates w0 from xi. (While the motion stays linear only the growth rate nu - xi is well determined:
+// 0.1 deg -> 3 deg in 35 s gives std(w0)/w0 = 4 %, which the fit reports as kRankDeficient.) The search runs
+// on the hyperbolic basis (sinh, cosh); the fit must recover w0, xi and R from 10 % / 50 % wrong guesses to
+// within 4 of its own stds.
+TEST(AdaptiveFit, RecoversTheUnstableEquilibrium) {
+  const std::uint64_t seed = test::test_seed(703);
+  ACCELID_SEED_TRACE(seed);
+  Scenario s = wrong_guesses(default_scenario());
+  s.equilibrium = Equilibrium::kUnstable;
+  s.amplitude_deg = 0.5;
+  s.phase = 1.2;
+  s.duration = 40.0;
+  const SimulatedRecord record = simulate(s, seed);
+  AdaptiveFitter fitter(s.assumed_parameters());
+  const AdaptiveFit fit = fitter.fit(record.alpha);
+  ASSERT_EQ(fit.status, Status::kOk);
+  const adaptive::State truth = true_initial_state(s);
+  const auto z = [&](int i) { return (fit.x0(i) - truth(i)) / std::sqrt(fit.covariance(i, i)); };
+  std::printf("unstable: normalised errors w0 %.2f, xi %.2f, R %.2f; std(R) = %.3f\"\n", z(kOmega0), z(kXi),
+              z(kOffset), std::sqrt(fit.covariance(kOffset, kOffset)) / kArcsec);
+  EXPECT_LT(std::abs(z(kOmega0)), 4.0);
+  EXPECT_LT(std::abs(z(kXi)), 4.0);
+  EXPECT_LT(std::abs(z(kOffset)), 4.0);
 }
 
 }  // namespace

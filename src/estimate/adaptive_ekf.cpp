@@ -57,7 +57,8 @@ adaptive::Covariance process_noise_of(const OscillatorParameters& p, const Adapt
   // sqrt(q T) / w0: q = (amplitude change * w0)^2 / T.
   const double torque_density = std::pow(o.amplitude_walk * radians_per_signal_unit * p.omega0, 2) / period;
   adaptive::Covariance q = adaptive::Covariance::Zero();
-  // Integrated white noise over dt (Bar-Shalom et al. 6.2.2): [[dt^3/3, dt^2/2], [dt^2/2, dt]] q.
+  // Integrated white noise over dt (the continuous white-noise acceleration model, Bar-Shalom et al. 2001,
+  // ch. 6): [[dt^3/3, dt^2/2], [dt^2/2, dt]] q.
   q(kAngle, kAngle) = torque_density * dt * dt * dt / 3.0;
   q(kAngle, kRate) = q(kRate, kAngle) = torque_density * dt * dt / 2.0;
   q(kRate, kRate) = torque_density * dt;
@@ -217,11 +218,10 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
 }
 
 double AdaptiveEkf::difference_noise(std::span<const double> window) noexcept {
-  // The third difference alpha_{k+2} - 3 alpha_{k+1} + 3 alpha_k - alpha_{k-1} holds (w0 dt)^3 A of the
-  // oscillation (2e-6 A at 60 samples per period) and sqrt(20) sigma of white noise (1 + 9 + 9 + 1). Unlike
-  // the fit's residual it is blind to model errors of the start-up window (a drifting w0, a harmonic
-  // disturbance), and its median is blind to outliers. Coloured noise slower than a few samples is
-  // differenced away: it is not white measurement noise and the filter should not treat it as such.
+  // Used only when the start-up fit failed (there is no residual to take the scale of). The third
+  // difference alpha_{k+2} - 3 alpha_{k+1} + 3 alpha_k - alpha_{k-1} holds (w0 dt)^3 A of the oscillation
+  // (2e-6 A at 60 samples per period) and sqrt(20) sigma of white noise (1 + 9 + 9 + 1); its median is blind
+  // to outliers.
   std::size_t count = 0;
   for (std::size_t k = 1; k + 2 < window.size(); ++k) {
     const double d = window[k + 2] - 3.0 * window[k + 1] + 3.0 * window[k] - window[k - 1];
@@ -277,7 +277,9 @@ double AdaptiveEkf::noise_for(std::span<const double> window) noexcept {
   return std::isfinite(sigma) ? std::max(sigma, floor) : floor;
 }
 
-Status AdaptiveEkf::initialise_from(std::span<const double> window) noexcept {
+Status AdaptiveEkf::initialise_from(std::span<const double> whole) noexcept {
+  // The fitter's workspace holds startup_samples(): a longer window would allocate.
+  const std::span<const double> window = whole.first(std::min(whole.size(), startup_buffer_.size()));
   startup_fit_ = fitter_.fit(window);
   if (startup_fit_.ok()) {
     reset(startup_fit_.x0, options_.startup_inflation * startup_fit_.covariance, noise_for(window));

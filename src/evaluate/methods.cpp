@@ -105,6 +105,8 @@ void MethodOptions::validate() const {
                     "must be > 0 periods");
   require_parameter(std::isfinite(kalman_q_r) && kalman_q_r >= 0.0, "kalman_q_r", kalman_q_r,
                     "must be >= 0 (signal units^2 per step)");
+  require_parameter(std::isfinite(adaptive_alpha_p_walk) && adaptive_alpha_p_walk >= 0.0, "adaptive_alpha_p_walk",
+                    adaptive_alpha_p_walk, "must be >= 0 (signal units / sqrt(s))");
   require_parameter(adaline_records >= 1, "adaline_records", static_cast<double>(adaline_records), "must be >= 1");
   require_parameter(adaline_stride >= 1, "adaline_stride", static_cast<double>(adaline_stride),
                     "must be >= 1 sample");
@@ -191,6 +193,7 @@ std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
       // The assumed w0 and xi are only its first guesses; everything else is the estimator's own default.
       AdaptiveEkf::Options o;
       o.noise_std = sigma_;
+      o.alpha_p_walk = options_.adaptive_alpha_p_walk;
       return make_estimator<AdaptiveEkf>("adaptive", assumed, o);
     }
   }

@@ -101,6 +101,7 @@ Json crlb_json(const CramerRaoBounds& c) {
 
 Json method_options_json(const MethodOptions& o) {
   return Json{{"window_periods", o.window_periods}, {"kalman_q_r", o.kalman_q_r},
+              {"adaptive_alpha_p_walk", o.adaptive_alpha_p_walk},
               {"adaline_records", o.adaline_records}, {"adaline_stride", o.adaline_stride},
               {"adaline_epochs", o.adaline_epochs}, {"adaline_gamma", o.adaline_gamma},
               {"adaline_validation", o.adaline_validation}, {"adaline_seed", o.adaline_seed}};

@@ -17,7 +17,7 @@ namespace {
 constexpr std::string_view kDerivedKeys[] = {"omega0_error", "xi_error"};
 constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records", "adaline_stride",
                                              "adaline_epochs", "adaline_gamma",   "adaline_seed",
-                                             "kalman_q_r"};
+                                             "kalman_q_r",     "adaptive_alpha_p_walk"};
 constexpr int kMaxSweepSteps = 10000;
 
 bool is_numeric_scenario_key(std::string_view key) {
@@ -42,6 +42,7 @@ double whole_number(std::string_view key, double value, double minimum) {
 void set_method_key(MethodOptions& o, std::string_view key, double value) {
   if (key == "window_periods") o.window_periods = value;
   else if (key == "kalman_q_r") o.kalman_q_r = value;
+  else if (key == "adaptive_alpha_p_walk") o.adaptive_alpha_p_walk = value;
   else if (key == "adaline_gamma") o.adaline_gamma = value;
   else if (key == "adaline_records") o.adaline_records = static_cast<std::size_t>(whole_number(key, value, 1));
   else if (key == "adaline_stride") o.adaline_stride = static_cast<std::size_t>(whole_number(key, value, 1));

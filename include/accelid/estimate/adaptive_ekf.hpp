@@ -116,10 +116,10 @@ class AdaptiveEkf {
   /// Skips the start-up: the prior (x0, P0) (internal units, adaptive_model.hpp) holds at the time of the
   /// next sample; `noise_std` is sigma_DK in signal units (> 0). Misuse (noise_std <= 0) is asserted.
   void reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept;
-  /// Fits `window` (signal units, the first samples of a record) as the start-up does and resets the filter
-  /// to the fit, at the time of window[0]; the samples themselves are not filtered. Allocation-free for
-  /// window.size() <= startup_samples(). Returns the fit's status (on failure a broad prior from the
-  /// window's spread and the first guesses is used instead).
+  /// Fits `window` (signal units, the first samples of a record; only its first startup_samples() are used)
+  /// as the start-up does and resets the filter to the fit, at the time of window[0]; the samples themselves
+  /// are not filtered. Allocation-free. Returns the fit's status (on failure a broad prior from the window's
+  /// spread and the first guesses is used instead).
   Status initialise_from(std::span<const double> window) noexcept;
   /// Predict (unless the prior is already at this sample's time) and update with `alpha`. step() is this
   /// plus the start-up and the Estimate; the smoother calls it directly.

@@ -17,7 +17,8 @@
 //   adaline  Adaline with the LSQ window, started from the LS weights of the assumed parameters and trained
 //            by Widrow-Hoff (eq. (21)) with the validation stopping rule; no online adaptation while evaluated.
 //   adaptive AdaptiveEkf (estimate/adaptive_ekf.hpp): the assumed w0 and xi are only its first guesses; it
-//            identifies w0 and xi itself (start-up batch fit, then an EKF on equation (1)); its own defaults.
+//            identifies w0 and xi itself (start-up batch fit, then an EKF on equation (1)); its own defaults
+//            except noise_std = sigma and alpha_p_walk = adaptive_alpha_p_walk (0, like the Kalman filter's Q).
 //
 // Construction (which trains the ADALINE) is the expensive part and happens once per scenario; make() is
 // const and thread-safe, so the Monte Carlo workers build their own estimator per run from one factory.
@@ -68,6 +69,9 @@ struct MethodOptions {
   double window_periods = 2.0;
   /// Kalman random-walk variance of alpha_P per step, signal units^2; >= 0 (0: the paper's Q = 0).
   double kalman_q_r = 0.0;
+  /// Adaptive estimator's random walk of alpha_P, signal units / sqrt(s); >= 0 (0: constant alpha_P, its
+  /// default). A change D over T seconds needs about D / sqrt(T) to be followed (10" in 60 s: ~1.3).
+  double adaptive_alpha_p_walk = 0.0;
   /// Simulated records the ADALINE is trained on; >= 1.
   std::size_t adaline_records = 4;
   /// Samples between the newest samples of consecutive training windows; >= 1.

@@ -6,8 +6,8 @@
 //   * derived keys, applied to the scenario as it is at that moment:
 //       omega0_error   relative error of the assumed w0:  assumed_omega0 = omega0 (1 + value); > -1
 //       xi_error       relative error of the assumed xi:  assumed_xi = xi (1 + value); >= -1
-//   * method keys (MethodOptions fields): window_periods, kalman_q_r, adaline_records, adaline_stride,
-//     adaline_epochs, adaline_gamma, adaline_seed.
+//   * method keys (MethodOptions fields): window_periods, kalman_q_r, adaptive_alpha_p_walk, adaline_records,
+//     adaline_stride, adaline_epochs, adaline_gamma, adaline_seed.
 // A sweep runs one Monte Carlo (monte_carlo.hpp) per value, FROM, FROM + (TO - FROM)/(STEPS - 1), ..., TO,
 // each from scratch (the ADALINE is retrained for each value, on records of that value's scenario), with the
 // same seeds for every value, so neighbouring points differ by the setting and not by the noise.
