@@ -1,12 +1,9 @@
 // accelid demo: the default and hard scenarios through every estimator, one comparison table and a report.
-#include <unistd.h>
-
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "accelid/evaluate/figures.hpp"
+#include "cli_report.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/sweep.hpp"
@@ -25,48 +22,15 @@ struct DemoFlags {
 
 /// The mismatch sweep of MODEL.md 3.4 on the default scenario: assumed w0 from 5 % low to 5 % high.
 constexpr const char* kDemoSweep = "omega0_error=-0.05:0.05:11";
-/// File-name prefixes of the two scenarios' figures, in the order they are run.
-constexpr const char* kPrefixes[] = {"default_", "hard_"};
-
-std::function<void(int, int)> progress_for(const std::string& label) {
-  if (isatty(STDERR_FILENO) != 1) return {};
-  const auto start = std::chrono::steady_clock::now();
-  return [label, start](int done, int total) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cerr << "\r\033[K" << label << ' ' << format_progress(done, total, elapsed) << std::flush;
-    if (done == total) std::cerr << "\r\033[K" << std::flush;
-  };
-}
+/// File-name prefixes of the two scenarios' figures, in the order they are run (fixed, not the scenario
+/// names, which --set name=... could make equal).
+const std::string kPrefixes[] = {"default_", "hard_"};
 
 EvaluationSetup setup_for(Scenario scenario, const DemoFlags& f) {
   EvaluationSetup setup{std::move(scenario), MethodOptions{}};
   for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
   setup.scenario.validate();
   return setup;
-}
-
-void write_demo(const std::filesystem::path& dir, EvaluationReport& report) {
-  try {
-    std::filesystem::create_directories(dir);
-    for (std::size_t k = 0; k < report.evaluations.size(); ++k) {
-      // Fixed prefixes (not the scenario names, which --set name=... could make equal).
-      const FigureResult figures = write_evaluation_figures(dir, kPrefixes[k], report.evaluations[k]);
-      report.figures.insert(report.figures.end(), figures.figures.begin(), figures.figures.end());
-      if (report.figure_message.empty()) report.figure_message = figures.message;
-    }
-    if (report.sweep) {
-      const FigureResult sweep = write_sweep_figures(dir, "default_", *report.sweep);
-      report.figures.insert(report.figures.end(), sweep.figures.begin(), sweep.figures.end());
-      if (report.figure_message.empty()) report.figure_message = sweep.message;
-    }
-    write_text_file(dir / "demo.json", report_json(report));
-    write_text_file(dir / "report.md", markdown_report(report));
-  } catch (const std::filesystem::filesystem_error& e) {
-    throw CliError(kExitIo, e.what());
-  } catch (const std::runtime_error& e) {
-    throw CliError(kExitIo, e.what());
-  }
-  if (!report.figure_message.empty()) std::cerr << "accelid: " << report.figure_message << "\n";
 }
 
 void run_demo(const DemoFlags& f) {
@@ -83,19 +47,19 @@ void run_demo(const DemoFlags& f) {
   for (const Scenario& scenario : {default_scenario(), hard_scenario()}) {
     const EvaluationSetup setup = setup_for(scenario, f);
     const MethodFactory factory(setup.scenario, methods, setup.methods);
-    report.evaluations.push_back(run_monte_carlo(factory, mc, progress_for(scenario.name)));
+    report.evaluations.push_back(run_monte_carlo(factory, mc, terminal_progress(scenario.name)));
   }
   if (f.sweep_runs > 0) {
     MonteCarloOptions sweep_mc = mc;
     sweep_mc.runs = f.sweep_runs;
-    report.sweep = run_sweep(base, methods, parse_sweep(kDemoSweep), sweep_mc, progress_for("sweep omega0_error"));
+    report.sweep = run_sweep(base, methods, parse_sweep(kDemoSweep), sweep_mc, terminal_progress("sweep omega0_error"));
   }
   std::cout << "## accelid demo: " << f.runs << " runs per scenario, seed " << f.seed << "\n\n"
             << markdown_comparison(report.evaluations) << '\n'
             << verdict(report.evaluations) << "\n\n"
             << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n"
             << std::flush;
-  write_demo(f.output, report);
+  write_report_directory(f.output, report, kPrefixes, "default_", "demo.json");
 }
 
 }  // namespace

@@ -1,13 +1,10 @@
 // accelid evaluate: Monte Carlo of a scenario through the estimators; Markdown on stdout, files in --output.
-#include <unistd.h>
-
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 
 #include "cli_common.hpp"
-#include "accelid/evaluate/figures.hpp"
+#include "cli_report.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/sweep.hpp"
@@ -27,52 +24,6 @@ struct EvaluateFlags {
   std::optional<double> span_begin, span_end;
   std::optional<double> settling_threshold;
 };
-
-/// A progress bar on stderr, drawn only when stderr is a terminal.
-class ProgressBar {
- public:
-  ProgressBar() : active_(isatty(STDERR_FILENO) == 1), start_(std::chrono::steady_clock::now()) {}
-  ~ProgressBar() {
-    if (drawn_) std::cerr << "\r\033[K" << std::flush;
-  }
-  ProgressBar(const ProgressBar&) = delete;
-  ProgressBar& operator=(const ProgressBar&) = delete;
-
-  std::function<void(int, int)> callback(std::string label) {
-    if (!active_) return {};
-    return [this, label](int done, int total) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      std::cerr << "\r\033[K" << label << ' ' << format_progress(done, total, elapsed) << std::flush;
-      drawn_ = true;
-    };
-  }
-
- private:
-  bool active_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point start_;
-};
-
-void write_outputs(const std::filesystem::path& dir, EvaluationReport& report) {
-  try {
-    std::filesystem::create_directories(dir);
-    const FigureResult figures = write_evaluation_figures(dir, "", report.evaluations.front());
-    report.figures = figures.figures;
-    report.figure_message = figures.message;
-    if (report.sweep) {
-      const FigureResult sweep = write_sweep_figures(dir, "", *report.sweep);
-      report.figures.insert(report.figures.end(), sweep.figures.begin(), sweep.figures.end());
-      if (report.figure_message.empty()) report.figure_message = sweep.message;
-    }
-    write_text_file(dir / "evaluation.json", report_json(report));
-    write_text_file(dir / "report.md", markdown_report(report));
-  } catch (const std::filesystem::filesystem_error& e) {
-    throw CliError(kExitIo, e.what());
-  } catch (const std::runtime_error& e) {
-    throw CliError(kExitIo, e.what());
-  }
-  if (!report.figure_message.empty()) std::cerr << "accelid: " << report.figure_message << "\n";
-}
 
 void run_evaluate(const EvaluateFlags& f) {
   EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
@@ -95,14 +46,10 @@ void run_evaluate(const EvaluateFlags& f) {
   report.settings = {.command = "evaluate", .scenario_source = f.scenario, .seed = f.seed, .runs = f.runs,
                      .threads = f.threads, .assignments = f.set};
   {
-    ProgressBar bar;
     const MethodFactory factory(setup.scenario, methods, setup.methods);
-    report.evaluations.push_back(run_monte_carlo(factory, mc, bar.callback("evaluate")));
+    report.evaluations.push_back(run_monte_carlo(factory, mc, terminal_progress("evaluate")));
   }
-  if (sweep) {
-    ProgressBar bar;
-    report.sweep = run_sweep(setup, methods, *sweep, mc, bar.callback("sweep " + sweep->key));
-  }
+  if (sweep) report.sweep = run_sweep(setup, methods, *sweep, mc, terminal_progress("sweep " + sweep->key));
   const MonteCarloResult& result = report.evaluations.front();
   std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed " << f.seed
             << "\n\n"
@@ -112,7 +59,8 @@ void run_evaluate(const EvaluateFlags& f) {
             << markdown_table(result);
   if (report.sweep) std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
   std::cout << std::flush;
-  if (!f.output.empty()) write_outputs(f.output, report);
+  const std::string prefixes[] = {""};
+  if (!f.output.empty()) write_report_directory(f.output, report, prefixes, "", "evaluation.json");
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace accelid {
 namespace {
@@ -30,6 +32,27 @@ TEST(Scenario, EveryKeyRoundTripsThroughSet) {
     if (key == "name" || key == "equilibrium" || key == "units") continue;
     EXPECT_NO_THROW(s.set(key, "0.5")) << key;
   }
+}
+
+// number() reads back what set() wrote, for every numeric key and only for those; all keys are set first
+// and read after, each to its own value, so two keys sharing (or swapping) a field would show.
+TEST(Scenario, NumberReadsBackEveryNumericKey) {
+  Scenario s;
+  std::vector<std::pair<std::string, double>> written;
+  for (const auto& key : Scenario::keys()) {
+    if (key == "name" || key == "equilibrium" || key == "units") {
+      EXPECT_FALSE(s.number(key).has_value()) << key;
+      continue;
+    }
+    const double value = 0.25 + 0.125 * static_cast<double>(written.size());  // exact in binary and decimal
+    s.set(key, std::to_string(value));
+    written.emplace_back(key, value);
+  }
+  for (const auto& [key, value] : written) {
+    ASSERT_TRUE(s.number(key).has_value()) << key;
+    EXPECT_EQ(*s.number(key), value) << key;
+  }
+  EXPECT_FALSE(s.number("no_such_key").has_value());
 }
 
 TEST(Scenario, ErrorsNameTheFileLineAndKey) {

@@ -18,48 +18,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-// ---- scenario keys ------------------------------------------------------------------------------------
-
-struct NumericField {
-  const char* key;
-  double Scenario::*field;
-};
-
-// Mirrors Scenario::keys(); tests/evaluate_report_test.cpp checks that every key is covered.
-constexpr NumericField kScenarioNumbers[] = {
-    {"omega0", &Scenario::omega0},
-    {"xi", &Scenario::xi},
-    {"dt", &Scenario::dt},
-    {"duration", &Scenario::duration},
-    {"amplitude_deg", &Scenario::amplitude_deg},
-    {"phase", &Scenario::phase},
-    {"alpha_p", &Scenario::alpha_p},
-    {"alpha_p_step", &Scenario::alpha_p_step},
-    {"step_time", &Scenario::step_time},
-    {"step_width", &Scenario::step_width},
-    {"thermal_drift", &Scenario::thermal_drift},
-    {"thermal_tau", &Scenario::thermal_tau},
-    {"harmonic_amp", &Scenario::harmonic_amp},
-    {"harmonic_ratio", &Scenario::harmonic_ratio},
-    {"harmonic_mod", &Scenario::harmonic_mod},
-    {"harmonic_mod_period", &Scenario::harmonic_mod_period},
-    {"harmonic_phase", &Scenario::harmonic_phase},
-    {"forcing_amp", &Scenario::forcing_amp},
-    {"forcing_ratio", &Scenario::forcing_ratio},
-    {"omega0_drift", &Scenario::omega0_drift},
-    {"omega0_drift_time", &Scenario::omega0_drift_time},
-    {"k2", &Scenario::k2},
-    {"sigma", &Scenario::sigma},
-    {"ar1_sigma", &Scenario::ar1_sigma},
-    {"ar1_tau", &Scenario::ar1_tau},
-    {"outlier_rate", &Scenario::outlier_rate},
-    {"outlier_amp", &Scenario::outlier_amp},
-    {"quantisation", &Scenario::quantisation},
-    {"dropout_rate", &Scenario::dropout_rate},
-    {"assumed_omega0", &Scenario::assumed_omega0},
-    {"assumed_xi", &Scenario::assumed_xi},
-};
-
 // ---- formatting ---------------------------------------------------------------------------------------
 
 std::string printf_string(const char* format, double value) {
@@ -191,16 +149,8 @@ std::vector<ScenarioSetting> scenario_settings(const Scenario& scenario) {
     if (key == "name") s.text = scenario.name;
     else if (key == "units") s.text = std::string(to_string(scenario.units));
     else if (key == "equilibrium") s.text = std::string(to_string(scenario.equilibrium));
-    else {
-      bool found = false;
-      for (const auto& field : kScenarioNumbers) {
-        if (key == field.key) {
-          s.number = scenario.*(field.field);
-          found = true;
-        }
-      }
-      if (!found) continue;  // a key this report does not know yet (the report test catches it)
-    }
+    else if (const std::optional<double> value = scenario.number(key)) s.number = *value;
+    else continue;  // a text key this report does not know yet (the report test catches it)
     out.push_back(std::move(s));
   }
   return out;

@@ -20,11 +20,7 @@ constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records",
                                              "kalman_q_r",     "adaptive_alpha_p_walk"};
 constexpr int kMaxSweepSteps = 10000;
 
-bool is_numeric_scenario_key(std::string_view key) {
-  if (key == "name" || key == "units" || key == "equilibrium") return false;
-  const auto& keys = Scenario::keys();
-  return std::find(keys.begin(), keys.end(), key) != keys.end();
-}
+bool is_numeric_scenario_key(std::string_view key) { return Scenario{}.number(key).has_value(); }
 
 std::string known_keys_text() {
   std::string text;

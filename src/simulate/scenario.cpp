@@ -68,6 +68,13 @@ const std::vector<std::string>& Scenario::keys() {
   return names;
 }
 
+std::optional<double> Scenario::number(std::string_view key) const noexcept {
+  for (const auto& k : kNumericKeys) {
+    if (key == k.name) return this->*(k.field);
+  }
+  return std::nullopt;
+}
+
 void Scenario::set(std::string_view key, std::string_view value) {
   if (key == "name") {
     name = std::string(value);

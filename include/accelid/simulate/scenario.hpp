@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,6 +81,8 @@ struct Scenario {
   void set(std::string_view key, std::string_view value);
   /// The keys `set` accepts, in declaration order.
   static const std::vector<std::string>& keys();
+  /// The value of a numeric key (all keys but name, equilibrium, units); nullopt for the others.
+  std::optional<double> number(std::string_view key) const noexcept;
 };
 
 /// MODEL.md 5.3: w0 = 0.1, xi = 0.005, dt = 0.1, 600 s, A = 0.5 deg, phase 0.7, alpha_P = 100", sigma 1".

@@ -1,0 +1,25 @@
+// apps/cli_report.hpp: what `accelid evaluate` and `accelid demo` share: the terminal progress line and the
+// report directory (figures, JSON, report.md).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string>
+
+#include "accelid/evaluate/report.hpp"
+
+namespace accelid::cli {
+
+/// A progress callback that redraws one line on stderr and clears it when done == total; empty (no
+/// output) when stderr is not a terminal, so logs and pipes stay clean.
+std::function<void(int, int)> terminal_progress(const std::string& label);
+
+/// Writes the figures of each evaluation (file-name prefix `evaluation_prefixes[k]` for evaluation k), the
+/// sweep's figures (prefix `sweep_prefix`), `json_name` and report.md into `dir`, recording the figures in
+/// `report`. File-system failures become CliError(kExitIo); a figure problem (no gnuplot) is a note on stderr.
+void write_report_directory(const std::filesystem::path& dir, EvaluationReport& report,
+                            std::span<const std::string> evaluation_prefixes, const std::string& sweep_prefix,
+                            const std::string& json_name);
+
+}  // namespace accelid::cli
