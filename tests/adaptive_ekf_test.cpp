@@ -19,6 +19,7 @@
 #include "accelid/estimate/adaptive_fit.hpp"
 #include "accelid/estimate/lsq_coefficients.hpp"
 #include "accelid/simulate/simulator.hpp"
+#include "adaptive_test_util.hpp"
 #include "test_util.hpp"
 
 // ---- a counting global allocator, to prove that step() allocates nothing at all (Eigen's guard only sees
@@ -45,21 +46,9 @@ using adaptive::kOmega0;
 using adaptive::kRate;
 using adaptive::kXi;
 
-constexpr double kArcsec = std::numbers::pi / 648000.0;
-
-adaptive::State true_initial_state(const Scenario& s) {
-  const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
-  adaptive::State x;
-  x << amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase), s.alpha_p * kArcsec, s.omega0, s.xi,
-      0.0;
-  return x;
-}
-
-Scenario wrong_guesses(Scenario s) {
-  s.assumed_omega0 = 1.1 * s.omega0;  // 10 % off
-  s.assumed_xi = 0.5 * s.xi;          // 50 % off
-  return s;
-}
+constexpr double kArcsec = test::kArcsecRad;
+using test::true_initial_state;
+using test::wrong_guesses;
 
 // Wilson-Hilferty chi-square quantile (k dof, standard-normal quantile z), ~1e-3 relative for k >= 10.
 double chi_square_quantile(double k, double z) {

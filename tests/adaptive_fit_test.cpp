@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "accelid/simulate/simulator.hpp"
+#include "adaptive_test_util.hpp"
 #include "test_util.hpp"
 
 namespace accelid {
@@ -24,23 +25,9 @@ using adaptive::kOmega0;
 using adaptive::kRate;
 using adaptive::kXi;
 
-constexpr double kArcsec = std::numbers::pi / 648000.0;
-
-// The simulator's state at t = 0 (scenario.hpp: a = A sin(phase), a' = A w0 cos(phase)), internal units.
-adaptive::State true_initial_state(const Scenario& s) {
-  const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
-  adaptive::State x;
-  x << amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase), s.alpha_p * kArcsec, s.omega0, s.xi,
-      0.0;
-  return x;
-}
-
-// First guesses 10 % high in w0 and 50 % low in xi (issue 7).
-Scenario wrong_guesses(Scenario s) {
-  s.assumed_omega0 = 1.1 * s.omega0;
-  s.assumed_xi = 0.5 * s.xi;
-  return s;
-}
+constexpr double kArcsec = test::kArcsecRad;
+using test::true_initial_state;
+using test::wrong_guesses;
 
 // Wilson-Hilferty approximation of the chi-square quantile with k dof at the standard-normal quantile z
 // (accurate to ~1e-3 relative for k >= 10): used for the Monte Carlo bounds below.

@@ -12,18 +12,14 @@
 
 #include "accelid/estimate/adaptive_fit.hpp"
 #include "accelid/simulate/simulator.hpp"
+#include "adaptive_test_util.hpp"
 #include "test_util.hpp"
 
 namespace accelid {
 namespace {
 
-constexpr double kArcsec = std::numbers::pi / 648000.0;
-
-Scenario wrong_guesses(Scenario s) {
-  s.assumed_omega0 = 1.1 * s.omega0;
-  s.assumed_xi = 0.5 * s.xi;
-  return s;
-}
+constexpr double kArcsec = test::kArcsecRad;
+using test::wrong_guesses;
 
 double rmse(const std::vector<Estimate>& estimates, const SimulatedRecord& record, std::size_t from) {
   double sum = 0.0;

@@ -1,0 +1,32 @@
+// tests/adaptive_test_util.hpp: what the adaptive-estimator tests share (the simulator's true state, the
+// wrong first guesses of issue 7).
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/simulate/scenario.hpp"
+
+namespace accelid::test {
+
+/// One arcsecond in radians (the adaptive state is in internal units, radians).
+inline constexpr double kArcsecRad = std::numbers::pi / 648000.0;
+
+/// The simulator's state at t = 0 (scenario.hpp: a = A sin(phase), a' = A w0 cos(phase)), internal units.
+inline adaptive::State true_initial_state(const Scenario& s) {
+  const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
+  adaptive::State x;
+  x << amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase), s.alpha_p * kArcsecRad, s.omega0,
+      s.xi, 0.0;
+  return x;
+}
+
+/// First guesses 10 % high in w0 and 50 % low in xi (issue 7).
+inline Scenario wrong_guesses(Scenario s) {
+  s.assumed_omega0 = 1.1 * s.omega0;
+  s.assumed_xi = 0.5 * s.xi;
+  return s;
+}
+
+}  // namespace accelid::test
