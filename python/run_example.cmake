@@ -1,0 +1,15 @@
+# ctest's python.example: runs examples/hard_scenario.py and fails unless it wrote a non-empty figure.
+# Usage: cmake -DPYTHON=... -DSCRIPT=... -DFIGURE=... -P run_example.cmake (environment from the test).
+file(REMOVE ${FIGURE})
+execute_process(COMMAND ${PYTHON} ${SCRIPT} --output ${FIGURE} RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "${SCRIPT} failed (exit ${status})")
+endif()
+if(NOT EXISTS ${FIGURE})
+  message(FATAL_ERROR "${SCRIPT} exited 0 but did not write ${FIGURE}")
+endif()
+file(SIZE ${FIGURE} bytes)
+if(bytes EQUAL 0)
+  message(FATAL_ERROR "${FIGURE} is empty")
+endif()
+message(STATUS "figure: ${FIGURE} (${bytes} bytes)")

@@ -1,0 +1,353 @@
+// python/src/estimators.cpp: KalmanFilter, SlidingLsq, Adaline, AdaptiveEkf, AdaptiveSmoother and the run-time
+// Estimator interface, each with step(sample) for streaming and run(array) for a whole record.
+//
+// run() allocates the output columns once (EstimateColumns), releases the GIL and calls the same step() the
+// command line calls, so a record gives the same numbers as `accelid estimate` on the same samples. Every
+// estimator keeps its state between calls: run(a) then run(b) is the same as run(concatenate(a, b)).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+
+#include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/estimator.hpp"
+#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/sliding_lsq.hpp"
+#include "bindings.hpp"
+
+namespace accelid::python {
+namespace {
+
+/// step(), run() and reset() of a concrete estimator (anything with Estimate step(double) and reset()).
+template <typename T, typename Class>
+void def_streaming(Class& cls, bool adaptive_columns) {
+  cls.def(
+         "step", [](T& e, double alpha) { return e.step(alpha); }, py::arg("alpha"),
+         "Consumes one sample (signal units; NaN = gap), dt after the previous one; returns its Estimate.")
+      .def(
+          "run",
+          [adaptive_columns](T& e, const InputArray& alpha) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            EstimateColumns out(samples.size(), adaptive_columns);
+            {
+              py::gil_scoped_release release;
+              for (std::size_t i = 0; i < samples.size(); ++i) out.set(i, e.step(samples[i]));
+            }
+            return out.to_dict();
+          },
+          py::arg("alpha"),
+          "step() over every sample of a 1-D array (NaN = gap): a dict of numpy arrays alpha_p, alpha_c, alpha_s, "
+          "alpha_p_std, nis, [omega0, omega0_std, xi, xi_std,] status (uint8 codes of accelid.Status).")
+      .def("reset", [](T& e) { e.reset(); }, "Back to the state right after construction.");
+}
+
+template <typename Options, typename Class>
+void def_kwargs_init(Class& cls) {
+  cls.def(py::init([](const py::kwargs& fields) { return with_fields(Options{}, fields); }),
+          "Defaults of the C++ Options, with any field given as a keyword.");
+}
+
+std::string phi_text(const PhiChoice& phi) {
+  return phi.method == PhiMethod::kClosedForm ? "closed" : "series:" + std::to_string(phi.series_terms);
+}
+
+unsigned neurons_with_reference(const Vector3& reference) {
+  unsigned neurons = 0;
+  for (unsigned i = 0; i < 3; ++i)
+    if (std::isfinite(reference[i])) neurons |= 1u << i;
+  return neurons;
+}
+
+/// One ADALINE step with the online adaptation of `accelid estimate --method adaline --adapt`: the neurons
+/// whose reference entry is finite are adapted.
+Estimate adaline_step(Adaline& a, double alpha, const Vector3& reference) {
+  const unsigned neurons = neurons_with_reference(reference);
+  return neurons == 0 ? a.step(alpha) : a.step(alpha, reference, neurons);
+}
+
+void bind_kalman(py::module_& m) {
+  auto options = py::class_<KalmanFilterOptions>(m, "KalmanFilterOptions",
+                                                 "KalmanFilter::Options (kalman_filter.hpp); NaN = the MODEL.md 4.2 default.");
+  def_kwargs_init<KalmanFilterOptions>(options);
+  options
+      .def_property(
+          "model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.model)); },
+          [](KalmanFilterOptions& o, const std::string& v) { o.model = parse_state_model(v, "model"); },
+          "'ode' (approach 2) or 'precession' (approach 1)")
+      .def_property(
+          "phi", [](const KalmanFilterOptions& o) { return phi_text(o.phi); },
+          [](KalmanFilterOptions& o, const std::string& v) { o.phi = parse_phi_choice(v, "phi"); },
+          "'closed' or 'series:N'")
+      .def_readwrite("sigma", &KalmanFilterOptions::sigma)
+      .def_readwrite("q_r", &KalmanFilterOptions::q_r)
+      .def_readwrite("q_osc", &KalmanFilterOptions::q_osc)
+      .def_readwrite("gate_chi2", &KalmanFilterOptions::gate_chi2)
+      .def_readwrite("r0", &KalmanFilterOptions::r0)
+      .def_readwrite("a_max", &KalmanFilterOptions::a_max)
+      .def_readwrite("sigma_r0", &KalmanFilterOptions::sigma_r0)
+      .def_readwrite("diffuse", &KalmanFilterOptions::diffuse)
+      .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
+  declare_fields(options, {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse"});
+
+  auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
+  kalman.attr("Options") = options;
+  kalman.attr("name") = "kalman";
+  kalman.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+                return KalmanFilter(p, options_from<KalmanFilterOptions>(o, fields));
+              }),
+              py::arg("params"), py::arg("options") = py::none());
+  def_streaming<KalmanFilter>(kalman, false);
+  kalman.def("current_estimate", &KalmanFilter::current_estimate)
+      .def_property_readonly("state", &KalmanFilter::state)
+      .def_property_readonly("covariance", &KalmanFilter::covariance)
+      .def_property_readonly("transition", &KalmanFilter::transition)
+      .def_property_readonly("process_noise", &KalmanFilter::process_noise)
+      .def_property_readonly("measurement", &KalmanFilter::measurement)
+      .def_property_readonly("basis", [](const KalmanFilter& e) { return e.basis(); })
+      .def_property_readonly("options", [](const KalmanFilter& e) { return e.options(); })
+      .def_property_readonly("parameters", [](const KalmanFilter& e) { return e.parameters(); })
+      .def_property_readonly("initialised", &KalmanFilter::initialised)
+      .def_property_readonly("sample_count", &KalmanFilter::sample_count);
+}
+
+void bind_sliding_lsq(py::module_& m) {
+  auto options = py::class_<SlidingLsqOptions>(m, "SlidingLsqOptions", "SlidingLsq::Options (sliding_lsq.hpp).");
+  def_kwargs_init<SlidingLsqOptions>(options);
+  options.def_readwrite("window", &SlidingLsqOptions::window)
+      .def_property(
+          "form", [](const SlidingLsqOptions& o) { return o.form == LsqForm::kDirect ? "direct" : "recursive"; },
+          [](SlidingLsqOptions& o, const std::string& v) {
+            if (v != "direct" && v != "recursive") throw py::value_error("form = '" + v + "': use direct or recursive");
+            o.form = v == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
+          },
+          "'direct' or 'recursive'")
+      .def_readwrite("reanchor_period", &SlidingLsqOptions::reanchor_period)
+      .def_property(
+          "gaps", [](const SlidingLsqOptions& o) { return o.gaps == LsqGapPolicy::kRecompute ? "recompute" : "flag"; },
+          [](SlidingLsqOptions& o, const std::string& v) {
+            if (v != "recompute" && v != "flag") throw py::value_error("gaps = '" + v + "': use recompute or flag");
+            o.gaps = v == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
+          },
+          "'recompute' or 'flag'")
+      .def_readwrite("sigma", &SlidingLsqOptions::sigma)
+      .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance);
+  declare_fields(options, {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance"});
+
+  auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq", "Least squares with constant coefficients over a sliding window.");
+  lsq.attr("Options") = options;
+  lsq.attr("name") = "lsq";
+  lsq.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+            return SlidingLsq(p, options_from<SlidingLsqOptions>(o, fields));
+          }),
+          py::arg("params"), py::arg("options") = py::none());
+  def_streaming<SlidingLsq>(lsq, false);
+  lsq.def_property_readonly("options", [](const SlidingLsq& e) { return e.options(); })
+      .def_property_readonly("parameters", [](const SlidingLsq& e) { return e.parameters(); })
+      .def_property_readonly("coefficients", [](const SlidingLsq& e) { return e.coefficients(); })
+      .def_property_readonly("window", &SlidingLsq::window)
+      .def_property_readonly("rank", &SlidingLsq::rank)
+      .def_property_readonly("shorter_than_period", &SlidingLsq::shorter_than_period)
+      .def_property_readonly("reanchor_period", &SlidingLsq::reanchor_period)
+      .def_property_readonly("crlb", &SlidingLsq::crlb)
+      .def_property_readonly("gaps_in_window", &SlidingLsq::gaps_in_window);
+}
+
+void bind_adaline(py::module_& m) {
+  auto options = py::class_<Adaline::Options>(m, "AdalineOptions", "Adaline::Options (adaline.hpp).");
+  def_kwargs_init<Adaline::Options>(options);
+  options.def_readwrite("nominal", &Adaline::Options::nominal)
+      .def_readwrite("window", &Adaline::Options::window)
+      .def_property(
+          "init", [](const Adaline::Options& o) { return std::string(to_string(o.init)); },
+          [](Adaline::Options& o, const std::string& v) { o.init = parse_weight_init(v, "init"); }, "'lsq' or 'zero'")
+      .def_readwrite("gamma", &Adaline::Options::gamma)
+      .def_readwrite("eps", &Adaline::Options::eps)
+      .def_readwrite("sigma", &Adaline::Options::sigma)
+      .def("validate", &Adaline::Options::validate);
+  declare_fields(options, {"nominal", "window", "init", "gamma", "eps", "sigma"});
+
+  auto adaline = py::class_<Adaline>(m, "Adaline", "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
+  adaline.attr("Options") = options;
+  adaline.attr("name") = "adaline";
+  adaline.def(py::init([](const py::object& o, const std::optional<AdalineWeights>& weights, const py::kwargs& fields) {
+                const Adaline::Options resolved = options_from<Adaline::Options>(o, fields);
+                return weights ? Adaline(resolved, *weights) : Adaline(resolved);
+              }),
+              py::arg("options") = py::none(), py::arg("weights") = py::none(),
+              "Start weights from options.init, or the given 3 x window array (e.g. WeightsFile.weights).");
+  def_streaming<Adaline>(adaline, false);
+  adaline
+      .def(
+          "step", [](Adaline& a, double alpha, const Vector3& reference) { return adaline_step(a, alpha, reference); },
+          py::arg("alpha"), py::arg("reference"),
+          "One sample, then online adaptation (eq. (21)) of the neurons whose reference (alpha_P, alpha_C, alpha_S) "
+          "is finite (NaN: none); returns the a-priori estimate.")
+      .def(
+          "run",
+          [](Adaline& a, const InputArray& alpha, const py::array_t<double, py::array::c_style | py::array::forcecast>&
+                                                      reference) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            if (reference.ndim() != 2 || reference.shape(1) != 3 ||
+                static_cast<std::size_t>(reference.shape(0)) != samples.size()) {
+              throw py::value_error("reference: expected an array of shape (" + std::to_string(samples.size()) +
+                                    ", 3) (alpha_P, alpha_C, alpha_S per sample, NaN = none)");
+            }
+            const double* ref = reference.data();
+            EstimateColumns out(samples.size(), false);
+            {
+              py::gil_scoped_release release;
+              for (std::size_t i = 0; i < samples.size(); ++i) {
+                out.set(i, adaline_step(a, samples[i], Vector3(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2])));
+              }
+            }
+            return out.to_dict();
+          },
+          py::arg("alpha"), py::arg("reference"),
+          "run() with online adaptation from an (n, 3) reference array, as `accelid estimate --adapt`.")
+      .def_property_readonly("weights", &Adaline::weights)
+      .def_property_readonly("options", [](const Adaline& e) { return e.options(); })
+      .def_property_readonly("window", &Adaline::window)
+      .def_property_readonly("delay_line", [](const Adaline& a) { return Eigen::VectorXd(a.delay_line()); })
+      .def_property_readonly("adaptation_count", &Adaline::adaptation_count);
+
+  m.def(
+      "initial_weights",
+      [](const OscillatorParameters& nominal, int window, const std::string& init) {
+        return initial_weights(nominal, window, parse_weight_init(init, "init"));
+      },
+      py::arg("nominal"), py::arg("window"), py::arg("init") = "lsq",
+      "Start weights (3 x window): the LS rows of the nominal parameters ('lsq') or zeros ('zero').");
+}
+
+void bind_adaptive(py::module_& m) {
+  auto fit = py::class_<AdaptiveFitOptions>(m, "AdaptiveFitOptions", "The start-up fit (adaptive_fit.hpp).");
+  def_kwargs_init<AdaptiveFitOptions>(fit);
+  fit.def_readwrite("search_periods", &AdaptiveFitOptions::search_periods)
+      .def_readwrite("search_min_ratio", &AdaptiveFitOptions::search_min_ratio)
+      .def_readwrite("search_max_ratio", &AdaptiveFitOptions::search_max_ratio)
+      .def_readwrite("search_step", &AdaptiveFitOptions::search_step)
+      .def_readwrite("max_iterations", &AdaptiveFitOptions::max_iterations)
+      .def_readwrite("tolerance", &AdaptiveFitOptions::tolerance)
+      .def_readwrite("outlier_gate", &AdaptiveFitOptions::outlier_gate)
+      .def_readwrite("max_substep_phase", &AdaptiveFitOptions::max_substep_phase)
+      .def_readwrite("estimate_drift", &AdaptiveFitOptions::estimate_drift)
+      .def("validate", &AdaptiveFitOptions::validate);
+  declare_fields(fit, {"search_periods", "search_min_ratio", "search_max_ratio", "search_step", "max_iterations",
+                       "tolerance", "outlier_gate", "max_substep_phase", "estimate_drift"});
+
+  using Options = AdaptiveEkf::Options;
+  auto options = py::class_<Options>(m, "AdaptiveEkfOptions", "AdaptiveEkf::Options (adaptive_ekf.hpp).");
+  def_kwargs_init<Options>(options);
+  options.def_readwrite("noise_std", &Options::noise_std)
+      .def_readwrite("startup_periods", &Options::startup_periods)
+      .def_readwrite("alpha_p_walk", &Options::alpha_p_walk)
+      .def_readwrite("omega0_walk", &Options::omega0_walk)
+      .def_readwrite("xi_walk", &Options::xi_walk)
+      .def_readwrite("drift_walk", &Options::drift_walk)
+      .def_readwrite("estimate_drift", &Options::estimate_drift)
+      .def_readwrite("amplitude_walk", &Options::amplitude_walk)
+      .def_readwrite("omega0_initial_std", &Options::omega0_initial_std)
+      .def_readwrite("xi_initial_std", &Options::xi_initial_std)
+      .def_readwrite("drift_initial_std", &Options::drift_initial_std)
+      .def_readwrite("startup_inflation", &Options::startup_inflation)
+      .def_readwrite("outlier_gate", &Options::outlier_gate)
+      .def_readwrite("max_consecutive_outliers", &Options::max_consecutive_outliers)
+      .def_readwrite("max_substep_phase", &Options::max_substep_phase)
+      .def_readwrite("fit", &Options::fit)
+      .def("validate", &Options::validate);
+  declare_fields(options, {"noise_std", "startup_periods", "alpha_p_walk", "omega0_walk", "xi_walk", "drift_walk",
+                           "estimate_drift", "amplitude_walk", "omega0_initial_std", "xi_initial_std",
+                           "drift_initial_std", "startup_inflation", "outlier_gate", "max_consecutive_outliers",
+                           "max_substep_phase", "fit"});
+
+  auto ekf = py::class_<AdaptiveEkf>(m, "AdaptiveEkf",
+                                     "The self-calibrating estimator: alpha_P, alpha_C, alpha_S with w0 and xi identified.");
+  ekf.attr("Options") = options;
+  ekf.attr("name") = "adaptive";
+  ekf.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+            return AdaptiveEkf(p, options_from<Options>(o, fields));
+          }),
+          py::arg("first_guess"), py::arg("options") = py::none());
+  def_streaming<AdaptiveEkf>(ekf, true);
+  ekf.def_property_readonly("started", &AdaptiveEkf::started)
+      .def_property_readonly("startup_samples", &AdaptiveEkf::startup_samples)
+      .def_property_readonly("state", &AdaptiveEkf::state, "[a, a', R, w0, xi, d] in internal units (rad, s)")
+      .def_property_readonly("covariance", &AdaptiveEkf::covariance)
+      .def_property_readonly("noise_std", &AdaptiveEkf::noise_std)
+      .def_property_readonly("nis", &AdaptiveEkf::nis)
+      .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
+      .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });
+
+  auto smoother = py::class_<AdaptiveSmoother>(m, "AdaptiveSmoother",
+                                               "Fixed-interval (RTS) smoother of the adaptive EKF, for whole records.");
+  smoother.attr("Options") = options;
+  smoother.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+                 return AdaptiveSmoother(p, options_from<Options>(o, fields));
+               }),
+               py::arg("first_guess"), py::arg("options") = py::none())
+      .def(
+          "run",
+          [](const AdaptiveSmoother& s, const InputArray& alpha) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            AdaptiveSmootherResult r;
+            {
+              py::gil_scoped_release release;
+              r = s.run(samples);
+            }
+            py::dict out;
+            out["filtered"] = estimates_to_dict(r.filtered, true);
+            out["smoothed"] = estimates_to_dict(r.smoothed, true);
+            return out;
+          },
+          py::arg("alpha"), "Both passes: {'filtered': columns, 'smoothed': columns}.")
+      .def(
+          "smooth",
+          [](const AdaptiveSmoother& s, const InputArray& alpha) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            std::vector<Estimate> smoothed;
+            {
+              py::gil_scoped_release release;
+              smoothed = s.smooth(samples);
+            }
+            return estimates_to_dict(smoothed, true);
+          },
+          py::arg("alpha"), "The smoothed columns only (as `accelid estimate --method adaptive --smooth`).")
+      .def_property_readonly("first_guess", [](const AdaptiveSmoother& e) { return e.first_guess(); })
+      .def_property_readonly("options", [](const AdaptiveSmoother& e) { return e.options(); });
+}
+
+void bind_estimator_interface(py::module_& m) {
+  auto estimator = py::class_<Estimator>(m, "Estimator", "The run-time interface (e.g. from MethodFactory.make).");
+  estimator.def_property_readonly("name", [](const Estimator& e) { return std::string(e.name()); });
+  estimator
+      .def(
+          "step", [](Estimator& e, double alpha) { return e.step(alpha); }, py::arg("alpha"))
+      .def(
+          "run",
+          [](Estimator& e, const InputArray& alpha) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            EstimateColumns out(samples.size(), e.name() == "adaptive");
+            {
+              py::gil_scoped_release release;
+              for (std::size_t i = 0; i < samples.size(); ++i) out.set(i, e.step(samples[i]));
+            }
+            return out.to_dict();
+          },
+          py::arg("alpha"))
+      .def("reset", &Estimator::reset);
+}
+
+}  // namespace
+
+void bind_estimators(py::module_& m) {
+  bind_estimator_interface(m);
+  bind_kalman(m);
+  bind_sliding_lsq(m);
+  bind_adaline(m);
+  bind_adaptive(m);
+}
+
+}  // namespace accelid::python

@@ -1,0 +1,122 @@
+"""The Python results equal the command line's for the same input.
+
+Why exact equality is the right tolerance: the CSV writer prints every number in the shortest form that reads
+back to the same double (std::to_chars), and both readers used here (the library's fast_float and Python's
+float()) round correctly, so a CSV round trip is lossless. Both sides then call the same compiled library
+functions on bit-identical samples in the same order, so the outputs must be bit-identical; any difference
+is a difference in configuration, which is what this test is for.
+"""
+
+import csv
+import subprocess
+
+import numpy as np
+import pytest
+
+import accelid
+
+ESTIMATE_COLUMNS = ("alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "nis")
+
+
+def run(cli, *args):
+    subprocess.run([cli, *map(str, args)], check=True, capture_output=True, text=True)
+
+
+def read_estimates(path):
+    """The CLI's estimate CSV: numeric columns as float64 (empty = NaN), status as accelid.Status codes."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for name in rows[0]:
+        if name == "status":
+            out[name] = np.array([accelid.STATUS_NAMES.index(r[name]) for r in rows], dtype=np.uint8)
+        else:
+            out[name] = np.array([float(r[name]) if r[name] else np.nan for r in rows])
+    return out
+
+
+def assert_same(cli_out, py_out, columns):
+    for name in columns:
+        np.testing.assert_array_equal(cli_out[name], py_out[name], err_msg=name)
+
+
+@pytest.fixture(scope="module")
+def record(cli, tmp_path_factory):
+    """A 200 s default record written by `accelid simulate`, and the same one from accelid.simulate."""
+    seed = 20241
+    print(f"seed = {seed}")
+    path = tmp_path_factory.mktemp("cli") / "record.csv"
+    run(cli, "simulate", "--seed", seed, "--duration", 200, "--set", "sigma=0.7", "-o", path)
+    scenario = accelid.Scenario.default()
+    scenario.duration = 200.0
+    scenario.sigma = 0.7
+    return path, accelid.simulate(scenario, seed)
+
+
+def test_simulate_equals_the_cli(record):
+    path, python_record = record
+    from_cli = accelid.read_csv(path)
+    assert list(from_cli) == list(python_record)
+    assert_same(from_cli, python_record, python_record)
+
+
+def test_kalman_and_lsq_equal_the_cli(cli, record, tmp_path):
+    path, r = record
+    dt = r["t"][1] - r["t"][0]  # the CLI's dt: the first time step of the file
+    params = accelid.OscillatorParameters(omega0=0.1, xi=0.005, dt=dt)
+
+    run(cli, "estimate", "--method", "kalman", "--omega0", 0.1, "--xi", 0.005, "--sigma", 0.7, "--q-r", 1e-4,
+        path, "-o", tmp_path / "kalman.csv")
+    kalman = accelid.KalmanFilter(params, sigma=0.7, q_r=1e-4).run(r["alpha"])
+    assert_same(read_estimates(tmp_path / "kalman.csv"), kalman, ESTIMATE_COLUMNS + ("status",))
+
+    run(cli, "estimate", "--method", "lsq", "--omega0", 0.1, "--xi", 0.005, "--window", 700, path,
+        "-o", tmp_path / "lsq.csv")
+    lsq = accelid.SlidingLsq(params, window=700, sigma=1.0).run(r["alpha"])  # the CLI's default sigma: 1"
+    cli_lsq = read_estimates(tmp_path / "lsq.csv")
+    assert_same(cli_lsq, lsq, ESTIMATE_COLUMNS + ("status",))
+    c_abs, s_abs = accelid.amplitudes_at_absolute_origin(accelid.oscillation_basis(params), r["t"], lsq["alpha_c"],
+                                                         lsq["alpha_s"])
+    np.testing.assert_array_equal(cli_lsq["alpha_c_abs"], c_abs)
+    np.testing.assert_array_equal(cli_lsq["alpha_s_abs"], s_abs)
+
+
+def test_adaptive_filter_and_smoother_equal_the_cli(cli, record, tmp_path):
+    path, r = record
+    guess = accelid.OscillatorParameters(omega0=0.098, xi=0.005, dt=r["t"][1] - r["t"][0])
+    adaptive_columns = ESTIMATE_COLUMNS + ("omega0", "omega0_std", "xi", "xi_std", "status")
+    run(cli, "estimate", "--method", "adaptive", "--omega0", 0.098, "--xi", 0.005, path, "-o", tmp_path / "a.csv")
+    assert_same(read_estimates(tmp_path / "a.csv"), accelid.AdaptiveEkf(guess).run(r["alpha"]), adaptive_columns)
+    run(cli, "estimate", "--method", "adaptive", "--smooth", "--alpha-p-walk", 0.1, "--omega0", 0.098, "--xi", 0.005,
+        path, "-o", tmp_path / "s.csv")
+    smoothed = accelid.AdaptiveSmoother(guess, alpha_p_walk=0.1).smooth(r["alpha"])
+    assert_same(read_estimates(tmp_path / "s.csv"), smoothed, adaptive_columns)
+
+
+def test_adaline_training_and_estimate_equal_the_cli(cli, tmp_path):
+    # `accelid train --scenario FILE` simulates records from seed 1000 on, holds out the last 20 % and trains the
+    # LS start weights of the assumed parameters; the same steps through the bindings must give the same weights.
+    toml = tmp_path / "short.toml"
+    toml.write_text("dt = 1.0\nduration = 300.0\nassumed_omega0 = 0.098\n")
+    weights_path = tmp_path / "w.json"
+    run(cli, "train", "--scenario", toml, "--records", 3, "-o", weights_path)
+    from_cli = accelid.load_weights(weights_path, dt=1.0)
+
+    scenario = accelid.Scenario.from_toml(toml)
+    nominal = scenario.assumed_parameters()
+    window = accelid.lsq_window_from_periods(nominal, 2.0)
+    windows = accelid.simulated_training_set(scenario, window, 1000, records=3, stride=10)
+    training, validation = windows.split_tail(0.2)
+    trainer = accelid.AdalineTrainer(sigma_dk=scenario.sigma)
+    weights, result = trainer.train(accelid.initial_weights(nominal, window), training, validation)
+    np.testing.assert_array_equal(weights, from_cli.weights)
+    assert (result.epochs, result.updates, result.reason) == (from_cli.result.epochs, from_cli.result.updates,
+                                                              from_cli.result.reason)
+
+    record_path = tmp_path / "record.csv"
+    run(cli, "simulate", "--scenario", toml, "--seed", 5, "-o", record_path)
+    run(cli, "estimate", "--method", "adaline", "--weights", weights_path, record_path, "-o", tmp_path / "e.csv")
+    alpha = accelid.read_csv(record_path, ["alpha"])["alpha"]
+    adaline = accelid.Adaline(nominal=from_cli.nominal, window=from_cli.window, sigma=from_cli.training.sigma_dk,
+                              weights=from_cli.weights)
+    assert_same(read_estimates(tmp_path / "e.csv"), adaline.run(alpha), ESTIMATE_COLUMNS + ("status",))
