@@ -11,8 +11,8 @@
 namespace accelid::cli {
 
 /// Exit codes (README "Exit codes"): 0 ok, 1 bad input data (file, line named), 2 bad usage or parameter,
-/// 3 I/O failure (cannot open or write a file).
-enum ExitCode : int { kExitOk = 0, kExitBadInput = 1, kExitUsage = 2, kExitIo = 3 };
+/// 3 I/O failure (cannot open or write a file), 130 (128 + SIGINT) stopped by SIGINT after flushing.
+enum ExitCode : int { kExitOk = 0, kExitBadInput = 1, kExitUsage = 2, kExitIo = 3, kExitInterrupted = 130 };
 
 /// An error the command line reports with a given exit code.
 class CliError : public std::runtime_error {
@@ -34,9 +34,14 @@ using OutputFile = std::unique_ptr<std::FILE, FileCloser>;
 /// "-" or "" = stdout; otherwise the file is created (CliError kExitIo if it cannot be).
 OutputFile open_output(const std::string& path);
 
-/// Set by SIGINT: loops stop reading, flush what they have and exit.
+/// Set by SIGINT once stop_on_sigint() ran: the input ends (input_stream.hpp), every row read is written
+/// and flushed, and main returns kExitInterrupted.
 bool interrupted() noexcept;
+/// Ignores SIGPIPE (a closed output shows up as EPIPE: BrokenPipe, ended quietly). SIGINT keeps its default
+/// (the other commands end at once: they hold nothing a user would lose).
 void install_signal_handlers();
+/// Streaming commands: from now on SIGINT sets interrupted() instead of killing the process.
+void stop_on_sigint();
 
 void add_simulate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
 
 #include "cli_common.hpp"
@@ -147,7 +148,9 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
   if (f.method == "adaline") {
     if (f.weights.empty()) throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
     return [f](double dt) -> std::unique_ptr<Estimator> {
-      const AdalineWeightsFile file = load_weights_json(f.weights, WeightsExpectation{.window = 0, .dt = dt});
+      if (!std::ifstream(f.weights)) throw CliError(kExitIo, "cannot read '" + f.weights + "': " + std::strerror(errno));
+      // --window, if given, must match the file's K (a file made for another window is refused, naming it).
+      const AdalineWeightsFile file = load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
       Adaline::Options o;
       o.nominal = file.nominal;
       o.window = file.window();

@@ -1,23 +1,28 @@
 #include "estimate_pipeline.hpp"
 
-#include <fstream>
 #include <iostream>
-#include <cerrno>
-#include <cstring>
 
 #include "cli_common.hpp"
+#include "input_stream.hpp"
 #include "accelid/io/csv_writer.hpp"
 
 namespace accelid::cli {
 namespace {
 
-std::unique_ptr<std::istream> open_input(const std::string& path) {
-  if (path == "-") return nullptr;
-  auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
-  if (!*file) throw CliError(kExitIo, "cannot read '" + path + "': " + std::strerror(errno));
-  return file;
+// A last line without a line end is read as a row (a hand-written file often lacks the final newline), but
+// a file cut off in the middle of a number cannot be told from a complete one: say so, naming the line.
+void warn_if_unterminated(const SignalReader& reader) {
+  if (reader.last_line_unterminated()) {
+    std::cerr << "accelid: warning: " << reader.source() << ":" << reader.line()
+              << ": the last line has no line end; it was read as a complete row (if the file was cut off, "
+                 "its last number may be incomplete)\n";
+  }
 }
 
+// Zero data rows is an error, unless SIGINT ended the input before the first one arrived.
+void require_rows(const SignalReader& reader, std::size_t rows) {
+  if (rows == 0 && !interrupted()) throw CsvError(reader.source(), reader.line(), "no data rows after the header");
+}
 
 void write_estimate_row(CsvWriter& writer, const PipelineOptions& options, double t, const Estimate& e) {
   writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
@@ -30,19 +35,22 @@ void write_estimate_row(CsvWriter& writer, const PipelineOptions& options, doubl
 
 void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
                         const PipelineOptions& options) {
-  std::unique_ptr<std::istream> file = open_input(input);
-  std::istream& in = file ? *file : std::cin;
-  SignalReader reader(in, input == "-" ? "<stdin>" : input, options.columns, options.dt);
+  stop_on_sigint();
+  InputFile file(input);
+  SignalReader reader(file.stream(), file.name(), options.columns, options.dt);
   std::vector<double> alpha, times;
   std::vector<std::size_t> row_index;  // grid index of each input row
   SignalSample sample;
-  while (!interrupted() && reader.next(sample)) {
+  // SIGINT ends the input (input_stream.hpp); the rows read so far are smoothed and written.
+  while (reader.next(sample)) {
     alpha.insert(alpha.end(), sample.missing_before, kNaN);
     row_index.push_back(alpha.size());
     alpha.push_back(sample.alpha);
     times.push_back(sample.t);
   }
-  if (times.empty()) throw CsvError(reader.source(), 1, "no data rows after the header");
+  warn_if_unterminated(reader);
+  require_rows(reader, times.size());
+  if (times.empty()) return;
   if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
   OutputFile out = open_output(output);
@@ -62,16 +70,17 @@ std::vector<std::string> estimate_columns(const PipelineOptions& options) {
 
 void run_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
                   const PipelineOptions& options) {
-  std::unique_ptr<std::istream> file = open_input(input);
-  std::istream& in = file ? *file : std::cin;
-  SignalReader reader(in, input == "-" ? "<stdin>" : input, options.columns, options.dt);
+  stop_on_sigint();
+  InputFile file(input);
+  SignalReader reader(file.stream(), file.name(), options.columns, options.dt);
 
   // The estimator needs dt: take it from --dt, or read the second row first.
   std::vector<SignalSample> pending;
   SignalSample sample;
   while (!reader.dt() && reader.next(sample)) pending.push_back(sample);
   if (!reader.dt()) {
-    if (pending.empty()) throw CsvError(reader.source(), 1, "no data rows after the header");
+    require_rows(reader, pending.size());
+    if (interrupted()) return;  // SIGINT before the second row: nothing can be estimated without dt
     throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
   }
   std::unique_ptr<Estimator> estimator = factory(*reader.dt());
@@ -93,8 +102,15 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     writer.end_row();
   };
   for (const auto& s : pending) process(s);
-  while (!interrupted() && reader.next(sample)) process(sample);
+  std::size_t rows = pending.size();
+  // SIGINT ends the input (input_stream.hpp): every row read before it still gets its output row.
+  while (reader.next(sample)) {
+    process(sample);
+    ++rows;
+  }
   writer.flush();
+  warn_if_unterminated(reader);
+  require_rows(reader, rows);
 }
 
 }  // namespace accelid::cli

@@ -17,6 +17,9 @@ bool interrupted() noexcept { return g_interrupted != 0; }
 
 void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly
+}
+
+void stop_on_sigint() {
   struct sigaction action {};
   action.sa_handler = on_sigint;
   sigemptyset(&action.sa_mask);
@@ -59,12 +62,14 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const accelid::BrokenPipe&) {
     return kExitOk;  // the reader went away (e.g. `| head`): end quietly
+  } catch (const accelid::CsvError& e) {
+    // Stopped by SIGINT before a complete header or row arrived: the user asked to stop, not for a message.
+    if (interrupted()) return kExitInterrupted;
+    std::cerr << "accelid: " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const CliError& e) {
     std::cerr << "accelid: " << e.what() << "\n";
     return e.code();
-  } catch (const accelid::CsvError& e) {
-    std::cerr << "accelid: " << e.what() << "\n";
-    return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::cerr << "accelid: " << e.what() << "\n";
     return kExitUsage;
@@ -72,5 +77,5 @@ int main(int argc, char** argv) {
     std::cerr << "accelid: " << e.what() << "\n";
     return kExitBadInput;
   }
-  return kExitOk;
+  return interrupted() ? kExitInterrupted : kExitOk;
 }

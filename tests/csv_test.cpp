@@ -133,6 +133,8 @@ TEST(NumberParse, StrictWholeField) {
   EXPECT_FALSE(parse_number(""));
   EXPECT_FALSE(parse_number("0x10"));
   EXPECT_FALSE(parse_number("++1"));
+  EXPECT_FALSE(parse_number("1e999"));  // out of range: not silently infinite
+  EXPECT_EQ(parse_number("-inf"), -std::numeric_limits<double>::infinity());
   EXPECT_THROW(parse_number_or_throw("abc", "--omega0"), std::invalid_argument);
 }
 

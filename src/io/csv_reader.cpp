@@ -1,5 +1,6 @@
 #include "accelid/io/csv_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -20,6 +21,16 @@ bool is_nan_word(std::string_view text) {
   return text == "nan" || text == "NaN" || text == "NAN" || text == "-nan";
 }
 
+// A control byte other than tab (and the '\r' of CRLF) in the header: a binary file, whose "column names"
+// would otherwise be echoed to the terminal in the missing-column message.
+std::size_t control_byte(std::string_view line) {
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if ((c < 0x20 && c != '\t' && !(c == '\r' && i + 1 == line.size())) || c == 0x7f) return i;
+  }
+  return std::string_view::npos;
+}
+
 }  // namespace
 
 CsvError::CsvError(const std::string& source, std::size_t line, const std::string& problem)
@@ -30,9 +41,14 @@ CsvReader::CsvReader(std::istream& in, std::string source)
   std::string_view line;
   do {
     if (!next_line(line)) {
-      throw CsvError(source_, line_, "empty input: expected a header line such as 't,alpha'");
+      throw CsvError(source_, std::max<std::size_t>(line_, 1), "empty input: expected a header line such as 't,alpha'");
     }
   } while (skippable(line));
+  if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // a UTF-8 byte-order mark (spreadsheet exports)
+  if (const std::size_t at = control_byte(line); at != std::string_view::npos) {
+    fail("binary data (control byte " + std::to_string(static_cast<unsigned char>(line[at])) + " at column " +
+         std::to_string(at + 1) + " of the header): not a CSV text file");
+  }
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
@@ -74,9 +90,18 @@ void CsvReader::select(std::vector<int> columns) {
 void CsvReader::fail(const std::string& problem) const { throw CsvError(source_, line_, problem); }
 
 void CsvReader::fill_buffer() {
-  in_.read(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  // Wait for the first byte only, then take what the stream already holds: istream::read would block until
+  // the whole buffer is full, so a live stream's rows would wait for 64 KiB of followers.
+  std::streambuf* source = in_.rdbuf();
   begin_ = 0;
-  end_ = static_cast<std::size_t>(in_.gcount());
+  end_ = 0;
+  if (source == nullptr || std::char_traits<char>::eq_int_type(source->sgetc(), std::char_traits<char>::eof())) {
+    eof_ = true;
+    return;
+  }
+  const std::streamsize available = std::max<std::streamsize>(source->in_avail(), 1);
+  end_ = static_cast<std::size_t>(
+      source->sgetn(buffer_.data(), std::min(available, static_cast<std::streamsize>(buffer_.size()))));
   if (end_ == 0) eof_ = true;
 }
 
@@ -107,6 +132,7 @@ bool CsvReader::next_line(std::string_view& line) {
   }
   if (carry_.empty()) return false;
   ++line_;  // a last line without a newline (a truncated file) is still read and checked
+  unterminated_ = true;
   line = carry_;
   return true;
 }

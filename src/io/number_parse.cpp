@@ -2,6 +2,7 @@
 
 #include <fast_float/fast_float.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -24,6 +25,9 @@ std::optional<double> parse_number(std::string_view text) noexcept {
   double value = 0.0;
   const auto result = fast_float::from_chars(text.data(), text.data() + text.size(), value);
   if (result.ec != std::errc() || result.ptr != text.data() + text.size()) return std::nullopt;
+  // Out of range ("1e999"): this fast_float returns +-inf without an error. Only the words inf/infinity
+  // (which contain an 'i') stand for infinity; a numeral that overflows is not a number.
+  if (std::isinf(value) && text.find_first_of("iI") == std::string_view::npos) return std::nullopt;
   return value;
 }
 

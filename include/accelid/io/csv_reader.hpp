@@ -3,8 +3,12 @@
 // Format: the first non-comment, non-blank line is the header (column names); then one row per line with
 // exactly as many comma-separated fields as the header. Lines starting with '#' and blank lines are
 // skipped; CRLF is accepted. An empty field or "nan" is a gap (NaN), kept, never dropped. Anything else that
-// is not a number is an error naming the source, line and column. A NUL byte means a binary file (error).
-// Only the selected columns are parsed; the others are counted, so unknown columns cost almost nothing.
+// is not a number is an error naming the source, line and column. A NUL byte in a row, or a control byte in
+// the header, means a binary file (error). A last line without a line end is read as a row like any other
+// (a row cut short is "too few fields"; a row cut inside its last number cannot be detected, so
+// last_line_unterminated() lets the caller warn). Only the selected columns are parsed; the others are
+// counted, so unknown columns cost almost nothing. The stream is read as its data arrives (a live pipe
+// hands over each row at once, never waiting for a full buffer); memory stays constant.
 #pragma once
 
 #include <cstddef>
@@ -46,6 +50,8 @@ class CsvReader {
   double value(std::size_t i) const noexcept { return values_[i]; }
   /// 1-based line number of the current row.
   std::size_t line() const noexcept { return line_; }
+  /// True once the last line was read and had no line end (a truncated file, or a missing final newline).
+  bool last_line_unterminated() const noexcept { return unterminated_; }
 
  private:
   bool next_line(std::string_view& line);
@@ -64,6 +70,7 @@ class CsvReader {
   std::string carry_;  // a line that straddles two buffer fills
   std::size_t line_ = 0;
   bool eof_ = false;
+  bool unterminated_ = false;
 };
 
 }  // namespace accelid

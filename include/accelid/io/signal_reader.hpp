@@ -44,6 +44,10 @@ class SignalReader {
   std::optional<double> dt() const noexcept { return dt_; }
   bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
   const std::string& source() const noexcept { return csv_.source(); }
+  /// Line number of the last line read (the current row, or the header before any row).
+  std::size_t line() const noexcept { return csv_.line(); }
+  /// See CsvReader::last_line_unterminated.
+  bool last_line_unterminated() const noexcept { return csv_.last_line_unterminated(); }
 
  private:
   CsvReader csv_;

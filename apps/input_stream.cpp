@@ -1,0 +1,54 @@
+#include "input_stream.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "cli_common.hpp"
+
+namespace accelid::cli {
+namespace {
+
+constexpr std::size_t kReadSize = 1 << 16;
+
+int open_for_reading(const std::string& path) {
+  if (path == "-") return STDIN_FILENO;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw CliError(kExitIo, "cannot read '" + path + "': " + std::strerror(errno));
+  return fd;
+}
+
+}  // namespace
+
+FdInputBuffer::FdInputBuffer(int fd, bool owned, std::string name, std::function<bool()> stop)
+    : fd_(fd), owned_(owned), name_(std::move(name)), stop_(std::move(stop)), buffer_(kReadSize) {
+  setg(buffer_.data(), buffer_.data(), buffer_.data());
+}
+
+FdInputBuffer::~FdInputBuffer() {
+  if (owned_) ::close(fd_);
+}
+
+FdInputBuffer::int_type FdInputBuffer::underflow() {
+  if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+  while (true) {
+    if (stop_ && stop_()) return traits_type::eof();
+    const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
+    if (n > 0) {
+      setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
+      return traits_type::to_int_type(*gptr());
+    }
+    if (n == 0) return traits_type::eof();
+    if (errno != EINTR) throw CliError(kExitIo, "cannot read '" + name_ + "': " + std::strerror(errno));
+    // EINTR: a signal arrived; the loop asks stop() whether it was SIGINT.
+  }
+}
+
+InputFile::InputFile(const std::string& path)
+    : name_(path == "-" ? "<stdin>" : path),
+      buffer_(open_for_reading(path), path != "-", path, [] { return interrupted(); }),
+      stream_(&buffer_) {}
+
+}  // namespace accelid::cli
