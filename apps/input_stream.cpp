@@ -1,7 +1,10 @@
 #include "input_stream.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <cerrno>
 #include <cstring>
@@ -35,6 +38,16 @@ FdInputBuffer::int_type FdInputBuffer::underflow() {
   if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
   while (true) {
     if (stop_ && stop_()) return traits_type::eof();
+    // Wait for data with SIGINT unblocked (stop_on_sigint() blocks it everywhere else), atomically, so a
+    // SIGINT that arrived before the wait is not missed: ppoll returns EINTR and the loop asks stop().
+    sigset_t wait_mask;
+    sigprocmask(SIG_BLOCK, nullptr, &wait_mask);
+    sigdelset(&wait_mask, SIGINT);
+    pollfd ready{.fd = fd_, .events = POLLIN, .revents = 0};
+    if (::ppoll(&ready, 1, nullptr, &wait_mask) < 0) {
+      if (errno == EINTR) continue;
+      throw CliError(kExitIo, "cannot read '" + name_ + "': " + std::strerror(errno));
+    }
     const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
     if (n > 0) {
       setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
@@ -42,7 +55,7 @@ FdInputBuffer::int_type FdInputBuffer::underflow() {
     }
     if (n == 0) return traits_type::eof();
     if (errno != EINTR) throw CliError(kExitIo, "cannot read '" + name_ + "': " + std::strerror(errno));
-    // EINTR: a signal arrived; the loop asks stop() whether it was SIGINT.
+    // EINTR (another signal): read again.
   }
 }
 

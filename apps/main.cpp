@@ -23,8 +23,14 @@ void stop_on_sigint() {
   struct sigaction action {};
   action.sa_handler = on_sigint;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;  // no SA_RESTART: a blocking read on stdin returns, and we flush and stop
+  action.sa_flags = 0;
   sigaction(SIGINT, &action, nullptr);
+  // SIGINT stays blocked except while the input waits for data (input_stream.cpp, ppoll): a write can
+  // then never be interrupted half-way (EINTR), and a wait on a silent stream still ends at once.
+  sigset_t sigint;
+  sigemptyset(&sigint);
+  sigaddset(&sigint, SIGINT);
+  sigprocmask(SIG_BLOCK, &sigint, nullptr);
 }
 
 OutputFile open_output(const std::string& path) {
