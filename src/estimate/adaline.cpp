@@ -7,6 +7,7 @@
 #include <string>
 
 #include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/three_dots.hpp"
 
 namespace accelid {
 
@@ -133,8 +134,8 @@ Estimate Adaline::step(double alpha) noexcept {
     return out;
   }
   const auto x = delay_line();
-  // Eqs. (19)-(20): each neuron is one dot product with the delay line.
-  for (int i = 0; i < 3; ++i) last_(i) = weights_.row(i).dot(x);
+  // Eqs. (19)-(20): each neuron is one dot product with the delay line (the three in one pass, three_dots.hpp).
+  last_ = three_dots(weights_.row(0).data(), weights_.row(1).data(), weights_.row(2).data(), x.data(), x.size());
   have_last_ = true;
   out.alpha_p = last_(0);
   out.alpha_c = last_(1);

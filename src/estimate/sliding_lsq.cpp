@@ -7,6 +7,7 @@
 #include <string>
 
 #include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/three_dots.hpp"
 
 namespace accelid {
 
@@ -92,7 +93,9 @@ Eigen::Map<const Eigen::VectorXd> SlidingLsq::window_values() const noexcept {
   return {values_.data() + head_ + 1, window_};
 }
 
-void SlidingLsq::push(double value, bool present) noexcept {
+// push(), update_sums() and estimate_full_window() are the per-sample path of step() and called only here:
+// always_inline folds them into step() (GCC keeps them apart otherwise), so a sample costs no calls.
+[[gnu::always_inline]] inline void SlidingLsq::push(double value, bool present) noexcept {
   head_ = head_ + 1 == window_ ? 0 : head_ + 1;
   // The slot about to be overwritten holds the sample that leaves the window.
   if (present_[head_] == 0) --gaps_in_window_;
@@ -107,7 +110,7 @@ void SlidingLsq::push(double value, bool present) noexcept {
   if (options_.form == LsqForm::kRecursive) update_sums(value, y_old);
 }
 
-void SlidingLsq::update_sums(double y_new, double y_old) noexcept {
+[[gnu::always_inline]] inline void SlidingLsq::update_sums(double y_new, double y_old) noexcept {
   if (++since_reanchor_ >= reanchor_period_) {
     reanchor();
     return;
@@ -122,11 +125,11 @@ void SlidingLsq::update_sums(double y_new, double y_old) noexcept {
 void SlidingLsq::reanchor() noexcept {
   // Exact recompute u = H^T y from the buffer: discards whatever rounding the recursion accumulated.
   const auto y = window_values();
-  for (int k = 0; k < 3; ++k) sums_(k) = design_.col(k).dot(y);
+  sums_ = three_dots(design_.col(0).data(), design_.col(1).data(), design_.col(2).data(), y.data(), y.size());
   since_reanchor_ = 0;
 }
 
-Estimate SlidingLsq::estimate_full_window() const noexcept {
+[[gnu::always_inline]] inline Estimate SlidingLsq::estimate_full_window() const noexcept {
   Estimate e;
   if (!coefficients_.full_rank()) return empty_estimate(Status::kRankDeficient);
   Vector3 z;
@@ -134,7 +137,7 @@ Estimate SlidingLsq::estimate_full_window() const noexcept {
     z.noalias() = gram_inverse_ * sums_;
   } else {
     const auto y = window_values();
-    for (int k = 0; k < 3; ++k) z(k) = filters_.col(k).dot(y);
+    z = three_dots(filters_.col(0).data(), filters_.col(1).data(), filters_.col(2).data(), y.data(), y.size());
   }
   e.alpha_p = z(0);
   e.alpha_c = z(1);

@@ -8,7 +8,10 @@
 //
 // Real-time guarantees. step() is O(1) (a fixed number of 3x3 operations), noexcept and allocation-free:
 // every matrix is a fixed-size Eigen member, Phi and Q are computed once at construction. Outputs are
-// available for every input sample, gaps and rejected samples included.
+// available for every input sample, gaps and rejected samples included. Cost: about 200 instructions per
+// sample with the release flags (README "Performance"; scripts/callgrind), because the products skip what the
+// structure makes 0 or 1 (C = [1 0 0], the R row of Phi = [0 0 1], A = I - K C differs from I in one column), P
+// is computed as one triangle, and rows 0 and 1 travel as 2-vectors (one SSE2 register).
 //
 // Equations (x, P, Phi, C, Q, L, K, S, y as in docs/notation.md; state models in transition.hpp):
 //     predict   (9), (10):  x- = Phi x+,   P- = Phi P+ Phi^T + Q                  (paper: Q = 0)
@@ -16,7 +19,7 @@
 //     gain      (12):       K = P- C^T / S                                          (a division, no inverse)
 //     update:               x+ = x- + K y
 //                           P+ = (I - K C) P- (I - K C)^T + K L K^T                 (Joseph form)
-//                           P+ = (P+ + P+^T) / 2                                    (symmetrised)
+//                           P exactly symmetric: one triangle computed, mirrored
 // The first finite sample z_1 initialises the state at its own time, as (16)-(17) reconstructed in MODEL.md
 // 2.4 (no prediction before it):
 //     kOde:        x = [z_1, 0, r0],        P = diag(a_max^2, (w0 a_max)^2, sigma_r0^2)
@@ -24,13 +27,13 @@
 // and is then updated with z_1. `diffuse` replaces P by kDiffuseVarianceRatio * sigma^2 * diag(1, w0^2, 1)
 // (kOde) or * diag(1, 1, 1) (kPrecession): the batch-LS limit of MODEL.md 2.5.
 //
-// Numerics. Both models are propagated in coordinates in which the measured angle is the first state:
-// kOde as it is, kPrecession as x_int = T x with T = [[1,1,0],[0,1,0],[0,0,1]], i.e. [alpha, R, beta~],
-// C_int = C T^{-1} = [1 0 0]. The Kalman filter is covariant under a change of state variables, so this is
-// the same filter in exact arithmetic; state(), covariance(), transition() etc. are reported in the model's own
-// coordinates. It matters in floating point: with C = [1 1 0] taken literally the large a-priori variance of
-// R sits in the unobserved direction (1, -1, 0) of the oscillation coordinate, every Phi product carries it
-// and the measured combination must cancel it again; in the diffuse-prior test against batch LS that lost
+// Numerics. Both models are propagated in coordinates in which the measured angle is the first state and R
+// the last: kOde as it is, kPrecession as x_int = T x with T = [[1,1,0],[0,0,1],[0,1,0]], i.e.
+// [alpha, beta~, R], C_int = C T^{-1} = [1 0 0]. The Kalman filter is covariant under a change of state
+// variables, so this is the same filter in exact arithmetic; state(), covariance(), transition() etc. are
+// reported in the model's own coordinates. It matters in floating point: with C = [1 1 0] taken literally the
+// large a-priori variance of R sits in the unobserved direction (1, -1, 0) of the oscillation coordinate,
+// every Phi product carries it and the measured combination must cancel it again; in the diffuse-prior test against batch LS that lost
 // 7 digits or more (1e-4 relative or worse instead of ~1e-12).
 //
 // Process noise (an addition to the paper, Q = 0 by default):
@@ -71,6 +74,7 @@
 // consistency test, sec. 5.4).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -80,6 +84,20 @@
 #include "accelid/types.hpp"
 
 namespace accelid {
+
+namespace detail {
+/// The per-sample constants of KalmanFilter in the form its step uses them (kalman_filter.cpp): rows 0 and 1 of
+/// Phi and Q in the internal coordinates [alpha, o, R] (the R row of Phi is [0 0 1]). 2-vectors hold rows 0 and 1
+/// (one SIMD register); an entry that multiplies a whole 2-vector is stored in both lanes, so that no broadcast
+/// is needed per sample.
+struct KalmanStepConstants {
+  Vector2 f_col0, f_col1, f_col2;      // Phi(0:1, j)
+  Vector2 f00, f01, f02, f10, f11, f12;  // (Phi(i, j), Phi(i, j))
+  Vector2 q_col0, q_col1, q_col2;      // Q(0:1, j)
+  double q22 = 0.0;                    // Q(2, 2)
+  Vector2 l = Vector2::Ones();         // (L, L), L = sigma^2
+};
+}  // namespace detail
 
 /// Configuration of KalmanFilter (also spelled KalmanFilter::Options). "Signal units" are those of
 /// OscillatorParameters::units; a NaN default is replaced by resolved() with the MODEL.md 4.2 value.
@@ -128,7 +146,10 @@ class KalmanFilter {
   /// x+ (or x- after a gap) in the model's coordinates (transition.hpp).
   Vector3 state() const noexcept { return to_model_ * x_; }
   /// P in the model's coordinates.
-  Matrix3 covariance() const noexcept { return to_model_ * p_ * to_model_.transpose(); }
+  Matrix3 covariance() const noexcept {
+    const Matrix3 p = p_.selfadjointView<Eigen::Upper>();
+    return to_model_ * p * to_model_.transpose();
+  }
   /// Phi, Q and C in the model's coordinates.
   const Matrix3& transition() const noexcept { return phi_model_; }
   const Matrix3& process_noise() const noexcept { return q_model_; }
@@ -144,10 +165,21 @@ class KalmanFilter {
   std::int64_t sample_count() const noexcept { return sample_count_; }
 
  private:
-  void initialise(double alpha) noexcept;
-  void predict() noexcept;
-  Estimate update(double alpha) noexcept;
-  Estimate make_estimate(Status status, double nis) const noexcept;
+  /// The output from the current state (inline: it is part of every step).
+  Estimate make_estimate(Status status, double nis) const noexcept {
+    Estimate e;
+    const double a = x_(0) - x_(kR);  // alpha_ZM = alpha - R, the oscillation angle
+    e.alpha_p = x_(kR);
+    e.alpha_c = alpha_c_per_a_ * a + alpha_c_per_o_ * x_(1);
+    e.alpha_s = a;
+    // sqrt(max(P_RR, 0)) (rounding can leave a tiny negative), NaN kept; the sqrt under a test the compiler
+    // can see needs no errno path.
+    const double variance = p_(kR, kR);
+    e.alpha_p_std = variance > 0.0 ? std::sqrt(variance) : (variance <= 0.0 ? 0.0 : variance);
+    e.nis = nis;
+    e.status = status;
+    return e;
+  }
 
   OscillatorParameters params_;
   Options options_;
@@ -157,17 +189,18 @@ class KalmanFilter {
   RowVector3 c_model_;
   // ... and the ones the filter runs on, in the internal coordinates x_int = T x (see "Numerics").
   Matrix3 to_model_;  // T^{-1}
-  Matrix3 phi_;       // T Phi T^{-1}
-  Matrix3 q_;         // T Q T^T
+  detail::KalmanStepConstants constants_;  // T Phi T^{-1}, T Q T^T and L as step() uses them
   RowVector3 c_;      // C T^{-1} = [1 0 0]
   Vector3 x_prior_;   // T x0 (before the first sample sets the measured coordinate)
   Matrix3 p_prior_;   // T P0 T^T
   Matrix2 block_;     // the oscillation block M of A (for alpha_ZM' in the precession model)
   OscillationBasis basis_;
-  double l_ = 1.0;    // L = sigma^2
-  int r_index_ = 2;   // R has the same index in both coordinate systems
+  double gate_ = 0.0;  // options_.gate_chi2, or the largest double when the gate is off (one comparison)
+  double alpha_c_per_a_ = 0.0;  // alpha_C = alpha_c_per_a_ * (x(0) - x(2)) + alpha_c_per_o_ * x(1), internally
+  double alpha_c_per_o_ = 0.0;
+  static constexpr int kR = 2;  // index of R in the internal coordinates (both models)
   Vector3 x_;
-  Matrix3 p_;
+  Matrix3 p_;  // P in the internal coordinates: the upper triangle and P(1, 0) are kept (symmetric)
   bool initialised_ = false;
   std::int64_t sample_count_ = 0;
 };
