@@ -30,6 +30,7 @@ struct EstimateFlags {
   std::string units = "arcsec";
   std::string time_col = "t", signal_col = "alpha";
   bool follow = false;
+  std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
   // kalman
   std::string model = "ode", phi = "closed";
   double q_r = 0.0, q_osc = 0.0, gate = 0.0, r0 = 0.0;
@@ -174,6 +175,11 @@ void run_estimate(const EstimateFlags& f) {
   options.columns.signal = f.signal_col;
   options.dt = f.dt;
   options.follow = f.follow;
+  options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
+  options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
+  if (f.adapt && options.input_format != TableFormat::kCsv) {
+    throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
+  }
   options.extra_columns = extra_columns;
   if (f.method == "lsq") {
     options.extra = [](const Estimator& e, double t, const Estimate& out, double* values) {
@@ -227,6 +233,13 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
+  cmd->add_option("--input-format", f->input_format,
+                  "csv | f64 (raw float64 samples, needs --dt) | npy ((N,) samples or (N, 2) t, alpha) | auto "
+                  "(by extension)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
+  cmd->add_option("--output-format", f->output_format,
+                  "csv | f64 | npy (the CSV columns as float64, status as its code) | auto (by extension)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
   auto* kalman = cmd->add_option_group("kalman", "--method kalman");
   kalman->add_option("--model", f->model, "State model: ode (approach 2) | precession (approach 1)")
       ->capture_default_str()->check(CLI::IsMember({"ode", "precession"}));

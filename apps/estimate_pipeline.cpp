@@ -5,13 +5,14 @@
 #include "cli_common.hpp"
 #include "input_stream.hpp"
 #include "accelid/io/csv_writer.hpp"
+#include "estimate_io.hpp"
 
 namespace accelid::cli {
 namespace {
 
 // A last line without a line end is read as a row (a hand-written file often lacks the final newline), but
 // a file cut off in the middle of a number cannot be told from a complete one: say so, naming the line.
-void warn_if_unterminated(const SignalReader& reader) {
+void warn_if_unterminated(const SampleSource& reader) {
   if (reader.last_line_unterminated()) {
     std::cerr << "accelid: warning: " << reader.source() << ":" << reader.line()
               << ": the last line has no line end; it was read as a complete row (if the file was cut off, "
@@ -20,14 +21,14 @@ void warn_if_unterminated(const SignalReader& reader) {
 }
 
 // Zero data rows is an error, unless SIGINT ended the input before the first one arrived.
-void require_rows(const SignalReader& reader, std::size_t rows) {
+void require_rows(const SampleSource& reader, std::size_t rows) {
   if (rows == 0 && !interrupted()) throw CsvError(reader.source(), reader.line(), "no data rows after the header");
 }
 
-void write_estimate_row(CsvWriter& writer, const PipelineOptions& options, double t, const Estimate& e) {
+void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, double t, const Estimate& e) {
   writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
   if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
-  writer.add(to_string(e.status));
+  writer.add(e.status);
   writer.end_row();
 }
 
@@ -37,7 +38,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
                         const PipelineOptions& options) {
   stop_on_sigint();
   InputFile file(input);
-  SignalReader reader(file.stream(), file.name(), options.columns, options.dt);
+  SampleSource reader(file, options.input_format, options.columns, options.dt);
   std::vector<double> alpha, times;
   std::vector<std::size_t> row_index;  // grid index of each input row
   SignalSample sample;
@@ -53,9 +54,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   if (times.empty()) return;
   if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
-  OutputFile out = open_output(output);
-  CsvWriter writer(out.get(), options.follow);
-  writer.write_header(estimate_columns(options));
+  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   for (std::size_t i = 0; i < times.size(); ++i) write_estimate_row(writer, options, times[i], estimates[row_index[i]]);
   writer.flush();
 }
@@ -72,7 +71,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
                   const PipelineOptions& options) {
   stop_on_sigint();
   InputFile file(input);
-  SignalReader reader(file.stream(), file.name(), options.columns, options.dt);
+  SampleSource reader(file, options.input_format, options.columns, options.dt);
 
   // The estimator needs dt: take it from --dt, or read the second row first.
   std::vector<SignalSample> pending;
@@ -85,9 +84,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   }
   std::unique_ptr<Estimator> estimator = factory(*reader.dt());
 
-  OutputFile out = open_output(output);
-  CsvWriter writer(out.get(), options.follow);
-  writer.write_header(estimate_columns(options));
+  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   std::vector<double> extra(options.extra_columns.size());
   auto process = [&](const SignalSample& s) {
     for (std::size_t m = 0; m < s.missing_before; ++m) (void)estimator->step(kNaN);
@@ -98,7 +95,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
       options.extra(*estimator, s.t, e, extra.data());
       for (double v : extra) writer.add(v);
     }
-    writer.add(to_string(e.status));
+    writer.add(e.status);
     writer.end_row();
   };
   for (const auto& s : pending) process(s);

@@ -9,6 +9,7 @@
 
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/io/signal_reader.hpp"
+#include "estimate_io.hpp"
 
 namespace accelid::cli {
 
@@ -18,6 +19,8 @@ using EstimatorFactory = std::function<std::unique_ptr<Estimator>(double dt)>;
 struct PipelineOptions {
   SignalColumns columns;
   std::optional<double> dt;
+  TableFormat input_format = TableFormat::kCsv;   ///< estimate_io.hpp
+  TableFormat output_format = TableFormat::kCsv;
   bool follow = false;
   /// Method-specific columns written between `nis` (or the adaptive columns) and `status`.
   std::vector<std::string> extra_columns;
