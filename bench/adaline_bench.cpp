@@ -1,49 +1,36 @@
 // bench/adaline_bench.cpp: ADALINE inference and training cost per sample, against three bare dot products.
 //
 // Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2);
-// the same lengths as the LS benchmarks, so the rows compare directly. items_per_second is samples/s.
+// from bench_util.hpp as for the LS benchmarks, so the rows compare directly. items_per_second is samples/s.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
-#include <cmath>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "accelid/estimate/adaline.hpp"
 #include "accelid/model/parameters.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
 using accelid::Adaline;
 using accelid::AdalineWeights;
 
-void window_lengths(benchmark::internal::Benchmark* b) {
-  for (const int k : {64, 128, 256, 512, 1024, 1257, 2048, 4096}) b->Arg(k);
-}
+using accelid::bench::kSignalLength;
+using accelid::bench::window_lengths;
 
-/// A noisy oscillation around 100", the default element sampled at 10 Hz.
-std::vector<double> signal(std::size_t n) {
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  std::vector<double> s(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i] = 100.0 + 1800.0 * std::sin(0.1 * 0.1 * static_cast<double>(i) + 0.7) + noise(rng);
-  }
-  return s;
-}
-
-/// One call of Adaline::step: the ring-buffer write, O(1) norm update and three dot products.
+/// One call of Adaline::step: the ring-buffer write, O(1) norm update and the three dot products (one pass).
 void BM_AdalineInference(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   Adaline adaline({.nominal = {}, .window = k});
-  const std::vector<double> input = signal(8192);
+  const std::vector<double> input = accelid::bench::noisy_oscillation(kSignalLength);
   for (const double x : input) adaline.step(x);  // past the warm-up
   std::size_t i = 0;
   for (auto _ : state) {
     const accelid::Estimate e = adaline.step(input[i]);
     benchmark::DoNotOptimize(e);
-    i = (i + 1) & 8191;
+    i = (i + 1) & (kSignalLength - 1);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
@@ -54,7 +41,7 @@ void BM_AdalineTrainStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   AdalineWeights weights = accelid::initial_weights(accelid::OscillatorParameters{}, k,
                                                     accelid::WeightInit::kLeastSquares);
-  const std::vector<double> input = signal(static_cast<std::size_t>(k));
+  const std::vector<double> input = accelid::bench::noisy_oscillation(static_cast<std::size_t>(k));
   const Eigen::Map<const Eigen::VectorXd> x(input.data(), k);
   const accelid::Vector3 reference(100.0, 0.0, 0.0);
   for (auto _ : state) {
@@ -66,7 +53,8 @@ void BM_AdalineTrainStep(benchmark::State& state) {
 }
 BENCHMARK(BM_AdalineTrainStep)->Apply(window_lengths);
 
-/// The floor for inference: three Eigen dot products of length K on contiguous rows.
+/// The reference of the inference target (<= 1.5x this): three Eigen dot products of length K on contiguous rows.
+/// Inference itself runs the three in one pass (estimate/three_dots.hpp), so it comes out below this.
 void BM_ThreeDots(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   const AdalineWeights weights = AdalineWeights::Random(3, k);

@@ -1,51 +1,42 @@
 // bench/kalman_bench.cpp: cost of one KalmanFilter::step, per state model (items_per_second = samples/s).
 //
-// The default element at 10 Hz (MODEL.md 4.2), stable equilibrium, closed-form Phi, random walks on R and on
+// The default scenario's record (bench_util.hpp), stable equilibrium, closed-form Phi, random walks on R and on
 // the oscillation switched on (so the Q path is exercised) and the gate on (its test is on every sample).
 // Arg 0: every sample finite; Arg 1: every 8th sample a gap (predict only), as in a record with dropouts.
+// The counter ok_fraction is the share of samples that took the full update.
 #include <benchmark/benchmark.h>
 
-#include <cmath>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "accelid/estimate/kalman_filter.hpp"
 #include "accelid/model/parameters.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
 using accelid::KalmanFilter;
 using accelid::StateModel;
 
-constexpr std::size_t kSignalLength = 8192;  // a power of two: the index wraps with a mask
-
-/// A noisy oscillation around 100" (the default element at 10 Hz), with every 8th sample NaN if asked.
-std::vector<double> signal(bool with_gaps) {
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  const double w = std::sqrt(0.1 * 0.1 - 0.005 * 0.005);
-  std::vector<double> s(kSignalLength);
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const double t = 0.1 * static_cast<double>(i);
-    s[i] = 100.0 + 1800.0 * std::sin(w * t + 0.7) + noise(rng);
-    if (with_gaps && i % 8 == 7) s[i] = accelid::kNaN;
-  }
-  return s;
-}
-
 void run_steps(benchmark::State& state, StateModel model) {
-  KalmanFilter filter(accelid::OscillatorParameters{},
-                      {.model = model, .sigma = 1.0, .q_r = 1e-4, .q_osc = 1e-6, .gate_chi2 = 30.0});
-  const std::vector<double> input = signal(state.range(0) != 0);
-  for (const double x : input) filter.step(x);  // past the prior-dominated start
+  KalmanFilter filter(accelid::OscillatorParameters{}, accelid::bench::kalman_options(model));
+  const std::vector<double> input = accelid::bench::default_record(state.range(0) != 0 ? 8 : 0);
+  // One untimed pass: the share of samples that took the full update (kOk), shown as a counter so that a
+  // signal the model does not explain (rejected by the gate: the cheap path) cannot go unnoticed.
+  std::int64_t ok = 0;
+  for (const double x : input) ok += filter.step(x).status == accelid::Status::kOk ? 1 : 0;
+  filter.reset();
   std::size_t i = 0;
   for (auto _ : state) {
     const accelid::Estimate e = filter.step(input[i]);
     benchmark::DoNotOptimize(e);
-    i = (i + 1) & (kSignalLength - 1);
+    if (++i == input.size()) {  // the next pass is a new release
+      i = 0;
+      filter.reset();
+    }
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["ok_fraction"] = static_cast<double>(ok) / static_cast<double>(input.size());
 }
 
 /// Approach 2: x = [alpha, alpha', R], C = [1 0 0].

@@ -1,8 +1,8 @@
 // bench/lsq_bench.cpp: sliding-window LSQ cost per sample, direct (O(K)) against recursive (O(1)), the
-// gap path (one QR per output), and the bare Eigen dot product floor.
+// gap path (one QR per output), and one bare Eigen dot product as the reference.
 //
-// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2);
-// the same lengths as bench/adaline_bench.cpp, so the rows compare directly. items_per_second is samples/s.
+// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2),
+// from bench_util.hpp as for bench/adaline_bench.cpp, so the rows compare directly. items_per_second is samples/s.
 // BM_LsqRecursiveSoak runs the issue's 1e7-sample comparison of the two forms once and reports the largest
 // relative difference as the counter max_rel_diff (the test suite asserts it, in optimised builds, at 1e-12).
 #include <benchmark/benchmark.h>
@@ -16,28 +16,16 @@
 
 #include "accelid/estimate/sliding_lsq.hpp"
 #include "accelid/model/parameters.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
 using accelid::LsqForm;
 using accelid::SlidingLsq;
 
-constexpr std::size_t kSignalLength = 8192;  // a power of two: the index wraps with a mask
+using accelid::bench::kSignalLength;
 
-void window_lengths(benchmark::internal::Benchmark* b) {
-  for (const int k : {64, 128, 256, 512, 1024, 1257, 2048, 4096}) b->Arg(k);
-}
-
-/// A noisy oscillation around 100", the default element sampled at 10 Hz.
-std::vector<double> signal(std::size_t n) {
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  std::vector<double> s(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i] = 100.0 + 1800.0 * std::sin(0.1 * 0.1 * static_cast<double>(i) + 0.7) + noise(rng);
-  }
-  return s;
-}
+using accelid::bench::window_lengths;
 
 void run_steps(benchmark::State& state, SlidingLsq& lsq, const std::vector<double>& input) {
   for (const double x : input) lsq.step(x);  // past the warm-up
@@ -50,10 +38,10 @@ void run_steps(benchmark::State& state, SlidingLsq& lsq, const std::vector<doubl
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-/// One SlidingLsq::step in the direct form: ring-buffer write and three dot products of length K.
+/// One SlidingLsq::step in the direct form: ring-buffer write and three dot products of length K (one pass).
 void BM_LsqDirect(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
-  run_steps(state, lsq, signal(kSignalLength));
+  run_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
 }
 BENCHMARK(BM_LsqDirect)->Apply(window_lengths);
 
@@ -61,20 +49,21 @@ BENCHMARK(BM_LsqDirect)->Apply(window_lengths);
 void BM_LsqRecursive(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{},
                  {.window = static_cast<int>(state.range(0)), .form = LsqForm::kRecursive});
-  run_steps(state, lsq, signal(kSignalLength));
+  run_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
 }
 BENCHMARK(BM_LsqRecursive)->Apply(window_lengths);
 
 /// One step while a gap is inside the window: the masked pivoted QR of the K x 3 window (the worst case).
 void BM_LsqGapWindow(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
-  std::vector<double> input = signal(kSignalLength);
+  std::vector<double> input = accelid::bench::noisy_oscillation(kSignalLength);
   for (std::size_t i = 0; i < input.size(); i += 32) input[i] = accelid::kNaN;  // always a gap in view
   run_steps(state, lsq, input);
 }
 BENCHMARK(BM_LsqGapWindow)->Apply(window_lengths);
 
-/// The floor: one Eigen dot product of length K on contiguous memory (the direct form does three).
+/// The reference of the direct form's target (<= 2x this): one Eigen dot product of length K on contiguous memory.
+/// The direct form does three, in one pass over the window (estimate/three_dots.hpp).
 void BM_EigenDot(benchmark::State& state) {
   const auto k = static_cast<Eigen::Index>(state.range(0));
   const Eigen::VectorXd a = Eigen::VectorXd::Random(k);
