@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "accelid/io/csv_writer.hpp"
+#include "write_error.hpp"
 
 namespace accelid {
 namespace {
@@ -352,14 +353,7 @@ BinaryTableWriter::~BinaryTableWriter() {
   }
 }
 
-namespace {
-[[noreturn]] void raise_write_error(std::FILE* out) {
-  const int error = errno;
-  std::clearerr(out);
-  if (error == EPIPE) throw BrokenPipe();
-  throw std::runtime_error(std::string("write failed: ") + std::strerror(error));
-}
-}  // namespace
+using detail::raise_write_error;
 
 void BinaryTableWriter::write(const char* data, std::size_t size) {
   if (size > 0 && std::fwrite(data, 1, size, out_) != size) raise_write_error(out_);

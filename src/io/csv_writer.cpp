@@ -1,4 +1,5 @@
 #include "accelid/io/csv_writer.hpp"
+#include "write_error.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -10,12 +11,7 @@ namespace {
 constexpr std::size_t kBufferSize = 1 << 16;
 constexpr std::size_t kMaxNumberChars = 32;  // "-1.2345678901234567e-308" fits
 
-[[noreturn]] void raise_write_error(std::FILE* out) {
-  const int error = errno;
-  std::clearerr(out);
-  if (error == EPIPE) throw BrokenPipe();
-  throw std::runtime_error(std::string("write failed: ") + std::strerror(error));
-}
+using detail::raise_write_error;
 }  // namespace
 
 std::string format_number(double value) {

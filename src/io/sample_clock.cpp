@@ -8,7 +8,7 @@
 namespace accelid {
 namespace {
 
-// The same constants and messages as signal_reader.cpp (the CSV reader), so both inputs behave alike.
+// One set of rules and messages for every input format (SignalReader for CSV, the binary reader).
 constexpr double kJitterTolerance = 1e-3;  // relative to dt: clock jitter we accept as regular sampling
 // The longest run of missing samples predicted through (1e7 samples: 11.6 days at 10 Hz). A longer jump is
 // almost surely a wrong time stamp, and predicting through it would take unbounded time.

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "accelid/io/csv_reader.hpp"
+#include "accelid/io/sample_clock.hpp"
 
 namespace accelid {
 
@@ -41,7 +42,7 @@ class SignalReader {
   /// Next row; false at the end. Throws CsvError naming the line on a time or format problem.
   bool next(SignalSample& sample);
   /// The sampling interval once known (after two rows, or from the constructor).
-  std::optional<double> dt() const noexcept { return dt_; }
+  std::optional<double> dt() const noexcept { return clock_.dt(); }
   bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
   const std::string& source() const noexcept { return csv_.source(); }
   /// Line number of the last line read (the current row, or the header before any row).
@@ -51,8 +52,7 @@ class SignalReader {
 
  private:
   CsvReader csv_;
-  std::optional<double> dt_;
-  std::optional<double> previous_t_;
+  SampleClock clock_;  // the time-grid rules, shared with the binary reader
   std::array<int, 3> reference_slot_{-1, -1, -1};  // position among the parsed columns, or -1
 };
 
