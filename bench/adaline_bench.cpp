@@ -25,14 +25,7 @@ void BM_AdalineInference(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   Adaline adaline({.nominal = {}, .window = k});
   const std::vector<double> input = accelid::bench::noisy_oscillation(kSignalLength);
-  for (const double x : input) adaline.step(x);  // past the warm-up
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const accelid::Estimate e = adaline.step(input[i]);
-    benchmark::DoNotOptimize(e);
-    i = (i + 1) & (kSignalLength - 1);
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  accelid::bench::run_steady_state_steps(state, adaline, input);
 }
 BENCHMARK(BM_AdalineInference)->Apply(window_lengths);
 

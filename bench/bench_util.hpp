@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -60,6 +61,21 @@ inline std::vector<double> default_record(std::size_t gap_every = 0) {
 /// walks on R and on the oscillation switched on (so the Q path is exercised) and the NIS gate on.
 inline KalmanFilterOptions kalman_options(StateModel model) {
   return {.model = model, .sigma = 1.0, .q_r = 1e-4, .q_osc = 1e-6, .gate_chi2 = 30.0};
+}
+
+/// Steps `estimator` through `input` once (past any warm-up), then times one step per iteration, cycling
+/// through `input` (its size a power of two, e.g. kSignalLength). Items = samples.
+template <typename Estimator>
+void run_steady_state_steps(benchmark::State& state, Estimator& estimator, const std::vector<double>& input) {
+  for (const double x : input) estimator.step(x);
+  const std::size_t mask = input.size() - 1;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Estimate e = estimator.step(input[i]);
+    benchmark::DoNotOptimize(e);
+    i = (i + 1) & mask;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
 }  // namespace accelid::bench

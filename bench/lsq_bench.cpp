@@ -27,21 +27,10 @@ using accelid::bench::kSignalLength;
 
 using accelid::bench::window_lengths;
 
-void run_steps(benchmark::State& state, SlidingLsq& lsq, const std::vector<double>& input) {
-  for (const double x : input) lsq.step(x);  // past the warm-up
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const accelid::Estimate e = lsq.step(input[i]);
-    benchmark::DoNotOptimize(e);
-    i = (i + 1) & (kSignalLength - 1);
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-}
-
 /// One SlidingLsq::step in the direct form: ring-buffer write and three dot products of length K (one pass).
 void BM_LsqDirect(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
-  run_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
+  accelid::bench::run_steady_state_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
 }
 BENCHMARK(BM_LsqDirect)->Apply(window_lengths);
 
@@ -49,7 +38,7 @@ BENCHMARK(BM_LsqDirect)->Apply(window_lengths);
 void BM_LsqRecursive(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{},
                  {.window = static_cast<int>(state.range(0)), .form = LsqForm::kRecursive});
-  run_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
+  accelid::bench::run_steady_state_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
 }
 BENCHMARK(BM_LsqRecursive)->Apply(window_lengths);
 
@@ -58,7 +47,7 @@ void BM_LsqGapWindow(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
   std::vector<double> input = accelid::bench::noisy_oscillation(kSignalLength);
   for (std::size_t i = 0; i < input.size(); i += 32) input[i] = accelid::kNaN;  // always a gap in view
-  run_steps(state, lsq, input);
+  accelid::bench::run_steady_state_steps(state, lsq, input);
 }
 BENCHMARK(BM_LsqGapWindow)->Apply(window_lengths);
 
