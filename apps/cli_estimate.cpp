@@ -184,8 +184,7 @@ void run_estimate(const EstimateFlags& f) {
   if (f.method == "lsq") {
     options.extra = [](const Estimator& e, double t, const Estimate& out, double* values) {
       const auto& lsq = static_cast<const EstimatorAdapter<SlidingLsq>&>(e).get();
-      const Vector2 abs = amplitudes_at_absolute_origin(oscillation_basis(lsq.parameters()), t,
-                                                        Vector2(out.alpha_c, out.alpha_s));
+      const Vector2 abs = amplitudes_at_absolute_origin(lsq.basis(), t, Vector2(out.alpha_c, out.alpha_s));
       values[0] = abs[0];
       values[1] = abs[1];
     };

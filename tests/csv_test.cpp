@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
@@ -123,6 +126,39 @@ TEST(Csv, WriterFormatsShortestRoundTripAndEmptyForNaN) {
     w.add(0.1).add(std::numeric_limits<double>::quiet_NaN()).add(1e300).add(-2.0).add("ok").end_row();
   });
   EXPECT_EQ(text, "0.1,,1e+300,-2,ok\n");
+}
+
+// The writer reuses a column's text when its number repeats (csv_writer.hpp): the output must be exactly the
+// cells formatted one by one, whatever repeats, changes, gaps, text cells, signed zeros and columns beyond the
+// cached ones a stream holds.
+TEST(Csv, RepeatedNumbersAreWrittenAsIfFormattedAgain) {
+  const std::uint64_t seed = accelid::test::test_seed(99);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  const std::vector<double> pool = {0.1, -0.0, 0.0, 1e300, -2.0, 123456.0, 5e-324, std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::infinity(), 299.8};
+  std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+  std::uniform_int_distribution<int> columns(1, 20), text_cell(0, 9);
+  std::string expected;
+  const std::string text = write_to_string([&](CsvWriter& w) {
+    for (int row = 0; row < 500; ++row) {
+      const int n = columns(rng);
+      for (int c = 0; c < n; ++c) {
+        if (c > 0) expected += ',';
+        if (text_cell(rng) == 0) {
+          w.add("ok");
+          expected += "ok";
+        } else {
+          const double value = pool[pick(rng)];
+          w.add(value);
+          expected += format_number(value);
+        }
+      }
+      w.end_row();
+      expected += '\n';
+    }
+  });
+  EXPECT_EQ(text, expected);
 }
 
 TEST(NumberParse, StrictWholeField) {

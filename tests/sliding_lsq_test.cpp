@@ -287,6 +287,60 @@ TEST(SlidingLsq, RecursiveFormStaysWithinRoundingOverALongRun) {
   EXPECT_LE(worst, 1e-12);
 }
 
+// The direct form evaluates Z = (L B) B^T y (a sum, two dot products with an orthonormal basis and a 3 x 3 map)
+// instead of L y: a second formulation of the same linear map. Both are exact to rounding: the difference is
+// bounded by the dot products' K eps sum_j |l_kj y_j| plus L's own representation error eps kappa(H) ||l_k|| ||y||
+// (B spans the row space of L to eps kappa(H)); the tolerance takes 10x the sum of the two.
+TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
+  const std::uint64_t seed = accelid::test::test_seed(4242);
+  ACCELID_SEED_TRACE(seed);
+  struct Case {
+    const char* name;
+    OscillatorParameters params;
+    int window;
+  };
+  const std::vector<Case> cases = {
+      {"stable, 2 periods", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 1257},
+      {"stable, K = 3", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 3},
+      {"stable, K = 37, short of a period", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 37},
+      {"stable, K = 1001", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 1001},
+      {"unstable, K = 100", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 100},
+      {"unstable, K = 600", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 600}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const auto basis = oscillation_basis(c.params);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lsq_design_matrix(basis, c.params.dt, c.window));
+    const double kappa = svd.singularValues()(0) / svd.singularValues()(svd.singularValues().size() - 1);
+    SlidingLsq direct(c.params, {.window = c.window});
+    ASSERT_EQ(direct.rank(), 3);
+    const CoefficientMatrix& rows = direct.coefficients().rows;
+    std::vector<double> ring(c.window, 0.0);
+    Eigen::VectorXd ordered(c.window);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    const ModelSignal signal{basis, c.params.dt, 100.0, {1500.0, -800.0}};
+    double worst_ratio = 0.0;
+    for (long long n = 0; n < c.window + 200; ++n) {
+      const double y = signal.at(n % 500) + noise(rng);
+      ring[n % c.window] = y;
+      const Estimate e = direct.step(y);
+      if (n < c.window - 1) continue;
+      ASSERT_EQ(e.status, Status::kOk);
+      for (int j = 0; j < c.window; ++j) ordered(j) = ring[(n + 1 + j) % c.window];
+      const Vector3 reference = rows * ordered;
+      for (int k = 0; k < 3; ++k) {
+        const double dot_rounding = c.window * kEps * rows.row(k).cwiseAbs().dot(ordered.cwiseAbs());
+        const double span_rounding = kEps * kappa * rows.row(k).norm() * ordered.norm();
+        const double allowed = 10.0 * (dot_rounding + span_rounding);
+        const double difference = std::abs(as_vector(e)(k) - reference(k));
+        worst_ratio = std::max(worst_ratio, difference / allowed);
+        ASSERT_LE(difference, allowed) << "n = " << n << ", component " << k;
+      }
+    }
+    std::cout << c.name << ": kappa(H) = " << kappa << ", worst difference / allowed = " << worst_ratio << "\n";
+  }
+}
+
 TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
   const std::uint64_t seed = accelid::test::test_seed(99);
   ACCELID_SEED_TRACE(seed);

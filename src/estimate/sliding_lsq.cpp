@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "accelid/estimate/lsq_analysis.hpp"
 #include "accelid/estimate/three_dots.hpp"
@@ -45,6 +46,27 @@ int automatic_reanchor_period(const OscillationBasis& basis, double dt, int wind
   return std::max(1, static_cast<int>(doubling_steps));
 }
 
+// The direct form's factorisation L = (L B) B^T (see the header): B = [1/sqrt(K), q_C, q_S] from a thin
+// Householder QR of H (first column the constant, so Q's first column is +-1/sqrt(K)). Returns q_C, q_S and
+// the 3 x 3 map from (sum y, q_C . y, q_S . y) to Z. Zero when H is rank deficient (never used then).
+struct DirectFactorisation {
+  Eigen::MatrixXd basis;  // K x 2
+  Matrix3 map;
+};
+
+DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const LsqCoefficients& coefficients) {
+  const Eigen::Index window = design.rows();
+  DirectFactorisation out{Eigen::MatrixXd::Zero(window, 2), Matrix3::Zero()};
+  if (!coefficients.full_rank()) return out;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
+  const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
+  out.basis = q_thin.rightCols<2>();
+  const double inv_sqrt_window = 1.0 / std::sqrt(static_cast<double>(window));
+  out.map.col(0) = coefficients.rows.rowwise().sum() * (inv_sqrt_window * inv_sqrt_window);
+  out.map.rightCols<2>() = coefficients.rows * out.basis;
+  return out;
+}
+
 Estimate empty_estimate(Status status) noexcept {
   Estimate e;
   e.status = status;
@@ -65,7 +87,6 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       coefficients_(lsq_coefficients(basis_, params.dt, options.window, options.rank_tolerance)),
       full_window_std_(options.sigma * coefficients_.noise_gain()),
       design_(lsq_design_matrix(basis_, params.dt, options.window)),
-      filters_(coefficients_.rows.transpose()),
       gram_inverse_(coefficients_.unit_covariance()),
       shift_back_(basis_shift(basis_, -params.dt)),
       basis_leaving_(basis_.at(-static_cast<double>(options.window) * params.dt)),
@@ -74,6 +95,9 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       masked_design_(options.window, 3),
       rotated_values_(options.window),
       qr_(options.window, 3) {
+  DirectFactorisation direct = direct_factorisation(design_, coefficients_);
+  direct_basis_ = std::move(direct.basis);
+  direct_map_ = direct.map;
   qr_.setThreshold(options.rank_tolerance);
   reset();
 }
@@ -125,7 +149,7 @@ Eigen::Map<const Eigen::VectorXd> SlidingLsq::window_values() const noexcept {
 void SlidingLsq::reanchor() noexcept {
   // Exact recompute u = H^T y from the buffer: discards whatever rounding the recursion accumulated.
   const auto y = window_values();
-  sums_ = three_dots(design_.col(0).data(), design_.col(1).data(), design_.col(2).data(), y.data(), y.size());
+  sums_ = sum_and_two_dots(design_.col(1).data(), design_.col(2).data(), y.data(), y.size());  // H = [1, b_C, b_S]
   since_reanchor_ = 0;
 }
 
@@ -137,7 +161,9 @@ void SlidingLsq::reanchor() noexcept {
     z.noalias() = gram_inverse_ * sums_;
   } else {
     const auto y = window_values();
-    z = three_dots(filters_.col(0).data(), filters_.col(1).data(), filters_.col(2).data(), y.data(), y.size());
+    const Vector3 projections =
+        sum_and_two_dots(direct_basis_.col(0).data(), direct_basis_.col(1).data(), y.data(), y.size());
+    z.noalias() = direct_map_ * projections;
   }
   e.alpha_p = z(0);
   e.alpha_c = z(1);

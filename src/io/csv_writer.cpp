@@ -1,6 +1,7 @@
 #include "accelid/io/csv_writer.hpp"
 #include "write_error.hpp"
 
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -9,7 +10,7 @@
 namespace accelid {
 namespace {
 constexpr std::size_t kBufferSize = 1 << 16;
-constexpr std::size_t kMaxNumberChars = 32;  // "-1.2345678901234567e-308" fits
+constexpr std::size_t kMaxNumberChars = CsvWriter::kMaxNumberChars;
 
 using detail::raise_write_error;
 }  // namespace
@@ -40,15 +41,31 @@ void CsvWriter::reserve(std::size_t bytes) {
 void CsvWriter::separator() {
   if (row_started_) buffer_[used_++] = ',';
   row_started_ = true;
+  ++column_;
+}
+
+void CsvWriter::format(double value) {
+  char* const cell = buffer_.data() + used_;
+  const std::size_t column = column_ - 1;  // separator() has counted this cell
+  if (column >= kCachedColumns) {
+    used_ = static_cast<std::size_t>(std::to_chars(cell, cell + kMaxNumberChars, value).ptr - buffer_.data());
+    return;
+  }
+  CachedNumber& cached = cache_[column];
+  const auto bits = std::bit_cast<std::uint64_t>(value);
+  if (cached.size == 0 || cached.bits != bits) {
+    const char* end = std::to_chars(cached.text.data(), cached.text.data() + cached.text.size(), value).ptr;
+    cached.bits = bits;
+    cached.size = static_cast<std::uint8_t>(end - cached.text.data());
+  }
+  std::memcpy(cell, cached.text.data(), cached.size);
+  used_ += cached.size;
 }
 
 CsvWriter& CsvWriter::add(double value) {
   reserve(kMaxNumberChars + 1);
   separator();
-  if (!std::isnan(value)) {
-    const auto result = std::to_chars(buffer_.data() + used_, buffer_.data() + buffer_.size(), value);
-    used_ = static_cast<std::size_t>(result.ptr - buffer_.data());
-  }
+  if (!std::isnan(value)) format(value);
   return *this;
 }
 
@@ -64,6 +81,7 @@ void CsvWriter::end_row() {
   reserve(1);
   buffer_[used_++] = '\n';
   row_started_ = false;
+  column_ = 0;
   if (flush_each_row_) flush();
 }
 

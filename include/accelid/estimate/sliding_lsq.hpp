@@ -10,8 +10,13 @@
 // Real-time guarantees. The constructor validates, computes the coefficients and allocates everything;
 // step() and reset() never allocate (tested with Eigen's malloc guard) and never throw.
 //   * kDirect: a doubled ring buffer (every sample written at p and p + K) keeps the window contiguous, so each
-//     output is three contiguous dot products of length K (Eigen-vectorised): O(K) per sample, exact to
-//     rounding at every sample.
+//     output is one pass over the K samples: O(K) per sample, exact to rounding at every sample. The rows of L
+//     lie in the span of the columns of H, whose first column is the constant 1; with B = [1/sqrt(K), q_C, q_S]
+//     an orthonormal basis of that span (thin QR of H at construction), L = (L B) B^T, so
+//         Z = L y = (L B) diag(1/sqrt(K), 1, 1) (sum y, q_C . y, q_S . y):
+//     a plain sum and two dot products (three_dots.hpp, sum_and_two_dots) and a constant 3 x 3 map, i.e. 3 loads
+//     per sample instead of 4 for three coefficient rows. B is orthonormal, so this adds only rounding of the size
+//     L itself carries (eps kappa(H)); tested against L y directly.
 //   * kRecursive: O(1) per sample, except one O(K) re-anchor (as costly as one direct output) every N
 //     samples, N = `reanchor_period` (automatic by default: N = K for the default element). It keeps u = H^T y = (sum y_j, sum y_j b_C(tau_j), sum y_j b_S(tau_j)) and
 //     slides it with the shift matrix M(-dt) of lsq_analysis.hpp (b(tau - dt) = M(-dt) b(tau)):
@@ -97,6 +102,8 @@ class SlidingLsq {
 
   const Options& options() const noexcept { return options_; }
   const OscillatorParameters& parameters() const noexcept { return params_; }
+  /// The oscillation basis b(tau) of the parameters (model/oscillation.hpp).
+  const OscillationBasis& basis() const noexcept { return basis_; }
   /// The constant coefficients of a complete window (rows l_P, l_C, l_S; column K-1 = newest sample).
   const LsqCoefficients& coefficients() const noexcept { return coefficients_; }
   int window() const noexcept { return window_; }
@@ -130,7 +137,8 @@ class SlidingLsq {
   double full_window_std_;
 
   Eigen::MatrixXd design_;        // H, K x 3, rows oldest..newest
-  Eigen::MatrixXd filters_;       // L^T, K x 3: column k = coefficient row k, contiguous for the dot products
+  Eigen::MatrixXd direct_basis_;  // K x 2: q_C, q_S, orthonormal and orthogonal to the constant (kDirect)
+  Matrix3 direct_map_;            // (L B) diag(1/sqrt(K), 1, 1): Z = direct_map_ (sum y, q_C . y, q_S . y)
   Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
   Matrix2 shift_back_;            // M(-dt)
   Vector2 basis_leaving_;         // b(-K dt): the weight the leaving sample had after the shift

@@ -1,10 +1,16 @@
 // accelid/io/csv_writer.hpp: a buffered CSV writer with shortest round-trip number formatting.
 //
 // NaN is written as an empty cell (a gap, or a value that does not exist yet); +-Inf as "inf"/"-inf".
+// Why each of the first kCachedColumns columns remembers its last number and text: formatting a double is most
+// of the cost of a CSV row (std::to_chars, ~550 instructions per number), and estimator outputs repeat across
+// rows (alpha_p_std of a full LSQ window is a constant, a converged Kalman filter's often is): a repeated value
+// (same bits) copies the text it had. The output is byte-for-byte what formatting every number gives.
 // With `flush_each_row` every row reaches the reader at once (live streams, `--follow`). A write to a
 // closed pipe (EPIPE; the CLI ignores SIGPIPE) throws BrokenPipe so the program can end quietly.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -20,6 +26,9 @@ class BrokenPipe : public std::runtime_error {
 
 class CsvWriter {
  public:
+  /// Longest text of one number: "-1.2345678901234567e-308" fits.
+  static constexpr std::size_t kMaxNumberChars = 32;
+
   /// Writes to `out` (not owned). Throws std::runtime_error / BrokenPipe when a write fails.
   explicit CsvWriter(std::FILE* out, bool flush_each_row = false);
   ~CsvWriter();
@@ -33,12 +42,22 @@ class CsvWriter {
   void flush();
 
  private:
+  static constexpr std::size_t kCachedColumns = 16;
+  struct CachedNumber {
+    std::uint64_t bits = 0;
+    std::uint8_t size = 0;  // 0 = nothing cached yet
+    std::array<char, kMaxNumberChars> text{};
+  };
+
   void separator();
   void reserve(std::size_t bytes);
+  void format(double value);
 
   std::FILE* out_;
   bool flush_each_row_;
   bool row_started_ = false;
+  std::size_t column_ = 0;  // of the next cell
+  std::array<CachedNumber, kCachedColumns> cache_{};
   std::vector<char> buffer_;
   std::size_t used_ = 0;
 };
