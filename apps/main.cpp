@@ -1,4 +1,6 @@
 // accelid: the command line. Thin: every subcommand parses flags, calls the library and writes files.
+#include <malloc.h>
+
 #include <csignal>
 #include <cstring>
 #include <iostream>
@@ -14,6 +16,13 @@ extern "C" void on_sigint(int) { g_interrupted = 1; }
 }  // namespace
 
 bool interrupted() noexcept { return g_interrupted != 0; }
+
+// Why: glibc gives the free memory at the top of a heap back to the kernel as soon as it exceeds 128 KiB
+// (M_TRIM_THRESHOLD), and every thread's arena is such a heap. `evaluate` and `demo` allocate and free about
+// 1 MB per Monte Carlo run (a simulated record, the estimators' windows), so each run re-faulted its pages, and
+// page faults of two threads serialise in the kernel: 8 runs on 2 threads ran 1.74x faster than on 1 instead of
+// ~1.9x (bench/evaluate_bench.cpp). Keeping up to 64 MiB of freed memory per heap for reuse costs nothing else.
+void configure_allocator() { mallopt(M_TRIM_THRESHOLD, 64 << 20); }
 
 void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly
@@ -45,6 +54,7 @@ OutputFile open_output(const std::string& path) {
 int main(int argc, char** argv) {
   using namespace accelid::cli;
   std::ios::sync_with_stdio(false);
+  configure_allocator();
   install_signal_handlers();
   CLI::App app{"accelid: high-precision linear acceleration from an oscillating sensitive element"};
   app.set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);

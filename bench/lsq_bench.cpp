@@ -27,7 +27,8 @@ using accelid::bench::kSignalLength;
 
 using accelid::bench::window_lengths;
 
-/// One SlidingLsq::step in the direct form: ring-buffer write and three dot products of length K (one pass).
+/// One SlidingLsq::step in the direct form: ring-buffer write, then a sum and two dot products of length K in one
+/// pass and a 3 x 3 map (sliding_lsq.hpp).
 void BM_LsqDirect(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
   accelid::bench::run_steady_state_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));
@@ -52,7 +53,8 @@ void BM_LsqGapWindow(benchmark::State& state) {
 BENCHMARK(BM_LsqGapWindow)->Apply(window_lengths);
 
 /// The reference of the direct form's target (<= 2x this): one Eigen dot product of length K on contiguous memory.
-/// The direct form does three, in one pass over the window (estimate/three_dots.hpp).
+/// The direct form reads three streams where this reads two: the window, and two basis vectors (the third row of
+/// the basis is the constant, a plain sum; estimate/three_dots.hpp).
 void BM_EigenDot(benchmark::State& state) {
   const auto k = static_cast<Eigen::Index>(state.range(0));
   const Eigen::VectorXd a = Eigen::VectorXd::Random(k);

@@ -1,12 +1,14 @@
 #include "accelid/evaluate/monte_carlo.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <map>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -53,19 +55,12 @@ SpanIndices span_indices(const std::vector<double>& t, double begin, double end)
   return s;
 }
 
-MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const SpanIndices& span,
-                     bool keep_estimate) {
-  const std::size_t n = record.size();
-  std::vector<Estimate> out(n);
-  const auto start = Clock::now();
-  for (std::size_t i = 0; i < n; ++i) out[i] = estimator.step(record.alpha[i]);
-  const auto stop = Clock::now();
-  MethodRun run;
-  run.step_ns = std::chrono::duration<double, std::nano>(stop - start).count();
-  run.alpha_p_error.resize(n);
-  if (keep_estimate) run.alpha_p_estimate.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Estimate& e = out[i];
+/// Adds the estimates of samples [first, first + out.size()) to the run's statistics.
+void add_estimates(MethodRun& run, const SimulatedRecord& record, const SpanIndices& span, std::size_t first,
+                   std::span<const Estimate> out, bool keep_estimate) {
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    const std::size_t i = first + j;
+    const Estimate& e = out[j];
     run.alpha_p_error[i] = e.alpha_p - record.alpha_p_true[i];
     if (keep_estimate) run.alpha_p_estimate[i] = e.alpha_p;
     if (i < span.first || i >= span.last) continue;
@@ -79,6 +74,29 @@ MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const 
       ++run.nis_count;
     }
   }
+}
+
+/// Steps the estimator through the record in chunks of a fixed buffer: only the steps are timed, and no
+/// record-length array of Estimates is allocated. Why that matters: at 72 bytes per sample such an array is
+/// above glibc's mmap threshold, so every run mapped, page-faulted and unmapped it, and page faults of two
+/// threads serialise in the kernel (2 threads ran 2 runs 1.03x faster than 1 thread, instead of ~2x).
+MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const SpanIndices& span,
+                     bool keep_estimate) {
+  constexpr std::size_t kChunk = 256;
+  const std::size_t n = record.size();
+  MethodRun run;
+  run.alpha_p_error.resize(n);
+  if (keep_estimate) run.alpha_p_estimate.resize(n);
+  std::array<Estimate, kChunk> out;
+  Clock::duration stepping{};
+  for (std::size_t first = 0; first < n; first += kChunk) {
+    const std::size_t count = std::min(kChunk, n - first);
+    const auto start = Clock::now();
+    for (std::size_t j = 0; j < count; ++j) out[j] = estimator.step(record.alpha[first + j]);
+    stepping += Clock::now() - start;
+    add_estimates(run, record, span, first, std::span<const Estimate>(out.data(), count), keep_estimate);
+  }
+  run.step_ns = std::chrono::duration<double, std::nano>(stepping).count();
   return run;
 }
 
