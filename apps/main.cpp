@@ -22,7 +22,12 @@ bool interrupted() noexcept { return g_interrupted != 0; }
 // 1 MB per Monte Carlo run (a simulated record, the estimators' windows), so each run re-faulted its pages, and
 // page faults of two threads serialise in the kernel: 8 runs on 2 threads ran 1.74x faster than on 1 instead of
 // ~1.9x (bench/evaluate_bench.cpp). Keeping up to 64 MiB of freed memory per heap for reuse costs nothing else.
-void configure_allocator() { mallopt(M_TRIM_THRESHOLD, 64 << 20); }
+// Setting the trim threshold switches off glibc's adaptive mmap threshold, which would leave every block of
+// 128 KiB or more to a fresh mmap (page faults again): blocks up to 64 MiB come from the heaps too.
+void configure_allocator() {
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+}
 
 void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly

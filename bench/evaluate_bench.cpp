@@ -15,7 +15,8 @@ namespace {
 /// The allocator setting of the `accelid` CLI (apps/main.cpp, configure_allocator): freed memory stays in each
 /// thread's heap, so the runs do not page-fault (which serialises two threads in the kernel). Without it the
 /// 2-thread row is ~8 % slower.
-[[maybe_unused]] const int kAllocatorAsInTheCli = mallopt(M_TRIM_THRESHOLD, 64 << 20);
+[[maybe_unused]] const int kAllocatorAsInTheCli =
+    mallopt(M_TRIM_THRESHOLD, 64 << 20) + mallopt(M_MMAP_THRESHOLD, 64 << 20);
 
 void BM_MonteCarloThreads(benchmark::State& state) {
   const accelid::MethodFactory factory(accelid::default_scenario(), {accelid::Method::kKalman, accelid::Method::kLsq});

@@ -114,8 +114,9 @@ def test_run_equals_step_and_keeps_the_state_between_calls(seed_for):
 
 
 def test_adaline_with_least_squares_weights_is_the_sliding_lsq(seed_for):
-    # adaline.hpp: with L equal to the LS rows the ADALINE is the paper's constant-coefficient estimator. Both
-    # compute three dot products of the same rows with the same window (summation orders may differ: ~K eps).
+    # adaline.hpp: with L equal to the LS rows the ADALINE is the paper's constant-coefficient estimator. The
+    # ADALINE takes three dot products of the rows with the window, the LSQ's direct form the same linear map as a
+    # sum, two dot products with an orthonormal basis and a 3 x 3 map (sliding_lsq.hpp): equal to ~K eps.
     rng = np.random.default_rng(seed_for(21))
     z = free_motion(STABLE, 2000, 50.0, 1800.0, 1.2, 1.0, rng)
     adaline = accelid.Adaline(nominal=STABLE, window=1257, sigma=1.0)

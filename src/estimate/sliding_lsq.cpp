@@ -5,7 +5,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 #include "accelid/estimate/lsq_analysis.hpp"
 #include "accelid/estimate/three_dots.hpp"
@@ -96,7 +95,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       rotated_values_(options.window),
       qr_(options.window, 3) {
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
-  direct_basis_ = std::move(direct.basis);
+  direct_c_ = direct.basis.col(0);
+  direct_s_ = direct.basis.col(1);
   direct_map_ = direct.map;
   qr_.setThreshold(options.rank_tolerance);
   reset();
@@ -162,7 +162,7 @@ void SlidingLsq::reanchor() noexcept {
   } else {
     const auto y = window_values();
     const Vector3 projections =
-        sum_and_two_dots(direct_basis_.col(0).data(), direct_basis_.col(1).data(), y.data(), y.size());
+        sum_and_two_dots(direct_c_.data(), direct_s_.data(), y.data(), y.size());
     z.noalias() = direct_map_ * projections;
   }
   e.alpha_p = z(0);

@@ -23,7 +23,7 @@
 //         u_P(n+1)  = u_P(n) + y_new - y_old
 //         u_CS(n+1) = M(-dt) u_CS(n) - y_old b(-K dt) + y_new b(0)
 //     and outputs Z = (H^T H)^{-1} u, with (H^T H)^{-1} = L L^T taken from the QR coefficients. Every N
-//     samples u is recomputed exactly from the buffer (three dot products), so rounding cannot accumulate. Between re-anchors the sums pick up ~eps |u| per step and old errors grow
+//     samples u is recomputed exactly from the buffer (a sum and two dot products), so rounding cannot accumulate. Between re-anchors the sums pick up ~eps |u| per step and old errors grow
 //     by ||M(-dt)|| = e^{g dt} per step, g = xi (stable) or xi + nu (unstable); Z = (H^T H)^{-1} u turns that
 //     into a relative error of up to ~ N eps kappa(H)^2 e^{g N dt}. For windows of a period or more near the
 //     stable equilibrium kappa(H) ~ 1-5 and the two forms agree to ~1e-13 (tested: 1e-12 over 1e7 samples in optimised builds, 1e6 in Debug);
@@ -67,7 +67,7 @@
 namespace accelid {
 
 enum class LsqForm : std::uint8_t {
-  kDirect,    ///< ring buffer and three dot products per output: O(K), exact every sample
+  kDirect,    ///< ring buffer and one pass (a sum, two dot products) per output: O(K), exact every sample
   kRecursive  ///< sliding sums u = H^T y, O(1) per sample, re-anchored periodically
 };
 
@@ -137,7 +137,10 @@ class SlidingLsq {
   double full_window_std_;
 
   Eigen::MatrixXd design_;        // H, K x 3, rows oldest..newest
-  Eigen::MatrixXd direct_basis_;  // K x 2: q_C, q_S, orthonormal and orthogonal to the constant (kDirect)
+  // q_C, q_S: orthonormal and orthogonal to the constant (kDirect). Two vectors, not one K x 2 matrix: each
+  // allocation is aligned to the SIMD packet, while a second column starts K doubles on, off the packet grid for
+  // odd K, and its loads then straddle cache lines (BM_LsqDirect/1257 ran 15 % slower so placed).
+  Eigen::VectorXd direct_c_, direct_s_;
   Matrix3 direct_map_;            // (L B) diag(1/sqrt(K), 1, 1): Z = direct_map_ (sum y, q_C . y, q_S . y)
   Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
   Matrix2 shift_back_;            // M(-dt)

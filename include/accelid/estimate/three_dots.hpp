@@ -30,47 +30,46 @@ inline constexpr int kThreeDotsBlock = 2 * Eigen::internal::packet_traits<double
 
 }  // namespace detail
 
-/// (w0 . x, w1 . x, w2 . x) over `size` contiguous values each. Allocation-free.
-inline Vector3 three_dots(const double* w0, const double* w1, const double* w2, const double* x,
-                          Eigen::Index size) noexcept {
-  using Block = Eigen::Array<double, detail::kThreeDotsBlock, 1>;
+namespace detail {
+
+/// The one-pass loop of both: row 0 is w0, or the constant 1 when kConstantRow0 (w0 is then not read).
+template <bool kConstantRow0>
+inline Vector3 one_pass_dots(const double* w0, const double* w1, const double* w2, const double* x,
+                             Eigen::Index size) noexcept {
+  using Block = Eigen::Array<double, kThreeDotsBlock, 1>;
   using ConstBlock = Eigen::Map<const Block>;
   Block s0 = Block::Zero(), s1 = Block::Zero(), s2 = Block::Zero();
   Eigen::Index i = 0;
-  for (; i + detail::kThreeDotsBlock <= size; i += detail::kThreeDotsBlock) {
+  for (; i + kThreeDotsBlock <= size; i += kThreeDotsBlock) {
     const Block xi = ConstBlock(x + i);
-    s0 += ConstBlock(w0 + i) * xi;
+    if constexpr (kConstantRow0) {
+      s0 += xi;
+    } else {
+      s0 += ConstBlock(w0 + i) * xi;
+    }
     s1 += ConstBlock(w1 + i) * xi;
     s2 += ConstBlock(w2 + i) * xi;
   }
   Vector3 out(s0.sum(), s1.sum(), s2.sum());
   for (; i < size; ++i) {
-    out(0) += w0[i] * x[i];
+    out(0) += kConstantRow0 ? x[i] : w0[i] * x[i];
     out(1) += w1[i] * x[i];
     out(2) += w2[i] * x[i];
   }
   return out;
 }
 
+}  // namespace detail
+
+/// (w0 . x, w1 . x, w2 . x) over `size` contiguous values each. Allocation-free.
+inline Vector3 three_dots(const double* w0, const double* w1, const double* w2, const double* x,
+                          Eigen::Index size) noexcept {
+  return detail::one_pass_dots<false>(w0, w1, w2, x, size);
+}
+
 /// (sum x, c . x, s . x) over `size` contiguous values each. Allocation-free.
 inline Vector3 sum_and_two_dots(const double* c, const double* s, const double* x, Eigen::Index size) noexcept {
-  using Block = Eigen::Array<double, detail::kThreeDotsBlock, 1>;
-  using ConstBlock = Eigen::Map<const Block>;
-  Block s0 = Block::Zero(), s1 = Block::Zero(), s2 = Block::Zero();
-  Eigen::Index i = 0;
-  for (; i + detail::kThreeDotsBlock <= size; i += detail::kThreeDotsBlock) {
-    const Block xi = ConstBlock(x + i);
-    s0 += xi;
-    s1 += ConstBlock(c + i) * xi;
-    s2 += ConstBlock(s + i) * xi;
-  }
-  Vector3 out(s0.sum(), s1.sum(), s2.sum());
-  for (; i < size; ++i) {
-    out(0) += x[i];
-    out(1) += c[i] * x[i];
-    out(2) += s[i] * x[i];
-  }
-  return out;
+  return detail::one_pass_dots<true>(nullptr, c, s, x, size);
 }
 
 }  // namespace accelid
