@@ -37,7 +37,7 @@ OutputFile open_output(const std::string& path);
 /// Set by SIGINT once stop_on_sigint() ran: the input ends (input_stream.hpp), every row read is written
 /// and flushed, and main returns kExitInterrupted.
 bool interrupted() noexcept;
-/// Lets every heap keep up to 64 MiB of freed memory instead of returning it to the kernel at once (main.cpp:
+/// glibc: lets every heap keep up to 32 MiB of freed memory instead of returning it to the kernel at once (main.cpp:
 /// the Monte Carlo runs of `evaluate` then scale across threads).
 void configure_allocator();
 /// Ignores SIGPIPE (a closed output shows up as EPIPE: BrokenPipe, ended quietly). SIGINT keeps its default

@@ -1,8 +1,10 @@
 // accelid: the command line. Thin: every subcommand parses flags, calls the library and writes files.
-#include <malloc.h>
-
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <iostream>
 
 #include "cli_common.hpp"
@@ -21,12 +23,16 @@ bool interrupted() noexcept { return g_interrupted != 0; }
 // (M_TRIM_THRESHOLD), and every thread's arena is such a heap. `evaluate` and `demo` allocate and free about
 // 1 MB per Monte Carlo run (a simulated record, the estimators' windows), so each run re-faulted its pages, and
 // page faults of two threads serialise in the kernel: 8 runs on 2 threads ran 1.74x faster than on 1 instead of
-// ~1.9x (bench/evaluate_bench.cpp). Keeping up to 64 MiB of freed memory per heap for reuse costs nothing else.
+// ~1.9x (bench/evaluate_bench.cpp). Keeping up to 32 MiB of freed memory per heap for reuse costs nothing else.
 // Setting the trim threshold switches off glibc's adaptive mmap threshold, which would leave every block of
-// 128 KiB or more to a fresh mmap (page faults again): blocks up to 64 MiB come from the heaps too.
+// 128 KiB or more to a fresh mmap (page faults again): blocks up to 32 MiB come from the heaps too.
+// 32 MiB: glibc before 2.35 refuses an mmap threshold above HEAP_MAX_SIZE / 2 (32 MiB on 64-bit). Other C
+// libraries have their own allocators (and no mallopt): nothing to do there.
 void configure_allocator() {
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+#if defined(__GLIBC__)
+  mallopt(M_TRIM_THRESHOLD, 32 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#endif
 }
 
 void install_signal_handlers() {

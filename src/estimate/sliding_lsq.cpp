@@ -60,8 +60,9 @@ DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const Ls
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
   const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
   out.basis = q_thin.rightCols<2>();
-  const double inv_sqrt_window = 1.0 / std::sqrt(static_cast<double>(window));
-  out.map.col(0) = coefficients.rows.rowwise().sum() * (inv_sqrt_window * inv_sqrt_window);
+  // Column 0 is L 1 / K = e_0 / K exactly (L H = I and H's column 0 is 1), so no rounding of L's row sums
+  // multiplies sum y (large when alpha_P is).
+  out.map.col(0) = Vector3(1.0 / static_cast<double>(window), 0.0, 0.0);
   out.map.rightCols<2>() = coefficients.rows * out.basis;
   return out;
 }

@@ -15,8 +15,9 @@
 //     an orthonormal basis of that span (thin QR of H at construction), L = (L B) B^T, so
 //         Z = L y = (L B) diag(1/sqrt(K), 1, 1) (sum y, q_C . y, q_S . y):
 //     a plain sum and two dot products (three_dots.hpp, sum_and_two_dots) and a constant 3 x 3 map, i.e. 3 loads
-//     per sample instead of 4 for three coefficient rows. B is orthonormal, so this adds only rounding of the size
-//     L itself carries (eps kappa(H)); tested against L y directly.
+//     per sample instead of 4 for three coefficient rows. The map's first column, L 1 / K, is e_0 / K exactly
+//     (L H = I), so the offset alpha_P passes without the rounding of L's row sums. B is orthonormal, so this
+//     adds only rounding of the size L itself carries (eps kappa(H)); tested against L y directly.
 //   * kRecursive: O(1) per sample, except one O(K) re-anchor (as costly as one direct output) every N
 //     samples, N = `reanchor_period` (automatic by default: N = K for the default element). It keeps u = H^T y = (sum y_j, sum y_j b_C(tau_j), sum y_j b_S(tau_j)) and
 //     slides it with the shift matrix M(-dt) of lsq_analysis.hpp (b(tau - dt) = M(-dt) b(tau)):
@@ -141,7 +142,7 @@ class SlidingLsq {
   // allocation is aligned to the SIMD packet, while a second column starts K doubles on, off the packet grid for
   // odd K, and its loads then straddle cache lines (BM_LsqDirect/1257 ran 15 % slower so placed).
   Eigen::VectorXd direct_c_, direct_s_;
-  Matrix3 direct_map_;            // (L B) diag(1/sqrt(K), 1, 1): Z = direct_map_ (sum y, q_C . y, q_S . y)
+  Matrix3 direct_map_ = Matrix3::Zero();  // Z = direct_map_ (sum y, q_C . y, q_S . y); column 0 = e_0 / K
   Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
   Matrix2 shift_back_;            // M(-dt)
   Vector2 basis_leaving_;         // b(-K dt): the weight the leaving sample had after the shift

@@ -28,10 +28,6 @@ namespace detail {
 /// (Eigen's packet width: 1 without vectorisation, 2 SSE2, 4 AVX, 8 AVX-512).
 inline constexpr int kThreeDotsBlock = 2 * Eigen::internal::packet_traits<double>::size;
 
-}  // namespace detail
-
-namespace detail {
-
 /// The one-pass loop of both: row 0 is w0, or the constant 1 when kConstantRow0 (w0 is then not read).
 template <bool kConstantRow0>
 inline Vector3 one_pass_dots(const double* w0, const double* w1, const double* w2, const double* x,
@@ -52,7 +48,11 @@ inline Vector3 one_pass_dots(const double* w0, const double* w1, const double* w
   }
   Vector3 out(s0.sum(), s1.sum(), s2.sum());
   for (; i < size; ++i) {
-    out(0) += kConstantRow0 ? x[i] : w0[i] * x[i];
+    if constexpr (kConstantRow0) {
+      out(0) += x[i];
+    } else {
+      out(0) += w0[i] * x[i];
+    }
     out(1) += w1[i] * x[i];
     out(2) += w2[i] * x[i];
   }
