@@ -37,9 +37,6 @@ OutputFile open_output(const std::string& path);
 /// Set by SIGINT once stop_on_sigint() ran: the input ends (input_stream.hpp), every row read is written
 /// and flushed, and main returns kExitInterrupted.
 bool interrupted() noexcept;
-/// glibc: lets every heap keep up to 32 MiB of freed memory instead of returning it to the kernel at once (main.cpp:
-/// the Monte Carlo runs of `evaluate` then scale across threads).
-void configure_allocator();
 /// Ignores SIGPIPE (a closed output shows up as EPIPE: BrokenPipe, ended quietly). SIGINT keeps its default
 /// (the other commands end at once: they hold nothing a user would lose).
 void install_signal_handlers();

@@ -1,12 +1,9 @@
 // accelid: the command line. Thin: every subcommand parses flags, calls the library and writes files.
 #include <csignal>
-#include <cstdlib>
 #include <cstring>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 #include <iostream>
 
+#include "accelid/evaluate/allocator.hpp"
 #include "cli_common.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
@@ -18,22 +15,6 @@ extern "C" void on_sigint(int) { g_interrupted = 1; }
 }  // namespace
 
 bool interrupted() noexcept { return g_interrupted != 0; }
-
-// Why: glibc gives the free memory at the top of a heap back to the kernel as soon as it exceeds 128 KiB
-// (M_TRIM_THRESHOLD), and every thread's arena is such a heap. `evaluate` and `demo` allocate and free about
-// 1 MB per Monte Carlo run (a simulated record, the estimators' windows), so each run re-faulted its pages, and
-// page faults of two threads serialise in the kernel: 8 runs on 2 threads ran 1.74x faster than on 1 instead of
-// ~1.9x (bench/evaluate_bench.cpp). Keeping up to 32 MiB of freed memory per heap for reuse costs nothing else.
-// Setting the trim threshold switches off glibc's adaptive mmap threshold, which would leave every block of
-// 128 KiB or more to a fresh mmap (page faults again): blocks up to 32 MiB come from the heaps too.
-// 32 MiB: glibc before 2.35 refuses an mmap threshold above HEAP_MAX_SIZE / 2 (32 MiB on 64-bit). Other C
-// libraries have their own allocators (and no mallopt): nothing to do there.
-void configure_allocator() {
-#if defined(__GLIBC__)
-  mallopt(M_TRIM_THRESHOLD, 32 << 20);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-#endif
-}
 
 void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly
@@ -65,7 +46,7 @@ OutputFile open_output(const std::string& path) {
 int main(int argc, char** argv) {
   using namespace accelid::cli;
   std::ios::sync_with_stdio(false);
-  configure_allocator();
+  accelid::keep_freed_memory_in_heaps();  // evaluate/allocator.hpp: Monte Carlo runs scale across threads
   install_signal_handlers();
   CLI::App app{"accelid: high-precision linear acceleration from an oscillating sensitive element"};
   app.set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);

@@ -7,23 +7,16 @@
 // for both rows (tests/evaluate_monte_carlo_test.cpp), only the time differs.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
+#include "accelid/evaluate/allocator.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 
 namespace {
 
-/// The allocator setting of the `accelid` CLI (apps/main.cpp, configure_allocator): freed memory stays in each
-/// thread's heap, so the runs do not page-fault (which serialises two threads in the kernel). Without it the
-/// 2-thread row is ~8 % slower. It is set at start-up, so it holds for every benchmark of accelid_bench, as the
-/// CLI's setting holds for every command.
-#if defined(__GLIBC__)
-[[maybe_unused]] const int kAllocatorAsInTheCli =
-    mallopt(M_TRIM_THRESHOLD, 32 << 20) + mallopt(M_MMAP_THRESHOLD, 32 << 20);
-#endif
+/// The allocator setting of the `accelid` CLI (evaluate/allocator.hpp): freed memory stays in each thread's heap,
+/// so the runs do not page-fault (which serialises two threads in the kernel). Without it the 2-thread row is ~8 %
+/// slower. It is set at start-up, so it holds for every benchmark of accelid_bench, as the CLI's setting holds for
+/// every command.
+[[maybe_unused]] const bool kAllocatorAsInTheCli = accelid::keep_freed_memory_in_heaps();
 
 void BM_MonteCarloThreads(benchmark::State& state) {
   const accelid::MethodFactory factory(accelid::default_scenario(), {accelid::Method::kKalman, accelid::Method::kLsq});

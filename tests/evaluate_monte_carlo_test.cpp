@@ -1,4 +1,5 @@
 #include "accelid/evaluate/monte_carlo.hpp"
+#include "accelid/evaluate/allocator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -122,6 +123,32 @@ TEST(EvaluateMonteCarlo, ResultsAreBitIdenticalForAnyThreadCount) {
   }
   // Not vacuous: the methods do produce numbers.
   EXPECT_GT(one.methods.front().alpha_p.count, 0);
+}
+
+// evaluate/allocator.hpp changes only where memory comes from: glibc must accept both thresholds (older glibc
+// refuses an mmap threshold above 32 MiB), and the results stay bit-identical with it.
+TEST(EvaluateMonteCarlo, AllocatorSettingIsAcceptedAndChangesNoResult) {
+  const std::uint64_t seed = test::test_seed(78);
+  ACCELID_SEED_TRACE(seed);
+  const MethodFactory factory(small_scenario(200.0), {Method::kKalman, Method::kLsq});
+  MonteCarloOptions o;
+  o.runs = 4;
+  o.threads = 2;
+  o.base_seed = seed;
+  const MonteCarloResult before = run_monte_carlo(factory, o);
+#if defined(__GLIBC__)
+  EXPECT_TRUE(keep_freed_memory_in_heaps());
+#else
+  EXPECT_FALSE(keep_freed_memory_in_heaps());
+#endif
+  const MonteCarloResult after = run_monte_carlo(factory, o);
+  ASSERT_EQ(after.methods.size(), before.methods.size());
+  for (std::size_t i = 0; i < before.methods.size(); ++i) {
+    SCOPED_TRACE(to_string(before.methods[i].method));
+    expect_same_stats(before.methods[i].alpha_p, after.methods[i].alpha_p, "alpha_p");
+    expect_same_curve(before.methods[i].ensemble_rmse, after.methods[i].ensemble_rmse, "ensemble_rmse");
+  }
+  EXPECT_GT(before.methods.front().alpha_p.count, 0);
 }
 
 TEST(EvaluateMonteCarlo, RunZeroUsesTheBaseSeedAndTheFactorysEstimator) {

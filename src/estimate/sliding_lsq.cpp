@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "accelid/estimate/lsq_analysis.hpp"
 #include "accelid/estimate/three_dots.hpp"
@@ -49,21 +50,22 @@ int automatic_reanchor_period(const OscillationBasis& basis, double dt, int wind
 // Householder QR of H (first column the constant, so Q's first column is +-1/sqrt(K)). Returns q_C, q_S and
 // the 3 x 3 map from (sum y, q_C . y, q_S . y) to Z. Zero when H is rank deficient (never used then).
 struct DirectFactorisation {
-  Eigen::MatrixXd basis;  // K x 2
+  Eigen::VectorXd c, s;  // q_C, q_S
   Matrix3 map;
 };
 
 DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const LsqCoefficients& coefficients) {
   const Eigen::Index window = design.rows();
-  DirectFactorisation out{Eigen::MatrixXd::Zero(window, 2), Matrix3::Zero()};
+  DirectFactorisation out{Eigen::VectorXd::Zero(window), Eigen::VectorXd::Zero(window), Matrix3::Zero()};
   if (!coefficients.full_rank()) return out;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
   const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
-  out.basis = q_thin.rightCols<2>();
+  out.c = q_thin.col(1);
+  out.s = q_thin.col(2);
   // Column 0 is L 1 / K = e_0 / K exactly (L H = I and H's column 0 is 1), so no rounding of L's row sums
   // multiplies sum y (large when alpha_P is).
   out.map.col(0) = Vector3(1.0 / static_cast<double>(window), 0.0, 0.0);
-  out.map.rightCols<2>() = coefficients.rows * out.basis;
+  out.map.rightCols<2>() = coefficients.rows * q_thin.rightCols<2>();
   return out;
 }
 
@@ -96,8 +98,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       rotated_values_(options.window),
       qr_(options.window, 3) {
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
-  direct_c_ = direct.basis.col(0);
-  direct_s_ = direct.basis.col(1);
+  direct_c_ = std::move(direct.c);
+  direct_s_ = std::move(direct.s);
   direct_map_ = direct.map;
   qr_.setThreshold(options.rank_tolerance);
   reset();

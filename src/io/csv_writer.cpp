@@ -39,8 +39,7 @@ void CsvWriter::reserve(std::size_t bytes) {
 }
 
 void CsvWriter::separator() {
-  if (row_started_) buffer_[used_++] = ',';
-  row_started_ = true;
+  if (column_ > 0) buffer_[used_++] = ',';
   ++column_;
 }
 
@@ -80,7 +79,6 @@ CsvWriter& CsvWriter::add(std::string_view text) {
 void CsvWriter::end_row() {
   reserve(1);
   buffer_[used_++] = '\n';
-  row_started_ = false;
   column_ = 0;
   if (flush_each_row_) flush();
 }

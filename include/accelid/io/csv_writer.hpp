@@ -55,8 +55,7 @@ class CsvWriter {
 
   std::FILE* out_;
   bool flush_each_row_;
-  bool row_started_ = false;
-  std::size_t column_ = 0;  // of the next cell
+  std::size_t column_ = 0;  // cells written in the current row (> 0: the next cell needs a separator)
   std::array<CachedNumber, kCachedColumns> cache_{};
   std::vector<char> buffer_;
   std::size_t used_ = 0;
