@@ -136,8 +136,10 @@ TEST(EvaluateMonteCarlo, AllocatorSettingIsAcceptedAndChangesNoResult) {
   o.threads = 2;
   o.base_seed = seed;
   const MonteCarloResult before = run_monte_carlo(factory, o);
-#if defined(__GLIBC__)
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
   EXPECT_TRUE(keep_freed_memory_in_heaps());
+#elif defined(__GLIBC__)
+  keep_freed_memory_in_heaps();  // under ASan, malloc and mallopt are the sanitizer's, which refuses the setting
 #else
   EXPECT_FALSE(keep_freed_memory_in_heaps());
 #endif

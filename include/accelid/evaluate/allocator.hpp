@@ -22,7 +22,8 @@
 namespace accelid {
 
 /// glibc: lets every heap keep up to 32 MiB of freed memory instead of returning it to the kernel at once, and
-/// serves blocks up to 32 MiB from the heaps. Elsewhere: nothing. Returns whether the setting was applied.
+/// serves blocks up to 32 MiB from the heaps. Elsewhere (or under AddressSanitizer, whose allocator refuses it):
+/// nothing. Returns whether the setting was applied.
 inline bool keep_freed_memory_in_heaps() noexcept {
 #if defined(__GLIBC__)
   constexpr int kBytes = 32 << 20;
