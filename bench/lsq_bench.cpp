@@ -85,8 +85,10 @@ void BM_TwoDots(benchmark::State& state) {
 }
 BENCHMARK(BM_TwoDots)->ArgsProduct({{64, 1256}, {0, 1}});
 
-/// Windows below the benchmark range: an even K reads the newest sample, just stored, in one vector load with its
-/// neighbour, which the store cannot forward (a flat cost up to K ~ 48); an odd K reads it alone, in the scalar tail.
+/// Windows below the benchmark range, even and odd K. While the pass read the newest sample back from memory, an
+/// even K read it, just stored, in one vector load with its neighbour, which the store cannot forward (a flat ~16 ns
+/// up to K ~ 48; an odd K read it alone, in the scalar tail). It now enters from its register (sliding_lsq.cpp,
+/// direct_dots): even and odd K cost the same.
 void BM_LsqDirectShort(benchmark::State& state) {
   SlidingLsq lsq(accelid::OscillatorParameters{}, {.window = static_cast<int>(state.range(0))});
   accelid::bench::run_steady_state_steps(state, lsq, accelid::bench::noisy_oscillation(kSignalLength));

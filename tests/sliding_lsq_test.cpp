@@ -419,14 +419,16 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
     std::vector<bool> present;
     int gap_outputs = 0;
     for (long long n = 0; n < 200; ++n) {
-      // A gap during the warm-up, a NaN, an Inf, and a burst of three.
-      const bool gap = n == 5 || n == 60 || n == 61 || (n >= 120 && n < 123);
+      // A gap during the warm-up, a NaN, an Inf, a gap in the slot of n = 60 once that has left (n = 100), and a
+      // burst of three.
+      const bool gap = n == 5 || n == 60 || n == 61 || n == 100 || (n >= 120 && n < 123);
       const double y = !gap ? signal.at(n) + noise(rng) : (n == 61 ? std::numeric_limits<double>::infinity() : kNaN);
       values.push_back(gap ? 0.0 : y);
       present.push_back(!gap);
       const Estimate e = lsq.step(y), f = flagging.step(y);
       if (n < window - 1) {
         EXPECT_EQ(e.status, Status::kWarmup);
+        EXPECT_EQ(lsq.gaps_in_window(), n >= 5 ? 1 : 0);
         continue;
       }
       const std::vector<double> y_window(values.end() - window, values.end());
@@ -447,8 +449,9 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
       EXPECT_EQ(f.status, Status::kGap);
       EXPECT_TRUE(std::isnan(f.alpha_p) && std::isnan(f.alpha_c) && std::isnan(f.alpha_s));
     }
-    // The warm-up gap (n = 5) is in the first full window, then n = 60..61 and 120..122: 3 stretches.
-    EXPECT_EQ(gap_outputs, (5 + 1) + (window + 1) + (window + 2));
+    // The warm-up gap (n = 5) is in the first full window (outputs 39..44); 60, 61, 100 and 120..122 keep a gap in
+    // view from output 60 to output 122 + K - 1 = 161.
+    EXPECT_EQ(gap_outputs, (5 + 1) + (122 + window - 1 - 60 + 1));
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -21,7 +22,7 @@ const SlidingLsqOptions& validated(const OscillatorParameters& params, const Sli
     throw std::invalid_argument("window = " + std::to_string(options.window) +
                                 " is out of range: must be >= 3 samples (3 unknowns)");
   }
-  // 2K doubles plus 2K flags must stay addressable by int indices.
+  // 2K doubles must stay addressable by int indices.
   if (options.window > (1 << 28)) {
     throw std::invalid_argument("window = " + std::to_string(options.window) +
                                 " is out of range: must be <= 2^28 samples");
@@ -86,7 +87,7 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       reanchor_period_(options.reanchor_period == 0
                            ? automatic_reanchor_period(basis_, params.dt, options.window)
                            : options.reanchor_period),
-      sum_recompute_period_(std::max(options.window, kMinSumRecomputePeriod)),
+      wraps_per_sum_recompute_(std::max(1, kMinSumRecomputePeriod / options.window)),
       shorter_than_period_(lsq_window_shorter_than_period(params, options.window)),
       coefficients_(lsq_coefficients(basis_, params.dt, options.window, options.rank_tolerance)),
       full_window_std_(options.sigma * coefficients_.noise_gain()),
@@ -95,51 +96,67 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       shift_back_(basis_shift(basis_, -params.dt)),
       basis_leaving_(basis_.at(-static_cast<double>(options.window) * params.dt)),
       values_(2 * options.window),
-      present_(2 * static_cast<std::size_t>(options.window)),
+      gap_index_(static_cast<std::size_t>(options.window)),
       masked_design_(options.window, 3),
       rotated_values_(options.window),
       qr_(options.window, 3) {
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
   direct_c_ = std::move(direct.c);
   direct_s_ = std::move(direct.s);
+  // The newest sample's weights leave the vectors, which move one place on behind a zero (see direct_dots()).
+  const Vector2 newest_weights(direct_c_(window_ - 1), direct_s_(window_ - 1));
+  for (Eigen::VectorXd* q : {&direct_c_, &direct_s_}) {
+    std::copy_backward(q->data(), q->data() + window_ - 1, q->data() + window_);
+    (*q)(0) = 0.0;
+  }
   direct_map_ = direct.map;
+  newest_map_ = direct_map_.rightCols<2>() * newest_weights;
   qr_.setThreshold(options.rank_tolerance);
   reset();
 }
 
 void SlidingLsq::reset() noexcept {
-  // Unfilled slots read as present zeros: they leave the window without touching the gap count or the sums.
+  // Unfilled slots read as zeros: they leave the window without touching the sums.
   values_.setZero();
-  std::fill(present_.begin(), present_.end(), SampleFlag::kPresent);
+  std::fill(gap_index_.begin(), gap_index_.end(), kNoGap);
   head_ = window_ - 1;
-  samples_ = 0;
-  gaps_in_window_ = 0;
+  newest_ = -1;
+  first_clean_index_ = coefficients_.full_rank() ? window_ - 1 : std::numeric_limits<long long>::max();
   sums_.setZero();
   since_reanchor_ = 0;
   window_sum_.clear();
-  since_sum_refresh_ = 0;
+  wraps_since_sum_recompute_ = 0;
 }
 
-// push(), update_sums(), slide_window_sum() and estimate_full_window() are the per-sample path of step() and
-// called only here: always_inline folds them into step() (GCC keeps them apart otherwise), so a sample costs no
-// calls.
-[[gnu::always_inline]] inline void SlidingLsq::push(double value, bool present) noexcept {
-  head_ = head_ + 1 == window_ ? 0 : head_ + 1;
-  // The slot about to be overwritten holds the sample that leaves the window.
-  if (present_[head_] == SampleFlag::kMissing) --gaps_in_window_;
-  if (!present) ++gaps_in_window_;
-  const double y_old = values_[head_];
+// advance(), record_gap(), store(), update_sums(), direct_dots(), direct_solution() and full_window_estimate()
+// are the per-sample path of step() and called only here: always_inline folds them into step() (GCC keeps them
+// apart otherwise), so a sample costs no calls.
+[[gnu::always_inline]] inline bool SlidingLsq::advance() noexcept {
+  const bool wrapped = head_ + 1 == window_;
+  head_ = wrapped ? 0 : head_ + 1;
+  ++newest_;
+  return wrapped;
+}
+
+[[gnu::always_inline]] inline void SlidingLsq::record_gap() noexcept {
+  gap_index_[static_cast<std::size_t>(head_)] = newest_;
+  first_clean_index_ = std::max(first_clean_index_, newest_ + window_);
+}
+
+[[gnu::always_inline]] inline void SlidingLsq::store(double value) noexcept {
   values_[head_] = value;
   values_[head_ + window_] = value;
-  const SampleFlag flag = present ? SampleFlag::kPresent : SampleFlag::kMissing;
-  present_[head_] = flag;
-  present_[head_ + window_] = flag;
-  if (samples_ < window_) ++samples_;
-  if (options_.form == LsqForm::kRecursive) {
-    update_sums(value, y_old);
-  } else {
-    slide_window_sum(value, y_old);
-  }
+}
+
+[[gnu::always_inline]] inline Vector2 SlidingLsq::direct_dots() const noexcept {
+  // Reads values_[head_ .. head_ + K - 1]: the window's K - 1 older samples, preceded by the newest sample's slot,
+  // whose first copy step() writes after this pass; whatever that slot holds (finite: the buffer holds no NaN),
+  // the leading zero weight ignores it. The newest sample enters in direct_solution(), from its register. Read
+  // back from memory just after its store, inside a vector load with its neighbours, it would stall that load
+  // until the store retires (a store forwards only to a load of its own size): up to ~6 ns per output for short
+  // windows in the release build (BM_LsqDirectShort), ~7 ns at K = 64 with AVX-512.
+  const double* y = values_.data() + head_;
+  return two_dots(direct_c_.data(), direct_s_.data(), y, window_);
 }
 
 [[gnu::always_inline]] inline void SlidingLsq::update_sums(double y_new, double y_old) noexcept {
@@ -154,16 +171,6 @@ void SlidingLsq::reset() noexcept {
   sums_(2) += y_new;  // b(0) = (0, 1)
 }
 
-[[gnu::always_inline]] inline void SlidingLsq::slide_window_sum(double y_new, double y_old) noexcept {
-  window_sum_.add_difference(y_new, y_old);
-  // The compensated sum barely drifts (compensated_sum.hpp); the periodic recompute bounds even that, and the one
-  // after an overflow brings the sum back as soon as the huge samples have left the window.
-  if (++since_sum_refresh_ >= sum_recompute_period_ || !window_sum_.finite()) {
-    window_sum_ = compensated_sum(window_values().data(), window_);
-    since_sum_refresh_ = 0;
-  }
-}
-
 void SlidingLsq::reanchor() noexcept {
   // Exact recompute u = H^T y from the buffer: discards whatever rounding the recursion accumulated.
   const auto y = window_values();
@@ -171,34 +178,33 @@ void SlidingLsq::reanchor() noexcept {
   since_reanchor_ = 0;
 }
 
-[[gnu::always_inline]] inline Estimate SlidingLsq::estimate_full_window() const noexcept {
-  Estimate e;
+[[gnu::always_inline]] inline Vector3 SlidingLsq::direct_solution(const Vector2& older_dots,
+                                                                  double newest) const noexcept {
+  // The map's first column is (1/K, 0, 0): only alpha_P takes the sum.
+  Vector3 z = direct_map_.rightCols<2>() * older_dots + newest_map_ * newest;
+  z(0) += direct_map_(0, 0) * window_sum_.value();
+  return z;
+}
+
+[[gnu::always_inline]] inline Estimate SlidingLsq::full_window_estimate(const Vector3& z) const noexcept {
+  return {.alpha_p = z(0), .alpha_c = z(1), .alpha_s = z(2), .alpha_p_std = full_window_std_, .status = Status::kOk};
+}
+
+Estimate SlidingLsq::incomplete_window_estimate() noexcept {
+  if (newest_ < window_ - 1) return empty_estimate(Status::kWarmup);
   if (!coefficients_.full_rank()) return empty_estimate(Status::kRankDeficient);
-  Vector3 z;
-  if (options_.form == LsqForm::kRecursive) {
-    z.noalias() = gram_inverse_ * sums_;
-  } else {
-    const auto y = window_values();
-    const Vector2 dots = two_dots(direct_c_.data(), direct_s_.data(), y.data(), y.size());
-    // The map's first column is (1/K, 0, 0): only alpha_P takes the sum.
-    z.noalias() = direct_map_.rightCols<2>() * dots;
-    z(0) += direct_map_(0, 0) * window_sum_.value();
-  }
-  e.alpha_p = z(0);
-  e.alpha_c = z(1);
-  e.alpha_s = z(2);
-  e.alpha_p_std = full_window_std_;
-  e.status = Status::kOk;
-  return e;
+  return estimate_with_gaps();
 }
 
 Estimate SlidingLsq::estimate_with_gaps() noexcept {
   if (options_.gaps == LsqGapPolicy::kFlag) return empty_estimate(Status::kGap);
   // H of the samples present: zero rows where samples are missing (they drop out of H^T H and H^T y).
-  const SampleFlag* present = present_.data() + head_ + 1;
   masked_design_ = design_;
-  for (int j = 0; j < window_; ++j) {
-    if (present[j] == SampleFlag::kMissing) masked_design_.row(j).setZero();
+  const long long oldest = oldest_index();
+  for (const long long gap : gap_index_) {
+    if (gap < oldest) continue;  // left the window (or kNoGap)
+    assert(gap <= newest_);
+    masked_design_.row(static_cast<Eigen::Index>(gap - oldest)).setZero();
   }
   // Equilibrate the columns so the rank threshold compares shapes, not magnitudes.
   const Vector3 column_scale = equilibrate_lsq_columns(masked_design_, options_.rank_tolerance);
@@ -239,13 +245,57 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
   return e;
 }
 
+int SlidingLsq::gaps_in_window() const noexcept {
+  const long long oldest = oldest_index();
+  const auto in_window = [oldest](long long gap) { return gap >= oldest; };
+  return static_cast<int>(std::count_if(gap_index_.begin(), gap_index_.end(), in_window));
+}
+
 Estimate SlidingLsq::step(double alpha) noexcept {
+  if (options_.form == LsqForm::kRecursive) [[unlikely]] return step_recursive(alpha);
+  const bool wrapped = advance();
+  const double y_old = values_[head_];  // the slot about to be overwritten holds the sample that leaves
+  // The sum takes the sample as it comes: a NaN or Inf makes it non-finite, so its one finiteness test per sample
+  // (needed for overflow anyway) also finds gaps. The compensated sum barely drifts (compensated_sum.hpp); the
+  // periodic recompute bounds even that, and the one after an overflow brings the sum back as soon as the huge
+  // samples have left the window. The period counts wraps of the ring rather than samples (no counter per sample).
+  window_sum_.add_difference(alpha, y_old);
+  const bool recompute_due = wrapped && ++wraps_since_sum_recompute_ >= wraps_per_sum_recompute_;
+  // newest_ < first_clean_index_: the window is not complete, holds a gap or is rank deficient.
+  if (recompute_due || !window_sum_.finite() || newest_ < first_clean_index_) [[unlikely]] {
+    return step_direct_otherwise(alpha, recompute_due);
+  }
+  // A complete window, direct form. The second copy of the sample is stored first: the next outputs read it. The
+  // first copy is stored after the pass, which reads its slot (direct_dots()).
+  values_[head_ + window_] = alpha;
+  const Vector2 dots = direct_dots();
+  values_[head_] = alpha;
+  return full_window_estimate(direct_solution(dots, alpha));
+}
+
+Estimate SlidingLsq::step_direct_otherwise(double alpha, bool recompute_due) noexcept {
   const bool present = std::isfinite(alpha);
-  push(present ? alpha : 0.0, present);
-  if (samples_ < window_) return empty_estimate(Status::kWarmup);
-  assert(gaps_in_window_ >= 0 && gaps_in_window_ <= window_);
-  if (gaps_in_window_ > 0) return estimate_with_gaps();
-  return estimate_full_window();
+  if (!present) record_gap();
+  const double value = present ? alpha : 0.0;
+  store(value);
+  if (recompute_due || !window_sum_.finite()) {
+    window_sum_ = compensated_sum(window_values().data(), window_);
+    if (recompute_due) wraps_since_sum_recompute_ = 0;
+  }
+  if (newest_ < first_clean_index_) return incomplete_window_estimate();
+  return full_window_estimate(direct_solution(direct_dots(), value));  // direct_dots ignores the first copy
+}
+
+Estimate SlidingLsq::step_recursive(double alpha) noexcept {
+  const bool present = std::isfinite(alpha);
+  const double value = present ? alpha : 0.0;
+  advance();
+  if (!present) [[unlikely]] record_gap();
+  const double y_old = values_[head_];
+  store(value);
+  update_sums(value, y_old);
+  if (newest_ < first_clean_index_) [[unlikely]] return incomplete_window_estimate();
+  return full_window_estimate(gram_inverse_ * sums_);
 }
 
 }  // namespace accelid

@@ -16,11 +16,11 @@
 //         Z = L y = (L B) diag(1/sqrt(K), 1, 1) (sum y, q_C . y, q_S . y):
 //     two dot products in one pass (three_dots.hpp, two_dots), the window's sum, and a constant 3 x 3 map. The
 //     sum slides: y_new - y_old is added as one compensated difference (two TwoSums, compensated_sum.hpp) and
-//     the sum is recomputed from the buffer every max(K, 4096) samples, so it is accurate to one rounding of
-//     itself plus ~4e-24 of the magnitudes that passed through since the recompute (a spike of 1e12 that has
-//     left: ~4e-12, where a plain running sum would keep ~1e-4). While the running sum is not finite (samples
-//     near 1e308 whose sum overflows) it is recomputed at every sample, an extra O(K) pass per output until
-//     they have left. So a sample costs 3 loads and 2 multiply-adds. The map's first column, L 1 / K, is e_0 / K
+//     the sum is recomputed from the buffer every K max(1, floor(4096 / K)) <= max(K, 4096) samples (when the
+//     ring wraps), so it is accurate to one rounding of itself plus ~4e-24 of the magnitudes that passed
+//     through since the recompute (a spike of 1e12 that has left: ~4e-12, where a plain running sum would keep
+//     ~1e-4). While the running sum is not finite (samples near 1e308 whose sum overflows) it is recomputed at
+//     every sample, an extra O(K) pass per output until they have left. So a sample costs 3 loads and 2 multiply-adds. The map's first column, L 1 / K, is e_0 / K
 //     exactly (L H = I), so the offset alpha_P passes without the rounding of L's row sums. B is orthonormal, so
 //     this adds only rounding of the size L itself carries (eps kappa(H)); tested against L y directly.
 //   * kRecursive: O(1) per sample, except one O(K) re-anchor (as costly as one direct output) every N
@@ -38,7 +38,8 @@
 //     optimised builds, 1e6 in Debug); for ill-conditioned windows (much shorter than a period, or long near
 //     the unstable equilibrium, where cosh/sinh columns become collinear with the offset) prefer kDirect.
 //
-// Gaps (NaN/Inf samples). A gap is stored as "missing". While the window holds a gap, the estimate is the LS
+// Gaps (NaN/Inf samples). A gap is stored as 0 and its stream index is recorded in its slot; a present sample
+// records nothing, so a sample costs no bookkeeping for gaps. While the window holds a gap, the estimate is the LS
 // solution on the samples that are present: the missing rows of H are zeroed (a zero row changes neither
 // H^T H nor H^T y), the columns are equilibrated and a pivoted Householder QR is computed into workspace
 // preallocated at construction; Z = D^{-1} P R^{-1} Q^T y and alpha_p_std = sigma sqrt([(H^T H)^{-1}]_11) of
@@ -66,6 +67,7 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "accelid/estimate/compensated_sum.hpp"
@@ -99,10 +101,11 @@ struct SlidingLsqOptions {
 class SlidingLsq {
  public:
   using Options = SlidingLsqOptions;
-  /// kDirect recomputes the window's sum from the buffer every max(K, this) samples. That bounds the TwoSums since
-  /// the recompute to n <= K + 2 max(K, this), and so the sum's error to u |sum| + gamma_n^2 sum |terms| ~ u |sum|
-  /// + 2e-24 sum |terms| for K <= 4096 (compensated_sum.hpp); a recompute every K samples would cost 5 % of each
-  /// output of a short window (BM_LsqDirect/64) for no measurable accuracy.
+  /// kDirect recomputes the window's sum from the buffer every K max(1, floor(this / K)) <= max(K, this) samples
+  /// (when the ring wraps). That bounds the TwoSums since the recompute to n <= K + 2 max(K, this), and so the sum's
+  /// error to u |sum| + gamma_n^2 sum |terms| ~ u |sum| + 2e-24 sum |terms| for K <= 4096 (compensated_sum.hpp); a
+  /// recompute every K samples would cost 5 % of each output of a short window (BM_LsqDirect/64) for no measurable
+  /// accuracy.
   static constexpr int kMinSumRecomputePeriod = 4096;
 
   /// Validates `params` and `options` (std::invalid_argument naming the field and its range), computes the
@@ -130,17 +133,28 @@ class SlidingLsq {
   int reanchor_period() const noexcept { return reanchor_period_; }
   /// sigma ||l_P|| of a complete window (NaN when sigma is not given).
   double crlb() const noexcept { return full_window_std_; }
-  /// Missing samples in the current window.
-  int gaps_in_window() const noexcept { return gaps_in_window_; }
+  /// Missing samples in the current window (counted on demand: O(K)).
+  int gaps_in_window() const noexcept;
 
  private:
   // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
   Eigen::Map<const Eigen::VectorXd> window_values() const noexcept { return {values_.data() + head_ + 1, window_}; }
-  void push(double value, bool present) noexcept;
+  bool advance() noexcept;            // moves the head to the new sample's slot; true when it wrapped to 0
+  void record_gap() noexcept;         // the sample at the head is missing
+  void store(double value) noexcept;  // writes the new sample at the head (both copies)
+  // The direct form's step when the window is not complete and clean or the sum must be recomputed; and the
+  // recursive form's step.
+  Estimate step_direct_otherwise(double alpha, bool recompute_due) noexcept;
+  Estimate step_recursive(double alpha) noexcept;
   void update_sums(double y_new, double y_old) noexcept;
-  void slide_window_sum(double y_new, double y_old) noexcept;
+  // Stream index of the window's oldest sample (negative during the warm-up).
+  long long oldest_index() const noexcept { return newest_ - window_ + 1; }
   void reanchor() noexcept;
-  Estimate estimate_full_window() const noexcept;
+  Vector2 direct_dots() const noexcept;  // (q_C . y, q_S . y) without the newest sample
+  // Z of a complete window, direct form, from direct_dots() and the newest sample.
+  Vector3 direct_solution(const Vector2& older_dots, double newest) const noexcept;
+  Estimate full_window_estimate(const Vector3& z) const noexcept;
+  Estimate incomplete_window_estimate() noexcept;  // warm-up, rank deficient or gaps
   Estimate estimate_with_gaps() noexcept;
 
   OscillatorParameters params_;
@@ -148,7 +162,7 @@ class SlidingLsq {
   OscillationBasis basis_;
   int window_;
   int reanchor_period_;
-  int sum_recompute_period_;  // max(K, kMinSumRecomputePeriod)
+  int wraps_per_sum_recompute_;  // max(1, kMinSumRecomputePeriod / K): recompute period K * this <= max(K, 4096)
   bool shorter_than_period_;
   LsqCoefficients coefficients_;
   double full_window_std_;
@@ -157,30 +171,37 @@ class SlidingLsq {
   // q_C, q_S: orthonormal and orthogonal to the constant (kDirect). Two vectors, not one K x 2 matrix: each
   // allocation is aligned to the SIMD packet, while a second column starts K doubles on, off the packet grid for
   // odd K, and its loads then straddle cache lines (BM_LsqDirect/1257 ran 15 % slower so placed).
+  // Stored one place on, behind a zero: entry j + 1 weighs the window's sample j; the newest sample's weights
+  // w = (q_C, q_S)(K - 1) enter Z through newest_map_ (direct_dots(), direct_solution()).
   Eigen::VectorXd direct_c_, direct_s_;
   Matrix3 direct_map_ = Matrix3::Zero();  // Z = direct_map_ (sum y, q_C . y, q_S . y); column 0 = e_0 / K
+  Vector3 newest_map_ = Vector3::Zero();  // direct_map_ columns 1, 2 times w
   Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
   Matrix2 shift_back_;            // M(-dt)
   Vector2 basis_leaving_;         // b(-K dt): the weight the leaving sample had after the shift
 
   // Doubled ring buffer: sample i of the stream lives at i mod K and at i mod K + K.
   Eigen::VectorXd values_;              // 2K, gaps stored as 0
-  // A byte per sample, but not a character type: a store through uint8_t may alias every member, and the compiler
-  // then reloads them all after each flag written (~6 instructions per sample).
-  enum class SampleFlag : std::uint8_t { kMissing = 0, kPresent = 1 };
-  std::vector<SampleFlag> present_;     // 2K
   int head_ = 0;                        // slot of the newest sample (0..K-1)
-  long long samples_ = 0;               // samples since reset (saturates at K)
-  int gaps_in_window_ = 0;
+  long long newest_ = -1;               // stream index of the newest sample since reset (-1: none yet)
+  // Gaps are marked by time, not by a flag per sample: slot i holds the stream index of the last gap written to
+  // it. The window's samples have the indices oldest_index()..newest_, one per slot, so an index >= oldest_index()
+  // is a gap in the window (at row index - oldest_index()) and an older one has left. A present sample writes nothing,
+  // and one comparison, newest_ >= first_clean_index_, tells that the window is complete, free of gaps and of
+  // full rank: first_clean_index_ = max(K - 1, last gap + K), or never when the full window is rank deficient.
+  // 64-bit indices: 2^63 samples (29,000 years at 10 MHz) before they could overflow.
+  static constexpr long long kNoGap = std::numeric_limits<long long>::min();  // older than any window
+  std::vector<long long> gap_index_;    // K
+  long long first_clean_index_ = 0;
 
   // Recursive form.
   Vector3 sums_ = Vector3::Zero();  // u = H^T y of the current window
   int since_reanchor_ = 0;
 
   // Direct form: sum y of the window, slid by one compensated addition and subtraction per sample and
-  // recomputed from the buffer every sum_recompute_period_ samples.
+  // recomputed from the buffer every wraps_per_sum_recompute_ wraps of the ring.
   CompensatedSum window_sum_;
-  int since_sum_refresh_ = 0;
+  int wraps_since_sum_recompute_ = 0;
 
   // Gap path workspace (sized at construction).
   Eigen::MatrixXd masked_design_;                   // K x 3
