@@ -245,19 +245,25 @@ void KalmanFilter::reset() noexcept {
 
 Estimate KalmanFilter::step(double alpha) noexcept {
   ++sample_count_;
+  if (!initialised_) [[unlikely]] return first_step(alpha);
   const bool finite = std::isfinite(alpha);
-  if (!initialised_) {
-    if (!finite) return make_estimate(Status::kGap, kNaN);
-    // (16): the first sample fixes the measured coordinate, alpha (kOde) or alpha_ZM = alpha - r0
-    // (kPrecession); in the internal coordinates both are "the first state is the sample".
-    x_(0) = alpha;
-    initialised_ = true;
-  } else {
-    predict(constants_, x_, p_);
-    // Only the unstable models can overflow in predict() (their motion grows without bound). With a sample,
-    // update() reports it (every element of x- and P- enters its finite checks); with a gap, this test.
-    if (!finite) return make_estimate(all_finite(x_, p_) ? Status::kGap : Status::kNumericalFailure, kNaN);
-  }
+  predict(constants_, x_, p_);
+  // Only the unstable models can overflow in predict() (their motion grows without bound). With a sample,
+  // update() reports it (every element of x- and P- enters its finite checks); with a gap, this test.
+  if (!finite) return make_estimate(all_finite(x_, p_) ? Status::kGap : Status::kNumericalFailure, kNaN);
+  double nis = kNaN;
+  const Status status = update(constants_, gate_, alpha, x_, p_, nis);
+  return make_estimate(status, nis);
+}
+
+// Out of line, with its own copy of update(): in step() the update then follows predict() alone, and P- reaches
+// it in registers rather than through a store and a reload on the chain from one sample's P to the next.
+[[gnu::noinline]] Estimate KalmanFilter::first_step(double alpha) noexcept {
+  if (!std::isfinite(alpha)) return make_estimate(Status::kGap, kNaN);
+  // (16): the first sample fixes the measured coordinate, alpha (kOde) or alpha_ZM = alpha - r0
+  // (kPrecession); in the internal coordinates both are "the first state is the sample".
+  x_(0) = alpha;
+  initialised_ = true;
   double nis = kNaN;
   const Status status = update(constants_, gate_, alpha, x_, p_, nis);
   return make_estimate(status, nis);
