@@ -305,7 +305,7 @@ TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
       {"stable, K = 3", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 3},
       {"stable, K = 37, short of a period", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 37},
       {"stable, K = 1001", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 1001},
-      {"stable, K = 5000 > kMinSumRecomputePeriod", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 5000, 97},
+      {"stable, K = 5000 > kSumRecomputePeriod", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 5000, 97},
       {"unstable, K = 100", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 100},
       {"unstable, K = 600", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 600}};
   for (const Case& c : cases) {
@@ -322,8 +322,8 @@ TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
     std::normal_distribution<double> noise(0.0, 1.0);
     const ModelSignal signal{basis, c.params.dt, 100.0, {1500.0, -800.0}};
     double worst_ratio = 0.0;
-    // The window's sum slides across two of its recomputes (every max(K, kMinSumRecomputePeriod) samples).
-    const long long samples = 2LL * std::max(c.window, SlidingLsq::kMinSumRecomputePeriod) + c.window + 200;
+    // The window's sum slides across two of its recomputes (every max(K, kSumRecomputePeriod) samples).
+    const long long samples = 2LL * std::max(c.window, SlidingLsq::kSumRecomputePeriod) + c.window + 200;
     for (long long n = 0; n < samples; ++n) {
       const double y = signal.at(n % 500) + noise(rng);
       ring[n % c.window] = y;
@@ -419,10 +419,11 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
     std::vector<bool> present;
     int gap_outputs = 0;
     for (long long n = 0; n < 200; ++n) {
-      // A gap during the warm-up, a NaN, an Inf, a gap in the slot of n = 60 once that has left (n = 100), and a
-      // burst of three.
-      const bool gap = n == 5 || n == 60 || n == 61 || n == 100 || (n >= 120 && n < 123);
-      const double y = !gap ? signal.at(n) + noise(rng) : (n == 61 ? std::numeric_limits<double>::infinity() : kNaN);
+      // A gap during the warm-up, a NaN, an Inf, an Inf in the last slot before the ring wraps (n = 79), a gap in
+      // the slot of n = 60 once that has left (n = 100), and a burst of three.
+      const bool gap = n == 5 || n == 60 || n == 61 || n == 79 || n == 100 || (n >= 120 && n < 123);
+      const bool inf = n == 61 || n == 79;
+      const double y = !gap ? signal.at(n) + noise(rng) : (inf ? std::numeric_limits<double>::infinity() : kNaN);
       values.push_back(gap ? 0.0 : y);
       present.push_back(!gap);
       const Estimate e = lsq.step(y), f = flagging.step(y);
@@ -449,8 +450,8 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
       EXPECT_EQ(f.status, Status::kGap);
       EXPECT_TRUE(std::isnan(f.alpha_p) && std::isnan(f.alpha_c) && std::isnan(f.alpha_s));
     }
-    // The warm-up gap (n = 5) is in the first full window (outputs 39..44); 60, 61, 100 and 120..122 keep a gap in
-    // view from output 60 to output 122 + K - 1 = 161.
+    // The warm-up gap (n = 5) is in the first full window (outputs 39..44); 60, 61, 79, 100 and 120..122 keep a
+    // gap in view from output 60 to output 122 + K - 1 = 161.
     EXPECT_EQ(gap_outputs, (5 + 1) + (122 + window - 1 - 60 + 1));
   }
 }
@@ -474,6 +475,48 @@ TEST(SlidingLsq, TooFewSamplesAreRankDeficient) {
     e = blind.step(1.0 + n);
     EXPECT_EQ(e.status, n < 2 ? Status::kWarmup : Status::kRankDeficient);
     EXPECT_TRUE(std::isnan(e.alpha_p));
+  }
+  // With a gap in it too, whatever the gap policy: the window cannot be solved with or without the gap.
+  for (const LsqGapPolicy gaps : {LsqGapPolicy::kRecompute, LsqGapPolicy::kFlag}) {
+    for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
+      SlidingLsq blind_gap(OscillatorParameters{.omega0 = 0.1, .xi = 0.005, .dt = 1e-5},
+                           {.window = 3, .form = form, .gaps = gaps});
+      for (int n = 0; n < 8; ++n) {
+        e = blind_gap.step(n == 4 ? kNaN : 1.0 + n);
+        EXPECT_EQ(e.status, n < 2 ? Status::kWarmup : Status::kRankDeficient) << "n = " << n;
+        EXPECT_TRUE(std::isnan(e.alpha_p));
+      }
+    }
+  }
+}
+
+TEST(SlidingLsq, ResetAfterGapsEqualsAFreshEstimator) {
+  // Gaps in the first and the last slot of the ring (K = 10: n = 0 and 9, 19; K = 11: n = 0 and 10), a NaN and
+  // an Inf, several wraps. After reset() an estimator that has seen other gaps must repeat a fresh one bit for bit.
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0};
+  const auto sample = [](int n) {
+    if (n == 0 || n == 10 || n == 25) return kNaN;
+    if (n == 9 || n == 19) return std::numeric_limits<double>::infinity();
+    return std::sin(0.37 * n) + 0.01 * n;
+  };
+  for (const int window : {10, 11}) {
+    for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
+      SCOPED_TRACE(testing::Message() << "K = " << window << (form == LsqForm::kDirect ? ", direct" : ", recursive"));
+      SlidingLsq fresh(p, {.window = window, .form = form, .sigma = 1.0});
+      SlidingLsq reused(p, {.window = window, .form = form, .sigma = 1.0});
+      for (int n = 0; n < 37; ++n) reused.step(n % 7 == 3 ? kNaN : 2.0 * std::cos(0.2 * n));
+      reused.reset();
+      for (int n = 0; n < 80; ++n) {
+        const Estimate a = fresh.step(sample(n)), b = reused.step(sample(n));
+        ASSERT_EQ(a.status, b.status) << "n = " << n;
+        for (const auto field : {&Estimate::alpha_p, &Estimate::alpha_c, &Estimate::alpha_s, &Estimate::alpha_p_std}) {
+          const double x = a.*field, y = b.*field;
+          EXPECT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << "n = " << n << ": " << x << " vs " << y;
+        }
+        EXPECT_EQ(fresh.gaps_in_window(), reused.gaps_in_window());
+      }
+      EXPECT_EQ(fresh.step(1.0).status, Status::kOk);  // the last gap (n = 25) has long left
+    }
   }
 }
 

@@ -87,7 +87,7 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       reanchor_period_(options.reanchor_period == 0
                            ? automatic_reanchor_period(basis_, params.dt, options.window)
                            : options.reanchor_period),
-      wraps_per_sum_recompute_(std::max(1, kMinSumRecomputePeriod / options.window)),
+      wraps_per_sum_recompute_(std::max(1, kSumRecomputePeriod / options.window)),
       shorter_than_period_(lsq_window_shorter_than_period(params, options.window)),
       coefficients_(lsq_coefficients(basis_, params.dt, options.window, options.rank_tolerance)),
       full_window_std_(options.sigma * coefficients_.noise_gain()),
@@ -129,8 +129,8 @@ void SlidingLsq::reset() noexcept {
 }
 
 // advance(), record_gap(), store(), update_sums(), direct_dots(), direct_solution() and full_window_estimate()
-// are the per-sample path of step() and called only here: always_inline folds them into step() (GCC keeps them
-// apart otherwise), so a sample costs no calls.
+// are the per-sample path of step() and of its two other paths below: always_inline folds them in (GCC keeps
+// them apart otherwise), so a sample costs no calls.
 [[gnu::always_inline]] inline bool SlidingLsq::advance() noexcept {
   const bool wrapped = head_ + 1 == window_;
   head_ = wrapped ? 0 : head_ + 1;
@@ -154,7 +154,8 @@ void SlidingLsq::reset() noexcept {
   // the leading zero weight ignores it. The newest sample enters in direct_solution(), from its register. Read
   // back from memory just after its store, inside a vector load with its neighbours, it would stall that load
   // until the store retires (a store forwards only to a load of its own size): up to ~6 ns per output for short
-  // windows in the release build (BM_LsqDirectShort), ~7 ns at K = 64 with AVX-512.
+  // windows in the release build (BM_LsqDirectShort), ~7 ns at K = 64 with AVX-512. Once per K outputs (head_ = 0)
+  // the pass does read the first copy written late by the step before (values_[K - 1]): one such wait per wrap.
   const double* y = values_.data() + head_;
   return two_dots(direct_c_.data(), direct_s_.data(), y, window_);
 }
@@ -203,7 +204,7 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
   const long long oldest = oldest_index();
   for (const long long gap : gap_index_) {
     if (gap < oldest) continue;  // left the window (or kNoGap)
-    assert(gap <= newest_);
+    assert(oldest >= 0 && gap <= newest_);  // a complete window: the row index is in [0, K)
     masked_design_.row(static_cast<Eigen::Index>(gap - oldest)).setZero();
   }
   // Equilibrate the columns so the rank threshold compares shapes, not magnitudes.
@@ -251,8 +252,20 @@ int SlidingLsq::gaps_in_window() const noexcept {
   return static_cast<int>(std::count_if(gap_index_.begin(), gap_index_.end(), in_window));
 }
 
+[[gnu::always_inline]] inline Estimate SlidingLsq::step_recursive(double alpha) noexcept {
+  const bool present = std::isfinite(alpha);
+  const double value = present ? alpha : 0.0;
+  advance();
+  if (!present) [[unlikely]] record_gap();
+  const double y_old = values_[head_];
+  store(value);
+  update_sums(value, y_old);
+  if (newest_ < first_clean_index_) [[unlikely]] return incomplete_window_estimate();
+  return full_window_estimate(gram_inverse_ * sums_);
+}
+
 Estimate SlidingLsq::step(double alpha) noexcept {
-  if (options_.form == LsqForm::kRecursive) [[unlikely]] return step_recursive(alpha);
+  if (options_.form == LsqForm::kRecursive) return step_recursive(alpha);
   const bool wrapped = advance();
   const double y_old = values_[head_];  // the slot about to be overwritten holds the sample that leaves
   // The sum takes the sample as it comes: a NaN or Inf makes it non-finite, so its one finiteness test per sample
@@ -286,16 +299,5 @@ Estimate SlidingLsq::step_direct_otherwise(double alpha, bool recompute_due) noe
   return full_window_estimate(direct_solution(direct_dots(), value));  // direct_dots ignores the first copy
 }
 
-Estimate SlidingLsq::step_recursive(double alpha) noexcept {
-  const bool present = std::isfinite(alpha);
-  const double value = present ? alpha : 0.0;
-  advance();
-  if (!present) [[unlikely]] record_gap();
-  const double y_old = values_[head_];
-  store(value);
-  update_sums(value, y_old);
-  if (newest_ < first_clean_index_) [[unlikely]] return incomplete_window_estimate();
-  return full_window_estimate(gram_inverse_ * sums_);
-}
 
 }  // namespace accelid

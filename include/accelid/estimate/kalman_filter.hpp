@@ -165,8 +165,9 @@ class KalmanFilter {
   std::int64_t sample_count() const noexcept { return sample_count_; }
 
  private:
+  /// step() of the first sample after reset() (out of line: see step()).
+  Estimate first_step(double alpha) noexcept;
   /// The output from the current state (inline: it is part of every step).
-  Estimate first_step(double alpha) noexcept;  // step() of the first sample after reset()
   Estimate make_estimate(Status status, double nis) const noexcept {
     Estimate e;
     const double a = x_(0) - x_(kR);  // alpha_ZM = alpha - R, the oscillation angle

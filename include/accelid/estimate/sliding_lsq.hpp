@@ -20,9 +20,11 @@
 //     ring wraps), so it is accurate to one rounding of itself plus ~4e-24 of the magnitudes that passed
 //     through since the recompute (a spike of 1e12 that has left: ~4e-12, where a plain running sum would keep
 //     ~1e-4). While the running sum is not finite (samples near 1e308 whose sum overflows) it is recomputed at
-//     every sample, an extra O(K) pass per output until they have left. So a sample costs 3 loads and 2 multiply-adds. The map's first column, L 1 / K, is e_0 / K
-//     exactly (L H = I), so the offset alpha_P passes without the rounding of L's row sums. B is orthonormal, so
-//     this adds only rounding of the size L itself carries (eps kappa(H)); tested against L y directly.
+//     every sample, an extra O(K) pass per output until they have left; a NaN or Inf sample (a gap) enters the
+//     sum as it comes, and the recompute after it, with the gap stored as 0, is that sample's finiteness test.
+//     So a sample costs 3 loads and 2 multiply-adds. The map's first column, L 1 / K, is e_0 / K exactly
+//     (L H = I), so the offset alpha_P passes without the rounding of L's row sums. B is orthonormal, so this
+//     adds only rounding of the size L itself carries (eps kappa(H)); tested against L y directly.
 //   * kRecursive: O(1) per sample, except one O(K) re-anchor (as costly as one direct output) every N
 //     samples, N = `reanchor_period` (automatic by default: N = K for the default element). It keeps
 //     u = H^T y = (sum y_j, sum y_j b_C(tau_j), sum y_j b_S(tau_j)) and slides it with the shift matrix M(-dt)
@@ -47,8 +49,9 @@
 // the window (about 20 direct steps; bench/lsq_bench.cpp BM_LsqGapWindow), in either form. If the present
 // samples cannot separate alpha_P (rank < 3 at `rank_tolerance`) the status is kRankDeficient and every
 // estimate field is NaN. With LsqGapPolicy::kFlag the estimate is not recomputed: status kGap and NaN fields.
-// Either way a gap never yields a silently wrong number. The sums of both forms treat a gap as 0 and need no
-// repair once it leaves the window.
+// Either way a gap never yields a silently wrong number. The sums of both forms treat a gap as 0 (the direct
+// form's sum is recomputed from the buffer at the gap sample) and need no repair once it leaves the window.
+// A window whose complete form is rank deficient reports kRankDeficient, with gaps or without.
 //
 // Status per output: kWarmup (fewer than K samples since reset; NaN fields), kGap, kRankDeficient, kOk.
 //
@@ -101,12 +104,12 @@ struct SlidingLsqOptions {
 class SlidingLsq {
  public:
   using Options = SlidingLsqOptions;
-  /// kDirect recomputes the window's sum from the buffer every K max(1, floor(this / K)) <= max(K, this) samples
-  /// (when the ring wraps). That bounds the TwoSums since the recompute to n <= K + 2 max(K, this), and so the sum's
-  /// error to u |sum| + gamma_n^2 sum |terms| ~ u |sum| + 2e-24 sum |terms| for K <= 4096 (compensated_sum.hpp); a
-  /// recompute every K samples would cost 5 % of each output of a short window (BM_LsqDirect/64) for no measurable
-  /// accuracy.
-  static constexpr int kMinSumRecomputePeriod = 4096;
+  /// kDirect recomputes the window's sum from the buffer when the ring wraps, every K max(1, floor(this / K))
+  /// samples: within K below this for K <= this, every K samples above. The period is <= max(K, this), which bounds
+  /// the TwoSums since the recompute to n <= K + 2 max(K, this), and so the sum's error to u |sum| + gamma_n^2
+  /// sum |terms| ~ u |sum| + 2e-24 sum |terms| for K <= 4096 (compensated_sum.hpp); a recompute every K samples
+  /// would cost 5 % of each output of a short window (BM_LsqDirect/64) for no measurable accuracy.
+  static constexpr int kSumRecomputePeriod = 4096;
 
   /// Validates `params` and `options` (std::invalid_argument naming the field and its range), computes the
   /// coefficients and allocates all workspace.
@@ -162,7 +165,7 @@ class SlidingLsq {
   OscillationBasis basis_;
   int window_;
   int reanchor_period_;
-  int wraps_per_sum_recompute_;  // max(1, kMinSumRecomputePeriod / K): recompute period K * this <= max(K, 4096)
+  int wraps_per_sum_recompute_;  // max(1, kSumRecomputePeriod / K): recompute period K * this <= max(K, 4096)
   bool shorter_than_period_;
   LsqCoefficients coefficients_;
   double full_window_std_;
