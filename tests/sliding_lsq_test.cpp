@@ -322,7 +322,7 @@ TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
     std::normal_distribution<double> noise(0.0, 1.0);
     const ModelSignal signal{basis, c.params.dt, 100.0, {1500.0, -800.0}};
     double worst_ratio = 0.0;
-    // The window's sum slides across two of its recomputes (every max(K, kSumRecomputePeriod) samples).
+    // The window's sum slides across two of its recomputes (at most every max(K, kSumRecomputePeriod) samples).
     const long long samples = 2LL * std::max(c.window, SlidingLsq::kSumRecomputePeriod) + c.window + 200;
     for (long long n = 0; n < samples; ++n) {
       const double y = signal.at(n % 500) + noise(rng);

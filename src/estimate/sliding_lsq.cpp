@@ -49,25 +49,30 @@ int automatic_reanchor_period(const OscillationBasis& basis, double dt, int wind
 }
 
 // The direct form's factorisation L = (L B) B^T (see the header): B = [1/sqrt(K), q_C, q_S] from a thin
-// Householder QR of H (first column the constant, so Q's first column is +-1/sqrt(K)). Returns q_C, q_S and
-// the 3 x 3 map from (sum y, q_C . y, q_S . y) to Z. Zero when H is rank deficient (never used then).
+// Householder QR of H (first column the constant, so Q's first column is +-1/sqrt(K)). Returns q_C, q_S in the
+// layout the pass reads (one place on, behind a zero; SlidingLsq::direct_dots()), the 3 x 3 map from
+// (sum y, q_C . y, q_S . y) to Z, and the newest sample's column of Z = L y. Zero when H is rank deficient
+// (never used then).
 struct DirectFactorisation {
-  Eigen::VectorXd c, s;  // q_C, q_S
+  Eigen::VectorXd c, s;  // (0, q_C(0..K-2)), (0, q_S(0..K-2))
   Matrix3 map;
+  Vector3 newest;        // map columns 1, 2 times (q_C, q_S)(K - 1)
 };
 
 DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const LsqCoefficients& coefficients) {
   const Eigen::Index window = design.rows();
-  DirectFactorisation out{Eigen::VectorXd::Zero(window), Eigen::VectorXd::Zero(window), Matrix3::Zero()};
+  DirectFactorisation out{Eigen::VectorXd::Zero(window), Eigen::VectorXd::Zero(window), Matrix3::Zero(),
+                          Vector3::Zero()};
   if (!coefficients.full_rank()) return out;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
   const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
-  out.c = q_thin.col(1);
-  out.s = q_thin.col(2);
+  out.c.tail(window - 1) = q_thin.col(1).head(window - 1);
+  out.s.tail(window - 1) = q_thin.col(2).head(window - 1);
   // Column 0 is L 1 / K = e_0 / K exactly (L H = I and H's column 0 is 1), so no rounding of L's row sums
   // multiplies sum y (large when alpha_P is).
   out.map.col(0) = Vector3(1.0 / static_cast<double>(window), 0.0, 0.0);
   out.map.rightCols<2>() = coefficients.rows * q_thin.rightCols<2>();
+  out.newest = out.map.rightCols<2>() * q_thin.block<1, 2>(window - 1, 1).transpose();
   return out;
 }
 
@@ -103,14 +108,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
   direct_c_ = std::move(direct.c);
   direct_s_ = std::move(direct.s);
-  // The newest sample's weights leave the vectors, which move one place on behind a zero (see direct_dots()).
-  const Vector2 newest_weights(direct_c_(window_ - 1), direct_s_(window_ - 1));
-  for (Eigen::VectorXd* q : {&direct_c_, &direct_s_}) {
-    std::copy_backward(q->data(), q->data() + window_ - 1, q->data() + window_);
-    (*q)(0) = 0.0;
-  }
   direct_map_ = direct.map;
-  newest_map_ = direct_map_.rightCols<2>() * newest_weights;
+  newest_map_ = direct.newest;
   qr_.setThreshold(options.rank_tolerance);
   reset();
 }
@@ -128,9 +127,9 @@ void SlidingLsq::reset() noexcept {
   wraps_since_sum_recompute_ = 0;
 }
 
-// advance(), record_gap(), store(), update_sums(), direct_dots(), direct_solution() and full_window_estimate()
-// are the per-sample path of step() and of its two other paths below: always_inline folds them in (GCC keeps
-// them apart otherwise), so a sample costs no calls.
+// advance(), record_gap(), store(), store_sample(), update_sums(), direct_dots(), direct_solution() and
+// full_window_estimate() are the per-sample path of step() and of its two other paths below: always_inline folds
+// them in (GCC keeps them apart otherwise), so a sample costs no calls.
 [[gnu::always_inline]] inline bool SlidingLsq::advance() noexcept {
   const bool wrapped = head_ + 1 == window_;
   head_ = wrapped ? 0 : head_ + 1;
@@ -146,6 +145,14 @@ void SlidingLsq::reset() noexcept {
 [[gnu::always_inline]] inline void SlidingLsq::store(double value) noexcept {
   values_[head_] = value;
   values_[head_ + window_] = value;
+}
+
+[[gnu::always_inline]] inline double SlidingLsq::store_sample(double alpha) noexcept {
+  const bool present = std::isfinite(alpha);
+  if (!present) [[unlikely]] record_gap();
+  const double value = present ? alpha : 0.0;
+  store(value);
+  return value;
 }
 
 [[gnu::always_inline]] inline Vector2 SlidingLsq::direct_dots() const noexcept {
@@ -253,12 +260,9 @@ int SlidingLsq::gaps_in_window() const noexcept {
 }
 
 [[gnu::always_inline]] inline Estimate SlidingLsq::step_recursive(double alpha) noexcept {
-  const bool present = std::isfinite(alpha);
-  const double value = present ? alpha : 0.0;
   advance();
-  if (!present) [[unlikely]] record_gap();
   const double y_old = values_[head_];
-  store(value);
+  const double value = store_sample(alpha);
   update_sums(value, y_old);
   if (newest_ < first_clean_index_) [[unlikely]] return incomplete_window_estimate();
   return full_window_estimate(gram_inverse_ * sums_);
@@ -287,10 +291,7 @@ Estimate SlidingLsq::step(double alpha) noexcept {
 }
 
 Estimate SlidingLsq::step_direct_otherwise(double alpha, bool recompute_due) noexcept {
-  const bool present = std::isfinite(alpha);
-  if (!present) record_gap();
-  const double value = present ? alpha : 0.0;
-  store(value);
+  const double value = store_sample(alpha);
   if (recompute_due || !window_sum_.finite()) {
     window_sum_ = compensated_sum(window_values().data(), window_);
     if (recompute_due) wraps_since_sum_recompute_ = 0;
@@ -298,6 +299,5 @@ Estimate SlidingLsq::step_direct_otherwise(double alpha, bool recompute_due) noe
   if (newest_ < first_clean_index_) return incomplete_window_estimate();
   return full_window_estimate(direct_solution(direct_dots(), value));  // direct_dots ignores the first copy
 }
-
 
 }  // namespace accelid

@@ -145,6 +145,8 @@ class SlidingLsq {
   bool advance() noexcept;            // moves the head to the new sample's slot; true when it wrapped to 0
   void record_gap() noexcept;         // the sample at the head is missing
   void store(double value) noexcept;  // writes the new sample at the head (both copies)
+  // store() of a sample as it comes: a NaN or Inf is recorded as a gap and stored as 0. Returns the value stored.
+  double store_sample(double alpha) noexcept;
   // The direct form's step when the window is not complete and clean or the sum must be recomputed; and the
   // recursive form's step.
   Estimate step_direct_otherwise(double alpha, bool recompute_due) noexcept;
@@ -175,7 +177,7 @@ class SlidingLsq {
   // allocation is aligned to the SIMD packet, while a second column starts K doubles on, off the packet grid for
   // odd K, and its loads then straddle cache lines (BM_LsqDirect/1257 ran 15 % slower so placed).
   // Stored one place on, behind a zero: entry j + 1 weighs the window's sample j; the newest sample's weights
-  // w = (q_C, q_S)(K - 1) enter Z through newest_map_ (direct_dots(), direct_solution()).
+  // w = (q_C, q_S)(K - 1) enter Z through newest_map_ (direct_factorisation() in the .cpp, direct_dots()).
   Eigen::VectorXd direct_c_, direct_s_;
   Matrix3 direct_map_ = Matrix3::Zero();  // Z = direct_map_ (sum y, q_C . y, q_S . y); column 0 = e_0 / K
   Vector3 newest_map_ = Vector3::Zero();  // direct_map_ columns 1, 2 times w
