@@ -81,3 +81,13 @@ endif()
 if(ACCELID_PYTHON AND PROJECT_IS_TOP_LEVEL)
   add_subdirectory(python)
 endif()
+
+# The README's C++ example: built by default, run by ctest.
+if(PROJECT_IS_TOP_LEVEL)
+  add_executable(accelid_quickstart examples/quickstart.cpp)
+  target_link_libraries(accelid_quickstart PRIVATE accelid::accelid)
+  accelid_set_warnings(accelid_quickstart)
+  if(ACCELID_BUILD_TESTS)
+    add_test(NAME example.quickstart COMMAND accelid_quickstart)
+  endif()
+endif()
