@@ -33,9 +33,10 @@ target_include_directories(accelid PUBLIC
 target_link_libraries(accelid PUBLIC Eigen3::Eigen
   PRIVATE Boost::headers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json FastFloat::fast_float)
 target_compile_definitions(accelid PUBLIC ACCELID_VERSION="${PROJECT_VERSION}"
-  # Debug builds get Eigen's allocation guard everywhere, so a test can prove that a per-sample path
-  # never allocates (Eigen::internal::set_is_malloc_allowed(false)).
-  $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
+  # Debug builds of the library and of its tests get Eigen's allocation guard, so a test can prove that a
+  # per-sample path never allocates (Eigen::internal::set_is_malloc_allowed(false)). PRIVATE: a program that
+  # links accelid does not inherit it (tests/CMakeLists.txt sets it for the tests).
+  PRIVATE $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
 accelid_set_warnings(accelid)
 
 # ---- the command line -------------------------------------------------------------------------------
