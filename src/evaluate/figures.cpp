@@ -11,31 +11,15 @@
 
 #include "accelid/evaluate/report.hpp"
 #include "accelid/io/csv_writer.hpp"
+#include "gnuplot.hpp"
 
 namespace accelid {
 namespace {
 
+using detail::gp_string;
+using detail::shell_quote;
+
 constexpr const char* kFigureNames[] = {"signal", "error", "rmse"};
-
-/// Quotes `text` for /bin/sh: '...' with every ' written as '\''.
-std::string shell_quote(const std::string& text) {
-  std::string out = "'";
-  for (const char c : text) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
-}
-
-/// A gnuplot single-quoted string ('' is a literal quote inside).
-std::string gp_string(const std::string& text) {
-  std::string out = "'";
-  for (const char c : text) {
-    if (c == '\'') out += "''";
-    else out += c;
-  }
-  return out + "'";
-}
 
 std::string gp_column(const std::string& name) { return "(column(\"" + name + "\"))"; }
 
@@ -65,24 +49,14 @@ struct Terminal {
 };
 
 std::vector<Terminal> terminals(const FigureOptions& o, double height_factor) {
-  const std::string size =
-      std::to_string(o.width) + "," + std::to_string(static_cast<int>(std::lround(o.height * height_factor)));
   std::vector<Terminal> out;
-  if (o.png) {
-    // pngcairo draws anti-aliased lines; the libgd `png` terminal is the fallback of minimal gnuplot builds.
-    out.push_back({"png", "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n  set terminal pngcairo noenhanced size " +
-                              size + " font ',10'\n} else {\n  set terminal png noenhanced size " + size + "\n}\n"});
-  }
-  if (o.svg) out.push_back({"svg", "set terminal svg noenhanced size " + size + " font 'sans,10' background '#ffffff'\n"});
+  const int height = static_cast<int>(std::lround(o.height * height_factor));
+  if (o.png) out.push_back({"png", detail::gnuplot_terminal("png", o.width, height)});
+  if (o.svg) out.push_back({"svg", detail::gnuplot_terminal("svg", o.width, height)});
   return out;
 }
 
-const char* kPreamble =
-    "reset\n"
-    "set datafile separator comma\n"
-    "set datafile columnheaders\n"
-    "set grid\n"
-    "set key top right opaque box\n";
+const char* const kPreamble = detail::kGnuplotPreamble;
 
 std::string unit(const MonteCarloResult& r) { return std::string(angle_unit_label(r.scenario.units)); }
 
@@ -216,28 +190,9 @@ std::vector<std::string> expected_files(const FigureOptions& o, const std::vecto
   return out;
 }
 
-/// Runs gnuplot on `script` in `directory`, and lists which of `files` exist afterwards.
 void render(const std::filesystem::path& directory, const std::string& script, const std::string& log,
             const std::vector<std::string>& files, const FigureOptions& o, FigureResult& result) {
-  if (!program_available(o.gnuplot)) {
-    result.message = "gnuplot ('" + o.gnuplot + "') was not found, so no figures were drawn; the data and the " +
-                     "script are in " + directory.string() + " (install gnuplot-nox, then run `gnuplot " + script +
-                     "` there)";
-    return;
-  }
-  const std::string command = "cd " + shell_quote(directory.string()) + " && " + shell_quote(o.gnuplot) + " " +
-                              shell_quote(script) + " >" + shell_quote(log) + " 2>&1";
-  const int status = std::system(command.c_str());
-  const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  for (const auto& f : files) {
-    std::error_code ec;
-    if (std::filesystem::file_size(directory / f, ec) > 0 && !ec) result.figures.push_back(f);
-  }
-  result.rendered = ok && result.figures.size() == files.size();
-  if (!result.rendered) {
-    result.message = "gnuplot failed on " + (directory / script).string() + " (see " + (directory / log).string() +
-                     "); the data are still written";
-  }
+  detail::run_gnuplot(directory, script, log, files, o.gnuplot, result);
 }
 
 /// Keeps file-name prefixes to [A-Za-z0-9._-], so a scenario file path cannot escape the directory.
@@ -252,6 +207,66 @@ std::string safe_prefix(const std::string& prefix) {
 }
 
 }  // namespace
+
+namespace detail {
+
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string gp_string(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string gnuplot_terminal(const std::string& extension, int width, int height) {
+  const std::string size = std::to_string(width) + "," + std::to_string(height);
+  if (extension == "svg") return "set terminal svg noenhanced size " + size + " font 'sans,10' background '#ffffff'\n";
+  // pngcairo draws anti-aliased lines; the libgd `png` terminal is the fallback of minimal gnuplot builds.
+  return "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n  set terminal pngcairo noenhanced size " + size +
+         " font ',10'\n} else {\n  set terminal png noenhanced size " + size + "\n}\n";
+}
+
+const char* const kGnuplotPreamble =
+    "reset\n"
+    "set datafile separator comma\n"
+    "set datafile columnheaders\n"
+    "set grid\n"
+    "set key top right opaque box\n";
+
+void run_gnuplot(const std::filesystem::path& directory, const std::string& script, const std::string& log,
+                 const std::vector<std::string>& files, const std::string& gnuplot, FigureResult& result) {
+  if (!program_available(gnuplot)) {
+    result.message = "gnuplot ('" + gnuplot + "') was not found, so no figures were drawn; the data and the " +
+                     "script are in " + directory.string() + " (install gnuplot-nox, then run `gnuplot " + script +
+                     "` there)";
+    return;
+  }
+  const std::string command = "cd " + shell_quote(directory.string()) + " && " + shell_quote(gnuplot) + " " +
+                              shell_quote(script) + " >" + shell_quote(log) + " 2>&1";
+  const int status = std::system(command.c_str());
+  const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  for (const auto& f : files) {
+    std::error_code ec;
+    if (std::filesystem::file_size(directory / f, ec) > 0 && !ec) result.figures.push_back(f);
+  }
+  result.rendered = ok && result.figures.size() == files.size();
+  if (!result.rendered) {
+    result.message = "gnuplot failed on " + (directory / script).string() + " (see " + (directory / log).string() +
+                     "); the data are still written";
+  }
+}
+
+}  // namespace detail
 
 void FigureOptions::validate() const {
   if (gnuplot.empty()) throw std::invalid_argument("gnuplot = '' is out of range: must name a program");

@@ -158,6 +158,8 @@ void CsvReader::parse_row(std::string_view line) {
         fail("column '" + header_[field] + "' (field " + std::to_string(field + 1) + "): '" + std::string(text) +
              "' is not a number");
       }
+    } else if (static_cast<int>(field) == text_column_) {
+      text_.assign(trim(line.substr(start, stop - start)));
     }
     ++field;
     if (comma == std::string_view::npos) break;

@@ -43,6 +43,11 @@ class CsvReader {
   int require_column(std::string_view name) const;
   /// Chooses the columns `read_row` parses and `value` returns (by position in `columns`).
   void select(std::vector<int> columns);
+  /// Also keeps the text of one column that is not selected as a number (e.g. the `status` word of an
+  /// estimate), trimmed, for text(); -1 keeps none.
+  void select_text(int column) noexcept { text_column_ = column; }
+  /// The text of the select_text() column in the current row.
+  const std::string& text() const noexcept { return text_; }
 
   /// Reads the next data row; false at the end of the input. Throws CsvError on a malformed row.
   bool read_row();
@@ -65,6 +70,8 @@ class CsvReader {
   std::vector<int> selected_;       // column indices, in the caller's order
   std::vector<int> slot_of_column_;  // column index -> position in selected_, or -1
   std::vector<double> values_;
+  int text_column_ = -1;
+  std::string text_;
   std::vector<char> buffer_;
   std::size_t begin_ = 0, end_ = 0;
   std::string carry_;  // a line that straddles two buffer fills

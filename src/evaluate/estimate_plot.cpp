@@ -1,0 +1,510 @@
+#include "accelid/evaluate/estimate_plot.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "accelid/evaluate/report.hpp"
+#include "accelid/io/csv_reader.hpp"
+#include "accelid/io/csv_writer.hpp"
+#include "accelid/types.hpp"
+#include "gnuplot.hpp"
+
+namespace accelid {
+namespace {
+
+using detail::gp_string;
+
+// types.hpp's words for 0..5; model_mismatch (6) is listed here as well, so that files written by a build
+// that has it are read whatever this build's Status enum holds.
+constexpr std::string_view kStatusWords[kStatusCodeCount] = {
+    "ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure", "model_mismatch"};
+constexpr const char* kStatusColours[kStatusCodeCount] = {"#2ca02c", "#a0a0a0", "#1f77b4", "#ff7f0e",
+                                                          "#9467bd", "#d62728", "#8c564b"};
+
+void require_columns(const EstimateTable& table) {
+  for (const char* name : {"t", "alpha_p", "status"}) {
+    if (table.find(name) != nullptr) continue;
+    std::string known;
+    for (const auto& n : table.names) known += (known.empty() ? "" : ", ") + n;
+    throw CsvError(table.source, 1, "no column named '" + std::string(name) + "' (columns: " + known +
+                                        "): not an output of `accelid estimate`");
+  }
+}
+
+/// Bucket of x in [x_begin, x_end] split into n buckets (clamped).
+std::size_t bucket_of(double x, double x_begin, double scale, std::size_t n) {
+  const double b = std::floor((x - x_begin) * scale);
+  if (!(b > 0.0)) return 0;
+  if (b >= static_cast<double>(n)) return n - 1;
+  return static_cast<std::size_t>(b);
+}
+
+double bucket_scale(double x_begin, double x_end, std::size_t buckets) {
+  return x_end > x_begin ? static_cast<double>(buckets) / (x_end - x_begin) : 0.0;
+}
+
+/// Finite values of `v` at rows whose status is `code` (all finite values when too few are).
+std::vector<double> finite_values(const std::vector<double>& v, const std::vector<double>& status) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isfinite(v[i]) && status[i] == 0.0) out.push_back(v[i]);
+  if (out.size() < 2) {
+    out.clear();
+    for (const double x : v)
+      if (std::isfinite(x)) out.push_back(x);
+  }
+  return out;
+}
+
+double quantile(std::vector<double>& v, double q) {
+  const auto k = static_cast<std::size_t>(std::floor(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+/// The band of value +- 2 std (empty when std is absent).
+DecimatedBand band_of(const std::vector<double>& t, const std::vector<double>& value, const std::vector<double>* std,
+                      double t0, double t1, std::size_t buckets) {
+  if (std == nullptr) return {};
+  std::vector<double> lo(value.size()), hi(value.size());
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    lo[i] = value[i] - 2.0 * (*std)[i];
+    hi[i] = value[i] + 2.0 * (*std)[i];
+  }
+  return decimate_band(t, lo, hi, t0, t1, buckets);
+}
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "NaN";  // gnuplot reads NaN as undefined: the line breaks there
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, result.ptr);
+}
+
+void write_series(const std::filesystem::path& path, const std::string& y_name, const DecimatedSeries& s) {
+  std::string text = "t," + y_name + "\n";
+  for (std::size_t i = 0; i < s.x.size(); ++i) text += number(s.x[i]) + "," + number(s.y[i]) + "\n";
+  write_text_file(path, text);
+}
+
+void write_band(const std::filesystem::path& path, const DecimatedBand& b) {
+  std::string text = "t,lo,hi\n";
+  for (std::size_t i = 0; i < b.x.size(); ++i)
+    text += number(b.x[i]) + "," + number(b.lo[i]) + "," + number(b.hi[i]) + "\n";
+  write_text_file(path, text);
+}
+
+/// begin, end: the rows' times; half_width: what is drawn each side of the centre (at least half a pixel
+/// column, so that one row is visible); lane = code.
+void write_status(const std::filesystem::path& path, const EstimatePlotData& d, double pixel) {
+  std::string text = "begin,end,code,word,centre,half_width,colour\n";
+  for (const auto& s : d.status) {
+    const double half = std::max(0.5 * (s.end - s.begin), 0.5 * pixel);
+    unsigned colour = 0;
+    std::sscanf(kStatusColours[s.code] + 1, "%x", &colour);
+    text += number(s.begin) + "," + number(s.end) + "," + std::to_string(s.code) + "," +
+            std::string(kStatusWords[s.code]) + "," + number(0.5 * (s.begin + s.end)) + "," + number(half) + "," +
+            std::to_string(colour) + "\n";
+  }
+  write_text_file(path, text);
+}
+
+std::string col(const char* name) { return std::string("(column(\"") + name + "\"))"; }
+
+struct Panel {
+  double weight = 1.0;
+  std::string commands;  // set ... and plot ...
+};
+
+std::string xrange(const EstimatePlotData& d) {
+  const double pad = d.t_end > d.t_begin ? 0.0 : 0.5;
+  return "set xrange [" + number(d.t_begin - pad) + ":" + number(d.t_end + pad) + "]\n";
+}
+
+std::string line_panel(const std::string& ylabel, const std::string& line_file, const std::string& band_file,
+                       bool band, const std::string& colour, const std::string& title) {
+  // %.6g: xi and omega0 often vary in their fifth digit.
+  std::string s = "set ylabel " + gp_string(ylabel) + "\nset yrange [*:*]\nset format y '%.6g'\nplot ";
+  if (band) {
+    s += gp_string(band_file) + " using " + col("t") + ":" + col("lo") + ":" + col("hi") +
+         " with filledcurves fc rgb '" + colour + "' fs transparent solid 0.25 noborder title '+-2 std', \\\n     ";
+  }
+  s += gp_string(line_file) + " using 1:2 with lines lw 1.5 lc rgb '" + colour + "' title " + gp_string(title) +
+       "\nset format y '% h'\n";
+  return s;
+}
+
+}  // namespace
+
+std::string_view status_word(int code) noexcept {
+  return code >= 0 && code < kStatusCodeCount ? kStatusWords[code] : std::string_view();
+}
+
+int status_code(std::string_view word) noexcept {
+  for (int c = 0; c < kStatusCodeCount; ++c)
+    if (kStatusWords[c] == word) return c;
+  return -1;
+}
+
+const std::vector<double>* EstimateTable::find(std::string_view name) const noexcept {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return &columns[i];
+  return nullptr;
+}
+
+EstimateTable read_estimate_csv(std::istream& in, const std::string& source) {
+  CsvReader reader(in, source);
+  EstimateTable table;
+  table.source = source;
+  const int status_index = reader.find_column("status");
+  std::vector<int> numeric;
+  for (std::size_t i = 0; i < reader.header().size(); ++i) {
+    if (static_cast<int>(i) == status_index) continue;
+    numeric.push_back(static_cast<int>(i));
+    table.names.push_back(reader.header()[i]);
+  }
+  if (status_index >= 0) table.names.emplace_back("status");
+  table.columns.resize(table.names.size());
+  require_columns(table);
+  reader.select(numeric);
+  reader.select_text(status_index);
+  while (reader.read_row()) {
+    for (std::size_t k = 0; k < numeric.size(); ++k) table.columns[k].push_back(reader.value(k));
+    const int code = status_code(reader.text());
+    if (code < 0) {
+      throw CsvError(source, reader.line(), "column 'status': '" + reader.text() + "' is not a status word (ok, "
+                     "warmup, gap, outlier, rank_deficient, numerical_failure, model_mismatch)");
+    }
+    table.columns.back().push_back(static_cast<double>(code));
+  }
+  if (table.rows() == 0) throw CsvError(source, reader.line(), "no data rows after the header");
+  return table;
+}
+
+EstimateTable read_estimate_binary(std::istream& in, const std::string& source, BinaryLayout layout,
+                                   const std::vector<std::string>& names) {
+  if (names.empty()) throw std::invalid_argument("read_estimate_binary: no column names");
+  BinaryTableReader reader(in, source, layout, names.size());
+  if (reader.columns() != names.size()) {
+    throw BinaryFormatError(source, 0, "the file has " + std::to_string(reader.columns()) + " columns, but " +
+                                           std::to_string(names.size()) + " column names were given");
+  }
+  EstimateTable table;
+  table.source = source;
+  table.names = names;
+  table.columns.resize(names.size());
+  require_columns(table);
+  std::size_t status_index = 0;
+  while (names[status_index] != "status") ++status_index;
+  std::vector<double> row(names.size());
+  while (true) {
+    const std::uint64_t offset = reader.offset();
+    if (!reader.read_row(row)) break;
+    const double s = row[status_index];
+    if (!(s >= 0.0 && s < kStatusCodeCount && s == std::floor(s))) {
+      throw BinaryFormatError(source, offset, "row " + std::to_string(reader.rows_read()) + ": status " +
+                                                  number(s) + " is not a status code 0..6 (wrong column layout? "
+                                                  "give the columns in the order the file has them)");
+    }
+    for (std::size_t k = 0; k < row.size(); ++k) table.columns[k].push_back(row[k]);
+  }
+  if (table.rows() == 0) throw BinaryFormatError(source, reader.offset(), "no rows");
+  return table;
+}
+
+PlotRecord read_plot_record(std::istream& in, const std::string& source, const std::string& time_column,
+                            const std::string& signal_column) {
+  CsvReader reader(in, source);
+  std::vector<int> columns{reader.require_column(time_column), reader.require_column(signal_column)};
+  const int truth = reader.find_column("alpha_p_true");
+  if (truth >= 0) columns.push_back(truth);
+  reader.select(columns);
+  PlotRecord record;
+  while (reader.read_row()) {
+    record.t.push_back(reader.value(0));
+    record.alpha.push_back(reader.value(1));
+    if (truth >= 0) record.alpha_p_true.push_back(reader.value(2));
+  }
+  if (record.t.empty()) throw CsvError(source, reader.line(), "no data rows after the header");
+  return record;
+}
+
+DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin, double x_end,
+                                 std::size_t buckets) {
+  DecimatedSeries out;
+  const std::size_t n = std::min(x.size(), y.size());
+  if (buckets == 0 || n <= 2 * buckets) {
+    out.x.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n));
+    out.y.assign(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(n));
+    return out;
+  }
+  out.x.reserve(2 * buckets);
+  out.y.reserve(2 * buckets);
+  const double scale = bucket_scale(x_begin, x_end, buckets);
+  std::size_t i = 0;
+  while (i < n) {
+    const std::size_t b = bucket_of(x[i], x_begin, scale, buckets);
+    std::size_t lo = n, hi = n;  // rows of the bucket's smallest and largest finite value
+    const std::size_t first = i;
+    for (; i < n && bucket_of(x[i], x_begin, scale, buckets) == b; ++i) {
+      if (!std::isfinite(y[i])) continue;
+      if (lo == n || y[i] < y[lo]) lo = i;
+      if (hi == n || y[i] > y[hi]) hi = i;
+    }
+    if (lo == n) {
+      out.x.push_back(x[first]);
+      out.y.push_back(kNaN);
+      continue;
+    }
+    const std::size_t a = std::min(lo, hi), c = std::max(lo, hi);
+    out.x.push_back(x[a]);
+    out.y.push_back(y[a]);
+    if (c != a) {
+      out.x.push_back(x[c]);
+      out.y.push_back(y[c]);
+    }
+  }
+  return out;
+}
+
+DecimatedBand decimate_band(std::span<const double> x, std::span<const double> lo, std::span<const double> hi,
+                            double x_begin, double x_end, std::size_t buckets) {
+  DecimatedBand out;
+  const std::size_t n = std::min({x.size(), lo.size(), hi.size()});
+  if (buckets == 0 || n <= 2 * buckets) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool ok = std::isfinite(lo[i]) && std::isfinite(hi[i]);
+      out.x.push_back(x[i]);
+      out.lo.push_back(ok ? lo[i] : kNaN);
+      out.hi.push_back(ok ? hi[i] : kNaN);
+    }
+    return out;
+  }
+  const double scale = bucket_scale(x_begin, x_end, buckets);
+  std::size_t i = 0;
+  while (i < n) {
+    const std::size_t b = bucket_of(x[i], x_begin, scale, buckets);
+    double l = INFINITY, h = -INFINITY, sum_x = 0.0;
+    std::size_t count = 0;
+    const std::size_t first = i;
+    for (; i < n && bucket_of(x[i], x_begin, scale, buckets) == b; ++i) {
+      if (!std::isfinite(lo[i]) || !std::isfinite(hi[i])) continue;
+      l = std::min(l, lo[i]);
+      h = std::max(h, hi[i]);
+      sum_x += x[i];
+      ++count;
+    }
+    out.x.push_back(count > 0 ? sum_x / static_cast<double>(count) : x[first]);
+    out.lo.push_back(count > 0 ? l : kNaN);
+    out.hi.push_back(count > 0 ? h : kNaN);
+  }
+  return out;
+}
+
+std::vector<StatusInterval> status_intervals(std::span<const double> t, std::span<const double> codes,
+                                             double merge_gap) {
+  std::array<std::vector<StatusInterval>, kStatusCodeCount> lanes;
+  const std::size_t n = std::min(t.size(), codes.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double c = codes[i];
+    if (!(c >= 0.0 && c < kStatusCodeCount)) continue;  // the readers refuse such codes
+    auto& lane = lanes[static_cast<std::size_t>(c)];
+    if (!lane.empty() && t[i] - lane.back().end <= merge_gap) {
+      lane.back().end = t[i];
+    } else {
+      lane.push_back({t[i], t[i], static_cast<int>(c)});
+    }
+  }
+  std::vector<StatusInterval> out;
+  for (const auto& lane : lanes) out.insert(out.end(), lane.begin(), lane.end());
+  return out;
+}
+
+void EstimatePlotOptions::validate() const {
+  if (gnuplot.empty()) throw std::invalid_argument("gnuplot = '' is out of range: must name a program");
+  require_parameter(width >= 200 && width <= 10000, "width", width, "must be in [200, 10000] pixels");
+  require_parameter(height == 0 || (height >= 150 && height <= 10000), "height", height,
+                    "must be 0 (by the panels) or in [150, 10000] pixels");
+}
+
+EstimatePlotData estimate_plot_data(const EstimateTable& e, const PlotRecord* record, const EstimatePlotOptions& o) {
+  o.validate();
+  const std::vector<double>* t = e.find("t");
+  const std::vector<double>* alpha_p = e.find("alpha_p");
+  const std::vector<double>* status = e.find("status");
+  if (t == nullptr || alpha_p == nullptr || status == nullptr) {
+    throw std::invalid_argument("estimate_plot_data: the table needs the columns t, alpha_p and status");
+  }
+  if (e.rows() == 0) throw std::invalid_argument(e.source + ": no rows to plot");
+  EstimatePlotData d;
+  d.rows = e.rows();
+  d.title = o.title.empty() ? std::filesystem::path(e.source).filename().string() : o.title;
+  double t0 = INFINITY, t1 = -INFINITY;
+  const auto span_of = [&](const std::vector<double>& v) {
+    for (const double x : v) {
+      if (!std::isfinite(x)) continue;
+      t0 = std::min(t0, x);
+      t1 = std::max(t1, x);
+    }
+  };
+  span_of(*t);
+  if (record != nullptr) span_of(record->t);
+  if (!(t0 <= t1)) throw std::invalid_argument(e.source + ": column 't' has no finite time");
+  d.t_begin = t0;
+  d.t_end = t1;
+  const auto buckets = static_cast<std::size_t>(o.width);
+  const double pixel = (t1 - t0) / static_cast<double>(o.width);
+
+  if (record != nullptr) d.signal = decimate_min_max(record->t, record->alpha, t0, t1, buckets);
+  if (record != nullptr && !record->alpha_p_true.empty()) {
+    d.truth = decimate_min_max(record->t, record->alpha_p_true, t0, t1, buckets);
+  } else if (const auto* truth = e.find("alpha_p_true")) {
+    d.truth = decimate_min_max(*t, *truth, t0, t1, buckets);
+  }
+  d.alpha_p = decimate_min_max(*t, *alpha_p, t0, t1, buckets);
+  d.alpha_p_band = band_of(*t, *alpha_p, e.find("alpha_p_std"), t0, t1, buckets);
+  d.status = status_intervals(*t, *status, pixel);
+  for (const double c : *status)
+    if (c >= 0.0 && c < kStatusCodeCount) ++d.status_counts[static_cast<std::size_t>(c)];
+
+  // The alpha_P axis: a Kalman filter's first rows (diffuse prior) or a wild warm-up would otherwise squeeze
+  // the interesting part into one line; 0.5 % of the ok rows may fall outside.
+  std::vector<double> values = finite_values(*alpha_p, *status);
+  if (!values.empty()) {
+    double lo = quantile(values, 0.005), hi = quantile(values, 0.995);
+    for (const double v : d.truth.y) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    double spread = 0.0;
+    if (const auto* s = e.find("alpha_p_std")) {
+      std::vector<double> stds = finite_values(*s, *status);
+      if (!stds.empty()) spread = 2.0 * quantile(stds, 0.5);
+    }
+    const double pad = std::max({0.1 * (hi - lo), 1.5 * spread, 1e-9 * std::max(std::abs(lo), 1.0)});
+    d.alpha_p_lo = lo - pad;
+    d.alpha_p_hi = hi + pad;
+  }
+
+  const auto optional_line = [&](const char* name, const char* std_name, DecimatedSeries& line, DecimatedBand& band) {
+    const auto* v = e.find(name);
+    if (v == nullptr) return false;
+    line = decimate_min_max(*t, *v, t0, t1, buckets);
+    band = band_of(*t, *v, e.find(std_name), t0, t1, buckets);
+    return true;
+  };
+  d.has_omega0 = optional_line("omega0", "omega0_std", d.omega0, d.omega0_band);
+  d.has_xi = optional_line("xi", "xi_std", d.xi, d.xi_band);
+  d.has_accel = optional_line("accel", "accel_std", d.accel, d.accel_band);
+  return d;
+}
+
+std::string estimate_plot_script(const EstimatePlotData& d, const std::string& figure, const EstimatePlotOptions& o) {
+  const std::string u(angle_unit_label(o.units));
+  std::vector<Panel> panels;
+  if (!d.signal.x.empty()) {
+    panels.push_back({1.0, "set ylabel " + gp_string("angle (" + u + ")") +
+                               "\nset yrange [*:*]\nplot 'plot_signal.csv' using 1:2 with lines lw 1 lc rgb '#808080' "
+                               "title 'measured alpha*', \\\n     'plot_alpha_p.csv' using 1:2 with lines lw 1.5 lc "
+                               "rgb '#1f77b4' title 'alpha_P estimate'\n"});
+  }
+  {
+    std::string s = "set ylabel " + gp_string("alpha_P (" + u + ")") + "\n";
+    s += d.alpha_p_lo < d.alpha_p_hi ? "set yrange [" + number(d.alpha_p_lo) + ":" + number(d.alpha_p_hi) + "]\n"
+                                     : std::string("set yrange [*:*]\n");
+    s += "plot ";
+    if (!d.alpha_p_band.x.empty()) {
+      s += "'plot_alpha_p_band.csv' using " + col("t") + ":" + col("lo") + ":" + col("hi") +
+           " with filledcurves fc rgb '#1f77b4' fs transparent solid 0.25 noborder title '+-2 alpha_p_std', \\\n     ";
+    }
+    s += "'plot_alpha_p.csv' using 1:2 with lines lw 1.5 lc rgb '#1f77b4' title 'alpha_P estimate'";
+    if (!d.truth.x.empty()) s += ", \\\n     'plot_truth.csv' using 1:2 with lines lw 1.5 dt 2 lc rgb '#000000' title 'alpha_p_true'";
+    panels.push_back({1.2, s + "\n"});
+  }
+  {
+    std::string s = "set ylabel 'status'\nset yrange [-0.6:" + std::to_string(kStatusCodeCount) + "-0.4]\nset ytics (";
+    for (int c = 0; c < kStatusCodeCount; ++c) {
+      s += (c ? ", " : "") + gp_string(std::string(kStatusWords[c]) + " " + std::to_string(d.status_counts[c])) + " " +
+           std::to_string(c);
+    }
+    s += ")\nset grid noytics\nunset key\nplot 'plot_status.csv' using " + col("centre") + ":" + col("code") + ":" +
+         col("half_width") + ":(0.38):" + col("colour") + " with boxxyerror fs solid 1.0 noborder lc rgb variable notitle\n"
+         "set ytics autofreq\nset grid ytics\nset key top right opaque box\n";
+    panels.push_back({0.9, s});
+  }
+  if (d.has_omega0) {
+    panels.push_back({0.8, line_panel("omega0 (rad/s)", "plot_omega0.csv", "plot_omega0_band.csv",
+                                      !d.omega0_band.x.empty(), "#ff7f0e", "omega0")});
+  }
+  if (d.has_xi) {
+    panels.push_back({0.8, line_panel("xi (1/s)", "plot_xi.csv", "plot_xi_band.csv", !d.xi_band.x.empty(), "#2ca02c", "xi")});
+  }
+  if (d.has_accel) {
+    panels.push_back({0.9, line_panel("accel", "plot_accel.csv", "plot_accel_band.csv", !d.accel_band.x.empty(),
+                                      "#9467bd", "accel")});
+  }
+  double total = 0.0;
+  for (const auto& p : panels) total += p.weight;
+  const int height = o.height > 0 ? o.height : static_cast<int>(std::lround(80.0 + 230.0 * total));
+  const std::string extension = std::filesystem::path(figure).extension() == ".svg" ? "svg" : "png";
+
+  std::ostringstream s;
+  s << "# Generated by accelid " << ACCELID_VERSION << "; run `gnuplot plot.gp` in its directory.\n"
+    << detail::kGnuplotPreamble << detail::gnuplot_terminal(extension, o.width, height)
+    << "set output " << gp_string(figure) << "\n"
+    << xrange(d) << "set lmargin 19\nset rmargin 3\nset key top right opaque box\n"
+    << "set multiplot title " << gp_string(d.title + " (" + std::to_string(d.rows) + " rows)") << "\n";
+  // Panels stacked by weight below a title band; only the lowest one has the time label.
+  const double top = 1.0 - 40.0 / height, bottom = 0.0;
+  double y = top;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const double h = (top - bottom) * panels[k].weight / total;
+    y -= h;
+    s << "set origin 0," << number(y) << "\nset size 1," << number(h) << "\n"
+      << (k + 1 == panels.size() ? "set xlabel 'time (s)'\n" : "unset xlabel\n") << panels[k].commands;
+  }
+  s << "unset multiplot\nset output\n";
+  return s.str();
+}
+
+FigureResult write_estimate_figure(const std::filesystem::path& directory, const std::filesystem::path& figure,
+                                   const EstimatePlotData& d, const EstimatePlotOptions& o) {
+  o.validate();
+  const std::string extension = figure.extension().string();
+  if (extension != ".png" && extension != ".svg") {
+    throw std::invalid_argument("figure '" + figure.string() + "': the name must end in .png or .svg");
+  }
+  std::filesystem::create_directories(directory);
+  const std::filesystem::path target = std::filesystem::absolute(figure);
+  FigureResult out;
+  const double pixel = (d.t_end - d.t_begin) / static_cast<double>(o.width);
+  write_series(directory / "plot_alpha_p.csv", "alpha_p", d.alpha_p);
+  write_band(directory / "plot_alpha_p_band.csv", d.alpha_p_band);
+  write_series(directory / "plot_signal.csv", "alpha", d.signal);
+  write_series(directory / "plot_truth.csv", "alpha_p_true", d.truth);
+  write_status(directory / "plot_status.csv", d, pixel);
+  write_series(directory / "plot_omega0.csv", "omega0", d.omega0);
+  write_band(directory / "plot_omega0_band.csv", d.omega0_band);
+  write_series(directory / "plot_xi.csv", "xi", d.xi);
+  write_band(directory / "plot_xi_band.csv", d.xi_band);
+  write_series(directory / "plot_accel.csv", "accel", d.accel);
+  write_band(directory / "plot_accel_band.csv", d.accel_band);
+  write_text_file(directory / "plot.gp", estimate_plot_script(d, target.string(), o));
+  out.data_files = {"plot_alpha_p.csv", "plot_alpha_p_band.csv", "plot_signal.csv", "plot_truth.csv",
+                    "plot_status.csv", "plot_omega0.csv", "plot_omega0_band.csv", "plot_xi.csv",
+                    "plot_xi_band.csv", "plot_accel.csv", "plot_accel_band.csv", "plot.gp"};
+  // A stale figure from an earlier run must not pass for this one.
+  std::error_code ec;
+  std::filesystem::remove(target, ec);
+  detail::run_gnuplot(directory, "plot.gp", "gnuplot.log", {target.string()}, o.gnuplot, out);
+  return out;
+}
+
+}  // namespace accelid
