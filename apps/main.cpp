@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_coefficients_command(app);
   add_train_command(app);
+  add_plot_command(app);
+  // `accelid SUBCOMMAND --version` too (help2man and scripts ask any command for its version).
+  for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
