@@ -48,6 +48,22 @@ if(ACCELID_BUILD_APPS)
   target_link_libraries(accelid_cli PRIVATE accelid::accelid CLI11::CLI11 Threads::Threads)
   accelid_set_warnings(accelid_cli)
   install(TARGETS accelid_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+  # The man page accelid(1), from the built program's --help (cmake/man_page.cmake); installed into
+  # share/man/man1. Without help2man (Debian package help2man) the build goes on without it.
+  find_program(ACCELID_HELP2MAN help2man)
+  if(ACCELID_HELP2MAN)
+    add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/accelid.1
+      COMMAND ${CMAKE_COMMAND} -DACCELID=$<TARGET_FILE:accelid_cli> -DHELP2MAN=${ACCELID_HELP2MAN}
+        -DOUTPUT=${PROJECT_BINARY_DIR}/man/accelid.1 -DWORK=${PROJECT_BINARY_DIR}/man
+        -P ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+      DEPENDS accelid_cli ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+      COMMENT "Generating the man page accelid.1 (help2man)")
+    add_custom_target(accelid_man ALL DEPENDS ${PROJECT_BINARY_DIR}/man/accelid.1)
+    install(FILES ${PROJECT_BINARY_DIR}/man/accelid.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  else()
+    message(STATUS "help2man not found: no man page (install the Debian package help2man for accelid.1)")
+  endif()
 endif()
 
 # ---- install and package export --------------------------------------------------------------------
