@@ -73,4 +73,14 @@ if(ACCELID_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python_EXECUTABLE} -DSCRIPT=${PROJECT_SOURCE_DIR}/examples/hard_scenario.py
       -DFIGURE=${CMAKE_CURRENT_BINARY_DIR}/example/hard_scenario.png -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(python.example PROPERTIES ENVIRONMENT "${accelid_python_env}" TIMEOUT 300)
+  # `pip install .` into a temporary venv and `import accelid` from outside the trees (pyproject.toml,
+  # setup.py). It reuses this build directory (nothing is compiled again), so it runs only where the extension
+  # is a plain build: a sanitizer build's module cannot be imported by an unsanitized python.
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" accelid_build_type)
+  if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize" AND NOT CMAKE_CXX_FLAGS_${accelid_build_type} MATCHES "sanitize")
+    add_test(NAME python.venv_install
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/venv_install_test.sh ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}
+        ${PROJECT_BINARY_DIR})
+    set_tests_properties(python.venv_install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
 endif()
