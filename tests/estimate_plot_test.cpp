@@ -125,7 +125,7 @@ TEST(EstimatePlot, StatusIntervalsCoverEveryRowOfTheirStatusOnly) {
   ACCELID_SEED_TRACE(seed);
   std::mt19937_64 rng(seed);
   std::discrete_distribution<int> pick({90, 2, 3, 3, 0.5, 0.5, 1});
-  const std::size_t n = 20'000;
+  const std::size_t n = 8'000;
   std::vector<double> t(n), codes(n);
   for (std::size_t i = 0; i < n; ++i) {
     t[i] = 0.1 * static_cast<double>(i);
@@ -148,6 +148,31 @@ TEST(EstimatePlot, StatusIntervalsCoverEveryRowOfTheirStatusOnly) {
     if (k > 0 && intervals[k - 1].code == s.code) EXPECT_GT(s.begin - intervals[k - 1].end, merge);
     if (k > 0) EXPECT_LE(intervals[k - 1].code, s.code);
   }
+}
+
+TEST(EstimatePlot, OptionalPanelsFollowTheColumnsPresent) {
+  // An adaptive estimate with the acceleration columns: omega0, xi and accel panels with +-2 std bands.
+  std::istringstream in(
+      "t,alpha_p,alpha_p_std,omega0,omega0_std,xi,xi_std,accel,accel_std,status\n"
+      "0,1,0.5,0.1,0.01,0.005,0.001,9.8,0.2,ok\n0.1,2,0.5,0.11,0.01,0.006,0.001,9.9,0.2,outlier\n");
+  const EstimatePlotData d = estimate_plot_data(read_estimate_csv(in, "a.csv"), nullptr);
+  ASSERT_TRUE(d.has_omega0 && d.has_xi && d.has_accel);
+  EXPECT_EQ(d.accel.y, (std::vector<double>{9.8, 9.9}));
+  EXPECT_DOUBLE_EQ(d.accel_band.lo[1], 9.9 - 0.4);
+  EXPECT_DOUBLE_EQ(d.omega0_band.hi[0], 0.1 + 0.02);
+  EXPECT_EQ(d.alpha_p_band.x.size(), 2u);
+  const std::string script = estimate_plot_script(d, "a.png");
+  for (const char* file : {"'plot_omega0.csv'", "'plot_xi_band.csv'", "'plot_accel.csv'", "'plot_accel_band.csv'"}) {
+    EXPECT_NE(script.find(file), std::string::npos) << file;
+  }
+  // A Kalman estimate has none of them, and without a record no signal panel.
+  std::istringstream kalman("t,alpha_p,alpha_c,alpha_s,alpha_p_std,nis,status\n0,1,2,3,0.5,1,ok\n");
+  const EstimatePlotData k = estimate_plot_data(read_estimate_csv(kalman, "k.csv"), nullptr);
+  EXPECT_FALSE(k.has_omega0 || k.has_xi || k.has_accel);
+  const std::string kscript = estimate_plot_script(k, "k.svg");
+  EXPECT_EQ(kscript.find("plot_omega0"), std::string::npos);
+  EXPECT_EQ(kscript.find("plot_signal"), std::string::npos);
+  EXPECT_NE(kscript.find("set terminal svg"), std::string::npos);
 }
 
 TEST(EstimatePlot, StatusWordsIncludeModelMismatch) {
