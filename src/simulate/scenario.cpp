@@ -1,5 +1,6 @@
 #include "accelid/simulate/scenario.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -49,6 +50,13 @@ constexpr NumericKey kNumericKeys[] = {
     {"outlier_amp", &Scenario::outlier_amp},
     {"quantisation", &Scenario::quantisation},
     {"dropout_rate", &Scenario::dropout_rate},
+    {"accel_scale", &Scenario::accel_scale},
+    {"accel_bias", &Scenario::accel_bias},
+    {"accel_k2", &Scenario::accel_k2},
+    {"accel_g", &Scenario::accel_g},
+    {"accel", &Scenario::accel},
+    {"accel_step", &Scenario::accel_step},
+    {"position_duration", &Scenario::position_duration},
     {"assumed_omega0", &Scenario::assumed_omega0},
     {"assumed_xi", &Scenario::assumed_xi},
 };
@@ -65,6 +73,7 @@ const std::vector<std::string>& Scenario::keys() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> out{"name", "equilibrium", "units"};
     for (const auto& key : kNumericKeys) out.emplace_back(key.name);
+    out.insert(out.end(), {"accel_model", "accel_units", "accel_positions"});
     return out;
   }();
   return names;
@@ -88,6 +97,30 @@ void Scenario::set(std::string_view key, std::string_view value) {
   }
   if (key == "units") {
     units = parse_angle_unit(value, "units");
+    return;
+  }
+  if (key == "accel_model") {
+    if (value != "none") (void)parse_accel_model(value, "accel_model");
+    accel_model = std::string(value);
+    return;
+  }
+  if (key == "accel_units") {
+    (void)parse_accel_unit(value, "accel_units");
+    accel_units = std::string(value);
+    return;
+  }
+  if (key == "accel_positions") {
+    accel_positions.clear();
+    std::size_t start = 0;
+    while (start < value.size()) {
+      std::size_t comma = value.find(',', start);
+      if (comma == std::string_view::npos) comma = value.size();
+      std::string_view item = value.substr(start, comma - start);
+      while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+      while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+      accel_positions.push_back(parse_number_or_throw(item, key));
+      start = comma + 1;
+    }
     return;
   }
   for (const auto& k : kNumericKeys) {
@@ -128,6 +161,43 @@ void Scenario::validate() const {
   require_parameter(outlier_rate >= 0.0 && outlier_rate <= 1.0, "outlier_rate", outlier_rate, "must be in [0, 1]");
   require_parameter(quantisation >= 0.0, "quantisation", quantisation, "must be >= 0 arcsec");
   require_parameter(dropout_rate >= 0.0 && dropout_rate < 1.0, "dropout_rate", dropout_rate, "must be in [0, 1)");
+  require_parameter(position_duration > 0.0, "position_duration", position_duration, "must be > 0 s");
+  for (const double a : accel_positions) {
+    require_parameter(std::isfinite(a), "accel_positions", a, "must hold finite numbers");
+  }
+  if (has_acceleration()) {
+    if (accel_model == "linear") {
+      require_parameter(accel_scale != 0.0, "accel_scale", accel_scale, "must be != 0 arcsec per acceleration unit");
+    } else {
+      require_parameter(accel_k2 == 0.0, "accel_k2", accel_k2, "must be 0 for accel_model = pendulum");
+    }
+    require_parameter(accel_g > 0.0, "accel_g", accel_g, "must be > 0 m/s2");
+  }
+}
+
+AccelerationModel Scenario::acceleration_model() const {
+  AccelerationModel m;
+  m.kind = parse_accel_model(accel_model, "accel_model");
+  m.units = parse_accel_unit(accel_units, "accel_units");
+  m.signal_units = AngleUnit::kArcsec;
+  m.bias = accel_bias;
+  m.g = accel_g;
+  if (m.kind == AccelModelKind::kLinear) {
+    m.scale_factor = accel_scale;
+    m.k2 = accel_k2;
+  } else {
+    m.scale_factor = kNaN;  // the nominal 1 rad per rad
+  }
+  return m;
+}
+
+double Scenario::acceleration_at(double t) const noexcept {
+  if (!accel_positions.empty()) {
+    const double k = std::floor(t / position_duration + 1e-9);  // t = i dt lands a hair off the boundary
+    const auto index = static_cast<std::size_t>(std::clamp(k, 0.0, static_cast<double>(accel_positions.size() - 1)));
+    return accel_positions[index];
+  }
+  return accel + accel_step * 0.5 * (1.0 + std::tanh((t - step_time) / step_width));
 }
 
 OscillatorParameters Scenario::assumed_parameters() const {
@@ -197,7 +267,16 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
     };
     std::string value;
     if (auto str = node.value_exact<std::string>()) value = *str;
-    else if (auto num = node.value<double>()) {
+    else if (const toml::array* list = node.as_array()) {  // accel_positions = [1, 2, ...]
+      std::ostringstream m;
+      m.precision(17);
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        auto item = (*list)[i].value<double>();
+        if (!item) throw std::invalid_argument(where() + ": expected an array of numbers");
+        m << (i == 0 ? "" : ",") << *item;
+      }
+      value = m.str();
+    } else if (auto num = node.value<double>()) {
       std::ostringstream m;
       m.precision(17);
       m << *num;

@@ -92,13 +92,19 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
   const double ar1_innovation = s.ar1_sigma * std::sqrt(1.0 - ar1_phi * ar1_phi);
   double coloured = s.ar1_sigma * normal(coloured_rng);  // start in the stationary distribution
   const double to_units = kArcsec / radians_per_unit(s.units);
+  // alpha_P(t) in arcsec: from a(t) through the acceleration model's exact forward map, or the default profile.
+  const bool accelerated = s.has_acceleration();
+  const AccelerationModel accel_model = accelerated ? s.acceleration_model() : AccelerationModel{};
+  auto alpha_p_now = [&](double t) { return accelerated ? accel_model.angle(s.acceleration_at(t)) : alpha_p_at(s, t); };
+  if (accelerated) record.accel_true.reserve(n);
   const double rad_to_units = 1.0 / radians_per_unit(s.units);
 
   auto observe = [&](const State& state, double t) {
     const double a = state[0];
     const double a_arcsec = a / kArcsec;
     const double k2_arcsec = s.k2 * a * a / kArcsec;
-    const double clean = alpha_p_at(s, t) + thermal_at(s, t) + a_arcsec + k2_arcsec + harmonic_at(s, t);
+    const double alpha_p_arcsec = alpha_p_now(t);
+    const double clean = alpha_p_arcsec + thermal_at(s, t) + a_arcsec + k2_arcsec + harmonic_at(s, t);
     double noise = s.sigma * normal(white_rng) + coloured;
     coloured = ar1_phi * coloured + ar1_innovation * normal(coloured_rng);
     if (uniform(outlier_when_rng) < s.outlier_rate) {
@@ -114,8 +120,9 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
 
     record.t.push_back(t);
     record.alpha.push_back(dropped ? kNaN : measured * to_units);
-    record.alpha_p_true.push_back((alpha_p_at(s, t) + thermal_at(s, t)) * to_units);
-    record.alpha_p_accel_true.push_back(alpha_p_at(s, t) * to_units);
+    record.alpha_p_true.push_back((alpha_p_arcsec + thermal_at(s, t)) * to_units);
+    record.alpha_p_accel_true.push_back(alpha_p_arcsec * to_units);
+    if (accelerated) record.accel_true.push_back(s.acceleration_at(t));
     record.alpha_zm_true.push_back(a * rad_to_units);
     record.alpha_c_true.push_back(amplitudes[0] * rad_to_units);
     record.alpha_s_true.push_back(amplitudes[1] * rad_to_units);

@@ -4,7 +4,8 @@
 // reading alpha_P + thermal drift, what an estimator can see), alpha_zm_true (the oscillation a),
 // alpha_c_true, alpha_s_true (amplitudes at the current time, types.hpp), omega0_true (w0(t), rad/s),
 // xi_true (1/s), alpha_p_accel_true (alpha_P alone) and noise_true (everything left: white + coloured +
-// outliers + quantisation). Angles in the scenario's units.
+// outliers + quantisation). Angles in the scenario's units. A scenario with an accel_model adds accel_true
+// (the acceleration a(t), accel_units) as the last column.
 #pragma once
 
 #include <string>
@@ -15,6 +16,7 @@
 
 namespace accelid {
 
+/// The columns of every record (accel_true, when present, follows them).
 const std::vector<std::string>& record_csv_columns();
 /// Writes the header and one row per sample.
 void write_record_csv(CsvWriter& writer, const SimulatedRecord& record);

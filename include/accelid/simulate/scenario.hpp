@@ -12,6 +12,16 @@
 //     w0(t)      = omega0 (1 + omega0_drift t / omega0_drift_time)
 // Initial condition: a(0) = A sin(phase), a'(0) = A w0 cos(phase), A = amplitude_deg.
 //
+// Acceleration (model/acceleration.hpp; off by default, accel_model = "none"): with accel_model = "linear"
+// or "pendulum", alpha_P(t) is not built from alpha_p/alpha_p_step but from an acceleration profile a(t)
+// (in accel_units) through the model's exact forward map,
+//     linear:   alpha_P = accel_bias + accel_scale a + accel_k2 a^2       (", "/unit, "/unit^2)
+//     pendulum: alpha_P = accel_bias + 206264.806" atan(a / accel_g)    (an ideal pick-off; accel_scale unused)
+//     a(t)      = accel + accel_step (1 + tanh((t - step_time)/step_width)) / 2,  or, when accel_positions
+//                 ("a1,a2,...") is given, a_k on [k position_duration, (k+1) position_duration) (the last
+//                 one continues to the end): a multi-position calibration record,
+// and the record gains the truth column accel_true (accel_units).
+//
 // Units: every angle-valued key is in arcseconds (") whatever the output `units`, except amplitude_deg
 // (degrees) and k2 (per radian, applied to a in radians); times in s, frequencies in rad/s.
 // The TOML keys and `accelid simulate --set KEY=VALUE` use exactly the field names below.
@@ -25,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "accelid/model/acceleration.hpp"
 #include "accelid/model/parameters.hpp"
 
 namespace accelid {
@@ -65,6 +76,17 @@ struct Scenario {
   double outlier_amp = 20.0;    ///< outlier size, " (random sign)
   double quantisation = 0.0;    ///< quantisation step of the reading, " (0: none)
   double dropout_rate = 0.0;    ///< probability per sample that the sample is missing (NaN)
+  // Acceleration profile and model (header comment); "none" keeps alpha_p / alpha_p_step.
+  std::string accel_model = "none";  ///< none | linear | pendulum
+  std::string accel_units = "mGal";  ///< m/s2 | mGal | ug | g
+  double accel_scale = 1.0;     ///< linear K, " per acceleration unit; != 0
+  double accel_bias = 0.0;      ///< alpha_P at a = 0, "
+  double accel_k2 = 0.0;        ///< linear K2, " per unit^2
+  double accel_g = 9.80665;     ///< pendulum g, m/s2; > 0
+  double accel = 0.0;           ///< constant acceleration, accel_units
+  double accel_step = 0.0;      ///< smooth change of a (step_time, step_width), accel_units
+  std::vector<double> accel_positions;  ///< known inputs of a multi-position record ("a1,a2,..."); empty: none
+  double position_duration = 60.0;      ///< s per position; > 0
   // What the estimators are told (the "assumed" parameters of MODEL.md 5.4).
   double assumed_omega0 = 0.1;  ///< rad/s
   double assumed_xi = 0.005;    ///< 1/s
@@ -82,8 +104,15 @@ struct Scenario {
   void set(std::string_view key, std::string_view value);
   /// The keys `set` accepts, in declaration order.
   static const std::vector<std::string>& keys();
-  /// The value of a numeric key (all keys but name, equilibrium, units); nullopt for the others.
+  /// The value of a numeric key (all keys but name, equilibrium, units, accel_model, accel_units,
+  /// accel_positions); nullopt for the others.
   std::optional<double> number(std::string_view key) const noexcept;
+  /// True when accel_model is not "none".
+  bool has_acceleration() const noexcept { return accel_model != "none"; }
+  /// The acceleration model of accel_* (signal units arcsec). Call only when has_acceleration().
+  AccelerationModel acceleration_model() const;
+  /// a(t), accel_units (header comment).
+  double acceleration_at(double t) const noexcept;
 };
 
 /// MODEL.md 5.3: w0 = 0.1, xi = 0.005, dt = 0.1, 600 s, A = 0.5 deg, phase 0.7, alpha_P = 100", sigma 1".

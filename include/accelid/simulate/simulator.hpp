@@ -26,6 +26,7 @@ struct SimulatedRecord {
   std::vector<double> omega0_true;    ///< w0(t), rad/s
   std::vector<double> xi_true;        ///< xi, 1/s
   std::vector<double> noise_true;     ///< white + coloured + outliers + quantisation error (what is left)
+  std::vector<double> accel_true;     ///< a(t) in accel_units; empty unless the scenario has an accel_model
 
   std::size_t size() const noexcept { return t.size(); }
 };
