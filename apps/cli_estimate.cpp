@@ -6,6 +6,7 @@
 #include <cstring>
 #include <optional>
 
+#include "accel_options.hpp"
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
 #include "accelid/estimate/adaline.hpp"
@@ -48,6 +49,7 @@ struct EstimateFlags {
   bool adapt = false;
   double gamma = 0.01;
   std::string reference_cols = "alpha_p_true,alpha_c_true,alpha_s_true";
+  AccelFlags accel;  // every method: accel, accel_std columns (accel_options.hpp)
 };
 
 std::array<std::string, 3> split_reference_columns(const std::string& text) {
@@ -181,6 +183,7 @@ void run_estimate(const EstimateFlags& f) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
   options.extra_columns = extra_columns;
+  options.accel = accel_model_from(f.accel, parse_angle_unit(f.units, "--units"));
   if (f.method == "lsq") {
     options.extra = [](const Estimator& e, double t, const Estimate& out, double* values) {
       const auto& lsq = static_cast<const EstimatorAdapter<SlidingLsq>&>(e).get();
@@ -270,6 +273,7 @@ void add_estimate_command(CLI::App& app) {
   adaline->add_option("--gamma", f->gamma, "Online adaptation gain (0 < 2 gamma < 2)")->capture_default_str();
   adaline->add_option("--reference-cols", f->reference_cols, "Reference columns for --adapt (alpha_P,alpha_C,alpha_S)")
       ->capture_default_str();
+  add_accel_options(*cmd, f->accel);
   cmd->callback([f] { run_estimate(*f); });
 }
 

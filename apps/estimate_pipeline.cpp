@@ -25,9 +25,34 @@ void require_rows(const SampleSource& reader, std::size_t rows) {
   if (rows == 0 && !interrupted()) throw CsvError(reader.source(), reader.line(), "no data rows after the header");
 }
 
-void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, double t, const Estimate& e) {
+/// The accel, accel_std cells; counts the rows whose alpha_P is outside the model's range (written empty).
+class AccelColumns {
+ public:
+  explicit AccelColumns(const PipelineOptions& options) : model_(options.accel) {}
+  void add(EstimateSink& writer, const Estimate& e, std::size_t line) {
+    if (!model_) return;
+    const AccelEstimate a = model_->convert(e.alpha_p, e.alpha_p_std);
+    if (!a.in_range && out_of_range_++ == 0) first_line_ = line;
+    writer.add(a.accel).add(a.accel_std);
+  }
+  /// Never silently wrong: an empty accel cell of a row that had an alpha_P is reported.
+  void warn(const std::string& source) const {
+    if (out_of_range_ == 0) return;
+    std::cerr << "accelid: warning: " << source << ": " << out_of_range_ << " row(s), the first at line/row "
+              << first_line_ << ", have an alpha_P outside the " << to_string(model_->kind)
+              << " acceleration model's range (pendulum: |alpha_P - bias| >= 90 deg); their accel is empty\n";
+  }
+
+ private:
+  const std::optional<AccelerationModel>& model_;
+  std::size_t out_of_range_ = 0, first_line_ = 0;
+};
+
+void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, double t, const Estimate& e,
+                        AccelColumns& accel, std::size_t line) {
   writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
   if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
+  accel.add(writer, e, line);
   writer.add(e.status);
   writer.end_row();
 }
@@ -40,7 +65,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   InputFile file(input);
   SampleSource reader(file, options.input_format, options.columns, options.dt);
   std::vector<double> alpha, times;
-  std::vector<std::size_t> row_index;  // grid index of each input row
+  std::vector<std::size_t> row_index, lines;  // grid index and input line of each input row
   SignalSample sample;
   // SIGINT ends the input (input_stream.hpp); the rows read so far are smoothed and written.
   while (reader.next(sample)) {
@@ -48,6 +73,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
     row_index.push_back(alpha.size());
     alpha.push_back(sample.alpha);
     times.push_back(sample.t);
+    lines.push_back(reader.line());
   }
   warn_if_unterminated(reader);
   require_rows(reader, times.size());
@@ -55,14 +81,19 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
-  for (std::size_t i = 0; i < times.size(); ++i) write_estimate_row(writer, options, times[i], estimates[row_index[i]]);
+  AccelColumns accel(options);
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    write_estimate_row(writer, options, times[i], estimates[row_index[i]], accel, lines[i]);
+  }
   writer.flush();
+  accel.warn(reader.source());
 }
 
 std::vector<std::string> estimate_columns(const PipelineOptions& options) {
   std::vector<std::string> columns{"t", "alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "nis"};
   if (options.adaptive_columns) columns.insert(columns.end(), {"omega0", "omega0_std", "xi", "xi_std"});
   columns.insert(columns.end(), options.extra_columns.begin(), options.extra_columns.end());
+  if (options.accel) columns.insert(columns.end(), {"accel", "accel_std"});
   columns.emplace_back("status");
   return columns;
 }
@@ -86,6 +117,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
 
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   std::vector<double> extra(options.extra_columns.size());
+  AccelColumns accel(options);
   auto process = [&](const SignalSample& s) {
     for (std::size_t m = 0; m < s.missing_before; ++m) (void)estimator->step(kNaN);
     const Estimate e = options.step ? options.step(*estimator, s) : estimator->step(s.alpha);
@@ -95,6 +127,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
       options.extra(*estimator, s.t, e, extra.data());
       for (double v : extra) writer.add(v);
     }
+    accel.add(writer, e, reader.line());
     writer.add(e.status);
     writer.end_row();
   };
@@ -106,6 +139,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     ++rows;
   }
   writer.flush();
+  accel.warn(reader.source());
   warn_if_unterminated(reader);
   require_rows(reader, rows);
 }

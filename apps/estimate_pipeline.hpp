@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelid/estimate/estimator.hpp"
+#include "accelid/model/acceleration.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "estimate_io.hpp"
 
@@ -26,11 +27,14 @@ struct PipelineOptions {
   std::vector<std::string> extra_columns;
   std::function<void(const Estimator&, double t, const Estimate&, double* values)> extra;
   bool adaptive_columns = false;  ///< write omega0, omega0_std, xi, xi_std
+  /// When set: columns accel, accel_std (model/acceleration.hpp) after the extra columns, before status.
+  std::optional<AccelerationModel> accel;
   /// Replaces estimator.step(sample.alpha) for rows that carry references (online adaptation).
   std::function<Estimate(Estimator&, const SignalSample&)> step;
 };
 
-/// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], status.
+/// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], [accel,
+/// accel_std], status.
 std::vector<std::string> estimate_columns(const PipelineOptions& options);
 
 /// A whole-record estimator (e.g. a fixed-interval smoother): samples on the regular grid -> one Estimate each.

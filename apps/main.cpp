@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_coefficients_command(app);
   add_train_command(app);
+  add_calibrate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

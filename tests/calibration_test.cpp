@@ -122,7 +122,7 @@ void check_monte_carlo(const MonteCarlo& mc) {
   EXPECT_GE(ratio_p, plo);
   EXPECT_LE(ratio_p, phi);
   // A correct calibration is "not ok" with probability <= 2 x false_alarm = 0.02 (flags and chi^2 test);
-  // 6 or more of 50 has probability < 1e-3 (binomial).
+  // 6 or more of 50 has probability < 1e-3 (binomial; less for fewer seeds).
   EXPECT_LE(mc.not_ok, 5);
 }
 
@@ -136,6 +136,13 @@ TEST(Calibration, LsqMonteCarloFitsWithinTheReportedStd) {
   const std::uint64_t seed = test::test_seed(2000);
   ACCELID_SEED_TRACE(seed);
   check_monte_carlo(run_monte_carlo(CalibrationMethod::kLsq, 50, seed));
+}
+
+TEST(Calibration, AdaptiveMonteCarloFitsWithinTheReportedStd) {
+  const std::uint64_t seed = test::test_seed(3000);
+  ACCELID_SEED_TRACE(seed);
+  // 20 seeds: the adaptive EKF (start-up fit per position) costs ~10x the kalman per position.
+  check_monte_carlo(run_monte_carlo(CalibrationMethod::kAdaptive, 20, seed));
 }
 
 TEST(Calibration, AMislabelledPositionIsFlagged) {

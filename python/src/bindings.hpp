@@ -119,5 +119,6 @@ void bind_estimators(py::module_& m);
 void bind_coefficients(py::module_& m);
 void bind_io(py::module_& m);
 void bind_evaluation(py::module_& m);
+void bind_acceleration(py::module_& m);
 
 }  // namespace accelid::python

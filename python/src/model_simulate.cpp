@@ -14,12 +14,17 @@
 namespace accelid::python {
 namespace {
 
-bool is_text_key(const std::string& key) { return key == "name" || key == "equilibrium" || key == "units"; }
+bool is_text_key(const std::string& key) {
+  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" || key == "accel_units";
+}
 
 py::object scenario_value(const Scenario& s, const std::string& key) {
   if (key == "name") return py::str(s.name);
   if (key == "equilibrium") return py::str(std::string(to_string(s.equilibrium)));
   if (key == "units") return py::str(std::string(to_string(s.units)));
+  if (key == "accel_model") return py::str(s.accel_model);
+  if (key == "accel_units") return py::str(s.accel_units);
+  if (key == "accel_positions") return py::cast(s.accel_positions);
   if (const auto v = s.number(key)) return py::float_(*v);
   Scenario probe = s;
   probe.set(key, "");  // an unknown key: throws std::invalid_argument listing the known keys
@@ -32,6 +37,10 @@ void set_scenario_value(Scenario& s, const std::string& key, const py::handle& v
     s.set(key, value.cast<std::string>());
   } else if (is_text_key(key)) {
     throw py::type_error("scenario key '" + key + "' takes a string");
+  } else if (key == "accel_positions") {  // a sequence of numbers (or their text "a1,a2,...")
+    std::string text;
+    for (const auto& item : value) text += (text.empty() ? "" : ",") + format_number(item.cast<double>());
+    s.set(key, text);
   } else {
     s.set(key, format_number(value.cast<double>()));
   }
@@ -179,12 +188,13 @@ void bind_model_and_simulator(py::module_& m) {
         out["xi_true"] = take_vector(std::move(r.xi_true));
         out["alpha_p_accel_true"] = take_vector(std::move(r.alpha_p_accel_true));
         out["noise_true"] = take_vector(std::move(r.noise_true));
+        if (!r.accel_true.empty()) out["accel_true"] = take_vector(std::move(r.accel_true));
         return out;
       },
       py::arg("scenario"), py::arg("seed") = 1,
       "Simulates the scenario: a dict of numpy arrays with the columns of `accelid simulate` (t, alpha, then the "
       "truth: alpha_p_true, alpha_zm_true, alpha_c_true, alpha_s_true, omega0_true, xi_true, alpha_p_accel_true, "
-      "noise_true), angles in scenario.units. Same seed, same record as the command line.");
+      "noise_true; accel_true when the scenario has an accel_model), angles in scenario.units. Same seed, same record as the command line.");
 }
 
 }  // namespace accelid::python

@@ -10,6 +10,8 @@
 
 #include <string>
 
+#include "accelid/calibrate/calibration.hpp"
+#include "accelid/io/calibration_json.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/weights_json.hpp"
 #include "bindings.hpp"
@@ -93,10 +95,13 @@ PYBIND11_MODULE(_core, m) {
   m.attr("Error") = error;
   py::register_exception<accelid::CsvError>(m, "CsvError", error.ptr());
   py::register_exception<accelid::WeightsFileError>(m, "WeightsFileError", error.ptr());
+  py::register_exception<accelid::CalibrationFileError>(m, "CalibrationFileError", error.ptr());
+  py::register_exception<accelid::CalibrationError>(m, "CalibrationError", error.ptr());
 
   bind_model_and_simulator(m);
   bind_coefficients(m);
   bind_estimators(m);
   bind_io(m);
   bind_evaluation(m);
+  bind_acceleration(m);
 }
