@@ -69,7 +69,7 @@ TEST(EvaluateReport, EveryScenarioKeyIsReportedWithItsValue) {
   const auto& keys = Scenario::keys();
   double value = 0.25;
   for (const auto& key : keys) {
-    if (key == "name" || key == "units" || key == "equilibrium") continue;
+    if (Scenario::is_text_key(key)) continue;
     s.set(key, format_number(value));
     value += 1.0;
   }
@@ -81,7 +81,7 @@ TEST(EvaluateReport, EveryScenarioKeyIsReportedWithItsValue) {
     EXPECT_EQ(settings[k].key, keys[k]);
     if (keys[k] == "name") {
       EXPECT_EQ(settings[k].text, "probe");
-    } else if (keys[k] == "units" || keys[k] == "equilibrium") {
+    } else if (Scenario::is_text_key(keys[k])) {
       EXPECT_FALSE(settings[k].text.empty());
     } else {
       EXPECT_EQ(settings[k].number, value) << keys[k];

@@ -91,7 +91,7 @@ TEST(EvaluateSweep, DerivedAndMethodKeysSetWhatTheySay) {
   EXPECT_NE(error("sigma=abc").find("sigma"), std::string::npos);
   // Every numeric scenario key is sweepable.
   for (const auto& key : Scenario::keys()) {
-    if (key == "name" || key == "units" || key == "equilibrium") continue;
+    if (Scenario::is_text_key(key)) continue;
     EXPECT_NO_THROW((void)parse_sweep(key + "=1:2:2")) << key;
   }
 }

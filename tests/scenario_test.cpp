@@ -29,7 +29,7 @@ TEST(Scenario, TomlSetsKeysAndStartsFromABase) {
 TEST(Scenario, EveryKeyRoundTripsThroughSet) {
   Scenario s;
   for (const auto& key : Scenario::keys()) {
-    if (key == "name" || key == "equilibrium" || key == "units") continue;
+    if (Scenario::is_text_key(key)) continue;
     EXPECT_NO_THROW(s.set(key, "0.5")) << key;
   }
 }
@@ -40,7 +40,7 @@ TEST(Scenario, NumberReadsBackEveryNumericKey) {
   Scenario s;
   std::vector<std::pair<std::string, double>> written;
   for (const auto& key : Scenario::keys()) {
-    if (key == "name" || key == "equilibrium" || key == "units") {
+    if (Scenario::is_text_key(key)) {
       EXPECT_FALSE(s.number(key).has_value()) << key;
       continue;
     }

@@ -146,9 +146,7 @@ std::vector<ScenarioSetting> scenario_settings(const Scenario& scenario) {
   for (const auto& key : Scenario::keys()) {
     ScenarioSetting s;
     s.key = key;
-    if (key == "name") s.text = scenario.name;
-    else if (key == "units") s.text = std::string(to_string(scenario.units));
-    else if (key == "equilibrium") s.text = std::string(to_string(scenario.equilibrium));
+    if (const std::optional<std::string> text = scenario.text(key)) s.text = *text;
     else if (const std::optional<double> value = scenario.number(key)) s.number = *value;
     else continue;  // a text key this report does not know yet (the report test catches it)
     out.push_back(std::move(s));

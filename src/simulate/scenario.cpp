@@ -79,6 +79,27 @@ const std::vector<std::string>& Scenario::keys() {
   return names;
 }
 
+bool Scenario::is_text_key(std::string_view key) noexcept {
+  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" || key == "accel_units" ||
+         key == "accel_positions";
+}
+
+std::optional<std::string> Scenario::text(std::string_view key) const {
+  if (key == "name") return name;
+  if (key == "equilibrium") return std::string(to_string(equilibrium));
+  if (key == "units") return std::string(to_string(units));
+  if (key == "accel_model") return accel_model;
+  if (key == "accel_units") return accel_units;
+  if (key == "accel_positions") {
+    if (accel_positions.empty()) return std::string("none");
+    std::ostringstream m;
+    m.precision(17);
+    for (std::size_t i = 0; i < accel_positions.size(); ++i) m << (i ? "," : "") << accel_positions[i];
+    return m.str();
+  }
+  return std::nullopt;
+}
+
 std::optional<double> Scenario::number(std::string_view key) const noexcept {
   for (const auto& k : kNumericKeys) {
     if (key == k.name) return this->*(k.field);
@@ -111,6 +132,7 @@ void Scenario::set(std::string_view key, std::string_view value) {
   }
   if (key == "accel_positions") {
     accel_positions.clear();
+    if (value == "none") return;
     std::size_t start = 0;
     while (start < value.size()) {
       std::size_t comma = value.find(',', start);
@@ -267,7 +289,7 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
     };
     std::string value;
     if (auto str = node.value_exact<std::string>()) value = *str;
-    else if (const toml::array* list = node.as_array()) {  // accel_positions = [1, 2, ...]
+    else if (const toml::array* list = name == "accel_positions" ? node.as_array() : nullptr) {  // [a1, a2, ...]
       std::ostringstream m;
       m.precision(17);
       for (std::size_t i = 0; i < list->size(); ++i) {

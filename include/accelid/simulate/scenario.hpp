@@ -107,6 +107,11 @@ struct Scenario {
   /// The value of a numeric key (all keys but name, equilibrium, units, accel_model, accel_units,
   /// accel_positions); nullopt for the others.
   std::optional<double> number(std::string_view key) const noexcept;
+  /// The keys whose value is text (name, equilibrium, units, accel_model, accel_units, accel_positions).
+  static bool is_text_key(std::string_view key) noexcept;
+  /// The value of a text key as `set` takes it (accel_positions: "a1,a2,...", or "none" when empty);
+  /// nullopt for the numeric keys.
+  std::optional<std::string> text(std::string_view key) const;
   /// True when accel_model is not "none".
   bool has_acceleration() const noexcept { return accel_model != "none"; }
   /// The acceleration model of accel_* (signal units arcsec). Call only when has_acceleration().
