@@ -4,7 +4,7 @@
 // one sample per value, t = i dt, --dt required); npy (shape (N,): samples as f64; shape (N, 2): rows (t,
 // alpha) with the CSV time rules). Output (--output-format): csv, or f64 / npy holding the CSV header's columns
 // in the same order as a row-major (N, columns) float64 table, status as its numeric code (types.hpp: 0 ok,
-// 1 warmup, 2 gap, 3 outlier, 4 rank_deficient, 5 numerical_failure). "auto" picks by the file name: .npy is
+// 1 warmup, 2 gap, 3 outlier, 4 rank_deficient, 5 numerical_failure, 6 model_mismatch). "auto" picks by the file name: .npy is
 // npy, .f64 is f64, anything else (and '-') is csv.
 #pragma once
 

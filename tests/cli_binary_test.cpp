@@ -28,8 +28,8 @@ struct Table {
 };
 
 double status_code(const std::string& word) {
-  const char* words[] = {"ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure"};
-  for (int i = 0; i < 6; ++i)
+  const char* words[] = {"ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure", "model_mismatch"};
+  for (int i = 0; i < 7; ++i)
     if (word == words[i]) return i;
   ADD_FAILURE() << "unknown status " << word;
   return -1;

@@ -32,8 +32,13 @@ enum class Status : std::uint8_t {
   kGap,             ///< input was NaN/Inf or missing: predicted through, estimate still written
   kOutlier,         ///< innovation gate rejected the sample: predicted through, reported
   kRankDeficient,   ///< the data cannot separate alpha_P from the oscillation (window too short, gaps)
-  kNumericalFailure ///< a factorisation failed (covariance not positive definite); state kept
+  kNumericalFailure, ///< a factorisation failed (covariance not positive definite); state kept
+  kModelMismatch    ///< the estimate is computed, but the consistency test says the data disagree with the
+                    ///< model (consistency_monitor.hpp): the row would otherwise have been kOk
 };
+
+/// Number of Status values (codes 0 .. kStatusCount - 1).
+inline constexpr int kStatusCount = 7;
 
 /// The lower-case word written in the CSV `status` column.
 constexpr std::string_view to_string(Status status) noexcept {
@@ -44,6 +49,7 @@ constexpr std::string_view to_string(Status status) noexcept {
     case Status::kOutlier: return "outlier";
     case Status::kRankDeficient: return "rank_deficient";
     case Status::kNumericalFailure: return "numerical_failure";
+    case Status::kModelMismatch: return "model_mismatch";
   }
   return "unknown";
 }

@@ -46,9 +46,10 @@ void bind_model_and_simulator(py::module_& m) {
       .value("GAP", Status::kGap)
       .value("OUTLIER", Status::kOutlier)
       .value("RANK_DEFICIENT", Status::kRankDeficient)
-      .value("NUMERICAL_FAILURE", Status::kNumericalFailure);
-  py::tuple names(6);
-  for (int code = 0; code < 6; ++code) names[code] = py::str(std::string(to_string(static_cast<Status>(code))));
+      .value("NUMERICAL_FAILURE", Status::kNumericalFailure)
+      .value("MODEL_MISMATCH", Status::kModelMismatch);
+  py::tuple names(kStatusCount);
+  for (int code = 0; code < kStatusCount; ++code) names[code] = py::str(std::string(to_string(static_cast<Status>(code))));
   m.attr("STATUS_NAMES") = names;
 
   py::class_<Estimate>(m, "Estimate", "One estimator output (NaN where the estimator does not produce a field).")

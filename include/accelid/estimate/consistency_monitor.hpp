@@ -1,0 +1,100 @@
+// accelid/estimate/consistency_monitor.hpp: the windowed chi-square test that tells an estimator's rows
+// whether the data still agree with its model (docs/consistency.md).
+//
+// The test. Each estimator hands the monitor one normalised squared innovation (or prediction error) per
+// sample it uses, e_i = y_i^2 / var(y_i), which is chi^2(1) under the model with independent samples (the
+// Kalman filter's innovations are white; the other estimators' one-step prediction errors nearly so, see their
+// headers). The statistic is the sum of the last m <= W values,
+//     T_n = sum_{i = n - m + 1}^{n} e_i  ~  chi^2(m)   under the model,
+// and the row alarms when T_n > c_m = Q_{chi^2(m)}(1 - a), the upper a-quantile of chi^2(m) (Boost.Math), with
+// a = alarm_rate. m grows from 1 to W after reset(), so the test is live from the first tested sample.
+//
+// Per-row false-alarm rate. For every row n the marginal law of T_n is chi^2(m_n), so P(row n flagged) = a
+// exactly, whatever the overlap of the windows; by linearity the expected share of flagged clean rows is a.
+// Overlap does not change that mean, only its spread: flagged rows come in runs (one large e_i alarms every row
+// whose window holds it), the indicators of rows more than W apart are independent and Cov(I_i, I_j) <= a, so
+// over N rows Var(share) <= a (2W - 1) / N, which is the bound the tests use (Chebyshev).
+//
+// Numerics. The sum slides by one addition and one subtraction per value; each value is clamped to c_W first
+// (a value at or above c_W alarms every window that holds it either way, c_m <= c_W, so the decision is
+// unchanged), which bounds the sliding sum's rounding, and the sum is recomputed from the buffer every W values
+// so that it cannot accumulate. push() is O(1), noexcept and allocation-free; the buffer and the W thresholds
+// are allocated at construction.
+//
+// Reference: Y. Bar-Shalom, X. R. Li, T. Kirubarajan, "Estimation with Applications to Tracking and
+// Navigation", Wiley 2001, sec. 5.4 (the time-average NIS test); theory in docs/consistency.md.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
+
+namespace accelid {
+
+/// Settings of the consistency test, a field of every estimator's options.
+struct ConsistencyOptions {
+  /// Expected share of rows of a record that fits the model flagged kModelMismatch; 0 = test off, else in
+  /// (0, 0.5).
+  double alarm_rate = 1e-4;
+  /// W, the number of tested samples summed; 0 = automatic (default_consistency_window), else >= 1.
+  int window = 0;
+
+  /// Throws std::invalid_argument naming the field (alarm_rate, consistency_window) and its range.
+  void validate() const;
+  bool enabled() const noexcept { return alarm_rate > 0.0; }
+};
+
+/// The automatic window: one damped period in samples (stable) or 2 pi / nu (unstable), clamped to
+/// [kMinDefaultWindow, kMaxDefaultWindow]. A frequency or damping error leaves a residual that repeats each
+/// period, which a window of up to a period averages over. The upper clamp keeps the flagged share of each
+/// clean record near the mean: false alarms come in runs of up to ~W rows, so the share's spread grows like
+/// sqrt(W) (docs/consistency.md: W = 628 flagged 4 % of one clean record in ten, W = 100 at most 0.2 %), and a
+/// mean NIS of about 1.6 (a 25 % larger innovation std) is still found within 100 samples.
+int default_consistency_window(const OscillatorParameters& p) noexcept;
+inline constexpr int kMinDefaultWindow = 20;
+inline constexpr int kMaxDefaultWindow = 100;
+
+class ConsistencyMonitor {
+ public:
+  /// A monitor that is off (never alarms).
+  ConsistencyMonitor() = default;
+  /// Validates `options`; `window` is the resolved W (>= 1). Computes the W thresholds (Boost.Math).
+  ConsistencyMonitor(const ConsistencyOptions& options, int window);
+
+  /// Feeds one normalised squared innovation (chi^2(1) under the model). A NaN value is not a test (skipped).
+  /// Returns alarm().
+  bool push(double nis) noexcept;
+  /// True while the current window's statistic exceeds its threshold.
+  bool alarm() const noexcept { return alarm_; }
+  /// kOk becomes kModelMismatch while alarm(); every other status is kept.
+  Status apply(Status status) const noexcept {
+    return alarm_ && status == Status::kOk ? Status::kModelMismatch : status;
+  }
+  /// Empties the window (no alarm).
+  void reset() noexcept;
+
+  bool enabled() const noexcept { return !thresholds_.empty(); }
+  int window() const noexcept { return static_cast<int>(thresholds_.size()); }
+  /// Values in the window now (0..W).
+  int count() const noexcept { return count_; }
+  /// T_n, the current window's sum of (clamped) values.
+  double statistic() const noexcept { return sum_; }
+  /// c_m for m = count() (NaN when the window is empty).
+  double threshold() const noexcept { return count_ > 0 ? thresholds_[static_cast<std::size_t>(count_ - 1)] : kNaN; }
+  /// c_m for any m in 1..W.
+  double threshold(int m) const noexcept { return thresholds_[static_cast<std::size_t>(m - 1)]; }
+
+ private:
+  std::vector<double> thresholds_;  // c_1 .. c_W
+  std::vector<double> values_;      // ring of the last W clamped values
+  int head_ = 0;                    // slot of the next value
+  int count_ = 0;
+  int since_recompute_ = 0;
+  double sum_ = 0.0;
+  double clamp_ = 0.0;              // c_W
+  bool alarm_ = false;
+};
+
+}  // namespace accelid

@@ -1,0 +1,67 @@
+#include "accelid/estimate/consistency_monitor.hpp"
+
+#include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cmath>
+#include <numbers>
+
+namespace accelid {
+
+void ConsistencyOptions::validate() const {
+  require_parameter(alarm_rate == 0.0 || (alarm_rate > 0.0 && alarm_rate < 0.5), "alarm_rate", alarm_rate,
+                    "must be 0 (test off) or in (0, 0.5) (the share of rows of a clean record flagged)");
+  require_parameter(window >= 0, "consistency_window", window,
+                    "must be 0 (automatic: one period) or >= 1 (tested samples summed)");
+}
+
+int default_consistency_window(const OscillatorParameters& p) noexcept {
+  const double samples = 2.0 * std::numbers::pi / (p.damped_rate() * p.dt);
+  if (!(samples >= kMinDefaultWindow)) return kMinDefaultWindow;  // NaN too
+  return samples > kMaxDefaultWindow ? kMaxDefaultWindow : static_cast<int>(std::lround(samples));
+}
+
+ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int window) {
+  options.validate();
+  require_parameter(window >= 1, "consistency_window", window, "must be >= 1 (tested samples summed)");
+  if (!options.enabled()) return;
+  thresholds_.resize(static_cast<std::size_t>(window));
+  for (int m = 1; m <= window; ++m) {
+    const boost::math::chi_squared chi2(m);
+    thresholds_[static_cast<std::size_t>(m - 1)] = boost::math::quantile(boost::math::complement(chi2, options.alarm_rate));
+  }
+  clamp_ = thresholds_.back();
+  values_.assign(static_cast<std::size_t>(window), 0.0);
+}
+
+void ConsistencyMonitor::reset() noexcept {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  head_ = 0;
+  count_ = 0;
+  since_recompute_ = 0;
+  sum_ = 0.0;
+  alarm_ = false;
+}
+
+bool ConsistencyMonitor::push(double nis) noexcept {
+  if (thresholds_.empty() || std::isnan(nis)) return alarm_;
+  const double v = nis < clamp_ ? nis : clamp_;  // +Inf clamps too
+  const int w = window();
+  double& slot = values_[static_cast<std::size_t>(head_)];
+  const double leaving = count_ == w ? slot : 0.0;
+  slot = v;
+  head_ = head_ + 1 == w ? 0 : head_ + 1;
+  if (count_ < w) ++count_;
+  if (++since_recompute_ >= w) {
+    // Exact recompute: rounding of the sliding sum cannot build up.
+    since_recompute_ = 0;
+    double s = 0.0;
+    for (int i = 0; i < count_; ++i) s += values_[static_cast<std::size_t>(i)];
+    sum_ = s;
+  } else {
+    sum_ += v - leaving;
+  }
+  alarm_ = sum_ > thresholds_[static_cast<std::size_t>(count_ - 1)];
+  return alarm_;
+}
+
+}  // namespace accelid
