@@ -76,7 +76,8 @@ void bind_kalman(py::module_& m) {
       .def_property(
           "model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.model)); },
           [](KalmanFilterOptions& o, const std::string& v) { o.model = parse_state_model(v, "model"); },
-          "'ode' (approach 2) or 'precession' (approach 1)")
+          "'ode' (approach 2), 'precession' (approach 1, damping in tilt) or 'precession-azimuth' (approach 1, "
+          "the paper-literal damping in azimuth: anti-damped near the unstable equilibrium)")
       .def_property(
           "phi", [](const KalmanFilterOptions& o) { return phi_text(o.phi); },
           [](KalmanFilterOptions& o, const std::string& v) { o.phi = parse_phi_choice(v, "phi"); },
@@ -89,8 +90,12 @@ void bind_kalman(py::module_& m) {
       .def_readwrite("a_max", &KalmanFilterOptions::a_max)
       .def_readwrite("sigma_r0", &KalmanFilterOptions::sigma_r0)
       .def_readwrite("diffuse", &KalmanFilterOptions::diffuse)
+      .def_readwrite("gate_recovery", &KalmanFilterOptions::gate_recovery)
+      .def_readwrite("alarm_rate", &KalmanFilterOptions::alarm_rate)
+      .def_readwrite("consistency_window", &KalmanFilterOptions::consistency_window)
       .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
-  declare_fields(options, {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse"});
+  declare_fields(options, {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse",
+                           "gate_recovery", "alarm_rate", "consistency_window"});
 
   auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
   kalman.attr("Options") = options;
@@ -133,8 +138,11 @@ void bind_sliding_lsq(py::module_& m) {
           },
           "'recompute' or 'flag'")
       .def_readwrite("sigma", &SlidingLsqOptions::sigma)
-      .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance);
-  declare_fields(options, {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance"});
+      .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance)
+      .def_readwrite("alarm_rate", &SlidingLsqOptions::alarm_rate)
+      .def_readwrite("consistency_window", &SlidingLsqOptions::consistency_window);
+  declare_fields(options, {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance", "alarm_rate",
+                           "consistency_window"});
 
   auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq", "Least squares with constant coefficients over a sliding window.");
   lsq.attr("Options") = options;
@@ -166,8 +174,10 @@ void bind_adaline(py::module_& m) {
       .def_readwrite("gamma", &Adaline::Options::gamma)
       .def_readwrite("eps", &Adaline::Options::eps)
       .def_readwrite("sigma", &Adaline::Options::sigma)
+      .def_readwrite("alarm_rate", &Adaline::Options::alarm_rate)
+      .def_readwrite("consistency_window", &Adaline::Options::consistency_window)
       .def("validate", &Adaline::Options::validate);
-  declare_fields(options, {"nominal", "window", "init", "gamma", "eps", "sigma"});
+  declare_fields(options, {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window"});
 
   auto adaline = py::class_<Adaline>(m, "Adaline", "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
   adaline.attr("Options") = options;
@@ -257,11 +267,13 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("max_consecutive_outliers", &Options::max_consecutive_outliers)
       .def_readwrite("max_substep_phase", &Options::max_substep_phase)
       .def_readwrite("fit", &Options::fit)
+      .def_readwrite("alarm_rate", &Options::alarm_rate)
+      .def_readwrite("consistency_window", &Options::consistency_window)
       .def("validate", &Options::validate);
   declare_fields(options, {"noise_std", "startup_periods", "alpha_p_walk", "omega0_walk", "xi_walk", "drift_walk",
                            "estimate_drift", "amplitude_walk", "omega0_initial_std", "xi_initial_std",
                            "drift_initial_std", "startup_inflation", "outlier_gate", "max_consecutive_outliers",
-                           "max_substep_phase", "fit"});
+                           "max_substep_phase", "fit", "alarm_rate", "consistency_window"});
 
   auto ekf = py::class_<AdaptiveEkf>(m, "AdaptiveEkf",
                                      "The self-calibrating estimator: alpha_P, alpha_C, alpha_S with w0 and xi identified.");

@@ -56,6 +56,7 @@ void Adaline::Options::validate() const {
   require_parameter(std::isfinite(eps) && eps > 0.0, "eps", eps, "must be > 0 (signal units^2)");
   require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
                     "must be > 0 (signal units), or NaN for no alpha_p_std");
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
 
 Adaline::Adaline(const Options& options)
@@ -73,7 +74,42 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
   weights_ = weights;
   line_ = Eigen::VectorXd::Zero(2 * options_.window);
   next_basis_ = oscillation_basis(options_.nominal).at(options_.nominal.dt);
+  if (!std::isnan(options_.sigma)) {
+    const int w = options_.consistency_window > 0 ? options_.consistency_window
+                                                  : default_consistency_window(options_.nominal);
+    monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w);
+  }
   reset();
+}
+
+void Adaline::update_prediction_factor() noexcept {
+  // ||L^T h||^2, h = (1, b_C(dt), b_S(dt)): one pass over the weights' columns.
+  double sum = 0.0;
+  for (Eigen::Index j = 0; j < weights_.cols(); ++j) {
+    const double c = weights_(0, j) + next_basis_(0) * weights_(1, j) + next_basis_(1) * weights_(2, j);
+    sum += c * c;
+  }
+  prediction_factor_ = 1.0 + sum;
+}
+
+Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept {
+  if (out.status != Status::kOk) {
+    predicted_next_ = kNaN;
+    return out;
+  }
+  if (!monitor_.enabled()) return out;
+  const double error = alpha - predicted;  // NaN without a prediction: not a test
+  out.nis = error * error / (options_.sigma * options_.sigma * prediction_factor_);
+  monitor_.push(out.nis);
+  // Only a window of measured samples has the white noise the variance assumes.
+  predicted_next_ = measured_run_ >= options_.window ? predicted_next_sample() : kNaN;
+  out.status = monitor_.apply(out.status);
+  return out;
+}
+
+Estimate Adaline::step(double alpha) noexcept {
+  const double predicted = predicted_next_;
+  return checked(step_unchecked(alpha), alpha, predicted);
 }
 
 void Adaline::reset() noexcept {
@@ -88,6 +124,9 @@ void Adaline::reset() noexcept {
   last_.setConstant(kNaN);
   have_last_ = false;
   adaptations_ = 0;
+  monitor_.reset();
+  predicted_next_ = kNaN;
+  update_prediction_factor();
 }
 
 void Adaline::push(double sample) noexcept {
@@ -110,7 +149,7 @@ double Adaline::predicted_next_sample() const noexcept {
   return last_(0) + next_basis_(0) * last_(1) + next_basis_(1) * last_(2);
 }
 
-Estimate Adaline::step(double alpha) noexcept {
+Estimate Adaline::step_unchecked(double alpha) noexcept {
   const int k = options_.window;
   const bool gap = !std::isfinite(alpha);
   if (!gap) {
@@ -147,18 +186,21 @@ Estimate Adaline::step(double alpha) noexcept {
 
 Estimate Adaline::step(double alpha, const Vector3& reference, unsigned neurons) noexcept {
   assert((neurons & ~kAllNeurons) == 0u);
-  const Estimate out = step(alpha);
-  if (out.status != Status::kOk || measured_run_ < options_.window) return out;
+  const double predicted = predicted_next_;
+  const Estimate out = step_unchecked(alpha);
+  if (out.status != Status::kOk || measured_run_ < options_.window) return checked(out, alpha, predicted);
   unsigned usable = 0u;
   for (int i = 0; i < 3; ++i) {
     if ((neurons & (1u << i)) != 0u && std::isfinite(reference(i))) usable |= 1u << i;
   }
-  if (usable == 0u) return out;
+  if (usable == 0u) return checked(out, alpha, predicted);
   const Vector3 error = reference - last_;
   widrow_hoff_update(weights_, delay_line(), norm2_, error, usable, options_.gamma, options_.eps);
   if ((usable & kNeuronP) != 0u) noise_gain_ = weights_.row(0).norm();
   ++adaptations_;
-  return out;
+  update_prediction_factor();
+  // The a-priori output, tested (its prediction of the next sample uses the updated weights' last_ of before).
+  return checked(out, alpha, predicted);
 }
 
 }  // namespace accelid

@@ -167,6 +167,7 @@ void AdaptiveEkf::Options::validate() const {
   require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase", max_substep_phase,
                     "must be in (0, 0.5] rad");
   fit.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}
@@ -182,7 +183,9 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       fitter_(first_guess, fit_options_of(options), startup_length(first_guess, options.startup_periods)),
       q_(process_noise_of(first_guess, options, radians_per_signal_unit_)),
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
-      scratch_(startup_buffer_.size(), 0.0) {
+      scratch_(startup_buffer_.size(), 0.0),
+      monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
+               options.consistency_window > 0 ? options.consistency_window : default_consistency_window(first_guess)) {
   reset();
 }
 
@@ -200,6 +203,7 @@ void AdaptiveEkf::reset() noexcept {
   x_predicted_.setConstant(kNaN);
   p_predicted_.setConstant(kNaN);
   transition_.setIdentity();
+  monitor_.reset();
 }
 
 void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept {
@@ -367,7 +371,7 @@ Estimate AdaptiveEkf::estimate(Status status) const noexcept {
 }
 
 Estimate AdaptiveEkf::step(double alpha) noexcept {
-  if (started_) return estimate(filter(alpha));
+  if (started_) return checked(estimate(filter(alpha)));
   startup_buffer_[buffered_++] = alpha;
   if (buffered_ < startup_buffer_.size()) return estimate(Status::kWarmup);
   const std::span<const double> window(startup_buffer_);
@@ -380,7 +384,7 @@ Estimate AdaptiveEkf::step(double alpha) noexcept {
   Status status = Status::kOk;
   for (const double value : window) status = filter(value);
   buffered_ = 0;
-  return estimate(status);
+  return checked(estimate(status));
 }
 
 }  // namespace accelid

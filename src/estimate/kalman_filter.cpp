@@ -71,6 +71,13 @@ Vector3 prior_std(StateModel model, const OscillatorParameters& p, const KalmanF
                                    : Vector3(o.a_max, o.sigma_r0, o.a_max);
 }
 
+// The prior of a gate recovery: (16)-(17) with the std of R at least a_max, since a confident prior on R may be
+// what made the filter reject every sample.
+Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, KalmanFilterOptions o) {
+  o.sigma_r0 = std::max(o.sigma_r0, o.a_max);
+  return prior_std(model, p, o);
+}
+
 // predict() and update() are free functions of the filter's arrays, local to this file and called from step()
 // only; always_inline folds them into it (GCC otherwise keeps them out of line for the stack size of their
 // 2-vector temporaries), so the per-sample path has no calls and its values stay in registers. Both work on
@@ -180,6 +187,9 @@ KalmanFilterOptions KalmanFilterOptions::resolved(const OscillatorParameters& p)
                     "must be > 0 (largest release amplitude, signal units), or NaN for 0.5 deg");
   require_parameter(std::isfinite(out.sigma_r0) && out.sigma_r0 > 0.0, "sigma_r0", out.sigma_r0,
                     "must be > 0 (prior std of R, signal units), or NaN for a_max");
+  require_parameter(out.gate_recovery >= 1, "gate_recovery", out.gate_recovery,
+                    "must be >= 1 (consecutive gate rejections that re-initialise the filter)");
+  ConsistencyOptions{.alarm_rate = out.alarm_rate, .window = out.consistency_window}.validate();
   out.phi.validate();
   return out;
 }
@@ -233,6 +243,10 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   const Matrix3 p0 = prior_std(model, params_, options_).array().square().matrix().asDiagonal();
   x_prior_ = to_internal * x0;
   p_prior_ = to_internal * p0 * to_internal.transpose();
+  const Matrix3 p_recovery = recovery_prior_std(model, params_, options_).array().square().matrix().asDiagonal();
+  p_recovery_ = to_internal * p_recovery * to_internal.transpose();
+  const int window = options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
+  monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window);
   reset();
 }
 
@@ -241,6 +255,9 @@ void KalmanFilter::reset() noexcept {
   p_ = p_prior_;
   initialised_ = false;
   sample_count_ = 0;
+  monitor_.reset();
+  consecutive_rejections_ = 0;
+  recoveries_ = 0;
 }
 
 Estimate KalmanFilter::step(double alpha) noexcept {
@@ -253,7 +270,29 @@ Estimate KalmanFilter::step(double alpha) noexcept {
   if (!finite) return make_estimate(all_finite(x_, p_) ? Status::kGap : Status::kNumericalFailure, kNaN);
   double nis = kNaN;
   const Status status = update(constants_, gate_, alpha, x_, p_, nis);
-  return make_estimate(status, nis);
+  return make_estimate(checked(status, nis, alpha), nis);
+}
+
+Status KalmanFilter::checked(Status status, double nis, double alpha) noexcept {
+  if (status == Status::kOk) [[likely]] {
+    consecutive_rejections_ = 0;
+    monitor_.push(nis);
+    return monitor_.apply(status);
+  }
+  if (status == Status::kOutlier && ++consecutive_rejections_ >= options_.gate_recovery) [[unlikely]] {
+    // Gate recovery (header): start again from this sample with the prior.
+    x_ = x_prior_;
+    p_ = p_recovery_;
+    x_(0) = alpha;
+    monitor_.reset();
+    consecutive_rejections_ = 0;
+    ++recoveries_;
+    double first_nis = kNaN;
+    // The prior's S is far above any gate for a sample inside a_max; a rejection here keeps kOutlier.
+    const Status again = update(constants_, gate_, alpha, x_, p_, first_nis);
+    return again == Status::kOk ? Status::kOutlier : again;
+  }
+  return status;
 }
 
 // Out of line, with its own copy of update(): in step() the update then follows predict() alone, and P- reaches
@@ -266,7 +305,7 @@ Estimate KalmanFilter::step(double alpha) noexcept {
   initialised_ = true;
   double nis = kNaN;
   const Status status = update(constants_, gate_, alpha, x_, p_, nis);
-  return make_estimate(status, nis);
+  return make_estimate(checked(status, nis, alpha), nis);
 }
 
 void KalmanFilter::run(std::span<const double> alpha, std::span<Estimate> out) noexcept {

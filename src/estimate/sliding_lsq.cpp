@@ -35,6 +35,7 @@ const SlidingLsqOptions& validated(const OscillatorParameters& params, const Sli
                     options.sigma, "must be > 0 (or NaN: no alpha_p_std)");
   require_parameter(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0, "rank_tolerance",
                     options.rank_tolerance, "must be in (0, 1)");
+  ConsistencyOptions{.alarm_rate = options.alarm_rate, .window = options.consistency_window}.validate();
   return options;
 }
 
@@ -111,7 +112,31 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   direct_map_ = direct.map;
   newest_map_ = direct.newest;
   qr_.setThreshold(options.rank_tolerance);
+  next_basis_ = basis_.at(params.dt);
+  const Vector3 h(1.0, next_basis_(0), next_basis_(1));
+  prediction_factor_ = 1.0 + h.dot(gram_inverse_ * h);
+  if (!std::isnan(options.sigma) && coefficients_.full_rank()) {
+    inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
+    const int w = options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
+    monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w);
+  }
   reset();
+}
+
+Estimate SlidingLsq::step(double alpha) noexcept {
+  const double predicted = predicted_next_;
+  Estimate e = step_unchecked(alpha);
+  // Only a complete clean window (kOk) predicts the next sample; the test uses its error on the next one.
+  if (e.status != Status::kOk) {
+    predicted_next_ = kNaN;
+    return e;
+  }
+  const double error = alpha - predicted;  // NaN when there was no prediction: not a test
+  e.nis = error * error * inverse_prediction_variance_;
+  monitor_.push(e.nis);
+  predicted_next_ = e.alpha_p + next_basis_(0) * e.alpha_c + next_basis_(1) * e.alpha_s;
+  e.status = monitor_.apply(e.status);
+  return e;
 }
 
 void SlidingLsq::reset() noexcept {
@@ -125,6 +150,8 @@ void SlidingLsq::reset() noexcept {
   since_reanchor_ = 0;
   window_sum_.clear();
   wraps_since_sum_recompute_ = 0;
+  monitor_.reset();
+  predicted_next_ = kNaN;
 }
 
 // advance(), record_gap(), store(), store_sample(), update_sums(), direct_dots(), direct_solution() and
@@ -268,7 +295,7 @@ int SlidingLsq::gaps_in_window() const noexcept {
   return full_window_estimate(gram_inverse_ * sums_);
 }
 
-Estimate SlidingLsq::step(double alpha) noexcept {
+Estimate SlidingLsq::step_unchecked(double alpha) noexcept {
   if (options_.form == LsqForm::kRecursive) return step_recursive(alpha);
   const bool wrapped = advance();
   const double y_old = values_[head_];  // the slot about to be overwritten holds the sample that leaves

@@ -26,6 +26,17 @@
 // must refill with K real samples first. Online adaptation is suspended while the window holds an imputed
 // sample, so the neurons are never trained on their own predictions.
 //
+// Consistency test (consistency_monitor.hpp, docs/consistency.md). After an output from a window of measured
+// samples, the next sample is predicted with the nominal basis, y_hat = alpha_P + alpha_C b_C(dt) +
+// alpha_S b_S(dt) = h^T L x, h = (1, b_C(dt), b_S(dt)). The new sample's noise is independent of the window's,
+// so for white noise and weights that are unbiased for the element
+//     var(y - y_hat) = sigma^2 (1 + ||L^T h||^2),   (y - y_hat)^2 / var ~ chi^2(1)
+// (recomputed, O(K), after each online update of L). Consecutive errors are correlated by O(1/K) only (one
+// sample's weight); the window test treats them as independent (docs/consistency.md measures the resulting
+// false-alarm rate). Reported as `nis`; while the test alarms, rows that would be kOk are kModelMismatch.
+// Needs sigma. Weights trained for an element whose w0 differs from the nominal one keep their alpha_P
+// unbiased, but the nominal prediction of the next sample then errs by about A |dw| dt.
+//
 // Stability. Inference is a finite impulse response and always stable. The update (21) is the normalised
 // LMS rule with step mu = 2 gamma, stable in the mean square for 0 < mu < 2, i.e. 0 < gamma < 1; eps > 0
 // keeps it defined for an all-zero window. K >= 3 (three unknowns), and the LS start weights need a window
@@ -40,6 +51,7 @@
 #include <Eigen/Core>
 #include <string_view>
 
+#include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
@@ -101,6 +113,10 @@ class Adaline {
     /// (exact for white noise and an unbiased estimator), NaN to leave alpha_p_std empty.
     double sigma = kNaN;
 
+    /// Consistency test: share of clean rows flagged; 0 = off, else in (0, 0.5). Needs sigma.
+    double alarm_rate = 1e-4;
+    /// Consistency test window W, samples; 0 = one nominal period (<= 100), else >= 1.
+    int consistency_window = 0;
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
   };
@@ -130,8 +146,16 @@ class Adaline {
   }
   /// Number of online updates applied since construction or reset().
   long adaptation_count() const noexcept { return adaptations_; }
+  /// The consistency test.
+  const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
+  /// var(y - y_hat) / sigma^2 = 1 + ||L^T h||^2 of the one-step prediction error (header).
+  double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
  private:
+  Estimate step_unchecked(double alpha) noexcept;
+  // The consistency test of an output (`predicted`: the prediction of this sample made one step earlier).
+  Estimate checked(Estimate out, double alpha, double predicted) noexcept;
+  void update_prediction_factor() noexcept;
   void push(double sample) noexcept;
   double predicted_next_sample() const noexcept;
 
@@ -149,6 +173,9 @@ class Adaline {
   Vector3 last_ = Vector3::Constant(kNaN);  // last valid (alpha_P, alpha_C, alpha_S)
   bool have_last_ = false;
   long adaptations_ = 0;
+  ConsistencyMonitor monitor_;
+  double prediction_factor_ = 1.0;
+  double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
 };
 
 }  // namespace accelid

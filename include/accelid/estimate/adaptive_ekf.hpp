@@ -44,6 +44,9 @@
 //    tried: one burst of model error on the real pendulum then threw w0 and xi anywhere. NaN/Inf input =>
 //    Status::kGap (predict only). P is symmetrised after every step; a non-positive S or a negative diagonal
 //    => Status::kNumericalFailure with the state and covariance of before the update kept.
+// Consistency test (consistency_monitor.hpp, docs/consistency.md): each accepted update's NIS = y^2 / S,
+// chi^2(1) under the model, enters the windowed chi-square test (window: one period of the first guess);
+// while it alarms, rows that would be kOk are kModelMismatch.
 // Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
 // identified w0 and xi; alpha_p_std, omega0_std, xi_std from P; nis = y^2 / S.
 //
@@ -75,6 +78,7 @@
 
 #include "accelid/estimate/adaptive_fit.hpp"
 #include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 
@@ -99,6 +103,8 @@ class AdaptiveEkf {
     int max_consecutive_outliers = 20; ///< after this many rejections in a row the sample is used anyway; >= 1
     double max_substep_phase = 0.02;   ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
     AdaptiveFitOptions fit;            ///< the start-up fit (frequency search, LM, its own outlier refit)
+    double alarm_rate = 1e-4;          ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+    int consistency_window = 0;        ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
@@ -147,8 +153,17 @@ class AdaptiveEkf {
   const AdaptiveFit& startup_fit() const noexcept { return startup_fit_; }
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
+  /// The consistency test.
+  const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
 
  private:
+  // The consistency test of step()'s output (consistency_monitor.hpp).
+  Estimate checked(Estimate e) noexcept {
+    if (e.status != Status::kOk) return e;
+    monitor_.push(nis_);
+    e.status = monitor_.apply(e.status);
+    return e;
+  }
   void predict() noexcept;
   Status update(double z_radians) noexcept;
   void reset_to_broad_prior(std::span<const double> window) noexcept;
@@ -179,6 +194,7 @@ class AdaptiveEkf {
   adaptive::State x_predicted_ = adaptive::State::Constant(kNaN);
   adaptive::Covariance p_predicted_ = adaptive::Covariance::Constant(kNaN);
   adaptive::Jacobian transition_ = adaptive::Jacobian::Identity();
+  ConsistencyMonitor monitor_;
 };
 
 }  // namespace accelid

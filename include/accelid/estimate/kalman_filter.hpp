@@ -66,6 +66,18 @@
 // truncation (transition.hpp); with Q = 0 a truncated Phi makes the filter a consistent LS fit of a wrong
 // model.
 //
+// Consistency test (consistency_monitor.hpp, docs/consistency.md). Every accepted sample's NIS = y^2 / S is
+// chi^2(1) under the model and the innovations are white (Bar-Shalom et al. sec. 5.4), so the monitor sums the
+// last W of them (W = consistency_window, default one period, at most 100 samples) and compares the sum with
+// the upper alarm_rate quantile of chi^2(m), m = min(W, samples tested): while it is above, rows that would be
+// kOk are kModelMismatch. A clean record flags an expected share alarm_rate of its rows.
+//
+// Gate recovery. With the gate on, a filter whose state is off (a wrong start, a jump the model does not
+// have) can reject every later sample and freeze. After gate_recovery consecutive rejections the filter
+// re-initialises from the current sample with the (16)-(17) prior, as after reset(), except that the std of R
+// is at least a_max (a confident wrong r0 is one way to get there); the test window is emptied too; under the model gate_recovery consecutive rejections have probability P(NIS > gate)^N, e.g.
+// (5e-8)^10 at the 29.7 gate.
+//
 // References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
 // eqs. (3)-(18) as numbered in MODEL.md; R. E. Kalman, "A new approach to linear filtering and prediction
 // problems", J. Basic Eng. 82 (1960); D. Simon, "Optimal State Estimation", Wiley 2006, sec. 3.3 (recursive
@@ -78,6 +90,7 @@
 #include <cstdint>
 #include <span>
 
+#include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/model/transition.hpp"
@@ -119,6 +132,9 @@ struct KalmanFilterOptions {
   double a_max = kNaN;                  ///< largest release amplitude (17), signal units; > 0; NaN: 0.5 deg
   double sigma_r0 = kNaN;               ///< prior std of R (17), signal units; > 0; NaN: equal to a_max
   bool diffuse = false;                 ///< true: P0 = 1e12 sigma^2 (batch-LS limit), not (17)
+  int gate_recovery = 10;               ///< consecutive rejections that re-initialise the filter; >= 1
+  double alarm_rate = 1e-4;             ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+  int consistency_window = 0;           ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
   /// The options with every NaN default replaced by its value in `p.units`. Throws
   /// std::invalid_argument naming the field and its valid range.
@@ -163,10 +179,16 @@ class KalmanFilter {
   bool initialised() const noexcept { return initialised_; }
   /// Samples consumed since construction or reset(), gaps included.
   std::int64_t sample_count() const noexcept { return sample_count_; }
+  /// The consistency test (its window and current statistic).
+  const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
+  /// Times the gate recovery re-initialised the filter since construction or reset().
+  std::int64_t recoveries() const noexcept { return recoveries_; }
 
  private:
   /// step() of the first sample after reset() (out of line: see step()).
   Estimate first_step(double alpha) noexcept;
+  /// The status of an update after the consistency test and the gate recovery (which may restart the state).
+  Status checked(Status status, double nis, double alpha) noexcept;
   /// The output from the current state (inline: it is part of every step).
   Estimate make_estimate(Status status, double nis) const noexcept {
     Estimate e;
@@ -195,6 +217,7 @@ class KalmanFilter {
   RowVector3 c_;      // C T^{-1} = [1 0 0]
   Vector3 x_prior_;   // T x0 (before the first sample sets the measured coordinate)
   Matrix3 p_prior_;   // T P0 T^T
+  Matrix3 p_recovery_;  // the prior of a gate recovery (sigma_r0 at least a_max), internal coordinates
   Matrix2 block_;     // the oscillation block M of A (for alpha_ZM' in the precession model)
   OscillationBasis basis_;
   double gate_ = 0.0;  // options_.gate_chi2, or the largest double when the gate is off (one comparison)
@@ -205,6 +228,9 @@ class KalmanFilter {
   Matrix3 p_;  // P in the internal coordinates: the upper triangle and P(1, 0) are kept (symmetric)
   bool initialised_ = false;
   std::int64_t sample_count_ = 0;
+  ConsistencyMonitor monitor_;
+  int consecutive_rejections_ = 0;
+  std::int64_t recoveries_ = 0;
 };
 
 }  // namespace accelid

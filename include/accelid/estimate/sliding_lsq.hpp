@@ -55,6 +55,17 @@
 //
 // Status per output: kWarmup (fewer than K samples since reset; NaN fields), kGap, kRankDeficient, kOk.
 //
+// Consistency test (consistency_monitor.hpp, docs/consistency.md). After a complete clean window, the next
+// sample is predicted from that window's estimate, y_hat = alpha_P + alpha_C b_C(dt) + alpha_S b_S(dt), and
+// the prediction error e = y - y_hat is normalised: the new sample's noise is independent of the window's, so
+// under the model with white noise
+//     var(e) = sigma^2 (1 + h^T (H^T H)^{-1} h),   h = (1, b_C(dt), b_S(dt)),   e^2 / var(e) ~ chi^2(1)
+// ((H^T H)^{-1} = L L^T, constant, computed at construction). Consecutive errors share K - 1 window samples and
+// are correlated only through the estimate, by O(1/K) (the weight h^T l_{K-1} of one sample); the window test
+// treats them as independent (docs/consistency.md measures the false-alarm rate this gives). The value is
+// reported as `nis`; while the test alarms rows that would be kOk are kModelMismatch. Needs sigma; O(1) per
+// sample, nothing allocated.
+//
 // Stability conditions. K >= 3; the full window must have rank 3 (else every full window reports
 // kRankDeficient: e.g. w dt a multiple of pi aliases the oscillation onto the offset); windows shorter than one
 // period are legal but inflate the CRLB (MODEL.md 3.3 table), see shorter_than_period(). The estimate is
@@ -74,6 +85,7 @@
 #include <vector>
 
 #include "accelid/estimate/compensated_sum.hpp"
+#include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/estimate/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
@@ -99,6 +111,8 @@ struct SlidingLsqOptions {
   LsqGapPolicy gaps = LsqGapPolicy::kRecompute;  ///< what a window with NaN samples yields
   double sigma = kNaN;             ///< white noise std of alpha*, signal units; > 0 gives alpha_p_std, NaN = none
   double rank_tolerance = kDefaultRankTolerance;  ///< relative rank threshold of the (reduced) window; in (0, 1)
+  double alarm_rate = 1e-4;        ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+  int consistency_window = 0;      ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 };
 
 class SlidingLsq {
@@ -138,8 +152,13 @@ class SlidingLsq {
   double crlb() const noexcept { return full_window_std_; }
   /// Missing samples in the current window (counted on demand: O(K)).
   int gaps_in_window() const noexcept;
+  /// The consistency test.
+  const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
+  /// var(e) / sigma^2 = 1 + h^T (H^T H)^{-1} h of the one-step prediction error (header).
+  double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
  private:
+  Estimate step_unchecked(double alpha) noexcept;
   // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
   Eigen::Map<const Eigen::VectorXd> window_values() const noexcept { return {values_.data() + head_ + 1, window_}; }
   bool advance() noexcept;            // moves the head to the new sample's slot; true when it wrapped to 0
@@ -212,6 +231,13 @@ class SlidingLsq {
   Eigen::MatrixXd masked_design_;                   // K x 3
   Eigen::VectorXd rotated_values_;                  // K: Q^T y
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;  // (K, 3)
+
+  // Consistency test: the prediction of the next sample from the last complete window (NaN: none).
+  ConsistencyMonitor monitor_;
+  Vector2 next_basis_ = Vector2::Zero();  // b(dt)
+  double prediction_factor_ = 1.0;
+  double inverse_prediction_variance_ = kNaN;  // 1 / (sigma^2 prediction_factor_), NaN without sigma
+  double predicted_next_ = kNaN;
 };
 
 }  // namespace accelid
