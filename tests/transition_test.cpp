@@ -17,7 +17,7 @@
 namespace accelid {
 namespace {
 
-constexpr StateModel kModels[] = {StateModel::kOde, StateModel::kPrecession};
+constexpr StateModel kModels[] = {StateModel::kOde, StateModel::kPrecession, StateModel::kPrecessionAzimuth};
 constexpr Equilibrium kEquilibria[] = {Equilibrium::kStable, Equilibrium::kUnstable};
 
 // Parameter sets spanning the configurations of MODEL.md 4.2 and the corners of the closed form:
@@ -115,7 +115,7 @@ TEST(Transition, DampedClosedFormMatchesModelElements) {
     expected(2, 0) = -env * w0 * s / w;
     expected(2, 2) = env * (c + xi * s / w);
     expected(1, 1) = 1.0;
-    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, pn), expected),
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecessionAzimuth, pn), expected),
               1e-14);
   }
   {
@@ -127,8 +127,29 @@ TEST(Transition, DampedClosedFormMatchesModelElements) {
     expected(2, 0) = grow * w0 * sh / nu;
     expected(2, 2) = grow * (ch - xi * sh / nu);
     expected(1, 1) = 1.0;
-    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, ps), expected),
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecessionAzimuth, ps), expected),
               1e-14);
+  }
+  {
+    // Damping in tilt (d_a = 0, d_b = 2 xi), N: tau = -xi, Phi11 = E[cos + xi sin/w], Phi13 = E w_p sin/w,
+    // Phi31 = -E w_h sin/w, Phi33 = E[cos - xi sin/w].
+    Matrix3 expected = Matrix3::Zero();
+    expected(0, 0) = env * (c + xi * s / w);
+    expected(0, 2) = env * w0 * s / w;
+    expected(2, 0) = -env * w0 * s / w;
+    expected(2, 2) = env * (c - xi * s / w);
+    expected(1, 1) = 1.0;
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, pn), expected), 1e-14);
+  }
+  {
+    // Damping in tilt, S: tau = -xi (damped, as equation (1)), nu = sqrt(xi^2 + w_p w_h).
+    Matrix3 expected = Matrix3::Zero();
+    expected(0, 0) = env * (ch + xi * sh / nu);
+    expected(0, 2) = env * w0 * sh / nu;
+    expected(2, 0) = env * w0 * sh / nu;
+    expected(2, 2) = env * (ch - xi * sh / nu);
+    expected(1, 1) = 1.0;
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, ps), expected), 1e-14);
   }
 }
 
@@ -142,9 +163,14 @@ TEST(Transition, MatricesHaveThePapersStructure) {
   a_s << 0, 1, 0, 0.01, -0.01, -0.01, 0, 0, 0;
   EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kOde, pn), a_n), 1e-15);
   EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kOde, ps), a_s), 1e-15);
-  // The "xi w" element: minus near the stable equilibrium, plus near the unstable one.
+  // Damping in azimuth, the "xi w" element: minus near the stable equilibrium, plus near the unstable one.
   a_n << -0.01, 0, 0.1, 0, 0, 0, -0.1, 0, 0;
   a_s << 0.01, 0, 0.1, 0, 0, 0, 0.1, 0, 0;
+  EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kPrecessionAzimuth, pn), a_n), 1e-15);
+  EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kPrecessionAzimuth, ps), a_s), 1e-15);
+  // Damping in tilt: the damping element on beta~, the same sign at both equilibria.
+  a_n << 0, 0, 0.1, 0, 0, 0, -0.1, 0, -0.01;
+  a_s << 0, 0, 0.1, 0, 0, 0, 0.1, 0, -0.01;
   EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kPrecession, pn), a_n), 1e-15);
   EXPECT_LE(test::relative_difference(continuous_matrix(StateModel::kPrecession, ps), a_s), 1e-15);
   EXPECT_EQ(r_index(StateModel::kOde), 2);
@@ -171,9 +197,16 @@ TEST(Transition, EliminatingBetaGivesEquationOneNearNAndAntiDampingNearS) {
   const OscillatorParameters pn{.omega0 = w0, .xi = xi, .dt = 0.1};
   const OscillatorParameters ps = with(pn, Equilibrium::kUnstable);
   const Matrix2 ode_n = oscillation_block(StateModel::kOde, pn);
-  const Matrix2 pre_n = oscillation_block(StateModel::kPrecession, pn);
+  const Matrix2 pre_n = oscillation_block(StateModel::kPrecessionAzimuth, pn);
   const Matrix2 ode_s = oscillation_block(StateModel::kOde, ps);
-  const Matrix2 pre_s = oscillation_block(StateModel::kPrecession, ps);
+  const Matrix2 pre_s = oscillation_block(StateModel::kPrecessionAzimuth, ps);
+  // Damping in tilt (the default approach 1): equation (1) linearised at both equilibria.
+  const Matrix2 tilt_n = oscillation_block(StateModel::kPrecession, pn);
+  const Matrix2 tilt_s = oscillation_block(StateModel::kPrecession, ps);
+  EXPECT_DOUBLE_EQ(tilt_n.trace(), -2 * xi);
+  EXPECT_DOUBLE_EQ(tilt_n.determinant(), w0 * w0);
+  EXPECT_DOUBLE_EQ(tilt_s.trace(), -2 * xi);
+  EXPECT_DOUBLE_EQ(tilt_s.determinant(), -w0 * w0);
   // Near N both are a'' + 2 xi a' + w0^2 a = 0.
   EXPECT_DOUBLE_EQ(pre_n.trace(), -2 * xi);
   EXPECT_DOUBLE_EQ(pre_n.determinant(), w0 * w0);
@@ -195,7 +228,7 @@ TEST(Transition, EliminatingBetaGivesEquationOneNearNAndAntiDampingNearS) {
   Vector3 x_ode(a0 + r, -2 * xi * a0 + w0 * b0, r);
   Vector3 x_pre(a0, r, b0);
   const Matrix3 phi_ode = transition_closed_form(StateModel::kOde, pn);
-  const Matrix3 phi_pre = transition_closed_form(StateModel::kPrecession, pn);
+  const Matrix3 phi_pre = transition_closed_form(StateModel::kPrecessionAzimuth, pn);
   double worst = 0.0;
   for (int k = 0; k < 2000; ++k) {
     const double z_ode = (measurement_row(StateModel::kOde) * x_ode).value();
@@ -216,8 +249,11 @@ TEST(Transition, BasisFollowsTheModelsEigenStructure) {
     EXPECT_DOUBLE_EQ(ode.lambda, reference.lambda);
     EXPECT_NEAR(ode.rate, reference.rate, 1e-16);
     EXPECT_EQ(ode.hyperbolic, reference.hyperbolic);
-    const OscillationBasis pre = oscillation_basis(StateModel::kPrecession, p);
+    const OscillationBasis pre = oscillation_basis(StateModel::kPrecessionAzimuth, p);
     EXPECT_DOUBLE_EQ(pre.lambda, e == Equilibrium::kStable ? -p.xi : +p.xi);
+    const OscillationBasis tilt = oscillation_basis(StateModel::kPrecession, p);
+    EXPECT_DOUBLE_EQ(tilt.lambda, reference.lambda);
+    EXPECT_NEAR(tilt.rate, reference.rate, 1e-16);
     EXPECT_NEAR(pre.rate, reference.rate, 1e-16);
     EXPECT_EQ(pre.hyperbolic, reference.hyperbolic);
   }
@@ -287,6 +323,8 @@ TEST(Transition, ParsingAndValidation) {
   EXPECT_EQ(parse_state_model("ode"), StateModel::kOde);
   EXPECT_EQ(parse_state_model("precession"), StateModel::kPrecession);
   EXPECT_EQ(to_string(StateModel::kPrecession), "precession");
+  EXPECT_EQ(parse_state_model("precession-azimuth"), StateModel::kPrecessionAzimuth);
+  EXPECT_EQ(to_string(StateModel::kPrecessionAzimuth), "precession-azimuth");
   try {
     parse_state_model("pendulum", "--model");
     ADD_FAILURE() << "no throw";

@@ -40,8 +40,9 @@ void PhiChoice::validate() const {
 StateModel parse_state_model(std::string_view text, std::string_view what) {
   if (text == "ode") return StateModel::kOde;
   if (text == "precession") return StateModel::kPrecession;
+  if (text == "precession-azimuth") return StateModel::kPrecessionAzimuth;
   throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
-                              "' is not a state model: use ode or precession");
+                              "' is not a state model: use ode, precession or precession-azimuth");
 }
 
 PhiChoice parse_phi_choice(std::string_view text, std::string_view what) {
@@ -62,7 +63,12 @@ PhiChoice parse_phi_choice(std::string_view text, std::string_view what) {
 }
 
 std::string_view to_string(StateModel model) noexcept {
-  return model == StateModel::kOde ? "ode" : "precession";
+  switch (model) {
+    case StateModel::kOde: return "ode";
+    case StateModel::kPrecession: return "precession";
+    case StateModel::kPrecessionAzimuth: return "precession-azimuth";
+  }
+  return "unknown";
 }
 
 Matrix2 oscillation_block(StateModel model, const OscillatorParameters& p) noexcept {
@@ -72,8 +78,11 @@ Matrix2 oscillation_block(StateModel model, const OscillatorParameters& p) noexc
   if (model == StateModel::kOde) {
     // (a, a'):  a'' = -s w0^2 a - 2 xi a'.
     m << 0.0, 1.0, -s * w0 * w0, -2.0 * p.xi;
+  } else if (model == StateModel::kPrecession) {
+    // (alpha_ZM, beta~): damping in tilt, on beta~, the same sign at both equilibria (docs/theory.md 2.3 (a)).
+    m << 0.0, w0, -s * w0, -2.0 * p.xi;
   } else {
-    // (alpha_ZM, beta~): damping in azimuth, its sign follows the directive term (MODEL.md 2.3 (b)).
+    // (alpha_ZM, beta~): damping in azimuth, its sign follows the directive term (docs/theory.md 2.3 (b)).
     m << -s * 2.0 * p.xi, w0, -s * w0, 0.0;
   }
   return m;

@@ -8,18 +8,23 @@
 //     C = [1 0 0]
 // with a = alpha - R the oscillation alpha_ZM.
 //
-// Approach 1, `StateModel::kPrecession` (MODEL.md 2.3, realisation (b), "damping in azimuth"):
-// x = [alpha_ZM, R, beta~], z = alpha_ZM + R = C x with the printed C = [1 1 0] (eq. (6)). The second
-// gimbal angle is rescaled, beta~ = beta sqrt(w_p / w_h), and the precession constants are chosen from w0, xi
-// alone: d_a = 2 xi, d_b = 0, w_p w_h = w0^2, so
-//     A_N = [[-2 xi, 0, w0], [0, 0, 0], [-w0, 0, 0]]
-//     A_S = [[+2 xi, 0, w0], [0, 0, 0], [+w0, 0, 0]]
-// The sign of the damping element flips between the equilibria, as the paper remarks about its "xi w"
-// element. Eliminating beta~ (alpha_ZM' = -/+2 xi alpha_ZM + w0 beta~, beta~' = -/+ w0 alpha_ZM):
-//     near N:  alpha_ZM'' + 2 xi alpha_ZM' + w0^2 alpha_ZM = 0    -- identical to approach 2;
-//     near S:  alpha_ZM'' - 2 xi alpha_ZM' - w0^2 alpha_ZM = 0    -- ANTI-damped: eigenvalues xi +/- nu,
-// nu = sqrt(w0^2 + xi^2), whereas approach 2 near S has -xi +/- nu. So near the unstable equilibrium the two
-// approaches are different models of the motion (both hyperbolic); they coincide near the stable one.
+// Approach 1 (docs/theory.md 2.3): x = [alpha_ZM, R, beta~], z = alpha_ZM + R = C x with the printed
+// C = [1 1 0] (eq. (6)). The second gimbal angle is rescaled, beta~ = beta sqrt(w_p / w_h), and the precession
+// constants are chosen from w0, xi alone (w_p w_h = w0^2). Two realisations of the damping:
+//   `StateModel::kPrecession` (default), damping in tilt (d_a = 0, d_b = 2 xi): the damping torque follows
+//   beta, which does not change sign between the equilibria,
+//     A_N = [[0, 0, w0], [0, 0, 0], [-w0, 0, -2 xi]]      A_S = [[0, 0, w0], [0, 0, 0], [+w0, 0, -2 xi]]
+//   Eliminating beta~ (alpha_ZM' = w0 beta~, beta~' = -/+ w0 alpha_ZM - 2 xi beta~) gives
+//     alpha_ZM'' + 2 xi alpha_ZM' +/- w0^2 alpha_ZM = 0,
+//   equation (1) linearised about either equilibrium, exactly as approach 2.
+//   `StateModel::kPrecessionAzimuth`, the paper-literal damping in azimuth (d_a = 2 xi, d_b = 0): the damping
+//   follows the directive term sin(alpha) and flips sign with it, as the paper remarks about its "xi w" element,
+//     A_N = [[-2 xi, 0, w0], [0, 0, 0], [-w0, 0, 0]]      A_S = [[+2 xi, 0, w0], [0, 0, 0], [+w0, 0, 0]]
+//   near N: alpha_ZM'' + 2 xi alpha_ZM' + w0^2 alpha_ZM = 0 (identical to approach 2); near S:
+//   alpha_ZM'' - 2 xi alpha_ZM' - w0^2 alpha_ZM = 0, ANTI-damped (eigenvalues xi +/- nu, nu = sqrt(w0^2 + xi^2),
+//   where equation (1) has -xi +/- nu). Near the unstable equilibrium it is not equation (1): a filter built
+//   on it fits data of equation (1) only with a bias (the CLI warns when it is chosen there).
+// Near the stable equilibrium all three models give the same measured motion.
 //
 // Closed form (both models, both equilibria, damped and undamped). Each A has a 2x2 oscillation block M
 // (rows/columns {0,1} for kOde, {0,2} for kPrecession); with tau = tr(M)/2 and D = det(M), Cayley-Hamilton
@@ -54,8 +59,12 @@ namespace accelid {
 /// Which state vector the filter carries (see the file comment).
 enum class StateModel {
   kOde,        ///< approach 2: x = [alpha, alpha', R], C = [1 0 0]
-  kPrecession  ///< approach 1: x = [alpha_ZM, R, beta~], C = [1 1 0]
+  kPrecession,        ///< approach 1, damping in tilt: x = [alpha_ZM, R, beta~], C = [1 1 0]; equation (1)
+  kPrecessionAzimuth  ///< approach 1, the paper-literal damping in azimuth: anti-damped near S
 };
+
+/// True for both realisations of approach 1.
+constexpr bool is_precession(StateModel model) noexcept { return model != StateModel::kOde; }
 
 /// How Phi = e^{A dt} is computed.
 enum class PhiMethod {
@@ -83,7 +92,7 @@ constexpr int oscillation_rate_index(StateModel model) noexcept {
   return model == StateModel::kOde ? 1 : 2;
 }
 
-/// Parses "ode" or "precession"; throws std::invalid_argument naming `what` and the accepted words.
+/// Parses "ode", "precession" or "precession-azimuth"; throws std::invalid_argument naming `what` and the accepted words.
 StateModel parse_state_model(std::string_view text, std::string_view what = "model");
 /// Parses "closed" or "series:N" (N an integer in [1, kMaxSeriesTerms]); throws naming `what`.
 PhiChoice parse_phi_choice(std::string_view text, std::string_view what = "phi");
@@ -106,11 +115,12 @@ Matrix3 transition_series(StateModel model, const OscillatorParameters& p, int t
 Matrix3 transition_matrix(StateModel model, const OscillatorParameters& p, const PhiChoice& choice = {});
 
 /// The oscillation basis of the model's own eigen-structure: lambda = tr(M)/2 and rate mu (stable) or nu
-/// (unstable). For kOde this equals oscillation_basis(p); for kPrecession near S lambda = +xi (anti-damped).
+/// (unstable). For kOde and kPrecession this equals oscillation_basis(p); for kPrecessionAzimuth near S
+/// lambda = +xi (anti-damped).
 OscillationBasis oscillation_basis(StateModel model, const OscillatorParameters& p) noexcept;
 
 /// The oscillation state (alpha_ZM, alpha_ZM') carried by x in `model`'s coordinates:
-/// kOde: (x0 - x2, x1); kPrecession: (x0, M00 x0 + M01 x2).
+/// kOde: (x0 - x2, x1); approach 1: (x0, M00 x0 + M01 x2).
 Vector2 oscillation_state(StateModel model, const Matrix2& block, const Vector3& x) noexcept;
 
 }  // namespace accelid
