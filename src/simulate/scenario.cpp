@@ -41,6 +41,8 @@ constexpr NumericKey kNumericKeys[] = {
     {"forcing_ratio", &Scenario::forcing_ratio},
     {"omega0_drift", &Scenario::omega0_drift},
     {"omega0_drift_time", &Scenario::omega0_drift_time},
+    {"omega0_step", &Scenario::omega0_step},
+    {"omega0_step_time", &Scenario::omega0_step_time},
     {"k2", &Scenario::k2},
     {"sigma", &Scenario::sigma},
     {"ar1_sigma", &Scenario::ar1_sigma},
@@ -119,6 +121,7 @@ void Scenario::validate() const {
   require_parameter(harmonic_ratio >= 0.0, "harmonic_ratio", harmonic_ratio, "must be >= 0");
   require_parameter(harmonic_mod_period > 0.0, "harmonic_mod_period", harmonic_mod_period, "must be > 0 s");
   require_parameter(forcing_ratio >= 0.0, "forcing_ratio", forcing_ratio, "must be >= 0");
+  require_parameter(omega0_step > -1.0, "omega0_step", omega0_step, "must be > -1 (w0 stays > 0)");
   require_parameter(omega0_drift_time > 0.0, "omega0_drift_time", omega0_drift_time, "must be > 0 s");
   require_parameter(1.0 + omega0_drift * duration / omega0_drift_time > 0.0, "omega0_drift", omega0_drift,
                     "must keep w0 > 0 over the record");

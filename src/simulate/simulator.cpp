@@ -30,7 +30,10 @@ enum StreamId : std::uint64_t { kWhite = 0, kColoured, kOutlierWhen, kOutlierSig
 struct NonlinearOscillator {
   const Scenario& s;
   double sign;  // +1 stable, -1 unstable
-  double omega0_at(double t) const noexcept { return s.omega0 * (1.0 + s.omega0_drift * t / s.omega0_drift_time); }
+  double omega0_at(double t) const noexcept {
+    const double step = t >= s.omega0_step_time ? 1.0 + s.omega0_step : 1.0;
+    return s.omega0 * (1.0 + s.omega0_drift * t / s.omega0_drift_time) * step;
+  }
   double forcing_at(double t) const noexcept {
     return s.forcing_amp * kArcsec * std::sin(s.forcing_ratio * s.omega0 * t);
   }

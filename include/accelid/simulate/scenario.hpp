@@ -9,7 +9,7 @@
 //     h(t)       = harmonic_amp (1 + harmonic_mod sin(2 pi t / harmonic_mod_period))
 //                  * sin(harmonic_ratio w0 t + harmonic_phase)
 //     f(t)       = forcing_amp sin(forcing_ratio w0 t)
-//     w0(t)      = omega0 (1 + omega0_drift t / omega0_drift_time)
+//     w0(t)      = omega0 (1 + omega0_drift t / omega0_drift_time) (1 + omega0_step [t >= omega0_step_time])
 // Initial condition: a(0) = A sin(phase), a'(0) = A w0 cos(phase), A = amplitude_deg.
 //
 // Units: every angle-valued key is in arcseconds (") whatever the output `units`, except amplitude_deg
@@ -57,6 +57,8 @@ struct Scenario {
   double forcing_ratio = 1.0;   ///< its frequency / w0
   double omega0_drift = 0.0;    ///< relative linear drift of w0 over `omega0_drift_time`
   double omega0_drift_time = 600.0;  ///< s (so shortening `duration` does not change the drift rate)
+  double omega0_step = 0.0;     ///< relative jump of w0 at `omega0_step_time` (a model change mid-record); > -1
+  double omega0_step_time = 300.0;  ///< s
   double k2 = 0.0;              ///< pick-off nonlinearity, per rad
   double sigma = 1.0;           ///< white sensor noise sigma_DK, "
   double ar1_sigma = 0.0;       ///< stationary rms of the AR(1) coloured noise, "
