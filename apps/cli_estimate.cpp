@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <sstream>
 
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
+#include "run_checks.hpp"
 #include "accelid/estimate/adaline.hpp"
 #include "accelid/estimate/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive_smoother.hpp"
@@ -31,9 +33,14 @@ struct EstimateFlags {
   std::string time_col = "t", signal_col = "alpha";
   bool follow = false;
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
+  // consistency test (every method)
+  double alarm_rate = 1e-4;
+  int consistency_window = 0;
+  bool summary = false, quiet = false;
   // kalman
   std::string model = "ode", phi = "closed";
   double q_r = 0.0, q_osc = 0.0, gate = 0.0, r0 = 0.0;
+  int gate_recovery = 10;
   std::optional<double> a_max, sigma_r0;
   bool diffuse = false;
   // lsq
@@ -91,15 +98,23 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.noise_std = f.sigma ? *f.sigma : 0.0;  // 0: the robust std of the start-up fit's residuals
   o.alpha_p_walk = f.alpha_p_walk;
   o.outlier_gate = f.outlier_gate;
+  o.alarm_rate = f.alarm_rate;
+  o.consistency_window = f.consistency_window;
   return o;
 }
 
-EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& extra_columns) {
+EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& extra_columns,
+                              const std::shared_ptr<RunChecks>& checks) {
   if (f.method == "kalman") {
-    return [f](double dt) -> std::unique_ptr<Estimator> {
+    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
       const OscillatorParameters p = parameters_from(f, dt);
       KalmanFilter::Options o;
       o.model = parse_state_model(f.model, "--model");
+      if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
+        checks->warn("model", "--model precession-azimuth near the unstable equilibrium is anti-damped "
+                              "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
+                              "(damping in tilt) or ode fit equation (1)");
+      }
       o.phi = parse_phi_choice(f.phi, "--phi");
       o.sigma = sigma_in_units(f, p);
       o.q_r = f.q_r;
@@ -109,12 +124,18 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       if (f.a_max) o.a_max = *f.a_max;
       if (f.sigma_r0) o.sigma_r0 = *f.sigma_r0;
       o.diffuse = f.diffuse;
+      o.gate_recovery = f.gate_recovery;
+      o.alarm_rate = f.alarm_rate;
+      o.consistency_window = f.consistency_window;
+      // With q_r > 0 the memory for alpha_P is about sqrt(L / q_r) samples (kalman_filter.hpp).
+      const long long memory = o.q_r > 0.0 ? std::llround(std::sqrt(o.sigma * o.sigma / o.q_r)) : 0;
+      checks->configure(p, o.sigma, memory, "filter's memory for alpha_P, sqrt(sigma^2 / q_r),");
       return make_estimator<KalmanFilter>("kalman", p, o);
     };
   }
   if (f.method == "lsq") {
     extra_columns = {"alpha_c_abs", "alpha_s_abs"};
-    return [f](double dt) -> std::unique_ptr<Estimator> {
+    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
       const OscillatorParameters p = parameters_from(f, dt);
       SlidingLsq::Options o;
       o.window = lsq_window(f, p);
@@ -125,6 +146,9 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
         throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
       o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
       o.sigma = sigma_in_units(f, p);
+      o.alarm_rate = f.alarm_rate;
+      o.consistency_window = f.consistency_window;
+      checks->configure(p, o.sigma, o.window, "LSQ window");
       auto estimator = make_estimator<SlidingLsq>("lsq", p, o);
       const auto& lsq = static_cast<EstimatorAdapter<SlidingLsq>&>(*estimator).get();
       if (lsq.rank() < 3) {
@@ -133,22 +157,28 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
                                        std::to_string(lsq.rank()) + " < 3): use a longer window");
       }
       if (lsq.shorter_than_period()) {
-        std::cerr << "accelid: warning: the window (" << o.window << " samples, "
-                  << lsq_window_periods(p, o.window) << " periods) is shorter than one period; the noise gain is "
-                  << lsq_inflation(lsq.coefficients()) << "x that of a whole-period window\n";
+        std::ostringstream text;
+        text << "the window (" << o.window << " samples, " << lsq_window_periods(p, o.window)
+             << " periods) is shorter than one period; the noise gain is " << lsq_inflation(lsq.coefficients())
+             << "x that of a whole-period window";
+        checks->warn("short-window", text.str());
       }
       return estimator;
     };
   }
   if (f.method == "adaptive") {
-    return [f](double dt) -> std::unique_ptr<Estimator> {
+    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
       const OscillatorParameters p = parameters_from(f, dt);
-      return make_estimator<AdaptiveEkf>("adaptive", p, adaptive_options(f));
+      auto estimator = make_estimator<AdaptiveEkf>("adaptive", p, adaptive_options(f));
+      const auto& ekf = static_cast<EstimatorAdapter<AdaptiveEkf>&>(*estimator).get();
+      checks->configure(p, f.sigma ? *f.sigma : kNaN, static_cast<long long>(ekf.startup_samples()),
+                        "start-up window");
+      return estimator;
     };
   }
   if (f.method == "adaline") {
     if (f.weights.empty()) throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
-    return [f](double dt) -> std::unique_ptr<Estimator> {
+    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
       if (!std::ifstream(f.weights)) throw CliError(kExitIo, "cannot read '" + f.weights + "': " + std::strerror(errno));
       // --window, if given, must match the file's K (a file made for another window is refused, naming it).
       const AdalineWeightsFile file = load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
@@ -157,10 +187,13 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       o.window = file.window();
       o.gamma = f.gamma;
       o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
+      o.alarm_rate = f.alarm_rate;
+      o.consistency_window = f.consistency_window;
       if (f.units != to_string(file.nominal.units)) {
         throw CliError(kExitUsage, "--units " + f.units + " differs from the weights file's units (" +
                                        std::string(to_string(file.nominal.units)) + ")");
       }
+      checks->configure(o.nominal, o.sigma, o.window, "ADALINE delay line");
       return make_estimator<Adaline>("adaline", o, file.weights);
     };
   }
@@ -169,8 +202,15 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
 
 void run_estimate(const EstimateFlags& f) {
   std::vector<std::string> extra_columns;
-  EstimatorFactory factory = make_factory(f, extra_columns);
+  auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
+                                                              .summary = f.summary,
+                                                              .method = f.method,
+                                                              .units = f.units,
+                                                              .linear_model = f.method != "adaptive",
+                                                              .adaptive = f.method == "adaptive"});
+  EstimatorFactory factory = make_factory(f, extra_columns, checks);
   PipelineOptions options;
+  options.checks = checks.get();
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
   options.dt = f.dt;
@@ -192,10 +232,12 @@ void run_estimate(const EstimateFlags& f) {
   if (f.method == "adaptive") options.adaptive_columns = true;
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
-    run_batch_pipeline(f.input, f.output, [&f](const std::vector<double>& alpha, double dt) {
+    run_batch_pipeline(f.input, f.output, [&f, &checks](const std::vector<double>& alpha, double dt) {
       const OscillatorParameters p = parameters_from(f, dt);
+      checks->configure(p, f.sigma ? *f.sigma : kNaN, 0, "");
       return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
     }, options);
+    checks->finish();
     return;
   }
   if (f.method == "adaline" && f.adapt) {
@@ -210,6 +252,7 @@ void run_estimate(const EstimateFlags& f) {
     };
   }
   run_pipeline(f.input, f.output, factory, options);
+  checks->finish();
 }
 
 }  // namespace
@@ -239,14 +282,30 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--output-format", f->output_format,
                   "csv | f64 | npy (the CSV columns as float64, status as its code) | auto (by extension)")
       ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
+  cmd->add_option("--alarm-rate", f->alarm_rate,
+                  "Consistency test: expected share of rows of a record that fits the model flagged "
+                  "model_mismatch; 0 = off")
+      ->capture_default_str();
+  cmd->add_option("--consistency-window", f->consistency_window,
+                  "Consistency test window, tested samples; 0 = one period, at most 100")
+      ->capture_default_str();
+  cmd->add_flag("--summary", f->summary,
+                "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "
+                "stderr is a terminal");
+  cmd->add_flag("--quiet", f->quiet, "No warnings and no summary on stderr");
   auto* kalman = cmd->add_option_group("kalman", "--method kalman");
-  kalman->add_option("--model", f->model, "State model: ode (approach 2) | precession (approach 1)")
-      ->capture_default_str()->check(CLI::IsMember({"ode", "precession"}));
+  kalman->add_option("--model", f->model,
+                     "State model: ode (approach 2) | precession (approach 1, damping in tilt: equation (1)) | "
+                     "precession-azimuth (approach 1 as printed: anti-damped near the unstable equilibrium)")
+      ->capture_default_str()->check(CLI::IsMember({"ode", "precession", "precession-azimuth"}));
   kalman->add_option("--phi", f->phi, "Transition matrix: closed | series:N")->capture_default_str();
   kalman->add_option("--q-r", f->q_r, "Random-walk variance of alpha_P per step, signal units^2")->capture_default_str();
   kalman->add_option("--q-osc", f->q_osc, "Random-walk variance of the oscillation per step, signal units^2")
       ->capture_default_str();
   kalman->add_option("--gate", f->gate, "Innovation gate on NIS (chi-square, 1 dof); 0 = off")->capture_default_str();
+  kalman->add_option("--gate-recovery", f->gate_recovery,
+                     "Consecutive gate rejections after which the filter restarts from the current sample")
+      ->capture_default_str();
   kalman->add_option("--r0", f->r0, "Prior alpha_P, signal units")->capture_default_str();
   kalman->add_option("--a-max", f->a_max, "Largest expected amplitude, signal units (default 0.5 deg)");
   kalman->add_option("--sigma-r0", f->sigma_r0, "Prior std of alpha_P, signal units (default: a_max)");

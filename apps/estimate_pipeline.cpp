@@ -55,7 +55,10 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
-  for (std::size_t i = 0; i < times.size(); ++i) write_estimate_row(writer, options, times[i], estimates[row_index[i]]);
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    write_estimate_row(writer, options, times[i], estimates[row_index[i]]);
+    if (options.checks != nullptr) options.checks->observe(alpha[row_index[i]], estimates[row_index[i]]);
+  }
   writer.flush();
 }
 
@@ -97,6 +100,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     }
     writer.add(e.status);
     writer.end_row();
+    if (options.checks != nullptr) options.checks->observe(s.alpha, e);
   };
   for (const auto& s : pending) process(s);
   std::size_t rows = pending.size();

@@ -10,6 +10,7 @@
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "estimate_io.hpp"
+#include "run_checks.hpp"
 
 namespace accelid::cli {
 
@@ -28,6 +29,8 @@ struct PipelineOptions {
   bool adaptive_columns = false;  ///< write omega0, omega0_std, xi, xi_std
   /// Replaces estimator.step(sample.alpha) for rows that carry references (online adaptation).
   std::function<Estimate(Estimator&, const SignalSample&)> step;
+  /// Sees every input row and its estimate (warnings and the summary, run_checks.hpp); may be null.
+  RunChecks* checks = nullptr;
 };
 
 /// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], status.

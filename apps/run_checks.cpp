@@ -1,0 +1,155 @@
+#include "run_checks.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+namespace accelid::cli {
+namespace {
+
+// Third differences of white noise have variance (1 + 9 + 9 + 1) sigma^2 = 20 sigma^2.
+constexpr double kThirdDifferenceGain = 20.0;
+// The noise check uses the first samples (a bounded buffer: the stream may be endless).
+constexpr std::size_t kNoiseSamples = 20000;
+// --sigma is "far" from the data when the ratio is outside [1/2, 2].
+constexpr double kNoiseRatio = 2.0;
+
+std::string number(double v, int digits = 3) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+bool summary_wanted(bool summary_flag, bool quiet) {
+  if (quiet) return false;
+  return summary_flag || ::isatty(STDERR_FILENO) == 1;
+}
+
+RunChecks::RunChecks(RunCheckSettings settings) : settings_(std::move(settings)) {
+  third_differences_.reserve(kNoiseSamples);
+}
+
+void RunChecks::warn(const std::string& key, const std::string& text) {
+  if (std::find(keys_.begin(), keys_.end(), key) != keys_.end()) return;
+  keys_.push_back(key);
+  warnings_.push_back(text);
+  if (!settings_.quiet) std::cerr << "accelid: warning: " << text << "\n";
+}
+
+void RunChecks::configure(const OscillatorParameters& p, double sigma, long long window,
+                          const std::string& window_what) {
+  params_ = p;
+  configured_ = true;
+  sigma_ = sigma;
+  window_ = window;
+  window_what_ = window_what;
+  radians_per_unit_ = radians_per_unit(p.units);
+  const double phase_per_sample = p.omega0 * p.dt;
+  if (phase_per_sample > std::numbers::pi) {
+    warn("aliasing", "w0 dt = " + number(phase_per_sample) +
+                         " rad is above pi: the oscillation is sampled less than twice per period and aliases "
+                         "(w0 = " + number(p.omega0) + " rad/s, dt = " + number(p.dt) + " s)");
+  }
+}
+
+void RunChecks::observe(double alpha, const Estimate& e) {
+  ++rows_;
+  ++counts_[static_cast<std::size_t>(e.status)];
+  if (std::isfinite(e.alpha_p)) {
+    last_ = e;
+    have_last_ = true;
+  }
+  // Noise: third differences of consecutive finite samples.
+  if (!noise_checked_) {
+    if (std::isfinite(alpha)) {
+      recent_[static_cast<std::size_t>(recent_count_ % 4)] = alpha;
+      ++recent_count_;
+      if (recent_count_ >= 4) {
+        const auto at = [&](int back) { return recent_[static_cast<std::size_t>((recent_count_ - 1 - back) % 4)]; };
+        third_differences_.push_back(at(0) - 3.0 * at(1) + 3.0 * at(2) - at(3));
+        if (third_differences_.size() >= kNoiseSamples) check_noise();
+      }
+    } else {
+      recent_count_ = 0;
+    }
+  }
+  // Amplitude bias of the linear models: equation (1)'s sin(a) lowers the frequency by about A^2/16 (relative);
+  // a relative frequency error eps biases a linear model's alpha_P by about eps A (docs/theory.md 3.4).
+  if (settings_.linear_model && configured_ && params_.equilibrium == Equilibrium::kStable && (e.status == Status::kOk || e.status == Status::kModelMismatch) &&
+      std::isfinite(e.alpha_p_std) && e.alpha_p_std > 0.0) {
+    const double amplitude = std::hypot(e.alpha_c, e.alpha_s);  // signal units
+    const double a_rad = amplitude * radians_per_unit_;
+    const double shift = a_rad * a_rad / 16.0;
+    const double bias = shift * amplitude;
+    if (bias > e.alpha_p_std) {
+      warn("amplitude", "the amplitude " + number(a_rad * 180.0 / std::numbers::pi) +
+                            " deg shifts the frequency by about A^2/16 = " + number(shift) +
+                            " of w0, which biases the linear model's alpha_P by about " + number(bias) + " " +
+                            settings_.units + ", " + number(bias / e.alpha_p_std) +
+                            "x its std (use --method adaptive, which models sin(alpha))");
+    }
+  }
+}
+
+void RunChecks::check_noise() {
+  noise_checked_ = true;
+  if (!(sigma_ > 0.0) || third_differences_.size() < 16) return;
+  std::vector<double> magnitudes(third_differences_.size());
+  std::transform(third_differences_.begin(), third_differences_.end(), magnitudes.begin(),
+                 [](double d) { return std::abs(d); });
+  const auto mid = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
+  std::nth_element(magnitudes.begin(), mid, magnitudes.end());
+  // Median |N(0, s^2)| = 0.6745 s (robust to outliers).
+  const double data_sigma = *mid / 0.6744897501960817 / std::sqrt(kThirdDifferenceGain);
+  const double ratio = data_sigma / sigma_;
+  if (ratio > kNoiseRatio || ratio < 1.0 / kNoiseRatio) {
+    warn("sigma", "--sigma " + number(sigma_) + " " + settings_.units + " is far from the noise std the data show, "
+                      "about " + number(data_sigma) + " " + settings_.units + " (" + number(ratio) +
+                      "x; from third differences of the first " + std::to_string(third_differences_.size() + 3) +
+                      " samples)");
+  }
+}
+
+void RunChecks::finish() {
+  if (!noise_checked_) check_noise();
+  if (configured_ && window_ > 0 && static_cast<long long>(rows_) < window_) {
+    warn("window", "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
+                       std::to_string(rows_) + " rows)");
+  }
+  if (!summary_wanted(settings_.summary, settings_.quiet)) return;
+  std::ostringstream s;
+  s << "accelid: summary: " << rows_ << " rows (" << settings_.method << "):";
+  bool first = true;
+  for (int code = 0; code < kStatusCount; ++code) {
+    if (counts_[static_cast<std::size_t>(code)] == 0) continue;
+    s << (first ? " " : ", ") << to_string(static_cast<Status>(code)) << " " << counts_[static_cast<std::size_t>(code)];
+    first = false;
+  }
+  s << "\n";
+  if (have_last_) {
+    s << "accelid: summary: final alpha_P = " << number(last_.alpha_p, 10);
+    if (std::isfinite(last_.alpha_p_std)) s << " +- " << number(last_.alpha_p_std, 3);
+    s << " " << settings_.units << " (status " << to_string(last_.status) << ")";
+    if (settings_.adaptive) {
+      s << ", w0 = " << number(last_.omega0, 8) << " +- " << number(last_.omega0_std, 3) << " rad/s, xi = "
+        << number(last_.xi, 6) << " +- " << number(last_.xi_std, 3) << " 1/s";
+    }
+    s << "\n";
+  } else {
+    s << "accelid: summary: no estimate (every row " << (rows_ > 0 ? "without one" : "missing") << ")\n";
+  }
+  s << "accelid: summary: " << warnings_.size() << " warning" << (warnings_.size() == 1 ? "" : "s")
+    << (warnings_.empty() ? "" : ":") << "\n";
+  for (const auto& w : warnings_) s << "accelid: summary:   " << w << "\n";
+  std::cerr << s.str();
+}
+
+}  // namespace accelid::cli

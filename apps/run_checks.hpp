@@ -1,0 +1,70 @@
+// apps/run_checks.hpp: the warnings and the end-of-run summary of `accelid estimate` (docs/consistency.md).
+//
+// Warnings go to stderr once each, as they are found: w0 dt > pi (aliasing); an amplitude whose frequency shift
+// (about A^2/16 of w0 for equation (1)'s sin, near the stable equilibrium) biases a linear model's alpha_P by
+// more than its std; a window
+// or memory longer than the record; a --sigma far from the noise std the data show (from third differences,
+// which remove the oscillation to (w dt)^3 of its amplitude). The summary (rows per status, the final
+// alpha_P +- std, w0 and xi for the adaptive estimator, the warnings) is printed when stderr is a terminal
+// or --summary is given; --quiet silences both.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
+
+namespace accelid::cli {
+
+struct RunCheckSettings {
+  bool quiet = false;
+  bool summary = false;             ///< --summary (the summary is also printed when stderr is a terminal)
+  std::string method;
+  std::string units = "arcsec";
+  bool linear_model = true;         ///< kalman, lsq, adaline: the amplitude bias warning applies
+  bool adaptive = false;            ///< the summary shows w0 and xi
+};
+
+class RunChecks {
+ public:
+  explicit RunChecks(RunCheckSettings settings);
+
+  /// Prints "accelid: warning: <text>" (unless quiet) the first time `key` is warned, and keeps it for the summary.
+  void warn(const std::string& key, const std::string& text);
+  /// Once the parameters are known: the aliasing warning; `sigma` (signal units, NaN: not given) for the
+  /// noise check; `window` (samples, 0: none) for the record-length check, named by `window_what`.
+  void configure(const OscillatorParameters& p, double sigma, long long window, const std::string& window_what);
+  /// One input sample and its estimate.
+  void observe(double alpha, const Estimate& e);
+  /// End of the record: the remaining warnings and the summary.
+  void finish();
+
+ private:
+  void check_noise();
+
+  RunCheckSettings settings_;
+  std::vector<std::string> keys_, warnings_;
+  std::array<std::uint64_t, kStatusCount> counts_{};
+  std::uint64_t rows_ = 0;
+  Estimate last_{};
+  bool have_last_ = false;
+  OscillatorParameters params_{};
+  bool configured_ = false;
+  double sigma_ = kNaN;
+  long long window_ = 0;
+  std::string window_what_;
+  double radians_per_unit_ = 1.0;
+  // Third differences of the first samples (noise check).
+  std::array<double, 4> recent_{};
+  int recent_count_ = 0;
+  std::vector<double> third_differences_;
+  bool noise_checked_ = false;
+};
+
+/// True when the summary should be printed: --summary, or stderr is a terminal; never with --quiet.
+bool summary_wanted(bool summary_flag, bool quiet);
+
+}  // namespace accelid::cli
