@@ -83,18 +83,18 @@ void RunChecks::observe(double alpha, const Estimate& e) {
   }
   // Amplitude bias of the linear models: equation (1)'s sin(a) lowers the frequency by about A^2/16 (relative);
   // a relative frequency error eps biases a linear model's alpha_P by about eps A (docs/theory.md 3.4).
-  if (settings_.linear_model && configured_ && params_.equilibrium == Equilibrium::kStable && (e.status == Status::kOk || e.status == Status::kModelMismatch) &&
+  const bool estimated = e.status == Status::kOk || e.status == Status::kModelMismatch;
+  if (settings_.linear_model && configured_ && params_.equilibrium == Equilibrium::kStable && estimated &&
       std::isfinite(e.alpha_p_std) && e.alpha_p_std > 0.0) {
     const double amplitude = std::hypot(e.alpha_c, e.alpha_s);  // signal units
     const double a_rad = amplitude * radians_per_unit_;
     const double shift = a_rad * a_rad / 16.0;
     const double bias = shift * amplitude;
-    if (bias > e.alpha_p_std) {
-      warn("amplitude", "the amplitude " + number(a_rad * 180.0 / std::numbers::pi) +
-                            " deg shifts the frequency by about A^2/16 = " + number(shift) +
-                            " of w0, which biases the linear model's alpha_P by about " + number(bias) + " " +
-                            settings_.units + ", " + number(bias / e.alpha_p_std) +
-                            "x its std (use --method adaptive, which models sin(alpha))");
+    if (bias / e.alpha_p_std > worst_bias_ratio_) {
+      worst_bias_ratio_ = bias / e.alpha_p_std;
+      worst_bias_ = bias;
+      worst_amplitude_deg_ = a_rad * 180.0 / std::numbers::pi;
+      worst_shift_ = shift;
     }
   }
 }
@@ -120,6 +120,12 @@ void RunChecks::check_noise() {
 
 void RunChecks::finish() {
   if (!noise_checked_) check_noise();
+  if (worst_bias_ratio_ > 1.0) {
+    warn("amplitude", "the amplitude " + number(worst_amplitude_deg_) + " deg shifts the frequency by about A^2/16 = " +
+                          number(worst_shift_) + " of w0, which biases the linear model's alpha_P by about " +
+                          number(worst_bias_) + " " + settings_.units + ", up to " + number(worst_bias_ratio_) +
+                          "x its std (use --method adaptive, which models sin(alpha))");
+  }
   if (configured_ && window_ > 0 && static_cast<long long>(rows_) < window_) {
     warn("window", "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
                        std::to_string(rows_) + " rows)");

@@ -1,10 +1,10 @@
 // apps/run_checks.hpp: the warnings and the end-of-run summary of `accelid estimate` (docs/consistency.md).
 //
-// Warnings go to stderr once each, as they are found: w0 dt > pi (aliasing); an amplitude whose frequency shift
-// (about A^2/16 of w0 for equation (1)'s sin, near the stable equilibrium) biases a linear model's alpha_P by
-// more than its std; a window
-// or memory longer than the record; a --sigma far from the noise std the data show (from third differences,
-// which remove the oscillation to (w dt)^3 of its amplitude). The summary (rows per status, the final
+// Warnings go to stderr once each, as they are found (the amplitude warning at the end, with the row where the
+// bias was largest against the std): w0 dt > pi (aliasing); an amplitude whose frequency shift (about A^2/16 of
+// w0 for equation (1)'s sin, near the stable equilibrium) biases a linear model's alpha_P by more than its std; a
+// window or memory longer than the record; a --sigma far from the noise std the data show (from third
+// differences, which remove the oscillation to (w dt)^3 of its amplitude). The summary (rows per status, the final
 // alpha_P +- std, w0 and xi for the adaptive estimator, the warnings) is printed when stderr is a terminal
 // or --summary is given; --quiet silences both.
 #pragma once
@@ -62,6 +62,8 @@ class RunChecks {
   int recent_count_ = 0;
   std::vector<double> third_differences_;
   bool noise_checked_ = false;
+  // Amplitude bias: the row where bias / std was largest.
+  double worst_bias_ratio_ = 0.0, worst_bias_ = 0.0, worst_amplitude_deg_ = 0.0, worst_shift_ = 0.0;
 };
 
 /// True when the summary should be printed: --summary, or stderr is a terminal; never with --quiet.

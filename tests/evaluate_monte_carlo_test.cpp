@@ -192,9 +192,11 @@ TEST(EvaluateMonteCarlo, KalmanMeanNisIsOne) {
   const MethodMetrics& kalman = *r.find(Method::kKalman);
   ASSERT_GT(kalman.nis_count, 1000);
   EXPECT_NEAR(kalman.mean_nis, 1.0, 4.0 * std::sqrt(2.0 / static_cast<double>(kalman.nis_count)));
-  // LSQ reports no NIS.
-  EXPECT_TRUE(std::isnan(r.find(Method::kLsq)->mean_nis));
-  EXPECT_EQ(r.find(Method::kLsq)->nis_count, 0);
+  // LSQ reports the NIS of its one-step prediction error (sliding_lsq.hpp): chi^2(1) under the model. Consecutive
+  // values are correlated by O(1/K), which the 4-sigma band of independent values does not allow for: 5 sigma.
+  const MethodMetrics& lsq = *r.find(Method::kLsq);
+  ASSERT_GT(lsq.nis_count, 1000);
+  EXPECT_NEAR(lsq.mean_nis, 1.0, 5.0 * std::sqrt(2.0 / static_cast<double>(lsq.nis_count)));
 }
 
 TEST(EvaluateMonteCarlo, SettlingTimesOfTheSlidingWindowAreBracketed) {

@@ -143,8 +143,8 @@ TEST(EvaluateReport, JsonParsesAndHoldsEveryNumberAndTheSettings) {
     EXPECT_EQ(methods[k].at("alpha_p").at("rmse").get<double>(), r.methods[k].alpha_p.rmse());
     EXPECT_EQ(methods[k].at("alpha_p").at("count").get<std::int64_t>(), r.methods[k].alpha_p.count);
   }
-  // NaN becomes null (LSQ has no NIS).
-  EXPECT_TRUE(methods[1].at("mean_nis").is_null());
+  // Both methods report a mean NIS (LSQ: of its one-step prediction error, sliding_lsq.hpp).
+  EXPECT_TRUE(methods[1].at("mean_nis").is_number());
   EXPECT_EQ(j.at("sweep").at("points").size(), 2u);
   EXPECT_EQ(j.at("sweep").at("key"), "omega0_error");
 }

@@ -27,7 +27,8 @@ ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int wi
   thresholds_.resize(static_cast<std::size_t>(window));
   for (int m = 1; m <= window; ++m) {
     const boost::math::chi_squared chi2(m);
-    thresholds_[static_cast<std::size_t>(m - 1)] = boost::math::quantile(boost::math::complement(chi2, options.alarm_rate));
+    thresholds_[static_cast<std::size_t>(m - 1)] =
+        boost::math::quantile(boost::math::complement(chi2, options.alarm_rate));
   }
   clamp_ = thresholds_.back();
   values_.assign(static_cast<std::size_t>(window), 0.0);

@@ -245,7 +245,8 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   p_prior_ = to_internal * p0 * to_internal.transpose();
   const Matrix3 p_recovery = recovery_prior_std(model, params_, options_).array().square().matrix().asDiagonal();
   p_recovery_ = to_internal * p_recovery * to_internal.transpose();
-  const int window = options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
+  const int window =
+      options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
   monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window);
   reset();
 }

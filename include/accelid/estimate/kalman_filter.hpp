@@ -75,8 +75,9 @@
 // Gate recovery. With the gate on, a filter whose state is off (a wrong start, a jump the model does not
 // have) can reject every later sample and freeze. After gate_recovery consecutive rejections the filter
 // re-initialises from the current sample with the (16)-(17) prior, as after reset(), except that the std of R
-// is at least a_max (a confident wrong r0 is one way to get there); the test window is emptied too; under the model gate_recovery consecutive rejections have probability P(NIS > gate)^N, e.g.
-// (5e-8)^10 at the 29.7 gate.
+// is at least a_max (a confident wrong r0 is one way to get there); the test window is emptied too. Under the
+// model gate_recovery consecutive rejections have probability P(NIS > gate)^N, e.g. (5e-8)^10 at the 29.7
+// gate.
 //
 // References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
 // eqs. (3)-(18) as numbered in MODEL.md; R. E. Kalman, "A new approach to linear filtering and prediction

@@ -92,7 +92,8 @@ constexpr int oscillation_rate_index(StateModel model) noexcept {
   return model == StateModel::kOde ? 1 : 2;
 }
 
-/// Parses "ode", "precession" or "precession-azimuth"; throws std::invalid_argument naming `what` and the accepted words.
+/// Parses "ode", "precession" or "precession-azimuth"; throws std::invalid_argument naming `what` and the
+/// accepted words.
 StateModel parse_state_model(std::string_view text, std::string_view what = "model");
 /// Parses "closed" or "series:N" (N an integer in [1, kMaxSeriesTerms]); throws naming `what`.
 PhiChoice parse_phi_choice(std::string_view text, std::string_view what = "phi");
