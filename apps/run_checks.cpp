@@ -18,6 +18,7 @@ constexpr double kThirdDifferenceGain = 20.0;
 constexpr std::size_t kNoiseSamples = 20000;
 // --sigma is "far" from the data when the ratio is outside [1/2, 2].
 constexpr double kNoiseRatio = 2.0;
+constexpr double kNoiseFloor = 1e-3;
 
 std::string number(double v, int digits = 3) {
   std::ostringstream s;
@@ -110,7 +111,8 @@ void RunChecks::check_noise() {
   // Median |N(0, s^2)| = 0.6745 s (robust to outliers).
   const double data_sigma = *mid / 0.6744897501960817 / std::sqrt(kThirdDifferenceGain);
   const double ratio = data_sigma / sigma_;
-  if (ratio > kNoiseRatio || ratio < 1.0 / kNoiseRatio) {
+  // Below kNoiseFloor the third differences show the signal's own rounding, not noise (noise-free synthetic data).
+  if (ratio > kNoiseRatio || (ratio < 1.0 / kNoiseRatio && ratio > kNoiseFloor)) {
     warn("sigma", "--sigma " + number(sigma_) + " " + settings_.units + " is far from the noise std the data show, "
                       "about " + number(data_sigma) + " " + settings_.units + " (" + number(ratio) +
                       "x; from third differences of the first " + std::to_string(third_differences_.size() + 3) +

@@ -114,7 +114,9 @@ TEST(SlidingLsq, MonteCarloRmseMatchesTheCramerRaoBound) {
   const double mse_bound = 5.0 * std::sqrt(2.0 / kRuns);
   for (const int window : {40, 94}) {
     SCOPED_TRACE("K = " + std::to_string(window));
-    SlidingLsq lsq(p, {.window = window, .sigma = sigma});
+    // The stream joins independent windows, which no one record of the model explains: the consistency test
+    // (rightly) flags the joins, so it is off here; this test is about the estimate.
+    SlidingLsq lsq(p, {.window = window, .sigma = sigma, .alarm_rate = 0.0});
     const double crlb = lsq_crlb(lsq.coefficients(), sigma);
     ASSERT_GT(std::abs(lsq_window_periods(p, window) - std::round(lsq_window_periods(p, window))), 0.1);
     if (window == 40) EXPECT_GT(std::pow(lsq_inflation(lsq.coefficients()), 2) - 1.0, 2.0 * mse_bound);

@@ -69,7 +69,9 @@ def test_lsq_monte_carlo_rmse_is_the_cramer_rao_bound(seed_for):
     mse_bound = 5.0 * math.sqrt(2.0 / runs)
     for window in (40, 94):
         rng = np.random.default_rng(seed_for(4004) + window)
-        lsq = accelid.SlidingLsq(params, window=window, sigma=sigma)
+        # The stream joins independent windows, which no one record of the model explains: the consistency
+        # test (rightly) flags the joins, so it is off here; this test is about the estimate.
+        lsq = accelid.SlidingLsq(params, window=window, sigma=sigma, alarm_rate=0.0)
         crlb = accelid.lsq_crlb(lsq.coefficients, sigma)
         if window == 40:
             assert accelid.lsq_inflation(lsq.coefficients) ** 2 - 1.0 > 2.0 * mse_bound
