@@ -84,6 +84,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   AccelColumns accel(options);
   for (std::size_t i = 0; i < times.size(); ++i) {
     write_estimate_row(writer, options, times[i], estimates[row_index[i]], accel, lines[i]);
+    if (options.checks != nullptr) options.checks->observe(alpha[row_index[i]], estimates[row_index[i]]);
   }
   writer.flush();
   accel.warn(reader.source());
@@ -130,6 +131,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     accel.add(writer, e, reader.line());
     writer.add(e.status);
     writer.end_row();
+    if (options.checks != nullptr) options.checks->observe(s.alpha, e);
   };
   for (const auto& s : pending) process(s);
   std::size_t rows = pending.size();

@@ -11,6 +11,7 @@
 #include "accelid/model/acceleration.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "estimate_io.hpp"
+#include "run_checks.hpp"
 
 namespace accelid::cli {
 
@@ -31,6 +32,8 @@ struct PipelineOptions {
   std::optional<AccelerationModel> accel;
   /// Replaces estimator.step(sample.alpha) for rows that carry references (online adaptation).
   std::function<Estimate(Estimator&, const SignalSample&)> step;
+  /// Sees every input row and its estimate (warnings and the summary, run_checks.hpp); may be null.
+  RunChecks* checks = nullptr;
 };
 
 /// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], [accel,
