@@ -43,6 +43,11 @@ struct EstimateFlags {
   // adaptive
   bool smooth = false;
   double alpha_p_walk = 0.0, outlier_gate = 5.0;
+  std::optional<double> memory_periods, memory_s;
+  std::string memory = "finite";
+  double change_threshold = AdaptiveEkf::Options{}.change_threshold;
+  double change_memory = AdaptiveEkf::Options{}.change_memory;
+  double amplitude_walk_sigma = AdaptiveEkf::Options{}.amplitude_walk_sigma;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -91,6 +96,27 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.noise_std = f.sigma ? *f.sigma : 0.0;  // 0: the robust std of the start-up fit's residuals
   o.alpha_p_walk = f.alpha_p_walk;
   o.outlier_gate = f.outlier_gate;
+  if (f.memory_periods && f.memory_s) throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
+  o.memory_whole = f.memory == "whole";
+  if (o.memory_whole && (f.memory_periods || f.memory_s)) {
+    throw CliError(kExitUsage, "--memory whole has no length: drop --memory-periods / --memory-s");
+  }
+  if (f.memory_periods) {
+    if (!(*f.memory_periods > 0.0 && std::isfinite(*f.memory_periods)))
+      throw CliError(kExitUsage, "--memory-periods must be > 0 (damped periods of the first guess)");
+    o.memory_periods = *f.memory_periods;
+  }
+  if (f.memory_s) {
+    if (!(*f.memory_s > 0.0 && std::isfinite(*f.memory_s))) throw CliError(kExitUsage, "--memory-s must be > 0 s");
+    o.memory_s = *f.memory_s;
+  }
+  if (!(f.change_threshold > 0.0)) throw CliError(kExitUsage, "--change-threshold must be > 0 (inf: no detector)");
+  o.change_threshold = f.change_threshold;
+  if (!(f.change_memory > 0.0 && f.change_memory <= 1.0)) throw CliError(kExitUsage, "--change-memory must be in (0, 1]");
+  o.change_memory = f.change_memory;
+  if (!(f.amplitude_walk_sigma >= 0.0 && std::isfinite(f.amplitude_walk_sigma)))
+    throw CliError(kExitUsage, "--amplitude-walk-sigma must be >= 0");
+  o.amplitude_walk_sigma = f.amplitude_walk_sigma;
   return o;
 }
 
@@ -263,6 +289,17 @@ void add_estimate_command(CLI::App& app) {
   adaptive->add_option("--alpha-p-walk", f->alpha_p_walk, "Random walk of alpha_P, signal units/sqrt(s); 0 = constant")
       ->capture_default_str();
   adaptive->add_option("--outlier-gate", f->outlier_gate, "Reject innovations beyond this many sqrt(S)")
+      ->capture_default_str();
+  adaptive->add_option("--memory", f->memory, "alpha_P memory: finite (follows changes) | whole (growing, stationary records)")
+      ->capture_default_str()->check(CLI::IsMember({"finite", "whole"}));
+  adaptive->add_option("--memory-periods", f->memory_periods, "alpha_P memory, damped periods (default 2)");
+  adaptive->add_option("--memory-s", f->memory_s, "alpha_P memory, seconds");
+  adaptive->add_option("--change-threshold", f->change_threshold,
+                       "CUSUM threshold of the change detector, normalised innovations (inf: off)")->capture_default_str();
+  adaptive->add_option("--change-memory", f->change_memory, "Memory right after a detected change, fraction of the memory")
+      ->capture_default_str();
+  adaptive->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
+                       "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -249,6 +249,13 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("drift_walk", &Options::drift_walk)
       .def_readwrite("estimate_drift", &Options::estimate_drift)
       .def_readwrite("amplitude_walk", &Options::amplitude_walk)
+      .def_readwrite("memory_periods", &Options::memory_periods)
+      .def_readwrite("memory_s", &Options::memory_s)
+      .def_readwrite("memory_whole", &Options::memory_whole)
+      .def_readwrite("amplitude_walk_sigma", &Options::amplitude_walk_sigma)
+      .def_readwrite("change_threshold", &Options::change_threshold)
+      .def_readwrite("change_drift", &Options::change_drift)
+      .def_readwrite("change_memory", &Options::change_memory)
       .def_readwrite("omega0_initial_std", &Options::omega0_initial_std)
       .def_readwrite("xi_initial_std", &Options::xi_initial_std)
       .def_readwrite("drift_initial_std", &Options::drift_initial_std)
@@ -261,7 +268,8 @@ void bind_adaptive(py::module_& m) {
   declare_fields(options, {"noise_std", "startup_periods", "alpha_p_walk", "omega0_walk", "xi_walk", "drift_walk",
                            "estimate_drift", "amplitude_walk", "omega0_initial_std", "xi_initial_std",
                            "drift_initial_std", "startup_inflation", "outlier_gate", "max_consecutive_outliers",
-                           "max_substep_phase", "fit"});
+                           "max_substep_phase", "fit", "memory_periods", "memory_s", "memory_whole",
+                           "amplitude_walk_sigma", "change_threshold", "change_drift", "change_memory"});
 
   auto ekf = py::class_<AdaptiveEkf>(m, "AdaptiveEkf",
                                      "The self-calibrating estimator: alpha_P, alpha_C, alpha_S with w0 and xi identified.");
@@ -278,6 +286,10 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("covariance", &AdaptiveEkf::covariance)
       .def_property_readonly("noise_std", &AdaptiveEkf::noise_std)
       .def_property_readonly("nis", &AdaptiveEkf::nis)
+      .def_property_readonly("memory_samples", &AdaptiveEkf::memory_samples)
+      .def_property_readonly("effective_memory_samples", &AdaptiveEkf::effective_memory_samples)
+      .def_property_readonly("changes_detected", &AdaptiveEkf::changes_detected)
+      .def_property_readonly("memory_covariance", &AdaptiveEkf::memory_covariance)
       .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
       .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace accelid {
@@ -37,14 +38,22 @@ AdaptiveFitOptions fit_options_of(const AdaptiveEkf::Options& o) {
   return fit;
 }
 
+double memory_length(const OscillatorParameters& p, const AdaptiveEkf::Options& o) {
+  if (o.memory_whole) return std::numeric_limits<double>::infinity();
+  const double seconds = o.memory_s > 0.0 ? o.memory_s : o.memory_periods * 2.0 * std::numbers::pi / p.damped_rate();
+  return std::max(1.0, seconds / p.dt);
+}
+
 std::size_t startup_length(const OscillatorParameters& p, double periods) {
   const double samples = periods * 2.0 * std::numbers::pi / (p.damped_rate() * p.dt);
   return static_cast<std::size_t>(std::max<long>(kMinimumStartupSamples, std::lround(samples)));
 }
 
 // Q per sample from the continuous random-walk densities of the options (adaptive_ekf.hpp).
+// `noise_std`: sigma_DK in signal units once known (NaN before): the finite memory's torque walk is
+// amplitude_walk_sigma of it.
 adaptive::Covariance process_noise_of(const OscillatorParameters& p, const AdaptiveEkf::Options& o,
-                                      double radians_per_signal_unit) {
+                                      double radians_per_signal_unit, double noise_std) {
   const double dt = p.dt;
   const double period = 2.0 * std::numbers::pi / p.omega0;
   // "std of the change over one period" -> density (variance per second) = std^2 / period.
@@ -55,7 +64,9 @@ adaptive::Covariance process_noise_of(const OscillatorParameters& p, const Adapt
   const double offset_density = std::pow(o.alpha_p_walk * radians_per_signal_unit, 2);
   // A white torque of density q on a'' changes a' by sqrt(q T) over a period, i.e. the amplitude by
   // sqrt(q T) / w0: q = (amplitude change * w0)^2 / T.
-  const double torque_density = std::pow(o.amplitude_walk * radians_per_signal_unit * p.omega0, 2) / period;
+  const double relative = !o.memory_whole && std::isfinite(noise_std) ? o.amplitude_walk_sigma * noise_std : 0.0;
+  const double amplitude = std::hypot(o.amplitude_walk, relative);
+  const double torque_density = std::pow(amplitude * radians_per_signal_unit * p.omega0, 2) / period;
   adaptive::Covariance q = adaptive::Covariance::Zero();
   // Integrated white noise over dt (the continuous white-noise acceleration model, Bar-Shalom et al. 2001,
   // ch. 6): [[dt^3/3, dt^2/2], [dt^2/2, dt]] q.
@@ -148,6 +159,14 @@ void AdaptiveEkf::Options::validate() const {
   require_parameter(startup_periods >= 0.5 && std::isfinite(startup_periods), "startup_periods", startup_periods,
                     "must be >= 0.5 periods");
   require_parameter(std::isfinite(alpha_p_walk) && alpha_p_walk >= 0.0, "alpha_p_walk", alpha_p_walk, "must be >= 0");
+  require_parameter(memory_periods > 0.0 && std::isfinite(memory_periods), "memory_periods", memory_periods,
+                    "must be > 0 periods");
+  require_parameter(memory_s >= 0.0 && std::isfinite(memory_s), "memory_s", memory_s, "must be >= 0 s (0: memory_periods)");
+  require_parameter(amplitude_walk_sigma >= 0.0 && std::isfinite(amplitude_walk_sigma), "amplitude_walk_sigma",
+                    amplitude_walk_sigma, "must be >= 0");
+  require_parameter(change_threshold > 0.0, "change_threshold", change_threshold, "must be > 0 (inf: no detector)");
+  require_parameter(change_drift > 0.0 && std::isfinite(change_drift), "change_drift", change_drift, "must be > 0");
+  require_parameter(change_memory > 0.0 && change_memory <= 1.0, "change_memory", change_memory, "must be in (0, 1]");
   require_parameter(std::isfinite(omega0_walk) && omega0_walk >= 0.0, "omega0_walk", omega0_walk, "must be >= 0");
   require_parameter(std::isfinite(xi_walk) && xi_walk >= 0.0, "xi_walk", xi_walk, "must be >= 0");
   require_parameter(std::isfinite(drift_walk) && drift_walk >= 0.0, "drift_walk", drift_walk, "must be >= 0");
@@ -180,9 +199,11 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
                   adaptive::substeps_for(first_guess.omega0 * std::max(1.0, options.fit.search_max_ratio),
                                          first_guess.dt, options.max_substep_phase)),
       fitter_(first_guess, fit_options_of(options), startup_length(first_guess, options.startup_periods)),
-      q_(process_noise_of(first_guess, options, radians_per_signal_unit_)),
+      q_(process_noise_of(first_guess, options, radians_per_signal_unit_, kNaN)),
+      q_model_(q_),
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
-      scratch_(startup_buffer_.size(), 0.0) {
+      scratch_(startup_buffer_.size(), 0.0),
+      memory_samples_(memory_length(first_guess, options)) {
   reset();
 }
 
@@ -200,6 +221,12 @@ void AdaptiveEkf::reset() noexcept {
   x_predicted_.setConstant(kNaN);
   p_predicted_.setConstant(kNaN);
   transition_.setIdentity();
+  p_memory_.setConstant(kNaN);
+  cusum_up_ = cusum_down_ = 0.0;
+  innovation_scale_ = 1.0;
+  since_change_ = std::numeric_limits<double>::infinity();
+  pending_inflation_ = 0.0;
+  changes_detected_ = 0;
 }
 
 void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept {
@@ -208,6 +235,7 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   p_ = 0.5 * (p0 + p0.transpose());
   const double sigma = std::max(noise_std * radians_per_signal_unit_, kMinimumNoise);
   r_ = sigma * sigma;
+  if (!options_.memory_whole) q_ = process_noise_of(first_guess_, options_, radians_per_signal_unit_, noise_std);
   started_ = true;
   at_sample_time_ = true;
   consecutive_outliers_ = 0;
@@ -215,6 +243,53 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   x_predicted_ = x_;
   p_predicted_ = p_;
   transition_.setIdentity();
+  p_memory_ = p_;
+  cusum_up_ = cusum_down_ = 0.0;
+  innovation_scale_ = 1.0;
+  // The start (a fit of the start-up window, or a prior) is a level over the whole memory.
+  since_change_ = std::numeric_limits<double>::infinity();
+  pending_inflation_ = 0.0;
+}
+
+double AdaptiveEkf::effective_memory_samples() const noexcept {
+  if (options_.memory_whole) return memory_samples_;
+  return std::min(memory_samples_, options_.change_memory * memory_samples_ + since_change_);
+}
+
+double AdaptiveEkf::offset_variance() const noexcept {
+  if (options_.memory_whole) return 0.0;
+  // A level seen in white noise of variance r with the random walk q per sample is followed by a steady
+  // gain K ~ sqrt(q / r), an exponential memory whose error variance K r / (2 - K) and mean delay (1 - K) / K
+  // equal those of an N-sample box window for K = 2 / N: q = 4 r / N^2.
+  const double n = effective_memory_samples();
+  return 4.0 * r_ / (n * n);
+}
+
+void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
+  // Two-sided CUSUM (Page 1954; Gustafsson 2000, ch. 3) on the normalised innovation, scaled by its own
+  // running mean square so that model error the filter absorbs (NIS above 1) does not raise alarms.
+  const double gate = std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0;
+  const double scale = std::sqrt(s * innovation_scale_);
+  const double v = std::clamp(innovation / scale, -gate, gate);
+  const auto accumulate = [&](double& sum, double& run, double& run_sum, double signed_v) {
+    if (sum == 0.0) run = run_sum = 0.0;
+    sum = std::max(0.0, sum + signed_v - options_.change_drift);
+    run += 1.0;
+    run_sum += signed_v;
+  };
+  accumulate(cusum_up_, run_up_, run_sum_up_, v);
+  accumulate(cusum_down_, run_down_, run_sum_down_, -v);
+  const bool up = cusum_up_ > options_.change_threshold;
+  if (up || cusum_down_ > options_.change_threshold) {
+    // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
+    // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
+    // at once, and the memory restarts short (offset_variance()).
+    const double shift = (up ? run_sum_up_ / run_up_ : run_sum_down_ / run_down_) * scale;
+    pending_inflation_ = shift * shift;
+    ++changes_detected_;
+    since_change_ = 0.0;
+    cusum_up_ = cusum_down_ = 0.0;
+  }
 }
 
 double AdaptiveEkf::difference_noise(std::span<const double> window) noexcept {
@@ -294,6 +369,15 @@ void AdaptiveEkf::predict() noexcept {
   x_predicted_ = propagator_.propagate(x_, transition_);
   // P- = F P F^T + Q
   predict_covariance(transition_, p_, q_, p_predicted_);
+  if (!options_.memory_whole) {
+    p_predicted_(kOffset, kOffset) += offset_variance() + pending_inflation_;
+    adaptive::Covariance predicted_memory;
+    predict_covariance(transition_, p_memory_, q_model_, predicted_memory);
+    p_memory_ = predicted_memory;
+    p_memory_(kOffset, kOffset) += pending_inflation_;
+    pending_inflation_ = 0.0;
+    since_change_ += 1.0;
+  }
   x_ = x_predicted_;
   p_ = p_predicted_;
 }
@@ -309,6 +393,12 @@ Status AdaptiveEkf::update(double z) noexcept {
   double s = p_ht(kAngle) + p_ht(kOffset) + r_;
   if (!(std::isfinite(s) && s > 0.0) || !std::isfinite(innovation)) return Status::kNumericalFailure;
   nis_ = innovation * innovation / s;
+  if (!options_.memory_whole && std::isfinite(options_.change_threshold)) {
+    detect_change(innovation, s);
+    const double gate = std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0;
+    innovation_scale_ += (std::min(nis_, gate * gate) - innovation_scale_) / memory_samples_;
+    innovation_scale_ = std::max(innovation_scale_, 1.0);
+  }
   if (nis_ > options_.outlier_gate * options_.outlier_gate) {
     if (consecutive_outliers_ < options_.max_consecutive_outliers) {
       ++consecutive_outliers_;
@@ -323,6 +413,10 @@ Status AdaptiveEkf::update(double z) noexcept {
     const double excess = innovation * innovation - s;
     p_(kAngle, kAngle) += excess;
     p_(kRate, kRate) += x_(kOmega0) * x_(kOmega0) * excess;
+    if (!options_.memory_whole) {
+      p_memory_(kAngle, kAngle) += excess;
+      p_memory_(kRate, kRate) += x_(kOmega0) * x_(kOmega0) * excess;
+    }
     p_ht = p_.col(kAngle) + p_.col(kOffset);
     s = p_ht(kAngle) + p_ht(kOffset) + r_;
   }
@@ -334,9 +428,17 @@ Status AdaptiveEkf::update(double z) noexcept {
   x_ += gain * innovation;
   // P = (I - K H) P- (I - K H)^T + K sigma^2 K^T (Joseph form)
   joseph_update(gain, r_, p_);
-  if (!p_.allFinite() || !x_.allFinite() || (p_.diagonal().array() < 0.0).any()) {
+  // The same gain applied to the error covariance without the memory's walk: the Joseph form holds for any
+  // gain, so this is the covariance of this estimator's error when alpha_P is constant.
+  const adaptive::Covariance p_memory_before = p_memory_;
+  if (!options_.memory_whole) joseph_update(gain, r_, p_memory_);
+  const auto valid = [](const adaptive::Covariance& p) {
+    return p.allFinite() && !(p.diagonal().array() < 0.0).any();
+  };
+  if (!valid(p_) || !x_.allFinite() || (!options_.memory_whole && !valid(p_memory_))) {
     x_ = x_before;
     p_ = p_before;
+    p_memory_ = p_memory_before;
     return Status::kNumericalFailure;
   }
   return Status::kOk;
@@ -361,7 +463,7 @@ Estimate AdaptiveEkf::estimate(Status status) const noexcept {
     warmup.status = Status::kWarmup;
     return warmup;
   }
-  Estimate e = adaptive::to_estimate(x_, p_, first_guess_.equilibrium, radians_per_signal_unit_, status);
+  Estimate e = adaptive::to_estimate(x_, memory_covariance(), first_guess_.equilibrium, radians_per_signal_unit_, status);
   e.nis = nis_;
   return e;
 }

@@ -85,7 +85,14 @@ class AdaptiveEkf {
   struct Options {
     double noise_std = 0.0;            ///< white sensor noise sigma_DK, signal units; >= 0 (0: robust std of the start-up fit's residuals)
     double startup_periods = 2.0;      ///< start-up fit window, periods of the first-guess w0; >= 0.5
-    double alpha_p_walk = 0.0;         ///< random walk of alpha_P, signal units / sqrt(s); >= 0 (0: constant, the paper's model)
+    double alpha_p_walk = 0.0;         ///< extra random walk of alpha_P, signal units / sqrt(s); >= 0 (added to the memory's)
+    double memory_periods = 2.0;       ///< alpha_P memory, damped periods of the first guess; > 0 (used unless memory_s > 0)
+    double memory_s = 0.0;             ///< alpha_P memory, s; >= 0 (0: memory_periods)
+    bool memory_whole = false;         ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
+    double amplitude_walk_sigma = 1.0; ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
+    double change_threshold = 50.0;    ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
+    double change_drift = 0.5;         ///< CUSUM drift k, normalised innovations per sample; > 0
+    double change_memory = 0.1;        ///< memory right after a detected change, fraction of the memory; in (0, 1]
     double omega0_walk = 1e-5;         ///< random walk of w0: relative std of its change over one period; >= 0
     double xi_walk = 1e-5;             ///< random walk of xi: std of its change over one period, units of w0; >= 0
     double drift_walk = 1e-5;          ///< random walk of d: std of the change of d T / w0 (relative drift per period) over one period; >= 0
@@ -147,8 +154,23 @@ class AdaptiveEkf {
   const AdaptiveFit& startup_fit() const noexcept { return startup_fit_; }
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
+  /// The alpha_P memory N, samples (infinite with memory_whole).
+  double memory_samples() const noexcept { return memory_samples_; }
+  /// The memory in use now, samples: N in steady state, shorter after a detected change (infinite with
+  /// memory_whole).
+  double effective_memory_samples() const noexcept;
+  /// Changes of alpha_P the detector has signalled since the last reset.
+  long changes_detected() const noexcept { return changes_detected_; }
+  /// The covariance of the estimate's error if alpha_P is constant over the memory (the finite-memory
+  /// covariance the Estimate reports; equal to covariance() with memory_whole).
+  const adaptive::Covariance& memory_covariance() const noexcept {
+    return options_.memory_whole ? p_ : p_memory_;
+  }
 
  private:
+  // Variance of the memory's walk added to R at the next prediction, rad^2.
+  double offset_variance() const noexcept;
+  void detect_change(double innovation, double innovation_variance) noexcept;
   void predict() noexcept;
   Status update(double z_radians) noexcept;
   void reset_to_broad_prior(std::span<const double> window) noexcept;
@@ -163,6 +185,7 @@ class AdaptiveEkf {
   adaptive::OscillatorPropagator propagator_;
   AdaptiveFitter fitter_;
   adaptive::Covariance q_;
+  adaptive::Covariance q_model_;  // q_ without the finite memory's walks: the model's own process noise
 
   std::vector<double> startup_buffer_;
   std::vector<double> scratch_;
@@ -179,6 +202,18 @@ class AdaptiveEkf {
   adaptive::State x_predicted_ = adaptive::State::Constant(kNaN);
   adaptive::Covariance p_predicted_ = adaptive::Covariance::Constant(kNaN);
   adaptive::Jacobian transition_ = adaptive::Jacobian::Identity();
+
+  // Finite memory (docs in the header comment): N, the error covariance under a constant alpha_P, the
+  // CUSUM sums, the normalised-innovation scale, the samples since the last detected change.
+  double memory_samples_;
+  adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
+  double cusum_up_ = 0.0;
+  double cusum_down_ = 0.0;
+  double innovation_scale_ = 1.0;
+  double since_change_ = 0.0;
+  double run_up_ = 0.0, run_sum_up_ = 0.0, run_down_ = 0.0, run_sum_down_ = 0.0;  // since each sum left 0
+  double pending_inflation_ = 0.0;  // added to the variance of R at the next prediction, rad^2
+  long changes_detected_ = 0;
 };
 
 }  // namespace accelid
