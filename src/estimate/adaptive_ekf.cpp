@@ -50,10 +50,8 @@ std::size_t startup_length(const OscillatorParameters& p, double periods) {
 }
 
 // Q per sample from the continuous random-walk densities of the options (adaptive_ekf.hpp).
-// `noise_std`: sigma_DK in signal units once known (NaN before): the finite memory's torque walk is
-// amplitude_walk_sigma of it.
 adaptive::Covariance process_noise_of(const OscillatorParameters& p, const AdaptiveEkf::Options& o,
-                                      double radians_per_signal_unit, double noise_std) {
+                                      double radians_per_signal_unit) {
   const double dt = p.dt;
   const double period = 2.0 * std::numbers::pi / p.omega0;
   // "std of the change over one period" -> density (variance per second) = std^2 / period.
@@ -64,9 +62,7 @@ adaptive::Covariance process_noise_of(const OscillatorParameters& p, const Adapt
   const double offset_density = std::pow(o.alpha_p_walk * radians_per_signal_unit, 2);
   // A white torque of density q on a'' changes a' by sqrt(q T) over a period, i.e. the amplitude by
   // sqrt(q T) / w0: q = (amplitude change * w0)^2 / T.
-  const double relative = !o.memory_whole && std::isfinite(noise_std) ? o.amplitude_walk_sigma * noise_std : 0.0;
-  const double amplitude = std::hypot(o.amplitude_walk, relative);
-  const double torque_density = std::pow(amplitude * radians_per_signal_unit * p.omega0, 2) / period;
+  const double torque_density = std::pow(o.amplitude_walk * radians_per_signal_unit * p.omega0, 2) / period;
   adaptive::Covariance q = adaptive::Covariance::Zero();
   // Integrated white noise over dt (the continuous white-noise acceleration model, Bar-Shalom et al. 2001,
   // ch. 6): [[dt^3/3, dt^2/2], [dt^2/2, dt]] q.
@@ -199,8 +195,7 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
                   adaptive::substeps_for(first_guess.omega0 * std::max(1.0, options.fit.search_max_ratio),
                                          first_guess.dt, options.max_substep_phase)),
       fitter_(first_guess, fit_options_of(options), startup_length(first_guess, options.startup_periods)),
-      q_(process_noise_of(first_guess, options, radians_per_signal_unit_, kNaN)),
-      q_model_(q_),
+      q_(process_noise_of(first_guess, options, radians_per_signal_unit_)),
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
       scratch_(startup_buffer_.size(), 0.0),
       memory_samples_(memory_length(first_guess, options)) {
@@ -235,7 +230,11 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   p_ = 0.5 * (p0 + p0.transpose());
   const double sigma = std::max(noise_std * radians_per_signal_unit_, kMinimumNoise);
   r_ = sigma * sigma;
-  if (!options_.memory_whole) q_ = process_noise_of(first_guess_, options_, radians_per_signal_unit_, noise_std);
+  // The model-error walk's unit: amplitude_walk_sigma sigma_DK per period of the first guess, as a variance
+  // per sample of a (and w0^2 of it for a').
+  model_walk_unit_ = options_.memory_whole ? 0.0
+                                           : std::pow(options_.amplitude_walk_sigma, 2) * r_ * first_guess_.dt *
+                                                 first_guess_.omega0 / (2.0 * std::numbers::pi);
   started_ = true;
   at_sample_time_ = true;
   consecutive_outliers_ = 0;
@@ -370,11 +369,20 @@ void AdaptiveEkf::predict() noexcept {
   // P- = F P F^T + Q
   predict_covariance(transition_, p_, q_, p_predicted_);
   if (!options_.memory_whole) {
-    p_predicted_(kOffset, kOffset) += offset_variance() + pending_inflation_;
+    // Model error near w0 (a harmonic, forcing, friction the model lacks) shows as innovations above their
+    // variance: the walk of the oscillation's phase plane grows with the excess of the running mean NIS over
+    // 1 and vanishes on data the model explains (adaptive_ekf.hpp, "Finite memory").
+    const double walk = model_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
+    const double w0 = x_predicted_(kOmega0);
     adaptive::Covariance predicted_memory;
-    predict_covariance(transition_, p_memory_, q_model_, predicted_memory);
+    predict_covariance(transition_, p_memory_, q_, predicted_memory);
     p_memory_ = predicted_memory;
-    p_memory_(kOffset, kOffset) += pending_inflation_;
+    for (adaptive::Covariance* p : {&p_predicted_, &p_memory_}) {
+      (*p)(kAngle, kAngle) += walk;
+      (*p)(kRate, kRate) += w0 * w0 * walk;
+      (*p)(kOffset, kOffset) += pending_inflation_;
+    }
+    p_predicted_(kOffset, kOffset) += offset_variance();
     pending_inflation_ = 0.0;
     since_change_ += 1.0;
   }
@@ -393,8 +401,8 @@ Status AdaptiveEkf::update(double z) noexcept {
   double s = p_ht(kAngle) + p_ht(kOffset) + r_;
   if (!(std::isfinite(s) && s > 0.0) || !std::isfinite(innovation)) return Status::kNumericalFailure;
   nis_ = innovation * innovation / s;
-  if (!options_.memory_whole && std::isfinite(options_.change_threshold)) {
-    detect_change(innovation, s);
+  if (!options_.memory_whole) {
+    if (std::isfinite(options_.change_threshold)) detect_change(innovation, s);
     const double gate = std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0;
     innovation_scale_ += (std::min(nis_, gate * gate) - innovation_scale_) / memory_samples_;
     innovation_scale_ = std::max(innovation_scale_, 1.0);

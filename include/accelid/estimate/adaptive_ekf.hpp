@@ -185,7 +185,6 @@ class AdaptiveEkf {
   adaptive::OscillatorPropagator propagator_;
   AdaptiveFitter fitter_;
   adaptive::Covariance q_;
-  adaptive::Covariance q_model_;  // q_ without the finite memory's walks: the model's own process noise
 
   std::vector<double> startup_buffer_;
   std::vector<double> scratch_;
@@ -206,6 +205,7 @@ class AdaptiveEkf {
   // Finite memory (docs in the header comment): N, the error covariance under a constant alpha_P, the
   // CUSUM sums, the normalised-innovation scale, the samples since the last detected change.
   double memory_samples_;
+  double model_walk_unit_ = 0.0;  // rad^2 per sample
   adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
   double cusum_up_ = 0.0;
   double cusum_down_ = 0.0;
