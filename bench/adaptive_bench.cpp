@@ -43,6 +43,24 @@ void BM_AdaptiveEkfStep(benchmark::State& state) {
 }
 BENCHMARK(BM_AdaptiveEkfStep);
 
+// The tracking estimator with its defaults (alpha_P memory 2 damped periods: 1257 samples of the default
+// scenario; change detector on), amortised over whole records: each iteration starts a fresh filter, so
+// the start-up fit and the re-read of its window are in the cost per sample. Counter memory_samples: N.
+void BM_AdaptiveTrackingStep(benchmark::State& state) {
+  accelid::Scenario s = accelid::default_scenario();
+  s.alpha_p_step = 10.0;  // one change per record: the detector's path is in the cost too
+  const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
+  double memory = 0.0;
+  for (auto _ : state) {
+    accelid::AdaptiveEkf ekf(s.assumed_parameters());
+    for (const double value : record.alpha) benchmark::DoNotOptimize(ekf.step(value));
+    memory = ekf.memory_samples();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(record.size()));
+  state.counters["memory_samples"] = memory;
+}
+BENCHMARK(BM_AdaptiveTrackingStep)->Unit(benchmark::kMillisecond);
+
 // The one-off work at the end of the start-up: search + Levenberg-Marquardt on the window, per call.
 void BM_AdaptiveStartupFit(benchmark::State& state) {
   const auto& record = default_record();

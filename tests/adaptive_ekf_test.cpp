@@ -81,6 +81,7 @@ TEST(AdaptiveEkf, KnownParametersReproduceThePapersLeastSquaresFilter) {
   const SimulatedRecord record = simulate(s, seed);
   const OscillatorParameters known = s.true_parameters();
   AdaptiveEkf::Options options;
+  options.memory_whole = true;  // the paper's filter has the growing memory
   options.omega0_walk = options.xi_walk = options.drift_walk = 0.0;
   options.estimate_drift = false;
   AdaptiveEkf ekf(known, options);
@@ -133,7 +134,11 @@ TEST(AdaptiveEkf, ConvergesFromWrongGuessesWithConsistentStandardDeviations) {
   const long samples = static_cast<long>(s.sample_count());
   const double crb = std::sqrt(AdaptiveFitter(s.true_parameters()).cramer_rao_bound(truth, samples, s.sigma * kArcsec,
                                                                                     false)(kOffset, kOffset)) / kArcsec;
-  AdaptiveEkf::Options exact_model;
+  // The growing memory (--memory whole): the CRB is the whole record's. (The finite memory against its own
+  // window's bound: adaptive_tracking_test.cpp.)
+  AdaptiveEkf::Options whole;
+  whole.memory_whole = true;
+  AdaptiveEkf::Options exact_model = whole;
   exact_model.omega0_walk = exact_model.xi_walk = exact_model.drift_walk = 0.0;
   struct Sums {
     double omega0 = 0.0, xi = 0.0, alpha_p = 0.0, efficiency = 0.0;
@@ -152,7 +157,7 @@ TEST(AdaptiveEkf, ConvergesFromWrongGuessesWithConsistentStandardDeviations) {
   for (int i = 0; i < runs; ++i) {
     const SimulatedRecord record = simulate(s, seed + static_cast<std::uint64_t>(i));
     AdaptiveEkf exact_ekf(s.assumed_parameters(), exact_model);
-    AdaptiveEkf default_ekf(s.assumed_parameters());
+    AdaptiveEkf default_ekf(s.assumed_parameters(), whole);
     accumulate(exact, run(exact_ekf, record.alpha).back(), record, i);
     accumulate(defaults, run(default_ekf, record.alpha).back(), record, i);
   }

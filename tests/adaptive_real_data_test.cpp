@@ -71,6 +71,7 @@ TEST(AdaptiveRealData, SameOmega0AndAlphaPInAllThreeRecords) {
   // First guesses: w0 = 10 rad/s (the issue's), xi = 0.1 1/s (the records decay about 2.5 times as fast).
   const OscillatorParameters first_guess{.omega0 = 10.0, .xi = 0.1, .dt = 1e-3, .units = AngleUnit::kDeg};
   AdaptiveEkf::Options options;
+  options.memory_whole = true;  // one alpha_P per record (the friction dead band's level)
   // Dry friction: the equivalent viscous xi grows as the amplitude falls (from ~0.2 to ~0.6 1/s over a record),
   // a change of ~5e-3 w0 per period; the default walk (1e-5 per period, for a gravimeter's constant damping)
   // cannot follow it.

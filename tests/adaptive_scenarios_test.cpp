@@ -24,6 +24,7 @@ namespace {
 // contain must be absorbed by the oscillation's own states, through a torque walk and walks on w0 and xi.
 AdaptiveEkf::Options nonstationary_options() {
   AdaptiveEkf::Options o;
+  o.memory_whole = true;   // these walks in place of the finite memory (the defaults: adaptive_tracking_test.cpp)
   o.alpha_p_walk = 0.4;    // "/sqrt(s): 10" in 60 s is 1.3 sigma of the walk
   o.omega0_walk = 5e-4;    // relative, per period
   o.xi_walk = 1e-3;        // units of w0, per period

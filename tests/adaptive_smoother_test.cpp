@@ -46,6 +46,7 @@ TEST(AdaptiveSmoother, MatchesTheBatchFitWithConstantParameters) {
   s.duration = 300.0;
   const SimulatedRecord record = simulate(s, seed);
   AdaptiveSmoother::Options options;
+  options.memory_whole = true;  // constant alpha_P: the batch fit's model
   options.omega0_walk = options.xi_walk = options.drift_walk = 0.0;
   const AdaptiveSmoother smoother(s.assumed_parameters(), options);
   const std::vector<Estimate> smoothed = smoother.smooth(record.alpha);
@@ -91,6 +92,7 @@ TEST(AdaptiveSmoother, NeverWorseThanTheFilter) {
   Scenario s = hard_scenario();
   // The non-stationary options of tests/adaptive_scenarios_test.cpp.
   AdaptiveSmoother::Options options;
+  options.memory_whole = true;    // these walks in place of the finite memory: P_k|N <= P_k|k of the same model
   options.alpha_p_walk = 0.4;     // "/sqrt(s): the anomaly of 10" in ~60 s
   options.omega0_walk = 5e-4;     // per period
   options.xi_walk = 1e-3;

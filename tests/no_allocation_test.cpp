@@ -172,6 +172,27 @@ TEST(NoAllocation, AdaptiveEkfStepStartUpIncluded) {
   EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
 }
 
+TEST(NoAllocation, AdaptiveTrackingThroughADetectedChangeAndTheWholeMemory) {
+  // The finite memory's path: a 10" step that the detector signals, then the restarted memory; and the
+  // growing memory (--memory whole).
+  Scenario s = default_scenario();
+  s.alpha_p_step = 10.0;
+  s.step_width = 0.01;
+  s.duration = 400.0;
+  const SimulatedRecord r = simulate(s, 5);
+  for (const bool whole : {false, true}) {
+    AdaptiveEkf::Options o;
+    o.memory_whole = whole;
+    AdaptiveEkf ekf(s.assumed_parameters(), o);
+    std::array<int, 6> statuses{};
+    EXPECT_EQ(count_allocations(ekf, r.alpha, statuses), 0) << "whole " << whole;
+    EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+    if (whole) continue;
+    for (const double x : r.alpha) ekf.step(x);
+    EXPECT_GE(ekf.changes_detected(), 1);  // the detector's path was taken
+  }
+}
+
 TEST(NoAllocation, TheEstimatorInterfaceAddsNone) {
   // The command line and the evaluation call every method through Estimator (one virtual call).
   const OscillatorParameters p{};

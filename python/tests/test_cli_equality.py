@@ -93,6 +93,30 @@ def test_adaptive_filter_and_smoother_equal_the_cli(cli, record, tmp_path):
     assert_same(read_estimates(tmp_path / "s.csv"), smoothed, adaptive_columns)
 
 
+def test_adaptive_memory_options_equal_the_cli(cli, record, tmp_path):
+    # docs/tracking.md: every memory option of the CLI is a field of AdaptiveEkfOptions, with the same result.
+    path, r = record
+    guess = accelid.OscillatorParameters(omega0=0.098, xi=0.005, dt=r["t"][1] - r["t"][0])
+    adaptive_columns = ESTIMATE_COLUMNS + ("omega0", "omega0_std", "xi", "xi_std", "status")
+    cases = [
+        (["--memory-periods", 1.5, "--change-threshold", 30], dict(memory_periods=1.5, change_threshold=30.0)),
+        (["--memory-s", 40, "--change-memory", 0.2, "--amplitude-walk-sigma", 0.5],
+         dict(memory_s=40.0, change_memory=0.2, amplitude_walk_sigma=0.5)),
+        (["--memory", "whole"], dict(memory_whole=True)),
+        (["--change-threshold", "inf"], dict(change_threshold=float("inf"))),
+    ]
+    for i, (flags, fields) in enumerate(cases):
+        out = tmp_path / f"m{i}.csv"
+        run(cli, "estimate", "--method", "adaptive", "--omega0", 0.098, "--xi", 0.005, "--sigma", 0.7, *flags, path,
+            "-o", out)
+        python = accelid.AdaptiveEkf(guess, noise_std=0.7, **fields).run(r["alpha"])
+        assert_same(read_estimates(out), python, adaptive_columns)
+    run(cli, "estimate", "--method", "adaptive", "--smooth", "--memory-periods", 1, "--omega0", 0.098, "--xi", 0.005,
+        path, "-o", tmp_path / "ms.csv")
+    smoothed = accelid.AdaptiveSmoother(guess, memory_periods=1.0).smooth(r["alpha"])
+    assert_same(read_estimates(tmp_path / "ms.csv"), smoothed, adaptive_columns)
+
+
 def test_adaline_training_and_estimate_equal_the_cli(cli, tmp_path):
     # `accelid train --scenario FILE` simulates records from seed 1000 on, holds out the last 20 % and trains the
     # LS start weights of the assumed parameters; the same steps through the bindings must give the same weights.

@@ -145,7 +145,9 @@ def test_adaptive_filter_identifies_omega0_from_a_two_percent_wrong_guess(seed_f
     print(f"w0 = {w:.7f} +- {w_std:.2g} rad/s (true 0.1)")
     assert w_std < 1e-4 * 0.1
     assert abs(w - 0.1) <= 5.0 * w_std
-    smoother = accelid.AdaptiveSmoother(guess, noise_std=s.sigma).run(record["alpha"])
+    # P_k|N <= P_k|k holds for the smoother's own model: compare with the growing memory's filter (with the
+    # finite memory the filter reports the finite-memory std instead, docs/tracking.md).
+    smoother = accelid.AdaptiveSmoother(guess, noise_std=s.sigma, memory_whole=True).run(record["alpha"])
     filtered, smoothed = smoother["filtered"], smoother["smoothed"]
     both = np.isfinite(filtered["alpha_p_std"]) & np.isfinite(smoothed["alpha_p_std"])
     assert both.sum() > len(record["t"]) // 2

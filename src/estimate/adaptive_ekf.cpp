@@ -377,12 +377,13 @@ void AdaptiveEkf::predict() noexcept {
     adaptive::Covariance predicted_memory;
     predict_covariance(transition_, p_memory_, q_, predicted_memory);
     p_memory_ = predicted_memory;
-    for (adaptive::Covariance* p : {&p_predicted_, &p_memory_}) {
-      (*p)(kAngle, kAngle) += walk;
-      (*p)(kRate, kRate) += w0 * w0 * walk;
-      (*p)(kOffset, kOffset) += pending_inflation_;
-    }
-    p_predicted_(kOffset, kOffset) += offset_variance();
+    // The finite-memory covariance keeps only the model's own process noise (and the detector's inflation,
+    // a real uncertainty about the new level): it is the error covariance when alpha_P is constant and the
+    // model explains the data.
+    p_predicted_(kAngle, kAngle) += walk;
+    p_predicted_(kRate, kRate) += w0 * w0 * walk;
+    p_predicted_(kOffset, kOffset) += offset_variance() + pending_inflation_;
+    p_memory_(kOffset, kOffset) += pending_inflation_;
     pending_inflation_ = 0.0;
     since_change_ += 1.0;
   }
