@@ -8,6 +8,7 @@ is a difference in configuration, which is what this test is for.
 """
 
 import csv
+import os
 import subprocess
 
 import numpy as np
@@ -115,6 +116,19 @@ def test_adaptive_memory_options_equal_the_cli(cli, record, tmp_path):
         path, "-o", tmp_path / "ms.csv")
     smoothed = accelid.AdaptiveSmoother(guess, memory_periods=1.0).smooth(r["alpha"])
     assert_same(read_estimates(tmp_path / "ms.csv"), smoothed, adaptive_columns)
+
+
+def test_bad_memory_options_exit_2_naming_the_flag(cli, record):
+    path, _ = record
+    base = [cli, "estimate", "--method", "adaptive", "--omega0", "0.1", "--xi", "0.005", str(path), "-o", os.devnull]
+    for flags, named in [(["--memory-periods", "0"], "--memory-periods"), (["--memory-s", "-1"], "--memory-s"),
+                         (["--memory-s", "5", "--memory-periods", "2"], "--memory-periods"),
+                         (["--memory", "whole", "--memory-s", "5"], "--memory whole"),
+                         (["--change-threshold", "0"], "--change-threshold"),
+                         (["--change-memory", "1.5"], "--change-memory"), (["--memory", "half"], "--memory")]:
+        done = subprocess.run(base + flags, capture_output=True, text=True)
+        assert done.returncode == 2, (flags, done.stderr)
+        assert named in done.stderr, (flags, done.stderr)
 
 
 def test_adaline_training_and_estimate_equal_the_cli(cli, tmp_path):

@@ -33,10 +33,11 @@
 //    and xi (omega0_walk, drift_walk, xi_walk, expressed per period of the first guess so one value means the
 //    same for a 0.1 rad/s gravimeter and a 10 rad/s pendulum), and an optional white torque on a''
 //    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
-//    The defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over 40 records). A
-//    non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s), omega0_walk 5e-4,
-//    xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real pendulum with dry
-//    friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp).
+//    With memory_whole, the defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over
+//    40 records), and a non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s),
+//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real
+//    pendulum with dry friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp). The finite memory below
+//    needs none of them on MODEL.md 5.4 (tests/adaptive_tracking_test.cpp).
 //  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
 //    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
 //    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes
@@ -44,14 +45,48 @@
 //    tried: one burst of model error on the real pendulum then threw w0 and xi anywhere. NaN/Inf input =>
 //    Status::kGap (predict only). P is symmetrised after every step; a non-positive S or a negative diagonal
 //    => Status::kNumericalFailure with the state and covariance of before the update kept.
+//  * Finite memory for alpha_P (the default; memory_whole = true restores the growing memory above, result
+//    for result). alpha_P changes (the acceleration is what the instrument follows), w0, xi and d do not:
+//    they keep the long memory of their small walks while R gets a random walk sized from the memory N
+//    (memory_periods damped periods of the first guess, or memory_s): q_R = 4 sigma_DK^2 / N^2 per sample.
+//    For a level in white noise this walk gives the steady gain K = 2 / N, an exponential memory with the
+//    error variance and mean delay of an N-sample box window. Chosen over a sliding-window nonlinear fit
+//    (the alternative considered): one EKF keeps the two time scales in one state at the cost of a step,
+//    gaps and the gate work as before, the smoother runs over the same filter, and no window has to be
+//    refitted or relinearised per sample.
+//    - Change detector: a two-sided CUSUM (Page 1954) on the innovations normalised by sqrt(S) and by the
+//      running mean NIS over N (so model error the filter absorbs raises no alarm), clipped at the outlier
+//      gate: g = max(0, g + v - k), alarm at g > h (change_drift k = 0.5, change_threshold h = 50). An alarm
+//      adds the missed level (the mean innovation since g left 0) squared to the variance of R, so the
+//      filter moves to the new level within a few samples instead of gating the jump as outliers and
+//      letting the oscillation absorb it; the memory restarts at change_memory N and grows by one sample per
+//      sample back to N (a level that began at the change is estimated from the samples since). For white
+//      innovations the mean time between false alarms is ~e^{2k(h + 1.166)} / (2 k^2) = 1e22 samples
+//      (Siegmund's approximation); a change of delta innovation stds per sample is signalled after
+//      ~h / (delta - k) samples, one below k only by the memory.
+//    - Model error near w0 (an unmodelled harmonic, forcing): a walk of the oscillation's phase plane, a and
+//      a' / w0 alike, of amplitude_walk_sigma sigma_DK per period times max(0, mean NIS - 1). None on data
+//      the model explains. A white torque was tried first: it also explains a slow level change (its
+//      response reaches zero frequency), took steps of alpha_P away from R and slowed a step's 50 % delay
+//      from 0.37 to 1.4 memories; the phase-plane walk rings at w0.
+//    - alpha_p_std is the finite-memory std: the covariance of this estimator's error when alpha_P is
+//      constant and the model holds, from the same gains applied (Joseph form, valid for any gain) to a
+//      second covariance without the memory's walk and the model-error walk (memory_covariance()). The
+//      filter's own P (which describes a walking truth) drives the gains and the smoother.
+//    - Response to a step (default scenario, N = 2 periods, mean of 4 records, docs/tracking.md): a 10"
+//      step (10 sigma) is signalled after ~5 samples and 90 % followed after 11; one memory later the error
+//      is within 1.5 of its std. A step below the detector (0.5 sigma) is followed by the memory alone: 50 %
+//      after 0.58 N, 90 % after 1.62 N (0.37 N and 1.08 N with amplitude_walk_sigma = 0: the step's own
+//      innovations raise the model-error walk).
 // Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
-// identified w0 and xi; alpha_p_std, omega0_std, xi_std from P; nis = y^2 / S.
+// identified w0 and xi; alpha_p_std, omega0_std, xi_std from memory_covariance(); nis = y^2 / S.
 //
 // Real-time guarantees. step() and filter() are noexcept and allocate nothing (the start-up buffer and the
 // fit's workspace are allocated by the constructor; a test proves it with Eigen's malloc guard and a
 // counting operator new). A step costs one RK4 propagation with sensitivities (4 x substeps sin/cos pairs)
-// and ~700 flops of covariance algebra (the structure of F and H is used). The step that ends the start-up
-// also runs the batch fit and re-reads the buffer: a one-off cost of a few milliseconds (benchmark).
+// and ~700 flops of covariance algebra (the structure of F and H is used; twice with the finite memory).
+// The step that ends the start-up also runs the batch fit and re-reads the buffer: a one-off cost of a few
+// milliseconds (benchmark; BM_AdaptiveTrackingStep amortises it over a record).
 //
 // Stability and observability conditions: the oscillation must be visible (amplitude >> sigma) for w0 and
 // xi to be observable; when it has decayed into the noise their variances simply stop shrinking. R is
@@ -65,7 +100,10 @@
 // Filtering Theory", Academic Press 1970, ch. 8 (extended Kalman filter); Y. Bar-Shalom, X. R. Li,
 // T. Kirubarajan, "Estimation with Applications to Tracking and Navigation", Wiley 2001, ch. 5 (Joseph form,
 // NIS and NEES consistency tests) and ch. 10 (EKF); D. Simon, "Optimal State Estimation", Wiley 2006,
-// ch. 13 (EKF, parameter estimation by state augmentation).
+// ch. 13 (EKF, parameter estimation by state augmentation); E. S. Page, "Continuous inspection schemes",
+// Biometrika 41, 1954, 100-115 (CUSUM); F. Gustafsson, "Adaptive Filtering and Change Detection", Wiley 2000,
+// ch. 3 and 9 (CUSUM on innovations, memory reset after a change); D. Siegmund, "Sequential Analysis",
+// Springer 1985, ch. 2 (CUSUM run lengths).
 #pragma once
 
 #include <cmath>
