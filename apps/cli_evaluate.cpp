@@ -68,7 +68,7 @@ void run_evaluate(const EvaluateFlags& f) {
 void add_evaluate_command(CLI::App& app) {
   auto f = std::make_shared<EvaluateFlags>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
-  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard) or a TOML file")->capture_default_str();
+  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard, steps) or a TOML file")->capture_default_str();
   cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str();
   cmd->add_option("--methods", f->methods, "Comma-separated methods (kalman,lsq,adaline,...) or all")

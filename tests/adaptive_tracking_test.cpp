@@ -16,6 +16,9 @@
 #include "accelid/evaluate/crlb.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
+#include "accelid/evaluate/report.hpp"
+#include "accelid/simulate/scenario.hpp"
+#include <string>
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"
 
@@ -178,6 +181,39 @@ TEST(AdaptiveTracking, HardScenarioAsEvaluateRunsIt) {
   std::printf("hard, 10 runs: RMSE %.2f\", second half %.2f\"\n", m.alpha_p.rmse(), m.alpha_p_second_half.rmse());
   EXPECT_LE(m.alpha_p.rmse(), 3.0);
   EXPECT_LE(m.alpha_p_second_half.rmse(), 2.0);
+}
+
+// The built-in `steps` scenario (four +5" steps, 120 s apart from 150 s) as `accelid evaluate --scenario steps
+// --runs 10 --methods adaptive,lsq` runs it: the truth has the four steps, the table has the settled-error
+// column, and the adaptive estimator's settled error after every step is below 5 CRLBs of the 2-period window
+// and a fifth of the LSQ's (measured 0.087-0.121" = 2.8-3.9 CRLB; LSQ 1.5-2.0", its 2-period window longer than
+// the 120 s between steps). Above 1 CRLB because 60 s after a detected step the memory has grown back only to
+// ~0.6 N (std ~1.3 CRLB) and the level is still being refined.
+TEST(AdaptiveTracking, StepsScenarioAndTheSettledErrorColumn) {
+  const Scenario s = load_scenario("steps");
+  const SimulatedRecord record = simulate(s, 1);
+  EXPECT_NEAR(record.alpha_p_true.front(), s.alpha_p, 1e-9);
+  EXPECT_NEAR(record.alpha_p_true.back(), s.alpha_p + 4.0 * s.alpha_p_step, 1e-9);
+  const auto at = [&](double t) { return record.alpha_p_true[static_cast<std::size_t>(std::lround(t / s.dt))]; };
+  EXPECT_NEAR(at(200.0), s.alpha_p + s.alpha_p_step, 1e-9);
+  EXPECT_NEAR(at(400.0), s.alpha_p + 3.0 * s.alpha_p_step, 1e-9);
+  const MethodFactory factory(s, {Method::kAdaptive, Method::kLsq}, MethodOptions{});
+  MonteCarloOptions o;
+  o.runs = 10;
+  o.keep_curves = false;
+  const MonteCarloResult r = run_monte_carlo(factory, o);
+  const MethodMetrics& m = *r.find(Method::kAdaptive);
+  const MethodMetrics& lsq = *r.find(Method::kLsq);
+  ASSERT_EQ(m.settled_after_steps.size(), 4u);
+  ASSERT_EQ(lsq.settled_after_steps.size(), 4u);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const double e = m.settled_after_steps[j];
+    std::printf("settled after step %zu: %.4f\" (CRLB %.4f\", lsq %.3f\")\n", j, e, r.crlb.unknown,
+                lsq.settled_after_steps[j]);
+    EXPECT_LT(e, 5.0 * r.crlb.unknown);
+    EXPECT_LT(e, 0.2 * lsq.settled_after_steps[j]);
+  }
+  EXPECT_NE(markdown_table(r).find("settled after each step"), std::string::npos);
 }
 
 // The smoother with the same memory follows the step too (two-sided: no lag), and a run repeats bit for bit.

@@ -124,6 +124,7 @@ void bind_model_and_simulator(py::module_& m) {
   scenario.def(py::init<>())
       .def_static("default", &default_scenario, "MODEL.md 5.3, the default scenario.")
       .def_static("hard", &hard_scenario, "MODEL.md 5.4, the hard, non-stationary scenario.")
+      .def_static("steps", &steps_scenario, "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
       .def_static("load", [](const std::string& name_or_path) { return load_scenario(name_or_path); },
                   py::arg("name_or_path"), "'default', 'hard' or a TOML file (`base = \"hard\"` starts from a built-in).")
       .def_static("from_toml", [](const std::filesystem::path& path) { return load_scenario(path.string()); },

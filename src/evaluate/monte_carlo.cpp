@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -250,6 +251,18 @@ MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m
   const double start_end = has_step ? scenario.step_time - 3.0 * scenario.step_width : t.back();
   metrics.settling_start = settling_time(t, rmse, result.settling_threshold, t.front(), start_end);
   if (has_step) metrics.settling_step = settling_time(t, rmse, result.settling_threshold, scenario.step_time, t.back());
+  if (has_step) {
+    const long steps = std::lround(scenario.step_count);
+    for (long j = 0; j < steps; ++j) {
+      const double from = scenario.step_time + (static_cast<double>(j) + 0.5) * scenario.step_interval;
+      const double to = j + 1 < steps ? scenario.step_time + static_cast<double>(j + 1) * scenario.step_interval
+                                      : std::numeric_limits<double>::infinity();
+      ErrorStats settled;
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] >= from && t[i] < to) settled.merge(ensemble[i]);
+      metrics.settled_after_steps.push_back(settled.rmse());
+    }
+  }
   if (options.keep_curves) {
     metrics.run0_alpha_p = std::move(first_run.methods[m].alpha_p_estimate);
     metrics.ensemble_rmse = std::move(rmse);

@@ -37,6 +37,11 @@ std::string method_name(Method m) { return std::string(to_string(m)); }
 std::string unit_of(const MonteCarloResult& r) { return std::string(angle_unit_label(r.scenario.units)); }
 
 Json number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+Json numbers(const std::vector<double>& values) {
+  Json out = Json::array();
+  for (const double v : values) out.push_back(number(v));
+  return out;
+}
 
 Json stats_json(const ErrorStats& s) {
   return Json{{"count", s.count}, {"missing", s.missing}, {"bias", number(s.bias())},
@@ -76,6 +81,7 @@ Json metrics_json(const MethodMetrics& m) {
               {"crlb_ratio_unknown", number(m.crlb_ratio_unknown)},
               {"settling_start_s", number(m.settling_start)},
               {"settling_step_s", number(m.settling_step)},
+              {"settled_after_steps", numbers(m.settled_after_steps)},
               {"mean_nis", number(m.mean_nis)},
               {"nis_count", m.nis_count},
               {"cost_ns_per_sample", number(m.cost_ns_per_sample)}};
@@ -176,11 +182,15 @@ std::string format_metric(double value) {
 std::string markdown_table(const MonteCarloResult& r) {
   const std::string u = unit_of(r);
   const bool has_step = r.scenario.alpha_p_step != 0.0;
+  // Several steps: one more column, the settled RMSE after each step (MethodMetrics::settled_after_steps).
+  const bool several_steps = has_step && r.scenario.step_count > 1.0;
   std::ostringstream out;
   out << "| method | alpha_P bias (" << u << ") | RMSE (" << u << ") | max err (" << u << ") | RMSE 2nd half (" << u
       << ") | RMSE/CRLB | RMSE/CRLB (w0, xi unknown) | alpha_C RMSE (" << u << ") | alpha_S RMSE (" << u
-      << ") | w0 RMSE (rad/s) | settling (s) | after step (s) | mean NIS | ns/sample |\n";
-  out << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      << ") | w0 RMSE (rad/s) | settling (s) | after step (s) | mean NIS | ns/sample |";
+  if (several_steps) out << " settled after each step (" << u << ") |";
+  out << "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" << (several_steps ? "---:|" : "")
+      << "\n";
   for (const auto& m : r.methods) {
     out << "| " << method_name(m.method) << " | " << format_metric(m.alpha_p.bias()) << " | "
         << format_metric(m.alpha_p.rmse()) << " | " << format_metric(m.alpha_p.max()) << " | "
@@ -189,7 +199,14 @@ std::string markdown_table(const MonteCarloResult& r) {
         << format_metric(m.alpha_s.rmse()) << " | " << format_metric(m.omega0.rmse()) << " | "
         << settling_cell(m.settling_start, true) << " | "
         << settling_cell(m.settling_step, has_step) << " | " << format_metric(m.mean_nis) << " | "
-        << format_metric(m.cost_ns_per_sample) << " |\n";
+        << format_metric(m.cost_ns_per_sample) << " |";
+    if (several_steps) {
+      out << ' ';
+      for (std::size_t j = 0; j < m.settled_after_steps.size(); ++j)
+        out << (j > 0 ? " / " : "") << format_metric(m.settled_after_steps[j]);
+      out << " |";
+    }
+    out << '\n';
   }
   return out.str();
 }

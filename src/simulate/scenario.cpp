@@ -30,6 +30,8 @@ constexpr NumericKey kNumericKeys[] = {
     {"alpha_p_step", &Scenario::alpha_p_step},
     {"step_time", &Scenario::step_time},
     {"step_width", &Scenario::step_width},
+    {"step_count", &Scenario::step_count},
+    {"step_interval", &Scenario::step_interval},
     {"thermal_drift", &Scenario::thermal_drift},
     {"thermal_tau", &Scenario::thermal_tau},
     {"harmonic_amp", &Scenario::harmonic_amp},
@@ -115,6 +117,10 @@ void Scenario::validate() const {
   require_parameter(std::abs(amplitude_deg) < 180.0, "amplitude_deg", amplitude_deg,
                     "must be within (-180, 180) degrees");
   require_parameter(step_width > 0.0, "step_width", step_width, "must be > 0 s");
+  require_parameter(step_count >= 1.0 && step_count <= 1000.0 && step_count == std::floor(step_count), "step_count",
+                    step_count, "must be an integer in [1, 1000]");
+  require_parameter(step_interval > 0.0 && std::isfinite(step_interval), "step_interval", step_interval,
+                    "must be > 0 s");
   require_parameter(thermal_tau > 0.0, "thermal_tau", thermal_tau, "must be > 0 s");
   require_parameter(harmonic_ratio >= 0.0, "harmonic_ratio", harmonic_ratio, "must be >= 0");
   require_parameter(harmonic_mod_period > 0.0, "harmonic_mod_period", harmonic_mod_period, "must be > 0 s");
@@ -170,6 +176,17 @@ Scenario hard_scenario() {
   return s;
 }
 
+Scenario steps_scenario() {
+  Scenario s;
+  s.name = "steps";
+  s.alpha_p_step = 5.0;
+  s.step_count = 4.0;
+  s.step_time = 150.0;
+  s.step_interval = 120.0;
+  s.step_width = 0.3;
+  return s;
+}
+
 Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
   toml::table table;
   try {
@@ -182,8 +199,10 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
   Scenario s;
   if (auto base = table["base"].value<std::string>()) {
     if (*base == "hard") s = hard_scenario();
+    else if (*base == "steps") s = steps_scenario();
     else if (*base != "default")
-      throw std::invalid_argument(std::string(source) + ": base = '" + *base + "': use \"default\" or \"hard\"");
+      throw std::invalid_argument(std::string(source) + ": base = '" + *base +
+                                  "': use \"default\", \"hard\" or \"steps\"");
   }
   s.name = std::string(source);
   for (const auto& entry : table) {
@@ -222,11 +241,12 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
 Scenario load_scenario(std::string_view name_or_path) {
   if (name_or_path == "default") return default_scenario();
   if (name_or_path == "hard") return hard_scenario();
+  if (name_or_path == "steps") return steps_scenario();
   const std::filesystem::path path{std::string(name_or_path)};
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw ScenarioFileError("scenario '" + std::string(name_or_path) +
-                            "' is neither a built-in (default, hard) nor a readable file: " + std::strerror(errno));
+                            "' is neither a built-in (default, hard, steps) nor a readable file: " + std::strerror(errno));
   }
   std::ostringstream text;
   text << in.rdbuf();

@@ -42,7 +42,13 @@ struct NonlinearOscillator {
 };
 
 double alpha_p_at(const Scenario& s, double t) {
-  return s.alpha_p + s.alpha_p_step * 0.5 * (1.0 + std::tanh((t - s.step_time) / s.step_width));
+  double steps = 0.0;
+  const long count = std::lround(s.step_count);
+  for (long j = 0; j < count; ++j) {
+    const double centre = s.step_time + static_cast<double>(j) * s.step_interval;
+    steps += 0.5 * (1.0 + std::tanh((t - centre) / s.step_width));
+  }
+  return s.alpha_p + s.alpha_p_step * steps;
 }
 double thermal_at(const Scenario& s, double t) { return s.thermal_drift * (1.0 - std::exp(-t / s.thermal_tau)); }
 double harmonic_at(const Scenario& s, double t) {

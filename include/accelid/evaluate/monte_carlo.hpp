@@ -71,6 +71,10 @@ struct MethodMetrics {
   double crlb_ratio_unknown = kNaN;  ///< alpha_P RMSE / CRLB (w0, xi estimated too)
   double settling_start = kNaN;    ///< s after the first sample; NaN: never settles
   double settling_step = kNaN;     ///< s after step_time; NaN: no step, or never settles
+  /// Per step of alpha_P (scenario.step_count of them; none without a step): the RMSE of alpha_P pooled over
+  /// the runs in the second half of the interval that follows the step (t_j + step_interval / 2 up to the
+  /// next step or the end), i.e. once the step has settled; NaN where that interval holds no estimate.
+  std::vector<double> settled_after_steps;
   double mean_nis = kNaN;          ///< mean NIS over the span (NaN: the method reports none)
   std::int64_t nis_count = 0;
   double cost_ns_per_sample = kNaN;  ///< measured wall-clock cost of step(), ns (not deterministic)

@@ -4,7 +4,8 @@
 //     a'' + 2 xi a' + s w0(t)^2 sin(a) = w0^2 f(t),   s = +1 (stable) or -1 (unstable equilibrium),
 // with a = alpha - alpha_P, and builds the measured angle (MODEL.md 5.2)
 //     alpha* = alpha_P(t) + R_th(t) + a + k2 a^2 + h(t) + coloured + white + outliers    (quantised)
-//     alpha_P(t) = alpha_p + alpha_p_step (1 + tanh((t - step_time)/step_width)) / 2
+//     alpha_P(t) = alpha_p + alpha_p_step sum_{j < step_count} (1 + tanh((t - t_j)/step_width)) / 2,
+//                  t_j = step_time + j step_interval
 //     R_th(t)    = thermal_drift (1 - exp(-t / thermal_tau))
 //     h(t)       = harmonic_amp (1 + harmonic_mod sin(2 pi t / harmonic_mod_period))
 //                  * sin(harmonic_ratio w0 t + harmonic_phase)
@@ -45,6 +46,8 @@ struct Scenario {
   double alpha_p_step = 0.0;    ///< smooth change of alpha_P, "
   double step_time = 300.0;     ///< centre of the change, s
   double step_width = 30.0;     ///< tanh width of the change, s
+  double step_count = 1.0;      ///< number of equal changes (an integer >= 1)
+  double step_interval = 100.0; ///< time between the changes, s
   // Disturbances.
   double thermal_drift = 0.0;   ///< zero drift R_th final value, "
   double thermal_tau = 300.0;   ///< its time constant, s
@@ -90,6 +93,9 @@ struct Scenario {
 Scenario default_scenario();
 /// MODEL.md 5.4: the hard, non-stationary scenario.
 Scenario hard_scenario();
+/// The default scenario with four +5" steps of alpha_P, 120 s apart from t = 150 s, each within ~1 s
+/// (step_width 0.3 s): a record on which an estimator must follow several changes (docs/tracking.md).
+Scenario steps_scenario();
 /// Thrown by load_scenario when the name is not a built-in and no file of that name can be opened (the CLI's
 /// exit code 3, "a file cannot be opened"); the message names it and the reason.
 class ScenarioFileError : public std::runtime_error {
