@@ -33,10 +33,11 @@
 //    and xi (omega0_walk, drift_walk, xi_walk, expressed per period of the first guess so one value means the
 //    same for a 0.1 rad/s gravimeter and a 10 rad/s pendulum), and an optional white torque on a''
 //    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
-//    The defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over 40 records). A
-//    non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s), omega0_walk 5e-4,
-//    xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real pendulum with dry
-//    friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp).
+//    With memory_whole, the defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over
+//    40 records), and a non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s),
+//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real
+//    pendulum with dry friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp). The finite memory below
+//    needs none of them on MODEL.md 5.4 (tests/adaptive_tracking_test.cpp).
 //  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
 //    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
 //    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes
@@ -47,14 +48,48 @@
 // Consistency test (consistency_monitor.hpp, docs/consistency.md): each accepted update's NIS = y^2 / S,
 // chi^2(1) under the model, enters the windowed chi-square test (window: one period of the first guess);
 // while it alarms, rows that would be kOk are kModelMismatch.
+//  * Finite memory for alpha_P (the default; memory_whole = true restores the growing memory above, result
+//    for result). alpha_P changes (the acceleration is what the instrument follows), w0, xi and d do not:
+//    they keep the long memory of their small walks while R gets a random walk sized from the memory N
+//    (memory_periods damped periods of the first guess, or memory_s): q_R = 4 sigma_DK^2 / N^2 per sample.
+//    For a level in white noise this walk gives the steady gain K = 2 / N, an exponential memory with the
+//    error variance and mean delay of an N-sample box window. Chosen over a sliding-window nonlinear fit
+//    (the alternative considered): one EKF keeps the two time scales in one state at the cost of a step,
+//    gaps and the gate work as before, the smoother runs over the same filter, and no window has to be
+//    refitted or relinearised per sample.
+//    - Change detector: a two-sided CUSUM (Page 1954) on the innovations normalised by sqrt(S) and by the
+//      running mean NIS over N (so model error the filter absorbs raises no alarm), clipped at the outlier
+//      gate: g = max(0, g + v - k), alarm at g > h (change_drift k = 0.5, change_threshold h = 50). An alarm
+//      adds the missed level (the mean innovation since g left 0) squared to the variance of R, so the
+//      filter moves to the new level within a few samples instead of gating the jump as outliers and
+//      letting the oscillation absorb it; the memory restarts at change_memory N and grows by one sample per
+//      sample back to N (a level that began at the change is estimated from the samples since). For white
+//      innovations the mean time between false alarms is ~e^{2k(h + 1.166)} / (2 k^2) = 1e22 samples
+//      (Siegmund's approximation); a change of delta innovation stds per sample is signalled after
+//      ~h / (delta - k) samples, one below k only by the memory.
+//    - Model error near w0 (an unmodelled harmonic, forcing): a walk of the oscillation's phase plane, a and
+//      a' / w0 alike, of amplitude_walk_sigma sigma_DK per period times max(0, mean NIS - 1). None on data
+//      the model explains. A white torque was tried first: it also explains a slow level change (its
+//      response reaches zero frequency), took steps of alpha_P away from R and slowed a step's 50 % delay
+//      from 0.37 to 1.4 memories; the phase-plane walk rings at w0.
+//    - alpha_p_std is the finite-memory std: the covariance of this estimator's error when alpha_P is
+//      constant and the model holds, from the same gains applied (Joseph form, valid for any gain) to a
+//      second covariance without the memory's walk and the model-error walk (memory_covariance()). The
+//      filter's own P (which describes a walking truth) drives the gains and the smoother.
+//    - Response to a step (default scenario, N = 2 periods, mean of 4 records, docs/tracking.md): a 10"
+//      step (10 sigma) is signalled after ~5 samples and 90 % followed after 11; one memory later the error
+//      is within 1.5 of its std. A step below the detector (0.5 sigma) is followed by the memory alone: 50 %
+//      after 0.58 N, 90 % after 1.62 N (0.37 N and 1.08 N with amplitude_walk_sigma = 0: the step's own
+//      innovations raise the model-error walk).
 // Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
-// identified w0 and xi; alpha_p_std, omega0_std, xi_std from P; nis = y^2 / S.
+// identified w0 and xi; alpha_p_std, omega0_std, xi_std from memory_covariance(); nis = y^2 / S.
 //
 // Real-time guarantees. step() and filter() are noexcept and allocate nothing (the start-up buffer and the
 // fit's workspace are allocated by the constructor; a test proves it with Eigen's malloc guard and a
 // counting operator new). A step costs one RK4 propagation with sensitivities (4 x substeps sin/cos pairs)
-// and ~700 flops of covariance algebra (the structure of F and H is used). The step that ends the start-up
-// also runs the batch fit and re-reads the buffer: a one-off cost of a few milliseconds (benchmark).
+// and ~700 flops of covariance algebra (the structure of F and H is used; twice with the finite memory).
+// The step that ends the start-up also runs the batch fit and re-reads the buffer: a one-off cost of a few
+// milliseconds (benchmark; BM_AdaptiveTrackingStep amortises it over a record).
 //
 // Stability and observability conditions: the oscillation must be visible (amplitude >> sigma) for w0 and
 // xi to be observable; when it has decayed into the noise their variances simply stop shrinking. R is
@@ -68,7 +103,10 @@
 // Filtering Theory", Academic Press 1970, ch. 8 (extended Kalman filter); Y. Bar-Shalom, X. R. Li,
 // T. Kirubarajan, "Estimation with Applications to Tracking and Navigation", Wiley 2001, ch. 5 (Joseph form,
 // NIS and NEES consistency tests) and ch. 10 (EKF); D. Simon, "Optimal State Estimation", Wiley 2006,
-// ch. 13 (EKF, parameter estimation by state augmentation).
+// ch. 13 (EKF, parameter estimation by state augmentation); E. S. Page, "Continuous inspection schemes",
+// Biometrika 41, 1954, 100-115 (CUSUM); F. Gustafsson, "Adaptive Filtering and Change Detection", Wiley 2000,
+// ch. 3 and 9 (CUSUM on innovations, memory reset after a change); D. Siegmund, "Sequential Analysis",
+// Springer 1985, ch. 2 (CUSUM run lengths).
 #pragma once
 
 #include <cmath>
@@ -89,7 +127,14 @@ class AdaptiveEkf {
   struct Options {
     double noise_std = 0.0;            ///< white sensor noise sigma_DK, signal units; >= 0 (0: robust std of the start-up fit's residuals)
     double startup_periods = 2.0;      ///< start-up fit window, periods of the first-guess w0; >= 0.5
-    double alpha_p_walk = 0.0;         ///< random walk of alpha_P, signal units / sqrt(s); >= 0 (0: constant, the paper's model)
+    double alpha_p_walk = 0.0;         ///< extra random walk of alpha_P, signal units / sqrt(s); >= 0 (added to the memory's)
+    double memory_periods = 2.0;       ///< alpha_P memory, damped periods of the first guess; > 0 (used unless memory_s > 0)
+    double memory_s = 0.0;             ///< alpha_P memory, s; >= 0 (0: memory_periods)
+    bool memory_whole = false;         ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
+    double amplitude_walk_sigma = 1.0; ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
+    double change_threshold = 50.0;    ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
+    double change_drift = 0.5;         ///< CUSUM drift k, normalised innovations per sample; > 0
+    double change_memory = 0.1;        ///< memory right after a detected change, fraction of the memory; in (0, 1]
     double omega0_walk = 1e-5;         ///< random walk of w0: relative std of its change over one period; >= 0
     double xi_walk = 1e-5;             ///< random walk of xi: std of its change over one period, units of w0; >= 0
     double drift_walk = 1e-5;          ///< random walk of d: std of the change of d T / w0 (relative drift per period) over one period; >= 0
@@ -156,6 +201,19 @@ class AdaptiveEkf {
   /// The consistency test.
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
 
+  /// The alpha_P memory N, samples (infinite with memory_whole).
+  double memory_samples() const noexcept { return memory_samples_; }
+  /// The memory in use now, samples: N in steady state, shorter after a detected change (infinite with
+  /// memory_whole).
+  double effective_memory_samples() const noexcept;
+  /// Changes of alpha_P the detector has signalled since the last reset.
+  long changes_detected() const noexcept { return changes_detected_; }
+  /// The covariance of the estimate's error if alpha_P is constant over the memory (the finite-memory
+  /// covariance the Estimate reports; equal to covariance() with memory_whole).
+  const adaptive::Covariance& memory_covariance() const noexcept {
+    return options_.memory_whole ? p_ : p_memory_;
+  }
+
  private:
   // The consistency test of step()'s output (consistency_monitor.hpp).
   Estimate checked(Estimate e) noexcept {
@@ -164,6 +222,9 @@ class AdaptiveEkf {
     e.status = monitor_.apply(e.status);
     return e;
   }
+  // Variance of the memory's walk added to R at the next prediction, rad^2.
+  double offset_variance() const noexcept;
+  void detect_change(double innovation, double innovation_variance) noexcept;
   void predict() noexcept;
   Status update(double z_radians) noexcept;
   void reset_to_broad_prior(std::span<const double> window) noexcept;
@@ -195,6 +256,19 @@ class AdaptiveEkf {
   adaptive::Covariance p_predicted_ = adaptive::Covariance::Constant(kNaN);
   adaptive::Jacobian transition_ = adaptive::Jacobian::Identity();
   ConsistencyMonitor monitor_;
+
+  // Finite memory (docs in the header comment): N, the error covariance under a constant alpha_P, the
+  // CUSUM sums, the normalised-innovation scale, the samples since the last detected change.
+  double memory_samples_;
+  double model_walk_unit_ = 0.0;  // rad^2 per sample
+  adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
+  double cusum_up_ = 0.0;
+  double cusum_down_ = 0.0;
+  double innovation_scale_ = 1.0;
+  double since_change_ = 0.0;
+  double run_up_ = 0.0, run_sum_up_ = 0.0, run_down_ = 0.0, run_sum_down_ = 0.0;  // since each sum left 0
+  double pending_inflation_ = 0.0;  // added to the variance of R at the next prediction, rad^2
+  long changes_detected_ = 0;
 };
 
 }  // namespace accelid
