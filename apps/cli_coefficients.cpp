@@ -72,6 +72,7 @@ void run_coefficients(const CoefficientFlags& f) {
     }
   }
   w.flush();
+  out.commit();
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "output_file.hpp"
+
 namespace accelid::cli {
 
 /// Exit codes (README "Exit codes"): 0 ok, 1 bad input data (file, line named), 2 bad usage or parameter,
@@ -24,15 +26,10 @@ class CliError : public std::runtime_error {
   int code_;
 };
 
-struct FileCloser {
-  void operator()(std::FILE* f) const noexcept {
-    if (f != nullptr && f != stdout) std::fclose(f);
-  }
-};
-using OutputFile = std::unique_ptr<std::FILE, FileCloser>;
-
-/// "-" or "" = stdout; otherwise the file is created (CliError kExitIo if it cannot be).
-OutputFile open_output(const std::string& path);
+/// "-" or "" = stdout; otherwise a temporary file renamed into place by commit() (output_file.hpp).
+inline OutputFile open_output(const std::string& path, bool in_place = false) {
+  return OutputFile::open(path, in_place);
+}
 
 /// Set by SIGINT once stop_on_sigint() ran: the input ends (input_stream.hpp), every row read is written
 /// and flushed, and main returns kExitInterrupted.
@@ -42,6 +39,15 @@ bool interrupted() noexcept;
 void install_signal_handlers();
 /// Streaming commands: from now on SIGINT sets interrupted() instead of killing the process.
 void stop_on_sigint();
+
+/// Refuses (CliError kExitIo naming `path`) a path that is a directory or cannot be opened for reading.
+void require_readable_file(const std::string& path);
+
+/// A random seed: a whole number 0 .. 2^64 - 1 written in digits ("-1" would wrap to 2^64 - 1 and "1e23"
+/// round, aliasing other seeds). For CLI::Option::check.
+CLI::Validator seed_check();
+/// A whole number >= `minimum` (a short message, not CLI11's range of doubles). For CLI::Option::check.
+CLI::Validator at_least(long long minimum);
 
 void add_simulate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);

@@ -57,8 +57,8 @@ void run_demo(const DemoFlags& f) {
   std::cout << "## accelid demo: " << f.runs << " runs per scenario, seed " << f.seed << "\n\n"
             << markdown_comparison(report.evaluations) << '\n'
             << verdict(report.evaluations) << "\n\n"
-            << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n"
-            << std::flush;
+            << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n";
+  flush_standard_output();
   write_report_directory(f.output, report, kPrefixes, "default_", "demo.json");
 }
 
@@ -70,12 +70,12 @@ void add_demo_command(CLI::App& app) {
       "demo", "Default and hard scenarios through every estimator: comparison table, report with figures");
   cmd->add_option("-o,--output", f->output, "Report directory (report.md, demo.json, CSV, figures)")
       ->capture_default_str();
-  cmd->add_option("--runs", f->runs, "Seeded runs per scenario")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--runs", f->runs, "Seeded runs per scenario")->capture_default_str()->check(at_least(1));
   cmd->add_option("--sweep-runs", f->sweep_runs, "Runs per point of the assumed-w0 sweep (0 = no sweep)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str();
+      ->capture_default_str()->check(at_least(0));
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str()->check(seed_check());
   cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores)")->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   cmd->add_option("--set", f->set, "Key applied to both scenarios, KEY=VALUE (repeatable)");
   cmd->callback([f] { run_demo(*f); });
 }

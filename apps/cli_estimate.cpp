@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
+#include "option_owners.hpp"
 #include "accelid/estimate/adaline.hpp"
 #include "accelid/estimate/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive_smoother.hpp"
@@ -149,7 +150,7 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
   if (f.method == "adaline") {
     if (f.weights.empty()) throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
     return [f](double dt) -> std::unique_ptr<Estimator> {
-      if (!std::ifstream(f.weights)) throw CliError(kExitIo, "cannot read '" + f.weights + "': " + std::strerror(errno));
+      require_readable_file(f.weights);
       // --window, if given, must match the file's K (a file made for another window is refused, naming it).
       const AdalineWeightsFile file = load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
       Adaline::Options o;
@@ -167,9 +168,27 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
   throw CliError(kExitUsage, "--method '" + f.method + "': use kalman, lsq, adaline or adaptive");
 }
 
+// The library names its fields (q_r = -1 ...); the user typed flags (--q-r). A window given in seconds or
+// periods is named by the flag that gave it.
+[[noreturn]] void rethrow_with_flag_names(const EstimateFlags& f, const std::invalid_argument& e) {
+  std::string message = with_flag_names(e.what(), kEstimateFieldFlags);
+  if (message.rfind("--window = ", 0) == 0 && (f.window_s || f.window_periods)) {
+    message = (f.window_s ? "--window-s " + format_number(*f.window_s) : "--window-periods " + format_number(*f.window_periods)) +
+              " gives " + message.substr(2);
+  }
+  throw std::invalid_argument(message);
+}
+
 void run_estimate(const EstimateFlags& f) {
+  refuse_output_over_input(f.output, {f.input, f.weights});
   std::vector<std::string> extra_columns;
-  EstimatorFactory factory = make_factory(f, extra_columns);
+  EstimatorFactory factory = [&f, inner = make_factory(f, extra_columns)](double dt) {
+    try {
+      return inner(dt);
+    } catch (const std::invalid_argument& e) {
+      rethrow_with_flag_names(f, e);
+    }
+  };
   PipelineOptions options;
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
@@ -193,8 +212,12 @@ void run_estimate(const EstimateFlags& f) {
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
     run_batch_pipeline(f.input, f.output, [&f](const std::vector<double>& alpha, double dt) {
-      const OscillatorParameters p = parameters_from(f, dt);
-      return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
+      try {
+        const OscillatorParameters p = parameters_from(f, dt);
+        return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
+      } catch (const std::invalid_argument& e) {
+        rethrow_with_flag_names(f, e);
+      }
     }, options);
     return;
   }
@@ -270,7 +293,10 @@ void add_estimate_command(CLI::App& app) {
   adaline->add_option("--gamma", f->gamma, "Online adaptation gain (0 < 2 gamma < 2)")->capture_default_str();
   adaline->add_option("--reference-cols", f->reference_cols, "Reference columns for --adapt (alpha_P,alpha_C,alpha_S)")
       ->capture_default_str();
-  cmd->callback([f] { run_estimate(*f); });
+  cmd->callback([f, cmd] {
+    refuse_foreign_options(*cmd, f->method, kEstimateOptionOwners);
+    run_estimate(*f);
+  });
 }
 
 }  // namespace accelid::cli

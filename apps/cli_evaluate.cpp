@@ -26,6 +26,10 @@ struct EvaluateFlags {
 };
 
 void run_evaluate(const EvaluateFlags& f) {
+  if (!f.output.empty()) {
+    for (const char* name : {"evaluation.json", "report.md"})
+      refuse_output_over_input((std::filesystem::path(f.output) / name).string(), {f.scenario}, "--output");
+  }
   EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
   for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
   setup.scenario.validate();
@@ -58,7 +62,7 @@ void run_evaluate(const EvaluateFlags& f) {
             << " with w0, xi known; " << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
             << markdown_table(result);
   if (report.sweep) std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
-  std::cout << std::flush;
+  flush_standard_output();
   const std::string prefixes[] = {""};
   if (!f.output.empty()) write_report_directory(f.output, report, prefixes, "", "evaluation.json");
 }
@@ -69,12 +73,12 @@ void add_evaluate_command(CLI::App& app) {
   auto f = std::make_shared<EvaluateFlags>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
   cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard) or a TOML file")->capture_default_str();
-  cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str();
+  cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(at_least(1));
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str()->check(seed_check());
   cmd->add_option("--methods", f->methods, "Comma-separated methods (kalman,lsq,adaline,...) or all")
       ->capture_default_str();
   cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(at_least(0));
   cmd->add_option("--sweep", f->sweep, "Sweep one key, KEY=FROM:TO:STEPS (e.g. omega0_error=-0.05:0.05:11)");
   cmd->add_option("--set", f->set, "Scenario or method key, KEY=VALUE (repeatable; omega0_error, xi_error, "
                                    "window_periods, kalman_q_r, ... too)");

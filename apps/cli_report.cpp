@@ -40,8 +40,8 @@ void write_report_directory(const std::filesystem::path& dir, EvaluationReport& 
       add_figures(report, write_evaluation_figures(dir, evaluation_prefixes[k], report.evaluations[k]));
     }
     if (report.sweep) add_figures(report, write_sweep_figures(dir, sweep_prefix, *report.sweep));
-    write_text_file(dir / json_name, report_json(report));
-    write_text_file(dir / "report.md", markdown_report(report));
+    write_file_atomically((dir / json_name).string(), report_json(report));
+    write_file_atomically((dir / "report.md").string(), markdown_report(report));
   } catch (const std::filesystem::filesystem_error& e) {
     throw CliError(kExitIo, e.what());
   } catch (const std::runtime_error& e) {

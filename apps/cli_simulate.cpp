@@ -41,6 +41,7 @@ void apply_overrides(Scenario& s, const SimulateFlags& f) {
 }
 
 void run_simulate(const SimulateFlags& flags) {
+  refuse_output_over_input(flags.output, {flags.scenario});
   Scenario scenario = load_scenario(flags.scenario);
   apply_overrides(scenario, flags);
   const SimulatedRecord record = simulate(scenario, flags.seed);
@@ -48,6 +49,7 @@ void run_simulate(const SimulateFlags& flags) {
   CsvWriter writer(out.get());
   write_record_csv(writer, record);
   writer.flush();
+  out.commit();
 }
 
 }  // namespace
@@ -57,7 +59,7 @@ void add_simulate_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
   cmd->add_option("--scenario", flags->scenario, "Built-in scenario (default, hard) or a TOML file")
       ->capture_default_str();
-  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")->capture_default_str();
+  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")->capture_default_str()->check(seed_check());
   cmd->add_option("--omega0", flags->omega0, "True w0, rad/s");
   cmd->add_option("--xi", flags->xi, "True damping xi, 1/s");
   cmd->add_option("--dt", flags->dt, "Sampling interval, s");

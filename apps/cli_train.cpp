@@ -1,12 +1,15 @@
 // accelid train: Widrow-Hoff training of the ADALINE from a calibration record or from the simulator.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <optional>
 
 #include "cli_common.hpp"
+#include "option_owners.hpp"
 #include "accelid/estimate/adaline_training.hpp"
 #include "accelid/estimate/lsq_analysis.hpp"
 #include "accelid/io/signal_reader.hpp"
@@ -20,7 +23,7 @@ struct TrainFlags {
   std::string calibration;        // CSV with t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]
   std::string scenario;           // or: a scenario to simulate
   std::optional<double> omega0, xi, dt, sigma;
-  std::string equilibrium = "stable", units = "arcsec";
+  std::string equilibrium, units;  // "" = not given: stable, arcsec (or the scenario's)
   std::optional<int> window;
   std::optional<double> window_periods;
   std::string init = "lsq";
@@ -41,6 +44,7 @@ struct RecordColumnsStore {
 
 /// Reads the calibration CSV; missing rows (a time step of m dt) become NaN samples.
 RecordColumnsStore read_calibration(const TrainFlags& f, double& dt) {
+  require_readable_file(f.calibration);
   std::ifstream in(f.calibration, std::ios::binary);
   if (!in) throw CliError(kExitIo, "cannot read '" + f.calibration + "'");
   SignalColumns columns;
@@ -72,31 +76,73 @@ RecordColumnsStore read_calibration(const TrainFlags& f, double& dt) {
   return store;
 }
 
+// A constant-coefficient estimator cannot fit a window over which alpha_P itself changes (a calibration
+// record whose reference steps): such windows would teach it the step. Marks the reference of each such
+// window's newest sample as missing, so that TrainingSet skips the window; returns how many. A change is any
+// difference between neighbouring reference values beyond rounding.
+std::size_t drop_windows_with_reference_change(std::vector<double>& p, int window, std::size_t stride) {
+  const auto k = static_cast<std::size_t>(window);
+  std::size_t last_change = 0, dropped = 0;  // index of the latest sample that differs from the one before
+  std::vector<std::size_t> marked;
+  for (std::size_t e = 0; e < p.size(); ++e) {
+    if (e > 0 && std::isfinite(p[e]) && std::isfinite(p[e - 1]) &&
+        std::abs(p[e] - p[e - 1]) > 1e-12 * std::max({1.0, std::abs(p[e]), std::abs(p[e - 1])})) {
+      last_change = e;
+    }
+    if (e + 1 < k || (e + 1 - k) % stride != 0) continue;
+    if (last_change > e + 1 - k && std::isfinite(p[e])) marked.push_back(e);
+  }
+  for (std::size_t e : marked) p[e] = kNaN;
+  dropped = marked.size();
+  return dropped;
+}
+
 void print_progress(const TrainingProgress& p) {
   std::fprintf(stderr, "\repoch %4d  updates %9zu  train MSE %.4g  validation MSE %.4g  bound %.4g   ", p.epoch,
                p.updates, p.train_mse, p.validation_mse, p.bound);
   std::fflush(stderr);
 }
 
-void run_train(TrainFlags f) {
+void train(TrainFlags f);
+
+void run_train(const TrainFlags& f) {
+  try {
+    train(f);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(with_flag_names(e.what(), kTrainFieldFlags));  // q_r -> --q-r style
+  }
+}
+
+void train(TrainFlags f) {
   if (f.output.empty()) throw CliError(kExitUsage, "give the weights file to write: -o weights.json");
+  refuse_output_over_input(f.output, {f.calibration, f.scenario});
   if (f.calibration.empty() == f.scenario.empty()) {
     throw CliError(kExitUsage, "give exactly one source of training data: --calibration FILE.csv or --scenario NAME|FILE");
   }
   std::optional<Scenario> scenario;
-  if (!f.scenario.empty()) scenario = load_scenario(f.scenario);
+  if (!f.scenario.empty()) {
+    scenario = load_scenario(f.scenario);
+    // The simulated records and the nominal parameters follow --equilibrium/--units (the weights file
+    // records them, so they must be what the records were made with).
+    if (!f.equilibrium.empty()) scenario->set("equilibrium", f.equilibrium);
+    if (!f.units.empty()) scenario->set("units", f.units);
+    scenario->validate();
+  }
   // Nominal parameters: the flags, else the scenario's assumed ones.
   OscillatorParameters nominal = scenario ? scenario->assumed_parameters() : OscillatorParameters{};
   if (f.omega0) nominal.omega0 = *f.omega0;
   if (f.xi) nominal.xi = *f.xi;
   if (!scenario) {
     if (!f.omega0 || !f.xi) throw CliError(kExitUsage, "--calibration needs the nominal --omega0 and --xi");
-    nominal.equilibrium = parse_equilibrium(f.equilibrium, "--equilibrium");
-    nominal.units = parse_angle_unit(f.units, "--units");
+    nominal.equilibrium = parse_equilibrium(f.equilibrium.empty() ? "stable" : f.equilibrium, "--equilibrium");
+    nominal.units = parse_angle_unit(f.units.empty() ? "arcsec" : f.units, "--units");
   }
   RecordColumnsStore store;
   if (!scenario) store = read_calibration(f, nominal.dt);
   nominal.validate();
+  if (!f.window && !f.window_periods && nominal.equilibrium == Equilibrium::kUnstable) {
+    throw CliError(kExitUsage, "--equilibrium unstable: there is no period to size the default 2-period window; give --window K");
+  }
   const int window = f.window ? *f.window : lsq_window_from_periods(nominal, f.window_periods.value_or(2.0));
   f.training.stopping = parse_stopping_rule(f.stopping, "--stopping");
   if (f.sigma) f.training.sigma_dk = *f.sigma;
@@ -105,20 +151,29 @@ void run_train(TrainFlags f) {
                     f.validation_fraction, "must be in (0, 1)");
 
   TrainingSet all(window);
+  std::size_t reference_changes = 0;
   if (scenario) {
     SimulatedTrainingOptions sim;
     sim.records = f.records;
     sim.stride = f.stride;
     all = simulated_training_set(*scenario, window, f.seed, sim);
   } else {
+    reference_changes = drop_windows_with_reference_change(store.p, window, f.stride);
+    if (reference_changes > 0) {
+      std::fprintf(stderr, "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
+                           "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
+                   reference_changes);
+    }
     RecordColumns columns{store.alpha, store.p, store.has_c ? std::span<const double>(store.c) : std::span<const double>{},
                           store.has_s ? std::span<const double>(store.s) : std::span<const double>{}};
     all.add_record(columns, f.stride);
   }
   if (all.size() < 2) {
     throw CliError(kExitBadInput, "only " + std::to_string(all.size()) + " complete training windows of " +
-                                      std::to_string(window) + " samples (" + std::to_string(all.skipped_windows()) +
-                                      " skipped for gaps): use a longer record or a shorter --window");
+                                      std::to_string(window) + " samples (" +
+                                      std::to_string(all.skipped_windows() - reference_changes) + " skipped for gaps, " +
+                                      std::to_string(reference_changes) + " because alpha_p_true changes within them): "
+                                      "use a longer record (with a constant reference) or a shorter --window");
   }
   auto [training, validation] = all.split_tail(f.validation_fraction);
   AdalineWeights weights = initial_weights(nominal, window, parse_weight_init(f.init, "--init"));
@@ -136,7 +191,7 @@ void run_train(TrainFlags f) {
   file.validation_windows = validation.size();
   file.result = result;
   file.weights = weights;
-  save_weights_json(f.output, file);
+  write_file_atomically(f.output, weights_to_json(file));
   std::fprintf(stderr, "trained %d epochs (%zu updates) on %zu windows: %s; validation MSE %.4g (bound %.4g)\n",
                result.epochs, result.updates, training.size(), std::string(to_string(result.reason)).c_str(),
                result.validation_mse, result.bound);
@@ -152,17 +207,18 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--omega0", f->omega0, "Nominal w0, rad/s (start weights; default: the scenario's assumed one)");
   cmd->add_option("--xi", f->xi, "Nominal xi, 1/s");
   cmd->add_option("--dt", f->dt, "Sampling interval of the calibration record, s (default: its first step)");
-  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")->capture_default_str();
-  cmd->add_option("--units", f->units, "Units of the calibration signal")->capture_default_str()
+  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable (default: stable, or the scenario's)")
+      ->check(CLI::IsMember({"stable", "unstable"}));
+  cmd->add_option("--units", f->units, "Units of the signal (default: arcsec, or the scenario's)")
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--window", f->window, "K, samples (default: 2 periods)");
   cmd->add_option("--window-periods", f->window_periods, "K in damped periods");
   cmd->add_option("--init", f->init, "Start weights: lsq | zero")->capture_default_str();
   cmd->add_option("--time-col", f->time_col, "Time column of the calibration CSV")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Signal column of the calibration CSV")->capture_default_str();
-  cmd->add_option("--records", f->records, "Simulated training records")->capture_default_str();
-  cmd->add_option("--stride", f->stride, "Samples between consecutive training windows")->capture_default_str();
-  cmd->add_option("--seed", f->seed, "First seed of the simulated records")->capture_default_str();
+  cmd->add_option("--records", f->records, "Simulated training records")->capture_default_str()->check(at_least(1));
+  cmd->add_option("--stride", f->stride, "Samples between consecutive training windows")->capture_default_str()->check(at_least(1));
+  cmd->add_option("--seed", f->seed, "First seed of the simulated records")->capture_default_str()->check(seed_check());
   cmd->add_option("--validation-fraction", f->validation_fraction, "Share of windows held out")->capture_default_str();
   cmd->add_option("--gamma", f->training.gamma, "Gain gamma of eq. (21); 0 < 2 gamma < 2")->capture_default_str();
   cmd->add_option("--eps", f->training.eps, "Regularisation of x^T x")->capture_default_str();

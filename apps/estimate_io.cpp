@@ -33,6 +33,7 @@ SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColu
                            std::optional<double> dt) {
   if (format == TableFormat::kCsv) {
     csv_ = std::make_unique<SignalReader>(file.stream(), file.name(), columns, dt);
+    csv_->set_stop_check([] { return interrupted(); });  // a line cut by SIGINT is not a row
     return;
   }
   if (format == TableFormat::kF64 && !dt) {
@@ -47,13 +48,22 @@ SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColu
   }
 }
 
+bool SampleSource::next_binary(SignalSample& sample) {
+  try {
+    return binary_->next(sample);
+  } catch (const BinaryFormatError&) {
+    if (interrupted()) return false;  // SIGINT cut the stream inside a row: that fragment is not a row
+    throw;
+  }
+}
+
 std::size_t SampleSource::line() const noexcept {
   return csv_ ? csv_->line() : static_cast<std::size_t>(binary_->rows_read());
 }
 
 EstimateSink::EstimateSink(const std::string& path, TableFormat format, bool follow,
                            const std::vector<std::string>& columns)
-    : file_(open_output(path)) {
+    : file_(open_output(path, /*in_place=*/follow)) {
   if (format == TableFormat::kCsv) {
     csv_ = std::make_unique<CsvWriter>(file_.get(), follow);
     csv_->write_header(columns);
@@ -81,6 +91,7 @@ void EstimateSink::flush() {
   } else {
     binary_->finish();
   }
+  file_.commit();
 }
 
 }  // namespace accelid::cli

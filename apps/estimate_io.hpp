@@ -33,7 +33,7 @@ TableFormat parse_table_format(std::string_view text, const std::string& path, s
 class SampleSource {
  public:
   SampleSource(InputFile& file, TableFormat format, const SignalColumns& columns, std::optional<double> dt);
-  bool next(SignalSample& sample) { return csv_ ? csv_->next(sample) : binary_->next(sample); }
+  bool next(SignalSample& sample) { return csv_ ? csv_->next(sample) : next_binary(sample); }
   std::optional<double> dt() const noexcept { return csv_ ? csv_->dt() : binary_->dt(); }
   const std::string& source() const noexcept { return csv_ ? csv_->source() : binary_->source(); }
   /// Line (CSV) or row (binary) of the last sample.
@@ -42,6 +42,8 @@ class SampleSource {
   bool last_line_unterminated() const noexcept { return csv_ && csv_->last_line_unterminated(); }
 
  private:
+  bool next_binary(SignalSample& sample);
+
   std::unique_ptr<SignalReader> csv_;
   std::unique_ptr<BinarySignalReader> binary_;
 };
@@ -69,7 +71,8 @@ class EstimateSink {
       binary_->end_row();
     }
   }
-  /// Writes everything out; the .npy header gets its row count. Call once at the end.
+  /// Writes everything out (the .npy header gets its row count) and puts the file in place (output_file.hpp).
+  /// Call once at the end; without it the output is discarded.
   void flush();
 
  private:

@@ -105,9 +105,9 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     process(sample);
     ++rows;
   }
+  require_rows(reader, rows);  // before the output is put in place: a failed run leaves no header-only file
   writer.flush();
   warn_if_unterminated(reader);
-  require_rows(reader, rows);
 }
 
 }  // namespace accelid::cli

@@ -1,5 +1,7 @@
 // accelid: the command line. Thin: every subcommand parses flags, calls the library and writes files.
+#include <charconv>
 #include <csignal>
+#include <cstdint>
 #include <cstring>
 #include <iostream>
 
@@ -7,6 +9,7 @@
 #include "cli_common.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
+#include "accelid/io/number_parse.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 namespace accelid::cli {
@@ -35,16 +38,42 @@ void stop_on_sigint() {
   sigprocmask(SIG_BLOCK, &sigint, nullptr);
 }
 
-OutputFile open_output(const std::string& path) {
-  if (path.empty() || path == "-") return OutputFile(stdout);
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) throw CliError(kExitIo, "cannot write '" + path + "': " + std::strerror(errno));
-  return OutputFile(file);
+CLI::Validator seed_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string problem = "'" + accelid::excerpt(text, 40) + "' is not a seed: give a whole number from 0 to 18446744073709551615";
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return problem;
+        std::uint64_t value = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        return error == std::errc() && end == text.data() + text.size() ? std::string() : problem;
+      },
+      "SEED");
+}
+
+CLI::Validator at_least(long long minimum) {
+  return CLI::Validator(
+      [minimum](std::string& text) -> std::string {
+        long long value = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (error != std::errc() || end != text.data() + text.size() || value < minimum) {
+          return "'" + accelid::excerpt(text, 40) + "': must be a whole number >= " + std::to_string(minimum);
+        }
+        return {};
+      },
+      "INT>=" + std::to_string(minimum));
 }
 
 }  // namespace accelid::cli
 
-int main(int argc, char** argv) {
+namespace {
+
+int report(const std::string& message, int code) {
+  std::cerr << "accelid: " << message << "\n";
+  for (const std::string& note : accelid::cli::take_output_notes()) std::cerr << "accelid: note: " << note << "\n";
+  return code;
+}
+
+int run(int argc, char** argv) {
   using namespace accelid::cli;
   std::ios::sync_with_stdio(false);
   accelid::keep_freed_memory_in_heaps();  // evaluate/allocator.hpp: Monte Carlo runs scale across threads
@@ -71,23 +100,24 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const accelid::BrokenPipe&) {
     return kExitOk;  // the reader went away (e.g. `| head`): end quietly
+  } catch (const accelid::WriteError& e) {
+    return report("cannot write " + output_name(e.stream()) + ": " + std::strerror(e.error()), kExitIo);
   } catch (const accelid::CsvError& e) {
     // Stopped by SIGINT before a complete header or row arrived: the user asked to stop, not for a message.
     if (interrupted()) return kExitInterrupted;
-    std::cerr << "accelid: " << e.what() << "\n";
-    return kExitBadInput;
+    return report(e.what(), kExitBadInput);
   } catch (const CliError& e) {
-    std::cerr << "accelid: " << e.what() << "\n";
-    return e.code();
+    return report(e.what(), e.code());
   } catch (const accelid::ScenarioFileError& e) {
-    std::cerr << "accelid: " << e.what() << "\n";
-    return kExitIo;
+    return report(e.what(), kExitIo);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "accelid: " << e.what() << "\n";
-    return kExitUsage;
+    return report(e.what(), kExitUsage);
   } catch (const std::exception& e) {
-    std::cerr << "accelid: " << e.what() << "\n";
-    return kExitBadInput;
+    return report(e.what(), kExitBadInput);
   }
   return interrupted() ? kExitInterrupted : kExitOk;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return run(argc, argv); }

@@ -269,7 +269,7 @@ TEST(BinarySignal, TwoColumnsFollowTheCsvTimeRules) {
   const std::size_t h = npy_bytes(dict).size();
   const std::string row3 = "ta.npy: byte " + std::to_string(h + 32) + ": row 3: ";
   EXPECT_EQ(failure({0.0, 1.0, 0.1, 1.0, 0.05, 1.0, 0.3, 1.0}),
-            row3 + "time 0.050000000000000003 goes backwards (previous row: 0.10000000000000001); time must increase");
+            row3 + "time 0.05 goes backwards (previous row: 0.1); time must increase");
   EXPECT_EQ(failure({0.0, 1.0, 0.1, 1.0, 0.25, 1.0, 0.3, 1.0}).rfind(row3 + "irregular sampling", 0), 0u);
   EXPECT_EQ(failure({0.0, 1.0, kNaN, 1.0, 0.2, 1.0, 0.3, 1.0}),
             "ta.npy: byte " + std::to_string(h + 16) + ": row 2: time is missing or not finite");

@@ -146,7 +146,7 @@ TEST(CliBadInput, TimeGoingBackwardsNamesTheLine) {
   const std::string file = input_file("backwards.csv", "t,alpha\n0,1\n0.1,2\n0.2,3\n0.1,4\n");
   const CommandResult r = run_accelid(kKalman + file);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, file + ":5: time 0.10000000000000001 goes backwards (previous row: 0.20000000000000001)"))
+  EXPECT_TRUE(contains(r.err, file + ":5: time 0.1 goes backwards (previous row: 0.2)"))
       << r.err;
 }
 
@@ -154,7 +154,7 @@ TEST(CliBadInput, TimeRepeatingNamesTheLine) {
   const std::string file = input_file("repeat.csv", "t,alpha\n0,1\n0.1,2\n0.2,3\n0.2,4\n");
   const CommandResult r = run_accelid(kKalman + file);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, file + ":5: time 0.20000000000000001 repeats")) << r.err;
+  EXPECT_TRUE(contains(r.err, file + ":5: time 0.2 repeats")) << r.err;
   // A missing or non-finite time is an error too (a gap is for the signal, not for the clock).
   const std::string nan_time = input_file("nan_time.csv", "t,alpha\n0,1\nnan,2\n");
   const CommandResult rn = run_accelid(kKalman + nan_time);
@@ -168,7 +168,7 @@ TEST(CliBadInput, IrregularSamplingNamesTheLineAndTheRule) {
   CommandResult r = run_accelid(kKalman + file);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, file + ":4: irregular sampling: time step 0.1499999") &&
-              contains(r.err, "is not a whole multiple of dt = 0.10000000000000001 s"))
+              contains(r.err, "is not a whole multiple of dt = 0.1 s"))
       << r.err;
   // With --dt the first step is checked too.
   r = run_accelid(kKalman + "--dt 0.2 " + file);

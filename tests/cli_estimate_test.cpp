@@ -88,7 +88,7 @@ TEST(CliEstimate, BadInputNamesTheLine) {
   EXPECT_NE(r.err.find("<stdin>:3"), std::string::npos) << r.err;
   r = run_accelid("estimate --method kalman" + kParams + "-", "t,alpha\n0,1\n0.1,1\n0.1,1\n");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("<stdin>:4: time 0.10000000000000001 repeats"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("<stdin>:4: time 0.1 repeats"), std::string::npos) << r.err;
   r = run_accelid("estimate --method kalman" + kParams + "-", "");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("empty input"), std::string::npos) << r.err;

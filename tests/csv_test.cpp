@@ -188,7 +188,7 @@ std::string signal_error(const std::string& text, std::optional<double> dt = std
 }
 
 TEST(SignalReader, TimeMustIncreaseAndSampleRegularly) {
-  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.1,3\n").find("s.csv:4: time 0.10000000000000001 repeats"),
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.1,3\n").find("s.csv:4: time 0.1 repeats"),
             std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.05,3\n").find("s.csv:4: time 0.050000000000000003 goes backwards"),
             std::string::npos);

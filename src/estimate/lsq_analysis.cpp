@@ -30,7 +30,10 @@ double lsq_window_periods(const OscillatorParameters& params, int window) noexce
 }
 
 bool lsq_window_shorter_than_period(const OscillatorParameters& params, int window) noexcept {
-  return params.equilibrium == Equilibrium::kStable && lsq_window_periods(params, window) < 1.0;
+  // Half a sample of tolerance: the whole number of samples nearest to one period (what --window-periods 1
+  // gives) is one period, not a window "shorter than a period".
+  return params.equilibrium == Equilibrium::kStable && lsq_window_periods(params, window) < 1.0 &&
+         window + 0.5 < params.samples_per_period();
 }
 
 namespace {

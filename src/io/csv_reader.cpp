@@ -31,6 +31,24 @@ std::size_t control_byte(std::string_view line) {
   return std::string_view::npos;
 }
 
+// Why a header would not split into the columns asked for: the usual spreadsheet exports.
+std::string header_hint(const std::vector<std::string>& header) {
+  if (header.size() == 1 && header[0].find(';') != std::string::npos) {
+    return "; the header has one column containing ';': accelid reads comma-separated values (t,alpha), "
+           "not semicolon-separated ones";
+  }
+  if (header.size() == 1 && header[0].find('\t') != std::string::npos) {
+    return "; the header has one column containing a tab: accelid reads comma-separated values (t,alpha), "
+           "not tab-separated ones";
+  }
+  for (const auto& name : header) {
+    if (!name.empty() && (name.front() == '"' || name.front() == '\'')) {
+      return "; the column names are quoted: accelid reads plain CSV column names (t,alpha), without quotes";
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 CsvError::CsvError(const std::string& source, std::size_t line, const std::string& problem)
@@ -54,7 +72,13 @@ CsvReader::CsvReader(std::istream& in, std::string source)
     const std::size_t comma = line.find(',', start);
     const std::string_view name = trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start));
     if (name.empty()) fail("empty column name in the header (field " + std::to_string(header_.size() + 1) + ")");
-    if (parse_number(name)) fail("the header line holds a number ('" + std::string(name) + "'); the first line must name the columns, e.g. 't,alpha'");
+    if (parse_number(name)) fail("the header line holds a number ('" + excerpt(name) + "'); the first line must name the columns, e.g. 't,alpha'");
+    for (std::size_t i = 0; i < header_.size(); ++i) {
+      if (header_[i] == name) {
+        fail("column name '" + excerpt(name) + "' appears twice in the header (fields " + std::to_string(i + 1) +
+             " and " + std::to_string(header_.size() + 1) + "): which one is meant cannot be told");
+      }
+    }
     header_.emplace_back(name);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
@@ -71,9 +95,12 @@ int CsvReader::find_column(std::string_view name) const noexcept {
 int CsvReader::require_column(std::string_view name) const {
   const int index = find_column(name);
   if (index >= 0) return index;
+  // The list is bounded: a header of a million names (or one huge name) is not echoed whole.
+  constexpr std::size_t kListed = 20;
   std::string known;
-  for (const auto& h : header_) known += (known.empty() ? "" : ", ") + h;
-  throw CsvError(source_, 1, "no column named '" + std::string(name) + "' (columns: " + known + ")");
+  for (std::size_t i = 0; i < header_.size() && i < kListed; ++i) known += (i == 0 ? "" : ", ") + excerpt(header_[i], 40);
+  if (header_.size() > kListed) known += ", ... (" + std::to_string(header_.size() - kListed) + " more)";
+  throw CsvError(source_, 1, "no column named '" + excerpt(name) + "' (columns: " + known + ")" + header_hint(header_));
 }
 
 void CsvReader::select(std::vector<int> columns) {
@@ -127,10 +154,19 @@ bool CsvReader::next_line(std::string_view& line) {
       }
       return true;
     }
+    if (carry_.size() + (end_ - begin_) > kMaxLineBytes) {
+      throw CsvError(source_, line_ + 1, "a line longer than " + std::to_string(kMaxLineBytes >> 20) +
+                                             " MiB (no line end): not a CSV text file of numbers");
+    }
     carry_.append(start, end_ - begin_);
     begin_ = end_;
   }
   if (carry_.empty()) return false;
+  if (stopped_ && stopped_()) {  // stopped in the middle of a line: a fragment, not a row
+    fragment_dropped_ = true;
+    carry_.clear();
+    return false;
+  }
   ++line_;  // a last line without a newline (a truncated file) is still read and checked
   unterminated_ = true;
   line = carry_;
@@ -155,8 +191,8 @@ void CsvReader::parse_row(std::string_view line) {
       } else if (auto number = parse_number(text)) {
         values_[slot] = *number;
       } else {
-        fail("column '" + header_[field] + "' (field " + std::to_string(field + 1) + "): '" + std::string(text) +
-             "' is not a number");
+        fail("column '" + excerpt(header_[field], 40) + "' (field " + std::to_string(field + 1) + "): '" +
+             excerpt(text) + "' is not a number");
       }
     }
     ++field;

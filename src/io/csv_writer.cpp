@@ -15,6 +15,9 @@ constexpr std::size_t kMaxNumberChars = CsvWriter::kMaxNumberChars;
 using detail::raise_write_error;
 }  // namespace
 
+WriteError::WriteError(std::FILE* stream, int error)
+    : std::runtime_error(std::string("write failed: ") + std::strerror(error)), stream_(stream), error_(error) {}
+
 std::string format_number(double value) {
   if (std::isnan(value)) return {};
   char text[kMaxNumberChars];

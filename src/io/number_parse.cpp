@@ -31,9 +31,20 @@ std::optional<double> parse_number(std::string_view text) noexcept {
   return value;
 }
 
+std::string excerpt(std::string_view text, std::size_t limit) {
+  const bool cut = text.size() > limit;
+  std::string out(text.substr(0, limit));
+  for (char& c : out) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) c = '?';
+  }
+  if (cut) out += "...";
+  return out;
+}
+
 double parse_number_or_throw(std::string_view text, std::string_view what) {
   if (auto value = parse_number(text)) return *value;
-  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) + "' is not a number");
+  throw std::invalid_argument(std::string(what) + " = '" + excerpt(text) + "' is not a number");
 }
 
 }  // namespace accelid

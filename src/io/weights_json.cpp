@@ -327,6 +327,8 @@ AdalineWeightsFile parse_weights_json(std::string_view text, std::string_view so
 }
 
 AdalineWeightsFile load_weights_json(const std::filesystem::path& path, const WeightsExpectation& expected) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw WeightsFileError(path.string() + ": is a directory, not a weights file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw WeightsFileError(path.string() + ": cannot open weights file: " + std::strerror(errno));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -11,13 +11,13 @@
 
 namespace accelid::detail {
 
-/// Throws BrokenPipe for EPIPE (the reader went away: the CLI ends quietly), else std::runtime_error with
-/// the system's message. Reads errno first, before anything can change it.
+/// Throws BrokenPipe for EPIPE (the reader went away: the CLI ends quietly), else WriteError with the
+/// system's error. Reads errno first, before anything can change it.
 [[noreturn]] inline void raise_write_error(std::FILE* out) {
   const int error = errno;
   std::clearerr(out);
   if (error == EPIPE) throw BrokenPipe();
-  throw std::runtime_error(std::string("write failed: ") + std::strerror(error));
+  throw WriteError(out, error);
 }
 
 }  // namespace accelid::detail

@@ -223,6 +223,11 @@ Scenario load_scenario(std::string_view name_or_path) {
   if (name_or_path == "default") return default_scenario();
   if (name_or_path == "hard") return hard_scenario();
   const std::filesystem::path path{std::string(name_or_path)};
+  // A directory opens like a file and reads as empty text, which would be the default scenario: refuse it.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ScenarioFileError("scenario '" + std::string(name_or_path) + "' is a directory, not a TOML file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw ScenarioFileError("scenario '" + std::string(name_or_path) +
@@ -230,6 +235,7 @@ Scenario load_scenario(std::string_view name_or_path) {
   }
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw ScenarioFileError("scenario '" + std::string(name_or_path) + "': read failed: " + std::strerror(errno));
   return parse_scenario_toml(text.str(), path.string());
 }
 

@@ -8,10 +8,14 @@
 // (a row cut short is "too few fields"; a row cut inside its last number cannot be detected, so
 // last_line_unterminated() lets the caller warn). Only the selected columns are parsed; the others are
 // counted, so unknown columns cost almost nothing. The stream is read as its data arrives (a live pipe
-// hands over each row at once, never waiting for a full buffer); memory stays constant.
+// hands over each row at once, never waiting for a full buffer); memory stays constant: a line longer than
+// kMaxLineBytes is an error, and messages quote at most 80 bytes of the input (excerpt()). Column names
+// must be distinct. A stream that ends because the caller stopped it (stop_check, e.g. SIGINT) ends its
+// last, unterminated line in the middle of a row: that fragment is not a row and is dropped.
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <istream>
 #include <stdexcept>
 #include <string>
@@ -32,6 +36,9 @@ class CsvError : public std::runtime_error {
 
 class CsvReader {
  public:
+  /// The longest line accepted (a file without line ends is not a CSV of numbers; memory stays bounded).
+  static constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
   /// Reads up to and including the header line; throws CsvError for an empty file or a bad header.
   CsvReader(std::istream& in, std::string source);
 
@@ -52,6 +59,11 @@ class CsvReader {
   std::size_t line() const noexcept { return line_; }
   /// True once the last line was read and had no line end (a truncated file, or a missing final newline).
   bool last_line_unterminated() const noexcept { return unterminated_; }
+  /// Asked when the stream ends in the middle of a line: true (the input was stopped, not at its end) drops
+  /// that fragment instead of reading it as a row. Unset: the fragment is a row (last_line_unterminated()).
+  void set_stop_check(std::function<bool()> stopped) { stopped_ = std::move(stopped); }
+  /// True once a fragment was dropped because stop_check said the input was stopped.
+  bool fragment_dropped() const noexcept { return fragment_dropped_; }
 
  private:
   bool next_line(std::string_view& line);
@@ -71,6 +83,8 @@ class CsvReader {
   std::size_t line_ = 0;
   bool eof_ = false;
   bool unterminated_ = false;
+  bool fragment_dropped_ = false;
+  std::function<bool()> stopped_;
 };
 
 }  // namespace accelid

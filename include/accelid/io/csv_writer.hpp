@@ -24,12 +24,25 @@ class BrokenPipe : public std::runtime_error {
   BrokenPipe() : std::runtime_error("output closed (broken pipe)") {}
 };
 
+/// A failed write (not a closed pipe): stream() is the FILE the write went to, so that the caller, which knows
+/// its name, can report it; error() is the errno value.
+class WriteError : public std::runtime_error {
+ public:
+  WriteError(std::FILE* stream, int error);
+  std::FILE* stream() const noexcept { return stream_; }
+  int error() const noexcept { return error_; }
+
+ private:
+  std::FILE* stream_;
+  int error_;
+};
+
 class CsvWriter {
  public:
   /// Longest text of one number: "-1.2345678901234567e-308" fits.
   static constexpr std::size_t kMaxNumberChars = 32;
 
-  /// Writes to `out` (not owned). Throws std::runtime_error / BrokenPipe when a write fails.
+  /// Writes to `out` (not owned). Throws WriteError / BrokenPipe when a write fails.
   explicit CsvWriter(std::FILE* out, bool flush_each_row = false);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;

@@ -32,6 +32,7 @@ class SampleClock {
   std::optional<std::size_t> reject(std::string problem);
 
   std::optional<double> dt_;
+  bool dt_given_ = false;  // the message says "check dt", not "give --dt"
   std::optional<double> previous_t_;
   std::string problem_;
 };

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <istream>
 #include <optional>
 #include <string>
@@ -49,6 +50,9 @@ class SignalReader {
   std::size_t line() const noexcept { return csv_.line(); }
   /// See CsvReader::last_line_unterminated.
   bool last_line_unterminated() const noexcept { return csv_.last_line_unterminated(); }
+  /// See CsvReader::set_stop_check: a line cut off by a stopped input is not a row.
+  void set_stop_check(std::function<bool()> stopped) { csv_.set_stop_check(std::move(stopped)); }
+  bool fragment_dropped() const noexcept { return csv_.fragment_dropped(); }
 
  private:
   CsvReader csv_;
