@@ -1,4 +1,6 @@
 // accelid estimate: streams a CSV (t, alpha) through one estimator and writes one row per input row.
+#include <sys/stat.h>
+
 #include <fstream>
 #include <iostream>
 #include <array>
@@ -181,6 +183,13 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
 
 void run_estimate(const EstimateFlags& f) {
   refuse_output_over_input(f.output, {f.input, f.weights});
+  // A regular file is read to its end and the run stops there: --follow would suggest it waits for more.
+  struct stat st {};
+  if (f.follow && f.input != "-" && ::stat(f.input.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
+    throw CliError(kExitUsage, "--follow with a regular file ('" + f.input + "'): a file is read to its end, not "
+                               "followed; to follow a growing file use `tail -f " + f.input +
+                               " | accelid estimate --follow ... -`");
+  }
   std::vector<std::string> extra_columns;
   EstimatorFactory factory = [&f, inner = make_factory(f, extra_columns)](double dt) {
     try {

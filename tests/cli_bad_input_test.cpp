@@ -167,7 +167,7 @@ TEST(CliBadInput, IrregularSamplingNamesTheLineAndTheRule) {
   const std::string file = input_file("irregular.csv", "t,alpha\n0,1\n0.1,2\n0.25,3\n0.3,4\n");
   CommandResult r = run_accelid(kKalman + file);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, file + ":4: irregular sampling: time step 0.1499999") &&
+  EXPECT_TRUE(contains(r.err, file + ":4: irregular sampling: time step 0.15 s") &&
               contains(r.err, "is not a whole multiple of dt = 0.1 s"))
       << r.err;
   // With --dt the first step is checked too.

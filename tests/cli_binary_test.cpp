@@ -196,7 +196,7 @@ TEST(CliBinary, BadBinaryInputIsNamedWithFileAndByte) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("<stdin>: byte 0: not an .npy file"), std::string::npos) << r.err;
 
-  r = run_accelid("estimate --follow --output-format npy --method kalman" + kParams + rec.csv.string());
+  r = run_accelid("estimate --follow --output-format npy --method kalman" + kParams + "-", read_file(rec.csv));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--follow with .npy output"), std::string::npos) << r.err;
 }

@@ -41,8 +41,9 @@ TEST(CliEstimate, KalmanOneRowPerInputRowWithGapsKept) {
   const auto file = simulated("gaps.csv", "--duration 100 --set dropout_rate=0.05");
   for (const std::string method : {"kalman", "lsq"}) {
     SCOPED_TRACE(method);
-    const CommandResult r = run_accelid("estimate --method " + method + kParams + "--window 300 " + file.string());
-    // --window is an lsq option; kalman ignores it.
+    // --window is an lsq option; kalman refuses it (CliSafety.AnOptionOfAnotherMethodIsRefusedNamingItsMethod).
+    const CommandResult r = run_accelid("estimate --method " + method + kParams +
+                                        (method == "lsq" ? "--window 300 " : "") + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string input = read_file(file);
     EXPECT_EQ(count_lines(r.out), count_lines(input));

@@ -312,5 +312,26 @@ TEST_F(CliStream, ClosedOutputPipeEndsQuietly) {
   std::filesystem::remove(big);
 }
 
+// A row is a line that has ended: a fragment cut off by SIGINT ("0.2,12" of "0.2,123.4\n", or "0.2,") is not
+// estimated as a row (it would give alpha_p 489 for 12, or a gap), while a file whose last line lacks its
+// newline at EOF is still read (CliBadInput).
+TEST_F(CliStream, SigintInTheMiddleOfARowDropsTheFragment) {
+  for (const std::string fragment : {"0.2,12", "0.2,", "0."}) {
+    Child child(with(kEstimate, {"--follow", "-"}));
+    child.write("t,alpha\n");
+    ASSERT_TRUE(child.read_line());
+    child.write("0,100\n0.1,101\n");
+    ASSERT_TRUE(child.read_line());
+    ASSERT_TRUE(child.read_line());
+    child.write(fragment);
+    ASSERT_TRUE(child.wait_until_input_consumed());
+    ASSERT_EQ(::kill(child.pid(), SIGINT), 0);
+    const auto code = child.wait_exit();
+    ASSERT_TRUE(code) << fragment;
+    EXPECT_EQ(*code, 130) << fragment;
+    EXPECT_EQ(child.read_to_end(), "") << "the fragment '" << fragment << "' was estimated as a row";
+  }
+}
+
 }  // namespace
 }  // namespace accelid::test

@@ -190,7 +190,7 @@ std::string signal_error(const std::string& text, std::optional<double> dt = std
 TEST(SignalReader, TimeMustIncreaseAndSampleRegularly) {
   EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.1,3\n").find("s.csv:4: time 0.1 repeats"),
             std::string::npos);
-  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.05,3\n").find("s.csv:4: time 0.050000000000000003 goes backwards"),
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.05,3\n").find("s.csv:4: time 0.05 goes backwards"),
             std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.25,3\n").find("s.csv:4: irregular sampling"), std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n,2\n").find("s.csv:3: time is missing"), std::string::npos);

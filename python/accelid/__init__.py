@@ -80,7 +80,7 @@ CramerRaoBounds.__repr__ = _crlb_repr  # noqa: F405
 
 
 # The exceptions are shown as accelid.CsvError etc. (they are created in the extension module).
-for _exception in (CsvError, WeightsFileError):  # noqa: F405
+for _exception in (CsvError, WeightsFileError, ScenarioFileError):  # noqa: F405
     _exception.__module__ = __name__
 del _exception
 

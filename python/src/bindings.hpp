@@ -28,8 +28,14 @@ namespace accelid::python {
 
 namespace py = pybind11;
 
-/// A 1-D float64 input, converted (copied) by numpy only when it is not already C-contiguous float64.
-using InputArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+/// A 1-D float64 input, converted (copied) by numpy only when it is not already C-contiguous float64. A
+/// complex input is refused (TypeError): numpy's cast would drop the imaginary part with only a warning.
+struct InputArray : py::array_t<double, py::array::c_style | py::array::forcecast> {
+  using py::array_t<double, py::array::c_style | py::array::forcecast>::array_t;
+};
+
+/// Throws TypeError if `src` holds complex numbers (an array, a complex scalar, or a sequence of them).
+void refuse_complex(py::handle src);
 
 /// Takes the vector over as the numpy array's buffer (freed when the array is).
 template <typename T>
@@ -121,3 +127,22 @@ void bind_io(py::module_& m);
 void bind_evaluation(py::module_& m);
 
 }  // namespace accelid::python
+
+namespace pybind11::detail {
+template <>
+struct type_caster<accelid::python::InputArray> {
+  using Base = pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast>;
+  PYBIND11_TYPE_CASTER(accelid::python::InputArray, const_name("numpy.ndarray[numpy.float64]"));
+  bool load(handle src, bool convert) {
+    if (!convert && !Base::check_(src)) return false;
+    accelid::python::refuse_complex(src);
+    auto converted = Base::ensure(src);
+    if (!converted) return false;
+    value = reinterpret_steal<accelid::python::InputArray>(converted.release());
+    return true;
+  }
+  static handle cast(const accelid::python::InputArray& src, return_value_policy, handle) {
+    return src.inc_ref();
+  }
+};
+}  // namespace pybind11::detail

@@ -15,6 +15,7 @@
 #include "accelid/estimate/adaptive_smoother.hpp"
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/lsq_analysis.hpp"
 #include "accelid/estimate/sliding_lsq.hpp"
 #include "bindings.hpp"
 
@@ -173,7 +174,16 @@ void bind_adaline(py::module_& m) {
   adaline.attr("Options") = options;
   adaline.attr("name") = "adaline";
   adaline.def(py::init([](const py::object& o, const std::optional<AdalineWeights>& weights, const py::kwargs& fields) {
-                const Adaline::Options resolved = options_from<Adaline::Options>(o, fields);
+                Adaline::Options resolved = options_from<Adaline::Options>(o, fields);
+                // No window given: the weights' K, else what `accelid train` uses, 2 periods of the nominal
+                // element (lsq_window_from_periods), not the C++ default that suits only w0 = 0.1, dt = 0.1.
+                if (o.is_none() && !fields.contains("window")) {
+                  if (weights) {
+                    resolved.window = static_cast<int>(weights->cols());
+                  } else if (resolved.nominal.equilibrium == Equilibrium::kStable) {
+                    resolved.window = lsq_window_from_periods(resolved.nominal, 2.0);
+                  }
+                }
                 return weights ? Adaline(resolved, *weights) : Adaline(resolved);
               }),
               py::arg("options") = py::none(), py::arg("weights") = py::none(),

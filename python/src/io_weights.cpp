@@ -5,6 +5,9 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -58,8 +61,17 @@ std::span<const double> optional_column(const std::optional<InputArray>& column,
 }
 
 py::dict read_csv_columns(const std::filesystem::path& path, const std::optional<std::vector<std::string>>& wanted) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    PyErr_SetString(PyExc_IsADirectoryError, ("read_csv: '" + path.string() + "' is a directory, not a CSV file").c_str());
+    throw py::error_already_set();
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + path.string() + "'");
+  if (!in) {
+    const std::string message = "read_csv: cannot read '" + path.string() + "': " + std::strerror(errno);
+    PyErr_SetString(PyExc_OSError, message.c_str());
+    throw py::error_already_set();
+  }
   CsvReader reader(in, path.string());
   const std::vector<std::string> names = wanted ? *wanted : reader.header();
   std::vector<int> indices;

@@ -12,9 +12,16 @@
 
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/weights_json.hpp"
+#include "accelid/simulate/scenario.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
+
+void refuse_complex(py::handle src) {
+  if (PyComplex_Check(src.ptr()) || py::module_::import("numpy").attr("iscomplexobj")(src).cast<bool>()) {
+    throw py::type_error("complex values are not samples: give the real angle (e.g. x.real), float64");
+  }
+}
 
 std::span<const double> samples_of(const InputArray& array, const char* what) {
   if (array.ndim() != 1) {
@@ -93,6 +100,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("Error") = error;
   py::register_exception<accelid::CsvError>(m, "CsvError", error.ptr());
   py::register_exception<accelid::WeightsFileError>(m, "WeightsFileError", error.ptr());
+  py::register_exception<accelid::ScenarioFileError>(m, "ScenarioFileError", error.ptr());
 
   bind_model_and_simulator(m);
   bind_coefficients(m);

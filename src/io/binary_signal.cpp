@@ -232,12 +232,19 @@ BinaryTableReader::BinaryTableReader(std::istream& in, std::string source, Binar
     : in_(in), source_(std::move(source)), buffer_(kBufferBytes) {
   if (layout == BinaryLayout::kNpy) {
     const NpyHeader header = read_npy_header(in_, source_);
+    // A row is buffered whole: a header alone must not make us allocate (or overflow computing) its size.
+    if (header.columns > kMaxColumns) {
+      throw BinaryFormatError(source_, header.data_offset, "shape has " + std::to_string(header.columns) +
+                                                               " columns (more than " + std::to_string(kMaxColumns) + ")");
+    }
     columns_ = static_cast<std::size_t>(header.columns);
     rows_ = header.rows;
     one_dimensional_ = header.one_dimensional;
     offset_ = header.data_offset;
   } else {
-    if (raw_columns == 0) throw std::invalid_argument("raw_columns = 0: a table needs at least one column");
+    if (raw_columns == 0 || raw_columns > kMaxColumns) {
+      throw std::invalid_argument("raw_columns = " + std::to_string(raw_columns) + ": must be 1 to " + std::to_string(kMaxColumns));
+    }
     columns_ = raw_columns;
   }
   if (columns_ * sizeof(double) > buffer_.size()) buffer_.resize(columns_ * sizeof(double));

@@ -1,10 +1,12 @@
 #include "accelid/model/parameters.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace accelid {
 
@@ -47,10 +49,11 @@ std::string_view to_string(Equilibrium equilibrium) noexcept {
 
 void require_parameter(bool ok, std::string_view name, double value, std::string_view requirement) {
   if (ok) return;
-  std::ostringstream message;
-  message.precision(17);
-  message << name << " = " << value << " is out of range: " << requirement;
-  throw std::invalid_argument(message.str());
+  // The shortest text that reads back as the value: what the user typed (0.1), not 0.10000000000000001.
+  char text[32];
+  const char* end = std::to_chars(text, text + sizeof text, value).ptr;
+  throw std::invalid_argument(std::string(name) + " = " + std::string(text, end) + " is out of range: " +
+                              std::string(requirement));
 }
 
 void OscillatorParameters::validate() const {

@@ -65,6 +65,8 @@ NpyHeader read_npy_header(std::istream& in, std::string_view source);
 /// replaced in place.
 std::string npy_header(std::uint64_t rows, std::uint64_t columns, bool one_dimensional = false);
 inline constexpr std::size_t kNpyHeaderBytes = 128;
+/// The most columns a table read may have (a row is buffered whole; a malformed header cannot ask for more).
+inline constexpr std::uint64_t kMaxColumns = std::uint64_t{1} << 16;
 
 /// Streams the rows of a binary table.
 class BinaryTableReader {

@@ -1,0 +1,288 @@
+// tests/cli_safety_test.cpp: the CLI never destroys a file, never loses a report quietly, and refuses what is
+// wrong (docs/errors.md). Each case runs the built `accelid` end to end.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+
+#include "../apps/option_owners.hpp"
+#include "cli_test_util.hpp"
+
+namespace accelid::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kKalman = "estimate --method kalman --omega0 0.1 --xi 0.005 ";
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+/// A fresh folder per test, so that leftover temporary files can be counted.
+fs::path folder(const std::string& name) {
+  const fs::path d = temp_dir() / ("safety-" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::size_t files_in(const fs::path& d) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++n;
+  return n;
+}
+
+/// A small regular record (t, alpha) of `rows` rows.
+std::string record(int rows) {
+  std::string text = "t,alpha\n";
+  for (int i = 0; i < rows; ++i) text += std::to_string(i / 10.0) + "," + std::to_string(100 + (i % 7)) + "\n";
+  return text;
+}
+
+/// `accelid <args>` with stdout sent to `stdout_path` (e.g. /dev/full); stderr captured.
+CommandResult run_to(const std::string& args, const std::string& stdout_path) {
+  static int counter = 0;
+  const auto err = temp_dir() / ("safety" + std::to_string(counter++) + ".err");
+  const std::string command = std::string(ACCELID_CLI_PATH) + " " + args + " </dev/null >" + stdout_path + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = read_file(err);
+  return r;
+}
+
+TEST(CliSafety, AnOutputThatIsTheInputByAnyNameIsRefusedAndTheInputKept) {
+  const fs::path d = folder("same");
+  const std::string input = (d / "same.csv").string();
+  const std::string data = record(200);
+  write_file(input, data);
+  fs::create_symlink(input, d / "link.csv");
+  fs::create_hard_link(input, d / "hard.csv");
+  const std::string dir = d.string();
+  for (const std::string& output : {input, dir + "/./same.csv", dir + "/link.csv", dir + "/hard.csv",
+                                    dir + "/nothing/../same.csv"}) {
+    const auto r = run_accelid(kKalman + input + " -o " + output);
+    EXPECT_EQ(r.exit_code, 2) << output << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+    EXPECT_EQ(read_file(input), data) << "the input was changed through " << output;
+  }
+  // Standard input redirected from the file that -o names.
+  const int status = std::system((std::string(ACCELID_CLI_PATH) + " " + kKalman + "- -o " + input + " <" + input +
+                                  " 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_EQ(read_file(input), data);
+  // The other commands' inputs: a scenario file, a calibration record, a weights file.
+  const std::string toml = (d / "s.toml").string();
+  write_file(toml, "duration = 10\n");
+  auto r = run_accelid("simulate --scenario " + toml + " -o " + toml);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(read_file(toml), "duration = 10\n");
+  r = run_accelid("train --calibration " + input + " --omega0 0.1 --xi 0.005 -o " + input);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(read_file(input), data);
+  EXPECT_EQ(files_in(d), 4u) << "no temporary file left behind";
+}
+
+TEST(CliSafety, AFailedRunLeavesTheEarlierFileUntouchedAndSaysSo) {
+  const fs::path d = folder("failed");
+  const std::string out = (d / "out.csv").string(), bad = (d / "bad.csv").string();
+  write_file(out, "an earlier result\n");
+  write_file(bad, record(50) + "5.0,x\n");
+  // --dt: the output is opened before the bad row is read.
+  const auto r = run_accelid(kKalman + "--dt 0.1 " + bad + " -o " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "bad.csv:52:")) << r.err;
+  EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
+  EXPECT_EQ(read_file(out), "an earlier result\n");
+  EXPECT_EQ(files_in(d), 2u) << "the temporary file was removed";
+  // A successful run replaces it whole, with the usual permissions, through a symlink that stays a symlink.
+  fs::create_symlink(out, d / "link.csv");
+  const std::string good = (d / "good.csv").string();
+  write_file(good, record(50));
+  const auto ok = run_accelid(kKalman + good + " -o " + (d / "link.csv").string());
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(count_lines(read_file(out)), 51u);
+  EXPECT_TRUE(fs::is_symlink(d / "link.csv"));
+  struct stat st {};
+  ASSERT_EQ(::stat(out.c_str(), &st), 0);
+  EXPECT_NE(st.st_mode & 0044, 0u) << "the replaced file kept readable permissions";
+}
+
+TEST(CliSafety, EveryWriteErrorNamesTheOutputAndExits3) {
+  const fs::path d = folder("full");
+  const std::string input = (d / "in.csv").string();
+  write_file(input, record(100));
+  const std::string commands[] = {
+      kKalman + input,
+      "simulate --duration 20",
+      "coefficients --omega0 0.1 --xi 0.005 --window 50",
+      "evaluate --runs 1 --methods kalman --set duration=60",
+  };
+  for (const std::string& command : commands) {
+    const auto to_stdout = run_to(command, "/dev/full");
+    EXPECT_EQ(to_stdout.exit_code, 3) << command << ": " << to_stdout.err;
+    EXPECT_TRUE(contains(to_stdout.err, "cannot write standard output")) << command << ": " << to_stdout.err;
+    if (command.rfind("evaluate", 0) == 0) continue;  // its files go to --output DIR
+    const auto to_file = run_accelid(command + " -o /dev/full");
+    EXPECT_EQ(to_file.exit_code, 3) << command << ": " << to_file.err;
+    EXPECT_TRUE(contains(to_file.err, "cannot write '/dev/full'")) << command << ": " << to_file.err;
+  }
+  const std::string calibration = (d / "c.csv").string();
+  ASSERT_EQ(run_accelid("simulate --duration 30 -o " + calibration).exit_code, 0);
+  const auto weights = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --window 20 "
+                                   "--max-epochs 1 -o /dev/full");
+  EXPECT_EQ(weights.exit_code, 3) << weights.err;
+  EXPECT_TRUE(contains(weights.err, "/dev/full")) << weights.err;
+}
+
+TEST(CliSafety, DirectoriesWhereAFileIsNeededAreRefusedNamingThem) {
+  const fs::path d = folder("dirs");
+  const std::string dir = d.string();
+  const std::string input = (d / "in.csv").string();
+  write_file(input, record(100));
+  const std::string commands[] = {
+      "simulate --scenario " + dir,
+      "evaluate --runs 1 --scenario " + dir,
+      "train --scenario " + dir + " -o " + dir + "/w.json",
+      "estimate --method adaline --weights " + dir + " " + input,
+      kKalman + dir,
+      kKalman + input + " -o " + dir,
+      "train --calibration " + dir + " --omega0 0.1 --xi 0.005 -o " + dir + "/w.json",
+  };
+  for (const std::string& command : commands) {
+    const auto r = run_accelid(command);
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, dir)) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "directory")) << command << ": " << r.err;
+  }
+}
+
+TEST(CliSafety, MessagesQuoteAShortExcerptOfTheInput) {
+  const fs::path d = folder("excerpt");
+  const std::string wide = (d / "wide.csv").string(), endless = (d / "endless.csv").string();
+  write_file(wide, "t,alpha\n0," + std::string(100000, '7') + "x\n");
+  auto r = run_accelid(kKalman + wide);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "is not a number")) << r.err.substr(0, 300);
+  EXPECT_LT(r.err.size(), 300u) << "the field was echoed";
+  // A line without an end, larger than the reader's bound (1 MiB): refused without echo, memory bounded.
+  write_file(endless, "t,alpha\n0," + std::string(3u << 20, '1'));
+  r = run_accelid(kKalman + endless);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "longer than 1 MiB")) << r.err.substr(0, 300);
+  EXPECT_LT(r.err.size(), 300u);
+}
+
+TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
+  const fs::path d = folder("options");
+  const std::string input = (d / "in.csv").string();
+  write_file(input, record(100));
+  const std::map<std::string, std::string> values{
+      {"--equilibrium", "stable"}, {"--model", "ode"}, {"--phi", "closed"}, {"--form", "direct"},
+      {"--gaps", "flag"}, {"--weights", input}, {"--reference-cols", "a,b,c"}, {"--window", "100"}};
+  const std::set<std::string> switches{"--diffuse", "--smooth", "--adapt"};
+  for (const cli::OptionOwner& row : cli::kEstimateOptionOwners) {
+    std::string method;
+    for (const char* m : {"kalman", "lsq", "adaline", "adaptive"}) {
+      if (std::string(row.methods).find(m) == std::string::npos) {
+        method = m;
+        break;
+      }
+    }
+    ASSERT_FALSE(method.empty()) << row.flag << " belongs to every method: remove its row";
+    const std::string flag(row.flag);
+    const std::string value = switches.count(flag) ? "" : (values.count(flag) ? values.at(flag) : "1");
+    const std::string weights = method == "adaline" && flag != "--weights" ? " --weights " + input : "";
+    const std::string base = method == "adaline" ? "" : " --omega0 0.1 --xi 0.005";
+    const auto refused = run_accelid("estimate --method " + method + base + weights + " " + flag + " " + value + " " + input);
+    EXPECT_EQ(refused.exit_code, 2) << flag << " with " << method << ": " << refused.err;
+    EXPECT_TRUE(contains(refused.err, flag + " is an option of --method " )) << refused.err;
+    EXPECT_TRUE(contains(refused.err, "--method " + method + " does not use it")) << refused.err;
+  }
+}
+
+TEST(CliSafety, InvalidValuesNameTheFlag) {
+  const fs::path d = folder("flags");
+  const std::string input = (d / "in.csv").string();
+  write_file(input, record(100));
+  const std::pair<std::string, std::string> cases[] = {
+      {kKalman + "--q-r -1 " + input, "--q-r = -1"},
+      {kKalman + "--gate -2 " + input, "--gate = -2"},
+      {"estimate --method adaptive --omega0 0.1 --xi 0.005 --outlier-gate 0 " + input, "--outlier-gate = 0"},
+      {"estimate --method lsq --omega0 0.1 --xi 0.005 --window-s 0.1 " + input, "--window-s = 0.1 is out of range"},
+      {"simulate --seed -1", "--seed: '-1' is not a seed"},
+      {"simulate --seed 1e23", "--seed: '1e23' is not a seed"},
+      {"evaluate --runs 0", "--runs: '0': must be a whole number >= 1"},
+      {"train --scenario default --equilibrium sideways -o w.json", "--equilibrium"},
+  };
+  for (const auto& [command, message] : cases) {
+    const auto r = run_accelid(command);
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, message)) << command << ": " << r.err;
+    EXPECT_FALSE(contains(r.err, "q_r") || contains(r.err, "gate_chi2") || contains(r.err, "outlier_gate")) << r.err;
+    EXPECT_LT(r.err.size(), 400u) << r.err;
+  }
+}
+
+TEST(CliSafety, TrainUsesEquilibriumAndUnitsWithAScenario) {
+  const fs::path d = folder("train");
+  const std::string weights = (d / "w.json").string();
+  const auto r = run_accelid("train --scenario default --equilibrium unstable --units deg --window 50 --records 1 "
+                             "--max-epochs 1 -o " + weights);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string json = read_file(weights);
+  EXPECT_TRUE(contains(json, "\"equilibrium\": \"unstable\"")) << json.substr(0, 600);
+  EXPECT_TRUE(contains(json, "\"units\": \"deg\"")) << json.substr(0, 600);
+}
+
+TEST(CliSafety, TrainSkipsCalibrationWindowsOverWhichTheReferenceChanges) {
+  const fs::path d = folder("step");
+  const std::string calibration = (d / "c.csv").string(), weights = (d / "w.json").string();
+  // A sharp 10" step of alpha_P at 100 s (tanh of width 1 ms: exactly constant on either side in doubles).
+  auto r = run_accelid("simulate --duration 200 --set alpha_p_step=10 --set step_time=100 --set step_width=0.001 -o " +
+                       calibration);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --window 300 --stride 10 "
+                  "--max-epochs 2 -o " + weights);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Windows of 300 samples ending every 10th sample contain the step for 300 of the 2000 ends: 30 windows.
+  EXPECT_TRUE(contains(r.err, "30 training windows skipped: the reference alpha_p_true changes")) << r.err;
+}
+
+TEST(CliSafety, SmallerCases) {
+  const fs::path d = folder("small");
+  const std::string input = (d / "in.csv").string();
+  write_file(input, record(2000));
+  // --window-periods 1 is one period (rounded to the nearest sample), not "shorter than one period".
+  auto r = run_accelid("estimate --method lsq --omega0 0.1 --xi 0.005 --window-periods 1 " + input + " -o " +
+                       (d / "o.csv").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(contains(r.err, "shorter than one period")) << r.err;
+  // --follow with a regular file is refused (it would not be followed), naming the way that works.
+  r = run_accelid(kKalman + "--follow " + input);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "tail -f")) << r.err;
+  // Spreadsheet exports: a hint instead of a bare "no column named 't'".
+  const std::pair<std::string, std::string> headers[] = {
+      {"t;alpha\n0;1\n", "semicolon"}, {"t\talpha\n0\t1\n", "tab-separated"}, {"\"t\",\"alpha\"\n0,1\n", "quoted"}};
+  for (const auto& [text, hint] : headers) {
+    r = run_accelid(kKalman + "-", text);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_TRUE(contains(r.err, hint)) << r.err;
+  }
+  r = run_accelid(kKalman + "-", "t,alpha,t\n0,1,2\n");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "column name 't' appears twice")) << r.err;
+  // Times as written in the file, and no "give --dt" when --dt was given.
+  r = run_accelid(kKalman + "--dt 0.1 -", "t,alpha\n0,1\n0.1,2\n0.25,3\n");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "time step 0.15 s is not a whole multiple of dt = 0.1 s, the dt given")) << r.err;
+  EXPECT_FALSE(contains(r.err, "give --dt")) << r.err;
+}
+
+}  // namespace
+}  // namespace accelid::test
