@@ -228,7 +228,12 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--patience", f->training.patience, "Epochs without validation improvement")->capture_default_str();
   cmd->add_option("--sigma", f->sigma, "Sensor noise std sigma_DK, signal units (default: the scenario's)");
   cmd->add_option("-o,--output", f->output, "Weights JSON file to write")->required();
-  cmd->callback([f] { run_train(*f); });
+  cmd->callback([f, cmd] {
+    if (f->calibration.empty() != f->scenario.empty()) {
+      refuse_foreign_options(*cmd, f->scenario.empty() ? "--calibration" : "--scenario", kTrainOptionOwners, "");
+    }
+    run_train(*f);
+  });
 }
 
 }  // namespace accelid::cli

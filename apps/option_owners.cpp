@@ -30,13 +30,15 @@ std::string spaced(std::string_view methods) {
 
 }  // namespace
 
-void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners) {
+void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners,
+                            std::string_view selector) {
   for (const OptionOwner& row : owners) {
     const CLI::Option* option = cmd.get_option_no_throw(std::string(row.flag));
     if (option == nullptr) throw std::logic_error("option table names " + std::string(row.flag) + ", which is not defined");
     if (option->count() == 0 || lists(row.methods, method)) continue;
-    throw CliError(kExitUsage, std::string(row.flag) + " is an option of --method " + spaced(row.methods) +
-                                   "; --method " + std::string(method) + " does not use it (remove it)");
+    throw CliError(kExitUsage, std::string(row.flag) + " is an option of " + std::string(selector) +
+                                   spaced(row.methods) + "; " + std::string(selector) + std::string(method) +
+                                   " does not use it (remove it)");
   }
 }
 

@@ -47,6 +47,12 @@ inline constexpr OptionOwner kEstimateOptionOwners[] = {
     {"--reference-cols", "adaline"},
 };
 
+/// `accelid train`: options of one source of training data ("--scenario" or "--calibration").
+inline constexpr OptionOwner kTrainOptionOwners[] = {
+    {"--records", "--scenario"},      {"--seed", "--scenario"},         {"--dt", "--calibration"},
+    {"--time-col", "--calibration"},  {"--signal-col", "--calibration"},
+};
+
 /// A library field name (as in "q_r = -1 is out of range") and the flag that sets it.
 struct FieldFlag {
   std::string_view field;
@@ -76,8 +82,10 @@ inline constexpr FieldFlag kTrainFieldFlags[] = {
 };
 
 /// CliError(kExitUsage) for the first option given on `cmd` whose row in `owners` does not list `method`:
-/// "--window is an option of --method lsq, adaline; --method kalman does not use it".
-void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners);
+/// "--window is an option of --method lsq, adaline; --method kalman does not use it". `selector` is the
+/// flag that chooses among the owners ("--method "; "" when the owners are flags themselves).
+void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners,
+                            std::string_view selector = "--method ");
 
 /// `message` with a leading "<field> = " replaced by "<flag> = " when `field` is in `fields` (and a
 /// "<field>:" prefix likewise); other messages unchanged.

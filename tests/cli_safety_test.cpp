@@ -121,12 +121,13 @@ TEST(CliSafety, EveryWriteErrorNamesTheOutputAndExits3) {
       "simulate --duration 20",
       "coefficients --omega0 0.1 --xi 0.005 --window 50",
       "evaluate --runs 1 --methods kalman --set duration=60",
+      "demo --runs 1 --sweep-runs 0 --set duration=200 -o " + (d / "demo").string(),
   };
   for (const std::string& command : commands) {
     const auto to_stdout = run_to(command, "/dev/full");
     EXPECT_EQ(to_stdout.exit_code, 3) << command << ": " << to_stdout.err;
     EXPECT_TRUE(contains(to_stdout.err, "cannot write standard output")) << command << ": " << to_stdout.err;
-    if (command.rfind("evaluate", 0) == 0) continue;  // its files go to --output DIR
+    if (command.rfind("evaluate", 0) == 0 || command.rfind("demo", 0) == 0) continue;  // files go to a folder
     const auto to_file = run_accelid(command + " -o /dev/full");
     EXPECT_EQ(to_file.exit_code, 3) << command << ": " << to_file.err;
     EXPECT_TRUE(contains(to_file.err, "cannot write '/dev/full'")) << command << ": " << to_file.err;
@@ -203,6 +204,19 @@ TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
     EXPECT_TRUE(contains(refused.err, flag + " is an option of --method " )) << refused.err;
     EXPECT_TRUE(contains(refused.err, "--method " + method + " does not use it")) << refused.err;
   }
+}
+
+TEST(CliSafety, TrainRefusesOptionsOfTheOtherSourceOfTrainingData) {
+  const fs::path d = folder("train-options");
+  const std::string calibration = (d / "c.csv").string(), weights = (d / "w.json").string();
+  ASSERT_EQ(run_accelid("simulate --duration 30 -o " + calibration).exit_code, 0);
+  auto r = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --records 5 -o " + weights);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--records is an option of --scenario; --calibration does not use it")) << r.err;
+  r = run_accelid("train --scenario default --dt 0.1 -o " + weights);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--dt is an option of --calibration; --scenario does not use it")) << r.err;
+  EXPECT_FALSE(fs::exists(weights));
 }
 
 TEST(CliSafety, InvalidValuesNameTheFlag) {
