@@ -296,5 +296,21 @@ TEST(SampleClock, MissingSamplesJitterAndLimits) {
   EXPECT_THROW(SampleClock{kNaN}, std::invalid_argument);
 }
 
+TEST(BinarySignal, AHeaderCannotAskForAHugeRow) {
+  // 2^61 columns would overflow the row's byte count (8 bytes each); anything over kMaxColumns is refused.
+  for (const std::uint64_t columns : {kMaxColumns + 1, std::uint64_t{1} << 61}) {
+    std::istringstream in(npy_header(1, columns) + std::string(64, '\0'));
+    try {
+      BinaryTableReader reader(in, "h.npy", BinaryLayout::kNpy);
+      ADD_FAILURE() << "accepted " << columns << " columns";
+    } catch (const BinaryFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("columns (more than 65536)"), std::string::npos) << e.what();
+    }
+  }
+  std::istringstream in(npy_header(1, 3) + std::string(24, '\0'));
+  BinaryTableReader reader(in, "h.npy", BinaryLayout::kNpy);
+  EXPECT_EQ(reader.columns(), 3u);
+}
+
 }  // namespace
 }  // namespace accelid
