@@ -269,7 +269,7 @@ TEST(BinarySignal, TwoColumnsFollowTheCsvTimeRules) {
   const std::size_t h = npy_bytes(dict).size();
   const std::string row3 = "ta.npy: byte " + std::to_string(h + 32) + ": row 3: ";
   EXPECT_EQ(failure({0.0, 1.0, 0.1, 1.0, 0.05, 1.0, 0.3, 1.0}),
-            row3 + "time 0.050000000000000003 goes backwards (previous row: 0.10000000000000001); time must increase");
+            row3 + "time 0.05 goes backwards (previous row: 0.1); time must increase");
   EXPECT_EQ(failure({0.0, 1.0, 0.1, 1.0, 0.25, 1.0, 0.3, 1.0}).rfind(row3 + "irregular sampling", 0), 0u);
   EXPECT_EQ(failure({0.0, 1.0, kNaN, 1.0, 0.2, 1.0, 0.3, 1.0}),
             "ta.npy: byte " + std::to_string(h + 16) + ": row 2: time is missing or not finite");
@@ -294,6 +294,22 @@ TEST(SampleClock, MissingSamplesJitterAndLimits) {
   EXPECT_EQ(clock.advance(0.50002), 0u);  // a rejected stamp does not move the clock
   EXPECT_THROW(SampleClock(0.0), std::invalid_argument);
   EXPECT_THROW(SampleClock{kNaN}, std::invalid_argument);
+}
+
+TEST(BinarySignal, AHeaderCannotAskForAHugeRow) {
+  // 2^61 columns would overflow the row's byte count (8 bytes each); anything over kMaxColumns is refused.
+  for (const std::uint64_t columns : {kMaxColumns + 1, std::uint64_t{1} << 61}) {
+    std::istringstream in(npy_header(1, columns) + std::string(64, '\0'));
+    try {
+      BinaryTableReader reader(in, "h.npy", BinaryLayout::kNpy);
+      ADD_FAILURE() << "accepted " << columns << " columns";
+    } catch (const BinaryFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("columns (more than 65536)"), std::string::npos) << e.what();
+    }
+  }
+  std::istringstream in(npy_header(1, 3) + std::string(24, '\0'));
+  BinaryTableReader reader(in, "h.npy", BinaryLayout::kNpy);
+  EXPECT_EQ(reader.columns(), 3u);
 }
 
 }  // namespace

@@ -41,8 +41,9 @@ TEST(CliEstimate, KalmanOneRowPerInputRowWithGapsKept) {
   const auto file = simulated("gaps.csv", "--duration 100 --set dropout_rate=0.05");
   for (const std::string method : {"kalman", "lsq"}) {
     SCOPED_TRACE(method);
-    const CommandResult r = run_accelid("estimate --method " + method + kParams + "--window 300 " + file.string());
-    // --window is an lsq option; kalman ignores it.
+    // --window is an lsq option; kalman refuses it (CliSafety.AnOptionOfAnotherMethodIsRefusedNamingItsMethod).
+    const CommandResult r = run_accelid("estimate --method " + method + kParams +
+                                        (method == "lsq" ? "--window 300 " : "") + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string input = read_file(file);
     EXPECT_EQ(count_lines(r.out), count_lines(input));
@@ -88,7 +89,7 @@ TEST(CliEstimate, BadInputNamesTheLine) {
   EXPECT_NE(r.err.find("<stdin>:3"), std::string::npos) << r.err;
   r = run_accelid("estimate --method kalman" + kParams + "-", "t,alpha\n0,1\n0.1,1\n0.1,1\n");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("<stdin>:4: time 0.10000000000000001 repeats"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("<stdin>:4: time 0.1 repeats"), std::string::npos) << r.err;
   r = run_accelid("estimate --method kalman" + kParams + "-", "");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("empty input"), std::string::npos) << r.err;
