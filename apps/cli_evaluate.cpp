@@ -5,6 +5,8 @@
 
 #include "cli_common.hpp"
 #include "cli_report.hpp"
+#include "mpi_campaign.hpp"
+#include "accelid/evaluate/checkpoint.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/sweep.hpp"
@@ -23,9 +25,48 @@ struct EvaluateFlags {
   std::string output;
   std::optional<double> span_begin, span_end;
   std::optional<double> settling_threshold;
+  std::string checkpoint;
 };
 
+/// The checkpoint of this campaign, opened on the root (the only rank that writes it).
+std::unique_ptr<Checkpoint> open_checkpoint(const std::string& path, const std::vector<CampaignSetting>& settings,
+                                            int& code, std::string& message) {
+  try {
+    return std::make_unique<Checkpoint>(path, settings);
+  } catch (const CheckpointFileError& e) {
+    code = kExitIo;
+    message = std::string("--checkpoint: ") + e.what();
+  } catch (const CheckpointMismatch& e) {
+    code = kExitUsage;
+    message = std::string("--checkpoint: ") + e.what();
+  } catch (const CheckpointFormatError& e) {
+    code = kExitBadInput;
+    message = std::string("--checkpoint: ") + e.what();
+  }
+  return nullptr;
+}
+
+/// The exit code main() gives an exception (main.cpp), for a rank that must end the whole job itself.
+int exit_code_of(const std::exception& e) {
+  if (const auto* cli = dynamic_cast<const CliError*>(&e)) return cli->code();
+  if (dynamic_cast<const ScenarioFileError*>(&e) != nullptr) return kExitIo;
+  if (dynamic_cast<const CheckpointFileError*>(&e) != nullptr) return kExitIo;
+  if (dynamic_cast<const std::invalid_argument*>(&e) != nullptr) return kExitUsage;
+  return kExitBadInput;
+}
+
+void run_campaign(const EvaluateFlags& f, MpiSession& mpi);
+void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
+                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc, const CampaignContext& context,
+                    bool root);
+
 void run_evaluate(const EvaluateFlags& f) {
+  // Every rank parses the same flags, so a bad flag ends every rank alike before any communication.
+  MpiSession mpi;
+  run_campaign(f, mpi);
+}
+
+void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
   EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
   for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
   setup.scenario.validate();
@@ -42,14 +83,46 @@ void run_evaluate(const EvaluateFlags& f) {
   if (f.settling_threshold) mc.settling_threshold = *f.settling_threshold;
   mc.validate();
 
+  std::unique_ptr<Checkpoint> checkpoint;
+  {
+    int code = 0;
+    std::string message;
+    if (mpi.is_root() && !f.checkpoint.empty()) {
+      checkpoint = open_checkpoint(f.checkpoint, campaign_settings(setup, methods, mc, sweep ? &*sweep : nullptr),
+                                   code, message);
+    }
+    const auto [shared_code, shared_message] = mpi.share_status(code, message);
+    if (shared_code != 0) throw CliError(shared_code, shared_message);
+  }
+  try {
+    const std::unique_ptr<RunExecutor> executor = mpi.executor();
+    const CampaignContext context{.executor = executor.get(), .store = checkpoint.get(), .point = 0};
+    write_campaign(f, setup, methods, sweep, mc, context, mpi.is_root());
+  } catch (const std::exception& e) {
+    mpi.abort_if_shared(exit_code_of(e), e.what());
+    throw;
+  }
+}
+
+void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
+                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc, const CampaignContext& context,
+                    bool root) {
+  const auto progress = [&](const std::string& label) {
+    return root ? terminal_progress(label) : std::function<void(int, int)>{};
+  };
   EvaluationReport report;
   report.settings = {.command = "evaluate", .scenario_source = f.scenario, .seed = f.seed, .runs = f.runs,
                      .threads = f.threads, .assignments = f.set};
   {
     const MethodFactory factory(setup.scenario, methods, setup.methods);
-    report.evaluations.push_back(run_monte_carlo(factory, mc, terminal_progress("evaluate")));
+    report.evaluations.push_back(run_monte_carlo(factory, mc, progress("evaluate"), context));
   }
-  if (sweep) report.sweep = run_sweep(setup, methods, *sweep, mc, terminal_progress("sweep " + sweep->key));
+  if (sweep) {
+    CampaignContext sweep_context = context;
+    sweep_context.point = 1;
+    report.sweep = run_sweep(setup, methods, *sweep, mc, progress("sweep " + sweep->key), sweep_context);
+  }
+  if (!root) return;
   const MonteCarloResult& result = report.evaluations.front();
   std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed " << f.seed
             << "\n\n"
@@ -83,6 +156,8 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--span-end", f->span_end, "Evaluation span end, s (default: the last sample)");
   cmd->add_option("--settling-threshold", f->settling_threshold,
                   "Settling threshold on the ensemble RMSE, signal units (default: 3 CRLB)");
+  cmd->add_option("--checkpoint", f->checkpoint,
+                  "Resumable campaign: append each finished run to FILE; runs already in FILE are not run again");
   cmd->callback([f] { run_evaluate(*f); });
 }
 

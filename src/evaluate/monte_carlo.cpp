@@ -21,20 +21,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// What one run yields for one method.
-struct MethodRun {
-  ErrorStats alpha_p, alpha_p_second_half, alpha_c, alpha_s, omega0;
-  double nis_sum = 0.0;
-  std::int64_t nis_count = 0;
-  double step_ns = 0.0;
-  std::vector<double> alpha_p_error;  // per sample (NaN: no estimate), for the ensemble curves
-  std::vector<double> alpha_p_estimate;  // run 0 only
-};
-
-struct RunOutcome {
-  std::vector<MethodRun> methods;
-  std::vector<double> t, alpha, alpha_p_true;  // run 0 only
-};
+using MethodRun = MethodRunResult;
 
 /// Sample index range [first, last) of the span, and where its second half starts.
 struct SpanIndices {
@@ -107,7 +94,7 @@ class Reducer {
     for (auto& curve : ensemble_) curve.assign(samples, ErrorStats{});
   }
 
-  void add(const RunOutcome& run) {
+  void add(const RunResult& run) {
     for (std::size_t m = 0; m < totals_.size(); ++m) {
       const MethodRun& r = run.methods[m];
       MethodRun& total = totals_[m];
@@ -151,43 +138,6 @@ double ratio(double value, double bound) {
   return std::isfinite(bound) && bound > 0.0 ? value / bound : kNaN;
 }
 
-/// Runs produce(r) for r = 0..runs-1 on `threads` threads (the caller's included) and hands each outcome to
-/// consume(r, outcome) strictly in run order, one at a time: whatever thread finished a run, the reduction
-/// sees the same sequence, so its sums are bit-identical for any thread count. A run that finishes early
-/// waits in `pending` for its predecessors. The first exception stops the pool and is rethrown here.
-template <typename Produce, typename Consume>
-void run_in_order(int runs, int threads, const Produce& produce, const Consume& consume) {
-  std::mutex mutex;
-  std::map<int, RunOutcome> pending;
-  int next_to_consume = 0;
-  std::atomic<int> next_run{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  const auto worker = [&] {
-    try {
-      for (int r = next_run++; r < runs && !failed; r = next_run++) {
-        RunOutcome outcome = produce(r);
-        const std::lock_guard<std::mutex> lock(mutex);
-        pending.emplace(r, std::move(outcome));
-        while (!pending.empty() && pending.begin()->first == next_to_consume) {
-          consume(next_to_consume, pending.begin()->second);
-          pending.erase(pending.begin());
-          ++next_to_consume;
-        }
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& thread : pool) thread.join();
-  if (error) std::rethrow_exception(error);
-}
-
 /// Sample times of every run: t_i = i dt (they depend on dt and duration only).
 std::vector<double> sample_times(const Scenario& scenario) {
   std::vector<double> t(scenario.sample_count());
@@ -222,7 +172,7 @@ MonteCarloResult result_settings(const MethodFactory& factory, const MonteCarloO
 
 /// The metrics of method `m` from the reduced runs.
 MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m, const std::vector<double>& t,
-                            const MonteCarloResult& result, RunOutcome& first_run) {
+                            const MonteCarloResult& result, RunResult& first_run) {
   const MonteCarloOptions& options = result.options;
   const Scenario& scenario = result.scenario;
   const MethodRun& total = reducer.total(m);
@@ -291,7 +241,7 @@ int resolve_thread_count(int threads, int runs) noexcept {
 }
 
 MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloOptions& options,
-                                 const MonteCarloProgress& progress) {
+                                 const MonteCarloProgress& progress, const CampaignContext& context) {
   options.validate();
   check_seed_ranges(factory, options);
   const auto wall_start = Clock::now();
@@ -300,38 +250,88 @@ MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloO
   const std::vector<Method>& methods = factory.methods();
   const std::vector<double> t = sample_times(scenario);
   const SpanIndices span = span_indices(t, result.span_begin, result.span_end);
+  ThreadExecutor local;
+  RunExecutor& executor = context.executor != nullptr ? *context.executor : local;
 
-  Reducer reducer(methods.size(), t.size());
-  RunOutcome first_run;
   const auto run_one = [&](int r) {
     const SimulatedRecord record = simulate(scenario, options.base_seed + static_cast<std::uint64_t>(r));
-    RunOutcome outcome;
+    RunResult outcome;
     const bool keep = options.keep_curves && r == 0;
     for (const Method m : methods) {
       std::unique_ptr<Estimator> estimator = factory.make(m);
       outcome.methods.push_back(run_method(*estimator, record, span, keep));
     }
-    if (keep) {
-      outcome.t = record.t;
-      outcome.alpha = record.alpha;
-      outcome.alpha_p_true = record.alpha_p_true;
-    }
     return outcome;
   };
-  const auto consume = [&](int r, RunOutcome& outcome) {
-    reducer.add(outcome);
-    if (r == 0) first_run = std::move(outcome);
-    if (progress) progress(reducer.runs(), options.runs);
+
+  // The root decides what is left to do (the store is the root's); every process gets the same list.
+  std::vector<int> stored;
+  if (executor.is_root() && context.store != nullptr) {
+    for (const int r : context.store->stored_runs(context.point)) {
+      if (r >= 0 && r < options.runs) stored.push_back(r);
+    }
+  }
+  std::vector<int> todo;
+  {
+    std::vector<char> have(static_cast<std::size_t>(options.runs), 0);
+    for (const int r : stored) have[static_cast<std::size_t>(r)] = 1;
+    for (int r = 0; r < options.runs; ++r) {
+      if (have[static_cast<std::size_t>(r)] == 0) todo.push_back(r);
+    }
+  }
+  todo = executor.share_from_root(std::move(todo));
+
+  // The reduction: results enter in run order whatever order they arrive in; an early one waits in
+  // `pending` for its predecessors.
+  Reducer reducer(methods.size(), t.size());
+  RunResult first_run;
+  std::map<int, RunResult> pending;
+  const auto check_shape = [&](int r, const RunResult& run) {
+    bool ok = run.methods.size() == methods.size();
+    for (std::size_t m = 0; ok && m < run.methods.size(); ++m) {
+      ok = run.methods[m].alpha_p_error.size() == t.size() &&
+           run.methods[m].alpha_p_estimate.size() == (options.keep_curves && r == 0 ? t.size() : 0);
+    }
+    if (!ok) {
+      throw std::runtime_error("run " + std::to_string(r) + ": stored result does not fit this scenario (" +
+                               std::to_string(run.methods.size()) + " methods, record of " + std::to_string(t.size()) +
+                               " samples expected)");
+    }
   };
-  run_in_order(options.runs, resolve_thread_count(options.threads, options.runs), run_one, consume);
+  const auto drain = [&] {
+    while (!pending.empty() && pending.begin()->first == reducer.runs()) {
+      reducer.add(pending.begin()->second);
+      if (pending.begin()->first == 0) first_run = std::move(pending.begin()->second);
+      pending.erase(pending.begin());
+    }
+  };
+  if (executor.is_root()) {
+    for (const int r : stored) {
+      std::optional<RunResult> run = context.store->take(context.point, r);
+      if (!run) throw std::logic_error("run store lost run " + std::to_string(r));
+      check_shape(r, *run);
+      pending.emplace(r, std::move(*run));
+      drain();
+    }
+  }
+  executor.execute(todo, options.threads, run_one, [&](int r, RunResult&& run) {
+    if (context.store != nullptr) context.store->append(context.point, r, run);
+    pending.emplace(r, std::move(run));
+    drain();
+    if (progress) progress(reducer.runs() + static_cast<int>(pending.size()), options.runs);
+  });
+  if (!executor.is_root()) return result;
+  if (reducer.runs() != options.runs) throw std::logic_error("run executor delivered an incomplete campaign");
 
   for (std::size_t m = 0; m < methods.size(); ++m) {
     result.methods.push_back(finish_method(methods[m], reducer, m, t, result, first_run));
   }
   if (options.keep_curves) {
-    result.t = std::move(first_run.t);
-    result.run0_alpha = std::move(first_run.alpha);
-    result.run0_alpha_p_true = std::move(first_run.alpha_p_true);
+    // Run 0's record is a pure function of its seed: simulated again rather than carried with the result.
+    SimulatedRecord record = simulate(scenario, options.base_seed);
+    result.t = std::move(record.t);
+    result.run0_alpha = std::move(record.alpha);
+    result.run0_alpha_p_true = std::move(record.alpha_p_true);
   }
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;

@@ -197,7 +197,8 @@ double sweep_axis_scale(std::string_view key) noexcept {
 }
 
 SweepResult run_sweep(const EvaluationSetup& base, const std::vector<Method>& methods, const SweepSpec& spec,
-                      const MonteCarloOptions& options, const SweepProgress& progress) {
+                      const MonteCarloOptions& options, const SweepProgress& progress,
+                      const CampaignContext& context) {
   SweepResult result;
   result.spec = spec;
   MonteCarloOptions point_options = options;
@@ -216,7 +217,9 @@ SweepResult run_sweep(const EvaluationSetup& base, const std::vector<Method>& me
     const int done_before = static_cast<int>(k) * options.runs;
     MonteCarloProgress point_progress;
     if (progress) point_progress = [&](int done, int) { progress(done_before + done, total); };
-    result.points.push_back({values[k], run_monte_carlo(factory, point_options, point_progress)});
+    CampaignContext point_context = context;
+    point_context.point = context.point + static_cast<int>(k);
+    result.points.push_back({values[k], run_monte_carlo(factory, point_options, point_progress, point_context)});
   }
   return result;
 }

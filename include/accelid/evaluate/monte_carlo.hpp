@@ -5,9 +5,12 @@
 // estimate - truth with the simulator's truth columns: alpha_p_true (the equilibrium reading an estimator can
 // see), alpha_c_true, alpha_s_true and omega0_true.
 //
-// Determinism. Runs are independent (their own seed, their own estimators), and the per-run results are
-// reduced strictly in run order on whichever thread holds the reduction lock, so every number except the
-// measured cost per sample is bit-identical for any thread count (tests/evaluate_monte_carlo_test.cpp).
+// Determinism. Runs are independent (their own seed, their own estimators), and the per-run results
+// (RunResult, campaign.hpp) are reduced strictly in run order, so every number except the measured cost per
+// sample is bit-identical for any thread count, any number of processes and any split of the campaign into
+// interrupted and resumed invocations (tests/evaluate_monte_carlo_test.cpp, tests/evaluate_campaign_test.cpp).
+// Where runs are computed (threads, MPI ranks) and which are already stored (a checkpoint) is the
+// CampaignContext's business.
 //
 // Evaluation span. [span_begin, span_end], by default from the end of the first CRLB reference window
 // (2 periods: t = (K - 1) dt) to the last sample. Before that no estimator has seen the samples the bound
@@ -37,6 +40,7 @@
 #include <optional>
 #include <vector>
 
+#include "accelid/evaluate/campaign.hpp"
 #include "accelid/evaluate/crlb.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/metrics.hpp"
@@ -107,8 +111,11 @@ using MonteCarloProgress = std::function<void(int done, int total)>;
 
 /// Runs the Monte Carlo (see the header comment). Throws std::invalid_argument for bad options, or when the
 /// ADALINE training seeds overlap the evaluation seeds; an exception in a worker is rethrown here.
+/// With a context: runs already in context.store are not computed again, each new one is appended to it, and
+/// the runs go through context.executor. On a process that is not the executor's root the result holds the
+/// settings only (no metrics): the root has them. Progress counts stored runs as done.
 MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloOptions& options,
-                                 const MonteCarloProgress& progress = {});
+                                 const MonteCarloProgress& progress = {}, const CampaignContext& context = {});
 
 /// The number of worker threads `options.threads` means for `runs` runs (0: hardware concurrency; never
 /// more threads than runs, at least 1).

@@ -78,8 +78,10 @@ struct SweepResult {
 using SweepProgress = std::function<void(int done, int total)>;
 
 /// One Monte Carlo per value of `spec` (see the header comment). Throws std::invalid_argument if a value
-/// gives an invalid setup (the message names the key and the value).
+/// gives an invalid setup (the message names the key and the value). With a context, point k (0-based) of the
+/// sweep is context.point + k in its store, and every point's runs go through its executor.
 SweepResult run_sweep(const EvaluationSetup& base, const std::vector<Method>& methods, const SweepSpec& spec,
-                      const MonteCarloOptions& options, const SweepProgress& progress = {});
+                      const MonteCarloOptions& options, const SweepProgress& progress = {},
+                      const CampaignContext& context = {});
 
 }  // namespace accelid
