@@ -90,6 +90,13 @@ void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
     if (mpi.is_root() && !f.checkpoint.empty()) {
       checkpoint = open_checkpoint(f.checkpoint, campaign_settings(setup, methods, mc, sweep ? &*sweep : nullptr),
                                    code, message);
+      if (checkpoint && (checkpoint->runs_read() > 0 || checkpoint->dropped_truncated_line())) {
+        std::cerr << "accelid: checkpoint '" << f.checkpoint << "': " << checkpoint->runs_read()
+                  << " finished runs read, not run again"
+                  << (checkpoint->dropped_truncated_line() ? "; a truncated last line was dropped (its run is run again)"
+                                                           : "")
+                  << "\n";
+      }
     }
     const auto [shared_code, shared_message] = mpi.share_status(code, message);
     if (shared_code != 0) throw CliError(shared_code, shared_message);

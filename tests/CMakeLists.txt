@@ -10,7 +10,9 @@ foreach(src ${ACCELID_TEST_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     ACCELID_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-    ACCELID_CLI_PATH="$<$<TARGET_EXISTS:accelid_cli>:$<TARGET_FILE:accelid_cli>>")
+    ACCELID_CLI_PATH="$<$<TARGET_EXISTS:accelid_cli>:$<TARGET_FILE:accelid_cli>>"
+    # The MPI launcher when the command line was built with MPI (empty: the MPI tests skip).
+    ACCELID_MPIEXEC="$<$<BOOL:${MPI_CXX_FOUND}>:${MPIEXEC_EXECUTABLE}>")
   if(TARGET accelid_cli)
     add_dependencies(${name} accelid_cli)
   endif()
