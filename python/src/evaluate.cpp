@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "accelid/evaluate/checkpoint.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/metrics.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
@@ -226,23 +227,28 @@ void bind_evaluation(py::module_& m) {
   m.def(
        "evaluate",
        [](const Scenario& scenario, const py::object& methods, const py::object& options,
-          const py::object& method_options, const py::object& settings, const py::kwargs& fields) {
+          const py::object& method_options, const py::object& settings, const std::string& checkpoint,
+          const py::kwargs& fields) {
          const EvaluationSetup setup = setup_from(scenario, method_options, settings);
          const std::vector<Method> list = methods_from(methods);
          const MonteCarloOptions o = options_from<MonteCarloOptions>(options, fields);
          MonteCarloResult r;
          {
            py::gil_scoped_release release;
+           o.validate();
+           // `accelid evaluate --checkpoint FILE` (evaluate/checkpoint.hpp): runs already in FILE are not run again.
+           std::unique_ptr<Checkpoint> store;
+           if (!checkpoint.empty()) store = std::make_unique<Checkpoint>(checkpoint, campaign_settings(setup, list, o, nullptr));
            const MethodFactory factory(setup.scenario, list, setup.methods);
-           r = run_monte_carlo(factory, o);
+           r = run_monte_carlo(factory, o, {}, {.store = store.get()});
          }
          return result_dict(r);
        },
        py::arg("scenario"), py::arg("methods") = "all", py::arg("options") = py::none(),
-       py::arg("method_options") = py::none(), py::arg("settings") = py::none(),
+       py::arg("method_options") = py::none(), py::arg("settings") = py::none(), py::arg("checkpoint") = "",
        "`accelid evaluate` from Python: N seeded runs through every method. Keywords are MonteCarloOptions fields "
        "(runs, base_seed, threads, ...); settings = {key: value} for any --set key (omega0_error, window_periods, "
-       "...). Returns a dict: crlb, window, sigma, span, run 0's t/alpha/alpha_p_true and methods[name] with the "
+       "...); checkpoint = FILE resumes a campaign as `accelid evaluate --checkpoint FILE`. Returns a dict: crlb, window, sigma, span, run 0's t/alpha/alpha_p_true and methods[name] with the "
        "metrics and curves.")
       .def(
           "sweep",

@@ -88,3 +88,24 @@ def test_settings_take_every_evaluation_key():
     assert (stats["count"], stats["missing"], stats["bias"], stats["max"]) == (2, 1, 2.0, 3.0)
     t = np.arange(10.0)
     assert accelid.settling_time(t, np.array([5, 5, 5, 1, 1, 1, 1, 1, 1, 1.0]), 2.0, 0.0, 9.0) == 3.0
+
+
+def test_checkpoint_resumes_to_the_same_result_and_refuses_other_options(tmp_path, seed_for):
+    # As `accelid evaluate --checkpoint FILE` (tests/cli_campaign_test.cpp): a campaign cut after two runs and
+    # resumed gives the uninterrupted numbers; a checkpoint of another seed is refused naming the setting.
+    seed = seed_for(5)
+    s = short_scenario()
+    path = tmp_path / "campaign.ckpt"
+    whole = accelid.evaluate(s, "kalman,lsq", runs=5, base_seed=seed)
+    first = accelid.evaluate(s, "kalman,lsq", runs=5, base_seed=seed, checkpoint=str(path))
+    lines = path.read_text().split("\n")
+    header = lines.index("end-of-header") + 1
+    path.write_text("\n".join(lines[:header + 2]) + "\n" + lines[header + 2][:50])  # killed inside the third run
+    resumed = accelid.evaluate(s, "kalman,lsq", runs=5, base_seed=seed, checkpoint=str(path))
+    for r in (first, resumed):
+        for name in ("kalman", "lsq"):
+            assert r["methods"][name]["alpha_p"] == whole["methods"][name]["alpha_p"]
+            np.testing.assert_array_equal(r["methods"][name]["ensemble_rmse"], whole["methods"][name]["ensemble_rmse"])
+    assert sum(1 for line in path.read_text().split("\n") if line.startswith("run ")) == 5
+    with pytest.raises(ValueError, match=f"seed = {seed} there, {seed + 1} here"):
+        accelid.evaluate(s, "kalman,lsq", runs=5, base_seed=seed + 1, checkpoint=str(path))
