@@ -175,7 +175,15 @@ class MpiExecutor final : public RunExecutor {
           std::string message(sizeof r, '\0');
           std::memcpy(message.data(), &r, sizeof r);
           message += encode_run_binary(result);
-          MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, tag, MPI_COMM_WORLD);
+          // A blocking MPI_Send of a large message busy-waits until rank 0 takes it, stealing a core from
+          // this rank's workers: send without blocking and look back every 100 us instead.
+          MPI_Request request;
+          MPI_Isend(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, tag, MPI_COMM_WORLD, &request);
+          for (int sent = 0;;) {
+            MPI_Test(&request, &sent, MPI_STATUS_IGNORE);
+            if (sent != 0) break;
+            std::this_thread::sleep_for(std::chrono::microseconds(100));
+          }
           --left;
         }
       }
