@@ -55,7 +55,9 @@ fs::path fresh(const std::string& name) {
 
 std::string mpirun(int ranks) {
   // As root (CI) mpirun needs --allow-run-as-root; shared memory and self only, so no network is needed.
-  return std::string(ACCELID_MPIEXEC) + " --allow-run-as-root --oversubscribe --mca btl self,vader -n " +
+  // Under AddressSanitizer, OpenMPI's runtime holds allocations until exit that LeakSanitizer would report
+  // as leaks of ours: leak checking is off for the ranks (the single-process runs keep it).
+  return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 " + std::string(ACCELID_MPIEXEC) + " --allow-run-as-root --oversubscribe --mca btl self,vader -n " +
          std::to_string(ranks) + " " + ACCELID_CLI_PATH + " ";
 }
 
