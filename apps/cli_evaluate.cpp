@@ -26,6 +26,7 @@ struct EvaluateFlags {
   std::optional<double> span_begin, span_end;
   std::optional<double> settling_threshold;
   std::string checkpoint;
+  bool progress = false;
 };
 
 /// The checkpoint of this campaign, opened on the root (the only rank that writes it).
@@ -115,7 +116,7 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
                     const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc, const CampaignContext& context,
                     bool root) {
   const auto progress = [&](const std::string& label) {
-    return root ? terminal_progress(label) : std::function<void(int, int)>{};
+    return root ? terminal_progress(label, f.progress) : std::function<void(int, int)>{};
   };
   EvaluationReport report;
   report.settings = {.command = "evaluate", .scenario_source = f.scenario, .seed = f.seed, .runs = f.runs,
@@ -165,6 +166,9 @@ void add_evaluate_command(CLI::App& app) {
                   "Settling threshold on the ensemble RMSE, signal units (default: 3 CRLB)");
   cmd->add_option("--checkpoint", f->checkpoint,
                   "Resumable campaign: append each finished run to FILE; runs already in FILE are not run again");
+  cmd->add_flag("--progress", f->progress,
+               "Draw the progress line on stderr even when it is not a terminal (under mpirun: the ranks' stderr "
+               "is a pipe)");
   cmd->callback([f] { run_evaluate(*f); });
 }
 

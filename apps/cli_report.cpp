@@ -11,8 +11,8 @@
 
 namespace accelid::cli {
 
-std::function<void(int, int)> terminal_progress(const std::string& label) {
-  if (isatty(STDERR_FILENO) != 1) return {};
+std::function<void(int, int)> terminal_progress(const std::string& label, bool always) {
+  if (!always && isatty(STDERR_FILENO) != 1) return {};
   const auto start = std::chrono::steady_clock::now();
   return [label, start](int done, int total) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -13,7 +13,8 @@ namespace accelid::cli {
 
 /// A progress callback that redraws one line on stderr and clears it when done == total; empty (no
 /// output) when stderr is not a terminal, so logs and pipes stay clean.
-std::function<void(int, int)> terminal_progress(const std::string& label);
+/// `always` draws it even when stderr is not a terminal (under mpirun, whose ranks write to pipes).
+std::function<void(int, int)> terminal_progress(const std::string& label, bool always = false);
 
 /// Writes the figures of each evaluation (file-name prefix `evaluation_prefixes[k]` for evaluation k), the
 /// sweep's figures (prefix `sweep_prefix`), `json_name` and report.md into `dir`, recording the figures in

@@ -88,9 +88,14 @@ TEST(CliCampaign, SameReportForOneProcessAndOneTwoThreeMpiRanks) {
   for (const int ranks : {1, 2, 3}) {
     SCOPED_TRACE("mpirun -n " + std::to_string(ranks));
     const fs::path dir = fresh("ranks" + std::to_string(ranks));
-    const CommandResult r = run_shell(mpirun(ranks) + kCampaign + " --threads 1 -o " + dir.string());
+    // --progress: rank 0 draws its progress line although its stderr is mpirun's pipe.
+    const CommandResult r = run_shell(mpirun(ranks) + kCampaign + " --threads 1 --progress -o " + dir.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     expect_same_outputs(one, single, r, dir);
+    EXPECT_NE(r.err.find("evaluate [##############################] 7/7 runs"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("21/21 runs"), std::string::npos) << r.err;  // the sweep: 3 points x 7 runs
+    EXPECT_NE(r.err.find("runs/s"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" s left"), std::string::npos) << r.err;
   }
 }
 
