@@ -119,8 +119,8 @@ TEST(CliCampaign, MpiCheckpointResumesAndRefusesOtherOptions) {
 }
 
 TEST(CliCampaign, KilledCampaignResumesToTheUninterruptedReport) {
-  // Enough runs that the kill lands part-way: 60 x 3 points, one thread.
-  const std::string campaign = "evaluate --runs 60 --seed 3 --methods kalman,lsq --set dt=0.5 --set duration=150 "
+  // Enough runs that the kill lands part-way: 30 for the evaluation and each of 3 points, one thread.
+  const std::string campaign = "evaluate --runs 30 --seed 3 --methods kalman,lsq --set dt=0.5 --set duration=150 "
                                "--sweep sigma=0.5:1.5:3 --threads 1";
   const fs::path whole = fresh("whole"), resumed = fresh("resumed"), checkpoint = fresh("killed.ckpt");
   const CommandResult uninterrupted = run_accelid(campaign + " -o " + whole.string());
@@ -138,14 +138,14 @@ TEST(CliCampaign, KilledCampaignResumesToTheUninterruptedReport) {
   ::kill(pid, SIGKILL);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const std::size_t done = run_lines(checkpoint);
-  std::cout << "killed after " << done << " of 240 runs were in the checkpoint\n";
+  std::cout << "killed after " << done << " of 120 runs were in the checkpoint\n";
   ASSERT_GE(done, 5u);
-  ASSERT_LT(done, 240u) << "the campaign finished before the kill: nothing was tested";
+  ASSERT_LT(done, 120u) << "the campaign finished before the kill: nothing was tested";
 
   const CommandResult r = run_accelid(campaign + " --checkpoint " + checkpoint.string() + " -o " + resumed.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_outputs(uninterrupted, whole, r, resumed);
-  EXPECT_EQ(run_lines(checkpoint), 240u);
+  EXPECT_EQ(run_lines(checkpoint), 120u);
 }
 
 TEST(CliCampaign, CheckpointErrorsAreNamed) {

@@ -30,7 +30,7 @@ class ByteWriter {
   }
   void put_vector(const std::vector<double>& v) {
     put<std::uint64_t>(v.size());
-    bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    if (!v.empty()) bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
   std::string take() { return std::move(bytes_); }
 
@@ -53,7 +53,7 @@ class ByteReader {
     const auto n = get<std::uint64_t>();
     if (n > (bytes_.size() - at_) / sizeof(double)) fail();
     std::vector<double> v(static_cast<std::size_t>(n));
-    std::memcpy(v.data(), bytes_.data() + at_, v.size() * sizeof(double));
+    if (!v.empty()) std::memcpy(v.data(), bytes_.data() + at_, v.size() * sizeof(double));  // data() may be null
     at_ += v.size() * sizeof(double);
     return v;
   }
