@@ -11,7 +11,9 @@ foreach(src ${ACCELID_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     ACCELID_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     ACCELID_CLI_PATH="$<$<TARGET_EXISTS:accelid_cli>:$<TARGET_FILE:accelid_cli>>"
-    $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)  # the library's Debug guard (see the top CMakeLists.txt)
+    $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>  # the library's Debug guard (see the top CMakeLists.txt)
+    # The MPI launcher when the command line was built with MPI (empty: the MPI tests skip).
+    ACCELID_MPIEXEC="$<$<BOOL:${MPI_CXX_FOUND}>:${MPIEXEC_EXECUTABLE}>")
   if(TARGET accelid_cli)
     add_dependencies(${name} accelid_cli)
   endif()
