@@ -10,10 +10,10 @@
 namespace accelid::cli {
 
 struct AccelFlags {
-  std::string file;                    ///< --accel cal.json
+  std::string file;  ///< --accel cal.json
   std::optional<double> scale, bias, k2, g;
-  std::string model;                   ///< --accel-model (empty: not given)
-  std::string units;                   ///< --accel-units (empty: the file's, or m/s2)
+  std::string model;  ///< --accel-model (empty: not given)
+  std::string units;  ///< --accel-units (empty: the file's, or m/s2)
 };
 
 /// Adds --accel, --accel-scale, --accel-bias, --accel-k2, --accel-model, --accel-units, --accel-g.

@@ -40,7 +40,8 @@ std::vector<CalibrationSample> read_rows(const CalibrateFlags& f) {
                  reader.require_column(f.known_col)});
   std::vector<CalibrationSample> rows;
   while (reader.read_row()) {
-    rows.push_back({.t = reader.value(0), .alpha = reader.value(1), .known = reader.value(2), .line = reader.line()});
+    rows.push_back(
+        {.t = reader.value(0), .alpha = reader.value(1), .known = reader.value(2), .line = reader.line()});
   }
   if (reader.last_line_unterminated()) {
     std::cerr << "accelid: warning: " << f.input << ":" << reader.line()
@@ -67,7 +68,8 @@ CalibrationOptions options_from(const CalibrateFlags& f) {
   o.model = parse_accel_model(f.accel_model, "--accel-model");
   o.units = parse_accel_unit(f.accel_units, "--accel-units");
   o.g = f.g.value_or(kStandardGravity);
-  if (f.g && o.model != AccelModelKind::kPendulum) throw CliError(kExitUsage, "--accel-g is for --accel-model pendulum");
+  if (f.g && o.model != AccelModelKind::kPendulum)
+    throw CliError(kExitUsage, "--accel-g is for --accel-model pendulum");
   o.second_order = f.second_order;
   if (o.second_order && o.model != AccelModelKind::kLinear) {
     throw CliError(kExitUsage, "--second-order is for --accel-model linear");
@@ -83,18 +85,19 @@ void print_summary(const CalibrationResult& r, const CalibrationOptions& o) {
   const std::string su(to_string(m.signal_units)), au(to_string(m.units));
   std::ostringstream out;
   out.precision(6);
-  out << "accelid calibrate: " << to_string(m.kind) << " model, " << r.positions.size() << " positions, method "
-      << to_string(o.method) << "\n";
-  out << "  scale_factor = " << m.scale_factor << " +- " << std::sqrt(m.covariance(1, 1)) << " " << su << " per "
-      << (m.kind == AccelModelKind::kLinear ? au : std::string("rad")) << "\n";
+  out << "accelid calibrate: " << to_string(m.kind) << " model, " << r.positions.size()
+      << " positions, method " << to_string(o.method) << "\n";
+  out << "  scale_factor = " << m.scale_factor << " +- " << std::sqrt(m.covariance(1, 1)) << " " << su
+      << " per " << (m.kind == AccelModelKind::kLinear ? au : std::string("rad")) << "\n";
   out << "  bias         = " << m.bias << " +- " << std::sqrt(m.covariance(0, 0)) << " " << su << "\n";
   if (o.second_order) out << "  k2           = " << m.k2 << " +- " << std::sqrt(m.covariance(2, 2)) << "\n";
-  out << "  chi2 = " << r.chi2 << " (dof " << r.dof << ", p = " << r.p_value << ", threshold " << r.chi2_threshold
-      << "); flag threshold |w| > " << r.flag_threshold << "\n";
-  out << "  position  lines          known (" << au << ")  alpha_p (" << su << ")  std  residual  w  flagged\n";
+  out << "  chi2 = " << r.chi2 << " (dof " << r.dof << ", p = " << r.p_value << ", threshold "
+      << r.chi2_threshold << "); flag threshold |w| > " << r.flag_threshold << "\n";
+  out << "  position  lines          known (" << au << ")  alpha_p (" << su
+      << ")  std  residual  w  flagged\n";
   for (const auto& p : r.positions) {
-    out << "  " << p.index + 1 << "  " << p.first_line << "-" << p.last_line << "  " << p.known << "  " << p.alpha_p
-        << "  " << p.alpha_p_std << "  " << p.residual << "  " << p.normalised_residual << "  "
+    out << "  " << p.index + 1 << "  " << p.first_line << "-" << p.last_line << "  " << p.known << "  "
+        << p.alpha_p << "  " << p.alpha_p_std << "  " << p.residual << "  " << p.normalised_residual << "  "
         << (p.flagged ? "FLAGGED" : "") << "\n";
   }
   out << "  status: " << r.status << "\n";
@@ -107,9 +110,7 @@ void run_calibrate(const CalibrateFlags& f) {
   CalibrationResult result;
   try {
     result = calibrate(rows, o);
-  } catch (const CalibrationError& e) {
-    throw CliError(kExitBadInput, f.input + ": " + e.what());
-  }
+  } catch (const CalibrationError& e) { throw CliError(kExitBadInput, f.input + ": " + e.what()); }
   print_summary(result, o);
   const std::string text = calibration_to_json(result, o, f.input);
   OutputFile out = open_output(f.output);
@@ -121,16 +122,17 @@ void run_calibrate(const CalibrateFlags& f) {
     for (const auto& p : result.positions) {
       if (p.flagged) {
         flagged += (flagged.empty() ? "" : ", ") + std::to_string(p.index + 1) + " (lines " +
-                   std::to_string(p.first_line) + "-" + std::to_string(p.last_line) + ")";
+            std::to_string(p.first_line) + "-" + std::to_string(p.last_line) + ")";
       }
     }
     throw CliError(kExitBadInput,
-                   f.input + ": the calibration fails its goodness-of-fit test (status " + result.status + ")" +
+                   f.input + ": the calibration fails its goodness-of-fit test (status " + result.status +
+                       ")" +
                        (flagged.empty() ? ": chi2 " + format_number(result.chi2) + " > " +
-                                              format_number(result.chi2_threshold) +
-                                              " (are --sigma and the model right?)"
-                                        : ": position(s) " + flagged + " have residuals too large for their std "
-                                          "(mislabelled known input?)") +
+                                format_number(result.chi2_threshold) + " (are --sigma and the model right?)"
+                                        : ": position(s) " + flagged +
+                                " have residuals too large for their std "
+                                "(mislabelled known input?)") +
                        "; the file was written with this status and `estimate --accel` refuses it");
   }
 }
@@ -140,29 +142,38 @@ void run_calibrate(const CalibrateFlags& f) {
 void add_calibrate_command(CLI::App& app) {
   auto f = std::make_shared<CalibrateFlags>();
   CLI::App* cmd = app.add_subcommand(
-      "calibrate", "Fit the acceleration model's scale factor and bias from a multi-position calibration CSV");
+      "calibrate",
+      "Fit the acceleration model's scale factor and bias from a multi-position calibration CSV");
   cmd->add_option("input", f->input, "Calibration CSV: t, alpha and the known input of each row")->required();
   cmd->add_option("-o,--output", f->output, "Calibration JSON ('-' = stdout)")->capture_default_str();
-  cmd->add_option("--method", f->method, "Per-position estimator: kalman | lsq | adaptive")->capture_default_str()
+  cmd->add_option("--method", f->method, "Per-position estimator: kalman | lsq | adaptive")
+      ->capture_default_str()
       ->check(CLI::IsMember({"kalman", "lsq", "adaptive"}));
   cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s (adaptive: first guess)");
   cmd->add_option("--xi", f->xi, "Damping xi, 1/s (adaptive: first guess)");
   cmd->add_option("--dt", f->dt, "Sampling interval, s (default: the first time step)");
-  cmd->add_option("--sigma", f->sigma, "Sensor noise std, signal units (default: 1 arcsec; adaptive: estimated)");
-  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")->capture_default_str()
+  cmd->add_option("--sigma", f->sigma,
+                  "Sensor noise std, signal units (default: 1 arcsec; adaptive: estimated)");
+  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
+      ->capture_default_str()
       ->check(CLI::IsMember({"stable", "unstable"}));
-  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")->capture_default_str()
+  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")
+      ->capture_default_str()
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--accel-units", f->accel_units, "Units of the known input: m/s2 | mGal | ug | g")
-      ->capture_default_str()->check(CLI::IsMember({"m/s2", "mGal", "ug", "g"}));
-  cmd->add_option("--accel-model", f->accel_model, "linear | pendulum")->capture_default_str()
+      ->capture_default_str()
+      ->check(CLI::IsMember({"m/s2", "mGal", "ug", "g"}));
+  cmd->add_option("--accel-model", f->accel_model, "linear | pendulum")
+      ->capture_default_str()
       ->check(CLI::IsMember({"linear", "pendulum"}));
   cmd->add_option("--accel-g", f->g, "Pendulum model's g, m/s2 (default 9.80665)");
-  cmd->add_flag("--second-order", f->second_order, "Linear model: fit K2 too (alpha_P - bias = K a + K2 a^2)");
+  cmd->add_flag("--second-order", f->second_order,
+                "Linear model: fit K2 too (alpha_P - bias = K a + K2 a^2)");
   cmd->add_option("--known-col", f->known_col, "Column of the known input")->capture_default_str();
   cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
-  cmd->add_option("--settle", f->settle, "Seconds skipped at the start of each position")->capture_default_str();
+  cmd->add_option("--settle", f->settle, "Seconds skipped at the start of each position")
+      ->capture_default_str();
   cmd->add_option("--min-periods", f->min_periods, "Damped periods a position needs after --settle")
       ->capture_default_str();
   cmd->add_option("--false-alarm", f->false_alarm,

@@ -31,15 +31,18 @@ int window_of(const CoefficientFlags& f, const OscillatorParameters& p) {
 void write_summary(CsvWriter& w, const LsqWindowSummary& s, double sigma) {
   w.write_header({"key", "value"});
   const std::pair<const char*, double> rows[] = {
-      {"window", s.window},          {"seconds", s.seconds},      {"periods", s.periods},
-      {"rank", s.rank},              {"condition", s.condition},  {"noise_gain", s.noise_gain},
-      {"inflation", s.inflation},    {"crlb", s.noise_gain * sigma}, {"sum_l_p", s.sum_l_p},
-      {"shorter_than_period", s.shorter_than_period ? 1.0 : 0.0}};
+      {"window", s.window},       {"seconds", s.seconds},
+      {"periods", s.periods},     {"rank", s.rank},
+      {"condition", s.condition}, {"noise_gain", s.noise_gain},
+      {"inflation", s.inflation}, {"crlb", s.noise_gain * sigma},
+      {"sum_l_p", s.sum_l_p},     {"shorter_than_period", s.shorter_than_period ? 1.0 : 0.0}};
   for (const auto& [key, value] : rows) w.add(key).add(value).end_row();
 }
 
 void run_coefficients(const CoefficientFlags& f) {
-  OscillatorParameters p{.omega0 = f.omega0, .xi = f.xi, .dt = f.dt,
+  OscillatorParameters p{.omega0 = f.omega0,
+                         .xi = f.xi,
+                         .dt = f.dt,
                          .equilibrium = parse_equilibrium(f.equilibrium, "--equilibrium")};
   p.validate();
   require_parameter(f.sigma > 0.0, "--sigma", f.sigma, "must be > 0");
@@ -79,18 +82,21 @@ void run_coefficients(const CoefficientFlags& f) {
 
 void add_coefficients_command(CLI::App& app) {
   auto f = std::make_shared<CoefficientFlags>();
-  CLI::App* cmd = app.add_subcommand("coefficients", "LSQ window coefficients, CRLB inflation, frequency response (CSV)");
+  CLI::App* cmd =
+      app.add_subcommand("coefficients", "LSQ window coefficients, CRLB inflation, frequency response (CSV)");
   cmd->add_option("--omega0", f->omega0, "w0, rad/s")->required();
   cmd->add_option("--xi", f->xi, "xi, 1/s")->required();
   cmd->add_option("--dt", f->dt, "Sampling interval, s")->capture_default_str();
   cmd->add_option("--window", f->window, "Window K, samples");
   cmd->add_option("--window-s", f->window_s, "Window, seconds");
   cmd->add_option("--window-periods", f->window_periods, "Window, damped periods");
-  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")->capture_default_str()
+  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
+      ->capture_default_str()
       ->check(CLI::IsMember({"stable", "unstable"}));
   cmd->add_option("--sigma", f->sigma, "Noise std for the crlb row of the summary")->capture_default_str();
   cmd->add_option("--table", f->table, "coefficients (j, tau, l_p, l_c, l_s) | summary | response")
-      ->capture_default_str()->check(CLI::IsMember({"coefficients", "summary", "response"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"coefficients", "summary", "response"}));
   cmd->add_option("--ratio-from", f->ratio_from, "response: first W/w")->capture_default_str();
   cmd->add_option("--ratio-to", f->ratio_to, "response: last W/w")->capture_default_str();
   cmd->add_option("--steps", f->steps, "response: number of frequencies")->capture_default_str();

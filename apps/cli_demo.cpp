@@ -74,7 +74,8 @@ std::string acceleration_table(const std::vector<MonteCarloResult>& evaluations)
   out << "\n| method |";
   for (const auto& r : evaluations) {
     const std::string u(to_string(demo_accel(r.scenario).model.units));
-    out << ' ' << r.scenario.name << " accel RMSE (" << u << ") | " << r.scenario.name << " accel bias (" << u << ") |";
+    out << ' ' << r.scenario.name << " accel RMSE (" << u << ") | " << r.scenario.name << " accel bias (" << u
+        << ") |";
   }
   out << "\n|---|";
   for (std::size_t k = 0; k < evaluations.size(); ++k) out << "---:|---:|";
@@ -106,8 +107,12 @@ void run_demo(const DemoFlags& f) {
   mc.threads = f.threads;
   mc.validate();
   EvaluationReport report;
-  report.settings = {.command = "demo", .scenario_source = "default, hard", .seed = f.seed, .runs = f.runs,
-                     .threads = f.threads, .assignments = f.set};
+  report.settings = {.command = "demo",
+                     .scenario_source = "default, hard",
+                     .seed = f.seed,
+                     .runs = f.runs,
+                     .threads = f.threads,
+                     .assignments = f.set};
   const EvaluationSetup base = setup_for(default_scenario(), f);
   for (const Scenario& scenario : {default_scenario(), hard_scenario()}) {
     const EvaluationSetup setup = setup_for(scenario, f);
@@ -117,7 +122,8 @@ void run_demo(const DemoFlags& f) {
   if (f.sweep_runs > 0) {
     MonteCarloOptions sweep_mc = mc;
     sweep_mc.runs = f.sweep_runs;
-    report.sweep = run_sweep(base, methods, parse_sweep(kDemoSweep), sweep_mc, terminal_progress("sweep omega0_error"));
+    report.sweep =
+        run_sweep(base, methods, parse_sweep(kDemoSweep), sweep_mc, terminal_progress("sweep omega0_error"));
   }
   std::cout << "## accelid demo: " << f.runs << " runs per scenario, seed " << f.seed << "\n\n"
             << markdown_comparison(report.evaluations) << '\n'
@@ -140,9 +146,13 @@ void add_demo_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--runs", f->runs, "Seeded runs per scenario")->capture_default_str()->check(at_least(1));
   cmd->add_option("--sweep-runs", f->sweep_runs, "Runs per point of the assumed-w0 sweep (0 = no sweep)")
-      ->capture_default_str()->check(at_least(0));
-  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str()->check(seed_check());
-  cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores)")->capture_default_str()
+      ->capture_default_str()
+      ->check(at_least(0));
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")
+      ->capture_default_str()
+      ->check(seed_check());
+  cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores)")
+      ->capture_default_str()
       ->check(at_least(0));
   cmd->add_option("--set", f->set, "Key applied to both scenarios, KEY=VALUE (repeatable)");
   cmd->callback([f] { run_demo(*f); });

@@ -81,9 +81,13 @@ std::array<std::string, 3> split_reference_columns(const std::string& text) {
 
 OscillatorParameters parameters_from(const EstimateFlags& f, double dt) {
   if (!f.omega0 || !f.xi) {
-    throw CliError(kExitUsage, "--method " + f.method + " needs --omega0 and --xi (the element's w0, rad/s, and xi, 1/s)");
+    throw CliError(
+        kExitUsage,
+        "--method " + f.method + " needs --omega0 and --xi (the element's w0, rad/s, and xi, 1/s)");
   }
-  OscillatorParameters p{.omega0 = *f.omega0, .xi = *f.xi, .dt = dt,
+  OscillatorParameters p{.omega0 = *f.omega0,
+                         .xi = *f.xi,
+                         .dt = dt,
                          .equilibrium = parse_equilibrium(f.equilibrium, "--equilibrium"),
                          .units = parse_angle_unit(f.units, "--units")};
   p.validate();
@@ -91,7 +95,8 @@ OscillatorParameters parameters_from(const EstimateFlags& f, double dt) {
 }
 
 double sigma_in_units(const EstimateFlags& f, const OscillatorParameters& p) {
-  return f.sigma ? *f.sigma : f.sigma_arcsec_default * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(p.units);
+  return f.sigma ? *f.sigma
+                 : f.sigma_arcsec_default * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(p.units);
 }
 
 int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {
@@ -110,7 +115,8 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.outlier_gate = f.outlier_gate;
   o.alarm_rate = f.alarm_rate;
   o.consistency_window = f.consistency_window;
-  if (f.memory_periods && f.memory_s) throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
+  if (f.memory_periods && f.memory_s)
+    throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
   o.memory_whole = f.memory == "whole";
   if (o.memory_whole && (f.memory_periods || f.memory_s)) {
     throw CliError(kExitUsage, "--memory whole has no length: drop --memory-periods / --memory-s");
@@ -121,12 +127,15 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
     o.memory_periods = *f.memory_periods;
   }
   if (f.memory_s) {
-    if (!(*f.memory_s > 0.0 && std::isfinite(*f.memory_s))) throw CliError(kExitUsage, "--memory-s must be > 0 s");
+    if (!(*f.memory_s > 0.0 && std::isfinite(*f.memory_s)))
+      throw CliError(kExitUsage, "--memory-s must be > 0 s");
     o.memory_s = *f.memory_s;
   }
-  if (!(f.change_threshold > 0.0)) throw CliError(kExitUsage, "--change-threshold must be > 0 (inf: no detector)");
+  if (!(f.change_threshold > 0.0))
+    throw CliError(kExitUsage, "--change-threshold must be > 0 (inf: no detector)");
   o.change_threshold = f.change_threshold;
-  if (!(f.change_memory > 0.0 && f.change_memory <= 1.0)) throw CliError(kExitUsage, "--change-memory must be in (0, 1]");
+  if (!(f.change_memory > 0.0 && f.change_memory <= 1.0))
+    throw CliError(kExitUsage, "--change-memory must be in (0, 1]");
   o.change_memory = f.change_memory;
   if (!(f.amplitude_walk_sigma >= 0.0 && std::isfinite(f.amplitude_walk_sigma)))
     throw CliError(kExitUsage, "--amplitude-walk-sigma must be >= 0");
@@ -142,9 +151,10 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       KalmanFilter::Options o;
       o.model = parse_state_model(f.model, "--model");
       if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
-        checks->warn("model", "--model precession-azimuth near the unstable equilibrium is anti-damped "
-                              "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
-                              "(damping in tilt) or ode fit equation (1)");
+        checks->warn("model",
+                     "--model precession-azimuth near the unstable equilibrium is anti-damped "
+                     "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
+                     "(damping in tilt) or ode fit equation (1)");
       }
       o.phi = parse_phi_choice(f.phi, "--phi");
       o.sigma = sigma_in_units(f, p);
@@ -183,15 +193,16 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       auto estimator = make_estimator<SlidingLsq>("lsq", p, o);
       const auto& lsq = static_cast<EstimatorAdapter<SlidingLsq>&>(*estimator).get();
       if (lsq.rank() < 3) {
-        throw CliError(kExitUsage, "--window " + std::to_string(o.window) +
-                                       " cannot separate alpha_P from the oscillation (rank " +
-                                       std::to_string(lsq.rank()) + " < 3): use a longer window");
+        throw CliError(kExitUsage,
+                       "--window " + std::to_string(o.window) +
+                           " cannot separate alpha_P from the oscillation (rank " +
+                           std::to_string(lsq.rank()) + " < 3): use a longer window");
       }
       if (lsq.shorter_than_period()) {
         std::ostringstream text;
         text << "the window (" << o.window << " samples, " << lsq_window_periods(p, o.window)
-             << " periods) is shorter than one period; the noise gain is " << lsq_inflation(lsq.coefficients())
-             << "x that of a whole-period window";
+             << " periods) is shorter than one period; the noise gain is "
+             << lsq_inflation(lsq.coefficients()) << "x that of a whole-period window";
         checks->warn("short-window", text.str());
       }
       return estimator;
@@ -208,11 +219,13 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
     };
   }
   if (f.method == "adaline") {
-    if (f.weights.empty()) throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
+    if (f.weights.empty())
+      throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
     return [f, checks](double dt) -> std::unique_ptr<Estimator> {
       require_readable_file(f.weights);
       // --window, if given, must match the file's K (a file made for another window is refused, naming it).
-      const AdalineWeightsFile file = load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
+      const AdalineWeightsFile file =
+          load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
       Adaline::Options o;
       o.nominal = file.nominal;
       o.window = file.window();
@@ -221,8 +234,9 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
       o.alarm_rate = f.alarm_rate;
       o.consistency_window = f.consistency_window;
       if (f.units != to_string(file.nominal.units)) {
-        throw CliError(kExitUsage, "--units " + f.units + " differs from the weights file's units (" +
-                                       std::string(to_string(file.nominal.units)) + ")");
+        throw CliError(kExitUsage,
+                       "--units " + f.units + " differs from the weights file's units (" +
+                           std::string(to_string(file.nominal.units)) + ")");
       }
       checks->configure(o.nominal, o.sigma, o.window, "ADALINE delay line");
       return make_estimator<Adaline>("adaline", o, file.weights);
@@ -236,8 +250,9 @@ EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& 
 [[noreturn]] void rethrow_with_flag_names(const EstimateFlags& f, const std::invalid_argument& e) {
   std::string message = with_flag_names(e.what(), kEstimateFieldFlags);
   if (message.rfind("--window = ", 0) == 0 && (f.window_s || f.window_periods)) {
-    message = (f.window_s ? "--window-s " + format_number(*f.window_s) : "--window-periods " + format_number(*f.window_periods)) +
-              " gives " + message.substr(2);
+    message = (f.window_s ? "--window-s " + format_number(*f.window_s)
+                          : "--window-periods " + format_number(*f.window_periods)) +
+        " gives " + message.substr(2);
   }
   throw std::invalid_argument(message);
 }
@@ -247,23 +262,23 @@ void run_estimate(const EstimateFlags& f) {
   // A regular file is read to its end and the run stops there: --follow would suggest it waits for more.
   struct stat st {};
   if (f.follow && f.input != "-" && ::stat(f.input.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
-    throw CliError(kExitUsage, "--follow with a regular file ('" + f.input + "'): a file is read to its end, not "
-                               "followed; to follow a growing file use `tail -f " + f.input +
-                               " | accelid estimate --follow ... -`");
+    throw CliError(kExitUsage,
+                   "--follow with a regular file ('" + f.input +
+                       "'): a file is read to its end, not "
+                       "followed; to follow a growing file use `tail -f " +
+                       f.input + " | accelid estimate --follow ... -`");
   }
   std::vector<std::string> extra_columns;
   auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
-                                                              .summary = f.summary,
-                                                              .method = f.method,
-                                                              .units = f.units,
-                                                              .linear_model = f.method != "adaptive",
-                                                              .adaptive = f.method == "adaptive"});
+                                                             .summary = f.summary,
+                                                             .method = f.method,
+                                                             .units = f.units,
+                                                             .linear_model = f.method != "adaptive",
+                                                             .adaptive = f.method == "adaptive"});
   EstimatorFactory factory = [&f, inner = make_factory(f, extra_columns, checks)](double dt) {
     try {
       return inner(dt);
-    } catch (const std::invalid_argument& e) {
-      rethrow_with_flag_names(f, e);
-    }
+    } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
   };
   PipelineOptions options;
   options.checks = checks.get();
@@ -289,15 +304,16 @@ void run_estimate(const EstimateFlags& f) {
   if (f.method == "adaptive") options.adaptive_columns = true;
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
-    run_batch_pipeline(f.input, f.output, [&f, &checks](const std::vector<double>& alpha, double dt) {
-      try {
-        const OscillatorParameters p = parameters_from(f, dt);
-        checks->configure(p, f.sigma ? *f.sigma : kNaN, 0, "");
-        return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
-      } catch (const std::invalid_argument& e) {
-        rethrow_with_flag_names(f, e);
-      }
-    }, options);
+    run_batch_pipeline(
+        f.input, f.output,
+        [&f, &checks](const std::vector<double>& alpha, double dt) {
+          try {
+            const OscillatorParameters p = parameters_from(f, dt);
+            checks->configure(p, f.sigma ? *f.sigma : kNaN, 0, "");
+            return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
+          } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+        },
+        options);
     checks->finish();
     return;
   }
@@ -320,8 +336,10 @@ void run_estimate(const EstimateFlags& f) {
 
 void add_estimate_command(CLI::App& app) {
   auto f = std::make_shared<EstimateFlags>();
-  CLI::App* cmd = app.add_subcommand("estimate", "Estimate alpha_P, alpha_C, alpha_S sample by sample from a CSV");
-  cmd->add_option("--method", f->method, "kalman | lsq | adaline | adaptive")->capture_default_str()
+  CLI::App* cmd =
+      app.add_subcommand("estimate", "Estimate alpha_P, alpha_C, alpha_S sample by sample from a CSV");
+  cmd->add_option("--method", f->method, "kalman | lsq | adaline | adaptive")
+      ->capture_default_str()
       ->check(CLI::IsMember({"kalman", "lsq", "adaline", "adaptive"}));
   cmd->add_option("input", f->input, "Input CSV ('-' = stdin)")->capture_default_str();
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
@@ -329,20 +347,25 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--xi", f->xi, "Damping xi, 1/s");
   cmd->add_option("--dt", f->dt, "Sampling interval, s (default: the first time step)");
   cmd->add_option("--sigma", f->sigma, "Sensor noise std, signal units (default: 1 arcsec)");
-  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")->capture_default_str()
+  cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
+      ->capture_default_str()
       ->check(CLI::IsMember({"stable", "unstable"}));
-  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")->capture_default_str()
+  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")
+      ->capture_default_str()
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
-  cmd->add_option("--input-format", f->input_format,
-                  "csv | f64 (raw float64 samples, needs --dt) | npy ((N,) samples or (N, 2) t, alpha) | auto "
-                  "(by extension)")
-      ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
+  cmd->add_option(
+         "--input-format", f->input_format,
+         "csv | f64 (raw float64 samples, needs --dt) | npy ((N,) samples or (N, 2) t, alpha) | auto "
+         "(by extension)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
   cmd->add_option("--output-format", f->output_format,
                   "csv | f64 | npy (the CSV columns as float64, status as its code) | auto (by extension)")
-      ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
   cmd->add_option("--alarm-rate", f->alarm_rate,
                   "Consistency test: expected share of rows of a record that fits the model flagged "
                   "model_mismatch; 0 = off")
@@ -350,22 +373,28 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--consistency-window", f->consistency_window,
                   "Consistency test window, tested samples; 0 = one period, at most 100")
       ->capture_default_str();
-  cmd->add_flag("--summary", f->summary,
-                "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "
-                "stderr is a terminal");
+  cmd->add_flag(
+      "--summary", f->summary,
+      "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "
+      "stderr is a terminal");
   cmd->add_flag("--quiet", f->quiet, "No warnings and no summary on stderr");
   auto* kalman = cmd->add_option_group("kalman", "--method kalman");
-  kalman->add_option("--model", f->model,
-                     "State model: ode (approach 2) | precession (approach 1, damping in tilt: equation (1)) | "
-                     "precession-azimuth (approach 1 as printed: anti-damped near the unstable equilibrium)")
-      ->capture_default_str()->check(CLI::IsMember({"ode", "precession", "precession-azimuth"}));
+  kalman
+      ->add_option("--model", f->model,
+                   "State model: ode (approach 2) | precession (approach 1, damping in tilt: equation (1)) | "
+                   "precession-azimuth (approach 1 as printed: anti-damped near the unstable equilibrium)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ode", "precession", "precession-azimuth"}));
   kalman->add_option("--phi", f->phi, "Transition matrix: closed | series:N")->capture_default_str();
-  kalman->add_option("--q-r", f->q_r, "Random-walk variance of alpha_P per step, signal units^2")->capture_default_str();
+  kalman->add_option("--q-r", f->q_r, "Random-walk variance of alpha_P per step, signal units^2")
+      ->capture_default_str();
   kalman->add_option("--q-osc", f->q_osc, "Random-walk variance of the oscillation per step, signal units^2")
       ->capture_default_str();
-  kalman->add_option("--gate", f->gate, "Innovation gate on NIS (chi-square, 1 dof); 0 = off")->capture_default_str();
-  kalman->add_option("--gate-recovery", f->gate_recovery,
-                     "Consecutive gate rejections after which the filter restarts from the current sample")
+  kalman->add_option("--gate", f->gate, "Innovation gate on NIS (chi-square, 1 dof); 0 = off")
+      ->capture_default_str();
+  kalman
+      ->add_option("--gate-recovery", f->gate_recovery,
+                   "Consecutive gate rejections after which the filter restarts from the current sample")
       ->capture_default_str();
   kalman->add_option("--r0", f->r0, "Prior alpha_P, signal units")->capture_default_str();
   kalman->add_option("--a-max", f->a_max, "Largest expected amplitude, signal units (default 0.5 deg)");
@@ -380,26 +409,39 @@ void add_estimate_command(CLI::App& app) {
       ->capture_default_str();
   auto* adaptive = cmd->add_option_group("adaptive", "--method adaptive (--omega0/--xi are first guesses)");
   adaptive->add_flag("--smooth", f->smooth, "Fixed-interval (RTS) smoothing of the whole record");
-  adaptive->add_option("--alpha-p-walk", f->alpha_p_walk, "Random walk of alpha_P, signal units/sqrt(s); 0 = constant")
+  adaptive
+      ->add_option("--alpha-p-walk", f->alpha_p_walk,
+                   "Random walk of alpha_P, signal units/sqrt(s); 0 = constant")
       ->capture_default_str();
   adaptive->add_option("--outlier-gate", f->outlier_gate, "Reject innovations beyond this many sqrt(S)")
       ->capture_default_str();
-  adaptive->add_option("--memory", f->memory, "alpha_P memory: finite (follows changes) | whole (growing, stationary records)")
-      ->capture_default_str()->check(CLI::IsMember({"finite", "whole"}));
+  adaptive
+      ->add_option("--memory", f->memory,
+                   "alpha_P memory: finite (follows changes) | whole (growing, stationary records)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"finite", "whole"}));
   adaptive->add_option("--memory-periods", f->memory_periods, "alpha_P memory, damped periods (default 2)");
   adaptive->add_option("--memory-s", f->memory_s, "alpha_P memory, seconds");
-  adaptive->add_option("--change-threshold", f->change_threshold,
-                       "CUSUM threshold of the change detector, normalised innovations (inf: off)")->capture_default_str();
-  adaptive->add_option("--change-memory", f->change_memory, "Memory right after a detected change, fraction of the memory")
+  adaptive
+      ->add_option("--change-threshold", f->change_threshold,
+                   "CUSUM threshold of the change detector, normalised innovations (inf: off)")
       ->capture_default_str();
-  adaptive->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
-                       "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
+  adaptive
+      ->add_option("--change-memory", f->change_memory,
+                   "Memory right after a detected change, fraction of the memory")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
+                   "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");
-  adaline->add_flag("--adapt", f->adapt, "Adapt the weights online from reference columns where they are present");
+  adaline->add_flag("--adapt", f->adapt,
+                    "Adapt the weights online from reference columns where they are present");
   adaline->add_option("--gamma", f->gamma, "Online adaptation gain (0 < 2 gamma < 2)")->capture_default_str();
-  adaline->add_option("--reference-cols", f->reference_cols, "Reference columns for --adapt (alpha_P,alpha_C,alpha_S)")
+  adaline
+      ->add_option("--reference-cols", f->reference_cols,
+                   "Reference columns for --adapt (alpha_P,alpha_C,alpha_S)")
       ->capture_default_str();
   add_accel_options(*cmd, f->accel);
   cmd->callback([f, cmd] {

@@ -30,8 +30,9 @@ struct EvaluateFlags {
 };
 
 /// The checkpoint of this campaign, opened on the root (the only rank that writes it).
-std::unique_ptr<Checkpoint> open_checkpoint(const std::string& path, const std::vector<CampaignSetting>& settings,
-                                            int& code, std::string& message) {
+std::unique_ptr<Checkpoint> open_checkpoint(const std::string& path,
+                                            const std::vector<CampaignSetting>& settings, int& code,
+                                            std::string& message) {
   try {
     return std::make_unique<Checkpoint>(path, settings);
   } catch (const CheckpointFileError& e) {
@@ -58,8 +59,8 @@ int exit_code_of(const std::exception& e) {
 
 void run_campaign(const EvaluateFlags& f, MpiSession& mpi);
 void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
-                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc, const CampaignContext& context,
-                    bool root);
+                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
+                    const CampaignContext& context, bool root);
 
 void run_evaluate(const EvaluateFlags& f) {
   if (!f.output.empty()) {
@@ -93,13 +94,14 @@ void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
     int code = 0;
     std::string message;
     if (mpi.is_root() && !f.checkpoint.empty()) {
-      checkpoint = open_checkpoint(f.checkpoint, campaign_settings(setup, methods, mc, sweep ? &*sweep : nullptr),
-                                   code, message);
+      checkpoint = open_checkpoint(
+          f.checkpoint, campaign_settings(setup, methods, mc, sweep ? &*sweep : nullptr), code, message);
       if (checkpoint && (checkpoint->runs_read() > 0 || checkpoint->dropped_truncated_line())) {
         std::cerr << "accelid: checkpoint '" << f.checkpoint << "': " << checkpoint->runs_read()
                   << " finished runs read, not run again"
-                  << (checkpoint->dropped_truncated_line() ? "; a truncated last line was dropped (its run is run again)"
-                                                           : "")
+                  << (checkpoint->dropped_truncated_line()
+                          ? "; a truncated last line was dropped (its run is run again)"
+                          : "")
                   << "\n";
       }
     }
@@ -117,14 +119,18 @@ void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
 }
 
 void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
-                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc, const CampaignContext& context,
-                    bool root) {
+                    const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
+                    const CampaignContext& context, bool root) {
   const auto progress = [&](const std::string& label) {
     return root ? terminal_progress(label, f.progress) : std::function<void(int, int)>{};
   };
   EvaluationReport report;
-  report.settings = {.command = "evaluate", .scenario_source = f.scenario, .seed = f.seed, .runs = f.runs,
-                     .threads = f.threads, .assignments = f.set};
+  report.settings = {.command = "evaluate",
+                     .scenario_source = f.scenario,
+                     .seed = f.seed,
+                     .runs = f.runs,
+                     .threads = f.threads,
+                     .assignments = f.set};
   {
     const MethodFactory factory(setup.scenario, methods, setup.methods);
     report.evaluations.push_back(run_monte_carlo(factory, mc, progress("evaluate"), context));
@@ -136,13 +142,15 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
   }
   if (!root) return;
   const MonteCarloResult& result = report.evaluations.front();
-  std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed " << f.seed
-            << "\n\n"
-            << "CRLB (alpha_P, " << format_metric(result.crlb.periods) << "-period window): "
-            << format_metric(result.crlb.known) << ' ' << angle_unit_label(result.scenario.units)
-            << " with w0, xi known; " << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
+  std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed "
+            << f.seed << "\n\n"
+            << "CRLB (alpha_P, " << format_metric(result.crlb.periods)
+            << "-period window): " << format_metric(result.crlb.known) << ' '
+            << angle_unit_label(result.scenario.units) << " with w0, xi known; "
+            << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
             << markdown_table(result);
-  if (report.sweep) std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
+  if (report.sweep)
+    std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
   flush_standard_output();
   const std::string prefixes[] = {""};
   if (!f.output.empty()) write_report_directory(f.output, report, prefixes, "", "evaluation.json");
@@ -152,27 +160,37 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
 
 void add_evaluate_command(CLI::App& app) {
   auto f = std::make_shared<EvaluateFlags>();
-  CLI::App* cmd = app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
-  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard, steps) or a TOML file")->capture_default_str();
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
+  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
+      ->capture_default_str();
   cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(at_least(1));
-  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")->capture_default_str()->check(seed_check());
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")
+      ->capture_default_str()
+      ->check(seed_check());
   cmd->add_option("--methods", f->methods, "Comma-separated methods (kalman,lsq,adaline,...) or all")
       ->capture_default_str();
   cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
-      ->capture_default_str()->check(at_least(0));
+      ->capture_default_str()
+      ->check(at_least(0));
   cmd->add_option("--sweep", f->sweep, "Sweep one key, KEY=FROM:TO:STEPS (e.g. omega0_error=-0.05:0.05:11)");
-  cmd->add_option("--set", f->set, "Scenario or method key, KEY=VALUE (repeatable; omega0_error, xi_error, "
-                                   "window_periods, kalman_q_r, ... too)");
-  cmd->add_option("-o,--output", f->output, "Directory for evaluation.json, report.md, CSV curves and figures");
-  cmd->add_option("--span-begin", f->span_begin, "Evaluation span start, s (default: end of the first 2-period CRLB window)");
+  cmd->add_option("--set", f->set,
+                  "Scenario or method key, KEY=VALUE (repeatable; omega0_error, xi_error, "
+                  "window_periods, kalman_q_r, ... too)");
+  cmd->add_option("-o,--output", f->output,
+                  "Directory for evaluation.json, report.md, CSV curves and figures");
+  cmd->add_option("--span-begin", f->span_begin,
+                  "Evaluation span start, s (default: end of the first 2-period CRLB window)");
   cmd->add_option("--span-end", f->span_end, "Evaluation span end, s (default: the last sample)");
   cmd->add_option("--settling-threshold", f->settling_threshold,
                   "Settling threshold on the ensemble RMSE, signal units (default: 3 CRLB)");
-  cmd->add_option("--checkpoint", f->checkpoint,
-                  "Resumable campaign: append each finished run to FILE; runs already in FILE are not run again");
-  cmd->add_flag("--progress", f->progress,
-               "Draw the progress line on stderr even when it is not a terminal (under mpirun: the ranks' stderr "
-               "is a pipe)");
+  cmd->add_option(
+      "--checkpoint", f->checkpoint,
+      "Resumable campaign: append each finished run to FILE; runs already in FILE are not run again");
+  cmd->add_flag(
+      "--progress", f->progress,
+      "Draw the progress line on stderr even when it is not a terminal (under mpirun: the ranks' stderr "
+      "is a pipe)");
   cmd->callback([f] { run_evaluate(*f); });
 }
 

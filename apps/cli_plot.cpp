@@ -61,8 +61,10 @@ std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) 
     return split_names(f.columns);
   }
   if (format == TableFormat::kF64) {
-    throw CliError(kExitUsage, f.estimate + ": a raw float64 file does not say how many columns it has: give "
-                               "--columns (kalman, lsq, adaline, adaptive, or the names, e.g. t,alpha_p,...,status)");
+    throw CliError(kExitUsage,
+                   f.estimate +
+                       ": a raw float64 file does not say how many columns it has: give "
+                       "--columns (kalman, lsq, adaline, adaptive, or the names, e.g. t,alpha_p,...,status)");
   }
   InputFile file(f.estimate);
   const std::size_t count = read_npy_header(file.stream(), file.name()).columns;
@@ -79,8 +81,11 @@ std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) 
     }
   }
   if (match.empty()) {
-    throw CliError(kExitUsage, f.estimate + ": " + std::to_string(count) + " columns match no single layout of "
-                               "`accelid estimate` (" + known + " columns): give --columns");
+    throw CliError(kExitUsage,
+                   f.estimate + ": " + std::to_string(count) +
+                       " columns match no single layout of "
+                       "`accelid estimate` (" +
+                       known + " columns): give --columns");
   }
   return match;
 }
@@ -95,8 +100,9 @@ class WorkDirectory {
     }
     std::string pattern = (std::filesystem::temp_directory_path() / "accelid-plot-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) {
-      throw CliError(kExitIo, "cannot create a temporary directory in " +
-                                  std::filesystem::temp_directory_path().string());
+      throw CliError(
+          kExitIo,
+          "cannot create a temporary directory in " + std::filesystem::temp_directory_path().string());
     }
     path_ = pattern;
     remove_ = true;
@@ -123,17 +129,17 @@ void run_plot(const PlotFlags& f) {
   options.gnuplot = f.gnuplot;
   try {
     options.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CliError(kExitUsage, std::string("--") + e.what());
-  }
+  } catch (const std::invalid_argument& e) { throw CliError(kExitUsage, std::string("--") + e.what()); }
   std::filesystem::path figure = f.output;
   if (figure.empty()) figure = std::filesystem::path(f.estimate).replace_extension(".png");
   if (figure.extension() != ".png" && figure.extension() != ".svg") {
     throw CliError(kExitUsage, "-o '" + figure.string() + "': the figure's name must end in .png or .svg");
   }
   if (!program_available(options.gnuplot)) {
-    throw CliError(kExitIo, "gnuplot ('" + options.gnuplot + "') was not found, so the figure cannot be drawn: "
-                            "install it (Debian: apt-get install gnuplot-nox) or give --gnuplot PROGRAM");
+    throw CliError(kExitIo,
+                   "gnuplot ('" + options.gnuplot +
+                       "') was not found, so the figure cannot be drawn: "
+                       "install it (Debian: apt-get install gnuplot-nox) or give --gnuplot PROGRAM");
   }
 
   const TableFormat format = parse_table_format(f.format, f.estimate, "--format");
@@ -144,8 +150,9 @@ void run_plot(const PlotFlags& f) {
   } else {
     const std::vector<std::string> names = binary_columns(f, format);
     InputFile file(f.estimate);
-    table = read_estimate_binary(file.stream(), file.name(),
-                                 format == TableFormat::kNpy ? BinaryLayout::kNpy : BinaryLayout::kRawF64, names);
+    table =
+        read_estimate_binary(file.stream(), file.name(),
+                             format == TableFormat::kNpy ? BinaryLayout::kNpy : BinaryLayout::kRawF64, names);
   }
   std::optional<PlotRecord> record;
   if (!f.input.empty()) {
@@ -157,12 +164,11 @@ void run_plot(const PlotFlags& f) {
   FigureResult result;
   try {
     result = write_estimate_figure(work.path(), figure, data, options);
-  } catch (const std::runtime_error& e) {
-    throw CliError(kExitIo, e.what());
-  }
+  } catch (const std::runtime_error& e) { throw CliError(kExitIo, e.what()); }
   if (!result.rendered) {
-    throw CliError(kExitIo, "no figure written to '" + figure.string() + "': " + result.message +
-                                (f.keep_data.empty() ? " (give --keep-data DIR to keep the script and its log)" : ""));
+    throw CliError(kExitIo,
+                   "no figure written to '" + figure.string() + "': " + result.message +
+                       (f.keep_data.empty() ? " (give --keep-data DIR to keep the script and its log)" : ""));
   }
 }
 
@@ -172,24 +178,33 @@ void add_plot_command(CLI::App& app) {
   auto f = std::make_shared<PlotFlags>();
   CLI::App* cmd = app.add_subcommand(
       "plot", "Draw an estimate (CSV, .npy, .f64): signal, alpha_P +-2 std, status strip, omega0/xi, accel");
-  cmd->add_option("estimate", f->estimate, "The output of `accelid estimate` (.csv, .npy or .f64)")->required();
-  cmd->add_option("--input", f->input, "The record the estimate was made from (CSV): adds the measured signal "
-                                       "and its alpha_p_true column");
-  cmd->add_option("-o,--output", f->output, "Figure file, .png or .svg (default: the estimate's name with .png)");
+  cmd->add_option("estimate", f->estimate, "The output of `accelid estimate` (.csv, .npy or .f64)")
+      ->required();
+  cmd->add_option("--input", f->input,
+                  "The record the estimate was made from (CSV): adds the measured signal "
+                  "and its alpha_p_true column");
+  cmd->add_option("-o,--output", f->output,
+                  "Figure file, .png or .svg (default: the estimate's name with .png)");
   cmd->add_option("--units", f->units, "Units of the angles (axis labels): rad | deg | arcsec")
-      ->capture_default_str()->check(CLI::IsMember({"rad", "deg", "arcsec"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--format", f->format, "Format of the estimate: csv | npy | f64 | auto (by extension)")
-      ->capture_default_str()->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
-  cmd->add_option("--columns", f->columns,
-                  "Columns of a binary estimate: kalman | lsq | adaline | adaptive (the layout estimate writes for "
-                  "that method) or NAME,NAME,... (required for .f64)");
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
+  cmd->add_option(
+      "--columns", f->columns,
+      "Columns of a binary estimate: kalman | lsq | adaline | adaptive (the layout estimate writes for "
+      "that method) or NAME,NAME,... (required for .f64)");
   cmd->add_option("--time-col", f->time_col, "Time column of the --input record")->capture_default_str();
-  cmd->add_option("--signal-col", f->signal_col, "Signal column of the --input record")->capture_default_str();
+  cmd->add_option("--signal-col", f->signal_col, "Signal column of the --input record")
+      ->capture_default_str();
   cmd->add_option("--title", f->title, "Figure title (default: the estimate's file name)");
-  cmd->add_option("--width", f->width, "Figure width, pixels (also the decimation: min and max per pixel column)")
+  cmd->add_option("--width", f->width,
+                  "Figure width, pixels (also the decimation: min and max per pixel column)")
       ->capture_default_str();
   cmd->add_option("--height", f->height, "Figure height, pixels (default: by the number of panels)");
-  cmd->add_option("--keep-data", f->keep_data, "Keep the plotted data (plot_*.csv) and the script (plot.gp) in DIR");
+  cmd->add_option("--keep-data", f->keep_data,
+                  "Keep the plotted data (plot_*.csv) and the script (plot.gp) in DIR");
   cmd->add_option("--gnuplot", f->gnuplot, "The gnuplot program")->capture_default_str();
   cmd->callback([f] { run_plot(*f); });
 }

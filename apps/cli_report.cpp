@@ -44,9 +44,7 @@ void write_report_directory(const std::filesystem::path& dir, EvaluationReport& 
     write_file_atomically((dir / "report.md").string(), markdown_report(report) + extra_markdown);
   } catch (const std::filesystem::filesystem_error& e) {
     throw CliError(kExitIo, e.what());
-  } catch (const std::runtime_error& e) {
-    throw CliError(kExitIo, e.what());
-  }
+  } catch (const std::runtime_error& e) { throw CliError(kExitIo, e.what()); }
   if (!report.figure_message.empty()) std::cerr << "accelid: " << report.figure_message << "\n";
 }
 

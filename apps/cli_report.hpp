@@ -21,7 +21,6 @@ std::function<void(int, int)> terminal_progress(const std::string& label, bool a
 /// `report`. File-system failures become CliError(kExitIo); a figure problem (no gnuplot) is a note on stderr.
 void write_report_directory(const std::filesystem::path& dir, EvaluationReport& report,
                             std::span<const std::string> evaluation_prefixes, const std::string& sweep_prefix,
-                            const std::string& json_name,
-                            const std::string& extra_markdown = {});
+                            const std::string& json_name, const std::string& extra_markdown = {});
 
 }  // namespace accelid::cli

@@ -56,19 +56,24 @@ void run_simulate(const SimulateFlags& flags) {
 
 void add_simulate_command(CLI::App& app) {
   auto flags = std::make_shared<SimulateFlags>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
   cmd->add_option("--scenario", flags->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
       ->capture_default_str();
-  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")->capture_default_str()->check(seed_check());
+  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")
+      ->capture_default_str()
+      ->check(seed_check());
   cmd->add_option("--omega0", flags->omega0, "True w0, rad/s");
   cmd->add_option("--xi", flags->xi, "True damping xi, 1/s");
   cmd->add_option("--dt", flags->dt, "Sampling interval, s");
   cmd->add_option("--duration", flags->duration, "Record length, s");
   cmd->add_option("--amplitude-deg", flags->amplitude_deg, "Release amplitude A, degrees");
-  cmd->add_option("--phase", flags->phase, "Release phase, rad: a(0) = A sin(phase), a'(0) = A w0 cos(phase)");
+  cmd->add_option("--phase", flags->phase,
+                  "Release phase, rad: a(0) = A sin(phase), a'(0) = A w0 cos(phase)");
   cmd->add_option("--alpha-p", flags->alpha_p, "alpha_P, arcsec");
   cmd->add_option("--sigma", flags->sigma, "White sensor noise sigma, arcsec");
-  cmd->add_option("--units", flags->units, "Units of the written angles")->check(CLI::IsMember({"rad", "deg", "arcsec"}));
+  cmd->add_option("--units", flags->units, "Units of the written angles")
+      ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--equilibrium", flags->equilibrium, "stable or unstable")
       ->check(CLI::IsMember({"stable", "unstable"}));
   cmd->add_option("--set", flags->set, "Any scenario key, KEY=VALUE (repeatable; see README)");

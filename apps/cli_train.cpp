@@ -20,8 +20,8 @@ namespace accelid::cli {
 namespace {
 
 struct TrainFlags {
-  std::string calibration;        // CSV with t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]
-  std::string scenario;           // or: a scenario to simulate
+  std::string calibration;  // CSV with t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]
+  std::string scenario;  // or: a scenario to simulate
   std::optional<double> omega0, xi, dt, sigma;
   std::string equilibrium, units;  // "" = not given: stable, arcsec (or the scenario's)
   std::optional<int> window;
@@ -58,7 +58,8 @@ RecordColumnsStore read_calibration(const TrainFlags& f, double& dt) {
   bool first = true;
   while (reader.next(sample)) {
     if (first && !reader.has_reference(0)) {
-      throw CsvError(f.calibration, 1, "no column named 'alpha_p_true': a calibration record needs the reference");
+      throw CsvError(f.calibration, 1,
+                     "no column named 'alpha_p_true': a calibration record needs the reference");
     }
     first = false;
     for (std::size_t m = 0; m < sample.missing_before; ++m) {
@@ -98,8 +99,8 @@ std::size_t drop_windows_with_reference_change(std::vector<double>& p, int windo
 }
 
 void print_progress(const TrainingProgress& p) {
-  std::fprintf(stderr, "\repoch %4d  updates %9zu  train MSE %.4g  validation MSE %.4g  bound %.4g   ", p.epoch,
-               p.updates, p.train_mse, p.validation_mse, p.bound);
+  std::fprintf(stderr, "\repoch %4d  updates %9zu  train MSE %.4g  validation MSE %.4g  bound %.4g   ",
+               p.epoch, p.updates, p.train_mse, p.validation_mse, p.bound);
   std::fflush(stderr);
 }
 
@@ -117,7 +118,9 @@ void train(TrainFlags f) {
   if (f.output.empty()) throw CliError(kExitUsage, "give the weights file to write: -o weights.json");
   refuse_output_over_input(f.output, {f.calibration, f.scenario});
   if (f.calibration.empty() == f.scenario.empty()) {
-    throw CliError(kExitUsage, "give exactly one source of training data: --calibration FILE.csv or --scenario NAME|FILE");
+    throw CliError(
+        kExitUsage,
+        "give exactly one source of training data: --calibration FILE.csv or --scenario NAME|FILE");
   }
   std::optional<Scenario> scenario;
   if (!f.scenario.empty()) {
@@ -134,19 +137,25 @@ void train(TrainFlags f) {
   if (f.xi) nominal.xi = *f.xi;
   if (!scenario) {
     if (!f.omega0 || !f.xi) throw CliError(kExitUsage, "--calibration needs the nominal --omega0 and --xi");
-    nominal.equilibrium = parse_equilibrium(f.equilibrium.empty() ? "stable" : f.equilibrium, "--equilibrium");
+    nominal.equilibrium =
+        parse_equilibrium(f.equilibrium.empty() ? "stable" : f.equilibrium, "--equilibrium");
     nominal.units = parse_angle_unit(f.units.empty() ? "arcsec" : f.units, "--units");
   }
   RecordColumnsStore store;
   if (!scenario) store = read_calibration(f, nominal.dt);
   nominal.validate();
   if (!f.window && !f.window_periods && nominal.equilibrium == Equilibrium::kUnstable) {
-    throw CliError(kExitUsage, "--equilibrium unstable: there is no period to size the default 2-period window; give --window K");
+    throw CliError(
+        kExitUsage,
+        "--equilibrium unstable: there is no period to size the default 2-period window; give --window K");
   }
   const int window = f.window ? *f.window : lsq_window_from_periods(nominal, f.window_periods.value_or(2.0));
   f.training.stopping = parse_stopping_rule(f.stopping, "--stopping");
-  if (f.sigma) f.training.sigma_dk = *f.sigma;
-  else if (scenario) f.training.sigma_dk = scenario->sigma * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(nominal.units);
+  if (f.sigma)
+    f.training.sigma_dk = *f.sigma;
+  else if (scenario)
+    f.training.sigma_dk =
+        scenario->sigma * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(nominal.units);
   require_parameter(f.validation_fraction > 0.0 && f.validation_fraction < 1.0, "--validation-fraction",
                     f.validation_fraction, "must be in (0, 1)");
 
@@ -160,27 +169,32 @@ void train(TrainFlags f) {
   } else {
     reference_changes = drop_windows_with_reference_change(store.p, window, f.stride);
     if (reference_changes > 0) {
-      std::fprintf(stderr, "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
-                           "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
+      std::fprintf(stderr,
+                   "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
+                   "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
                    reference_changes);
     }
-    RecordColumns columns{store.alpha, store.p, store.has_c ? std::span<const double>(store.c) : std::span<const double>{},
+    RecordColumns columns{store.alpha, store.p,
+                          store.has_c ? std::span<const double>(store.c) : std::span<const double>{},
                           store.has_s ? std::span<const double>(store.s) : std::span<const double>{}};
     all.add_record(columns, f.stride);
   }
   if (all.size() < 2) {
-    throw CliError(kExitBadInput, "only " + std::to_string(all.size()) + " complete training windows of " +
-                                      std::to_string(window) + " samples (" +
-                                      std::to_string(all.skipped_windows() - reference_changes) + " skipped for gaps, " +
-                                      std::to_string(reference_changes) + " because alpha_p_true changes within them): "
-                                      "use a longer record (with a constant reference) or a shorter --window");
+    throw CliError(kExitBadInput,
+                   "only " + std::to_string(all.size()) + " complete training windows of " +
+                       std::to_string(window) + " samples (" +
+                       std::to_string(all.skipped_windows() - reference_changes) + " skipped for gaps, " +
+                       std::to_string(reference_changes) +
+                       " because alpha_p_true changes within them): "
+                       "use a longer record (with a constant reference) or a shorter --window");
   }
   auto [training, validation] = all.split_tail(f.validation_fraction);
   AdalineWeights weights = initial_weights(nominal, window, parse_weight_init(f.init, "--init"));
   f.training.neurons &= training.neurons();
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   const TrainingResult result =
-      AdalineTrainer(f.training).train(weights, training, validation, tty ? ProgressCallback(print_progress) : ProgressCallback{});
+      AdalineTrainer(f.training)
+          .train(weights, training, validation, tty ? ProgressCallback(print_progress) : ProgressCallback{});
   if (tty) std::fputc('\n', stderr);
 
   AdalineWeightsFile file;
@@ -192,7 +206,8 @@ void train(TrainFlags f) {
   file.result = result;
   file.weights = weights;
   write_file_atomically(f.output, weights_to_json(file));
-  std::fprintf(stderr, "trained %d epochs (%zu updates) on %zu windows: %s; validation MSE %.4g (bound %.4g)\n",
+  std::fprintf(stderr,
+               "trained %d epochs (%zu updates) on %zu windows: %s; validation MSE %.4g (bound %.4g)\n",
                result.epochs, result.updates, training.size(), std::string(to_string(result.reason)).c_str(),
                result.validation_mse, result.bound);
 }
@@ -201,10 +216,14 @@ void train(TrainFlags f) {
 
 void add_train_command(CLI::App& app) {
   auto f = std::make_shared<TrainFlags>();
-  CLI::App* cmd = app.add_subcommand("train", "Train the ADALINE (Widrow-Hoff) and write a weights JSON file");
-  cmd->add_option("--calibration", f->calibration, "Calibration CSV: t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]");
-  cmd->add_option("--scenario", f->scenario, "Or: simulate training records of this scenario (default, hard, FILE)");
-  cmd->add_option("--omega0", f->omega0, "Nominal w0, rad/s (start weights; default: the scenario's assumed one)");
+  CLI::App* cmd =
+      app.add_subcommand("train", "Train the ADALINE (Widrow-Hoff) and write a weights JSON file");
+  cmd->add_option("--calibration", f->calibration,
+                  "Calibration CSV: t, alpha, alpha_p_true [, alpha_c_true, alpha_s_true]");
+  cmd->add_option("--scenario", f->scenario,
+                  "Or: simulate training records of this scenario (default, hard, FILE)");
+  cmd->add_option("--omega0", f->omega0,
+                  "Nominal w0, rad/s (start weights; default: the scenario's assumed one)");
   cmd->add_option("--xi", f->xi, "Nominal xi, 1/s");
   cmd->add_option("--dt", f->dt, "Sampling interval of the calibration record, s (default: its first step)");
   cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable (default: stable, or the scenario's)")
@@ -215,22 +234,35 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--window-periods", f->window_periods, "K in damped periods");
   cmd->add_option("--init", f->init, "Start weights: lsq | zero")->capture_default_str();
   cmd->add_option("--time-col", f->time_col, "Time column of the calibration CSV")->capture_default_str();
-  cmd->add_option("--signal-col", f->signal_col, "Signal column of the calibration CSV")->capture_default_str();
-  cmd->add_option("--records", f->records, "Simulated training records")->capture_default_str()->check(at_least(1));
-  cmd->add_option("--stride", f->stride, "Samples between consecutive training windows")->capture_default_str()->check(at_least(1));
-  cmd->add_option("--seed", f->seed, "First seed of the simulated records")->capture_default_str()->check(seed_check());
-  cmd->add_option("--validation-fraction", f->validation_fraction, "Share of windows held out")->capture_default_str();
-  cmd->add_option("--gamma", f->training.gamma, "Gain gamma of eq. (21); 0 < 2 gamma < 2")->capture_default_str();
+  cmd->add_option("--signal-col", f->signal_col, "Signal column of the calibration CSV")
+      ->capture_default_str();
+  cmd->add_option("--records", f->records, "Simulated training records")
+      ->capture_default_str()
+      ->check(at_least(1));
+  cmd->add_option("--stride", f->stride, "Samples between consecutive training windows")
+      ->capture_default_str()
+      ->check(at_least(1));
+  cmd->add_option("--seed", f->seed, "First seed of the simulated records")
+      ->capture_default_str()
+      ->check(seed_check());
+  cmd->add_option("--validation-fraction", f->validation_fraction, "Share of windows held out")
+      ->capture_default_str();
+  cmd->add_option("--gamma", f->training.gamma, "Gain gamma of eq. (21); 0 < 2 gamma < 2")
+      ->capture_default_str();
   cmd->add_option("--eps", f->training.eps, "Regularisation of x^T x")->capture_default_str();
-  cmd->add_option("--max-epochs", f->training.max_epochs, "Maximum passes over the training set")->capture_default_str();
-  cmd->add_option("--stopping", f->stopping, "validation (default, sound) | paper (eq. 22)")->capture_default_str()
+  cmd->add_option("--max-epochs", f->training.max_epochs, "Maximum passes over the training set")
+      ->capture_default_str();
+  cmd->add_option("--stopping", f->stopping, "validation (default, sound) | paper (eq. 22)")
+      ->capture_default_str()
       ->check(CLI::IsMember({"validation", "paper"}));
-  cmd->add_option("--patience", f->training.patience, "Epochs without validation improvement")->capture_default_str();
+  cmd->add_option("--patience", f->training.patience, "Epochs without validation improvement")
+      ->capture_default_str();
   cmd->add_option("--sigma", f->sigma, "Sensor noise std sigma_DK, signal units (default: the scenario's)");
   cmd->add_option("-o,--output", f->output, "Weights JSON file to write")->required();
   cmd->callback([f, cmd] {
     if (f->calibration.empty() != f->scenario.empty()) {
-      refuse_foreign_options(*cmd, f->scenario.empty() ? "--calibration" : "--scenario", kTrainOptionOwners, "");
+      refuse_foreign_options(*cmd, f->scenario.empty() ? "--calibration" : "--scenario", kTrainOptionOwners,
+                             "");
     }
     run_train(*f);
   });

@@ -8,7 +8,8 @@ namespace accelid::cli {
 namespace {
 
 bool ends_with(const std::string& text, std::string_view suffix) {
-  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return text.size() >= suffix.size() &&
+      text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 BinaryLayout layout_of(TableFormat format) {
@@ -43,8 +44,10 @@ SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColu
     binary_ = std::make_unique<BinarySignalReader>(file.stream(), file.name(), layout_of(format), dt);
   } catch (const std::invalid_argument&) {
     if (dt) throw;
-    throw CliError(kExitUsage, file.name() + ": a one-column .npy input holds the samples only: give --dt "
-                                             "(or save an (N, 2) array of t, alpha)");
+    throw CliError(kExitUsage,
+                   file.name() +
+                       ": a one-column .npy input holds the samples only: give --dt "
+                       "(or save an (N, 2) array of t, alpha)");
   }
 }
 
@@ -70,8 +73,9 @@ EstimateSink::EstimateSink(const std::string& path, TableFormat format, bool fol
     return;
   }
   if (format == TableFormat::kNpy && follow) {
-    throw CliError(kExitUsage, "--follow with .npy output: an .npy file cannot be read before its end (its header "
-                               "holds the row count); use --output-format f64 or csv for live streams");
+    throw CliError(kExitUsage,
+                   "--follow with .npy output: an .npy file cannot be read before its end (its header "
+                   "holds the row count); use --output-format f64 or csv for live streams");
   }
   binary_ = std::make_unique<BinaryTableWriter>(file_.get(), layout_of(format), columns.size(), follow);
 }

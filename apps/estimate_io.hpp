@@ -52,7 +52,8 @@ class SampleSource {
 class EstimateSink {
  public:
   /// Opens `path` ('-' = stdout) and writes the header (CSV) or prepares the table of `columns.size()` values.
-  EstimateSink(const std::string& path, TableFormat format, bool follow, const std::vector<std::string>& columns);
+  EstimateSink(const std::string& path, TableFormat format, bool follow,
+               const std::vector<std::string>& columns);
 
   EstimateSink& add(double value) {
     if (csv_) {

@@ -22,7 +22,8 @@ void warn_if_unterminated(const SampleSource& reader) {
 
 // Zero data rows is an error, unless SIGINT ended the input before the first one arrived.
 void require_rows(const SampleSource& reader, std::size_t rows) {
-  if (rows == 0 && !interrupted()) throw CsvError(reader.source(), reader.line(), "no data rows after the header");
+  if (rows == 0 && !interrupted())
+    throw CsvError(reader.source(), reader.line(), "no data rows after the header");
 }
 
 /// The accel, accel_std cells; counts the rows whose alpha_P is outside the model's range (written empty).
@@ -78,7 +79,9 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   warn_if_unterminated(reader);
   require_rows(reader, times.size());
   if (times.empty()) return;
-  if (!reader.dt()) throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
+  if (!reader.dt())
+    throw CliError(kExitUsage,
+                   reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   AccelColumns accel(options);
@@ -112,7 +115,8 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   if (!reader.dt()) {
     require_rows(reader, pending.size());
     if (interrupted()) return;  // SIGINT before the second row: nothing can be estimated without dt
-    throw CliError(kExitUsage, reader.source() + ": a single data row does not give the sampling interval: give --dt");
+    throw CliError(kExitUsage,
+                   reader.source() + ": a single data row does not give the sampling interval: give --dt");
   }
   std::unique_ptr<Estimator> estimator = factory(*reader.dt());
 

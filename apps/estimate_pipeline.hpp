@@ -21,7 +21,7 @@ using EstimatorFactory = std::function<std::unique_ptr<Estimator>(double dt)>;
 struct PipelineOptions {
   SignalColumns columns;
   std::optional<double> dt;
-  TableFormat input_format = TableFormat::kCsv;   ///< estimate_io.hpp
+  TableFormat input_format = TableFormat::kCsv;  ///< estimate_io.hpp
   TableFormat output_format = TableFormat::kCsv;
   bool follow = false;
   /// Method-specific columns written between `nis` (or the adaptive columns) and `status`.

@@ -41,7 +41,8 @@ void stop_on_sigint() {
 CLI::Validator seed_check() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        const std::string problem = "'" + accelid::excerpt(text, 40) + "' is not a seed: give a whole number from 0 to 18446744073709551615";
+        const std::string problem = "'" + accelid::excerpt(text, 40) +
+            "' is not a seed: give a whole number from 0 to 18446744073709551615";
         if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return problem;
         std::uint64_t value = 0;
         const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -69,7 +70,8 @@ namespace {
 
 int report(const std::string& message, int code) {
   std::cerr << "accelid: " << message << "\n";
-  for (const std::string& note : accelid::cli::take_output_notes()) std::cerr << "accelid: note: " << note << "\n";
+  for (const std::string& note : accelid::cli::take_output_notes())
+    std::cerr << "accelid: note: " << note << "\n";
   return code;
 }
 
@@ -90,16 +92,13 @@ int run(int argc, char** argv) {
   add_plot_command(app);
   add_calibrate_command(app);
   // `accelid SUBCOMMAND --version` too (help2man and scripts ask any command for its version).
-  for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);
+  for (CLI::App* sub : app.get_subcommands({}))
+    sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
+  } catch (const CLI::CallForHelp& e) { return app.exit(e); } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForVersion& e) { return app.exit(e); } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitUsage;
   } catch (const accelid::BrokenPipe&) {
@@ -116,9 +115,7 @@ int run(int argc, char** argv) {
     return report(e.what(), kExitIo);
   } catch (const std::invalid_argument& e) {
     return report(e.what(), kExitUsage);
-  } catch (const std::exception& e) {
-    return report(e.what(), kExitBadInput);
-  }
+  } catch (const std::exception& e) { return report(e.what(), kExitBadInput); }
   return interrupted() ? kExitInterrupted : kExitOk;
 }
 

@@ -70,7 +70,8 @@ class MpiExecutor final : public RunExecutor {
     // for one still sending this point's (MPI keeps order per sender and tag only).
     const int tag = 1 + (call_++ % 30000);
     std::vector<int> mine;
-    for (std::size_t i = static_cast<std::size_t>(rank_); i < todo.size(); i += static_cast<std::size_t>(size_)) {
+    for (std::size_t i = static_cast<std::size_t>(rank_); i < todo.size();
+         i += static_cast<std::size_t>(size_)) {
       mine.push_back(todo[i]);
     }
     const int workers = resolve_thread_count(threads > 0 ? threads : default_threads_per_rank(),
@@ -103,16 +104,15 @@ class MpiExecutor final : public RunExecutor {
     const auto take_ready = [&](bool wait) {
       std::unique_lock<std::mutex> lock(mutex);
       // A bounded wait, so the root also looks at the network: the workers keep the cores, no spinning.
-      if (wait) ready_cv.wait_for(lock, std::chrono::milliseconds(1), [&] { return !ready.empty() || error; });
+      if (wait)
+        ready_cv.wait_for(lock, std::chrono::milliseconds(1), [&] { return !ready.empty() || error; });
       if (error) {
         stop = true;
         lock.unlock();
         for (auto& t : pool) t.join();
         try {
           std::rethrow_exception(error);
-        } catch (const std::exception& e) {
-          abort_job(rank_, e.what());
-        } catch (...) {
+        } catch (const std::exception& e) { abort_job(rank_, e.what()); } catch (...) {
           abort_job(rank_, "unknown error");
         }
       }
@@ -124,9 +124,7 @@ class MpiExecutor final : public RunExecutor {
     const auto deliver = [&](int r, RunResult&& result) {
       try {
         finished(r, std::move(result));
-      } catch (const std::exception& e) {
-        abort_job(rank_, e.what());
-      }
+      } catch (const std::exception& e) { abort_job(rank_, e.what()); }
     };
     if (rank_ == 0) {
       std::size_t local_left = mine.size(), remote_left = todo.size() - mine.size();
@@ -152,9 +150,7 @@ class MpiExecutor final : public RunExecutor {
           RunResult result;
           try {
             result = decode_run_binary(std::string_view(buffer).substr(sizeof r));
-          } catch (const std::exception& e) {
-            abort_job(rank_, e.what());
-          }
+          } catch (const std::exception& e) { abort_job(rank_, e.what()); }
           deliver(r, std::move(result));
           --remote_left;
           progressed = true;
@@ -178,7 +174,8 @@ class MpiExecutor final : public RunExecutor {
           // A blocking MPI_Send of a large message busy-waits until rank 0 takes it, stealing a core from
           // this rank's workers: send without blocking and look back every 100 us instead.
           MPI_Request request;
-          MPI_Isend(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, tag, MPI_COMM_WORLD, &request);
+          MPI_Isend(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, tag, MPI_COMM_WORLD,
+                    &request);
           for (int sent = 0;;) {
             MPI_Test(&request, &sent, MPI_STATUS_IGNORE);
             if (sent != 0) break;

@@ -11,7 +11,8 @@ bool lists(std::string_view methods, std::string_view method) {
   std::size_t start = 0;
   while (start <= methods.size()) {
     const std::size_t comma = methods.find(',', start);
-    const std::string_view item = methods.substr(start, comma == std::string_view::npos ? methods.npos : comma - start);
+    const std::string_view item =
+        methods.substr(start, comma == std::string_view::npos ? methods.npos : comma - start);
     if (item == method) return true;
     if (comma == std::string_view::npos) break;
     start = comma + 1;
@@ -22,8 +23,10 @@ bool lists(std::string_view methods, std::string_view method) {
 std::string spaced(std::string_view methods) {
   std::string out;
   for (char c : methods) {
-    if (c == ',') out += ", ";
-    else out += c;
+    if (c == ',')
+      out += ", ";
+    else
+      out += c;
   }
   return out;
 }
@@ -34,11 +37,12 @@ void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::s
                             std::string_view selector) {
   for (const OptionOwner& row : owners) {
     const CLI::Option* option = cmd.get_option_no_throw(std::string(row.flag));
-    if (option == nullptr) throw std::logic_error("option table names " + std::string(row.flag) + ", which is not defined");
+    if (option == nullptr)
+      throw std::logic_error("option table names " + std::string(row.flag) + ", which is not defined");
     if (option->count() == 0 || lists(row.methods, method)) continue;
-    throw CliError(kExitUsage, std::string(row.flag) + " is an option of " + std::string(selector) +
-                                   spaced(row.methods) + "; " + std::string(selector) + std::string(method) +
-                                   " does not use it (remove it)");
+    throw CliError(kExitUsage,
+                   std::string(row.flag) + " is an option of " + std::string(selector) + spaced(row.methods) +
+                       "; " + std::string(selector) + std::string(method) + " does not use it (remove it)");
   }
 }
 

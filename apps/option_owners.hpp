@@ -56,8 +56,8 @@ inline constexpr OptionOwner kEstimateOptionOwners[] = {
 
 /// `accelid train`: options of one source of training data ("--scenario" or "--calibration").
 inline constexpr OptionOwner kTrainOptionOwners[] = {
-    {"--records", "--scenario"},      {"--seed", "--scenario"},         {"--dt", "--calibration"},
-    {"--time-col", "--calibration"},  {"--signal-col", "--calibration"},
+    {"--records", "--scenario"},     {"--seed", "--scenario"},          {"--dt", "--calibration"},
+    {"--time-col", "--calibration"}, {"--signal-col", "--calibration"},
 };
 
 /// A library field name (as in "q_r = -1 is out of range") and the flag that sets it.
@@ -67,24 +67,39 @@ struct FieldFlag {
 };
 
 inline constexpr FieldFlag kEstimateFieldFlags[] = {
-    {"omega0", "--omega0"},           {"xi", "--xi"},
-    {"dt", "--dt"},                   {"sigma", "--sigma"},
-    {"noise_std", "--sigma"},         {"q_r", "--q-r"},
-    {"q_osc", "--q-osc"},             {"gate_chi2", "--gate"},
-    {"r0", "--r0"},                   {"a_max", "--a-max"},
-    {"sigma_r0", "--sigma-r0"},       {"alpha_p_walk", "--alpha-p-walk"},
-    {"outlier_gate", "--outlier-gate"}, {"gamma", "--gamma"},
-    {"online gamma", "--gamma"},      {"window", "--window"},
-    {"window_s", "--window-s"},       {"window_periods", "--window-periods"},
+    {"omega0", "--omega0"},
+    {"xi", "--xi"},
+    {"dt", "--dt"},
+    {"sigma", "--sigma"},
+    {"noise_std", "--sigma"},
+    {"q_r", "--q-r"},
+    {"q_osc", "--q-osc"},
+    {"gate_chi2", "--gate"},
+    {"r0", "--r0"},
+    {"a_max", "--a-max"},
+    {"sigma_r0", "--sigma-r0"},
+    {"alpha_p_walk", "--alpha-p-walk"},
+    {"outlier_gate", "--outlier-gate"},
+    {"gamma", "--gamma"},
+    {"online gamma", "--gamma"},
+    {"window", "--window"},
+    {"window_s", "--window-s"},
+    {"window_periods", "--window-periods"},
 };
 
 inline constexpr FieldFlag kTrainFieldFlags[] = {
-    {"omega0", "--omega0"},         {"xi", "--xi"},
-    {"dt", "--dt"},                 {"gamma", "--gamma"},
-    {"eps", "--eps"},               {"max_epochs", "--max-epochs"},
-    {"sigma_dk", "--sigma"},        {"patience", "--patience"},
-    {"records", "--records"},       {"stride", "--stride"},
-    {"window", "--window"},         {"validation fraction", "--validation-fraction"},
+    {"omega0", "--omega0"},
+    {"xi", "--xi"},
+    {"dt", "--dt"},
+    {"gamma", "--gamma"},
+    {"eps", "--eps"},
+    {"max_epochs", "--max-epochs"},
+    {"sigma_dk", "--sigma"},
+    {"patience", "--patience"},
+    {"records", "--records"},
+    {"stride", "--stride"},
+    {"window", "--window"},
+    {"validation fraction", "--validation-fraction"},
     {"window_periods", "--window-periods"},
 };
 

@@ -64,11 +64,13 @@ OutputFile OutputFile::open(const std::string& path, bool in_place) {
   out.name_ = path;
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
-  if (exists && S_ISDIR(st.st_mode)) throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": it is a directory");
+  if (exists && S_ISDIR(st.st_mode))
+    throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": it is a directory");
   if (in_place || (exists && !S_ISREG(st.st_mode))) {
     // A live consumer (FIFO, device, --follow): it needs the data as it comes, so there is nothing to rename.
     out.file_ = std::fopen(path.c_str(), "wb");
-    if (out.file_ == nullptr) throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(errno));
+    if (out.file_ == nullptr)
+      throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(errno));
     register_name(out.file_, path);
     return out;
   }
@@ -129,7 +131,8 @@ void OutputFile::discard() noexcept {
   try {
     if (!temp_.empty()) {
       ::unlink(temp_.c_str());
-      notes().push_back(in_quotes(name_) + " was not written: the partial output (a temporary file next to it) was "
+      notes().push_back(in_quotes(name_) +
+                        " was not written: the partial output (a temporary file next to it) was "
                         "removed; an earlier file of that name is untouched");
     } else {
       notes().push_back(in_quotes(name_) + " was written in place and is incomplete");
@@ -165,8 +168,9 @@ void OutputFile::commit() {
   if (error != 0) {
     if (!temp_.empty()) {
       ::unlink(temp_.c_str());
-      throw CliError(kExitIo, "cannot write " + in_quotes(name_) + ": " + what + std::strerror(error) +
-                                  " (nothing was written under that name; an earlier file is untouched)");
+      throw CliError(kExitIo,
+                     "cannot write " + in_quotes(name_) + ": " + what + std::strerror(error) +
+                         " (nothing was written under that name; an earlier file is untouched)");
     }
     fail_write(in_quotes(name_), error, what);
   }
@@ -182,7 +186,8 @@ void refuse_output_over_input(const std::string& output, const std::vector<std::
     if (input.empty()) continue;
     struct stat in {};
     const bool is_stdin = input == "-";
-    if ((is_stdin ? ::fstat(STDIN_FILENO, &in) : ::stat(input.c_str(), &in)) != 0 || !S_ISREG(in.st_mode)) continue;
+    if ((is_stdin ? ::fstat(STDIN_FILENO, &in) : ::stat(input.c_str(), &in)) != 0 || !S_ISREG(in.st_mode))
+      continue;
     bool same = exists && out.st_dev == in.st_dev && out.st_ino == in.st_ino;
     if (!exists && !is_stdin) {
       std::error_code ec1, ec2;
@@ -190,9 +195,10 @@ void refuse_output_over_input(const std::string& output, const std::vector<std::
       same = !ec1 && !ec2 && a == b;
     }
     if (same) {
-      throw CliError(kExitUsage, flag + " " + in_quotes(output) + " is the input " +
-                                     (is_stdin ? std::string("(the file standard input reads)") : in_quotes(input)) +
-                                     ": writing it would destroy the input; choose another output file");
+      throw CliError(kExitUsage,
+                     flag + " " + in_quotes(output) + " is the input " +
+                         (is_stdin ? std::string("(the file standard input reads)") : in_quotes(input)) +
+                         ": writing it would destroy the input; choose another output file");
     }
   }
 }
@@ -202,7 +208,8 @@ void require_readable_file(const std::string& path) {
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
     throw CliError(kExitIo, "cannot read " + in_quotes(path) + ": it is a directory, not a file");
   }
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // O_NONBLOCK: a FIFO does not hang here
+  const int fd =
+      ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // O_NONBLOCK: a FIFO does not hang here
   if (fd < 0) throw CliError(kExitIo, "cannot read " + in_quotes(path) + ": " + std::strerror(errno));
   ::close(fd);
 }

@@ -42,9 +42,9 @@ class OutputFile {
   void discard() noexcept;
 
   std::FILE* file_ = nullptr;
-  std::string name_;     // as given
-  std::string target_;   // the file to replace (symlinks resolved)
-  std::string temp_;     // "" = written in place
+  std::string name_;  // as given
+  std::string target_;  // the file to replace (symlinks resolved)
+  std::string temp_;  // "" = written in place
   bool committed_ = false;
 };
 

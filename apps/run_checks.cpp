@@ -55,9 +55,11 @@ void RunChecks::configure(const OscillatorParameters& p, double sigma, long long
   radians_per_unit_ = radians_per_unit(p.units);
   const double phase_per_sample = p.omega0 * p.dt;
   if (phase_per_sample > std::numbers::pi) {
-    warn("aliasing", "w0 dt = " + number(phase_per_sample) +
-                         " rad is above pi: the oscillation is sampled less than twice per period and aliases "
-                         "(w0 = " + number(p.omega0) + " rad/s, dt = " + number(p.dt) + " s)");
+    warn("aliasing",
+         "w0 dt = " + number(phase_per_sample) +
+             " rad is above pi: the oscillation is sampled less than twice per period and aliases "
+             "(w0 = " +
+             number(p.omega0) + " rad/s, dt = " + number(p.dt) + " s)");
   }
 }
 
@@ -74,7 +76,9 @@ void RunChecks::observe(double alpha, const Estimate& e) {
       recent_[static_cast<std::size_t>(recent_count_ % 4)] = alpha;
       ++recent_count_;
       if (recent_count_ >= 4) {
-        const auto at = [&](int back) { return recent_[static_cast<std::size_t>((recent_count_ - 1 - back) % 4)]; };
+        const auto at = [&](int back) {
+          return recent_[static_cast<std::size_t>((recent_count_ - 1 - back) % 4)];
+        };
         third_differences_.push_back(at(0) - 3.0 * at(1) + 3.0 * at(2) - at(3));
         if (third_differences_.size() >= kNoiseSamples) check_noise();
       }
@@ -113,24 +117,29 @@ void RunChecks::check_noise() {
   const double ratio = data_sigma / sigma_;
   // Below kNoiseFloor the third differences show the signal's own rounding, not noise (noise-free synthetic data).
   if (ratio > kNoiseRatio || (ratio < 1.0 / kNoiseRatio && ratio > kNoiseFloor)) {
-    warn("sigma", "--sigma " + number(sigma_) + " " + settings_.units + " is far from the noise std the data show, "
-                      "about " + number(data_sigma) + " " + settings_.units + " (" + number(ratio) +
-                      "x; from third differences of the first " + std::to_string(third_differences_.size() + 3) +
-                      " samples)");
+    warn("sigma",
+         "--sigma " + number(sigma_) + " " + settings_.units +
+             " is far from the noise std the data show, "
+             "about " +
+             number(data_sigma) + " " + settings_.units + " (" + number(ratio) +
+             "x; from third differences of the first " + std::to_string(third_differences_.size() + 3) +
+             " samples)");
   }
 }
 
 void RunChecks::finish() {
   if (!noise_checked_) check_noise();
   if (worst_bias_ratio_ > 1.0) {
-    warn("amplitude", "the amplitude " + number(worst_amplitude_deg_) + " deg shifts the frequency by about A^2/16 = " +
-                          number(worst_shift_) + " of w0, which biases the linear model's alpha_P by about " +
-                          number(worst_bias_) + " " + settings_.units + ", up to " + number(worst_bias_ratio_) +
-                          "x its std (use --method adaptive, which models sin(alpha))");
+    warn("amplitude",
+         "the amplitude " + number(worst_amplitude_deg_) + " deg shifts the frequency by about A^2/16 = " +
+             number(worst_shift_) + " of w0, which biases the linear model's alpha_P by about " +
+             number(worst_bias_) + " " + settings_.units + ", up to " + number(worst_bias_ratio_) +
+             "x its std (use --method adaptive, which models sin(alpha))");
   }
   if (configured_ && window_ > 0 && static_cast<long long>(rows_) < window_) {
-    warn("window", "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
-                       std::to_string(rows_) + " rows)");
+    warn("window",
+         "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
+             std::to_string(rows_) + " rows)");
   }
   if (!summary_wanted(settings_.summary, settings_.quiet)) return;
   std::ostringstream s;
@@ -138,7 +147,8 @@ void RunChecks::finish() {
   bool first = true;
   for (int code = 0; code < kStatusCount; ++code) {
     if (counts_[static_cast<std::size_t>(code)] == 0) continue;
-    s << (first ? " " : ", ") << to_string(static_cast<Status>(code)) << " " << counts_[static_cast<std::size_t>(code)];
+    s << (first ? " " : ", ") << to_string(static_cast<Status>(code)) << " "
+      << counts_[static_cast<std::size_t>(code)];
     first = false;
   }
   s << "\n";
@@ -147,8 +157,8 @@ void RunChecks::finish() {
     if (std::isfinite(last_.alpha_p_std)) s << " +- " << number(last_.alpha_p_std, 3);
     s << " " << settings_.units << " (status " << to_string(last_.status) << ")";
     if (settings_.adaptive) {
-      s << ", w0 = " << number(last_.omega0, 8) << " +- " << number(last_.omega0_std, 3) << " rad/s, xi = "
-        << number(last_.xi, 6) << " +- " << number(last_.xi_std, 3) << " 1/s";
+      s << ", w0 = " << number(last_.omega0, 8) << " +- " << number(last_.omega0_std, 3)
+        << " rad/s, xi = " << number(last_.xi, 6) << " +- " << number(last_.xi_std, 3) << " 1/s";
     }
     s << "\n";
   } else {

@@ -21,11 +21,11 @@ namespace accelid::cli {
 
 struct RunCheckSettings {
   bool quiet = false;
-  bool summary = false;             ///< --summary (the summary is also printed when stderr is a terminal)
+  bool summary = false;  ///< --summary (the summary is also printed when stderr is a terminal)
   std::string method;
   std::string units = "arcsec";
-  bool linear_model = true;         ///< kalman, lsq, adaline: the amplitude bias warning applies
-  bool adaptive = false;            ///< the summary shows w0 and xi
+  bool linear_model = true;  ///< kalman, lsq, adaline: the amplitude bias warning applies
+  bool adaptive = false;  ///< the summary shows w0 and xi
 };
 
 class RunChecks {
@@ -36,7 +36,8 @@ class RunChecks {
   void warn(const std::string& key, const std::string& text);
   /// Once the parameters are known: the aliasing warning; `sigma` (signal units, NaN: not given) for the
   /// noise check; `window` (samples, 0: none) for the record-length check, named by `window_what`.
-  void configure(const OscillatorParameters& p, double sigma, long long window, const std::string& window_what);
+  void configure(const OscillatorParameters& p, double sigma, long long window,
+                 const std::string& window_what);
   /// One input sample and its estimate.
   void observe(double alpha, const Estimate& e);
   /// End of the record: the remaining warnings and the summary.

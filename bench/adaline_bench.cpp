@@ -32,8 +32,8 @@ BENCHMARK(BM_AdalineInference)->Apply(window_lengths);
 /// One Widrow-Hoff training step on a window: three outputs, x^T x and the update (21) of all neurons.
 void BM_AdalineTrainStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
-  AdalineWeights weights = accelid::initial_weights(accelid::OscillatorParameters{}, k,
-                                                    accelid::WeightInit::kLeastSquares);
+  AdalineWeights weights =
+      accelid::initial_weights(accelid::OscillatorParameters{}, k, accelid::WeightInit::kLeastSquares);
   const std::vector<double> input = accelid::bench::noisy_oscillation(static_cast<std::size_t>(k));
   const Eigen::Map<const Eigen::VectorXd> x(input.data(), k);
   const accelid::Vector3 reference(100.0, 0.0, 0.0);

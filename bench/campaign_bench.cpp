@@ -14,7 +14,8 @@ namespace {
 using accelid::Method;
 
 const accelid::MethodFactory& factory() {
-  static const accelid::MethodFactory f(accelid::default_scenario(), {Method::kKalman, Method::kLsq, Method::kAdaptive});
+  static const accelid::MethodFactory f(accelid::default_scenario(),
+                                        {Method::kKalman, Method::kLsq, Method::kAdaptive});
   return f;
 }
 
@@ -64,7 +65,8 @@ void BM_RootDecodeAndReduce(benchmark::State& state) {
   o.runs = 256;
   o.keep_curves = false;
   for (auto _ : state) {
-    const accelid::MonteCarloResult result = accelid::run_monte_carlo(factory(), o, {}, {.executor = &replay});
+    const accelid::MonteCarloResult result =
+        accelid::run_monte_carlo(factory(), o, {}, {.executor = &replay});
     benchmark::DoNotOptimize(result.methods.front().alpha_p.sum);
   }
   state.SetItemsProcessed(state.iterations() * o.runs);

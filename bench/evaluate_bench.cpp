@@ -19,7 +19,8 @@ namespace {
 [[maybe_unused]] const bool kAllocatorAsInTheCli = accelid::keep_freed_memory_in_heaps();
 
 void BM_MonteCarloThreads(benchmark::State& state) {
-  const accelid::MethodFactory factory(accelid::default_scenario(), {accelid::Method::kKalman, accelid::Method::kLsq});
+  const accelid::MethodFactory factory(accelid::default_scenario(),
+                                       {accelid::Method::kKalman, accelid::Method::kLsq});
   accelid::MonteCarloOptions options;
   options.runs = 8;
   options.threads = static_cast<int>(state.range(0));

@@ -81,7 +81,7 @@ class ExtendedKalmanFilter {
     using Innovation = Matrix<T, MeasurementSize, MeasurementSize>;
     measurement.update_jacobians(x_);
     const Innovation s = measurement.H * p_ * measurement.H.transpose() +
-                         measurement.V * measurement.R * measurement.V.transpose();
+        measurement.V * measurement.R * measurement.V.transpose();
     // K = P H^T S^-1, i.e. K^T = S^-1 H P (S and P symmetric): a Cholesky solve, no inverse.
     const Matrix<T, StateSize, MeasurementSize> k = s.llt().solve(measurement.H * p_).transpose();
     x_ += k * (z - measurement.h(x_));

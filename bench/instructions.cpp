@@ -44,7 +44,8 @@ constexpr int kWindow = 1257;  // 2 periods of the default element at 10 Hz, the
 /// Runs step(sample) `samples` times over `input`, pass after pass from index `first`, calling restart() at the
 /// end of each pass; instrumented.
 template <typename Step, typename Restart>
-void count(const std::vector<double>& input, long samples, Step&& step, Restart&& restart, std::size_t first = 0) {
+void count(const std::vector<double>& input, long samples, Step&& step, Restart&& restart,
+           std::size_t first = 0) {
   std::size_t i = first;
   CALLGRIND_START_INSTRUMENTATION;
   for (long n = 0; n < samples; ++n) {
@@ -68,10 +69,11 @@ template <typename Estimator>
 void count_estimator(Estimator& estimator, const std::vector<double>& input, long samples, bool restart) {
   for (const double x : input) benchmark::DoNotOptimize(estimator.step(x));  // warm-up, not counted
   if (restart) estimator.reset();
-  count(input, samples, [&](double x) { benchmark::DoNotOptimize(estimator.step(x)); },
-        [&] {
-          if (restart) estimator.reset();
-        });
+  count(
+      input, samples, [&](double x) { benchmark::DoNotOptimize(estimator.step(x)); },
+      [&] {
+        if (restart) estimator.reset();
+      });
 }
 
 template <typename Peer>
@@ -79,8 +81,10 @@ void count_peer(long samples) {
   const std::vector<double> input = accelid::bench::default_record();
   Peer peer(accelid::bench::ode_kalman_problem(input[0]));
   const double difference = accelid::bench::max_alpha_p_difference(peer, input);  // warm-up, not counted
-  std::fprintf(stderr, "accelid_instructions: largest alpha_P difference from accelid's filter %.3g\n", difference);
-  count(input, samples, [&](double x) { benchmark::DoNotOptimize(peer.step(x)); }, [&] { peer.reset(); }, 1);
+  std::fprintf(stderr, "accelid_instructions: largest alpha_P difference from accelid's filter %.3g\n",
+               difference);
+  count(
+      input, samples, [&](double x) { benchmark::DoNotOptimize(peer.step(x)); }, [&] { peer.reset(); }, 1);
 }
 
 void kalman(accelid::StateModel model, long samples) {
@@ -133,15 +137,18 @@ void adaptive(long samples) {
   accelid::AdaptiveEkf ekf(scenario.assumed_parameters());
   std::size_t i = 0;
   while (!ekf.started()) benchmark::DoNotOptimize(ekf.step(record.alpha[i++]));
-  count(record.alpha, samples, [&](double x) { benchmark::DoNotOptimize(ekf.step(x)); }, [] {}, i);
+  count(
+      record.alpha, samples, [&](double x) { benchmark::DoNotOptimize(ekf.step(x)); }, [] {}, i);
 }
 
 const std::map<std::string, std::function<void(long)>, std::less<>>& workloads() {
   using accelid::LsqForm;
   using accelid::StateModel;
   static const std::map<std::string, std::function<void(long)>, std::less<>> table{
-      {"empty", [](long n) {
-         count(accelid::bench::noisy_oscillation(kSignalLength), n, [](double x) { benchmark::DoNotOptimize(x); });
+      {"empty",
+       [](long n) {
+         count(accelid::bench::noisy_oscillation(kSignalLength), n,
+               [](double x) { benchmark::DoNotOptimize(x); });
        }},
       {"kalman-ode", [](long n) { kalman(StateModel::kOde, n); }},
       {"kalman-precession", [](long n) { kalman(StateModel::kPrecession, n); }},
@@ -160,7 +167,8 @@ const std::map<std::string, std::function<void(long)>, std::less<>>& workloads()
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: accelid_instructions WORKLOAD [SAMPLES]   (run under scripts/callgrind)\nworkloads:");
+  std::fprintf(stderr,
+               "usage: accelid_instructions WORKLOAD [SAMPLES]   (run under scripts/callgrind)\nworkloads:");
   for (const auto& [name, run] : workloads()) std::fprintf(stderr, " %s", name.c_str());
   std::fprintf(stderr, "\n");
   return 2;

@@ -24,22 +24,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::istringstream in(file);
     accelid::BinarySignalReader reader(in, "fuzz", layout, dt);
     accelid::SignalSample sample;
-    while (reader.next(sample)) {
-    }
+    while (reader.next(sample)) {}
   } catch (const accelid::BinaryFormatError&) {
-  } catch (const std::invalid_argument&) {
-  }
+  } catch (const std::invalid_argument&) {}
   try {
     std::istringstream in(file);
     const std::size_t columns = 1 + ((mode >> 2) & 3u);
     accelid::BinaryTableReader table(in, "fuzz", layout, columns);
     if (table.columns() <= 64) {
       std::array<double, 64> row{};
-      while (table.read_row(std::span<double>(row.data(), table.columns()))) {
-      }
+      while (table.read_row(std::span<double>(row.data(), table.columns()))) {}
     }
   } catch (const accelid::BinaryFormatError&) {
-  } catch (const std::invalid_argument&) {
-  }
+  } catch (const std::invalid_argument&) {}
   return 0;
 }

@@ -16,10 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     columns.reference = {"alpha_p_true", "", ""};
     accelid::SignalReader reader(in, "fuzz", columns, std::nullopt);
     accelid::SignalSample sample;
-    while (reader.next(sample)) {
-    }
+    while (reader.next(sample)) {}
   } catch (const accelid::CsvError&) {
-  } catch (const std::invalid_argument&) {
-  }
+  } catch (const std::invalid_argument&) {}
   return 0;
 }

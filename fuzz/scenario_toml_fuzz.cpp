@@ -7,8 +7,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    (void)accelid::parse_scenario_toml(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.toml");
-  } catch (const std::invalid_argument&) {
-  }
+    (void)accelid::parse_scenario_toml(std::string_view(reinterpret_cast<const char*>(data), size),
+                                       "fuzz.toml");
+  } catch (const std::invalid_argument&) {}
   return 0;
 }

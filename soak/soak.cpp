@@ -63,24 +63,24 @@ struct SoakSettings {
   double train_fraction = 0.1;
 };
 
-constexpr double kSymmetryBound = 1e-12;     // issue 8: covariance symmetric
-constexpr double kRecursiveLsqBound = 1e-12; // issue 8: recursive LSQ within 1e-12 of the direct form
-constexpr double kDelayLineBound = 1e-12;    // ADALINE output vs W x from an own copy of the window
-constexpr long kRssGrowthBoundKb = 1024;     // allocator and page noise; a per-sample leak of 1 byte is 95 MiB
-constexpr int kWindow = 1257;                // 2 periods of the default element at 10 Hz (MODEL.md 4.2)
-constexpr std::int64_t kReleaseEvery = 6000; // lsq/adaline signal: released again every 600 s (~9.5 periods)
+constexpr double kSymmetryBound = 1e-12;  // issue 8: covariance symmetric
+constexpr double kRecursiveLsqBound = 1e-12;  // issue 8: recursive LSQ within 1e-12 of the direct form
+constexpr double kDelayLineBound = 1e-12;  // ADALINE output vs W x from an own copy of the window
+constexpr long kRssGrowthBoundKb = 1024;  // allocator and page noise; a per-sample leak of 1 byte is 95 MiB
+constexpr int kWindow = 1257;  // 2 periods of the default element at 10 Hz (MODEL.md 4.2)
+constexpr std::int64_t kReleaseEvery = 6000;  // lsq/adaline signal: released again every 600 s (~9.5 periods)
 
 // ---- the signal -----------------------------------------------------------------------------------------
 
 struct SignalShape {
-  double alpha_p = 100.0;     // arcsec
+  double alpha_p = 100.0;  // arcsec
   double amplitude = 1800.0;  // arcsec (0.5 deg)
-  double omega0 = 0.1;        // rad/s
-  double xi = 0.0;            // 1/s
-  double dt = 0.1;            // s
-  double phase = 0.7;         // rad
+  double omega0 = 0.1;  // rad/s
+  double xi = 0.0;  // 1/s
+  double dt = 0.1;  // s
+  double phase = 0.7;  // rad
   std::int64_t release_every = 0;  // samples; 0 = never released again
-  double sigma = 1.0;         // arcsec
+  double sigma = 1.0;  // arcsec
 };
 
 /// Sample n of offset + A e^{-xi t'} sin(w t' + phase) + noise, with the truth (alpha_P, alpha_C, alpha_S) in
@@ -142,9 +142,10 @@ MemoryUsage read_memory() {
 template <int N>
 struct CovarianceCheck {
   std::int64_t checks = 0;
-  std::int64_t not_spd = 0;      // LLT failed, a non-positive or non-finite diagonal
+  std::int64_t not_spd = 0;  // LLT failed, a non-positive or non-finite diagonal
   double worst_asymmetry = 0.0;  // max |P_ij - P_ji| / sqrt(P_ii P_jj)
-  double smallest_eigenvalue = std::numeric_limits<double>::infinity();  // of the correlation matrix: 0 would be singular
+  double smallest_eigenvalue =
+      std::numeric_limits<double>::infinity();  // of the correlation matrix: 0 would be singular
 
   void operator()(const Eigen::Matrix<double, N, N>& p) {
     ++checks;
@@ -251,8 +252,10 @@ void soak_kalman(const SoakSettings& settings, std::vector<RunReport>& reports) 
     Estimate last;
     timed_run(report, settings.samples, [&](std::int64_t n) {
       last = filter.step(signal.next(truth));
-      if (last.status != Status::kOk) ++not_ok;
-      else if (!finite_estimate(last)) ++not_finite;
+      if (last.status != Status::kOk)
+        ++not_ok;
+      else if (!finite_estimate(last))
+        ++not_finite;
       if (n >= kNisSkip && std::isfinite(last.nis)) {
         nis_sum += last.nis;
         ++nis_count;
@@ -260,14 +263,17 @@ void soak_kalman(const SoakSettings& settings, std::vector<RunReport>& reports) 
       if ((n + 1) % settings.check_every == 0) covariance(filter.covariance());
     });
     covariance(filter.covariance());
-    report.checks.push_back({"P symmetric: max abs(P_ij - P_ji) / sqrt(P_ii P_jj)", format(covariance.worst_asymmetry),
-                             "<= 1e-12", covariance.worst_asymmetry <= kSymmetryBound});
+    report.checks.push_back({"P symmetric: max abs(P_ij - P_ji) / sqrt(P_ii P_jj)",
+                             format(covariance.worst_asymmetry), "<= 1e-12",
+                             covariance.worst_asymmetry <= kSymmetryBound});
     report.checks.push_back({"P positive definite (LLT), " + std::to_string(covariance.checks) + " checks",
                              std::to_string(covariance.not_spd) + " failures (min corr. eigenvalue " +
                                  format(covariance.smallest_eigenvalue) + ")",
                              "0", covariance.not_spd == 0});
-    report.checks.push_back({"status ok and finite every sample", std::to_string(not_ok) + " not ok, " +
-                                 std::to_string(not_finite) + " non-finite", "0", not_ok == 0 && not_finite == 0});
+    report.checks.push_back(
+        {"status ok and finite every sample",
+         std::to_string(not_ok) + " not ok, " + std::to_string(not_finite) + " non-finite", "0",
+         not_ok == 0 && not_finite == 0});
     const double mean_nis = nis_count > 0 ? nis_sum / static_cast<double>(nis_count) : accelid::kNaN;
     if (q_r == 0.0) {
       // NIS ~ chi^2(1), i.i.d. for the exact model: the mean has std sqrt(2 / n).
@@ -278,7 +284,8 @@ void soak_kalman(const SoakSettings& settings, std::vector<RunReport>& reports) 
       report.checks.push_back({"final alpha_P error / alpha_p_std (std " + format(last.alpha_p_std) + "\")",
                                format(z), "abs(z) <= 5", std::abs(z) <= 5.0});
     } else {
-      report.checks.push_back({"mean NIS (model has a random walk the signal lacks)", format(mean_nis, 6), "(reported)", true});
+      report.checks.push_back(
+          {"mean NIS (model has a random walk the signal lacks)", format(mean_nis, 6), "(reported)", true});
     }
     reports.push_back(std::move(report));
   }
@@ -320,18 +327,20 @@ void soak_lsq(const SoakSettings& settings, std::vector<RunReport>& reports) {
       ++error_count;
     }
   });
-  report.checks.push_back({"recursive - direct, max over " + std::to_string(compared) + " samples / (abs(alpha_P) + A)",
-                           format(worst), "<= 1e-12", worst <= kRecursiveLsqBound});
-  report.checks.push_back({"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back(
+      {"recursive - direct, max over " + std::to_string(compared) + " samples / (abs(alpha_P) + A)",
+       format(worst), "<= 1e-12", worst <= kRecursiveLsqBound});
+  report.checks.push_back(
+      {"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
   // MSE / CRLB^2: the compared windows within one release are about error_count * check_every / K
   // independent ones at least, so the ratio's std is at most sqrt(2 K / (error_count * check_every)).
   const double ratio =
       squared_error / static_cast<double>(std::max<std::int64_t>(error_count, 1)) / (lsq.crlb() * lsq.crlb());
-  const double independent = static_cast<double>(error_count) *
-                             std::min(1.0, static_cast<double>(settings.check_every) / kWindow);
+  const double independent =
+      static_cast<double>(error_count) * std::min(1.0, static_cast<double>(settings.check_every) / kWindow);
   const double bound = 5.0 * std::sqrt(2.0 / std::max(independent, 1.0));
-  report.checks.push_back({"alpha_P MSE / CRLB^2 (" + std::to_string(error_count) + " windows)", format(ratio, 5),
-                           "1 +- " + format(bound), std::abs(ratio - 1.0) <= bound});
+  report.checks.push_back({"alpha_P MSE / CRLB^2 (" + std::to_string(error_count) + " windows)",
+                           format(ratio, 5), "1 +- " + format(bound), std::abs(ratio - 1.0) <= bound});
   reports.push_back(std::move(report));
 }
 
@@ -350,7 +359,8 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
   accelid::Adaline adaline(o);
   WindowCopy window(kWindow);
   SoakSignal signal(shape, settings.seed);
-  const auto training_samples = static_cast<std::int64_t>(settings.train_fraction * static_cast<double>(settings.samples));
+  const auto training_samples =
+      static_cast<std::int64_t>(settings.train_fraction * static_cast<double>(settings.samples));
   double worst = 0.0;
   std::int64_t compared = 0, not_ok = 0;
   long updates_when_training_ended = 0;
@@ -369,17 +379,22 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
     if (e.status != Status::kOk || !finite_estimate(e)) ++not_ok;
     if (n < training_samples || (n + 1) % settings.check_every != 0) return;
     const Vector3 direct = adaline.weights() * window.window();
-    worst = std::max(worst, (Vector3(e.alpha_p, e.alpha_c, e.alpha_s) - direct).cwiseAbs().maxCoeff() / signal.scale());
+    worst = std::max(
+        worst, (Vector3(e.alpha_p, e.alpha_c, e.alpha_s) - direct).cwiseAbs().maxCoeff() / signal.scale());
     ++compared;
   });
   if (training_samples >= settings.samples) updates_when_training_ended = adaline.adaptation_count();
-  report.checks.push_back({"output - W x (own window copy), max over " + std::to_string(compared) + " samples / scale",
-                           format(worst), "<= 1e-12", worst <= kDelayLineBound});
-  report.checks.push_back({"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back(
+      {"output - W x (own window copy), max over " + std::to_string(compared) + " samples / scale",
+       format(worst), "<= 1e-12", worst <= kDelayLineBound});
+  report.checks.push_back(
+      {"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
   report.checks.push_back({"weights finite after " + std::to_string(updates_when_training_ended) + " updates",
-                           adaline.weights().allFinite() ? "finite" : "NOT finite", "finite", adaline.weights().allFinite()});
-  report.checks.push_back({"no update after training stopped", std::to_string(adaline.adaptation_count() - updates_when_training_ended),
-                           "0", adaline.adaptation_count() == updates_when_training_ended});
+                           adaline.weights().allFinite() ? "finite" : "NOT finite", "finite",
+                           adaline.weights().allFinite()});
+  report.checks.push_back({"no update after training stopped",
+                           std::to_string(adaline.adaptation_count() - updates_when_training_ended), "0",
+                           adaline.adaptation_count() == updates_when_training_ended});
   reports.push_back(std::move(report));
 }
 
@@ -404,8 +419,9 @@ void soak_adaptive(const SoakSettings& settings, std::vector<RunReport>& reports
     if (ekf.started() && (n + 1) % settings.check_every == 0) covariance(ekf.covariance());
   });
   if (ekf.started()) covariance(ekf.covariance());
-  report.checks.push_back({"P symmetric: max abs(P_ij - P_ji) / sqrt(P_ii P_jj)", format(covariance.worst_asymmetry),
-                           "<= 1e-12", covariance.worst_asymmetry <= kSymmetryBound});
+  report.checks.push_back({"P symmetric: max abs(P_ij - P_ji) / sqrt(P_ii P_jj)",
+                           format(covariance.worst_asymmetry), "<= 1e-12",
+                           covariance.worst_asymmetry <= kSymmetryBound});
   report.checks.push_back({"P positive definite (LLT), " + std::to_string(covariance.checks) + " checks",
                            std::to_string(covariance.not_spd) + " failures (min corr. eigenvalue " +
                                format(covariance.smallest_eigenvalue) + ")",
@@ -413,8 +429,9 @@ void soak_adaptive(const SoakSettings& settings, std::vector<RunReport>& reports
   report.checks.push_back({"numerical_failure / non-finite ok outputs",
                            std::to_string(failures) + " / " + std::to_string(not_finite), "0",
                            failures == 0 && not_finite == 0});
-  report.checks.push_back({"final w0 relative error (reported; std " + format(last.omega0_std / shape.omega0) + ")",
-                           format(last.omega0 / shape.omega0 - 1.0), "(reported)", true});
+  report.checks.push_back(
+      {"final w0 relative error (reported; std " + format(last.omega0_std / shape.omega0) + ")",
+       format(last.omega0 / shape.omega0 - 1.0), "(reported)", true});
   reports.push_back(std::move(report));
 }
 
@@ -423,8 +440,8 @@ void soak_adaptive(const SoakSettings& settings, std::vector<RunReport>& reports
 std::int64_t parse_count(std::string_view text, std::string_view name, double minimum) {
   const double value = accelid::parse_number_or_throw(text, name);
   if (!(value >= minimum && value <= 1e15 && value == std::floor(value))) {
-    throw std::invalid_argument(std::string(name) + " = " + std::string(text) + " is out of range: must be a whole number >= " +
-                                format(minimum));
+    throw std::invalid_argument(std::string(name) + " = " + std::string(text) +
+                                " is out of range: must be a whole number >= " + format(minimum));
   }
   return static_cast<std::int64_t>(value);
 }
@@ -435,7 +452,8 @@ SoakSettings parse_settings(int argc, char** argv) {
     const std::string_view flag = argv[i];
     if (flag == "--help" || flag == "-h") {
       std::printf(
-          "accelid_soak [--samples N] [--estimators kalman,lsq,adaline,adaptive] [--seed S] [--check-every M]\n"
+          "accelid_soak [--samples N] [--estimators kalman,lsq,adaline,adaptive] [--seed S] [--check-every "
+          "M]\n"
           "             [--train-fraction F]\n"
           "Long-run check: N samples (default 1e8) through each estimator; exit 0 if every check passes.\n");
       std::exit(0);
@@ -451,13 +469,15 @@ SoakSettings parse_settings(int argc, char** argv) {
     } else if (flag == "--train-fraction") {
       s.train_fraction = accelid::parse_number_or_throw(value, "--train-fraction");
       if (!(s.train_fraction >= 0.0 && s.train_fraction <= 1.0))
-        throw std::invalid_argument("--train-fraction = " + std::string(value) + " is out of range: must be in [0, 1]");
+        throw std::invalid_argument("--train-fraction = " + std::string(value) +
+                                    " is out of range: must be in [0, 1]");
     } else if (flag == "--estimators") {
       s.estimators.clear();
       std::stringstream list{std::string(value)};
       for (std::string name; std::getline(list, name, ',');) {
         if (name != "kalman" && name != "lsq" && name != "adaline" && name != "adaptive")
-          throw std::invalid_argument("--estimators: '" + name + "' is not one of kalman, lsq, adaline, adaptive");
+          throw std::invalid_argument("--estimators: '" + name +
+                                      "' is not one of kalman, lsq, adaline, adaptive");
         s.estimators.push_back(name);
       }
     } else {
@@ -477,9 +497,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "accelid_soak: %s\n", e.what());
     return 2;
   }
-  std::printf("accelid_soak: %lld samples per estimator, seed %llu, covariance/direct-form check every %lld samples\n",
-              static_cast<long long>(settings.samples), static_cast<unsigned long long>(settings.seed),
-              static_cast<long long>(settings.check_every));
+  std::printf(
+      "accelid_soak: %lld samples per estimator, seed %llu, covariance/direct-form check every %lld "
+      "samples\n",
+      static_cast<long long>(settings.samples), static_cast<unsigned long long>(settings.seed),
+      static_cast<long long>(settings.check_every));
   std::fflush(stdout);
   std::vector<RunReport> reports;
   for (const auto& name : settings.estimators) {
@@ -494,15 +516,17 @@ int main(int argc, char** argv) {
     }
   }
   bool all_ok = true;
-  std::printf("\n| estimator | samples | wall s | ns/sample | VmRSS start / warm / end, kB | growth kB | VmHWM kB |\n"
-              "|---|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "\n| estimator | samples | wall s | ns/sample | VmRSS start / warm / end, kB | growth kB | VmHWM kB |\n"
+      "|---|---:|---:|---:|---:|---:|---:|\n");
   for (auto& r : reports) {
     const long growth = r.end.rss_kb - r.warm.rss_kb;
     const bool memory_ok = growth <= kRssGrowthBoundKb;
     r.checks.push_back({"VmRSS growth after warm-up, kB", std::to_string(growth), "<= 1024", memory_ok});
     std::printf("| %s | %lld | %.1f | %.1f | %ld / %ld / %ld | %ld | %ld |\n", r.estimator.c_str(),
-                static_cast<long long>(r.samples), r.seconds, 1e9 * r.seconds / static_cast<double>(r.samples),
-                r.start.rss_kb, r.warm.rss_kb, r.end.rss_kb, growth, r.end.hwm_kb);
+                static_cast<long long>(r.samples), r.seconds,
+                1e9 * r.seconds / static_cast<double>(r.samples), r.start.rss_kb, r.warm.rss_kb, r.end.rss_kb,
+                growth, r.end.hwm_kb);
   }
   std::printf("\n| estimator | check | value | bound | result |\n|---|---|---|---|---|\n");
   for (const auto& r : reports) {

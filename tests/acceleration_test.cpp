@@ -18,8 +18,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // of its largest terms; d = alpha_P - bias one more of |alpha_P|; the root ~4 of |a|. An error e in d moves a by
 // e / |D|, D = K + 2 K2 a. Factor 4 on each for slack.
 double linear_bound(const AccelerationModel& m, double a, double alpha) {
-  const double d_error = 4.0 * kEps * (std::abs(m.bias) + std::abs(alpha) + std::abs(m.scale_factor * a) +
-                                       std::abs(m.k2 * a * a));
+  const double d_error = 4.0 * kEps *
+      (std::abs(m.bias) + std::abs(alpha) + std::abs(m.scale_factor * a) + std::abs(m.k2 * a * a));
   return d_error / std::abs(m.scale_factor + 2.0 * m.k2 * a) + 8.0 * kEps * std::abs(a);
 }
 
@@ -52,10 +52,15 @@ TEST(Acceleration, LinearRoundTripIsExactToRoundingOverTheRange) {
 }
 
 TEST(Acceleration, PendulumRoundTripIsExactToRoundingUpTo90Degrees) {
-  for (const AccelUnit unit : {AccelUnit::kMetrePerSecond2, AccelUnit::kMilliGal, AccelUnit::kMicroG, AccelUnit::kG}) {
+  for (const AccelUnit unit :
+       {AccelUnit::kMetrePerSecond2, AccelUnit::kMilliGal, AccelUnit::kMicroG, AccelUnit::kG}) {
     for (const AngleUnit signal : {AngleUnit::kArcsec, AngleUnit::kRad, AngleUnit::kDeg}) {
-      const AccelerationModel m{.kind = AccelModelKind::kPendulum, .scale_factor = kNaN, .bias = 0.01 / radians_per_unit(signal),
-                                .g = 9.81, .units = unit, .signal_units = signal};
+      const AccelerationModel m{.kind = AccelModelKind::kPendulum,
+                                .scale_factor = kNaN,
+                                .bias = 0.01 / radians_per_unit(signal),
+                                .g = 9.81,
+                                .units = unit,
+                                .signal_units = signal};
       m.validate();
       const double per_unit = metres_per_second2_per_unit(unit);
       const double k = m.resolved_scale_factor();
@@ -68,7 +73,8 @@ TEST(Acceleration, PendulumRoundTripIsExactToRoundingUpTo90Degrees) {
         // An error e (rad) in x = (alpha - bias) / K moves a by e g (1 + tan^2 x) / unit; e carries ~4 roundings
         // of |bias| + |alpha| (in rad) and of x; tan and the unit conversions ~4 of |a|.
         const double t = std::tan(x);
-        const double x_error = 4.0 * kEps * ((std::abs(m.bias) + std::abs(alpha)) / std::abs(k) + std::abs(x));
+        const double x_error =
+            4.0 * kEps * ((std::abs(m.bias) + std::abs(alpha)) / std::abs(k) + std::abs(x));
         const double bound = x_error * m.g * (1.0 + t * t) / per_unit + 8.0 * kEps * std::abs(a);
         ASSERT_LE(std::abs(back - a), bound) << to_string(unit) << " " << to_string(signal) << " x " << x;
       }
@@ -108,7 +114,8 @@ TEST(Acceleration, UnitsAndParsing) {
   EXPECT_EQ(metres_per_second2_per_unit(AccelUnit::kMilliGal), 1e-5);
   EXPECT_EQ(metres_per_second2_per_unit(AccelUnit::kG), 9.80665);
   EXPECT_DOUBLE_EQ(metres_per_second2_per_unit(AccelUnit::kMicroG), 9.80665e-6);
-  for (const AccelUnit u : {AccelUnit::kMetrePerSecond2, AccelUnit::kMilliGal, AccelUnit::kMicroG, AccelUnit::kG}) {
+  for (const AccelUnit u :
+       {AccelUnit::kMetrePerSecond2, AccelUnit::kMilliGal, AccelUnit::kMicroG, AccelUnit::kG}) {
     EXPECT_EQ(parse_accel_unit(to_string(u)), u);
   }
   EXPECT_THROW((void)parse_accel_unit("furlong/s2"), std::invalid_argument);
@@ -121,8 +128,8 @@ TEST(Acceleration, UnitsAndParsing) {
     EXPECT_NE(std::string(e.what()).find("scale_factor"), std::string::npos);
   }
   // A linear model in mGal and the same in m/s2 give the same physical acceleration.
-  const AccelerationModel mgal{.kind = AccelModelKind::kLinear, .scale_factor = 0.5, .bias = 3.0,
-                               .units = AccelUnit::kMilliGal};
+  const AccelerationModel mgal{
+      .kind = AccelModelKind::kLinear, .scale_factor = 0.5, .bias = 3.0, .units = AccelUnit::kMilliGal};
   const AccelerationModel si{.kind = AccelModelKind::kLinear, .scale_factor = 0.5 / 1e-5, .bias = 3.0};
   EXPECT_NEAR(mgal.acceleration(1003.0) * 1e-5, si.acceleration(1003.0), 1e-15);
 }
@@ -133,8 +140,10 @@ TEST(Acceleration, StdIsTheFirstOrderPropagationOfAlphaPAndTheCalibrationCovaria
   l << 0.3, 0, 0, 0.02, 0.05, 0, -0.01, 0.004, 0.002;
   const Matrix3 cov = l * l.transpose();
   for (const AccelModelKind kind : {AccelModelKind::kLinear, AccelModelKind::kPendulum}) {
-    AccelerationModel m{.kind = kind, .scale_factor = kind == AccelModelKind::kLinear ? 12.0 : 2.0e5,
-                        .bias = 40.0, .k2 = kind == AccelModelKind::kLinear ? 0.3 : 0.0};
+    AccelerationModel m{.kind = kind,
+                        .scale_factor = kind == AccelModelKind::kLinear ? 12.0 : 2.0e5,
+                        .bias = 40.0,
+                        .k2 = kind == AccelModelKind::kLinear ? 0.3 : 0.0};
     m.covariance = cov;
     if (kind == AccelModelKind::kPendulum) m.covariance.row(2).setZero(), m.covariance.col(2).setZero();
     m.validate();
@@ -158,12 +167,14 @@ TEST(Acceleration, StdIsTheFirstOrderPropagationOfAlphaPAndTheCalibrationCovaria
       j[i] = (a_of(p[0], p[1], p[2], p[3]) - a_of(q[0], q[1], q[2], q[3])) / (2.0 * h[i]);
     }
     const RowVector3 jt(j[1], j[2], j[3]);
-    const double expected = std::sqrt(j[0] * j[0] * alpha_std * alpha_std + (jt * m.covariance * jt.transpose())(0, 0));
+    const double expected =
+        std::sqrt(j[0] * j[0] * alpha_std * alpha_std + (jt * m.covariance * jt.transpose())(0, 0));
     EXPECT_NEAR(e.accel_std, expected, 1e-6 * expected) << to_string(kind);
     EXPECT_EQ(e.accel, m.acceleration(alpha_p));
     // Without a calibration covariance only alpha_P's std is propagated.
     m.covariance.setZero();
-    EXPECT_NEAR(m.convert(alpha_p, alpha_std).accel_std, std::abs(j[0]) * alpha_std, 1e-6 * std::abs(j[0]) * alpha_std);
+    EXPECT_NEAR(m.convert(alpha_p, alpha_std).accel_std, std::abs(j[0]) * alpha_std,
+                1e-6 * std::abs(j[0]) * alpha_std);
   }
 }
 
@@ -184,7 +195,8 @@ TEST(Acceleration, SimulatorBuildsAlphaPFromTheAccelerationProfile) {
     const double expected_a = i < 100 ? 9.80665 : i < 200 ? 0.0 : i < 300 ? -9.80665 : 4.9;
     ASSERT_EQ(r.accel_true[i], expected_a) << "row " << i;
     ASSERT_EQ(r.alpha_p_accel_true[i], m.angle(r.accel_true[i]));
-    ASSERT_LE(std::abs(m.acceleration(r.alpha_p_accel_true[i]) - expected_a), linear_bound(m, expected_a, r.alpha_p_accel_true[i]));
+    ASSERT_LE(std::abs(m.acceleration(r.alpha_p_accel_true[i]) - expected_a),
+              linear_bound(m, expected_a, r.alpha_p_accel_true[i]));
   }
   // The default scenario has no acceleration column and the old alpha_P.
   const SimulatedRecord plain = simulate(default_scenario(), 3);

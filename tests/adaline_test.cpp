@@ -36,8 +36,8 @@ LinearSignal linear_signal(const OscillatorParameters& p, int samples, double al
     const double t = n * p.dt;
     const double envelope = amplitude * std::exp(basis.lambda * t);
     const double a = envelope * std::sin(basis.rate * t + phase);
-    const double a_dot = envelope * (basis.lambda * std::sin(basis.rate * t + phase) +
-                                     basis.rate * std::cos(basis.rate * t + phase));
+    const double a_dot = envelope *
+        (basis.lambda * std::sin(basis.rate * t + phase) + basis.rate * std::cos(basis.rate * t + phase));
     const Vector2 cs = basis.amplitudes(a, a_dot);
     s.alpha.push_back(alpha_p + a);
     s.truth.emplace_back(alpha_p, cs(0), cs(1));
@@ -48,9 +48,7 @@ LinearSignal linear_signal(const OscillatorParameters& p, int samples, double al
 std::string invalid_argument_message(const Adaline::Options& options) {
   try {
     Adaline adaline(options);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -125,7 +123,7 @@ TEST(Adaline, GapsArePredictedThroughAndDoNotDisturbANoiseFreeEstimate) {
   const LsqCoefficients lsq = lsq_coefficients(p, k);
   const double scale = lsq.rows.cwiseAbs().rowwise().sum().maxCoeff() * (40.0 + 900.0);
   std::vector<bool> missing(s.alpha.size(), false);
-  missing[3] = true;                                          // during warm-up: nothing to predict with
+  missing[3] = true;  // during warm-up: nothing to predict with
   for (const int n : {200, 201, 202, 300, 380}) missing[static_cast<std::size_t>(n)] = true;  // after
   int gaps_reported = 0;
   for (std::size_t n = 0; n < s.alpha.size(); ++n) {
@@ -204,7 +202,8 @@ TEST(Adaline, ResetRestoresTheConstructionState) {
   const AdalineWeights start = adaline.weights();
   const LinearSignal s = linear_signal(p, 3 * k, 1.0, 50.0, 0.4);
   std::vector<Estimate> first;
-  for (std::size_t n = 0; n < s.alpha.size(); ++n) first.push_back(adaline.step(s.alpha[n], s.truth[n] * 2.0, kAllNeurons));
+  for (std::size_t n = 0; n < s.alpha.size(); ++n)
+    first.push_back(adaline.step(s.alpha[n], s.truth[n] * 2.0, kAllNeurons));
   EXPECT_NE(adaline.weights(), start);
   adaline.reset();
   EXPECT_EQ(adaline.weights(), start);
@@ -250,9 +249,12 @@ TEST(Adaline, RejectsBadConfigurationNamingTheParameter) {
     EXPECT_NE(message.find("gamma"), std::string::npos) << gamma;
     EXPECT_NE(message.find("0 < 2 gamma < 2"), std::string::npos) << message;
   }
-  EXPECT_NE(invalid_argument_message({.nominal = p, .window = 20, .eps = 0.0}).find("eps"), std::string::npos);
-  EXPECT_NE(invalid_argument_message({.nominal = p, .window = 20, .sigma = -1.0}).find("sigma"), std::string::npos);
-  EXPECT_NE(invalid_argument_message({.nominal = {.omega0 = -1.0}, .window = 20}).find("omega0"), std::string::npos);
+  EXPECT_NE(invalid_argument_message({.nominal = p, .window = 20, .eps = 0.0}).find("eps"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_message({.nominal = p, .window = 20, .sigma = -1.0}).find("sigma"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_message({.nominal = {.omega0 = -1.0}, .window = 20}).find("omega0"),
+            std::string::npos);
   const Adaline::Options options{.nominal = p, .window = 20};
   EXPECT_THROW(Adaline(options, AdalineWeights::Zero(3, 19)), std::invalid_argument);
   AdalineWeights bad = AdalineWeights::Zero(3, 20);

@@ -76,9 +76,7 @@ double leakage(const AdalineWeights& weights) {
 std::string trainer_message(const TrainingOptions& options) {
   try {
     AdalineTrainer trainer(options);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -102,8 +100,8 @@ TEST(AdalineTraining, NoiseFreeTrainingFromZeroConvergesToTheLeastSquaresRows) {
   const TrainingResult result = AdalineTrainer(options).train(weights, training, validation);
   const CoefficientMatrix lsq = lsq_coefficients(true_parameters(), kWindow).rows;
   const double deviation = (weights - AdalineWeights(lsq)).cwiseAbs().maxCoeff();
-  measured("max |l - l_LS| = " + num(deviation) + " after " + num(result.updates) +
-           " updates, reason " + std::string(to_string(result.reason)));
+  measured("max |l - l_LS| = " + num(deviation) + " after " + num(result.updates) + " updates, reason " +
+           std::string(to_string(result.reason)));
   EXPECT_EQ(result.status, Status::kOk);
   EXPECT_EQ(result.neurons, kAllNeurons);
   EXPECT_LE(result.updates, 20000u);
@@ -131,9 +129,9 @@ TEST(AdalineTraining, TrainingRemovesTheBiasOfAFivePercentFrequencyError) {
   const double after = leakage(weights);
   const double ls_gain = lsq_coefficients(true_parameters(), kWindow).noise_gain();
   const double gain = weights.row(0).norm();
-  measured("worst-case bias per unit amplitude " + num(before) + " -> " + num(after) +
-           " (ratio " + num(before / after) + "), noise gain / LS - 1 = " + num(gain / ls_gain - 1.0) +
-           ", " + num(result.updates) + " updates");
+  measured("worst-case bias per unit amplitude " + num(before) + " -> " + num(after) + " (ratio " +
+           num(before / after) + "), noise gain / LS - 1 = " + num(gain / ls_gain - 1.0) + ", " +
+           num(result.updates) + " updates");
   EXPECT_GE(before, 0.03);  // MODEL.md 3.4: about |eps| = 5 % per unit amplitude
   EXPECT_LE(after, before / 1000.0);
   EXPECT_NEAR(gain / ls_gain, 1.0, 0.01);
@@ -179,19 +177,18 @@ TEST(AdalineTraining, PaperRulePassesABiasedEstimatorThatTheValidationRuleReject
   const TrainingResult sound_result = AdalineTrainer(options).train(
       sound, training, validation, [&](const TrainingProgress& p) { progress.push_back(p); });
 
-  measured("paper rule: " + num(paper_result.updates) + " updates, bias " +
-           num(leakage(paper) * amplitude) + "\", test MSE / floor - 1 = " + num(excess(paper)));
+  measured("paper rule: " + num(paper_result.updates) + " updates, bias " + num(leakage(paper) * amplitude) +
+           "\", test MSE / floor - 1 = " + num(excess(paper)));
   measured("validation rule: " + num(sound_result.updates) + " updates, " +
            std::string(to_string(sound_result.reason)) + ", bias " + num(leakage(sound) * amplitude) +
-           "\", test MSE / floor - 1 = " + num(excess(sound)) + " (resolution " +
-           num(resolution) + ")");
+           "\", test MSE / floor - 1 = " + num(excess(sound)) + " (resolution " + num(resolution) + ")");
 
   // (22) passes at once: |error| <= 0.3 + noise of std sigma ||l_P|| = 0.09 stays under 0.577 sigma except
   // with probability ~1e-3 per window (3 sigma), so more than 5 updates has probability ~1e-15.
   EXPECT_EQ(paper_result.reason, StopReason::kPaperTolerance);
   EXPECT_LE(paper_result.updates, 5u);
   EXPECT_GE(leakage(paper) * amplitude, 0.25 * sigma);  // the bias is still there
-  EXPECT_GT(excess(paper), resolution);                 // and an independent test set sees it
+  EXPECT_GT(excess(paper), resolution);  // and an independent test set sees it
 
   // The validation rule trains until the MSE reaches the floor of an unbiased estimator.
   EXPECT_EQ(sound_result.reason, StopReason::kReachedBound);
@@ -228,8 +225,8 @@ TEST(AdalineTraining, SameSeedGivesTheSameWeights) {
     return w;
   };
   const AdalineWeights first = run(7);
-  EXPECT_EQ(run(7), first);   // bit for bit
-  EXPECT_NE(run(8), first);   // the seed does change the visiting order
+  EXPECT_EQ(run(7), first);  // bit for bit
+  EXPECT_NE(run(8), first);  // the seed does change the visiting order
 }
 
 TEST(AdalineTraining, RejectsBadOptionsNamingTheParameter) {
@@ -293,7 +290,7 @@ TEST(AdalineTraining, WindowsAreCutFromARecordWithStrideSkippingNaN) {
     alpha_p[i] = 1000.0 + static_cast<double>(i);
     alpha_c[i] = -static_cast<double>(i);
   }
-  alpha[20] = kNaN;    // kills the window ending at 23 (samples 14..23) only
+  alpha[20] = kNaN;  // kills the window ending at 23 (samples 14..23) only
   alpha_p[37] = kNaN;  // no reference for the window ending at 37
   TrainingSet set(k);
   const std::size_t added = set.add_record({alpha, alpha_p, alpha_c, {}}, 7);  // ends 9, 16, 23, 30, 37, 44
@@ -304,7 +301,8 @@ TEST(AdalineTraining, WindowsAreCutFromARecordWithStrideSkippingNaN) {
   const std::size_t ends[] = {9, 16, 30, 44};
   for (std::size_t n = 0; n < set.size(); ++n) {
     // Oldest first, and the references are the truth at the newest sample (types.hpp convention).
-    for (int j = 0; j < k; ++j) EXPECT_EQ(set.input(n)(j), static_cast<double>(ends[n] - 9 + static_cast<std::size_t>(j)));
+    for (int j = 0; j < k; ++j)
+      EXPECT_EQ(set.input(n)(j), static_cast<double>(ends[n] - 9 + static_cast<std::size_t>(j)));
     EXPECT_EQ(set.reference(n)(0), alpha_p[ends[n]]);
     EXPECT_EQ(set.reference(n)(1), alpha_c[ends[n]]);
     EXPECT_TRUE(std::isnan(set.reference(n)(2)));
@@ -332,7 +330,8 @@ TEST(AdalineTraining, WithoutAmplitudeReferencesOnlyTheAlphaPNeuronIsTrained) {
   TrainingSet p_only(kWindow);
   for (std::size_t n = 0; n < full.size(); ++n) {
     const Eigen::VectorXd x = full.input(n);
-    p_only.add_window({x.data(), static_cast<std::size_t>(x.size())}, Vector3(full.reference(n)(0), kNaN, kNaN));
+    p_only.add_window({x.data(), static_cast<std::size_t>(x.size())},
+                      Vector3(full.reference(n)(0), kNaN, kNaN));
   }
   EXPECT_EQ(p_only.neurons(), kNeuronP);
   auto [training, validation] = p_only.split_tail(0.25);
@@ -370,8 +369,8 @@ struct Evaluation {
   double trained_rms = 0.0;
   double ls_rms = 0.0;
 };
-Evaluation evaluate_on_records(const Scenario& scenario, const AdalineWeights& weights, std::uint64_t first_seed,
-                               int records) {
+Evaluation evaluate_on_records(const Scenario& scenario, const AdalineWeights& weights,
+                               std::uint64_t first_seed, int records) {
   const OscillatorParameters nominal = scenario.assumed_parameters();
   const int k = static_cast<int>(weights.cols());
   Adaline trained({.nominal = nominal, .window = k}, weights);
@@ -416,7 +415,8 @@ AdalineWeights train_on_simulation(const Scenario& scenario, std::uint64_t seed,
   options.sigma_dk = scenario.sigma;
   options.neurons = kNeuronP;
   options.max_epochs = 30;
-  AdalineWeights weights = initial_weights(scenario.assumed_parameters(), kSimulatedWindow, WeightInit::kLeastSquares);
+  AdalineWeights weights =
+      initial_weights(scenario.assumed_parameters(), kSimulatedWindow, WeightInit::kLeastSquares);
   *result = AdalineTrainer(options).train(weights, training, validation);
   return weights;
 }
@@ -439,8 +439,8 @@ TEST(AdalineTraining, SimulatedTrainingSetHasTheSimulatorsTruthAtTheNewestSample
   const SimulatedRecord record = simulate(varied, 42);
   const std::size_t newest = kSimulatedWindow / 4 - 1 + 7 * 3;  // window 3
   EXPECT_EQ(set.input(3)(kSimulatedWindow / 4 - 1), record.alpha[newest]);
-  EXPECT_EQ(set.reference(3), Vector3(record.alpha_p_true[newest], record.alpha_c_true[newest],
-                                      record.alpha_s_true[newest]));
+  EXPECT_EQ(set.reference(3),
+            Vector3(record.alpha_p_true[newest], record.alpha_c_true[newest], record.alpha_s_true[newest]));
   EXPECT_NE(set.reference(0)(0), set.reference(per_record)(0));  // alpha_P differs between the records
   EXPECT_THROW(simulated_training_set(scenario, 20, 1, {.records = 0}), std::invalid_argument);
 }
@@ -471,8 +471,6 @@ TEST(AdalineTraining, TrainingOnSimulatedRecordsRemovesTheMismatchBias) {
   // With alpha_P varied in training the DC gain stays 1: Wiener shrinkage is sigma^2 ||l_P||^2 / spread^2.
   EXPECT_NEAR(weights.row(0).sum(), 1.0, 1e-3);
 }
-
-
 
 }  // namespace
 }  // namespace accelid

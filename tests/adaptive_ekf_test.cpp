@@ -30,7 +30,8 @@ std::atomic<long> g_allocations{0};
 }  // namespace
 
 void* operator new(std::size_t size) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_count_allocations.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
@@ -99,8 +100,8 @@ TEST(AdaptiveEkf, KnownParametersReproduceThePapersLeastSquaresFilter) {
     const double lsq_estimate = lsq.rows.row(0).dot(z);
     const double crb = s.sigma * lsq.noise_gain();
     const Estimate& e = estimates[static_cast<std::size_t>(window - 1)];
-    std::printf("K = %d: EKF %.8f\", LS %.8f\", difference %.2e\"; std %.6f\" vs CRB %.6f\"\n", window, e.alpha_p,
-                lsq_estimate, e.alpha_p - lsq_estimate, e.alpha_p_std, crb);
+    std::printf("K = %d: EKF %.8f\", LS %.8f\", difference %.2e\"; std %.6f\" vs CRB %.6f\"\n", window,
+                e.alpha_p, lsq_estimate, e.alpha_p - lsq_estimate, e.alpha_p_std, crb);
     EXPECT_NEAR(e.alpha_p, lsq_estimate, 1e-3 * crb);
     EXPECT_NEAR(e.alpha_p_std, crb, 1e-3 * crb);
     EXPECT_EQ(e.status, Status::kOk);
@@ -132,8 +133,10 @@ TEST(AdaptiveEkf, ConvergesFromWrongGuessesWithConsistentStandardDeviations) {
   const int runs = 12;
   const adaptive::State truth = true_initial_state(s);
   const long samples = static_cast<long>(s.sample_count());
-  const double crb = std::sqrt(AdaptiveFitter(s.true_parameters()).cramer_rao_bound(truth, samples, s.sigma * kArcsec,
-                                                                                    false)(kOffset, kOffset)) / kArcsec;
+  const double crb =
+      std::sqrt(AdaptiveFitter(s.true_parameters())
+                    .cramer_rao_bound(truth, samples, s.sigma * kArcsec, false)(kOffset, kOffset)) /
+      kArcsec;
   // The growing memory (--memory whole): the CRB is the whole record's. (The finite memory against its own
   // window's bound: adaptive_tracking_test.cpp.)
   AdaptiveEkf::Options whole;
@@ -162,9 +165,10 @@ TEST(AdaptiveEkf, ConvergesFromWrongGuessesWithConsistentStandardDeviations) {
     accumulate(defaults, run(default_ekf, record.alpha).back(), record, i);
   }
   for (const auto& [name, sums] : {std::pair{"exact", exact}, std::pair{"default", defaults}}) {
-    std::printf("%s: sums of squared normalised errors over %d runs (chi^2_%d): w0 %.1f, xi %.1f, alpha_P %.1f; "
-                "RMSE(alpha_P) / CRB = %.2f (CRB %.4f\")\n",
-                name, runs, runs, sums.omega0, sums.xi, sums.alpha_p, std::sqrt(sums.efficiency / runs), crb);
+    std::printf(
+        "%s: sums of squared normalised errors over %d runs (chi^2_%d): w0 %.1f, xi %.1f, alpha_P %.1f; "
+        "RMSE(alpha_P) / CRB = %.2f (CRB %.4f\")\n",
+        name, runs, runs, sums.omega0, sums.xi, sums.alpha_p, std::sqrt(sums.efficiency / runs), crb);
   }
   const double low = chi_square_quantile(runs, -kZ), high = chi_square_quantile(runs, kZ);
   for (const double nees : {exact.omega0, exact.xi, exact.alpha_p, exact.efficiency, defaults.efficiency}) {
@@ -352,9 +356,7 @@ TEST(AdaptiveEkf, RejectsBadOptionsNamingThem) {
     change(o);
     try {
       AdaptiveEkf ekf(p, o);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
+    } catch (const std::invalid_argument& e) { return e.what(); }
     return {};
   };
   EXPECT_NE(message([](auto& o) { o.noise_std = -1.0; }).find("noise_std"), std::string::npos);

@@ -76,8 +76,9 @@ TEST(AdaptiveFit, RecoversLargeAmplitudeNoiseFree) {
   const AdaptiveFit fit = fitter.fit(record.alpha);
   ASSERT_EQ(fit.status, Status::kOk);
   const adaptive::State truth = true_initial_state(s);
-  std::printf("w0 rel error %.2e, xi rel error %.2e, R error %.2e\"\n", fit.x0(kOmega0) / truth(kOmega0) - 1.0,
-              fit.x0(kXi) / truth(kXi) - 1.0, (fit.x0(kOffset) - truth(kOffset)) / kArcsec);
+  std::printf("w0 rel error %.2e, xi rel error %.2e, R error %.2e\"\n",
+              fit.x0(kOmega0) / truth(kOmega0) - 1.0, fit.x0(kXi) / truth(kXi) - 1.0,
+              (fit.x0(kOffset) - truth(kOffset)) / kArcsec);
   EXPECT_NEAR(fit.x0(kOmega0), truth(kOmega0), 1e-7 * truth(kOmega0));
   EXPECT_NEAR(fit.x0(kXi), truth(kXi), 1e-6 * truth(kXi));
   EXPECT_NEAR(fit.x0(kOffset), truth(kOffset), 1e-2 * kArcsec);
@@ -101,14 +102,16 @@ TEST(AdaptiveFit, CramerRaoBoundReproducesModelTable) {
   } rows[] = {{2.0, 0.0308, 0.03}, {1.0, 0.0861, 0.03}, {0.48, 3.20, 0.05}};
   for (const auto& row : rows) {
     const long samples = std::lround(row.periods * period_samples);
-    const double bound = std::sqrt(fitter.cramer_rao_bound(truth, samples, kArcsec, false)(kOffset, kOffset)) / kArcsec;
-    std::printf("%.2f periods (%ld samples): CRB(alpha_P) = %.4f\" (MODEL.md 3.3: %.4f\")\n", row.periods, samples,
-                bound, row.expected);
+    const double bound =
+        std::sqrt(fitter.cramer_rao_bound(truth, samples, kArcsec, false)(kOffset, kOffset)) / kArcsec;
+    std::printf("%.2f periods (%ld samples): CRB(alpha_P) = %.4f\" (MODEL.md 3.3: %.4f\")\n", row.periods,
+                samples, bound, row.expected);
     EXPECT_NEAR(bound, row.expected, row.tolerance * row.expected);
   }
   // Estimating the drift too costs little over 2 periods.
   const long two = std::lround(2.0 * period_samples);
-  EXPECT_LT(std::sqrt(fitter.cramer_rao_bound(truth, two, kArcsec, true)(kOffset, kOffset)) / kArcsec, 1.2 * 0.0308);
+  EXPECT_LT(std::sqrt(fitter.cramer_rao_bound(truth, two, kArcsec, true)(kOffset, kOffset)) / kArcsec,
+            1.2 * 0.0308);
 }
 
 // Monte Carlo over M seeded 2-period records (sigma = 1"), fitted from the wrong first guesses:
@@ -125,7 +128,8 @@ TEST(AdaptiveFit, MonteCarloEfficientAndConsistent) {
   AdaptiveFitter fitter(s.assumed_parameters());
   const adaptive::State truth = true_initial_state(s);
   const long samples = static_cast<long>(s.sample_count());
-  const adaptive::Covariance bound = AdaptiveFitter(s.true_parameters()).cramer_rao_bound(truth, samples, kArcsec, true);
+  const adaptive::Covariance bound =
+      AdaptiveFitter(s.true_parameters()).cramer_rao_bound(truth, samples, kArcsec, true);
   double normalised_ssq = 0.0;
   double mean_std = 0.0;
   for (int run = 0; run < runs; ++run) {
@@ -196,7 +200,8 @@ TEST(AdaptiveFit, ReportsWhatCannotBeFitted) {
   std::vector<double> flat(2000);
   for (double& value : flat) value = 100.0 + noise(rng);
   const AdaptiveFit fit = fitter.fit(flat);
-  std::printf("flat record: std(w0)/w0 = %.3g\n", std::sqrt(fit.covariance(kOmega0, kOmega0)) / fit.x0(kOmega0));
+  std::printf("flat record: std(w0)/w0 = %.3g\n",
+              std::sqrt(fit.covariance(kOmega0, kOmega0)) / fit.x0(kOmega0));
   EXPECT_EQ(fit.status, Status::kRankDeficient);
 }
 
@@ -205,9 +210,7 @@ TEST(AdaptiveFit, RejectsBadOptionsNamingThem) {
   const auto message = [&](AdaptiveFitOptions o) -> std::string {
     try {
       AdaptiveFitter fitter(p, o);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
+    } catch (const std::invalid_argument& e) { return e.what(); }
     return {};
   };
   EXPECT_NE(message({.search_periods = 0.1}).find("search_periods"), std::string::npos);

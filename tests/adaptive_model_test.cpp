@@ -59,7 +59,8 @@ void expect_jacobian_matches(Equilibrium equilibrium, double dt, int substeps, c
     const double column_scale = std::max(numeric.col(j).cwiseAbs().maxCoeff(), 1e-300);
     const double error = (analytic.col(j) - numeric.col(j)).cwiseAbs().maxCoeff() / column_scale;
     worst = std::max(worst, error);
-    EXPECT_LE(error, kTolerance) << "analytic\n" << analytic.col(j).transpose() << "\nnumeric\n"
+    EXPECT_LE(error, kTolerance) << "analytic\n"
+                                 << analytic.col(j).transpose() << "\nnumeric\n"
                                  << numeric.col(j).transpose();
   }
   std::printf("largest relative Jacobian error %.2e\n", worst);
@@ -92,7 +93,8 @@ TEST(AdaptiveModel, SmallAmplitudeStepMatchesClosedFormTransition) {
     const double p12 = decay * std::sin(w * dt) / w;
     const double p21 = -decay * omega0 * omega0 / w * std::sin(w * dt);
     const double p22 = decay * (std::cos(w * dt) - xi / w * std::sin(w * dt));
-    const State next = OscillatorPropagator(Equilibrium::kStable, dt, 1).propagate(make_state(a, a_dot, 0, omega0, xi, 0));
+    const State next =
+        OscillatorPropagator(Equilibrium::kStable, dt, 1).propagate(make_state(a, a_dot, 0, omega0, xi, 0));
     EXPECT_NEAR(next(adaptive::kAngle), p11 * a + p12 * a_dot, 1e-10 * a);
     EXPECT_NEAR(next(adaptive::kRate), p21 * a + p22 * a_dot, 1e-10 * omega0 * a);
   }
@@ -102,7 +104,8 @@ TEST(AdaptiveModel, SmallAmplitudeStepMatchesClosedFormTransition) {
     const double p12 = decay * std::sinh(nu * dt) / nu;
     const double p21 = decay * omega0 * omega0 / nu * std::sinh(nu * dt);
     const double p22 = decay * (std::cosh(nu * dt) - xi / nu * std::sinh(nu * dt));
-    const State next = OscillatorPropagator(Equilibrium::kUnstable, dt, 1).propagate(make_state(a, a_dot, 0, omega0, xi, 0));
+    const State next =
+        OscillatorPropagator(Equilibrium::kUnstable, dt, 1).propagate(make_state(a, a_dot, 0, omega0, xi, 0));
     EXPECT_NEAR(next(adaptive::kAngle), p11 * a + p12 * a_dot, 1e-10 * a);
     EXPECT_NEAR(next(adaptive::kRate), p21 * a + p22 * a_dot, 1e-10 * omega0 * a);
   }
@@ -151,7 +154,9 @@ TEST(AdaptiveModel, UndampedEnergyIsConserved) {
   const double omega0 = 11.0, dt = 1e-3;
   const OscillatorPropagator propagator(Equilibrium::kStable, dt, 1);
   State x = make_state(1.0, 2.0, 0.0, omega0, 0.0, 0.0);
-  const auto energy = [&](const State& s) { return 0.5 * s(1) * s(1) + omega0 * omega0 * (1.0 - std::cos(s(0))); };
+  const auto energy = [&](const State& s) {
+    return 0.5 * s(1) * s(1) + omega0 * omega0 * (1.0 - std::cos(s(0)));
+  };
   const double start = energy(x);
   for (int k = 0; k < 60000; ++k) x = propagator.propagate(x);
   std::printf("relative energy drift after 105 periods %.2e\n", energy(x) / start - 1.0);

@@ -49,8 +49,10 @@ std::size_t release_index(const std::vector<double>& angles) {
 double dead_band(const std::vector<double>& angles) {
   std::vector<double> turning;
   for (std::size_t k = angles.size() / 2; k + 1 < angles.size(); ++k) {
-    const bool peak = std::abs(angles[k]) > std::abs(angles[k - 1]) && std::abs(angles[k]) >= std::abs(angles[k + 1]);
-    if (peak && (turning.empty() || std::abs(angles[k]) < 0.99 * turning.back())) turning.push_back(std::abs(angles[k]));
+    const bool peak =
+        std::abs(angles[k]) > std::abs(angles[k - 1]) && std::abs(angles[k]) >= std::abs(angles[k + 1]);
+    if (peak && (turning.empty() || std::abs(angles[k]) < 0.99 * turning.back()))
+      turning.push_back(std::abs(angles[k]));
   }
   std::vector<double> losses;
   for (std::size_t i = 1; i < turning.size(); ++i) losses.push_back(turning[i - 1] - turning[i]);
@@ -66,7 +68,8 @@ struct Result {
 
 TEST(AdaptiveRealData, SameOmega0AndAlphaPInAllThreeRecords) {
   if (!std::filesystem::exists(kFolder)) {
-    GTEST_SKIP() << "real data not found: " << kFolder << " (the shared data folder is absent on this machine)";
+    GTEST_SKIP() << "real data not found: " << kFolder
+                 << " (the shared data folder is absent on this machine)";
   }
   // First guesses: w0 = 10 rad/s (the issue's), xi = 0.1 1/s (the records decay about 2.5 times as fast).
   const OscillatorParameters first_guess{.omega0 = 10.0, .xi = 0.1, .dt = 1e-3, .units = AngleUnit::kDeg};
@@ -87,15 +90,17 @@ TEST(AdaptiveRealData, SameOmega0AndAlphaPInAllThreeRecords) {
     for (const double value : swing) last = ekf.step(value);
     const Estimate smoothed = AdaptiveSmoother(first_guess, options).smooth(swing).front();
     results.push_back({last, smoothed, dead_band(record)});
-    std::printf("%s: free swing from sample %zu; filter w0 = %.4f +/- %.4f rad/s, alpha_P = %.3f +/- %.3f deg, "
-                "xi = %.3f 1/s; smoother w0 = %.4f; dead band %.2f deg\n",
-                name, release_index(record), last.omega0, last.omega0_std, last.alpha_p, last.alpha_p_std, last.xi,
-                smoothed.omega0, results.back().band);
+    std::printf(
+        "%s: free swing from sample %zu; filter w0 = %.4f +/- %.4f rad/s, alpha_P = %.3f +/- %.3f deg, "
+        "xi = %.3f 1/s; smoother w0 = %.4f; dead band %.2f deg\n",
+        name, release_index(record), last.omega0, last.omega0_std, last.alpha_p, last.alpha_p_std, last.xi,
+        smoothed.omega0, results.back().band);
     ASSERT_EQ(last.status, Status::kOk) << name;
   }
   const auto spread = [&](auto field) {
-    const auto [low, high] = std::minmax_element(results.begin(), results.end(),
-                                                 [&](const Result& a, const Result& b) { return field(a) < field(b); });
+    const auto [low, high] =
+        std::minmax_element(results.begin(), results.end(),
+                            [&](const Result& a, const Result& b) { return field(a) < field(b); });
     return field(*high) - field(*low);
   };
   const double omega0 = results[0].filtered.omega0;

@@ -24,10 +24,11 @@ namespace {
 // contain must be absorbed by the oscillation's own states, through a torque walk and walks on w0 and xi.
 AdaptiveEkf::Options nonstationary_options() {
   AdaptiveEkf::Options o;
-  o.memory_whole = true;   // these walks in place of the finite memory (the defaults: adaptive_tracking_test.cpp)
-  o.alpha_p_walk = 0.4;    // "/sqrt(s): 10" in 60 s is 1.3 sigma of the walk
-  o.omega0_walk = 5e-4;    // relative, per period
-  o.xi_walk = 1e-3;        // units of w0, per period
+  o.memory_whole =
+      true;  // these walks in place of the finite memory (the defaults: adaptive_tracking_test.cpp)
+  o.alpha_p_walk = 0.4;  // "/sqrt(s): 10" in 60 s is 1.3 sigma of the walk
+  o.omega0_walk = 5e-4;  // relative, per period
+  o.xi_walk = 1e-3;  // units of w0, per period
   o.amplitude_walk = 5.0;  // " per period: the 20" harmonic beats against the oscillation
   return o;
 }
@@ -60,8 +61,8 @@ TEST(AdaptiveScenarios, HardScenarioSecondHalf) {
     std::vector<Estimate> estimates;
     for (const double value : record.alpha) estimates.push_back(ekf.step(value));
     const double rmse = second_half_rmse(estimates, record);
-    std::printf("record %d: filter second-half RMSE %.3f\"; final w0 %.5f (true %.5f), xi %.5f (true %.4f)\n", run,
-                rmse, estimates.back().omega0, record.omega0_true.back(), estimates.back().xi, s.xi);
+    std::printf("record %d: filter second-half RMSE %.3f\"; final w0 %.5f (true %.5f), xi %.5f (true %.4f)\n",
+                run, rmse, estimates.back().omega0, record.omega0_true.back(), estimates.back().xi, s.xi);
     EXPECT_LE(rmse, 2.5);
     sum_squares += rmse * rmse;
   }
@@ -70,7 +71,8 @@ TEST(AdaptiveScenarios, HardScenarioSecondHalf) {
   EXPECT_LE(rms, 2.0 + 3.0 * 0.13 / std::sqrt(static_cast<double>(runs)));
 
   const SimulatedRecord record = simulate(s, seed);
-  const std::vector<Estimate> smoothed = AdaptiveSmoother(s.assumed_parameters(), options).smooth(record.alpha);
+  const std::vector<Estimate> smoothed =
+      AdaptiveSmoother(s.assumed_parameters(), options).smooth(record.alpha);
   const double smoothed_rmse = second_half_rmse(smoothed, record);
   std::printf("smoother: second-half RMSE %.3f\"\n", smoothed_rmse);
   EXPECT_LE(smoothed_rmse, 2.0);

@@ -59,10 +59,11 @@ TEST(AdaptiveSmoother, MatchesTheBatchFitWithConstantParameters) {
   const double std_w = std::sqrt(fit.covariance(adaptive::kOmega0, adaptive::kOmega0));
   const double std_xi = std::sqrt(fit.covariance(adaptive::kXi, adaptive::kXi));
   const Estimate& first = smoothed.front();
-  std::printf("smoothed - batch, in batch stds: R %.4f, w0 %.4f, xi %.4f; smoothed std / batch std of R %.4f\n",
-              (first.alpha_p - fit.x0(adaptive::kOffset) / kArcsec) / std_r,
-              (first.omega0 - fit.x0(adaptive::kOmega0)) / std_w, (first.xi - fit.x0(adaptive::kXi)) / std_xi,
-              first.alpha_p_std / std_r);
+  std::printf(
+      "smoothed - batch, in batch stds: R %.4f, w0 %.4f, xi %.4f; smoothed std / batch std of R %.4f\n",
+      (first.alpha_p - fit.x0(adaptive::kOffset) / kArcsec) / std_r,
+      (first.omega0 - fit.x0(adaptive::kOmega0)) / std_w, (first.xi - fit.x0(adaptive::kXi)) / std_xi,
+      first.alpha_p_std / std_r);
   EXPECT_NEAR(first.alpha_p, fit.x0(adaptive::kOffset) / kArcsec, 0.1 * std_r);
   EXPECT_NEAR(first.omega0, fit.x0(adaptive::kOmega0), 0.1 * std_w);
   EXPECT_NEAR(first.xi, fit.x0(adaptive::kXi), 0.1 * std_xi);
@@ -92,11 +93,11 @@ TEST(AdaptiveSmoother, NeverWorseThanTheFilter) {
   Scenario s = hard_scenario();
   // The non-stationary options of tests/adaptive_scenarios_test.cpp.
   AdaptiveSmoother::Options options;
-  options.memory_whole = true;    // these walks in place of the finite memory: P_k|N <= P_k|k of the same model
-  options.alpha_p_walk = 0.4;     // "/sqrt(s): the anomaly of 10" in ~60 s
-  options.omega0_walk = 5e-4;     // per period
+  options.memory_whole = true;  // these walks in place of the finite memory: P_k|N <= P_k|k of the same model
+  options.alpha_p_walk = 0.4;  // "/sqrt(s): the anomaly of 10" in ~60 s
+  options.omega0_walk = 5e-4;  // per period
   options.xi_walk = 1e-3;
-  options.amplitude_walk = 5.0;   // " per period: absorbs the harmonic and the forcing near w0
+  options.amplitude_walk = 5.0;  // " per period: absorbs the harmonic and the forcing near w0
   const AdaptiveSmoother smoother(s.assumed_parameters(), options);
   for (std::uint64_t run = 0; run < 2; ++run) {
     const SimulatedRecord record = simulate(s, seed + run);
@@ -113,8 +114,10 @@ TEST(AdaptiveSmoother, NeverWorseThanTheFilter) {
     EXPECT_LE(smoothed, filtered);
     EXPECT_LE(smoothed, forward);
     for (std::size_t i = 0; i < record.size(); ++i) {
-      ASSERT_LE(result.smoothed[i].alpha_p_std, result.filtered[i].alpha_p_std * (1.0 + 1e-9)) << "sample " << i;
-      ASSERT_LE(result.smoothed[i].omega0_std, result.filtered[i].omega0_std * (1.0 + 1e-9)) << "sample " << i;
+      ASSERT_LE(result.smoothed[i].alpha_p_std, result.filtered[i].alpha_p_std * (1.0 + 1e-9))
+          << "sample " << i;
+      ASSERT_LE(result.smoothed[i].omega0_std, result.filtered[i].omega0_std * (1.0 + 1e-9))
+          << "sample " << i;
     }
   }
 }
@@ -140,8 +143,9 @@ TEST(AdaptiveSmoother, KeepsTheFiltersStatusesAndHandlesEmptyRecords) {
 // ok before this test).
 TEST(AdaptiveSmoother, RecordsTooShortToFitAreWarmupEverywhere) {
   const AdaptiveSmoother smoother(OscillatorParameters{});
-  const std::vector<std::vector<double>> records = {
-      {100.0}, {100.0, 101.0, 102.0, 101.0, 100.0, 99.0}, {100.0, kNaN, 101.0, kNaN, 102.0, 101.0, kNaN, 100.0}};
+  const std::vector<std::vector<double>> records = {{100.0},
+                                                    {100.0, 101.0, 102.0, 101.0, 100.0, 99.0},
+                                                    {100.0, kNaN, 101.0, kNaN, 102.0, 101.0, kNaN, 100.0}};
   for (const std::vector<double>& record : records) {
     SCOPED_TRACE(record.size());
     const AdaptiveSmootherResult result = smoother.run(record);

@@ -17,8 +17,8 @@ inline constexpr double kArcsecRad = std::numbers::pi / 648000.0;
 inline adaptive::State true_initial_state(const Scenario& s) {
   const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
   adaptive::State x;
-  x << amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase), s.alpha_p * kArcsecRad, s.omega0,
-      s.xi, 0.0;
+  x << amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase), s.alpha_p * kArcsecRad,
+      s.omega0, s.xi, 0.0;
   return x;
 }
 

@@ -70,8 +70,8 @@ TEST(AdaptiveTracking, EfficientAgainstTheMemorysWindowAndHonestStd) {
   }
   const double m = runs;
   const double variance = normalised / m, ratio = std::sqrt(efficiency / m);
-  std::printf("%d runs: normalised-error variance %.3f, RMSE / CRLB(2 periods, w0 xi unknown %.4f\") %.3f\n", runs,
-              variance, crlb.unknown, ratio);
+  std::printf("%d runs: normalised-error variance %.3f, RMSE / CRLB(2 periods, w0 xi unknown %.4f\") %.3f\n",
+              runs, variance, crlb.unknown, ratio);
   EXPECT_GT(variance, chi_square_quantile(m, -kZ) / m);
   EXPECT_LT(variance, chi_square_quantile(m, kZ) / m);
   EXPECT_LT(ratio, 1.1 * std::sqrt(chi_square_quantile(m, kZ) / m));
@@ -101,8 +101,9 @@ StepRun step_response(double step, bool detector, std::uint64_t seed, int runs) 
     for (std::size_t i = begin; i < out.size(); ++i)
       result.response[i - begin] += (out[i].alpha_p - s.alpha_p) / step / runs;
     const std::size_t after = begin + static_cast<std::size_t>(std::lround(result.memory));
-    result.error_after_memory = std::max(result.error_after_memory,
-                                         std::abs(out[after].alpha_p - record.alpha_p_true[after]) / out[after].alpha_p_std);
+    result.error_after_memory =
+        std::max(result.error_after_memory,
+                 std::abs(out[after].alpha_p - record.alpha_p_true[after]) / out[after].alpha_p_std);
     result.detections += ekf.changes_detected();
   }
   return result;
@@ -123,9 +124,10 @@ TEST(AdaptiveTracking, DetectedStepIsFollowedAndSettledAfterOneMemory) {
   const int runs = 4;
   const StepRun r = step_response(10.0, true, seed, runs);
   const double t90 = crossing(r.response, 0.9);
-  std::printf("10\" step, detector on: %ld detections in %d runs, 90 %% after %.0f samples, one memory (%.0f "
-              "samples) later |error| <= %.2f std\n",
-              r.detections, runs, t90, r.memory, r.error_after_memory);
+  std::printf(
+      "10\" step, detector on: %ld detections in %d runs, 90 %% after %.0f samples, one memory (%.0f "
+      "samples) later |error| <= %.2f std\n",
+      r.detections, runs, t90, r.memory, r.error_after_memory);
   EXPECT_EQ(r.detections, runs);
   EXPECT_LE(t90, 20.0);  // detection after ~h / (10 - k) = 5 samples, then one update
   EXPECT_LE(r.error_after_memory, 3.0);
@@ -143,7 +145,8 @@ TEST(AdaptiveTracking, UndetectedStepHasTheDocumentedDelay) {
   ACCELID_SEED_TRACE(seed);
   const StepRun r = step_response(0.5, false, seed, 4);
   const double t50 = crossing(r.response, 0.5) / r.memory, t90 = crossing(r.response, 0.9) / r.memory;
-  std::printf("0.5\" step, no detector: 50 %% delay %.3f N, 90 %% at %.3f N (N = %.0f samples)\n", t50, t90, r.memory);
+  std::printf("0.5\" step, no detector: 50 %% delay %.3f N, 90 %% at %.3f N (N = %.0f samples)\n", t50, t90,
+              r.memory);
   EXPECT_NEAR(t50, 0.58, 0.1);
   EXPECT_NEAR(t90, 1.62, 0.2);
 }
@@ -178,7 +181,8 @@ TEST(AdaptiveTracking, HardScenarioAsEvaluateRunsIt) {
   o.keep_curves = false;
   const MonteCarloResult r = run_monte_carlo(factory, o);
   const MethodMetrics& m = *r.find(Method::kAdaptive);
-  std::printf("hard, 10 runs: RMSE %.2f\", second half %.2f\"\n", m.alpha_p.rmse(), m.alpha_p_second_half.rmse());
+  std::printf("hard, 10 runs: RMSE %.2f\", second half %.2f\"\n", m.alpha_p.rmse(),
+              m.alpha_p_second_half.rmse());
   EXPECT_LE(m.alpha_p.rmse(), 3.0);
   EXPECT_LE(m.alpha_p_second_half.rmse(), 2.0);
 }
@@ -194,7 +198,9 @@ TEST(AdaptiveTracking, StepsScenarioAndTheSettledErrorColumn) {
   const SimulatedRecord record = simulate(s, 1);
   EXPECT_NEAR(record.alpha_p_true.front(), s.alpha_p, 1e-9);
   EXPECT_NEAR(record.alpha_p_true.back(), s.alpha_p + 4.0 * s.alpha_p_step, 1e-9);
-  const auto at = [&](double t) { return record.alpha_p_true[static_cast<std::size_t>(std::lround(t / s.dt))]; };
+  const auto at = [&](double t) {
+    return record.alpha_p_true[static_cast<std::size_t>(std::lround(t / s.dt))];
+  };
   EXPECT_NEAR(at(200.0), s.alpha_p + s.alpha_p_step, 1e-9);
   EXPECT_NEAR(at(400.0), s.alpha_p + 3.0 * s.alpha_p_step, 1e-9);
   const MethodFactory factory(s, {Method::kAdaptive, Method::kLsq}, MethodOptions{});
@@ -228,7 +234,8 @@ TEST(AdaptiveTracking, SmootherFollowsTheStepAndRunsRepeat) {
   const std::vector<Estimate> a = smoother.smooth(record.alpha), b = smoother.smooth(record.alpha);
   const auto step = static_cast<std::size_t>(std::lround(s.step_time / s.dt));
   double worst = 0.0;
-  for (std::size_t i = step + 100; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i].alpha_p - record.alpha_p_true[i]));
+  for (std::size_t i = step + 100; i < a.size(); ++i)
+    worst = std::max(worst, std::abs(a[i].alpha_p - record.alpha_p_true[i]));
   std::printf("smoother: largest |error| from 10 s after the step on %.3f\"\n", worst);
   EXPECT_LT(worst, 0.5);
   for (std::size_t i = 0; i < a.size(); ++i) {

@@ -21,8 +21,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Writes rows through BinaryTableWriter into a temporary FILE (seekable) or, with `pipe`, a FILE that cannot
 // be rewound (a pipe: the .npy writer must buffer), and returns the bytes.
-std::string write_table(BinaryLayout layout, const std::vector<std::vector<double>>& rows, std::size_t columns,
-                        bool pipe = false) {
+std::string write_table(BinaryLayout layout, const std::vector<std::vector<double>>& rows,
+                        std::size_t columns, bool pipe = false) {
   std::string bytes;
   if (!pipe) {
     std::FILE* file = std::tmpfile();
@@ -60,7 +60,8 @@ std::string write_table(BinaryLayout layout, const std::vector<std::vector<doubl
   return bytes;
 }
 
-std::vector<std::vector<double>> read_table(const std::string& bytes, BinaryLayout layout, std::size_t columns = 1) {
+std::vector<std::vector<double>> read_table(const std::string& bytes, BinaryLayout layout,
+                                            std::size_t columns = 1) {
   std::istringstream in(bytes);
   BinaryTableReader reader(in, "t.bin", layout, columns);
   std::vector<std::vector<double>> rows;
@@ -74,9 +75,7 @@ template <typename F>
 std::string error_of(F&& f) {
   try {
     f();
-  } catch (const BinaryFormatError& e) {
-    return e.what();
-  }
+  } catch (const BinaryFormatError& e) { return e.what(); }
   ADD_FAILURE() << "no BinaryFormatError";
   return "";
 }
@@ -115,7 +114,8 @@ TEST(BinaryTable, RawAndNpyRoundTripsAreBitExact) {
       ASSERT_EQ(back.size(), kRows.size());
       for (std::size_t r = 0; r < kRows.size(); ++r) {
         for (std::size_t c = 0; c < 3; ++c) {
-          EXPECT_EQ(std::memcmp(&back[r][c], &kRows[r][c], 8), 0) << r << "," << c;  // NaN, -0 and subnormals too
+          EXPECT_EQ(std::memcmp(&back[r][c], &kRows[r][c], 8), 0)
+              << r << "," << c;  // NaN, -0 and subnormals too
         }
       }
       if (layout == BinaryLayout::kRawF64) EXPECT_EQ(bytes.size(), 9u * 8u);
@@ -127,7 +127,8 @@ TEST(BinaryTable, NpyHeaderIsNumpysVersion1LayoutAlignedTo64) {
   const std::string bytes = write_table(BinaryLayout::kNpy, kRows, 3);
   ASSERT_GE(bytes.size(), kNpyHeaderBytes);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
-  const std::size_t length = static_cast<unsigned char>(bytes[8]) + 256u * static_cast<unsigned char>(bytes[9]);
+  const std::size_t length =
+      static_cast<unsigned char>(bytes[8]) + 256u * static_cast<unsigned char>(bytes[9]);
   EXPECT_EQ((10 + length) % 64, 0u);
   EXPECT_EQ(bytes[10 + length - 1], '\n');
   EXPECT_NE(bytes.find("'descr': '<f8', 'fortran_order': False, 'shape': (3, 3), }"), std::string::npos);
@@ -138,8 +139,8 @@ TEST(BinaryTable, NpyHeaderIsNumpysVersion1LayoutAlignedTo64) {
 
 TEST(BinaryTable, ReadsNumpyFilesOfVersions1To3AndOneDimensionalShapes) {
   for (const char major : {'\x01', '\x02', '\x03'}) {
-    std::istringstream in(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }", doubles({4.0, 5.0}),
-                                    major));
+    std::istringstream in(
+        npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }", doubles({4.0, 5.0}), major));
     BinaryTableReader reader(in, "v.npy", BinaryLayout::kNpy);
     EXPECT_EQ(reader.columns(), 1u);
     EXPECT_TRUE(reader.one_dimensional());
@@ -152,9 +153,9 @@ TEST(BinaryTable, ReadsNumpyFilesOfVersions1To3AndOneDimensionalShapes) {
     EXPECT_FALSE(reader.read_row({&v, 1}));
   }
   // Key order, double quotes, Python 2 longs and '<d' are all numpy's own spellings.
-  const auto rows = read_table(npy_bytes("{\"shape\": (1L, 2L), \"fortran_order\": False, \"descr\": \"<d\"}",
-                                         doubles({1.0, 2.0})),
-                               BinaryLayout::kNpy);
+  const auto rows = read_table(
+      npy_bytes("{\"shape\": (1L, 2L), \"fortran_order\": False, \"descr\": \"<d\"}", doubles({1.0, 2.0})),
+      BinaryLayout::kNpy);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0], (std::vector<double>{1.0, 2.0}));
 }
@@ -168,12 +169,16 @@ TEST(BinaryTable, MalformedNpyHeadersAreNamedWithTheirOffset) {
       BinaryTableReader reader(in, "bad.npy", BinaryLayout::kNpy);
     });
   };
-  EXPECT_EQ(open("PK\x03\x04 not numpy"), "bad.npy: byte 0: not an .npy file (no \\x93NUMPY magic at the start)");
-  EXPECT_EQ(open(std::string("\x93NUM", 4)), "bad.npy: byte 0: not an .npy file (no \\x93NUMPY magic at the start)");
-  EXPECT_NE(open(std::string("\x93NUMPY\x04\x00", 8)).find("byte 6: .npy format version 4.0 is not supported"),
-            std::string::npos);
-  EXPECT_NE(open(std::string("\x93NUMPY\x01\x00\x40", 9)).find("byte 8: file ends inside the .npy header length"),
-            std::string::npos);
+  EXPECT_EQ(open("PK\x03\x04 not numpy"),
+            "bad.npy: byte 0: not an .npy file (no \\x93NUMPY magic at the start)");
+  EXPECT_EQ(open(std::string("\x93NUM", 4)),
+            "bad.npy: byte 0: not an .npy file (no \\x93NUMPY magic at the start)");
+  EXPECT_NE(
+      open(std::string("\x93NUMPY\x04\x00", 8)).find("byte 6: .npy format version 4.0 is not supported"),
+      std::string::npos);
+  EXPECT_NE(
+      open(std::string("\x93NUMPY\x01\x00\x40", 9)).find("byte 8: file ends inside the .npy header length"),
+      std::string::npos);
   EXPECT_NE(open(std::string("\x93NUMPY\x01\x00\x40\x00{'descr'", 17))
                 .find("byte 17: file ends inside the .npy header"),
             std::string::npos);
@@ -182,14 +187,17 @@ TEST(BinaryTable, MalformedNpyHeadersAreNamedWithTheirOffset) {
   EXPECT_NE(open(npy_bytes("{'descr': '>f8', 'fortran_order': False, 'shape': (2,), }")).find("dtype '>f8'"),
             std::string::npos);
   const std::string fortran = open(npy_bytes("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 2), }"));
-  EXPECT_NE(fortran.find("byte 44: fortran_order True (column-major) is not supported"), std::string::npos) << fortran;
+  EXPECT_NE(fortran.find("byte 44: fortran_order True (column-major) is not supported"), std::string::npos)
+      << fortran;
   EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2, 2), }"))
                 .find("shape with 3 dimensions: expected (N,) or (N, C)"),
             std::string::npos);
-  EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (), }")).find("shape with 0 dimensions"),
+  EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (), }"))
+                .find("shape with 0 dimensions"),
             std::string::npos);
-  EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 0), }")).find("shape (N, 0)"),
-            std::string::npos);
+  EXPECT_NE(
+      open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 0), }")).find("shape (N, 0)"),
+      std::string::npos);
   EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'shape': (2,), }")).find("the header has no 'fortran_order'"),
             std::string::npos);
   EXPECT_NE(open(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), 'x': 1}"))
@@ -242,7 +250,8 @@ TEST(BinarySignal, OneColumnIsSamplesOnTheDtGridAndNeedsDt) {
   EXPECT_EQ(alpha[0], 1.0);
   EXPECT_TRUE(std::isnan(alpha[1]));  // a gap
   std::istringstream again(doubles({1.0}));
-  EXPECT_THROW(BinarySignalReader(again, "s.f64", BinaryLayout::kRawF64, std::nullopt), std::invalid_argument);
+  EXPECT_THROW(BinarySignalReader(again, "s.f64", BinaryLayout::kRawF64, std::nullopt),
+               std::invalid_argument);
 }
 
 TEST(BinarySignal, TwoColumnsFollowTheCsvTimeRules) {
@@ -262,8 +271,7 @@ TEST(BinarySignal, TwoColumnsFollowTheCsvTimeRules) {
       std::istringstream bad(npy_bytes(dict, doubles(values)));
       BinarySignalReader r(bad, "ta.npy", BinaryLayout::kNpy, std::nullopt);
       SignalSample x;
-      while (r.next(x)) {
-      }
+      while (r.next(x)) {}
     });
   };
   const std::size_t h = npy_bytes(dict).size();
@@ -275,8 +283,8 @@ TEST(BinarySignal, TwoColumnsFollowTheCsvTimeRules) {
             "ta.npy: byte " + std::to_string(h + 16) + ": row 2: time is missing or not finite");
   // Three columns are refused.
   EXPECT_NE(error_of([&] {
-              std::istringstream three(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (1, 3), }",
-                                                 doubles({0, 1, 2})));
+              std::istringstream three(npy_bytes(
+                  "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 3), }", doubles({0, 1, 2})));
               BinarySignalReader r(three, "x.npy", BinaryLayout::kNpy, 0.1);
             }).find("3 columns: expected 1"),
             std::string::npos);

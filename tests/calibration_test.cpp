@@ -19,7 +19,7 @@ namespace {
 constexpr double kG = 9.80665;
 constexpr int kPositions = 8;
 constexpr double kScale = 100.0;  // " per m/s2
-constexpr double kBias = 50.0;    // "
+constexpr double kBias = 50.0;  // "
 
 std::string format_double(double x) {
   char buffer[40];
@@ -51,7 +51,8 @@ Scenario calibration_scenario() {
 
 std::vector<CalibrationSample> rows_of(const SimulatedRecord& r) {
   std::vector<CalibrationSample> rows(r.size());
-  for (std::size_t i = 0; i < r.size(); ++i) rows[i] = {.t = r.t[i], .alpha = r.alpha[i], .known = r.accel_true[i]};
+  for (std::size_t i = 0; i < r.size(); ++i)
+    rows[i] = {.t = r.t[i], .alpha = r.alpha[i], .known = r.accel_true[i]};
   return rows;
 }
 
@@ -67,7 +68,7 @@ CalibrationOptions options_for(const Scenario& s, CalibrationMethod method = Cal
 
 struct MonteCarlo {
   int seeds = 0;
-  int beyond_3_std = 0;      // K and bias errors beyond 3 of their reported std
+  int beyond_3_std = 0;  // K and bias errors beyond 3 of their reported std
   double sum_z2_scale = 0.0, sum_z2_bias = 0.0;
   int positions = 0;
   double sum_z2_alpha_p = 0.0;  // per-position alpha_P error / its reported std, squared
@@ -118,7 +119,8 @@ void check_monte_carlo(const MonteCarlo& mc) {
   // The per-position std (the estimator's own, at the end of the position) against the scatter.
   const auto [plo, phi] = variance_ratio_bounds(mc.positions);
   const double ratio_p = mc.sum_z2_alpha_p / mc.positions;
-  std::printf("positions %d: alpha_P var ratio %.3f (bounds [%.3f, %.3f])\n", mc.positions, ratio_p, plo, phi);
+  std::printf("positions %d: alpha_P var ratio %.3f (bounds [%.3f, %.3f])\n", mc.positions, ratio_p, plo,
+              phi);
   EXPECT_GE(ratio_p, plo);
   EXPECT_LE(ratio_p, phi);
   // A correct calibration is "not ok" with probability <= 2 x false_alarm = 0.02 (flags and chi^2 test);
@@ -193,11 +195,13 @@ TEST(Calibration, PendulumScaleFactorIsTheRadianWithinItsStd) {
   s.accel_units = "g";
   s.accel_scale = 1.0;
   std::string positions;
-  for (int k = 0; k < kPositions; ++k) positions += (k ? "," : "") + format_double(0.8 * std::cos(k * std::numbers::pi / 4.0));
+  for (int k = 0; k < kPositions; ++k)
+    positions += (k ? "," : "") + format_double(0.8 * std::cos(k * std::numbers::pi / 4.0));
   s.set("accel_positions", positions);
   const CalibrationResult c = calibrate(rows_of(simulate(s, seed)), options_for(s));
   EXPECT_EQ(c.status, "ok");
-  EXPECT_LE(std::abs(c.model.scale_factor - 648000.0 / std::numbers::pi), 3.0 * std::sqrt(c.model.covariance(1, 1)));
+  EXPECT_LE(std::abs(c.model.scale_factor - 648000.0 / std::numbers::pi),
+            3.0 * std::sqrt(c.model.covariance(1, 1)));
   EXPECT_LE(std::abs(c.model.bias - kBias), 3.0 * std::sqrt(c.model.covariance(0, 0)));
 }
 

@@ -18,7 +18,9 @@ namespace {
 
 const std::string kKalman = "estimate --method kalman --omega0 0.1 --xi 0.005 ";
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 /// Writes `text` to a file in the test directory and returns its path.
 std::string input_file(const std::string& name, const std::string& text) {
@@ -146,8 +148,7 @@ TEST(CliBadInput, TimeGoingBackwardsNamesTheLine) {
   const std::string file = input_file("backwards.csv", "t,alpha\n0,1\n0.1,2\n0.2,3\n0.1,4\n");
   const CommandResult r = run_accelid(kKalman + file);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, file + ":5: time 0.1 goes backwards (previous row: 0.2)"))
-      << r.err;
+  EXPECT_TRUE(contains(r.err, file + ":5: time 0.1 goes backwards (previous row: 0.2)")) << r.err;
 }
 
 TEST(CliBadInput, TimeRepeatingNamesTheLine) {
@@ -191,7 +192,8 @@ TEST(CliBadInput, WholeMultipleStepsArePredictedThroughOneRowPerInputRow) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(column(r.out, "t"), input_t);  // exactly one output row per input row, in order
     const auto status = column(r.out, "status");
-    const auto after_hole = static_cast<std::size_t>(std::find(input_t.begin(), input_t.end(), "1251.5") - input_t.begin());
+    const auto after_hole =
+        static_cast<std::size_t>(std::find(input_t.begin(), input_t.end(), "1251.5") - input_t.begin());
     ASSERT_LT(after_hole, status.size());
     EXPECT_NE(status[after_hole], "numerical_failure");
     EXPECT_EQ(std::count(status.begin(), status.end(), "numerical_failure"), 0);
@@ -202,8 +204,9 @@ TEST(CliBadInput, WholeMultipleStepsArePredictedThroughOneRowPerInputRow) {
 
 TEST(CliBadInput, NanAndInfValuesAreGapsAndTheirRowsAreKept) {
   std::vector<std::string> lines = split_lines(read_file(fixtures().record));
-  const std::vector<std::pair<std::size_t, std::string>> gaps{
-      {2000, "nan"}, {2001, "NaN"}, {2002, "inf"}, {2003, "-inf"}, {2004, ""}, {2600, "+inf"}, {2700, " nan "}};
+  const std::vector<std::pair<std::size_t, std::string>> gaps{{2000, "nan"},  {2001, "NaN"}, {2002, "inf"},
+                                                              {2003, "-inf"}, {2004, ""},    {2600, "+inf"},
+                                                              {2700, " nan "}};
   for (const auto& [row, value] : gaps) set_alpha(lines, row, value);
   const std::string file = input_file("nan_inf.csv", join_lines(lines));
   const auto input_t = column(read_file(file), "t");
@@ -214,7 +217,8 @@ TEST(CliBadInput, NanAndInfValuesAreGapsAndTheirRowsAreKept) {
     EXPECT_EQ(column(r.out, "t"), input_t);
     const auto status = column(r.out, "status");
     ASSERT_EQ(status.size(), input_t.size());
-    for (const auto& [row, value] : gaps) EXPECT_EQ(status[row], "gap") << "row " << row << " '" << value << "'";
+    for (const auto& [row, value] : gaps)
+      EXPECT_EQ(status[row], "gap") << "row " << row << " '" << value << "'";
     // The estimate continues through the gap: alpha_p is written on the gap rows (predicted through).
     const auto alpha_p = column(r.out, "alpha_p");
     if (!contains(method, "--method lsq")) {
@@ -268,7 +272,8 @@ TEST(CliBadInput, EmptyAndHeaderOnlyFilesGiveACleanMessage) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, empty + ":1: empty input: expected a header line such as 't,alpha'")) << r.err;
   const std::string header_only = input_file("header_only.csv", "t,alpha\n");
-  for (const std::string flags : {"--method kalman", "--method kalman --dt 0.1", "--method adaptive --smooth --dt 0.1"}) {
+  for (const std::string flags :
+       {"--method kalman", "--method kalman --dt 0.1", "--method adaptive --smooth --dt 0.1"}) {
     SCOPED_TRACE(flags);
     r = run_accelid("estimate --omega0 0.1 --xi 0.005 " + flags + " " + header_only);
     EXPECT_EQ(r.exit_code, 1);
@@ -336,12 +341,14 @@ TEST(CliBadInput, GammaOutsideTheStableRangeNamesTheParameter) {
   const std::string never = (temp_dir() / "never.json").string();
   for (const std::string gamma : {"0", "1", "1.5", "-0.1"}) {
     SCOPED_TRACE(gamma);
-    CommandResult r = run_accelid("train --calibration " + fixtures().record + " --omega0 0.1 --xi 0.005 --window 30 "
-                                  "--gamma " + gamma + " -o " + never);
+    CommandResult r = run_accelid("train --calibration " + fixtures().record +
+                                  " --omega0 0.1 --xi 0.005 --window 30 "
+                                  "--gamma " +
+                                  gamma + " -o " + never);
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.err, "gamma = ") && contains(r.err, "0 < 2 gamma < 2")) << r.err;
-    r = run_accelid("estimate --method adaline --adapt --weights " + fixtures().weights + " --gamma " + gamma + " " +
-                    fixtures().record);
+    r = run_accelid("estimate --method adaline --adapt --weights " + fixtures().weights + " --gamma " +
+                    gamma + " " + fixtures().record);
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.err, "gamma = ") && contains(r.err, "0 < 2 gamma < 2")) << r.err;
   }
@@ -356,7 +363,8 @@ TEST(CliBadInput, UnknownUnitsNameTheParameter) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.err, "units") && contains(r.err, "furlong")) << r.err;
   // The weights file fixes the units: another --units is refused.
-  r = run_accelid("estimate --method adaline --units deg --weights " + fixtures().weights + " " + fixtures().record);
+  r = run_accelid("estimate --method adaline --units deg --weights " + fixtures().weights + " " +
+                  fixtures().record);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.err, "--units deg differs from the weights file's units (arcsec)")) << r.err;
 }
@@ -370,7 +378,8 @@ TEST(CliBadInput, MalformedWeightsFileNamesThePlace) {
   const std::string truncated = input_file("truncated.json", good.substr(0, good.size() / 2));
   CommandResult r = run_accelid(estimate + truncated + " " + fixtures().record);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, truncated + ": not valid JSON") && contains(r.err, "line ") && contains(r.err, "column "))
+  EXPECT_TRUE(contains(r.err, truncated + ": not valid JSON") && contains(r.err, "line ") &&
+              contains(r.err, "column "))
       << r.err;
   // Well-formed JSON with a wrong field: the field's path.
   std::string wrong = good;
@@ -386,7 +395,10 @@ TEST(CliBadInput, MalformedWeightsFileNamesThePlace) {
   r = run_accelid(estimate + other + " " + fixtures().record);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, other + ": ")) << r.err;
-  const std::string binary = input_file("binary.json", std::string("\x7f" "ELF\0\0\0", 7));
+  const std::string binary = input_file("binary.json",
+                                        std::string("\x7f"
+                                                    "ELF\0\0\0",
+                                                    7));
   r = run_accelid(estimate + binary + " " + fixtures().record);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, binary + ": not valid JSON")) << r.err;
@@ -403,12 +415,15 @@ TEST(CliBadInput, WeightsMadeForAnotherWindowOrDtAreRefused) {
   ASSERT_EQ(run_accelid("simulate --duration 20 -o " + record10).exit_code, 0);
   CommandResult r = run_accelid(estimate + " " + record10);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, fixtures().weights + ": field 'dt': the weights are for dt = 0.5 s, but the signal has dt = 0.1"))
+  EXPECT_TRUE(contains(
+      r.err,
+      fixtures().weights + ": field 'dt': the weights are for dt = 0.5 s, but the signal has dt = 0.1"))
       << r.err;
   // Another window: --window states the K the user expects.
   r = run_accelid(estimate + " --window 31 " + fixtures().record);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, fixtures().weights + ": field 'window': the weights are for K = 30 samples")) << r.err;
+  EXPECT_TRUE(contains(r.err, fixtures().weights + ": field 'window': the weights are for K = 30 samples"))
+      << r.err;
   r = run_accelid(estimate + " --window 30 " + fixtures().record);
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
@@ -428,7 +443,8 @@ TEST(CliBadInput, MalformedScenarioTomlNamesLineAndColumn) {
   const std::string word = input_file("word.toml", "duration = 10\nsigma = \"loud\"\n");
   r = run_accelid("simulate --scenario " + word);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(contains(r.err, word + ":2: key 'sigma'") && contains(r.err, "'loud' is not a number")) << r.err;
+  EXPECT_TRUE(contains(r.err, word + ":2: key 'sigma'") && contains(r.err, "'loud' is not a number"))
+      << r.err;
   // train reads scenario files the same way.
   r = run_accelid("train --scenario " + file + " -o " + (temp_dir() / "never.json").string());
   EXPECT_EQ(r.exit_code, 2);
@@ -439,7 +455,8 @@ TEST(CliBadInput, UnknownScenarioKeysAreNamed) {
   const std::string file = input_file("unknown_key.toml", "duration = 10\nsigmaa = 1\n");
   CommandResult r = run_accelid("simulate --scenario " + file);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(contains(r.err, file + ":2: key 'sigmaa': unknown scenario key 'sigmaa'; known keys: ")) << r.err;
+  EXPECT_TRUE(contains(r.err, file + ":2: key 'sigmaa': unknown scenario key 'sigmaa'; known keys: "))
+      << r.err;
   r = run_accelid("simulate --duration 1 --set sigmaa=1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.err, "unknown scenario key 'sigmaa'")) << r.err;

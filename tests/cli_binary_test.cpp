@@ -28,7 +28,8 @@ struct Table {
 };
 
 double status_code(const std::string& word) {
-  const char* words[] = {"ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure", "model_mismatch"};
+  const char* words[] = {
+      "ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure", "model_mismatch"};
   for (int i = 0; i < 7; ++i)
     if (word == words[i]) return i;
   ADD_FAILURE() << "unknown status " << word;
@@ -47,7 +48,8 @@ Table parse_csv(const std::string& text) {
     std::size_t start = 0;
     for (std::size_t c = 0; c < t.header.size(); ++c) {
       const std::size_t comma = line.find(',', start);
-      const std::string field = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      const std::string field =
+          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
       start = comma + 1;
       if (t.header[c] == "status") {
         row.push_back(status_code(field));
@@ -70,8 +72,8 @@ std::vector<std::vector<double>> read_binary(const std::filesystem::path& path, 
   return rows;
 }
 
-void write_binary(const std::filesystem::path& path, BinaryLayout layout, const std::vector<std::vector<double>>& rows,
-                  std::size_t columns) {
+void write_binary(const std::filesystem::path& path, BinaryLayout layout,
+                  const std::vector<std::vector<double>>& rows, std::size_t columns) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
   ASSERT_NE(file, nullptr);
   {
@@ -89,8 +91,9 @@ bool same_bits(double a, double b) {
   return std::isnan(a) ? std::isnan(b) : std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-void expect_same(const std::vector<std::vector<double>>& expected, const std::vector<std::vector<double>>& actual,
-                 const std::string& what, bool skip_time = false) {
+void expect_same(const std::vector<std::vector<double>>& expected,
+                 const std::vector<std::vector<double>>& actual, const std::string& what,
+                 bool skip_time = false) {
   ASSERT_EQ(expected.size(), actual.size()) << what;
   for (std::size_t r = 0; r < expected.size(); ++r) {
     ASSERT_EQ(expected[r].size(), actual[r].size()) << what;
@@ -161,13 +164,14 @@ TEST(CliBinary, NpyAndRawInputAndOutputAgreeWithCsvBitForBit) {
     EXPECT_EQ(r.out, read_file(npy_out));
 
     // Raw samples from stdin with --dt: the time column is i dt, the estimates are the same bits.
-    r = run_accelid("estimate --input-format f64 --dt 0.1 --output-format npy --method " + method + kParams + "-o " +
-                        npy_out.string() + " -",
+    r = run_accelid("estimate --input-format f64 --dt 0.1 --output-format npy --method " + method + kParams +
+                        "-o " + npy_out.string() + " -",
                     read_file(f64_in));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto from_raw = read_binary(npy_out, BinaryLayout::kNpy, 0);
     expect_same(expected.rows, from_raw, "f64 -> npy", /*skip_time=*/true);
-    for (std::size_t i = 0; i < from_raw.size(); i += 997) EXPECT_NEAR(from_raw[i][0], expected.rows[i][0], 1e-9);
+    for (std::size_t i = 0; i < from_raw.size(); i += 997)
+      EXPECT_NEAR(from_raw[i][0], expected.rows[i][0], 1e-9);
   }
 }
 
@@ -182,8 +186,7 @@ TEST(CliBinary, BadBinaryInputIsNamedWithFileAndByte) {
   CommandResult r = run_accelid("estimate --method kalman" + kParams + npy.string());
   EXPECT_EQ(r.exit_code, 1);
   const std::string where = npy.string() + ": byte " + std::to_string(bytes.size()) + ": row " +
-                            std::to_string(rec.t_alpha.size()) +
-                            ": file ends inside the row (4 of 16 bytes; truncated)";
+      std::to_string(rec.t_alpha.size()) + ": file ends inside the row (4 of 16 bytes; truncated)";
   EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
   // Every row before it was estimated and written.
   EXPECT_EQ(count_lines(r.out), rec.t_alpha.size());
@@ -196,7 +199,8 @@ TEST(CliBinary, BadBinaryInputIsNamedWithFileAndByte) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("<stdin>: byte 0: not an .npy file"), std::string::npos) << r.err;
 
-  r = run_accelid("estimate --follow --output-format npy --method kalman" + kParams + "-", read_file(rec.csv));
+  r = run_accelid("estimate --follow --output-format npy --method kalman" + kParams + "-",
+                  read_file(rec.csv));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--follow with .npy output"), std::string::npos) << r.err;
 }

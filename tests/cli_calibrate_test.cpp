@@ -19,7 +19,8 @@ std::string calibration_toml(const std::string& extra = "") {
   std::ostringstream t;
   t.precision(17);
   t << "omega0 = 1.0\nxi = 0.05\nassumed_omega0 = 1.0\nassumed_xi = 0.05\namplitude_deg = 0.05\n"
-    << "duration = 479.9\naccel_model = \"linear\"\naccel_units = \"m/s2\"\naccel_scale = 100.0\naccel_bias = 50.0\n"
+    << "duration = 479.9\naccel_model = \"linear\"\naccel_units = \"m/s2\"\naccel_scale = 100.0\naccel_bias "
+       "= 50.0\n"
     << "position_duration = 60.0\naccel_positions = [";
   for (int k = 0; k < 8; ++k) t << (k ? ", " : "") << kG * std::cos(k * std::numbers::pi / 4.0);
   t << "]\n" << extra;
@@ -80,8 +81,9 @@ TEST_F(CliCalibrate, FitsTheScenariosScaleFactorAndBias) {
   EXPECT_LE(std::abs(m.bias - 50.0), 3.0 * std::sqrt(m.covariance(0, 0)));
   EXPECT_NE(calibrate_err_.find("status: ok"), std::string::npos) << calibrate_err_;
   const std::string json = read_file(path("cal.json"));
-  for (const char* field : {"\"format\": \"accelid-acceleration-calibration\"", "\"version\": 1", "\"scale_factor_std\"",
-                            "\"bias_std\"", "\"covariance\"", "\"positions\"", "\"normalised_residual\""}) {
+  for (const char* field :
+       {"\"format\": \"accelid-acceleration-calibration\"", "\"version\": 1", "\"scale_factor_std\"",
+        "\"bias_std\"", "\"covariance\"", "\"positions\"", "\"normalised_residual\""}) {
     EXPECT_NE(json.find(field), std::string::npos) << field;
   }
 }
@@ -89,12 +91,13 @@ TEST_F(CliCalibrate, FitsTheScenariosScaleFactorAndBias) {
 TEST_F(CliCalibrate, EstimateWritesAccelColumnsForEveryMethod) {
   // A constant 3 m/s2 through the calibrated model (the positions list emptied).
   const auto sim = run_accelid("simulate --scenario " + path("cal.toml") +
-                               " --set accel_positions= --set accel=3 --set duration=120 --seed 9 -o " + path("const.csv"));
+                               " --set accel_positions= --set accel=3 --set duration=120 --seed 9 -o " +
+                               path("const.csv"));
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   const AccelerationModel m = load_calibration_json(path("cal.json"));
   for (const std::string method : {"kalman", "lsq", "adaptive"}) {
-    const auto r = run_accelid("estimate --method " + method + " --omega0 1 --xi 0.05 --accel " + path("cal.json") +
-                               " " + path("const.csv"));
+    const auto r = run_accelid("estimate --method " + method + " --omega0 1 --xi 0.05 --accel " +
+                               path("cal.json") + " " + path("const.csv"));
     ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
     const Table t = parse_csv(r.out);
     ASSERT_GE(t.header.size(), 3u);
@@ -106,21 +109,24 @@ TEST_F(CliCalibrate, EstimateWritesAccelColumnsForEveryMethod) {
     const double accel_std = std::stod(last[t.column("accel_std")]);
     EXPECT_LE(std::abs(accel - 3.0), 4.0 * accel_std) << method;
     // The columns are the model's convert() of the row's alpha_p, alpha_p_std, to the last bit.
-    const AccelEstimate e = m.convert(std::stod(last[t.column("alpha_p")]), std::stod(last[t.column("alpha_p_std")]));
+    const AccelEstimate e =
+        m.convert(std::stod(last[t.column("alpha_p")]), std::stod(last[t.column("alpha_p_std")]));
     EXPECT_EQ(accel, e.accel) << method;
     EXPECT_EQ(accel_std, e.accel_std) << method;
   }
   // Numbers instead of a file: linear, no covariance.
-  const auto n = run_accelid("estimate --method kalman --omega0 1 --xi 0.05 --accel-scale 100 --accel-bias 50 "
-                             "--accel-units m/s2 " + path("const.csv"));
+  const auto n = run_accelid(
+      "estimate --method kalman --omega0 1 --xi 0.05 --accel-scale 100 --accel-bias 50 "
+      "--accel-units m/s2 " +
+      path("const.csv"));
   ASSERT_EQ(n.exit_code, 0) << n.err;
   const Table t = parse_csv(n.out);
   const auto& last = t.rows.back();
   EXPECT_EQ(std::stod(last[t.column("accel")]), (std::stod(last[t.column("alpha_p")]) - 50.0) / 100.0);
   EXPECT_EQ(std::stod(last[t.column("accel_std")]), std::stod(last[t.column("alpha_p_std")]) / 100.0);
   // Binary output has the same columns.
-  const auto b = run_accelid("estimate --method kalman --omega0 1 --xi 0.05 --accel " + path("cal.json") + " " +
-                             path("const.csv") + " --output-format f64");
+  const auto b = run_accelid("estimate --method kalman --omega0 1 --xi 0.05 --accel " + path("cal.json") +
+                             " " + path("const.csv") + " --output-format f64");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_EQ(b.out.size(), t.rows.size() * t.header.size() * sizeof(double));
 }
@@ -146,8 +152,10 @@ TEST_F(CliCalibrate, MislabelledPositionIsFlaggedAndTheFileRefused) {
       for (std::size_t i = 0; i < cells.size(); ++i) {
         std::ostringstream c;
         c.precision(17);
-        if (i == known) c << std::stod(cells[i]) + 0.01 * kG;
-        else c << cells[i];
+        if (i == known)
+          c << std::stod(cells[i]) + 0.01 * kG;
+        else
+          c << cells[i];
         rebuilt += (i ? "," : "") + c.str();
       }
       line = rebuilt;
@@ -155,11 +163,12 @@ TEST_F(CliCalibrate, MislabelledPositionIsFlaggedAndTheFileRefused) {
     out << line << '\n';
   }
   write_file(dir_ / "bad.csv", out.str());
-  const auto r = run_accelid("calibrate --omega0 1 --xi 0.05 --known-col accel_true " + path("bad.csv") + " -o " +
-                             path("bad.json"));
+  const auto r = run_accelid("calibrate --omega0 1 --xi 0.05 --known-col accel_true " + path("bad.csv") +
+                             " -o " + path("bad.json"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("position(s) 3 (lines 1202-1801)"), std::string::npos) << r.err;
-  const auto e = run_accelid("estimate --omega0 1 --xi 0.05 --accel " + path("bad.json") + " " + path("cal.csv"));
+  const auto e =
+      run_accelid("estimate --omega0 1 --xi 0.05 --accel " + path("bad.json") + " " + path("cal.csv"));
   EXPECT_EQ(e.exit_code, 1);
   EXPECT_NE(e.err.find("field 'status'"), std::string::npos) << e.err;
 }
@@ -183,8 +192,10 @@ TEST_F(CliCalibrate, BadCalibrationFilesAndOptions) {
   expect("--accel-model linear", 2, "--accel-scale");
   expect("--accel-scale 0", 2, "--accel-scale = 0");
   expect("--accel-units ug", 2, "--accel-units needs");
-  const auto c = run_accelid("calibrate --omega0 1 --xi 0.05 --known-col accel_true --second-order --accel-model "
-                             "pendulum " + path("cal.csv"));
+  const auto c = run_accelid(
+      "calibrate --omega0 1 --xi 0.05 --known-col accel_true --second-order --accel-model "
+      "pendulum " +
+      path("cal.csv"));
   EXPECT_EQ(c.exit_code, 2) << c.err;
   const auto k = run_accelid("calibrate --omega0 1 --xi 0.05 " + path("cal.csv"));
   EXPECT_EQ(k.exit_code, 1) << k.err;
@@ -193,8 +204,9 @@ TEST_F(CliCalibrate, BadCalibrationFilesAndOptions) {
 
 TEST_F(CliCalibrate, PendulumOutsideItsRangeLeavesAccelEmptyAndWarns) {
   // bias 50" + K = 1e-3 "/rad: every alpha_P (~hundreds of ") is far beyond 90 deg of the model.
-  const auto r = run_accelid("estimate --method kalman --omega0 1 --xi 0.05 --accel-model pendulum --accel-scale 1e-3 " +
-                             path("cal.csv"));
+  const auto r =
+      run_accelid("estimate --method kalman --omega0 1 --xi 0.05 --accel-model pendulum --accel-scale 1e-3 " +
+                  path("cal.csv"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("outside the pendulum acceleration model's range"), std::string::npos) << r.err;
   const Table t = parse_csv(r.out);

@@ -17,15 +17,16 @@ namespace fs = std::filesystem;
 
 // Short records (dt = 0.5 s, 150 s) so Debug and ASan runs stay quick; a sweep of 3 points.
 const std::string kCampaign =
-    "evaluate --runs 7 --seed 11 --methods kalman,lsq --set dt=0.5 --set duration=150 --sweep sigma=0.5:1.5:3";
+    "evaluate --runs 7 --seed 11 --methods kalman,lsq --set dt=0.5 --set duration=150 --sweep "
+    "sigma=0.5:1.5:3";
 
 /// A text file without its timings (cost per sample, wall time) and thread counts, which may differ.
 std::string without_timings(const std::string& text) {
   std::istringstream in(text);
   std::string out, line;
   while (std::getline(in, line)) {
-    if (line.find("cost_ns_per_sample") != std::string::npos || line.find("wall_seconds") != std::string::npos ||
-        line.find("threads") != std::string::npos) {
+    if (line.find("cost_ns_per_sample") != std::string::npos ||
+        line.find("wall_seconds") != std::string::npos || line.find("threads") != std::string::npos) {
       continue;
     }
     // The main table's last column is the measured ns/sample.
@@ -38,9 +39,11 @@ std::string without_timings(const std::string& text) {
 }
 
 /// Every output of a campaign but its timings: stdout and each file of the output directory.
-void expect_same_outputs(const CommandResult& a, const fs::path& dir_a, const CommandResult& b, const fs::path& dir_b) {
+void expect_same_outputs(const CommandResult& a, const fs::path& dir_a, const CommandResult& b,
+                         const fs::path& dir_b) {
   EXPECT_EQ(without_timings(a.out), without_timings(b.out));
-  for (const char* file : {"evaluation.json", "report.md", "curves.csv", "sweep.csv", "figures.gp", "sweep.gp"}) {
+  for (const char* file :
+       {"evaluation.json", "report.md", "curves.csv", "sweep.csv", "figures.gp", "sweep.gp"}) {
     SCOPED_TRACE(file);
     ASSERT_TRUE(fs::exists(dir_a / file));
     EXPECT_EQ(without_timings(read_file(dir_a / file)), without_timings(read_file(dir_b / file)));
@@ -57,8 +60,9 @@ std::string mpirun(int ranks) {
   // As root (CI) mpirun needs --allow-run-as-root; shared memory and self only, so no network is needed.
   // Under AddressSanitizer, OpenMPI's runtime holds allocations until exit that LeakSanitizer would report
   // as leaks of ours: leak checking is off for the ranks (the single-process runs keep it).
-  return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 " + std::string(ACCELID_MPIEXEC) + " --allow-run-as-root --oversubscribe --mca btl self,vader -n " +
-         std::to_string(ranks) + " " + ACCELID_CLI_PATH + " ";
+  return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 " + std::string(ACCELID_MPIEXEC) +
+      " --allow-run-as-root --oversubscribe --mca btl self,vader -n " + std::to_string(ranks) + " " +
+      ACCELID_CLI_PATH + " ";
 }
 
 CommandResult run_shell(const std::string& command) {
@@ -89,7 +93,8 @@ TEST(CliCampaign, SameReportForOneProcessAndOneTwoThreeMpiRanks) {
     SCOPED_TRACE("mpirun -n " + std::to_string(ranks));
     const fs::path dir = fresh("ranks" + std::to_string(ranks));
     // --progress: rank 0 draws its progress line although its stderr is mpirun's pipe.
-    const CommandResult r = run_shell(mpirun(ranks) + kCampaign + " --threads 1 --progress -o " + dir.string());
+    const CommandResult r =
+        run_shell(mpirun(ranks) + kCampaign + " --threads 1 --progress -o " + dir.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     expect_same_outputs(one, single, r, dir);
     EXPECT_NE(r.err.find("evaluate [##############################] 7/7 runs"), std::string::npos) << r.err;
@@ -110,25 +115,29 @@ TEST(CliCampaign, MpiCheckpointResumesAndRefusesOtherOptions) {
   std::size_t at = full.find("end-of-header\n");
   for (int k = 0; k < 6; ++k) at = full.find('\n', at) + 1;
   write_file(checkpoint, full.substr(0, at));
-  const CommandResult r = run_shell(mpirun(2) + kCampaign + " --checkpoint " + checkpoint.string() + " -o " + dir.string());
+  const CommandResult r =
+      run_shell(mpirun(2) + kCampaign + " --checkpoint " + checkpoint.string() + " -o " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_outputs(one, single, r, dir);
-  const CommandResult other = run_shell(mpirun(2) + kCampaign + " --set xi=0.006 --checkpoint " + checkpoint.string());
+  const CommandResult other =
+      run_shell(mpirun(2) + kCampaign + " --set xi=0.006 --checkpoint " + checkpoint.string());
   EXPECT_EQ(other.exit_code, 2) << other.err;
   EXPECT_NE(other.err.find("scenario.xi = 0.005 there, 0.006 here"), std::string::npos) << other.err;
 }
 
 TEST(CliCampaign, KilledCampaignResumesToTheUninterruptedReport) {
   // Enough runs that the kill lands part-way: 30 for the evaluation and each of 3 points, one thread.
-  const std::string campaign = "evaluate --runs 30 --seed 3 --methods kalman,lsq --set dt=0.5 --set duration=150 "
-                               "--sweep sigma=0.5:1.5:3 --threads 1";
+  const std::string campaign =
+      "evaluate --runs 30 --seed 3 --methods kalman,lsq --set dt=0.5 --set duration=150 "
+      "--sweep sigma=0.5:1.5:3 --threads 1";
   const fs::path whole = fresh("whole"), resumed = fresh("resumed"), checkpoint = fresh("killed.ckpt");
   const CommandResult uninterrupted = run_accelid(campaign + " -o " + whole.string());
   ASSERT_EQ(uninterrupted.exit_code, 0) << uninterrupted.err;
 
   const fs::path pid_file = temp_dir() / "killed.pid";
-  ASSERT_EQ(std::system((std::string(ACCELID_CLI_PATH) + " " + campaign + " --checkpoint " + checkpoint.string() +
-                         " >/dev/null 2>&1 & echo $! > " + pid_file.string()).c_str()),
+  ASSERT_EQ(std::system((std::string(ACCELID_CLI_PATH) + " " + campaign + " --checkpoint " +
+                         checkpoint.string() + " >/dev/null 2>&1 & echo $! > " + pid_file.string())
+                            .c_str()),
             0);
   const int pid = std::stoi(read_file(pid_file));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -142,7 +151,8 @@ TEST(CliCampaign, KilledCampaignResumesToTheUninterruptedReport) {
   ASSERT_GE(done, 5u);
   ASSERT_LT(done, 120u) << "the campaign finished before the kill: nothing was tested";
 
-  const CommandResult r = run_accelid(campaign + " --checkpoint " + checkpoint.string() + " -o " + resumed.string());
+  const CommandResult r =
+      run_accelid(campaign + " --checkpoint " + checkpoint.string() + " -o " + resumed.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_outputs(uninterrupted, whole, r, resumed);
   EXPECT_EQ(run_lines(checkpoint), 120u);

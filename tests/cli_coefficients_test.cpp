@@ -32,7 +32,8 @@ TEST(CliCoefficients, WholePeriodsGiveTheMovingAverage) {
     ++rows;
   }
   EXPECT_EQ(rows, 80);
-  const CommandResult s = run_accelid("coefficients --omega0 " + w0 + " --xi 0 --dt 0.1 --window 80 --table summary");
+  const CommandResult s =
+      run_accelid("coefficients --omega0 " + w0 + " --xi 0 --dt 0.1 --window 80 --table summary");
   EXPECT_NE(s.out.find("rank,3"), std::string::npos);
   const auto at = s.out.find("sum_l_p,");
   ASSERT_NE(at, std::string::npos);
@@ -41,7 +42,8 @@ TEST(CliCoefficients, WholePeriodsGiveTheMovingAverage) {
 
 TEST(CliCoefficients, ResponseIsOneAtDcAndTheWindowIsRequired) {
   const CommandResult r = run_accelid(
-      "coefficients --omega0 0.1 --xi 0 --window-periods 2 --table response --ratio-from 0 --ratio-to 1 --steps 2");
+      "coefficients --omega0 0.1 --xi 0 --window-periods 2 --table response --ratio-from 0 --ratio-to 1 "
+      "--steps 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream in(r.out);
   std::string header, first;

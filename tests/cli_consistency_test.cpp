@@ -45,13 +45,14 @@ Output parse(const std::string& csv) {
     std::string field;
     while (std::getline(row, field, ',')) fields.push_back(field);
     if (!line.empty() && line.back() == ',') fields.emplace_back();
-    for (std::size_t i = 0; i < header.size(); ++i) out.columns[header[i]].push_back(i < fields.size() ? fields[i] : "");
+    for (std::size_t i = 0; i < header.size(); ++i)
+      out.columns[header[i]].push_back(i < fields.size() ? fields[i] : "");
   }
   return out;
 }
 
 struct Shares {
-  std::size_t rows = 0;       // rows counted (after warm-up, from t_from)
+  std::size_t rows = 0;  // rows counted (after warm-up, from t_from)
   std::size_t ok = 0, mismatch = 0;
 };
 
@@ -80,7 +81,8 @@ TEST(CliConsistency, CleanRecordsFlagAtMostOneInAThousandRowsForEveryMethod) {
     for (int seed : {1, 2, 3}) {
       const auto file = simulated("clean-" + std::to_string(seed) + ".csv", "--seed " + std::to_string(seed));
       // The --sigma a user gives (the scenario's 1"); the adaptive estimator would otherwise estimate it.
-      const std::string extra = (method == "adaline" ? " --weights " + weights.string() : kParams) + " --sigma 1";
+      const std::string extra =
+          (method == "adaline" ? " --weights " + weights.string() : kParams) + " --sigma 1";
       const CommandResult r = run_accelid("estimate --method " + method + extra + " " + file.string());
       ASSERT_EQ(r.exit_code, 0) << r.err;
       const Shares s = count(parse(r.out));
@@ -89,8 +91,8 @@ TEST(CliConsistency, CleanRecordsFlagAtMostOneInAThousandRowsForEveryMethod) {
       total.ok += s.ok;
     }
     const double share = static_cast<double>(total.mismatch) / static_cast<double>(total.rows);
-    std::printf("%s: %zu of %zu rows after warm-up flagged model_mismatch (%.2g; alarm rate 1e-4)\n", method.c_str(),
-                total.mismatch, total.rows, share);
+    std::printf("%s: %zu of %zu rows after warm-up flagged model_mismatch (%.2g; alarm rate 1e-4)\n",
+                method.c_str(), total.mismatch, total.rows, share);
     EXPECT_LE(share, 1e-3) << method;
     EXPECT_GE(total.ok + total.mismatch, total.rows * 99 / 100) << method;  // the rest are ok (no gaps here)
   }
@@ -99,7 +101,8 @@ TEST(CliConsistency, CleanRecordsFlagAtMostOneInAThousandRowsForEveryMethod) {
 // Target: w0 changes by 5 % at 300 s; kalman and lsq told the old w0: at most 10 % of the rows from three periods
 // after the change are still ok.
 TEST(CliConsistency, AFivePercentStepOfOmega0IsFlagged) {
-  const auto file = simulated("omega0-step.csv", "--seed 4 --set omega0_step=0.05 --set omega0_step_time=300");
+  const auto file =
+      simulated("omega0-step.csv", "--seed 4 --set omega0_step=0.05 --set omega0_step_time=300");
   const double from = 300.0 + 3.0 * 2.0 * std::numbers::pi / 0.1;
   for (const std::string method : {"kalman", "lsq"}) {
     const CommandResult r = run_accelid("estimate --method " + method + kParams + file.string());
@@ -132,23 +135,26 @@ TEST(CliConsistency, PapersKalmanAtTenDegreesIsNotOk) {
 // warns and its rows are not ok. The record stays in the linear range (0.01 deg growing to 2.2 deg in 60 s;
 // the default release of 0.5 deg falls over within a minute, where no linear model holds).
 TEST(CliConsistency, PrecessionModelNearTheUnstableEquilibrium) {
-  const auto file = simulated("unstable.csv", "--seed 6 --equilibrium unstable --amplitude-deg 0.01 --duration 60");
+  const auto file =
+      simulated("unstable.csv", "--seed 6 --equilibrium unstable --amplitude-deg 0.01 --duration 60");
   const std::string unstable = kParams + "--equilibrium unstable --model ";
   {
-    const CommandResult r = run_accelid("estimate --method kalman" + unstable + "precession " + file.string());
+    const CommandResult r =
+        run_accelid("estimate --method kalman" + unstable + "precession " + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Output out = parse(r.out);
     const Shares s = count(out);
     const std::size_t last = out.rows() - 1;
     const double error = out.number("alpha_p", last) - 100.0;
-    std::printf("precession (tilt): %zu of %zu ok, final alpha_P error %.3g\" (std %.3g\")\n", s.ok, s.rows, error,
-                out.number("alpha_p_std", last));
+    std::printf("precession (tilt): %zu of %zu ok, final alpha_P error %.3g\" (std %.3g\")\n", s.ok, s.rows,
+                error, out.number("alpha_p_std", last));
     EXPECT_LE(std::abs(error), 4.0 * out.number("alpha_p_std", last));
     EXPECT_GE(static_cast<double>(s.ok), 0.99 * static_cast<double>(s.rows));
     EXPECT_EQ(r.err.find("anti-damped"), std::string::npos) << r.err;
   }
   {
-    const CommandResult r = run_accelid("estimate --method kalman" + unstable + "precession-azimuth " + file.string());
+    const CommandResult r =
+        run_accelid("estimate --method kalman" + unstable + "precession-azimuth " + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Shares s = count(parse(r.out), 30.0);
     std::printf("precession-azimuth: %zu of %zu ok after 30 s\n", s.ok, s.rows);
@@ -169,8 +175,8 @@ TEST(CliConsistency, GateRecoversAfterARunOfRejections) {
   std::size_t outliers = 0;
   for (const auto& st : out["status"]) outliers += st == "outlier" ? 1 : 0;
   const std::size_t last = out.rows() - 1;
-  std::printf("gate recovery: %zu outlier rows of %zu, final alpha_P %.4f\" +- %.3g\"\n", outliers, out.rows(),
-              out.number("alpha_p", last), out.number("alpha_p_std", last));
+  std::printf("gate recovery: %zu outlier rows of %zu, final alpha_P %.4f\" +- %.3g\"\n", outliers,
+              out.rows(), out.number("alpha_p", last), out.number("alpha_p_std", last));
   EXPECT_LE(outliers, 100u);
   EXPECT_LE(std::abs(out.number("alpha_p", last) - 100.0), 4.0 * out.number("alpha_p_std", last) + 0.05);
   EXPECT_EQ(out["status"][last], "ok");
@@ -180,7 +186,8 @@ TEST(CliConsistency, WarningsOnceEachAndQuietSilencesThem) {
   const auto file = simulated("warn.csv", "--seed 8 --duration 200");
   {
     // --sigma 10 on 1" noise; an LSQ window longer than the 2001-row record.
-    const CommandResult r = run_accelid("estimate --method lsq --sigma 10 --window 2500 --summary" + kParams + file.string());
+    const CommandResult r =
+        run_accelid("estimate --method lsq --sigma 10 --window 2500 --summary" + kParams + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("is far from the noise std the data show"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("longer than the record"), std::string::npos) << r.err;
@@ -197,7 +204,8 @@ TEST(CliConsistency, WarningsOnceEachAndQuietSilencesThem) {
     const CommandResult r = run_accelid("estimate --method kalman --omega0 40 --xi 0.005 " + file.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("aliases"), std::string::npos) << r.err;
-    const CommandResult q = run_accelid("estimate --method kalman --quiet --summary --omega0 40 --xi 0.005 " + file.string());
+    const CommandResult q =
+        run_accelid("estimate --method kalman --quiet --summary --omega0 40 --xi 0.005 " + file.string());
     ASSERT_EQ(q.exit_code, 0) << q.err;
     EXPECT_EQ(q.err, "");
   }

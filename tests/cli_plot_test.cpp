@@ -27,14 +27,16 @@ struct PlotFixture : ::testing::Test {
     dir = temp_dir() / "plot";
     fs::create_directories(dir);
     // Two minutes with 1 % dropouts and 1 % outliers of 200" (the filter's gate rejects them).
-    const auto sim = run_accelid("simulate --duration 120 --seed 3 --set dropout_rate=0.01 --set outlier_rate=0.01 "
-                                 "--set outlier_amp=200 -o " + (dir / "rec.csv").string());
+    const auto sim = run_accelid(
+        "simulate --duration 120 --seed 3 --set dropout_rate=0.01 --set outlier_rate=0.01 "
+        "--set outlier_amp=200 -o " +
+        (dir / "rec.csv").string());
     ASSERT_EQ(sim.exit_code, 0) << sim.err;
-    const auto est = run_accelid("estimate --method kalman --gate 29.7" + kParams + (dir / "rec.csv").string() +
-                                 " -o " + (dir / "est.csv").string());
+    const auto est = run_accelid("estimate --method kalman --gate 29.7" + kParams +
+                                 (dir / "rec.csv").string() + " -o " + (dir / "est.csv").string());
     ASSERT_EQ(est.exit_code, 0) << est.err;
-    const auto npy = run_accelid("estimate --method kalman --gate 29.7" + kParams + (dir / "rec.csv").string() +
-                                 " -o " + (dir / "est.npy").string());
+    const auto npy = run_accelid("estimate --method kalman --gate 29.7" + kParams +
+                                 (dir / "rec.csv").string() + " -o " + (dir / "est.npy").string());
     ASSERT_EQ(npy.exit_code, 0) << npy.err;
   }
   static fs::path dir;
@@ -61,8 +63,8 @@ void expect_svg(const fs::path& path) {
 
 TEST_F(PlotFixture, CsvEstimateGivesAPngAndAnSvg) {
   if (!gnuplot_present()) GTEST_SKIP() << "gnuplot is not installed";
-  const auto png = run_accelid("plot --input " + (dir / "rec.csv").string() + " " + (dir / "est.csv").string() +
-                               " -o " + (dir / "csv.png").string());
+  const auto png = run_accelid("plot --input " + (dir / "rec.csv").string() + " " +
+                               (dir / "est.csv").string() + " -o " + (dir / "csv.png").string());
   ASSERT_EQ(png.exit_code, 0) << png.err;
   expect_png(dir / "csv.png");
   const auto svg = run_accelid("plot " + (dir / "est.csv").string() + " -o " + (dir / "csv.svg").string());
@@ -73,7 +75,8 @@ TEST_F(PlotFixture, CsvEstimateGivesAPngAndAnSvg) {
 TEST_F(PlotFixture, NpyEstimateGivesAPngAndAnSvg) {
   if (!gnuplot_present()) GTEST_SKIP() << "gnuplot is not installed";
   // The default name: the estimate's with .png.
-  const auto png = run_accelid("plot --input " + (dir / "rec.csv").string() + " " + (dir / "est.npy").string());
+  const auto png =
+      run_accelid("plot --input " + (dir / "rec.csv").string() + " " + (dir / "est.npy").string());
   ASSERT_EQ(png.exit_code, 0) << png.err;
   expect_png(dir / "est.png");
   const auto svg = run_accelid("plot " + (dir / "est.npy").string() + " -o " + (dir / "npy.svg").string());
@@ -152,8 +155,8 @@ TEST_F(PlotFixture, RawFloat64NeedsItsColumns) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--columns"), std::string::npos) << r.err;
   // A wrong layout shows as status values that are no codes, not as a silently wrong figure.
-  const auto wrong = run_accelid("plot --columns lsq " + (dir / "est.f64").string() + " -o " +
-                                 (dir / "f64.png").string());
+  const auto wrong =
+      run_accelid("plot --columns lsq " + (dir / "est.f64").string() + " -o " + (dir / "f64.png").string());
   EXPECT_EQ(wrong.exit_code, 1) << wrong.err;
   if (!gnuplot_present()) GTEST_SKIP() << "gnuplot is not installed";
   const auto ok = run_accelid("plot --columns kalman " + (dir / "est.f64").string() + " -o " +

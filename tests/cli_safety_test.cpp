@@ -20,7 +20,9 @@ namespace fs = std::filesystem;
 
 const std::string kKalman = "estimate --method kalman --omega0 0.1 --xi 0.005 ";
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 /// A fresh folder per test, so that leftover temporary files can be counted.
 fs::path folder(const std::string& name) {
@@ -39,7 +41,8 @@ std::size_t files_in(const fs::path& d) {
 /// A small regular record (t, alpha) of `rows` rows.
 std::string record(int rows) {
   std::string text = "t,alpha\n";
-  for (int i = 0; i < rows; ++i) text += std::to_string(i / 10.0) + "," + std::to_string(100 + (i % 7)) + "\n";
+  for (int i = 0; i < rows; ++i)
+    text += std::to_string(i / 10.0) + "," + std::to_string(100 + (i % 7)) + "\n";
   return text;
 }
 
@@ -47,7 +50,8 @@ std::string record(int rows) {
 CommandResult run_to(const std::string& args, const std::string& stdout_path) {
   static int counter = 0;
   const auto err = temp_dir() / ("safety" + std::to_string(counter++) + ".err");
-  const std::string command = std::string(ACCELID_CLI_PATH) + " " + args + " </dev/null >" + stdout_path + " 2>" + err.string();
+  const std::string command =
+      std::string(ACCELID_CLI_PATH) + " " + args + " </dev/null >" + stdout_path + " 2>" + err.string();
   const int status = std::system(command.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -63,16 +67,17 @@ TEST(CliSafety, AnOutputThatIsTheInputByAnyNameIsRefusedAndTheInputKept) {
   fs::create_symlink(input, d / "link.csv");
   fs::create_hard_link(input, d / "hard.csv");
   const std::string dir = d.string();
-  for (const std::string& output : {input, dir + "/./same.csv", dir + "/link.csv", dir + "/hard.csv",
-                                    dir + "/nothing/../same.csv"}) {
+  for (const std::string& output :
+       {input, dir + "/./same.csv", dir + "/link.csv", dir + "/hard.csv", dir + "/nothing/../same.csv"}) {
     const auto r = run_accelid(kKalman + input + " -o " + output);
     EXPECT_EQ(r.exit_code, 2) << output << ": " << r.err;
     EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
     EXPECT_EQ(read_file(input), data) << "the input was changed through " << output;
   }
   // Standard input redirected from the file that -o names.
-  const int status = std::system((std::string(ACCELID_CLI_PATH) + " " + kKalman + "- -o " + input + " <" + input +
-                                  " 2>/dev/null").c_str());
+  const int status = std::system(
+      (std::string(ACCELID_CLI_PATH) + " " + kKalman + "- -o " + input + " <" + input + " 2>/dev/null")
+          .c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_EQ(read_file(input), data);
   // The other commands' inputs: a scenario file, a calibration record, a weights file.
@@ -134,7 +139,8 @@ TEST(CliSafety, EveryWriteErrorNamesTheOutputAndExits3) {
   }
   const std::string calibration = (d / "c.csv").string();
   ASSERT_EQ(run_accelid("simulate --duration 30 -o " + calibration).exit_code, 0);
-  const auto weights = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --window 20 "
+  const auto weights = run_accelid("train --calibration " + calibration +
+                                   " --omega0 0.1 --xi 0.005 --window 20 "
                                    "--max-epochs 1 -o /dev/full");
   EXPECT_EQ(weights.exit_code, 3) << weights.err;
   EXPECT_TRUE(contains(weights.err, "/dev/full")) << weights.err;
@@ -183,9 +189,10 @@ TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
   const std::string input = (d / "in.csv").string();
   write_file(input, record(100));
   const std::map<std::string, std::string> values{
-      {"--equilibrium", "stable"}, {"--model", "ode"}, {"--phi", "closed"}, {"--form", "direct"},
-      {"--gaps", "flag"}, {"--weights", input}, {"--reference-cols", "a,b,c"}, {"--window", "100"},
-      {"--memory", "whole"}, {"--change-memory", "0.5"}};
+      {"--equilibrium", "stable"},   {"--model", "ode"},  {"--phi", "closed"},
+      {"--form", "direct"},          {"--gaps", "flag"},  {"--weights", input},
+      {"--reference-cols", "a,b,c"}, {"--window", "100"}, {"--memory", "whole"},
+      {"--change-memory", "0.5"}};
   const std::set<std::string> switches{"--diffuse", "--smooth", "--adapt"};
   for (const cli::OptionOwner& row : cli::kEstimateOptionOwners) {
     std::string method;
@@ -200,9 +207,10 @@ TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
     const std::string value = switches.count(flag) ? "" : (values.count(flag) ? values.at(flag) : "1");
     const std::string weights = method == "adaline" && flag != "--weights" ? " --weights " + input : "";
     const std::string base = method == "adaline" ? "" : " --omega0 0.1 --xi 0.005";
-    const auto refused = run_accelid("estimate --method " + method + base + weights + " " + flag + " " + value + " " + input);
+    const auto refused =
+        run_accelid("estimate --method " + method + base + weights + " " + flag + " " + value + " " + input);
     EXPECT_EQ(refused.exit_code, 2) << flag << " with " << method << ": " << refused.err;
-    EXPECT_TRUE(contains(refused.err, flag + " is an option of --method " )) << refused.err;
+    EXPECT_TRUE(contains(refused.err, flag + " is an option of --method ")) << refused.err;
     EXPECT_TRUE(contains(refused.err, "--method " + method + " does not use it")) << refused.err;
   }
 }
@@ -211,9 +219,11 @@ TEST(CliSafety, TrainRefusesOptionsOfTheOtherSourceOfTrainingData) {
   const fs::path d = folder("train-options");
   const std::string calibration = (d / "c.csv").string(), weights = (d / "w.json").string();
   ASSERT_EQ(run_accelid("simulate --duration 30 -o " + calibration).exit_code, 0);
-  auto r = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --records 5 -o " + weights);
+  auto r = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --records 5 -o " +
+                       weights);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(contains(r.err, "--records is an option of --scenario; --calibration does not use it")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--records is an option of --scenario; --calibration does not use it"))
+      << r.err;
   r = run_accelid("train --scenario default --dt 0.1 -o " + weights);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(contains(r.err, "--dt is an option of --calibration; --scenario does not use it")) << r.err;
@@ -228,7 +238,8 @@ TEST(CliSafety, InvalidValuesNameTheFlag) {
       {kKalman + "--q-r -1 " + input, "--q-r = -1"},
       {kKalman + "--gate -2 " + input, "--gate = -2"},
       {"estimate --method adaptive --omega0 0.1 --xi 0.005 --outlier-gate 0 " + input, "--outlier-gate = 0"},
-      {"estimate --method lsq --omega0 0.1 --xi 0.005 --window-s 0.1 " + input, "--window-s = 0.1 is out of range"},
+      {"estimate --method lsq --omega0 0.1 --xi 0.005 --window-s 0.1 " + input,
+       "--window-s = 0.1 is out of range"},
       {"simulate --seed -1", "--seed: '-1' is not a seed"},
       {"simulate --seed 1e23", "--seed: '1e23' is not a seed"},
       {"evaluate --runs 0", "--runs: '0': must be a whole number >= 1"},
@@ -238,7 +249,8 @@ TEST(CliSafety, InvalidValuesNameTheFlag) {
     const auto r = run_accelid(command);
     EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
     EXPECT_TRUE(contains(r.err, message)) << command << ": " << r.err;
-    EXPECT_FALSE(contains(r.err, "q_r") || contains(r.err, "gate_chi2") || contains(r.err, "outlier_gate")) << r.err;
+    EXPECT_FALSE(contains(r.err, "q_r") || contains(r.err, "gate_chi2") || contains(r.err, "outlier_gate"))
+        << r.err;
     EXPECT_LT(r.err.size(), 400u) << r.err;
   }
 }
@@ -246,8 +258,10 @@ TEST(CliSafety, InvalidValuesNameTheFlag) {
 TEST(CliSafety, TrainUsesEquilibriumAndUnitsWithAScenario) {
   const fs::path d = folder("train");
   const std::string weights = (d / "w.json").string();
-  const auto r = run_accelid("train --scenario default --equilibrium unstable --units deg --window 50 --records 1 "
-                             "--max-epochs 1 -o " + weights);
+  const auto r = run_accelid(
+      "train --scenario default --equilibrium unstable --units deg --window 50 --records 1 "
+      "--max-epochs 1 -o " +
+      weights);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string json = read_file(weights);
   EXPECT_TRUE(contains(json, "\"equilibrium\": \"unstable\"")) << json.substr(0, 600);
@@ -258,11 +272,14 @@ TEST(CliSafety, TrainSkipsCalibrationWindowsOverWhichTheReferenceChanges) {
   const fs::path d = folder("step");
   const std::string calibration = (d / "c.csv").string(), weights = (d / "w.json").string();
   // A sharp 10" step of alpha_P at 100 s (tanh of width 1 ms: exactly constant on either side in doubles).
-  auto r = run_accelid("simulate --duration 200 --set alpha_p_step=10 --set step_time=100 --set step_width=0.001 -o " +
-                       calibration);
+  auto r = run_accelid(
+      "simulate --duration 200 --set alpha_p_step=10 --set step_time=100 --set step_width=0.001 -o " +
+      calibration);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_accelid("train --calibration " + calibration + " --omega0 0.1 --xi 0.005 --window 300 --stride 10 "
-                  "--max-epochs 2 -o " + weights);
+  r = run_accelid("train --calibration " + calibration +
+                  " --omega0 0.1 --xi 0.005 --window 300 --stride 10 "
+                  "--max-epochs 2 -o " +
+                  weights);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Windows of 300 samples ending every 10th sample contain the step for 300 of the 2000 ends: 30 windows.
   EXPECT_TRUE(contains(r.err, "30 training windows skipped: the reference alpha_p_true changes")) << r.err;
@@ -282,8 +299,9 @@ TEST(CliSafety, SmallerCases) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(contains(r.err, "tail -f")) << r.err;
   // Spreadsheet exports: a hint instead of a bare "no column named 't'".
-  const std::pair<std::string, std::string> headers[] = {
-      {"t;alpha\n0;1\n", "semicolon"}, {"t\talpha\n0\t1\n", "tab-separated"}, {"\"t\",\"alpha\"\n0,1\n", "quoted"}};
+  const std::pair<std::string, std::string> headers[] = {{"t;alpha\n0;1\n", "semicolon"},
+                                                         {"t\talpha\n0\t1\n", "tab-separated"},
+                                                         {"\"t\",\"alpha\"\n0,1\n", "quoted"}};
   for (const auto& [text, hint] : headers) {
     r = run_accelid(kKalman + "-", text);
     EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -295,7 +313,8 @@ TEST(CliSafety, SmallerCases) {
   // Times as written in the file, and no "give --dt" when --dt was given.
   r = run_accelid(kKalman + "--dt 0.1 -", "t,alpha\n0,1\n0.1,2\n0.25,3\n");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, "time step 0.15 s is not a whole multiple of dt = 0.1 s, the dt given")) << r.err;
+  EXPECT_TRUE(contains(r.err, "time step 0.15 s is not a whole multiple of dt = 0.1 s, the dt given"))
+      << r.err;
   EXPECT_FALSE(contains(r.err, "give --dt")) << r.err;
 }
 

@@ -8,9 +8,10 @@ namespace {
 TEST(CliSimulate, DefaultScenarioWritesHeaderAndOneRowPerSample) {
   const CommandResult r = run_accelid("simulate");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out.substr(0, r.out.find('\n')),
-            "t,alpha,alpha_p_true,alpha_zm_true,alpha_c_true,alpha_s_true,omega0_true,xi_true,alpha_p_accel_true,"
-            "noise_true");
+  EXPECT_EQ(
+      r.out.substr(0, r.out.find('\n')),
+      "t,alpha,alpha_p_true,alpha_zm_true,alpha_c_true,alpha_s_true,omega0_true,xi_true,alpha_p_accel_true,"
+      "noise_true");
   EXPECT_EQ(count_lines(r.out), 6002u);  // header + 600 s at 10 Hz, both ends included
 }
 
@@ -57,7 +58,8 @@ TEST(CliSimulate, BadParametersAreNamedWithExitCode2) {
 }
 
 TEST(CliSimulate, ClosedPipeEndsQuietly) {
-  const std::string command = std::string(ACCELID_CLI_PATH) + " simulate --duration 100000 2>&1 | head -c 100 >/dev/null";
+  const std::string command =
+      std::string(ACCELID_CLI_PATH) + " simulate --duration 100000 2>&1 | head -c 100 >/dev/null";
   // head exits after 100 bytes; accelid must stop without an error message (stderr is piped into head too,
   // so a message would not be seen here; the exit status of the pipeline's first stage is checked instead).
   const std::string script = "bash -c 'set -o pipefail; " + command + "; echo ${PIPESTATUS[0]}'";

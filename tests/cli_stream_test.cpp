@@ -97,8 +97,7 @@ class Child {
   }
   /// Everything until the child closes stdout (end of file).
   std::string read_to_end() {
-    while (read_some()) {
-    }
+    while (read_some()) {}
     std::string all;
     all.swap(pending_);
     return all;
@@ -171,7 +170,8 @@ class CliStream : public ::testing::Test {
   void SetUp() override { std::signal(SIGPIPE, SIG_IGN); }  // writing to a child that ended must not kill us
 };
 
-const std::vector<std::string> kEstimate{"estimate", "--method", "kalman", "--omega0", "0.1", "--xi", "0.005", "--dt", "0.1"};
+const std::vector<std::string> kEstimate{"estimate", "--method", "kalman", "--omega0", "0.1",
+                                         "--xi",     "0.005",    "--dt",   "0.1"};
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());
@@ -248,11 +248,14 @@ TEST_F(CliStream, SigintWhileWaitingForInputEndsAfterEveryRowWithFollow) {
 TEST_F(CliStream, SigintWithoutFollowFlushesEveryRowRead) {
   for (const std::string method : {"kalman", "adaptive-smooth"}) {
     SCOPED_TRACE(method);
-    std::vector<std::string> args = method == "kalman" ? kEstimate : std::vector<std::string>{
-        "estimate", "--method", "adaptive", "--smooth", "--omega0", "0.1", "--xi", "0.005", "--dt", "0.1"};
+    std::vector<std::string> args = method == "kalman"
+        ? kEstimate
+        : std::vector<std::string>{"estimate", "--method", "adaptive", "--smooth", "--omega0",
+                                   "0.1",      "--xi",     "0.005",    "--dt",     "0.1"};
     args.push_back("-");
     Child child(args);
-    constexpr int kRows = 2000;  // ~80 KB in, ~200 KB out: more than a pipe holds, so both are drained as we go
+    constexpr int kRows =
+        2000;  // ~80 KB in, ~200 KB out: more than a pipe holds, so both are drained as we go
     std::string input = "t,alpha\n";
     for (int i = 0; i < kRows; ++i) input += row(i);
     std::string output;
@@ -300,8 +303,8 @@ TEST_F(CliStream, ClosedOutputPipeEndsQuietly) {
   EXPECT_EQ(child.err(), "");
   // The same through a shell pipeline, as a user would type it.
   const std::string script = "bash -c 'set -o pipefail; " + std::string(ACCELID_CLI_PATH) +
-                             " estimate --method kalman --omega0 0.1 --xi 0.005 " + big.string() +
-                             " 2>" + (temp_dir() / "head.err").string() + " | head -n 2 >/dev/null; echo ${PIPESTATUS[0]}'";
+      " estimate --method kalman --omega0 0.1 --xi 0.005 " + big.string() + " 2>" +
+      (temp_dir() / "head.err").string() + " | head -n 2 >/dev/null; echo ${PIPESTATUS[0]}'";
   std::FILE* pipe = ::popen(script.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   char buffer[64] = {};

@@ -20,8 +20,8 @@ struct CommandResult {
 
 inline std::filesystem::path temp_dir() {
   static const std::filesystem::path dir = [] {
-    std::filesystem::path d = std::filesystem::temp_directory_path() /
-                              ("accelid-test-" + std::to_string(::getpid()));
+    std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("accelid-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d;
   }();

@@ -40,13 +40,16 @@ TEST(CliTrain, TrainedAdalineRemovesTheMismatchBiasOfTheNominalLsq) {
   ASSERT_EQ(run_accelid(sim + "--seed 1 -o " + calibration.string()).exit_code, 0);
   ASSERT_EQ(run_accelid(sim + "--seed 2 --phase 2.0 -o " + record.string()).exit_code, 0);
   const auto weights = temp_dir() / "w.json";
-  const CommandResult train = run_accelid("train --calibration " + calibration.string() +
-                                          " --omega0 0.098 --xi 0.001 --window 251 --stride 2 -o " + weights.string());
+  const CommandResult train =
+      run_accelid("train --calibration " + calibration.string() +
+                  " --omega0 0.098 --xi 0.001 --window 251 --stride 2 -o " + weights.string());
   ASSERT_EQ(train.exit_code, 0) << train.err;
   EXPECT_NE(train.err.find("trained"), std::string::npos);
-  const CommandResult adaline = run_accelid("estimate --method adaline --weights " + weights.string() + " " + record.string());
+  const CommandResult adaline =
+      run_accelid("estimate --method adaline --weights " + weights.string() + " " + record.string());
   ASSERT_EQ(adaline.exit_code, 0) << adaline.err;
-  const CommandResult lsq = run_accelid("estimate --method lsq --omega0 0.098 --xi 0.001 --window 251 " + record.string());
+  const CommandResult lsq =
+      run_accelid("estimate --method lsq --omega0 0.098 --xi 0.001 --window 251 " + record.string());
   ASSERT_EQ(lsq.exit_code, 0) << lsq.err;
   const std::string truth = read_file(record);
   const double adaline_rmse = rmse(adaline.out, truth), lsq_rmse = rmse(lsq.out, truth);
@@ -68,12 +71,15 @@ TEST(CliTrain, WeightsFileProblemsAreReported) {
   // A file made for dt = 0.5 s is refused on a 10 Hz record.
   const auto calibration = temp_dir() / "c.csv", weights = temp_dir() / "w05.json";
   ASSERT_EQ(run_accelid("simulate --set dt=0.5 --duration 400 -o " + calibration.string()).exit_code, 0);
-  ASSERT_EQ(run_accelid("train --calibration " + calibration.string() + " --omega0 0.1 --xi 0.005 --window 30 -o " +
-                        weights.string()).exit_code, 0);
+  ASSERT_EQ(run_accelid("train --calibration " + calibration.string() +
+                        " --omega0 0.1 --xi 0.005 --window 30 -o " + weights.string())
+                .exit_code,
+            0);
   r = run_accelid("estimate --method adaline --weights " + weights.string() + " " + record.string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("dt"), std::string::npos) << r.err;
-  r = run_accelid("train --calibration " + calibration.string() + " --omega0 0.1 --xi 0.005 --gamma 1.5 -o x.json");
+  r = run_accelid("train --calibration " + calibration.string() +
+                  " --omega0 0.1 --xi 0.005 --gamma 1.5 -o x.json");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("gamma"), std::string::npos) << r.err;
   r = run_accelid("train --omega0 0.1 --xi 0.005 -o x.json");

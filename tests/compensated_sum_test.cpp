@@ -81,9 +81,9 @@ TEST(CompensatedSum, SlidingSumStaysWithinOneRoundingOfTheExactWindowSum) {
   std::deque<double> window;
   CompensatedSum sum;
   double plain = 0.0;
-  Exact exact_sum = 0;      // in units of 2^-62
+  Exact exact_sum = 0;  // in units of 2^-62
   double magnitudes = 0.0;  // P
-  long long terms = 0;      // m >= number of TwoSums
+  long long terms = 0;  // m >= number of TwoSums
   double worst_ratio = 0.0;
   bool plain_exceeded_bound = false;
   for (int n = 0; n < kSamples; ++n) {
@@ -108,7 +108,7 @@ TEST(CompensatedSum, SlidingSumStaysWithinOneRoundingOfTheExactWindowSum) {
     const auto gamma = [](double k) { return k * kUnitRoundoff / (1.0 - k * kUnitRoundoff); };
     const double s = std::ldexp(as_double(exact_sum), -kScaleExponent);
     const double bound = kUnitRoundoff * std::abs(s) +
-                         (1.0 + kUnitRoundoff) * gamma(m - 1.0) * m * kUnitRoundoff * (1.0 + gamma(m)) * magnitudes;
+        (1.0 + kUnitRoundoff) * gamma(m - 1.0) * m * kUnitRoundoff * (1.0 + gamma(m)) * magnitudes;
     // value() and the plain sum are multiples of 2^-62 too, so their errors are exact.
     const double error = std::abs(std::ldexp(as_double(scaled(sum.value()) - exact_sum), -kScaleExponent));
     ASSERT_LE(error, bound) << "n = " << n;
@@ -137,7 +137,8 @@ TEST(CompensatedSum, OverflowIsReportedAndClearStartsAgain) {
 }
 
 TEST(CompensatedSum, BufferSumRecoversWhatAPlainSumLoses) {
-  const double values[] = {1e16, 1.0, -1e16, 3.0, 0.5};  // a plain left-to-right sum gives 3.5, the truth is 4.5
+  const double values[] = {1e16, 1.0, -1e16, 3.0,
+                           0.5};  // a plain left-to-right sum gives 3.5, the truth is 4.5
   const CompensatedSum sum = compensated_sum(values, 5);
   EXPECT_EQ(sum.value(), 4.5);
 }

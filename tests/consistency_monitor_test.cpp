@@ -32,7 +32,8 @@ TEST(ConsistencyMonitor, ThresholdsAreTheChiSquareQuantiles) {
   for (int m : {1, 2, 10, 50}) {
     // The threshold's upper tail is the alarm rate (Boost's cdf, to its own accuracy).
     const boost::math::chi_squared chi2(m);
-    EXPECT_NEAR(boost::math::cdf(boost::math::complement(chi2, monitor.threshold(m))), 1e-4, 1e-4 * 1e-9) << m;
+    EXPECT_NEAR(boost::math::cdf(boost::math::complement(chi2, monitor.threshold(m))), 1e-4, 1e-4 * 1e-9)
+        << m;
   }
   // chi^2(1)'s upper 1e-4 point is z^2 with P(|Z| > z) = 1e-4, z = 3.8906: 15.137.
   EXPECT_NEAR(monitor.threshold(1), 15.1367, 1e-3);
@@ -70,7 +71,10 @@ TEST(ConsistencyMonitor, ApplyTurnsOnlyOkIntoModelMismatch) {
 TEST(ConsistencyMonitor, FalseAlarmShareOnCleanValuesIsTheAlarmRate) {
   const std::uint64_t seed = test::test_seed(181);
   ACCELID_SEED_TRACE(seed);
-  struct Case { double rate; int window; };
+  struct Case {
+    double rate;
+    int window;
+  };
   for (const Case c : {Case{0.01, 50}, Case{1e-3, 600}}) {
     SCOPED_TRACE("rate " + std::to_string(c.rate) + " window " + std::to_string(c.window));
     const int n = 2'000'000;
@@ -144,7 +148,8 @@ TEST(ConsistencyMonitor, OptionsAreValidatedNamingTheField) {
 
 TEST(ConsistencyMonitor, DefaultWindowIsOnePeriodClamped) {
   const OscillatorParameters p{.omega0 = 1.0, .xi = 0.005, .dt = 0.1};
-  EXPECT_EQ(default_consistency_window(p), static_cast<int>(std::lround(2 * M_PI / (p.damped_rate() * p.dt))));
+  EXPECT_EQ(default_consistency_window(p),
+            static_cast<int>(std::lround(2 * M_PI / (p.damped_rate() * p.dt))));
   EXPECT_EQ(default_consistency_window({.omega0 = 10.0, .xi = 0.0, .dt = 0.1}), kMinDefaultWindow);
   EXPECT_EQ(default_consistency_window({.omega0 = 0.1, .xi = 0.005, .dt = 0.1}), kMaxDefaultWindow);
 }

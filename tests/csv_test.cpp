@@ -40,11 +40,8 @@ std::string reader_error(const std::string& text) {
     std::istringstream in(text);
     CsvReader reader(in, "in.csv");
     reader.select({reader.require_column("t"), reader.require_column("alpha")});
-    while (reader.read_row()) {
-    }
-  } catch (const CsvError& e) {
-    return e.what();
-  }
+    while (reader.read_row()) {}
+  } catch (const CsvError& e) { return e.what(); }
   return {};
 }
 
@@ -60,7 +57,8 @@ TEST(Csv, RoundTripIsExactIncludingGaps) {
   values[7] = -0.0;
   const std::string text = write_to_string([&](CsvWriter& w) {
     w.write_header({"t", "alpha"});
-    for (std::size_t i = 0; i < values.size(); ++i) w.add(static_cast<double>(i) * 0.1).add(values[i]).end_row();
+    for (std::size_t i = 0; i < values.size(); ++i)
+      w.add(static_cast<double>(i) * 0.1).add(values[i]).end_row();
   });
   std::istringstream in(text);
   CsvReader reader(in, "memory");
@@ -69,8 +67,10 @@ TEST(Csv, RoundTripIsExactIncludingGaps) {
   while (reader.read_row()) {
     ASSERT_LT(i, values.size());
     EXPECT_EQ(reader.value(0), static_cast<double>(i) * 0.1);
-    if (std::isnan(values[i])) EXPECT_TRUE(std::isnan(reader.value(1)));
-    else EXPECT_EQ(reader.value(1), values[i]) << "row " << i;
+    if (std::isnan(values[i]))
+      EXPECT_TRUE(std::isnan(reader.value(1)));
+    else
+      EXPECT_EQ(reader.value(1), values[i]) << "row " << i;
     EXPECT_EQ(reader.line(), i + 2);
     ++i;
   }
@@ -78,7 +78,8 @@ TEST(Csv, RoundTripIsExactIncludingGaps) {
 }
 
 TEST(Csv, CommentsBlankLinesCrlfAndColumnsByName) {
-  std::istringstream in("# a comment\r\n\r\nalpha, t ,extra\r\n1.5,0,x\r\n\r\n# mid comment\n,0.1,y\nnan,0.2,z");
+  std::istringstream in(
+      "# a comment\r\n\r\nalpha, t ,extra\r\n1.5,0,x\r\n\r\n# mid comment\n,0.1,y\nnan,0.2,z");
   CsvReader reader(in, "memory");
   reader.select({reader.require_column("t"), reader.require_column("alpha")});
   ASSERT_TRUE(reader.read_row());
@@ -135,8 +136,16 @@ TEST(Csv, RepeatedNumbersAreWrittenAsIfFormattedAgain) {
   const std::uint64_t seed = accelid::test::test_seed(99);
   ACCELID_SEED_TRACE(seed);
   std::mt19937_64 rng(seed);
-  const std::vector<double> pool = {0.1, -0.0, 0.0, 1e300, -2.0, 123456.0, 5e-324, std::numeric_limits<double>::quiet_NaN(),
-                                    std::numeric_limits<double>::infinity(), 299.8};
+  const std::vector<double> pool = {0.1,
+                                    -0.0,
+                                    0.0,
+                                    1e300,
+                                    -2.0,
+                                    123456.0,
+                                    5e-324,
+                                    std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::infinity(),
+                                    299.8};
   std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
   std::uniform_int_distribution<int> columns(1, 20), text_cell(0, 9);
   std::string expected;
@@ -179,11 +188,8 @@ std::string signal_error(const std::string& text, std::optional<double> dt = std
     std::istringstream in(text);
     SignalReader reader(in, "s.csv", SignalColumns{}, dt);
     SignalSample sample;
-    while (reader.next(sample)) {
-    }
-  } catch (const std::exception& e) {
-    return e.what();
-  }
+    while (reader.next(sample)) {}
+  } catch (const std::exception& e) { return e.what(); }
   return {};
 }
 
@@ -192,12 +198,14 @@ TEST(SignalReader, TimeMustIncreaseAndSampleRegularly) {
             std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.05,3\n").find("s.csv:4: time 0.05 goes backwards"),
             std::string::npos);
-  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.25,3\n").find("s.csv:4: irregular sampling"), std::string::npos);
+  EXPECT_NE(signal_error("t,alpha\n0,1\n0.1,2\n0.25,3\n").find("s.csv:4: irregular sampling"),
+            std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n,2\n").find("s.csv:3: time is missing"), std::string::npos);
   EXPECT_NE(signal_error("t,alpha\n0,1\n", -1.0).find("dt"), std::string::npos);
   EXPECT_EQ(signal_error("t,alpha\n0,1\n0.1,2\n0.20001,3\n"), "");  // 1e-4 dt jitter is accepted
   // Regression (libFuzzer, csv_reader): a time jump of 4e30 s overflowed the missing-sample count.
-  EXPECT_NE(signal_error("t,alpha,alpha_p_true\r\n0,1,40\r\n01.,3e2,00\r\n.4e30,,210\r\n").find("s.csv:4: time jumps"),
+  EXPECT_NE(signal_error("t,alpha,alpha_p_true\r\n0,1,40\r\n01.,3e2,00\r\n.4e30,,210\r\n")
+                .find("s.csv:4: time jumps"),
             std::string::npos);
 }
 

@@ -142,7 +142,8 @@ TEST(EstimatePlot, StatusIntervalsCoverEveryRowOfTheirStatusOnly) {
   for (std::size_t k = 0; k < intervals.size(); ++k) {
     const auto& s = intervals[k];
     // The ends are rows of that status; intervals of one lane are more than `merge` apart.
-    const auto first = static_cast<std::size_t>(std::lround(s.begin / 0.1)), last = static_cast<std::size_t>(std::lround(s.end / 0.1));
+    const auto first = static_cast<std::size_t>(std::lround(s.begin / 0.1)),
+               last = static_cast<std::size_t>(std::lround(s.end / 0.1));
     EXPECT_EQ(codes[first], s.code);
     EXPECT_EQ(codes[last], s.code);
     if (k > 0 && intervals[k - 1].code == s.code) EXPECT_GT(s.begin - intervals[k - 1].end, merge);
@@ -162,7 +163,8 @@ TEST(EstimatePlot, OptionalPanelsFollowTheColumnsPresent) {
   EXPECT_DOUBLE_EQ(d.omega0_band.hi[0], 0.1 + 0.02);
   EXPECT_EQ(d.alpha_p_band.x.size(), 2u);
   const std::string script = estimate_plot_script(d, "a.png");
-  for (const char* file : {"'plot_omega0.csv'", "'plot_xi_band.csv'", "'plot_accel.csv'", "'plot_accel_band.csv'"}) {
+  for (const char* file :
+       {"'plot_omega0.csv'", "'plot_xi_band.csv'", "'plot_accel.csv'", "'plot_accel_band.csv'"}) {
     EXPECT_NE(script.find(file), std::string::npos) << file;
   }
   // A Kalman estimate has none of them, and without a record no signal panel.
@@ -191,7 +193,8 @@ TEST(EstimatePlot, CsvReaderNamesAMissingAlphaPAndAnUnknownStatus) {
     read_estimate_csv(no_alpha_p, "e.csv");
     FAIL() << "no error";
   } catch (const CsvError& e) {
-    EXPECT_NE(std::string(e.what()).find("e.csv:1: no column named 'alpha_p'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("e.csv:1: no column named 'alpha_p'"), std::string::npos)
+        << e.what();
   }
   std::istringstream bad_status("t,alpha_p,status\n0,1,ok\n0.1,2,fine\n");
   try {
@@ -200,7 +203,8 @@ TEST(EstimatePlot, CsvReaderNamesAMissingAlphaPAndAnUnknownStatus) {
   } catch (const CsvError& e) {
     EXPECT_NE(std::string(e.what()).find("e.csv:3: column 'status': 'fine'"), std::string::npos) << e.what();
   }
-  std::istringstream good("t,alpha_p,alpha_p_std,status\n0,1,,warmup\n0.1,2,0.5,model_mismatch\n0.2,,0.5,gap\n");
+  std::istringstream good(
+      "t,alpha_p,alpha_p_std,status\n0,1,,warmup\n0.1,2,0.5,model_mismatch\n0.2,,0.5,gap\n");
   const EstimateTable table = read_estimate_csv(good, "e.csv");
   ASSERT_EQ(table.rows(), 3u);
   EXPECT_EQ(*table.find("status"), (std::vector<double>{1, 6, 2}));
@@ -226,7 +230,8 @@ TEST(EstimatePlot, BinaryReaderRefusesStatusValuesThatAreNoCode) {
     read_estimate_binary(bad, "e.npy", BinaryLayout::kNpy, names);
     FAIL() << "no error";
   } catch (const BinaryFormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("row 2: status 101.5 is not a status code"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("row 2: status 101.5 is not a status code"), std::string::npos)
+        << e.what();
   }
   std::istringstream four(npy({0.0, 1.0, 0.0, 0.1, 2.0, 3.0}));
   EXPECT_THROW(read_estimate_binary(four, "e.npy", BinaryLayout::kNpy, {"t", "alpha_p", "nis", "status"}),

@@ -42,8 +42,8 @@ void expect_same_result(const MonteCarloResult& a, const MonteCarloResult& b) {
   for (std::size_t m = 0; m < a.methods.size(); ++m) {
     const MethodMetrics &x = a.methods[m], &y = b.methods[m];
     SCOPED_TRACE(std::string(to_string(x.method)));
-    for (const auto field : {&MethodMetrics::alpha_p, &MethodMetrics::alpha_p_second_half, &MethodMetrics::alpha_c,
-                             &MethodMetrics::alpha_s, &MethodMetrics::omega0}) {
+    for (const auto field : {&MethodMetrics::alpha_p, &MethodMetrics::alpha_p_second_half,
+                             &MethodMetrics::alpha_c, &MethodMetrics::alpha_s, &MethodMetrics::omega0}) {
       expect_same_stats(x.*field, y.*field);
     }
     EXPECT_TRUE(same_bits(x.settling_start, y.settling_start));
@@ -68,9 +68,15 @@ RunResult awkward_run() {
   m.nis_sum = 1.0 / 3.0;
   m.nis_count = 7;
   m.step_ns = 12345.678;
-  m.alpha_p_error = {kNaN, -0.0, 0.0, std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::max(),
-                     std::numeric_limits<double>::denorm_min(), 1.0 / 7.0, -3.25e-200};
+  m.alpha_p_error = {kNaN,
+                     -0.0,
+                     0.0,
+                     std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::max(),
+                     std::numeric_limits<double>::denorm_min(),
+                     1.0 / 7.0,
+                     -3.25e-200};
   m.alpha_p_estimate = {100.0, std::nextafter(100.0, 200.0)};
   run.methods = {m, MethodRunResult{}};
   return run;
@@ -80,8 +86,8 @@ void expect_same_run(const RunResult& a, const RunResult& b) {
   ASSERT_EQ(a.methods.size(), b.methods.size());
   for (std::size_t k = 0; k < a.methods.size(); ++k) {
     const MethodRunResult &x = a.methods[k], &y = b.methods[k];
-    for (const auto f : {&MethodRunResult::alpha_p, &MethodRunResult::alpha_p_second_half, &MethodRunResult::alpha_c,
-                         &MethodRunResult::alpha_s, &MethodRunResult::omega0}) {
+    for (const auto f : {&MethodRunResult::alpha_p, &MethodRunResult::alpha_p_second_half,
+                         &MethodRunResult::alpha_c, &MethodRunResult::alpha_s, &MethodRunResult::omega0}) {
       expect_same_stats(x.*f, y.*f);
     }
     EXPECT_TRUE(same_bits(x.nis_sum, y.nis_sum));
@@ -118,7 +124,8 @@ class ReverseExecutor final : public RunExecutor {
  public:
   bool is_root() const noexcept override { return true; }
   std::vector<int> share_from_root(std::vector<int> v) override { return v; }
-  void execute(const std::vector<int>& todo, int, const RunCompute& compute, const RunFinished& finished) override {
+  void execute(const std::vector<int>& todo, int, const RunCompute& compute,
+               const RunFinished& finished) override {
     for (auto it = todo.rbegin(); it != todo.rend(); ++it) finished(*it, compute(*it));
   }
 };
@@ -157,7 +164,8 @@ class CountingExecutor final : public RunExecutor {
   std::vector<int> computed;
   bool is_root() const noexcept override { return true; }
   std::vector<int> share_from_root(std::vector<int> v) override { return v; }
-  void execute(const std::vector<int>& todo, int, const RunCompute& compute, const RunFinished& finished) override {
+  void execute(const std::vector<int>& todo, int, const RunCompute& compute,
+               const RunFinished& finished) override {
     for (const int r : todo) {
       computed.push_back(r);
       finished(r, compute(r));
@@ -174,7 +182,9 @@ struct Campaign {
     o.threads = 2;
     return o;
   }();
-  std::vector<CampaignSetting> settings() const { return campaign_settings(setup, methods, options, nullptr); }
+  std::vector<CampaignSetting> settings() const {
+    return campaign_settings(setup, methods, options, nullptr);
+  }
   MonteCarloResult run(RunStore* store, RunExecutor* executor = nullptr) const {
     const MethodFactory factory(setup.scenario, methods, setup.methods);
     return run_monte_carlo(factory, options, {}, {.executor = executor, .store = store});
@@ -260,7 +270,8 @@ TEST(EvaluateCampaign, MalformedCheckpointLineIsNamed) {
     Checkpoint bad(path, c.settings());
     FAIL() << "a damaged line was accepted";
   } catch (const CheckpointFormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("line " + std::to_string(header_lines + 2)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line " + std::to_string(header_lines + 2)), std::string::npos)
+        << e.what();
   }
   write_text(path, "not a checkpoint\n");
   EXPECT_THROW(Checkpoint(path, c.settings()), CheckpointFormatError);

@@ -27,8 +27,10 @@ TEST(CliEvaluate, PrintsTheMarkdownTableOnStdout) {
 TEST(CliEvaluate, OutputDirectoryHoldsJsonCsvReportAndFigures) {
   const fs::path dir = temp_dir() / "evaluate-out";
   fs::remove_all(dir);
-  const CommandResult r = run_accelid("evaluate --runs 2 --seed 9 --methods lsq --threads 2 --sweep "
-                                      "omega0_error=-0.02:0.02:3 --output " + dir.string() + kShort);
+  const CommandResult r = run_accelid(
+      "evaluate --runs 2 --seed 9 --methods lsq --threads 2 --sweep "
+      "omega0_error=-0.02:0.02:3 --output " +
+      dir.string() + kShort);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("### Sweep of `omega0_error`"), std::string::npos) << r.out;
   const std::string json = read_file(dir / "evaluation.json");
@@ -71,7 +73,8 @@ TEST(CliEvaluate, BadArgumentsAreNamedWithExitCode2) {
 TEST(CliEvaluate, UnwritableOutputIsAnIoError) {
   const fs::path file = temp_dir() / "plain-file";
   write_file(file, "x");
-  const CommandResult r = run_accelid("evaluate --runs 1 --methods lsq --output " + (file / "sub").string() + kShort);
+  const CommandResult r =
+      run_accelid("evaluate --runs 1 --methods lsq --output " + (file / "sub").string() + kShort);
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("plain-file"), std::string::npos) << r.err;
 }

@@ -20,9 +20,7 @@ namespace {
 std::string message_of(const std::function<void()>& f) {
   try {
     f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -86,7 +84,8 @@ TEST(EvaluateMethods, EstimatorsAreToldTheAssumedParametersOnly) {
     const double b = assumed.step(record.alpha[i]).alpha_p;
     const double c = truth.step(record.alpha[i]).alpha_p;
     EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << i;
-    if (std::isfinite(a)) largest_difference_to_truth = std::max(largest_difference_to_truth, std::abs(a - c));
+    if (std::isfinite(a))
+      largest_difference_to_truth = std::max(largest_difference_to_truth, std::abs(a - c));
   }
   // A 2 % error in w0 with A = 1800" moves alpha_P by tens of arcseconds (MODEL.md 3.4): far from rounding.
   EXPECT_GT(largest_difference_to_truth, 1.0);

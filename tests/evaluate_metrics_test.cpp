@@ -131,7 +131,8 @@ TEST(EvaluateCrlb, JacobianMatchesCentralDifferences) {
   // below 1e-10. Everything is under 1e-6 of the column scale, the tolerance used (a wrong sign or factor of
   // the analytic column shows up at order 1).
   for (const bool hyperbolic : {false, true}) {
-    const OscillationBasis basis{.lambda = -0.005, .rate = hyperbolic ? 0.1001 : 0.0999, .hyperbolic = hyperbolic};
+    const OscillationBasis basis{
+        .lambda = -0.005, .rate = hyperbolic ? 0.1001 : 0.0999, .hyperbolic = hyperbolic};
     const double dt = 0.5, alpha_c = 700.0, alpha_s = -300.0;
     const int window = 40;
     const Eigen::MatrixXd j = damped_sinusoid_jacobian(basis, dt, window, alpha_c, alpha_s);
@@ -146,7 +147,8 @@ TEST(EvaluateCrlb, JacobianMatchesCentralDifferences) {
       for (int i = 0; i < window; ++i) {
         const double t = i * dt;
         const double numeric = (model_value(basis, t, plus) - model_value(basis, t, minus)) / (2.0 * h);
-        EXPECT_NEAR(j(i, k), numeric, 1e-6 * scale) << "hyperbolic " << hyperbolic << ", column " << k << ", t " << t;
+        EXPECT_NEAR(j(i, k), numeric, 1e-6 * scale)
+            << "hyperbolic " << hyperbolic << ", column " << k << ", t " << t;
       }
     }
   }

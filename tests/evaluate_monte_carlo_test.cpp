@@ -68,8 +68,8 @@ TEST(EvaluateMonteCarlo, LeastSquaresRmseIsTheCramerRaoBound) {
   const MethodMetrics& lsq = r.methods.front();
   ASSERT_EQ(lsq.alpha_p.count, o.runs);
   const double n = o.runs;
-  std::printf("LSQ RMSE / CRLB = %.4f over %d runs (1 +- %.4f at 4 sd); bias / CRLB = %.4f\n", lsq.crlb_ratio_known,
-              o.runs, 4.0 / std::sqrt(2.0 * n), lsq.alpha_p.bias() / r.crlb.known);
+  std::printf("LSQ RMSE / CRLB = %.4f over %d runs (1 +- %.4f at 4 sd); bias / CRLB = %.4f\n",
+              lsq.crlb_ratio_known, o.runs, 4.0 / std::sqrt(2.0 * n), lsq.alpha_p.bias() / r.crlb.known);
   EXPECT_NEAR(lsq.crlb_ratio_known, 1.0, 4.0 / std::sqrt(2.0 * n));
   EXPECT_NEAR(lsq.alpha_p.bias(), 0.0, 4.0 * r.crlb.known / std::sqrt(n));
   // The w0/xi-unknown bound is larger, so the same RMSE is a smaller fraction of it.
@@ -171,7 +171,8 @@ TEST(EvaluateMonteCarlo, RunZeroUsesTheBaseSeedAndTheFactorysEstimator) {
     EXPECT_TRUE(same_bits(lsq.run0_alpha_p[i], estimate)) << i;
     if (record.t[i] >= r.span_begin - 1e-9) by_hand.add(estimate, record.alpha_p_true[i]);
     // With one run the ensemble RMSE is |error|.
-    if (std::isfinite(estimate)) EXPECT_DOUBLE_EQ(lsq.ensemble_rmse[i], std::abs(estimate - record.alpha_p_true[i]));
+    if (std::isfinite(estimate))
+      EXPECT_DOUBLE_EQ(lsq.ensemble_rmse[i], std::abs(estimate - record.alpha_p_true[i]));
   }
   expect_same_stats(lsq.alpha_p, by_hand, "alpha_p by hand");
   // The default span starts at the end of the first CRLB window, (K - 1) dt.
@@ -252,9 +253,7 @@ TEST(EvaluateMonteCarlo, BadOptionsAndOverlappingSeedsAreNamed) {
   const auto message = [](const MonteCarloOptions& o) {
     try {
       o.validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
+    } catch (const std::invalid_argument& e) { return std::string(e.what()); }
     return std::string();
   };
   EXPECT_NE(message({.runs = 0}).find("runs"), std::string::npos);

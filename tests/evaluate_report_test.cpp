@@ -33,7 +33,8 @@ std::vector<std::string> lines_of(const std::string& text) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("accelid-report-test-" + std::to_string(::getpid())) / name;
+  const fs::path dir =
+      fs::temp_directory_path() / ("accelid-report-test-" + std::to_string(::getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -51,7 +52,11 @@ struct Fixture {
     o.runs = 2;
     o.base_seed = 5;
     const std::vector<Method> methods{Method::kKalman, Method::kLsq};
-    report.settings = {.command = "evaluate", .scenario_source = "default", .seed = 5, .runs = 2, .threads = 0,
+    report.settings = {.command = "evaluate",
+                       .scenario_source = "default",
+                       .seed = 5,
+                       .runs = 2,
+                       .threads = 0,
                        .assignments = {"dt=0.5", "duration=150"}};
     report.evaluations.push_back(run_monte_carlo(MethodFactory(s, methods), o));
     report.sweep = run_sweep({s, MethodOptions{}}, methods, parse_sweep("omega0_error=-0.01:0.01:2"), o);
@@ -159,7 +164,8 @@ TEST(EvaluateReport, FilesExistAndAreWellFormed) {
   const std::vector<std::string> curves = lines_of(read_text(dir / "curves.csv"));
   ASSERT_EQ(curves.size(), 1u + r.t.size());
   EXPECT_EQ(curves[0],
-            "t,alpha,alpha_p_true,kalman_alpha_p,kalman_error,kalman_rmse,kalman_bias,lsq_alpha_p,lsq_error,lsq_rmse,"
+            "t,alpha,alpha_p_true,kalman_alpha_p,kalman_error,kalman_rmse,kalman_bias,lsq_alpha_p,lsq_error,"
+            "lsq_rmse,"
             "lsq_bias");
   const auto cells = [](const std::string& line) { return std::count(line.begin(), line.end(), ',') + 1; };
   for (const auto& line : curves) ASSERT_EQ(cells(line), 11) << line;
@@ -170,7 +176,8 @@ TEST(EvaluateReport, FilesExistAndAreWellFormed) {
   EXPECT_TRUE(fs::exists(dir / "figures.gp"));
   EXPECT_TRUE(fs::exists(dir / "sweep.gp"));
   if (!program_available("gnuplot")) {
-    GTEST_SKIP() << "gnuplot is not installed: the figure files cannot be checked (" << figures.message << ")";
+    GTEST_SKIP() << "gnuplot is not installed: the figure files cannot be checked (" << figures.message
+                 << ")";
   }
   EXPECT_TRUE(figures.rendered) << figures.message;
   EXPECT_TRUE(sweep.rendered) << sweep.message;

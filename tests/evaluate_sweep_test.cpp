@@ -16,9 +16,7 @@ namespace {
 std::string sweep_error(const std::string& text) {
   try {
     (void)parse_sweep(text, "--sweep");
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -79,9 +77,7 @@ TEST(EvaluateSweep, DerivedAndMethodKeysSetWhatTheySay) {
   const auto error = [&](const std::string& assignment) {
     try {
       apply_assignment(setup, assignment, "--set");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
+    } catch (const std::invalid_argument& e) { return std::string(e.what()); }
     return std::string();
   };
   EXPECT_NE(error("omega0_error").find("KEY=VALUE"), std::string::npos);
@@ -126,8 +122,9 @@ TEST(EvaluateSweep, MismatchSweepReproducesTheLsqFrequencyResponse) {
     const LsqCoefficients c = lsq_coefficients(p, point.result.window);
     const double leak = std::abs(lsq_frequency_response(c, p.dt, s.omega0));
     const double expected = amplitude * leak / std::sqrt(2.0);
-    std::printf("omega0_error %+.2f: LSQ RMSE %.3f\", A |H_P| / sqrt 2 = %.3f\" (|eps| A / sqrt 2 = %.3f\")\n",
-                point.value, rmse, expected, std::abs(point.value) * amplitude / std::sqrt(2.0));
+    std::printf(
+        "omega0_error %+.2f: LSQ RMSE %.3f\", A |H_P| / sqrt 2 = %.3f\" (|eps| A / sqrt 2 = %.3f\")\n",
+        point.value, rmse, expected, std::abs(point.value) * amplitude / std::sqrt(2.0));
     EXPECT_NEAR(rmse / expected, 1.0, 0.05) << point.value;
   }
   // The sweep's settings are those of the point.

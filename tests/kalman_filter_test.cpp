@@ -90,7 +90,8 @@ double batch_ls_r(StateModel m, const OscillatorParameters& p, const std::vector
     h.row(k) = row;
     row = (row * phi).eval();
   }
-  const Eigen::VectorXd x0 = h.colPivHouseholderQr().solve(Eigen::Map<const Eigen::VectorXd>(z.data(), count));
+  const Eigen::VectorXd x0 =
+      h.colPivHouseholderQr().solve(Eigen::Map<const Eigen::VectorXd>(z.data(), count));
   return x0(r_index(m));
 }
 
@@ -112,9 +113,7 @@ constexpr double kZ = 4.0;
 std::string what_of(const OscillatorParameters& p, const Options& o) {
   try {
     KalmanFilter filter(p, o);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -126,10 +125,17 @@ TEST(KalmanFilter, InvalidOptionsAreRejectedNamingTheField) {
   };
   const double inf = std::numeric_limits<double>::infinity();
   const std::vector<Bad> cases = {
-      {{.sigma = 0.0}, "sigma"},        {{.sigma = -1.0}, "sigma"},      {{.sigma = inf}, "sigma"},
-      {{.q_r = -1e-6}, "q_r"},          {{.q_r = kNaN}, "q_r"},          {{.q_osc = -1.0}, "q_osc"},
-      {{.gate_chi2 = -1.0}, "gate_chi2"}, {{.gate_chi2 = kNaN}, "gate_chi2"}, {{.r0 = inf}, "r0"},
-      {{.a_max = 0.0}, "a_max"},        {{.sigma_r0 = -3.0}, "sigma_r0"},
+      {{.sigma = 0.0}, "sigma"},
+      {{.sigma = -1.0}, "sigma"},
+      {{.sigma = inf}, "sigma"},
+      {{.q_r = -1e-6}, "q_r"},
+      {{.q_r = kNaN}, "q_r"},
+      {{.q_osc = -1.0}, "q_osc"},
+      {{.gate_chi2 = -1.0}, "gate_chi2"},
+      {{.gate_chi2 = kNaN}, "gate_chi2"},
+      {{.r0 = inf}, "r0"},
+      {{.a_max = 0.0}, "a_max"},
+      {{.sigma_r0 = -3.0}, "sigma_r0"},
       {{.phi = {PhiMethod::kSeries, 0}}, "series_terms"},
       {{.phi = {PhiMethod::kSeries, kMaxSeriesTerms + 1}}, "series_terms"},
   };
@@ -175,8 +181,8 @@ TEST(KalmanFilter, DiffuseFilterEqualsBatchLeastSquares) {
   for (Equilibrium e : kEquilibria) {
     const OscillatorParameters p = default_parameters(e);
     const bool stable = e == Equilibrium::kStable;
-    const std::vector<int> checkpoints = stable ? std::vector<int>{200, 629, 1257}
-                                                : std::vector<int>{100, 200, 300};
+    const std::vector<int> checkpoints =
+        stable ? std::vector<int>{200, 629, 1257} : std::vector<int>{100, 200, 300};
     for (StateModel m : kModels) {
       SCOPED_TRACE(label(m, e));
       const FreeMotion motion(m, p, stable ? 1500.0 : 300.0, stable ? 900.0 : -200.0);
@@ -193,7 +199,8 @@ TEST(KalmanFilter, DiffuseFilterEqualsBatchLeastSquares) {
         // 1e-9 relative, except at the first unstable checkpoint (a sixth of an e-folding of the growth) for the
         // damping-in-tilt precession model, whose rounding there measured 2.2e-9 to 3.3e-9 over five seeds
         // (1e-11 to 2e-10 for ode, 2e-10 to 6e-10 for precession-azimuth; below 3e-10 for all from K = 200).
-        const double bound = (!stable && m == StateModel::kPrecession && k + 1 == checkpoints.front()) ? 1e-8 : 1e-9;
+        const double bound =
+            (!stable && m == StateModel::kPrecession && k + 1 == checkpoints.front()) ? 1e-8 : 1e-9;
         EXPECT_LE(std::abs(estimate.alpha_p - r_ls), bound * std::abs(r_ls)) << "K = " << k + 1;
         if (m == StateModel::kOde) {
           // A third formulation: the paper's constant coefficients, alpha_P = sum l_P,j z_j.
@@ -222,7 +229,7 @@ TEST(KalmanFilter, ApproachesOneAndTwoAgreeNearTheStableEquilibrium) {
     const char* name;
     Options options;
     int first_compared;  // sample index from which the priors no longer matter
-    double tolerance;    // on |difference of alpha_P| / alpha_P std
+    double tolerance;  // on |difference of alpha_P| / alpha_P std
   };
   // Diffuse priors, Q = 0: both equal batch LS to ~1e-11 relative from one period on (previous test), so
   // they agree to 1e-9 of alpha_P = 100", i.e. 1e-7", which is 3.5e-6 of the smallest std (0.028").
@@ -246,8 +253,9 @@ TEST(KalmanFilter, ApproachesOneAndTwoAgreeNearTheStableEquilibrium) {
       if (k < v.first_compared) continue;
       worst_p = std::max(worst_p, std::abs(a.alpha_p - b.alpha_p) / a.alpha_p_std);
       // The amplitudes are ~1e3 times alpha_P's scale and their std is ~1.4 times alpha_P's.
-      worst_amplitude = std::max(worst_amplitude, std::max(std::abs(a.alpha_c - b.alpha_c),
-                                                           std::abs(a.alpha_s - b.alpha_s)) / a.alpha_p_std);
+      worst_amplitude = std::max(
+          worst_amplitude,
+          std::max(std::abs(a.alpha_c - b.alpha_c), std::abs(a.alpha_s - b.alpha_s)) / a.alpha_p_std);
       worst_std = std::max(worst_std, std::abs(a.alpha_p_std - b.alpha_p_std) / a.alpha_p_std);
     }
     report(std::string(v.name) + ": max |dR|/std", worst_p);
@@ -287,11 +295,11 @@ TEST(KalmanFilter, AmplitudesAreThoseOfTheCurrentTime) {
 struct MonteCarloResult {
   int runs = 0;
   int samples = 0;
-  double crb = 0.0;          // sigma^2 [(H^T H)^-1]_11
-  double p_rr = 0.0;         // the filter's final P_RR (the same in every run: Q = 0, P is data-free)
+  double crb = 0.0;  // sigma^2 [(H^T H)^-1]_11
+  double p_rr = 0.0;  // the filter's final P_RR (the same in every run: Q = 0, P is data-free)
   double mean_error = 0.0;
   double mean_square_error = 0.0;  // around the truth
-  double sample_variance = 0.0;    // around the sample mean
+  double sample_variance = 0.0;  // around the sample mean
   double nis_sum = 0.0;
   double nis_count = 0.0;
 };
@@ -348,10 +356,10 @@ TEST(KalmanFilter, MonteCarloMatchesTheCrbTheNisAndItsOwnStd) {
   report("RMSE", std::sqrt(mc.mean_square_error));
   report("CRB std", std::sqrt(mc.crb));
   report("RMSE/CRB std", std::sqrt(mc.mean_square_error / mc.crb));
-  EXPECT_GE(ratio, chi2_quantile(mc.runs, -kZ)) << "RMSE " << std::sqrt(mc.mean_square_error) << " CRB "
-                                                << std::sqrt(mc.crb);
-  EXPECT_LE(ratio, chi2_quantile(mc.runs, +kZ)) << "RMSE " << std::sqrt(mc.mean_square_error) << " CRB "
-                                                << std::sqrt(mc.crb);
+  EXPECT_GE(ratio, chi2_quantile(mc.runs, -kZ))
+      << "RMSE " << std::sqrt(mc.mean_square_error) << " CRB " << std::sqrt(mc.crb);
+  EXPECT_LE(ratio, chi2_quantile(mc.runs, +kZ))
+      << "RMSE " << std::sqrt(mc.mean_square_error) << " CRB " << std::sqrt(mc.crb);
   // Unbiased: the mean error is N(0, CRB / runs).
   EXPECT_LE(std::abs(mc.mean_error), kZ * std::sqrt(mc.crb / mc.runs));
 
@@ -361,10 +369,10 @@ TEST(KalmanFilter, MonteCarloMatchesTheCrbTheNisAndItsOwnStd) {
   report("observed spread", std::sqrt(mc.sample_variance));
   report("filter alpha_p_std", std::sqrt(mc.p_rr));
   report("P_RR/CRB - 1", mc.p_rr / mc.crb - 1.0);
-  EXPECT_GE(spread_ratio, chi2_quantile(dof, -kZ)) << "spread " << std::sqrt(mc.sample_variance) << " std "
-                                            << std::sqrt(mc.p_rr);
-  EXPECT_LE(spread_ratio, chi2_quantile(dof, +kZ)) << "spread " << std::sqrt(mc.sample_variance) << " std "
-                                            << std::sqrt(mc.p_rr);
+  EXPECT_GE(spread_ratio, chi2_quantile(dof, -kZ))
+      << "spread " << std::sqrt(mc.sample_variance) << " std " << std::sqrt(mc.p_rr);
+  EXPECT_LE(spread_ratio, chi2_quantile(dof, +kZ))
+      << "spread " << std::sqrt(mc.sample_variance) << " std " << std::sqrt(mc.p_rr);
   // Deterministic: with Q = 0 the filter's P is the posterior of the linear model, (H^T H / sigma^2 +
   // P0^-1)^-1. The prior information (<= 1/(w0 a_max)^2 = 3e-5 per unit^2) is ~1e-7 of the data's
   // (>= ~K/2 per unit^2 along the amplitudes), so P_RR is the CRB to ~1e-7.
@@ -517,8 +525,9 @@ TEST(KalmanFilter, GapsPredictOnlyAndStillWriteAnOutput) {
     // Predict only: x- = Phi x+, P- = Phi P+ Phi^T (Q = 0) in the model's coordinates.
     const Matrix3 phi = transition_closed_form(m, p);
     EXPECT_LE(test::relative_difference(filter.state(), Vector3(phi * before)), 1e-14);
-    EXPECT_LE(test::relative_difference(filter.covariance(), Matrix3(phi * covariance_before * phi.transpose())),
-              1e-12);
+    EXPECT_LE(
+        test::relative_difference(filter.covariance(), Matrix3(phi * covariance_before * phi.transpose())),
+        1e-12);
     EXPECT_EQ(filter.sample_count(), 303);
     // The prediction through the gap is the motion itself: on noise-free data the next innovation is
     // only what the prior still pulls (~1e-5" after 300 samples) against S >= sigma^2 = 1.
@@ -598,16 +607,18 @@ TEST(KalmanFilter, TruncatedSeriesBiasesTheEstimateAndEnoughTermsDoNot) {
 TEST(KalmanFilter, StepNeverAllocates) {
 #ifdef EIGEN_RUNTIME_NO_MALLOC
   std::vector<KalmanFilter> filters;
-  filters.emplace_back(default_parameters(), Options{.sigma = 1.0, .q_r = 1e-4, .q_osc = 1e-3, .gate_chi2 = 30.0});
-  filters.emplace_back(default_parameters(), Options{.model = StateModel::kPrecession,
-                                                     .phi = {PhiMethod::kSeries, 6}, .diffuse = true});
+  filters.emplace_back(default_parameters(),
+                       Options{.sigma = 1.0, .q_r = 1e-4, .q_osc = 1e-3, .gate_chi2 = 30.0});
+  filters.emplace_back(
+      default_parameters(),
+      Options{.model = StateModel::kPrecession, .phi = {PhiMethod::kSeries, 6}, .diffuse = true});
   filters.emplace_back(default_parameters(Equilibrium::kUnstable), Options{.model = StateModel::kPrecession});
   const FreeMotion motion(StateModel::kOde, default_parameters(), 1000.0, 1500.0);
   std::vector<double> z(400);
   for (std::size_t k = 0; k < z.size(); ++k) z[k] = motion.at(static_cast<double>(k) * 0.1);
-  z[0] = kNaN;     // gap before initialisation
-  z[50] = kNaN;    // gap
-  z[300] += 1e4;   // outlier (gated in the first filter)
+  z[0] = kNaN;  // gap before initialisation
+  z[50] = kNaN;  // gap
+  z[300] += 1e4;  // outlier (gated in the first filter)
   z[350] = 1e200;  // numerical failure
   std::vector<Estimate> out(z.size());
   int statuses = 0;

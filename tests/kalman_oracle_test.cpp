@@ -38,7 +38,8 @@ struct DenseKalman {
   Vector3 x = Vector3::Zero();
   Matrix3 p = Matrix3::Zero();
   bool initialised = false;
-  double s_condition = 1.0;  // (|C| |P-| |C|^T + L) / S: how much rounding in P- the innovation variance amplifies
+  double s_condition =
+      1.0;  // (|C| |P-| |C|^T + L) / S: how much rounding in P- the innovation variance amplifies
 
   Matrix3 t = Matrix3::Identity(), t_inv = Matrix3::Identity();  // x_int = t x
 
@@ -101,7 +102,8 @@ struct Case {
 
 std::string describe(const Case& c) {
   return std::string(to_string(c.model)) + " " + std::string(to_string(c.equilibrium)) +
-         " q_r=" + std::to_string(c.q_r) + " q_osc=" + std::to_string(c.q_osc) + " gate=" + std::to_string(c.gate);
+      " q_r=" + std::to_string(c.q_r) + " q_osc=" + std::to_string(c.q_osc) +
+      " gate=" + std::to_string(c.gate);
 }
 
 TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
@@ -140,7 +142,8 @@ TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
     int gaps = 0, rejected = 0;
     for (int i = 0; i < n; ++i) {
       const double t = i * p.dt;
-      const double swing = unstable ? 10.0 * std::cosh(0.095 * t) : 1800.0 * std::exp(-p.xi * t) * std::cos(0.1 * t);
+      const double swing =
+          unstable ? 10.0 * std::cosh(0.095 * t) : 1800.0 * std::exp(-p.xi * t) * std::cos(0.1 * t);
       double z = 100.0 + swing + noise(rng);
       if (i % 211 == 150) z += 40.0;
       if (i % 97 == 50) z = kNaN;
@@ -172,7 +175,8 @@ TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
       // R is the last internal coordinate in both models.
       const double d_alpha_p = std::abs(e.alpha_p - oracle.x(2)) / scale;
       const double d_std = std::abs(e.alpha_p_std - std::sqrt(oracle.p(2, 2))) / scale;
-      const double d_cov = (filter.covariance() - oracle.model_covariance()).cwiseAbs().maxCoeff() / (scale * scale);
+      const double d_cov =
+          (filter.covariance() - oracle.model_covariance()).cwiseAbs().maxCoeff() / (scale * scale);
       const double d_state = (filter.state() - oracle.model_state()).cwiseAbs().maxCoeff() / scale;
       worst = std::max({worst, d_alpha_p, d_std, d_cov, d_state});
       ASSERT_LE(d_alpha_p, 1e-11) << "sample " << i;

@@ -136,13 +136,15 @@ TEST(LsqCoefficients, WholePeriodsUndampedAreAMovingAverageAndAQuadratureFilter)
     for (const int periods : {1, 2, 3}) {
       SCOPED_TRACE("K = " + std::to_string(window) + ", m = " + std::to_string(periods));
       const double omega0 = 0.1;
-      const OscillatorParameters p{.omega0 = omega0, .xi = 0.0, .dt = 2.0 * kPi * periods / (window * omega0)};
+      const OscillatorParameters p{
+          .omega0 = omega0, .xi = 0.0, .dt = 2.0 * kPi * periods / (window * omega0)};
       const LsqCoefficients lsq = lsq_coefficients(p, window);
       ASSERT_EQ(lsq.rank, 3);
       Eigen::MatrixXd expected(3, window);
       for (int j = 0; j < window; ++j) {
         const double tau = static_cast<double>(j - window + 1) * p.dt;
-        expected.col(j) << 1.0 / window, 2.0 / window * std::sin(omega0 * tau), 2.0 / window * std::cos(omega0 * tau);
+        expected.col(j) << 1.0 / window, 2.0 / window * std::sin(omega0 * tau),
+            2.0 / window * std::cos(omega0 * tau);
       }
       // Rounding only (the identities are exact): K eps relative, with a factor 10 for the constants.
       EXPECT_LE(test::relative_difference(lsq.rows, expected), 10.0 * window * kEps);
@@ -234,7 +236,7 @@ TEST(LsqAnalysis, ResponseAtTheModelRatesIsExact) {
     const LsqCoefficients lsq = lsq_coefficients(c.params, c.window);
     const Eigen::MatrixXd h = lsq_design_matrix(basis, c.params.dt, c.window);
     const double tolerance = 10.0 * c.window * kEps * condition_number(h) * lsq.rows.cwiseAbs().maxCoeff() *
-                             h.cwiseAbs().maxCoeff() * c.window;
+        h.cwiseAbs().maxCoeff() * c.window;
     const double dt = c.params.dt;
     auto expect_response = [&](Complex s, Complex p_expected, Complex c_expected, Complex s_expected) {
       EXPECT_LE(std::abs(lsq_response(lsq, dt, s, LsqOutput::kAlphaP) - p_expected), tolerance);
@@ -265,7 +267,8 @@ TEST(LsqAnalysis, WholePeriodResponseIsTheDirichletKernel) {
     const LsqCoefficients lsq = lsq_coefficients(p, window);
     for (const double ratio : {0.3, 0.8, 0.95, 0.99, 1.01, 1.05, 1.2, 2.7}) {
       const double w = ratio * omega0;
-      const double dirichlet = std::abs(std::sin(window * w * p.dt / 2.0)) / (window * std::abs(std::sin(w * p.dt / 2.0)));
+      const double dirichlet =
+          std::abs(std::sin(window * w * p.dt / 2.0)) / (window * std::abs(std::sin(w * p.dt / 2.0)));
       EXPECT_NEAR(std::abs(lsq_frequency_response(lsq, p.dt, w)), dirichlet, 100.0 * window * kEps);
       const double eps = ratio - 1.0;
       const double x = kPi * periods * eps, y = kPi * periods * (1.0 + eps) / window;
@@ -283,7 +286,8 @@ TEST(LsqAnalysis, WindowLengthFromSecondsAndPeriods) {
   EXPECT_EQ(lsq_window_from_seconds(p, 0.3), 3);
   const double samples_per_period = 2.0 * kPi / (p.damped_rate() * p.dt);
   for (const double periods : {0.5, 1.0, 2.0, 2.5}) {
-    EXPECT_EQ(lsq_window_from_periods(p, periods), static_cast<int>(std::lround(periods * samples_per_period)));
+    EXPECT_EQ(lsq_window_from_periods(p, periods),
+              static_cast<int>(std::lround(periods * samples_per_period)));
   }
   const int one_period = lsq_window_from_periods(p, 1.0);
   EXPECT_NEAR(lsq_window_periods(p, one_period), 1.0, 0.5 / samples_per_period);
@@ -293,9 +297,7 @@ TEST(LsqAnalysis, WindowLengthFromSecondsAndPeriods) {
   auto message = [](auto&& f) {
     try {
       f();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
+    } catch (const std::invalid_argument& e) { return std::string(e.what()); }
     return std::string();
   };
   EXPECT_NE(message([&] { lsq_window_from_seconds(p, 0.2); }).find("window_s"), std::string::npos);
@@ -303,7 +305,8 @@ TEST(LsqAnalysis, WindowLengthFromSecondsAndPeriods) {
   EXPECT_NE(message([&] { lsq_window_from_periods(p, 0.0); }).find("window_periods"), std::string::npos);
   OscillatorParameters unstable = p;
   unstable.equilibrium = Equilibrium::kUnstable;
-  EXPECT_NE(message([&] { lsq_window_from_periods(unstable, 2.0); }).find("window_periods"), std::string::npos);
+  EXPECT_NE(message([&] { lsq_window_from_periods(unstable, 2.0); }).find("window_periods"),
+            std::string::npos);
   EXPECT_FALSE(lsq_window_shorter_than_period(unstable, 10));
 }
 
@@ -341,7 +344,8 @@ TEST(LsqAnalysis, AmplitudeOriginShiftDescribesTheSameOscillation) {
         EXPECT_NEAR(after, before, 1e-12 * 1800.0 * std::exp(std::abs(basis.lambda * d) + basis.rate * 60.0));
       }
       // Shifting back recovers the amplitudes.
-      EXPECT_LE(test::relative_difference(shift_amplitude_origin(basis, shifted, -d), a), 1e-13 * std::exp(4.0));
+      EXPECT_LE(test::relative_difference(shift_amplitude_origin(basis, shifted, -d), a),
+                1e-13 * std::exp(4.0));
     }
   }
   // MODEL.md 3.2 written out: window start tau on the absolute clock, stable equilibrium.
@@ -349,11 +353,13 @@ TEST(LsqAnalysis, AmplitudeOriginShiftDescribesTheSameOscillation) {
   const auto basis = oscillation_basis(p);
   const double w = p.damped_rate(), xi = p.xi, tau = 47.3;
   const Vector2 absolute(1200.0, -700.0);
-  const Vector2 local(std::exp(-xi * tau) * (absolute(0) * std::cos(w * tau) - absolute(1) * std::sin(w * tau)),
-                      std::exp(-xi * tau) * (absolute(0) * std::sin(w * tau) + absolute(1) * std::cos(w * tau)));
+  const Vector2 local(
+      std::exp(-xi * tau) * (absolute(0) * std::cos(w * tau) - absolute(1) * std::sin(w * tau)),
+      std::exp(-xi * tau) * (absolute(0) * std::sin(w * tau) + absolute(1) * std::cos(w * tau)));
   EXPECT_LE(test::relative_difference(shift_amplitude_origin(basis, absolute, tau), local), 4.0 * kEps);
   // The named conversions are the shifts -K dt and -t_now.
-  EXPECT_EQ(amplitudes_at_window_start(basis, p.dt, 1257, local), shift_amplitude_origin(basis, local, -125.7));
+  EXPECT_EQ(amplitudes_at_window_start(basis, p.dt, 1257, local),
+            shift_amplitude_origin(basis, local, -125.7));
   EXPECT_EQ(amplitudes_at_absolute_origin(basis, 600.0, local), shift_amplitude_origin(basis, local, -600.0));
 }
 
@@ -384,7 +390,8 @@ TEST(LsqCoefficients, InvalidWindowIsRejected) {
     }
   }
   // Near the unstable equilibrium cosh(nu tau) overflows over (nu + xi) K dt > ~710.
-  const OscillatorParameters unstable{.omega0 = 0.1, .xi = 0.005, .dt = 1.0, .equilibrium = Equilibrium::kUnstable};
+  const OscillatorParameters unstable{
+      .omega0 = 0.1, .xi = 0.005, .dt = 1.0, .equilibrium = Equilibrium::kUnstable};
   EXPECT_THROW((void)lsq_coefficients(unstable, 10000), std::invalid_argument);
   EXPECT_NO_THROW((void)lsq_coefficients(unstable, 100));
   EXPECT_THROW((void)lsq_coefficients(oscillation_basis(p), 0.0, 10), std::invalid_argument);

@@ -14,9 +14,7 @@ namespace {
 std::string message_of(const OscillatorParameters& p) {
   try {
     p.validate();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
+  } catch (const std::invalid_argument& e) { return e.what(); }
   return {};
 }
 
@@ -28,7 +26,8 @@ TEST(Parameters, InvalidValuesNameTheParameter) {
   EXPECT_NE(message_of({.xi = -0.1}).find("xi"), std::string::npos);
   EXPECT_NE(message_of({.dt = 0.0}).find("dt"), std::string::npos);
   EXPECT_NE(message_of({.omega0 = 0.1, .xi = 0.2}).find("xi"), std::string::npos);
-  EXPECT_NE(message_of({.omega0 = std::numeric_limits<double>::quiet_NaN()}).find("omega0"), std::string::npos);
+  EXPECT_NE(message_of({.omega0 = std::numeric_limits<double>::quiet_NaN()}).find("omega0"),
+            std::string::npos);
   // Over-damping is fine near the unstable equilibrium (the motion is hyperbolic anyway).
   EXPECT_EQ(message_of({.omega0 = 0.1, .xi = 0.2, .equilibrium = Equilibrium::kUnstable}), "");
 }

@@ -12,14 +12,13 @@ namespace {
 std::string error_of(std::string_view toml) {
   try {
     parse_scenario_toml(toml, "test.toml");
-  } catch (const std::exception& e) {
-    return e.what();
-  }
+  } catch (const std::exception& e) { return e.what(); }
   return {};
 }
 
 TEST(Scenario, TomlSetsKeysAndStartsFromABase) {
-  const Scenario s = parse_scenario_toml("base = \"hard\"\nsigma = 0.5\nunits = \"deg\"\nduration = 100\n", "x.toml");
+  const Scenario s =
+      parse_scenario_toml("base = \"hard\"\nsigma = 0.5\nunits = \"deg\"\nduration = 100\n", "x.toml");
   EXPECT_EQ(s.sigma, 0.5);
   EXPECT_EQ(s.units, AngleUnit::kDeg);
   EXPECT_EQ(s.duration, 100.0);

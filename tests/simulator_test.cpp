@@ -36,9 +36,11 @@ TEST(Simulator, SmallAmplitudeMatchesClosedFormDampedSolution) {
   double worst = 0.0;
   for (std::size_t i = 0; i < r.size(); ++i) {
     const double t = r.t[i];
-    const double exact = std::exp(-s.xi * t) * (a0 * std::cos(w * t) + (v0 + s.xi * a0) / w * std::sin(w * t));
+    const double exact =
+        std::exp(-s.xi * t) * (a0 * std::cos(w * t) + (v0 + s.xi * a0) / w * std::sin(w * t));
     worst = std::max(worst, std::abs(r.alpha_zm_true[i] - exact) / amplitude);
-    ASSERT_DOUBLE_EQ(r.alpha[i], r.alpha_zm_true[i]);  // no noise, alpha_P = 0: the reading is the oscillation
+    ASSERT_DOUBLE_EQ(r.alpha[i],
+                     r.alpha_zm_true[i]);  // no noise, alpha_P = 0: the reading is the oscillation
   }
   EXPECT_LE(worst, 1e-9);
   EXPECT_EQ(r.size(), 6001u);
@@ -119,7 +121,8 @@ TEST(Simulator, AmplitudeConventionRoundTrips) {
   const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
   const double w = std::sqrt(s.omega0 * s.omega0 - s.xi * s.xi);
   EXPECT_NEAR(r.alpha_s_true[0], amplitude * std::sin(s.phase), 1e-15);
-  EXPECT_NEAR(r.alpha_c_true[0], (amplitude * s.omega0 * std::cos(s.phase) + s.xi * r.alpha_s_true[0]) / w, 1e-15);
+  EXPECT_NEAR(r.alpha_c_true[0], (amplitude * s.omega0 * std::cos(s.phase) + s.xi * r.alpha_s_true[0]) / w,
+              1e-15);
 }
 
 // White noise: sample mean within 5 sd of 0 (sd = sigma/sqrt(N)); sample variance within 5 sd of sigma^2

@@ -48,7 +48,8 @@ struct ReducedSolution {
   Vector3 z;
   double g11;  // [(H_r^T H_r)^{-1}]_11
 };
-ReducedSolution reduced_solution(const Eigen::MatrixXd& h, const std::vector<double>& y, const std::vector<bool>& present) {
+ReducedSolution reduced_solution(const Eigen::MatrixXd& h, const std::vector<double>& y,
+                                 const std::vector<bool>& present) {
   const int rows = static_cast<int>(std::count(present.begin(), present.end(), true));
   Eigen::MatrixXd hr(rows, 3);
   Eigen::VectorXd yr(rows);
@@ -70,7 +71,9 @@ TEST(SlidingLsq, RecoversTheModelExactlyAtEveryFullWindow) {
   };
   for (const Case c : {Case{"stable", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 700},
                        Case{"undamped_coarse", {.omega0 = 0.1, .xi = 0.0, .dt = 1.0}, 40},
-                       Case{"unstable", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 150}}) {
+                       Case{"unstable",
+                            {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable},
+                            150}}) {
     for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
       SCOPED_TRACE(std::string(c.name) + (form == LsqForm::kDirect ? " direct" : " recursive"));
       SlidingLsq lsq(c.params, {.window = c.window, .form = form, .reanchor_period = 50, .sigma = 1.0});
@@ -162,11 +165,12 @@ TEST(SlidingLsq, MismatchBiasFollowsTheClosedFormResponse) {
   };
   const double omega = 0.1;
   const double whole_dt = 2.0 * kPi * 2.0 / (252.0 * omega);  // K = 252 is 2 whole periods when xi = 0
-  for (const Case c : {Case{"2_whole_periods_undamped", 0.0, 252, whole_dt},
-                       Case{"1.3_periods_damped", 0.005, 130, 0.63}}) {
+  for (const Case c :
+       {Case{"2_whole_periods_undamped", 0.0, 252, whole_dt}, Case{"1.3_periods_damped", 0.005, 130, 0.63}}) {
     for (const double eps : {0.01, -0.03, 0.05}) {
       SCOPED_TRACE(std::string(c.name) + ", eps = " + std::to_string(eps));
-      const OscillatorParameters assumed{.omega0 = std::sqrt(omega * omega + c.xi * c.xi), .xi = c.xi, .dt = c.dt};
+      const OscillatorParameters assumed{
+          .omega0 = std::sqrt(omega * omega + c.xi * c.xi), .xi = c.xi, .dt = c.dt};
       SlidingLsq lsq(assumed, {.window = c.window});
       const double w_true = assumed.damped_rate() * (1.0 + eps);
       const std::complex<double> s_true(-c.xi, w_true);
@@ -182,7 +186,8 @@ TEST(SlidingLsq, MismatchBiasFollowsTheClosedFormResponse) {
         const double error = e.alpha_p - alpha_p;
         const double predicted = std::imag(a_n * std::exp(std::complex<double>(0.0, phi_n)) * response);
         // The signal values are exact to eps A; the window's dot product adds K eps ||l_P||_1 A.
-        EXPECT_NEAR(error, predicted, 10.0 * c.window * kEps * amplitude * lsq.coefficients().rows.row(0).cwiseAbs().sum());
+        EXPECT_NEAR(error, predicted,
+                    10.0 * c.window * kEps * amplitude * lsq.coefficients().rows.row(0).cwiseAbs().sum());
         worst_ratio = std::max(worst_ratio, std::abs(error) / a_n);
       }
       const double gain = std::abs(response);
@@ -192,7 +197,8 @@ TEST(SlidingLsq, MismatchBiasFollowsTheClosedFormResponse) {
       if (c.xi == 0.0) {
         // Rule of thumb |bias| ~ |eps| A, to the relative order of the Dirichlet expansion (m = 2 periods).
         const double x = 2.0 * kPi * eps, y = 2.0 * kPi * (1.0 + eps) / c.window;
-        EXPECT_NEAR(worst_ratio / std::abs(eps), 1.0, 1.01 * (x * x / 6.0 + std::abs(eps) + y * y / 6.0) + 0.01);
+        EXPECT_NEAR(worst_ratio / std::abs(eps), 1.0,
+                    1.01 * (x * x / 6.0 + std::abs(eps) + y * y / 6.0) + 0.01);
       }
     }
   }
@@ -215,7 +221,10 @@ TEST(SlidingLsq, RecursiveFormAgreesWithDirectFormSampleBySample) {
   };
   const std::vector<Case> cases = {
       {"stable", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 300, {0, 1, 17, 1000}},
-      {"unstable", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 100, {0, 1, 17}}};
+      {"unstable",
+       {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable},
+       100,
+       {0, 1, 17}}};
   for (const Case& c : cases) {
     const auto basis = oscillation_basis(c.params);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lsq_design_matrix(basis, c.params.dt, c.window));
@@ -224,9 +233,12 @@ TEST(SlidingLsq, RecursiveFormAgreesWithDirectFormSampleBySample) {
     for (const int reanchor : c.reanchor_periods) {
       SCOPED_TRACE(std::string(c.name) + ", reanchor_period = " + std::to_string(reanchor));
       SlidingLsq direct(c.params, {.window = c.window, .sigma = 1.0});
-      SlidingLsq recursive(c.params, {.window = c.window, .form = LsqForm::kRecursive, .reanchor_period = reanchor, .sigma = 1.0});
+      SlidingLsq recursive(
+          c.params,
+          {.window = c.window, .form = LsqForm::kRecursive, .reanchor_period = reanchor, .sigma = 1.0});
       const int n_steps = recursive.reanchor_period();
-      const double derived = 10.0 * n_steps * kEps * kappa * kappa * std::exp(growth_rate * n_steps * c.params.dt);
+      const double derived =
+          10.0 * n_steps * kEps * kappa * kappa * std::exp(growth_rate * n_steps * c.params.dt);
       const double tolerance = basis.hyperbolic ? derived : 1e-12;
       std::mt19937_64 rng(seed);
       std::normal_distribution<double> noise(0.0, 1.0);
@@ -281,10 +293,12 @@ TEST(SlidingLsq, RecursiveFormStaysWithinRoundingOverALongRun) {
     if (n < window - 1 || n % 997 != 0) continue;
     for (int j = 0; j < window; ++j) ordered(j) = ring[(n + 1 + j) % window];
     const Vector3 reference = rows * ordered;
-    worst = std::max(worst, (as_vector(e) - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff());
+    worst =
+        std::max(worst, (as_vector(e) - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff());
     ++checkpoints;
   }
-  std::cout << kSamples << " samples, " << checkpoints << " checkpoints: max relative difference " << worst << "\n";
+  std::cout << kSamples << " samples, " << checkpoints << " checkpoints: max relative difference " << worst
+            << "\n";
   RecordProperty("max_relative_difference", std::to_string(worst));
   EXPECT_LE(worst, 1e-12);
 }
@@ -308,8 +322,12 @@ TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
       {"stable, K = 37, short of a period", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 37},
       {"stable, K = 1001", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 1001},
       {"stable, K = 5000 > kSumRecomputePeriod", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1}, 5000, 97},
-      {"unstable, K = 100", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 100},
-      {"unstable, K = 600", {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable}, 600}};
+      {"unstable, K = 100",
+       {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable},
+       100},
+      {"unstable, K = 600",
+       {.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = Equilibrium::kUnstable},
+       600}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const auto basis = oscillation_basis(c.params);
@@ -344,7 +362,8 @@ TEST(SlidingLsq, DirectFormEqualsTheCoefficientRowsTimesTheWindow) {
         ASSERT_LE(difference, allowed) << "n = " << n << ", component " << k;
       }
     }
-    std::cout << c.name << ": kappa(H) = " << kappa << ", worst difference / allowed = " << worst_ratio << "\n";
+    std::cout << c.name << ": kappa(H) = " << kappa << ", worst difference / allowed = " << worst_ratio
+              << "\n";
   }
 }
 
@@ -367,8 +386,9 @@ TEST(SlidingLsq, DirectFormForgetsSpikesAndOverflowOnceTheyLeaveTheWindow) {
     std::vector<double> spike;
   };
   const double huge = std::numeric_limits<double>::max();
-  for (const Case& c : {Case{"spike 1e12", {1e12}}, Case{"spike -3e15, 7e14", {-3e15, 7e14}},
-                        Case{"overflowing pair", {huge, huge}}, Case{"spike 1e12, then a gap", {1e12, kNaN}}}) {
+  for (const Case& c :
+       {Case{"spike 1e12", {1e12}}, Case{"spike -3e15, 7e14", {-3e15, 7e14}},
+        Case{"overflowing pair", {huge, huge}}, Case{"spike 1e12, then a gap", {1e12, kNaN}}}) {
     SCOPED_TRACE(c.name);
     SlidingLsq direct(p, {.window = window});
     const CoefficientMatrix& rows = direct.coefficients().rows;
@@ -392,8 +412,9 @@ TEST(SlidingLsq, DirectFormForgetsSpikesAndOverflowOnceTheyLeaveTheWindow) {
       for (int j = 0; j < window; ++j) ordered(j) = stream[static_cast<std::size_t>(n - window + 1 + j)];
       const Vector3 reference = rows * ordered;
       for (int k = 0; k < 3; ++k) {
-        const double allowed = 10.0 * (window * kEps * rows.row(k).cwiseAbs().dot(ordered.cwiseAbs()) +
-                                       kEps * kappa * rows.row(k).norm() * ordered.norm());
+        const double allowed = 10.0 *
+            (window * kEps * rows.row(k).cwiseAbs().dot(ordered.cwiseAbs()) +
+             kEps * kappa * rows.row(k).norm() * ordered.norm());
         const double difference = std::abs(as_vector(e)(k) - reference(k));
         worst_ratio = std::max(worst_ratio, difference / allowed);
         ASSERT_LE(difference, allowed) << "n = " << n << ", component " << k;
@@ -425,7 +446,8 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
       // the slot of n = 60 once that has left (n = 100), and a burst of three.
       const bool gap = n == 5 || n == 60 || n == 61 || n == 79 || n == 100 || (n >= 120 && n < 123);
       const bool inf = n == 61 || n == 79;
-      const double y = !gap ? signal.at(n) + noise(rng) : (inf ? std::numeric_limits<double>::infinity() : kNaN);
+      const double y =
+          !gap ? signal.at(n) + noise(rng) : (inf ? std::numeric_limits<double>::infinity() : kNaN);
       values.push_back(gap ? 0.0 : y);
       present.push_back(!gap);
       const Estimate e = lsq.step(y), f = flagging.step(y);
@@ -467,7 +489,8 @@ TEST(SlidingLsq, TooFewSamplesAreRankDeficient) {
   EXPECT_EQ(tiny.step(kNaN).status, Status::kWarmup);
   Estimate e = tiny.step(2.0);
   EXPECT_EQ(e.status, Status::kRankDeficient);
-  EXPECT_TRUE(std::isnan(e.alpha_p) && std::isnan(e.alpha_c) && std::isnan(e.alpha_s) && std::isnan(e.alpha_p_std));
+  EXPECT_TRUE(std::isnan(e.alpha_p) && std::isnan(e.alpha_c) && std::isnan(e.alpha_s) &&
+              std::isnan(e.alpha_p_std));
   EXPECT_EQ(tiny.step(3.0).status, Status::kRankDeficient);  // the gap is still in the window
   EXPECT_EQ(tiny.step(4.0).status, Status::kOk);
   // K = 3 spanning 2e-6 rad of phase: the cosine is the offset to rounding; every full window reports it.
@@ -503,7 +526,8 @@ TEST(SlidingLsq, ResetAfterGapsEqualsAFreshEstimator) {
   };
   for (const int window : {10, 11}) {
     for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
-      SCOPED_TRACE(testing::Message() << "K = " << window << (form == LsqForm::kDirect ? ", direct" : ", recursive"));
+      SCOPED_TRACE(testing::Message()
+                   << "K = " << window << (form == LsqForm::kDirect ? ", direct" : ", recursive"));
       SlidingLsq fresh(p, {.window = window, .form = form, .sigma = 1.0});
       SlidingLsq reused(p, {.window = window, .form = form, .sigma = 1.0});
       for (int n = 0; n < 37; ++n) reused.step(n % 7 == 3 ? kNaN : 2.0 * std::cos(0.2 * n));
@@ -511,7 +535,8 @@ TEST(SlidingLsq, ResetAfterGapsEqualsAFreshEstimator) {
       for (int n = 0; n < 80; ++n) {
         const Estimate a = fresh.step(sample(n)), b = reused.step(sample(n));
         ASSERT_EQ(a.status, b.status) << "n = " << n;
-        for (const auto field : {&Estimate::alpha_p, &Estimate::alpha_c, &Estimate::alpha_s, &Estimate::alpha_p_std}) {
+        for (const auto field :
+             {&Estimate::alpha_p, &Estimate::alpha_c, &Estimate::alpha_s, &Estimate::alpha_p_std}) {
           const double x = a.*field, y = b.*field;
           EXPECT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << "n = " << n << ": " << x << " vs " << y;
         }
@@ -586,9 +611,7 @@ TEST(SlidingLsq, InvalidOptionsAreRejectedWithTheirName) {
   auto message = [&](const SlidingLsqOptions& o, const OscillatorParameters& params) {
     try {
       SlidingLsq lsq(params, o);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
+    } catch (const std::invalid_argument& e) { return std::string(e.what()); }
     return std::string();
   };
   EXPECT_NE(message({.window = 2}, p).find("window"), std::string::npos);
@@ -597,7 +620,8 @@ TEST(SlidingLsq, InvalidOptionsAreRejectedWithTheirName) {
   EXPECT_NE(message({.window = 100, .reanchor_period = -1}, p).find("reanchor_period"), std::string::npos);
   EXPECT_NE(message({.window = 100, .sigma = 0.0}, p).find("sigma"), std::string::npos);
   EXPECT_NE(message({.window = 100, .sigma = -1.0}, p).find("sigma"), std::string::npos);
-  EXPECT_NE(message({.window = 100, .sigma = std::numeric_limits<double>::infinity()}, p).find("sigma"), std::string::npos);
+  EXPECT_NE(message({.window = 100, .sigma = std::numeric_limits<double>::infinity()}, p).find("sigma"),
+            std::string::npos);
   EXPECT_NE(message({.window = 100, .rank_tolerance = 0.0}, p).find("rank_tolerance"), std::string::npos);
   EXPECT_NE(message({.window = 100, .rank_tolerance = 1.0}, p).find("(0, 1)"), std::string::npos);
   EXPECT_NE(message({.window = 100}, {.omega0 = 0.0}).find("omega0"), std::string::npos);
@@ -621,7 +645,8 @@ TEST(SlidingLsq, AmplitudesOnTheAbsoluteAxisAreConstant) {
   for (long long n = 0; n < 600; ++n) {
     const Estimate e = lsq.step(signal.at(n));
     if (e.status != Status::kOk) continue;
-    const Vector2 absolute = amplitudes_at_absolute_origin(signal.basis, signal.time(n), {e.alpha_c, e.alpha_s});
+    const Vector2 absolute =
+        amplitudes_at_absolute_origin(signal.basis, signal.time(n), {e.alpha_c, e.alpha_s});
     // e^{xi t_n} <= e^{1.5} amplifies the current-time rounding.
     EXPECT_LE(accelid::test::relative_difference(absolute, signal.absolute), 1e-11);
   }
@@ -629,7 +654,8 @@ TEST(SlidingLsq, AmplitudesOnTheAbsoluteAxisAreConstant) {
 
 TEST(SlidingLsq, WorksBehindTheRunTimeInterface) {
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0};
-  const std::unique_ptr<Estimator> erased = make_estimator<SlidingLsq>("lsq", p, SlidingLsqOptions{.window = 30});
+  const std::unique_ptr<Estimator> erased =
+      make_estimator<SlidingLsq>("lsq", p, SlidingLsqOptions{.window = 30});
   SlidingLsq concrete(p, {.window = 30});
   EXPECT_EQ(erased->name(), "lsq");
   for (int n = 0; n < 80; ++n) {

@@ -47,7 +47,7 @@ OscillatorParameters with(OscillatorParameters p, Equilibrium e) {
 
 std::string label(StateModel m, const OscillatorParameters& p) {
   return std::string(to_string(m)) + " " + std::string(to_string(p.equilibrium)) +
-         " w0=" + std::to_string(p.omega0) + " xi=" + std::to_string(p.xi) + " dt=" + std::to_string(p.dt);
+      " w0=" + std::to_string(p.omega0) + " xi=" + std::to_string(p.xi) + " dt=" + std::to_string(p.dt);
 }
 
 TEST(Transition, ClosedFormMatchesMatrixExponential) {
@@ -139,7 +139,8 @@ TEST(Transition, DampedClosedFormMatchesModelElements) {
     expected(2, 0) = -env * w0 * s / w;
     expected(2, 2) = env * (c - xi * s / w);
     expected(1, 1) = 1.0;
-    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, pn), expected), 1e-14);
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, pn), expected),
+              1e-14);
   }
   {
     // Damping in tilt, S: tau = -xi (damped, as equation (1)), nu = sqrt(xi^2 + w_p w_h).
@@ -149,7 +150,8 @@ TEST(Transition, DampedClosedFormMatchesModelElements) {
     expected(2, 0) = env * w0 * sh / nu;
     expected(2, 2) = env * (ch - xi * sh / nu);
     expected(1, 1) = 1.0;
-    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, ps), expected), 1e-14);
+    EXPECT_LE(test::relative_difference(transition_closed_form(StateModel::kPrecession, ps), expected),
+              1e-14);
   }
 }
 
@@ -284,8 +286,8 @@ TEST(Transition, SeriesTruncationMatchesTheModelTable) {
   // The table prints two significant digits, so it is honoured to half a unit in the last digit.
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0};
   const Matrix3 exact = transition_closed_form(StateModel::kOde, p);
-  const std::vector<std::pair<int, double>> table = {{1, 6.6e-3}, {2, 1.6e-3}, {3, 9.1e-6}, {4, 8.0e-7},
-                                                      {6, 1.9e-10}};
+  const std::vector<std::pair<int, double>> table = {
+      {1, 6.6e-3}, {2, 1.6e-3}, {3, 9.1e-6}, {4, 8.0e-7}, {6, 1.9e-10}};
   for (const auto& [terms, printed] : table) {
     const double error = (transition_series(StateModel::kOde, p, terms) - exact).cwiseAbs().maxCoeff();
     const double half_unit = 0.05 * std::pow(10.0, std::floor(std::log10(printed)));

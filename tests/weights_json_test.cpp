@@ -65,9 +65,7 @@ std::string temp_path(const std::string& name) {
 std::string load_error(const std::string& text, const WeightsExpectation& expected = {}) {
   try {
     parse_weights_json(text, kSource, expected);
-  } catch (const WeightsFileError& e) {
-    return e.what();
-  }
+  } catch (const WeightsFileError& e) { return e.what(); }
   return {};
 }
 
@@ -169,7 +167,8 @@ TEST(WeightsJson, CorruptedFilesAreRejectedNamingTheField) {
       {"not an object", "[1, 2, 3]", "the document: must be an object"},
       {"other format", replaced(good, "accelid-adaline-weights", "accelid-kalman"), "field 'format'"},
       {"newer version", replaced(good, "\"version\": 1", "\"version\": 2"), "field 'version'"},
-      {"fractional window", replaced(good, "\"window\": 20", "\"window\": 20.5"), "field 'window': must be an integer"},
+      {"fractional window", replaced(good, "\"window\": 20", "\"window\": 20.5"),
+       "field 'window': must be an integer"},
       {"tiny window", replaced(good, "\"window\": 20", "\"window\": 2"), "field 'window'"},
       {"bad dt", replaced(good, "\"dt\": 1.0", "\"dt\": -1.0"), "field 'dt'"},
       {"missing field", replaced(good, "\"xi\": 0.005,", ""), "field 'nominal.xi': is missing"},
@@ -179,10 +178,12 @@ TEST(WeightsJson, CorruptedFilesAreRejectedNamingTheField) {
       {"gamma out of range", replaced(good, "\"gamma\": 0.05", "\"gamma\": 1.5"), "field 'training': gamma"},
       {"gamma as text", replaced(good, "\"gamma\": 0.05", "\"gamma\": \"0.05\""),
        "field 'training.gamma': must be a number"},
-      {"negative seed", replaced(good, "\"seed\": 18446744073709551615", "\"seed\": -1"), "field 'training.seed'"},
+      {"negative seed", replaced(good, "\"seed\": 18446744073709551615", "\"seed\": -1"),
+       "field 'training.seed'"},
       {"duplicate neuron", replaced(good, "\"alpha_s\"\n", "\"alpha_p\"\n"), "field 'training.neurons[1]'"},
       {"bad stop reason", replaced(good, "reached_bound", "bored"), "field 'result.stop_reason'"},
-      {"negative error", replaced(good, "\"train_mse\": 0.0123", "\"train_mse\": -0.0123"), "field 'result.train_mse'"},
+      {"negative error", replaced(good, "\"train_mse\": 0.0123", "\"train_mse\": -0.0123"),
+       "field 'result.train_mse'"},
       {"weight is text", bad_weight_string, "field 'weights.alpha_c[0]': must be a number"},
       {"weight is null", null_weight, "field 'weights.alpha_c[0]'"},
       {"weight overflows", huge_weight, "number overflow parsing '1e999'"},

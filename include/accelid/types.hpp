@@ -27,14 +27,14 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Outcome of one per-sample step. Numerical trouble is reported here, never thrown.
 enum class Status : std::uint8_t {
-  kOk = 0,          ///< measurement used, estimate valid
-  kWarmup,          ///< not enough samples yet (e.g. the LSQ window is not full); alpha_p is NaN
-  kGap,             ///< input was NaN/Inf or missing: predicted through, estimate still written
-  kOutlier,         ///< innovation gate rejected the sample: predicted through, reported
-  kRankDeficient,   ///< the data cannot separate alpha_P from the oscillation (window too short, gaps)
-  kNumericalFailure, ///< a factorisation failed (covariance not positive definite); state kept
-  kModelMismatch    ///< the estimate is computed, but the consistency test says the data disagree with the
-                    ///< model (consistency_monitor.hpp): the row would otherwise have been kOk
+  kOk = 0,  ///< measurement used, estimate valid
+  kWarmup,  ///< not enough samples yet (e.g. the LSQ window is not full); alpha_p is NaN
+  kGap,  ///< input was NaN/Inf or missing: predicted through, estimate still written
+  kOutlier,  ///< innovation gate rejected the sample: predicted through, reported
+  kRankDeficient,  ///< the data cannot separate alpha_P from the oscillation (window too short, gaps)
+  kNumericalFailure,  ///< a factorisation failed (covariance not positive definite); state kept
+  kModelMismatch  ///< the estimate is computed, but the consistency test says the data disagree with the
+  ///< model (consistency_monitor.hpp): the row would otherwise have been kOk
 };
 
 /// Number of Status values (codes 0 .. kStatusCount - 1).
@@ -57,14 +57,14 @@ constexpr std::string_view to_string(Status status) noexcept {
 /// One estimator output for one input sample. Fields an estimator does not produce stay NaN and are
 /// written as empty CSV cells. All angles are in the signal's units.
 struct Estimate {
-  double alpha_p = kNaN;      ///< equilibrium reading alpha_P (proportional to the acceleration)
-  double alpha_c = kNaN;      ///< oscillation amplitude multiplying sin, at the current time
-  double alpha_s = kNaN;      ///< oscillation amplitude multiplying cos, at the current time
+  double alpha_p = kNaN;  ///< equilibrium reading alpha_P (proportional to the acceleration)
+  double alpha_c = kNaN;  ///< oscillation amplitude multiplying sin, at the current time
+  double alpha_s = kNaN;  ///< oscillation amplitude multiplying cos, at the current time
   double alpha_p_std = kNaN;  ///< the estimator's own standard deviation of alpha_p
-  double nis = kNaN;          ///< normalised innovation squared (filters only)
-  double omega0 = kNaN;       ///< identified w0, rad/s (adaptive estimators only)
+  double nis = kNaN;  ///< normalised innovation squared (filters only)
+  double omega0 = kNaN;  ///< identified w0, rad/s (adaptive estimators only)
   double omega0_std = kNaN;
-  double xi = kNaN;           ///< identified xi, 1/s (adaptive estimators only)
+  double xi = kNaN;  ///< identified xi, 1/s (adaptive estimators only)
   double xi_std = kNaN;
   Status status = Status::kOk;
 };

@@ -36,9 +36,10 @@ py::dict position_dict(const PositionResult& p) {
 }  // namespace
 
 void bind_acceleration(py::module_& m) {
-  py::class_<AccelerationModel>(m, "AccelerationModel",
-                                "alpha_P <-> acceleration (model/acceleration.hpp). linear: alpha_P - bias = "
-                                "scale_factor a + k2 a^2; pendulum: alpha_P - bias = scale_factor atan(a / g).")
+  py::class_<AccelerationModel>(
+      m, "AccelerationModel",
+      "alpha_P <-> acceleration (model/acceleration.hpp). linear: alpha_P - bias = "
+      "scale_factor a + k2 a^2; pendulum: alpha_P - bias = scale_factor atan(a / g).")
       .def(py::init([](const std::string& model, double scale_factor, double bias, double k2, double g,
                        const std::string& units, const std::string& signal_units) {
              AccelerationModel a;
@@ -52,20 +53,25 @@ void bind_acceleration(py::module_& m) {
              a.validate();
              return a;
            }),
-           py::arg("model") = "linear", py::arg("scale_factor") = kNaN, py::arg("bias") = 0.0, py::arg("k2") = 0.0,
-           py::arg("g") = kStandardGravity, py::arg("units") = "m/s2", py::arg("signal_units") = "arcsec",
-           "As `estimate --accel-model M --accel-scale K --accel-bias B --accel-k2 K2 --accel-g G --accel-units U "
+           py::arg("model") = "linear", py::arg("scale_factor") = kNaN, py::arg("bias") = 0.0,
+           py::arg("k2") = 0.0, py::arg("g") = kStandardGravity, py::arg("units") = "m/s2",
+           py::arg("signal_units") = "arcsec",
+           "As `estimate --accel-model M --accel-scale K --accel-bias B --accel-k2 K2 --accel-g G "
+           "--accel-units U "
            "--units S` (pendulum: scale_factor NaN = nominal).")
-      .def_property_readonly("model", [](const AccelerationModel& a) { return std::string(to_string(a.kind)); })
+      .def_property_readonly("model",
+                             [](const AccelerationModel& a) { return std::string(to_string(a.kind)); })
       .def_readonly("scale_factor", &AccelerationModel::scale_factor)
       .def_readonly("bias", &AccelerationModel::bias)
       .def_readonly("k2", &AccelerationModel::k2)
       .def_readonly("g", &AccelerationModel::g)
-      .def_property_readonly("units", [](const AccelerationModel& a) { return std::string(to_string(a.units)); })
-      .def_property_readonly("signal_units",
-                             [](const AccelerationModel& a) { return std::string(to_string(a.signal_units)); })
-      .def_property_readonly("covariance", [](const AccelerationModel& a) { return Matrix3(a.covariance); },
-                             "Covariance of (bias, scale_factor, k2) from the calibration (zero if none).")
+      .def_property_readonly("units",
+                             [](const AccelerationModel& a) { return std::string(to_string(a.units)); })
+      .def_property_readonly(
+          "signal_units", [](const AccelerationModel& a) { return std::string(to_string(a.signal_units)); })
+      .def_property_readonly(
+          "covariance", [](const AccelerationModel& a) { return Matrix3(a.covariance); },
+          "Covariance of (bias, scale_factor, k2) from the calibration (zero if none).")
       .def("angle", &AccelerationModel::angle, py::arg("accel"), "a -> alpha_P (the exact forward map).")
       .def("acceleration", &AccelerationModel::acceleration, py::arg("alpha_p"),
            "alpha_P -> a; ValueError outside the model's range (pendulum: |alpha_P - bias| >= 90 deg).")
@@ -75,7 +81,8 @@ void bind_acceleration(py::module_& m) {
             const auto p = samples_of(alpha_p, "alpha_p");
             const auto s = samples_of(alpha_p_std, "alpha_p_std");
             if (p.size() != s.size()) throw py::value_error("alpha_p and alpha_p_std differ in length");
-            py::array_t<double> accel(static_cast<py::ssize_t>(p.size())), std(static_cast<py::ssize_t>(p.size()));
+            py::array_t<double> accel(static_cast<py::ssize_t>(p.size())),
+                std(static_cast<py::ssize_t>(p.size()));
             double* out_a = accel.mutable_data();
             double* out_s = std.mutable_data();
             {
@@ -115,7 +122,8 @@ void bind_acceleration(py::module_& m) {
          double false_alarm, const std::string& equilibrium, const std::string& signal_units,
          const std::string& source, std::size_t first_line) {
         const auto ts = samples_of(t, "t"), as = samples_of(alpha, "alpha"), ks = samples_of(known, "known");
-        if (ts.size() != as.size() || ts.size() != ks.size()) throw py::value_error("t, alpha, known differ in length");
+        if (ts.size() != as.size() || ts.size() != ks.size())
+          throw py::value_error("t, alpha, known differ in length");
         CalibrationOptions o;
         o.method = parse_calibration_method(method, "method");
         o.omega0 = omega0;
@@ -158,8 +166,10 @@ void bind_acceleration(py::module_& m) {
       py::arg("units") = "m/s2", py::arg("g") = kStandardGravity, py::arg("second_order") = false,
       py::arg("false_alarm") = 0.01, py::arg("equilibrium") = "stable", py::arg("signal_units") = "arcsec",
       py::arg("source") = "", py::arg("first_line") = 1,
-      "`accelid calibrate` on arrays: a dict with the fitted `model` (AccelerationModel), `status`, `chi2`, `dof`, "
-      "`p_value`, the `positions` table and `json` (the file's text; with source=the CSV's path and first_line=2 "
+      "`accelid calibrate` on arrays: a dict with the fitted `model` (AccelerationModel), `status`, `chi2`, "
+      "`dof`, "
+      "`p_value`, the `positions` table and `json` (the file's text; with source=the CSV's path and "
+      "first_line=2 "
       "it is the CLI's file byte for byte). CalibrationError for bad data.");
 }
 

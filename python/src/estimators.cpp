@@ -40,9 +40,11 @@ void def_streaming(Class& cls, bool adaptive_columns) {
             return out.to_dict();
           },
           py::arg("alpha"),
-          "step() over every sample of a 1-D array (NaN = gap): a dict of numpy arrays alpha_p, alpha_c, alpha_s, "
+          "step() over every sample of a 1-D array (NaN = gap): a dict of numpy arrays alpha_p, alpha_c, "
+          "alpha_s, "
           "alpha_p_std, nis, [omega0, omega0_std, xi, xi_std,] status (uint8 codes of accelid.Status).")
-      .def("reset", [](T& e) { e.reset(); }, "Back to the state right after construction.");
+      .def(
+          "reset", [](T& e) { e.reset(); }, "Back to the state right after construction.");
 }
 
 template <typename Options, typename Class>
@@ -70,14 +72,15 @@ Estimate adaline_step(Adaline& a, double alpha, const Vector3& reference) {
 }
 
 void bind_kalman(py::module_& m) {
-  auto options = py::class_<KalmanFilterOptions>(m, "KalmanFilterOptions",
-                                                 "KalmanFilter::Options (kalman_filter.hpp); NaN = the MODEL.md 4.2 default.");
+  auto options = py::class_<KalmanFilterOptions>(
+      m, "KalmanFilterOptions", "KalmanFilter::Options (kalman_filter.hpp); NaN = the MODEL.md 4.2 default.");
   def_kwargs_init<KalmanFilterOptions>(options);
   options
       .def_property(
           "model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.model)); },
           [](KalmanFilterOptions& o, const std::string& v) { o.model = parse_state_model(v, "model"); },
-          "'ode' (approach 2), 'precession' (approach 1, damping in tilt) or 'precession-azimuth' (approach 1, "
+          "'ode' (approach 2), 'precession' (approach 1, damping in tilt) or 'precession-azimuth' (approach "
+          "1, "
           "the paper-literal damping in azimuth: anti-damped near the unstable equilibrium)")
       .def_property(
           "phi", [](const KalmanFilterOptions& o) { return phi_text(o.phi); },
@@ -95,16 +98,17 @@ void bind_kalman(py::module_& m) {
       .def_readwrite("alarm_rate", &KalmanFilterOptions::alarm_rate)
       .def_readwrite("consistency_window", &KalmanFilterOptions::consistency_window)
       .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
-  declare_fields(options, {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse",
-                           "gate_recovery", "alarm_rate", "consistency_window"});
+  declare_fields(options,
+                 {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse",
+                  "gate_recovery", "alarm_rate", "consistency_window"});
 
   auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
   kalman.attr("Options") = options;
   kalman.attr("name") = "kalman";
   kalman.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
-                return KalmanFilter(p, options_from<KalmanFilterOptions>(o, fields));
-              }),
-              py::arg("params"), py::arg("options") = py::none());
+               return KalmanFilter(p, options_from<KalmanFilterOptions>(o, fields));
+             }),
+             py::arg("params"), py::arg("options") = py::none());
   def_streaming<KalmanFilter>(kalman, false);
   kalman.def("current_estimate", &KalmanFilter::current_estimate)
       .def_property_readonly("state", &KalmanFilter::state)
@@ -120,21 +124,28 @@ void bind_kalman(py::module_& m) {
 }
 
 void bind_sliding_lsq(py::module_& m) {
-  auto options = py::class_<SlidingLsqOptions>(m, "SlidingLsqOptions", "SlidingLsq::Options (sliding_lsq.hpp).");
+  auto options =
+      py::class_<SlidingLsqOptions>(m, "SlidingLsqOptions", "SlidingLsq::Options (sliding_lsq.hpp).");
   def_kwargs_init<SlidingLsqOptions>(options);
   options.def_readwrite("window", &SlidingLsqOptions::window)
       .def_property(
-          "form", [](const SlidingLsqOptions& o) { return o.form == LsqForm::kDirect ? "direct" : "recursive"; },
+          "form",
+          [](const SlidingLsqOptions& o) { return o.form == LsqForm::kDirect ? "direct" : "recursive"; },
           [](SlidingLsqOptions& o, const std::string& v) {
-            if (v != "direct" && v != "recursive") throw py::value_error("form = '" + v + "': use direct or recursive");
+            if (v != "direct" && v != "recursive")
+              throw py::value_error("form = '" + v + "': use direct or recursive");
             o.form = v == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
           },
           "'direct' or 'recursive'")
       .def_readwrite("reanchor_period", &SlidingLsqOptions::reanchor_period)
       .def_property(
-          "gaps", [](const SlidingLsqOptions& o) { return o.gaps == LsqGapPolicy::kRecompute ? "recompute" : "flag"; },
+          "gaps",
+          [](const SlidingLsqOptions& o) {
+            return o.gaps == LsqGapPolicy::kRecompute ? "recompute" : "flag";
+          },
           [](SlidingLsqOptions& o, const std::string& v) {
-            if (v != "recompute" && v != "flag") throw py::value_error("gaps = '" + v + "': use recompute or flag");
+            if (v != "recompute" && v != "flag")
+              throw py::value_error("gaps = '" + v + "': use recompute or flag");
             o.gaps = v == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
           },
           "'recompute' or 'flag'")
@@ -142,10 +153,12 @@ void bind_sliding_lsq(py::module_& m) {
       .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance)
       .def_readwrite("alarm_rate", &SlidingLsqOptions::alarm_rate)
       .def_readwrite("consistency_window", &SlidingLsqOptions::consistency_window);
-  declare_fields(options, {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance", "alarm_rate",
-                           "consistency_window"});
+  declare_fields(options,
+                 {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance", "alarm_rate",
+                  "consistency_window"});
 
-  auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq", "Least squares with constant coefficients over a sliding window.");
+  auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq",
+                                    "Least squares with constant coefficients over a sliding window.");
   lsq.attr("Options") = options;
   lsq.attr("name") = "lsq";
   lsq.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
@@ -171,19 +184,23 @@ void bind_adaline(py::module_& m) {
       .def_readwrite("window", &Adaline::Options::window)
       .def_property(
           "init", [](const Adaline::Options& o) { return std::string(to_string(o.init)); },
-          [](Adaline::Options& o, const std::string& v) { o.init = parse_weight_init(v, "init"); }, "'lsq' or 'zero'")
+          [](Adaline::Options& o, const std::string& v) { o.init = parse_weight_init(v, "init"); },
+          "'lsq' or 'zero'")
       .def_readwrite("gamma", &Adaline::Options::gamma)
       .def_readwrite("eps", &Adaline::Options::eps)
       .def_readwrite("sigma", &Adaline::Options::sigma)
       .def_readwrite("alarm_rate", &Adaline::Options::alarm_rate)
       .def_readwrite("consistency_window", &Adaline::Options::consistency_window)
       .def("validate", &Adaline::Options::validate);
-  declare_fields(options, {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window"});
+  declare_fields(options,
+                 {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window"});
 
-  auto adaline = py::class_<Adaline>(m, "Adaline", "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
+  auto adaline = py::class_<Adaline>(m, "Adaline",
+                                     "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
   adaline.attr("Options") = options;
   adaline.attr("name") = "adaline";
-  adaline.def(py::init([](const py::object& o, const std::optional<AdalineWeights>& weights, const py::kwargs& fields) {
+  adaline.def(py::init([](const py::object& o, const std::optional<AdalineWeights>& weights,
+                          const py::kwargs& fields) {
                 Adaline::Options resolved = options_from<Adaline::Options>(o, fields);
                 // No window given: the weights' K, else what `accelid train` uses, 2 periods of the nominal
                 // element (lsq_window_from_periods), not the C++ default that suits only w0 = 0.1, dt = 0.1.
@@ -201,18 +218,23 @@ void bind_adaline(py::module_& m) {
   def_streaming<Adaline>(adaline, false);
   adaline
       .def(
-          "step", [](Adaline& a, double alpha, const Vector3& reference) { return adaline_step(a, alpha, reference); },
+          "step",
+          [](Adaline& a, double alpha, const Vector3& reference) {
+            return adaline_step(a, alpha, reference);
+          },
           py::arg("alpha"), py::arg("reference"),
-          "One sample, then online adaptation (eq. (21)) of the neurons whose reference (alpha_P, alpha_C, alpha_S) "
+          "One sample, then online adaptation (eq. (21)) of the neurons whose reference (alpha_P, alpha_C, "
+          "alpha_S) "
           "is finite (NaN: none); returns the a-priori estimate.")
       .def(
           "run",
-          [](Adaline& a, const InputArray& alpha, const py::array_t<double, py::array::c_style | py::array::forcecast>&
-                                                      reference) {
+          [](Adaline& a, const InputArray& alpha,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& reference) {
             const std::span<const double> samples = samples_of(alpha, "alpha");
             if (reference.ndim() != 2 || reference.shape(1) != 3 ||
                 static_cast<std::size_t>(reference.shape(0)) != samples.size()) {
-              throw py::value_error("reference: expected an array of shape (" + std::to_string(samples.size()) +
+              throw py::value_error("reference: expected an array of shape (" +
+                                    std::to_string(samples.size()) +
                                     ", 3) (alpha_P, alpha_C, alpha_S per sample, NaN = none)");
             }
             const double* ref = reference.data();
@@ -255,8 +277,9 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("max_substep_phase", &AdaptiveFitOptions::max_substep_phase)
       .def_readwrite("estimate_drift", &AdaptiveFitOptions::estimate_drift)
       .def("validate", &AdaptiveFitOptions::validate);
-  declare_fields(fit, {"search_periods", "search_min_ratio", "search_max_ratio", "search_step", "max_iterations",
-                       "tolerance", "outlier_gate", "max_substep_phase", "estimate_drift"});
+  declare_fields(fit,
+                 {"search_periods", "search_min_ratio", "search_max_ratio", "search_step", "max_iterations",
+                  "tolerance", "outlier_gate", "max_substep_phase", "estimate_drift"});
 
   using Options = AdaptiveEkf::Options;
   auto options = py::class_<Options>(m, "AdaptiveEkfOptions", "AdaptiveEkf::Options (adaptive_ekf.hpp).");
@@ -287,15 +310,36 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("alarm_rate", &Options::alarm_rate)
       .def_readwrite("consistency_window", &Options::consistency_window)
       .def("validate", &Options::validate);
-  declare_fields(options, {"noise_std", "startup_periods", "alpha_p_walk", "omega0_walk", "xi_walk", "drift_walk",
-                           "estimate_drift", "amplitude_walk", "omega0_initial_std", "xi_initial_std",
-                           "drift_initial_std", "startup_inflation", "outlier_gate", "max_consecutive_outliers",
-                           "max_substep_phase", "fit", "alarm_rate", "consistency_window",
-                           "memory_periods", "memory_s", "memory_whole",
-                           "amplitude_walk_sigma", "change_threshold", "change_drift", "change_memory"});
+  declare_fields(options,
+                 {"noise_std",
+                  "startup_periods",
+                  "alpha_p_walk",
+                  "omega0_walk",
+                  "xi_walk",
+                  "drift_walk",
+                  "estimate_drift",
+                  "amplitude_walk",
+                  "omega0_initial_std",
+                  "xi_initial_std",
+                  "drift_initial_std",
+                  "startup_inflation",
+                  "outlier_gate",
+                  "max_consecutive_outliers",
+                  "max_substep_phase",
+                  "fit",
+                  "alarm_rate",
+                  "consistency_window",
+                  "memory_periods",
+                  "memory_s",
+                  "memory_whole",
+                  "amplitude_walk_sigma",
+                  "change_threshold",
+                  "change_drift",
+                  "change_memory"});
 
-  auto ekf = py::class_<AdaptiveEkf>(m, "AdaptiveEkf",
-                                     "The self-calibrating estimator: alpha_P, alpha_C, alpha_S with w0 and xi identified.");
+  auto ekf = py::class_<AdaptiveEkf>(
+      m, "AdaptiveEkf",
+      "The self-calibrating estimator: alpha_P, alpha_C, alpha_S with w0 and xi identified.");
   ekf.attr("Options") = options;
   ekf.attr("name") = "adaptive";
   ekf.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
@@ -316,13 +360,14 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
       .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });
 
-  auto smoother = py::class_<AdaptiveSmoother>(m, "AdaptiveSmoother",
-                                               "Fixed-interval (RTS) smoother of the adaptive EKF, for whole records.");
+  auto smoother = py::class_<AdaptiveSmoother>(
+      m, "AdaptiveSmoother", "Fixed-interval (RTS) smoother of the adaptive EKF, for whole records.");
   smoother.attr("Options") = options;
-  smoother.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
-                 return AdaptiveSmoother(p, options_from<Options>(o, fields));
-               }),
-               py::arg("first_guess"), py::arg("options") = py::none())
+  smoother
+      .def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+             return AdaptiveSmoother(p, options_from<Options>(o, fields));
+           }),
+           py::arg("first_guess"), py::arg("options") = py::none())
       .def(
           "run",
           [](const AdaptiveSmoother& s, const InputArray& alpha) {
@@ -355,7 +400,8 @@ void bind_adaptive(py::module_& m) {
 }
 
 void bind_estimator_interface(py::module_& m) {
-  auto estimator = py::class_<Estimator>(m, "Estimator", "The run-time interface (e.g. from MethodFactory.make).");
+  auto estimator =
+      py::class_<Estimator>(m, "Estimator", "The run-time interface (e.g. from MethodFactory.make).");
   estimator.def_property_readonly("name", [](const Estimator& e) { return std::string(e.name()); });
   estimator
       .def(

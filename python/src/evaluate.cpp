@@ -32,13 +32,17 @@ std::vector<Method> methods_from(const py::object& methods) {
 
 /// The scenario and method options with `settings` (any key of numeric_evaluation_keys() or Scenario::set)
 /// applied in order.
-EvaluationSetup setup_from(const Scenario& scenario, const py::object& method_options, const py::object& settings) {
-  EvaluationSetup setup{scenario, method_options.is_none() ? MethodOptions{} : method_options.cast<MethodOptions>()};
+EvaluationSetup setup_from(const Scenario& scenario, const py::object& method_options,
+                           const py::object& settings) {
+  EvaluationSetup setup{scenario,
+                        method_options.is_none() ? MethodOptions{} : method_options.cast<MethodOptions>()};
   if (!settings.is_none()) {
     for (const auto& [key, value] : settings.cast<py::dict>()) {
       const std::string k = py::str(key);
-      if (py::isinstance<py::str>(value)) set_evaluation_key(setup, k, value.cast<std::string>());
-      else set_evaluation_key(setup, k, value.cast<double>());
+      if (py::isinstance<py::str>(value))
+        set_evaluation_key(setup, k, value.cast<std::string>());
+      else
+        set_evaluation_key(setup, k, value.cast<double>());
     }
   }
   return setup;
@@ -129,7 +133,8 @@ py::dict sweep_dict(const SweepResult& s) {
   d["values"] = take_vector(std::move(values));
   d["axis"] = take_vector(std::move(axis));
   d["axis_label"] = sweep_axis_label(s.spec.key);
-  d["units"] = n ? std::string(angle_unit_label(s.points.front().result.scenario.units)) : std::string("arcsec");
+  d["units"] =
+      n ? std::string(angle_unit_label(s.points.front().result.scenario.units)) : std::string("arcsec");
   d["crlb_known"] = take_vector(std::move(known));
   d["crlb_unknown"] = take_vector(std::move(unknown));
   py::dict methods;
@@ -163,8 +168,10 @@ py::dict sweep_dict(const SweepResult& s) {
 }  // namespace
 
 void bind_evaluation(py::module_& m) {
-  auto method_options_class = py::class_<MethodOptions>(m, "MethodOptions", "How each evaluated method is configured (methods.hpp).");
-  method_options_class.def(py::init([](const py::kwargs& fields) { return with_fields(MethodOptions{}, fields); }))
+  auto method_options_class =
+      py::class_<MethodOptions>(m, "MethodOptions", "How each evaluated method is configured (methods.hpp).");
+  method_options_class
+      .def(py::init([](const py::kwargs& fields) { return with_fields(MethodOptions{}, fields); }))
       .def_readwrite("window_periods", &MethodOptions::window_periods)
       .def_readwrite("kalman_q_r", &MethodOptions::kalman_q_r)
       .def_readwrite("adaptive_alpha_p_walk", &MethodOptions::adaptive_alpha_p_walk)
@@ -175,9 +182,9 @@ void bind_evaluation(py::module_& m) {
       .def_readwrite("adaline_validation", &MethodOptions::adaline_validation)
       .def_readwrite("adaline_seed", &MethodOptions::adaline_seed)
       .def("validate", &MethodOptions::validate);
-  declare_fields(method_options_class, {"window_periods", "kalman_q_r", "adaptive_alpha_p_walk", "adaline_records",
-                                  "adaline_stride", "adaline_epochs", "adaline_gamma", "adaline_validation",
-                                  "adaline_seed"});
+  declare_fields(method_options_class,
+                 {"window_periods", "kalman_q_r", "adaptive_alpha_p_walk", "adaline_records",
+                  "adaline_stride", "adaline_epochs", "adaline_gamma", "adaline_validation", "adaline_seed"});
 
   auto mc = py::class_<MonteCarloOptions>(m, "MonteCarloOptions", "N seeded runs (monte_carlo.hpp).");
   mc.def(py::init([](const py::kwargs& fields) { return with_fields(MonteCarloOptions{}, fields); }))
@@ -191,8 +198,9 @@ void bind_evaluation(py::module_& m) {
       .def_readwrite("crlb_window_periods", &MonteCarloOptions::crlb_window_periods)
       .def_readwrite("keep_curves", &MonteCarloOptions::keep_curves)
       .def("validate", &MonteCarloOptions::validate);
-  declare_fields(mc, {"runs", "base_seed", "threads", "span_begin", "span_end", "settling_threshold",
-                      "settling_crlb_multiple", "crlb_window_periods", "keep_curves"});
+  declare_fields(mc,
+                 {"runs", "base_seed", "threads", "span_begin", "span_end", "settling_threshold",
+                  "settling_crlb_multiple", "crlb_window_periods", "keep_curves"});
 
   m.attr("METHODS") = [] {
     std::vector<std::string> names;
@@ -200,8 +208,9 @@ void bind_evaluation(py::module_& m) {
     return py::tuple(py::cast(names));
   }();
 
-  py::class_<MethodFactory>(m, "MethodFactory",
-                            "The estimators of an evaluation, built from what the scenario tells them (methods.hpp).")
+  py::class_<MethodFactory>(
+      m, "MethodFactory",
+      "The estimators of an evaluation, built from what the scenario tells them (methods.hpp).")
       .def(py::init([](const Scenario& s, const py::object& methods, const py::object& options) {
              const std::vector<Method> list = methods_from(methods);
              const MethodOptions o = options.is_none() ? MethodOptions{} : options.cast<MethodOptions>();
@@ -210,7 +219,10 @@ void bind_evaluation(py::module_& m) {
            }),
            py::arg("scenario"), py::arg("methods") = "all", py::arg("options") = py::none())
       .def(
-          "make", [](const MethodFactory& f, const std::string& method) { return f.make(parse_method(method, "method")); },
+          "make",
+          [](const MethodFactory& f, const std::string& method) {
+            return f.make(parse_method(method, "method"));
+          },
           py::arg("method"), "A fresh estimator (accelid.Estimator) for one of the factory's methods.")
       .def_property_readonly("methods",
                              [](const MethodFactory& f) {
@@ -238,7 +250,8 @@ void bind_evaluation(py::module_& m) {
            o.validate();
            // `accelid evaluate --checkpoint FILE` (evaluate/checkpoint.hpp): runs already in FILE are not run again.
            std::unique_ptr<Checkpoint> store;
-           if (!checkpoint.empty()) store = std::make_unique<Checkpoint>(checkpoint, campaign_settings(setup, list, o, nullptr));
+           if (!checkpoint.empty())
+             store = std::make_unique<Checkpoint>(checkpoint, campaign_settings(setup, list, o, nullptr));
            const MethodFactory factory(setup.scenario, list, setup.methods);
            r = run_monte_carlo(factory, o, {}, {.store = store.get()});
          }
@@ -246,14 +259,18 @@ void bind_evaluation(py::module_& m) {
        },
        py::arg("scenario"), py::arg("methods") = "all", py::arg("options") = py::none(),
        py::arg("method_options") = py::none(), py::arg("settings") = py::none(), py::arg("checkpoint") = "",
-       "`accelid evaluate` from Python: N seeded runs through every method. Keywords are MonteCarloOptions fields "
-       "(runs, base_seed, threads, ...); settings = {key: value} for any --set key (omega0_error, window_periods, "
-       "...); checkpoint = FILE resumes a campaign as `accelid evaluate --checkpoint FILE`. Returns a dict: crlb, window, sigma, span, run 0's t/alpha/alpha_p_true and methods[name] with the "
+       "`accelid evaluate` from Python: N seeded runs through every method. Keywords are MonteCarloOptions "
+       "fields "
+       "(runs, base_seed, threads, ...); settings = {key: value} for any --set key (omega0_error, "
+       "window_periods, "
+       "...); checkpoint = FILE resumes a campaign as `accelid evaluate --checkpoint FILE`. Returns a dict: "
+       "crlb, window, sigma, span, run 0's t/alpha/alpha_p_true and methods[name] with the "
        "metrics and curves.")
       .def(
           "sweep",
-          [](const Scenario& scenario, const std::string& spec, const py::object& methods, const py::object& options,
-             const py::object& method_options, const py::object& settings, const py::kwargs& fields) {
+          [](const Scenario& scenario, const std::string& spec, const py::object& methods,
+             const py::object& options, const py::object& method_options, const py::object& settings,
+             const py::kwargs& fields) {
             const EvaluationSetup setup = setup_from(scenario, method_options, settings);
             const std::vector<Method> list = methods_from(methods);
             const SweepSpec parsed = parse_sweep(spec, "spec");
@@ -267,8 +284,10 @@ void bind_evaluation(py::module_& m) {
           },
           py::arg("scenario"), py::arg("spec"), py::arg("methods") = "all", py::arg("options") = py::none(),
           py::arg("method_options") = py::none(), py::arg("settings") = py::none(),
-          "`accelid evaluate --sweep KEY=FROM:TO:STEPS` from Python: one Monte Carlo per value. Returns a dict with "
-          "values, axis, axis_label, crlb_known, crlb_unknown and methods[name] = {bias, abs_bias, rmse, max, "
+          "`accelid evaluate --sweep KEY=FROM:TO:STEPS` from Python: one Monte Carlo per value. Returns a "
+          "dict with "
+          "values, axis, axis_label, crlb_known, crlb_unknown and methods[name] = {bias, abs_bias, rmse, "
+          "max, "
           "rmse_second_half, ratio_known} arrays.")
       .def("numeric_evaluation_keys", &numeric_evaluation_keys)
       .def(
@@ -276,18 +295,21 @@ void bind_evaluation(py::module_& m) {
           [](const InputArray& estimate, const InputArray& truth) {
             const auto e = samples_of(estimate, "estimate");
             const auto t = samples_of(truth, "truth");
-            if (e.size() != t.size()) throw py::value_error("estimate, truth: the arrays must have the same length");
+            if (e.size() != t.size())
+              throw py::value_error("estimate, truth: the arrays must have the same length");
             for (double v : t)
               if (!std::isfinite(v)) throw py::value_error("truth: every value must be finite");
             return stats_dict(error_stats(e, t));
           },
-          py::arg("estimate"), py::arg("truth"), "count, missing (NaN estimates), bias, rmse, max of estimate - truth.")
+          py::arg("estimate"), py::arg("truth"),
+          "count, missing (NaN estimates), bias, rmse, max of estimate - truth.")
       .def(
           "settling_time",
           [](const InputArray& t, const InputArray& curve, double threshold, double from, double to) {
             const auto ts = samples_of(t, "t");
             const auto c = samples_of(curve, "error_curve");
-            if (ts.size() != c.size()) throw py::value_error("t, error_curve: the arrays must have the same length");
+            if (ts.size() != c.size())
+              throw py::value_error("t, error_curve: the arrays must have the same length");
             return settling_time(ts, c, threshold, from, to);
           },
           py::arg("t"), py::arg("error_curve"), py::arg("threshold"), py::arg("from_"), py::arg("to"),

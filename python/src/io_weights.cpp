@@ -41,7 +41,9 @@ unsigned parse_neurons(const py::iterable& names, const char* what) {
         found = true;
       }
     }
-    if (!found) throw py::value_error(std::string(what) + ": '" + name + "' is not a neuron: use alpha_p, alpha_c or alpha_s");
+    if (!found)
+      throw py::value_error(std::string(what) + ": '" + name +
+                            "' is not a neuron: use alpha_p, alpha_c or alpha_s");
   }
   return neurons;
 }
@@ -60,10 +62,12 @@ std::span<const double> optional_column(const std::optional<InputArray>& column,
   return column ? samples_of(*column, what) : std::span<const double>{};
 }
 
-py::dict read_csv_columns(const std::filesystem::path& path, const std::optional<std::vector<std::string>>& wanted) {
+py::dict read_csv_columns(const std::filesystem::path& path,
+                          const std::optional<std::vector<std::string>>& wanted) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    PyErr_SetString(PyExc_IsADirectoryError, ("read_csv: '" + path.string() + "' is a directory, not a CSV file").c_str());
+    PyErr_SetString(PyExc_IsADirectoryError,
+                    ("read_csv: '" + path.string() + "' is a directory, not a CSV file").c_str());
     throw py::error_already_set();
   }
   std::ifstream in(path, std::ios::binary);
@@ -89,8 +93,10 @@ py::dict read_csv_columns(const std::filesystem::path& path, const std::optional
 }  // namespace
 
 void bind_io(py::module_& m) {
-  auto training_options = py::class_<TrainingOptions>(m, "TrainingOptions", "Widrow-Hoff training settings (adaline_training.hpp).");
-  training_options.def(py::init([](const py::kwargs& fields) { return with_fields(TrainingOptions{}, fields); }))
+  auto training_options = py::class_<TrainingOptions>(
+      m, "TrainingOptions", "Widrow-Hoff training settings (adaline_training.hpp).");
+  training_options
+      .def(py::init([](const py::kwargs& fields) { return with_fields(TrainingOptions{}, fields); }))
       .def_readwrite("gamma", &TrainingOptions::gamma)
       .def_readwrite("eps", &TrainingOptions::eps)
       .def_readwrite("max_epochs", &TrainingOptions::max_epochs)
@@ -109,8 +115,9 @@ void bind_io(py::module_& m) {
       .def_readwrite("shuffle", &TrainingOptions::shuffle)
       .def_readwrite("seed", &TrainingOptions::seed)
       .def("validate", &TrainingOptions::validate);
-  declare_fields(training_options, {"gamma", "eps", "max_epochs", "stopping", "sigma_dk", "reference_variance", "patience",
-                            "min_relative_improvement", "neurons", "shuffle", "seed"});
+  declare_fields(training_options,
+                 {"gamma", "eps", "max_epochs", "stopping", "sigma_dk", "reference_variance", "patience",
+                  "min_relative_improvement", "neurons", "shuffle", "seed"});
 
   auto result = py::class_<TrainingResult>(m, "TrainingResult", "What training did and why it stopped.");
   result.def(py::init<>())
@@ -126,9 +133,11 @@ void bind_io(py::module_& m) {
           "reason", [](const TrainingResult& r) { return std::string(to_string(r.reason)); },
           [](TrainingResult& r, const std::string& v) { r.reason = parse_stop_reason(v, "reason"); })
       .def_readwrite("status", &TrainingResult::status);
-  declare_fields(result, {"epochs", "updates", "neurons", "train_mse", "validation_mse", "bound", "reason", "status"});
+  declare_fields(
+      result, {"epochs", "updates", "neurons", "train_mse", "validation_mse", "bound", "reason", "status"});
 
-  py::class_<TrainingSet>(m, "TrainingSet", "Training windows (K samples, oldest first) with their references.")
+  py::class_<TrainingSet>(m, "TrainingSet",
+                          "Training windows (K samples, oldest first) with their references.")
       .def(py::init<int>(), py::arg("window"))
       .def_property_readonly("window", &TrainingSet::window)
       .def("__len__", &TrainingSet::size)
@@ -137,14 +146,16 @@ void bind_io(py::module_& m) {
       .def(
           "input",
           [](const TrainingSet& s, std::size_t n) {
-            if (n >= s.size()) throw py::index_error("window " + std::to_string(n) + " of " + std::to_string(s.size()));
+            if (n >= s.size())
+              throw py::index_error("window " + std::to_string(n) + " of " + std::to_string(s.size()));
             return Eigen::VectorXd(s.input(n));
           },
           py::arg("n"))
       .def(
           "reference",
           [](const TrainingSet& s, std::size_t n) {
-            if (n >= s.size()) throw py::index_error("window " + std::to_string(n) + " of " + std::to_string(s.size()));
+            if (n >= s.size())
+              throw py::index_error("window " + std::to_string(n) + " of " + std::to_string(s.size()));
             return s.reference(n);
           },
           py::arg("n"), "(alpha_P, alpha_C, alpha_S) at the window's newest sample; NaN where not available")
@@ -172,7 +183,8 @@ void bind_io(py::module_& m) {
            "(training, validation): the last `fraction` of the windows held out.");
 
   auto simulated = py::class_<SimulatedTrainingOptions>(m, "SimulatedTrainingOptions");
-  simulated.def(py::init([](const py::kwargs& fields) { return with_fields(SimulatedTrainingOptions{}, fields); }))
+  simulated
+      .def(py::init([](const py::kwargs& fields) { return with_fields(SimulatedTrainingOptions{}, fields); }))
       .def_readwrite("records", &SimulatedTrainingOptions::records)
       .def_readwrite("stride", &SimulatedTrainingOptions::stride)
       .def_readwrite("alpha_p_spread", &SimulatedTrainingOptions::alpha_p_spread)
@@ -180,7 +192,8 @@ void bind_io(py::module_& m) {
   declare_fields(simulated, {"records", "stride", "alpha_p_spread", "random_phase"});
   m.def(
       "simulated_training_set",
-      [](const Scenario& s, int window, std::uint64_t first_seed, const py::object& options, const py::kwargs& fields) {
+      [](const Scenario& s, int window, std::uint64_t first_seed, const py::object& options,
+         const py::kwargs& fields) {
         const SimulatedTrainingOptions o = options_from<SimulatedTrainingOptions>(options, fields);
         py::gil_scoped_release release;
         return simulated_training_set(s, window, first_seed, o);
@@ -189,10 +202,11 @@ void bind_io(py::module_& m) {
       "Windows cut from simulated records of the scenario, with the simulator's truth as references.");
 
   auto trainer = py::class_<AdalineTrainer>(m, "AdalineTrainer", "The Widrow-Hoff trainer, eq. (21).");
-  trainer.def(py::init([](const py::object& options, const py::kwargs& fields) {
-                return AdalineTrainer(options_from<TrainingOptions>(options, fields));
-              }),
-              py::arg("options") = py::none())
+  trainer
+      .def(py::init([](const py::object& options, const py::kwargs& fields) {
+             return AdalineTrainer(options_from<TrainingOptions>(options, fields));
+           }),
+           py::arg("options") = py::none())
       .def(
           "train",
           [](const AdalineTrainer& t, const AdalineWeights& start, const TrainingSet& training,
@@ -213,7 +227,8 @@ void bind_io(py::module_& m) {
             return py::make_tuple(weights, r);
           },
           py::arg("weights"), py::arg("training"), py::arg("validation"), py::arg("progress") = py::none(),
-          "Trains a copy of `weights` (3 x K); returns (weights, TrainingResult). progress(dict) after each epoch.")
+          "Trains a copy of `weights` (3 x K); returns (weights, TrainingResult). progress(dict) after each "
+          "epoch.")
       .def_property_readonly("options", [](const AdalineTrainer& t) { return t.options(); });
 
   m.def(
@@ -221,7 +236,8 @@ void bind_io(py::module_& m) {
        [](const AdalineWeights& w, const TrainingSet& set, const py::iterable& neurons) {
          return mean_squared_error(w, set, parse_neurons(neurons, "neurons"));
        },
-       py::arg("weights"), py::arg("set"), py::arg("neurons") = py::make_tuple("alpha_p", "alpha_c", "alpha_s"))
+       py::arg("weights"), py::arg("set"),
+       py::arg("neurons") = py::make_tuple("alpha_p", "alpha_c", "alpha_s"))
       .def(
           "noise_floor",
           [](const AdalineWeights& w, const py::iterable& neurons, double sigma, double reference_variance) {
@@ -236,7 +252,8 @@ void bind_io(py::module_& m) {
           py::arg("row"), py::arg("basis"), py::arg("dt"),
           "Worst-case response of a weight row to a unit oscillation of `basis` (0 for the exact LS row).");
 
-  auto file = py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (io/weights_json.hpp).");
+  auto file =
+      py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (io/weights_json.hpp).");
   file.def(py::init([](const py::kwargs& fields) { return with_fields(AdalineWeightsFile{}, fields); }))
       .def_readwrite("nominal", &AdalineWeightsFile::nominal)
       .def_property(
@@ -252,7 +269,8 @@ void bind_io(py::module_& m) {
       .def_property_readonly("window", &AdalineWeightsFile::window)
       .def("to_json", &weights_to_json)
       .def("save", &save_weights_json, py::arg("path"));
-  declare_fields(file, {"nominal", "init", "training", "training_windows", "validation_windows", "result", "weights"});
+  declare_fields(
+      file, {"nominal", "init", "training", "training_windows", "validation_windows", "result", "weights"});
 
   m.def(
        "load_weights",
@@ -260,7 +278,8 @@ void bind_io(py::module_& m) {
          return load_weights_json(path, WeightsExpectation{window, dt, tolerance});
        },
        py::arg("path"), py::arg("window") = 0, py::arg("dt") = 0.0, py::arg("dt_relative_tolerance") = 1e-9,
-       "Reads and checks a weights file (`accelid train -o`); window/dt = 0 accept any. WeightsFileError names "
+       "Reads and checks a weights file (`accelid train -o`); window/dt = 0 accept any. WeightsFileError "
+       "names "
        "the file and the field.")
       .def(
           "parse_weights",
@@ -269,8 +288,10 @@ void bind_io(py::module_& m) {
           },
           py::arg("text"), py::arg("source") = "<string>", py::arg("window") = 0, py::arg("dt") = 0.0,
           py::arg("dt_relative_tolerance") = 1e-9)
-      .def("save_weights", [](const std::filesystem::path& path, const AdalineWeightsFile& f) { save_weights_json(path, f); },
-           py::arg("path"), py::arg("file"), "Writes the file; the round trip through load_weights is exact.")
+      .def(
+          "save_weights",
+          [](const std::filesystem::path& path, const AdalineWeightsFile& f) { save_weights_json(path, f); },
+          py::arg("path"), py::arg("file"), "Writes the file; the round trip through load_weights is exact.")
       .def("read_csv", &read_csv_columns, py::arg("path"), py::arg("columns") = py::none(),
            "Numeric CSV columns (all, or those named) as float64 arrays, read by the library's reader: empty "
            "cells are NaN, '#' lines are comments; CsvError names the file, line and column.");

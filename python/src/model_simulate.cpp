@@ -15,7 +15,8 @@ namespace accelid::python {
 namespace {
 
 bool is_text_key(const std::string& key) {
-  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" || key == "accel_units";
+  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" ||
+      key == "accel_units";
 }
 
 py::object scenario_value(const Scenario& s, const std::string& key) {
@@ -58,10 +59,12 @@ void bind_model_and_simulator(py::module_& m) {
       .value("NUMERICAL_FAILURE", Status::kNumericalFailure)
       .value("MODEL_MISMATCH", Status::kModelMismatch);
   py::tuple names(kStatusCount);
-  for (int code = 0; code < kStatusCount; ++code) names[code] = py::str(std::string(to_string(static_cast<Status>(code))));
+  for (int code = 0; code < kStatusCount; ++code)
+    names[code] = py::str(std::string(to_string(static_cast<Status>(code))));
   m.attr("STATUS_NAMES") = names;
 
-  py::class_<Estimate>(m, "Estimate", "One estimator output (NaN where the estimator does not produce a field).")
+  py::class_<Estimate>(m, "Estimate",
+                       "One estimator output (NaN where the estimator does not produce a field).")
       .def(py::init<>())
       .def_readonly("alpha_p", &Estimate::alpha_p)
       .def_readonly("alpha_c", &Estimate::alpha_c)
@@ -74,24 +77,29 @@ void bind_model_and_simulator(py::module_& m) {
       .def_readonly("xi_std", &Estimate::xi_std)
       .def_readonly("status", &Estimate::status);
 
-  auto params = py::class_<OscillatorParameters>(m, "OscillatorParameters",
-                                                  "w0 (rad/s), xi (1/s), dt (s), equilibrium, units; validated.");
+  auto params = py::class_<OscillatorParameters>(
+      m, "OscillatorParameters", "w0 (rad/s), xi (1/s), dt (s), equilibrium, units; validated.");
   params
-      .def(py::init([](double omega0, double xi, double dt, const std::string& equilibrium, const std::string& units) {
-             OscillatorParameters p{.omega0 = omega0, .xi = xi, .dt = dt,
+      .def(py::init([](double omega0, double xi, double dt, const std::string& equilibrium,
+                       const std::string& units) {
+             OscillatorParameters p{.omega0 = omega0,
+                                    .xi = xi,
+                                    .dt = dt,
                                     .equilibrium = parse_equilibrium(equilibrium, "equilibrium"),
                                     .units = parse_angle_unit(units, "units")};
              p.validate();
              return p;
            }),
-           py::arg("omega0") = 0.1, py::arg("xi") = 0.005, py::arg("dt") = 0.1, py::arg("equilibrium") = "stable",
-           py::arg("units") = "arcsec")
+           py::arg("omega0") = 0.1, py::arg("xi") = 0.005, py::arg("dt") = 0.1,
+           py::arg("equilibrium") = "stable", py::arg("units") = "arcsec")
       .def_readwrite("omega0", &OscillatorParameters::omega0)
       .def_readwrite("xi", &OscillatorParameters::xi)
       .def_readwrite("dt", &OscillatorParameters::dt)
       .def_property(
           "equilibrium", [](const OscillatorParameters& p) { return std::string(to_string(p.equilibrium)); },
-          [](OscillatorParameters& p, const std::string& v) { p.equilibrium = parse_equilibrium(v, "equilibrium"); })
+          [](OscillatorParameters& p, const std::string& v) {
+            p.equilibrium = parse_equilibrium(v, "equilibrium");
+          })
       .def_property(
           "units", [](const OscillatorParameters& p) { return std::string(to_string(p.units)); },
           [](OscillatorParameters& p, const std::string& v) { p.units = parse_angle_unit(v, "units"); })
@@ -101,13 +109,18 @@ void bind_model_and_simulator(py::module_& m) {
       .def("samples_per_period", &OscillatorParameters::samples_per_period);
   declare_fields(params, {"omega0", "xi", "dt", "equilibrium", "units"});
 
-  m.def("radians_per_unit", [](const std::string& units) { return radians_per_unit(parse_angle_unit(units, "units")); },
-        py::arg("units"), "Radians in one unit: rad 1, deg pi/180, arcsec pi/648000.");
+  m.def(
+      "radians_per_unit",
+      [](const std::string& units) { return radians_per_unit(parse_angle_unit(units, "units")); },
+      py::arg("units"), "Radians in one unit: rad 1, deg pi/180, arcsec pi/648000.");
 
-  auto basis = py::class_<OscillationBasis>(m, "OscillationBasis",
-                                           "b_C(tau), b_S(tau) of the linearised oscillation (model/oscillation.hpp).");
-  basis.def(py::init([](double lambda, double rate, bool hyperbolic) { return OscillationBasis{lambda, rate, hyperbolic}; }),
-            py::arg("lambda_"), py::arg("rate"), py::arg("hyperbolic") = false)
+  auto basis = py::class_<OscillationBasis>(
+      m, "OscillationBasis", "b_C(tau), b_S(tau) of the linearised oscillation (model/oscillation.hpp).");
+  basis
+      .def(py::init([](double lambda, double rate, bool hyperbolic) {
+             return OscillationBasis{lambda, rate, hyperbolic};
+           }),
+           py::arg("lambda_"), py::arg("rate"), py::arg("hyperbolic") = false)
       .def_readwrite("lambda_", &OscillationBasis::lambda)
       .def_readwrite("rate", &OscillationBasis::rate)
       .def_readwrite("hyperbolic", &OscillationBasis::hyperbolic)
@@ -126,19 +139,23 @@ void bind_model_and_simulator(py::module_& m) {
           },
           py::arg("tau"), "(b_C, b_S) at each tau: an (n, 2) array.");
   declare_fields(basis, {"lambda_", "rate", "hyperbolic"});
-  m.def("oscillation_basis", py::overload_cast<const OscillatorParameters&>(&oscillation_basis), py::arg("params"),
-        "The basis of equation (1) linearised about params.equilibrium (lambda = -xi).");
+  m.def("oscillation_basis", py::overload_cast<const OscillatorParameters&>(&oscillation_basis),
+        py::arg("params"), "The basis of equation (1) linearised about params.equilibrium (lambda = -xi).");
 
-  auto scenario = py::class_<Scenario>(m, "Scenario",
-                                       "Every disturbance of MODEL.md 5.2 as a named key (the keys of `--set`).");
+  auto scenario = py::class_<Scenario>(
+      m, "Scenario", "Every disturbance of MODEL.md 5.2 as a named key (the keys of `--set`).");
   scenario.def(py::init<>())
       .def_static("default", &default_scenario, "MODEL.md 5.3, the default scenario.")
       .def_static("hard", &hard_scenario, "MODEL.md 5.4, the hard, non-stationary scenario.")
-      .def_static("steps", &steps_scenario, "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
-      .def_static("load", [](const std::string& name_or_path) { return load_scenario(name_or_path); },
-                  py::arg("name_or_path"), "'default', 'hard' or a TOML file (`base = \"hard\"` starts from a built-in).")
-      .def_static("from_toml", [](const std::filesystem::path& path) { return load_scenario(path.string()); },
-                  py::arg("path"), "A TOML scenario file.")
+      .def_static("steps", &steps_scenario,
+                  "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
+      .def_static(
+          "load", [](const std::string& name_or_path) { return load_scenario(name_or_path); },
+          py::arg("name_or_path"),
+          "'default', 'hard' or a TOML file (`base = \"hard\"` starts from a built-in).")
+      .def_static(
+          "from_toml", [](const std::filesystem::path& path) { return load_scenario(path.string()); },
+          py::arg("path"), "A TOML scenario file.")
       .def_static("from_toml_text", &parse_scenario_toml, py::arg("text"), py::arg("source") = "<string>",
                   "TOML text; `source` names it in messages.")
       .def_static("keys", &Scenario::keys, "The keys `set` accepts, in declaration order.")
@@ -151,17 +168,19 @@ void bind_model_and_simulator(py::module_& m) {
       .def("get", &scenario_value, py::arg("key"))
       .def("copy", [](const Scenario& s) { return s; })
       .def("__copy__", [](const Scenario& s) { return s; })
-      .def("__deepcopy__", [](const Scenario& s, const py::dict&) { return s; }, py::arg("memo"))
-      .def(py::pickle([](const Scenario& s) {
-                        py::dict d;
-                        for (const auto& key : Scenario::keys()) d[py::str(key)] = scenario_value(s, key);
-                        return d;
-                      },
-                      [](const py::dict& d) {
-                        Scenario s;
-                        for (const auto& [key, value] : d) set_scenario_value(s, py::str(key), value);
-                        return s;
-                      }));
+      .def(
+          "__deepcopy__", [](const Scenario& s, const py::dict&) { return s; }, py::arg("memo"))
+      .def(py::pickle(
+          [](const Scenario& s) {
+            py::dict d;
+            for (const auto& key : Scenario::keys()) d[py::str(key)] = scenario_value(s, key);
+            return d;
+          },
+          [](const py::dict& d) {
+            Scenario s;
+            for (const auto& [key, value] : d) set_scenario_value(s, py::str(key), value);
+            return s;
+          }));
   for (const auto& key : Scenario::keys()) {
     scenario.def_property(
         key.c_str(), [key](const Scenario& s) { return scenario_value(s, key); },
@@ -194,9 +213,12 @@ void bind_model_and_simulator(py::module_& m) {
         return out;
       },
       py::arg("scenario"), py::arg("seed") = 1,
-      "Simulates the scenario: a dict of numpy arrays with the columns of `accelid simulate` (t, alpha, then the "
-      "truth: alpha_p_true, alpha_zm_true, alpha_c_true, alpha_s_true, omega0_true, xi_true, alpha_p_accel_true, "
-      "noise_true; accel_true when the scenario has an accel_model), angles in scenario.units. Same seed, same record as the command line.");
+      "Simulates the scenario: a dict of numpy arrays with the columns of `accelid simulate` (t, alpha, then "
+      "the "
+      "truth: alpha_p_true, alpha_zm_true, alpha_c_true, alpha_s_true, omega0_true, xi_true, "
+      "alpha_p_accel_true, "
+      "noise_true; accel_true when the scenario has an accel_model), angles in scenario.units. Same seed, "
+      "same record as the command line.");
 }
 
 }  // namespace accelid::python

@@ -18,7 +18,8 @@ CalibrationMethod parse_calibration_method(std::string_view text, std::string_vi
   if (text == "kalman") return CalibrationMethod::kKalman;
   if (text == "lsq") return CalibrationMethod::kLsq;
   if (text == "adaptive") return CalibrationMethod::kAdaptive;
-  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) + "': use kalman, lsq or adaptive");
+  throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                              "': use kalman, lsq or adaptive");
 }
 
 std::string_view to_string(CalibrationMethod method) noexcept {
@@ -37,9 +38,11 @@ void CalibrationOptions::validate() const {
   require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
                     "must be > 0 signal units");
   require_parameter(std::isfinite(settle) && settle >= 0.0, "settle", settle, "must be >= 0 s");
-  require_parameter(std::isfinite(min_periods) && min_periods > 0.0, "min_periods", min_periods, "must be > 0");
+  require_parameter(std::isfinite(min_periods) && min_periods > 0.0, "min_periods", min_periods,
+                    "must be > 0");
   require_parameter(std::isfinite(g) && g > 0.0, "g", g, "must be > 0 m/s2");
-  require_parameter(false_alarm > 0.0 && false_alarm < 0.5, "false_alarm", false_alarm, "must be in (0, 0.5)");
+  require_parameter(false_alarm > 0.0 && false_alarm < 0.5, "false_alarm", false_alarm,
+                    "must be in (0, 0.5)");
   if (second_order && model != AccelModelKind::kLinear) {
     throw std::invalid_argument("second_order: the second-order term is for the linear model only");
   }
@@ -50,7 +53,9 @@ std::size_t CalibrationResult::flagged_count() const noexcept {
       std::count_if(positions.begin(), positions.end(), [](const PositionResult& p) { return p.flagged; }));
 }
 
-double normal_quantile(double p) { return boost::math::quantile(boost::math::normal_distribution<double>(), p); }
+double normal_quantile(double p) {
+  return boost::math::quantile(boost::math::normal_distribution<double>(), p);
+}
 
 double chi_square_quantile(double p, double dof) {
   return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p);
@@ -61,7 +66,8 @@ namespace {
 std::string position_name(const PositionResult& p) {
   std::ostringstream m;
   m.precision(10);
-  m << "position " << p.index + 1 << " (lines " << p.first_line << "-" << p.last_line << ", known " << p.known << ")";
+  m << "position " << p.index + 1 << " (lines " << p.first_line << "-" << p.last_line << ", known " << p.known
+    << ")";
   return m.str();
 }
 
@@ -104,8 +110,7 @@ Fit weighted_fit(const std::vector<PositionResult>& positions, const std::vector
   Fit fit;
   fit.theta = qr.solve(b);
   const Eigen::MatrixXd r = qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd r_inv =
-      r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd r_inv = r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
   const Eigen::MatrixXd permutation = qr.colsPermutation();
   fit.covariance = permutation * (r_inv * r_inv.transpose()) * permutation.transpose();
   fit.covariance = 0.5 * (fit.covariance + fit.covariance.transpose());
@@ -115,10 +120,10 @@ Fit weighted_fit(const std::vector<PositionResult>& positions, const std::vector
 /// The last output of a fresh estimator over alpha[first, last].
 Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size_t first, std::size_t last,
                            const CalibrationOptions& o, double dt) {
-  const OscillatorParameters params{.omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium,
-                                    .units = o.signal_units};
-  const double sigma = std::isnan(o.sigma) ? radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(o.signal_units)
-                                           : o.sigma;
+  const OscillatorParameters params{
+      .omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium, .units = o.signal_units};
+  const double sigma =
+      std::isnan(o.sigma) ? radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(o.signal_units) : o.sigma;
   Estimate e;
   auto run = [&](auto& estimator) {
     for (std::size_t i = first; i <= last; ++i) e = estimator.step(rows[i].alpha);
@@ -127,7 +132,8 @@ Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size
     case CalibrationMethod::kKalman: {
       KalmanFilter::Options ko;
       ko.sigma = sigma;
-      ko.diffuse = true;  // no pull towards a prior alpha_P: the final estimate is the batch LS of the position
+      ko.diffuse =
+          true;  // no pull towards a prior alpha_P: the final estimate is the batch LS of the position
       KalmanFilter filter(params, ko);
       run(filter);
       break;
@@ -201,7 +207,8 @@ CalibrationResult fit_positions(std::vector<PositionResult> positions, const Cal
     pos.fitted = (x * fit.theta)(0);
     pos.residual = pos.alpha_p - pos.fitted;
     if (pos.flagged) {
-      pos.normalised_residual = pos.residual / std::sqrt(s2 + fitted_var);  // a prediction: independent errors
+      pos.normalised_residual =
+          pos.residual / std::sqrt(s2 + fitted_var);  // a prediction: independent errors
     } else {
       pos.normalised_residual = pos.residual / std::sqrt(s2 * std::max(1.0 - fitted_var / s2, 1e-300));
       result.chi2 += pos.residual * pos.residual / s2;
@@ -209,12 +216,12 @@ CalibrationResult fit_positions(std::vector<PositionResult> positions, const Cal
   }
   result.dof = static_cast<int>(used.size()) - p;
   result.chi2_threshold = chi_square_quantile(1.0 - o.false_alarm, result.dof);
-  result.p_value = boost::math::cdf(boost::math::complement(
-      boost::math::chi_squared_distribution<double>(result.dof), result.chi2));
+  result.p_value = boost::math::cdf(
+      boost::math::complement(boost::math::chi_squared_distribution<double>(result.dof), result.chi2));
   result.positions = std::move(positions);
   result.status = result.flagged_count() > 0 ? "positions_flagged"
-                  : result.chi2 > result.chi2_threshold ? "fit_rejected"
-                                                        : "ok";
+      : result.chi2 > result.chi2_threshold  ? "fit_rejected"
+                                             : "ok";
   AccelerationModel& m = result.model;
   m.kind = o.model;
   m.units = o.units;
@@ -230,12 +237,16 @@ CalibrationResult fit_positions(std::vector<PositionResult> positions, const Cal
 
 CalibrationResult calibrate(const std::vector<CalibrationSample>& rows, const CalibrationOptions& o) {
   o.validate();
-  if (rows.size() < 2) throw CalibrationError("a calibration record needs data rows (found " + std::to_string(rows.size()) + ")");
+  if (rows.size() < 2)
+    throw CalibrationError("a calibration record needs data rows (found " + std::to_string(rows.size()) +
+                           ")");
   auto line_of = [&](std::size_t i) { return rows[i].line != 0 ? rows[i].line : i + 1; };
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (!std::isfinite(rows[i].t)) throw CalibrationError("line " + std::to_string(line_of(i)) + ": time is not a finite number");
+    if (!std::isfinite(rows[i].t))
+      throw CalibrationError("line " + std::to_string(line_of(i)) + ": time is not a finite number");
     if (!std::isfinite(rows[i].known)) {
-      throw CalibrationError("line " + std::to_string(line_of(i)) + ": the known input is missing or not finite");
+      throw CalibrationError("line " + std::to_string(line_of(i)) +
+                             ": the known input is missing or not finite");
     }
     if (i > 0 && !(rows[i].t > rows[i - 1].t)) {
       throw CalibrationError("line " + std::to_string(line_of(i)) + ": time does not increase");
@@ -247,14 +258,14 @@ CalibrationResult calibrate(const std::vector<CalibrationSample>& rows, const Ca
   std::size_t start = 0;
   for (std::size_t i = 1; i <= rows.size(); ++i) {
     const bool ends = i == rows.size() || rows[i].known != rows[i - 1].known ||
-                      std::abs(rows[i].t - rows[i - 1].t - dt) > 1e-3 * dt;
+        std::abs(rows[i].t - rows[i - 1].t - dt) > 1e-3 * dt;
     if (ends) {
       spans.emplace_back(start, i - 1);
       start = i;
     }
   }
-  const OscillatorParameters params{.omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium,
-                                    .units = o.signal_units};
+  const OscillatorParameters params{
+      .omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium, .units = o.signal_units};
   params.validate();
   const double period = params.period();
   std::vector<PositionResult> positions;
@@ -273,8 +284,8 @@ CalibrationResult calibrate(const std::vector<CalibrationSample>& rows, const Ca
       std::ostringstream m;
       m.precision(6);
       m << position_name(pos) << ": " << span << " s after the settle time of " << o.settle
-        << " s is shorter than min_periods = " << o.min_periods << " damped periods (" << o.min_periods * period
-        << " s): the estimator cannot settle";
+        << " s is shorter than min_periods = " << o.min_periods << " damped periods ("
+        << o.min_periods * period << " s): the estimator cannot settle";
       throw CalibrationError(m.str());
     }
     pos.samples = last_row - first + 1;
@@ -282,8 +293,9 @@ CalibrationResult calibrate(const std::vector<CalibrationSample>& rows, const Ca
     pos.alpha_p = e.alpha_p;
     pos.alpha_p_std = e.alpha_p_std;
     pos.status = e.status;
-    const bool settled = (e.status == Status::kOk || e.status == Status::kGap || e.status == Status::kOutlier) &&
-                         std::isfinite(e.alpha_p) && std::isfinite(e.alpha_p_std) && e.alpha_p_std > 0.0;
+    const bool settled =
+        (e.status == Status::kOk || e.status == Status::kGap || e.status == Status::kOutlier) &&
+        std::isfinite(e.alpha_p) && std::isfinite(e.alpha_p_std) && e.alpha_p_std > 0.0;
     if (!settled) {
       throw CalibrationError(position_name(pos) + ": the " + std::string(to_string(o.method)) +
                              " estimator did not settle (last status " + std::string(to_string(e.status)) +

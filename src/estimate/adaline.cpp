@@ -77,7 +77,8 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
   if (!std::isnan(options_.sigma)) {
     const int w = options_.consistency_window > 0 ? options_.consistency_window
                                                   : default_consistency_window(options_.nominal);
-    monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w);
+    monitor_ =
+        ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w);
   }
   reset();
 }
@@ -174,7 +175,8 @@ Estimate Adaline::step_unchecked(double alpha) noexcept {
   }
   const auto x = delay_line();
   // Eqs. (19)-(20): each neuron is one dot product with the delay line (the three in one pass, three_dots.hpp).
-  last_ = three_dots(weights_.row(0).data(), weights_.row(1).data(), weights_.row(2).data(), x.data(), x.size());
+  last_ =
+      three_dots(weights_.row(0).data(), weights_.row(1).data(), weights_.row(2).data(), x.data(), x.size());
   have_last_ = true;
   out.alpha_p = last_(0);
   out.alpha_c = last_(1);

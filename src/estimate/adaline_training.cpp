@@ -54,8 +54,9 @@ void check_record_column(std::span<const double> column, std::size_t expected, s
                          bool optional) {
   if (optional && column.empty()) return;
   if (column.size() != expected) {
-    throw std::invalid_argument("record column " + std::string(name) + " has " + std::to_string(column.size()) +
-                                " rows, expected " + std::to_string(expected) + " (the length of alpha)");
+    throw std::invalid_argument("record column " + std::string(name) + " has " +
+                                std::to_string(column.size()) + " rows, expected " +
+                                std::to_string(expected) + " (the length of alpha)");
   }
 }
 
@@ -110,7 +111,7 @@ std::size_t TrainingSet::add_record(const RecordColumns& record, std::size_t str
     const Vector3 reference(record.alpha_p_true[e], with_c ? record.alpha_c_true[e] : kNaN,
                             with_s ? record.alpha_s_true[e] : kNaN);
     const bool references_ok = std::isfinite(reference(0)) && (!with_c || std::isfinite(reference(1))) &&
-                               (!with_s || std::isfinite(reference(2)));
+        (!with_s || std::isfinite(reference(2)));
     if (bad_end > e + 1 - k || !references_ok) {
       ++skipped_;
       continue;
@@ -148,7 +149,8 @@ std::pair<TrainingSet, TrainingSet> TrainingSet::split_tail(double fraction) con
   }
   const std::size_t head = size() - tail;
   parts.first.starts_.assign(starts_.begin(), starts_.begin() + static_cast<std::ptrdiff_t>(head));
-  parts.first.references_.assign(references_.begin(), references_.begin() + static_cast<std::ptrdiff_t>(head));
+  parts.first.references_.assign(references_.begin(),
+                                 references_.begin() + static_cast<std::ptrdiff_t>(head));
   parts.second.starts_.assign(starts_.begin() + static_cast<std::ptrdiff_t>(head), starts_.end());
   parts.second.references_.assign(references_.begin() + static_cast<std::ptrdiff_t>(head), references_.end());
   parts.first.skipped_ = skipped_;
@@ -175,7 +177,8 @@ TrainingSet simulated_training_set(const Scenario& scenario, int window, std::ui
     varied.alpha_p += options.alpha_p_spread * (2.0 * unit(rng) - 1.0);
     if (options.random_phase) varied.phase = 2.0 * std::numbers::pi * unit(rng);
     const SimulatedRecord record = simulate(varied, seed);
-    set.add_record({record.alpha, record.alpha_p_true, record.alpha_c_true, record.alpha_s_true}, options.stride);
+    set.add_record({record.alpha, record.alpha_p_true, record.alpha_c_true, record.alpha_s_true},
+                   options.stride);
   }
   return set;
 }
@@ -205,8 +208,9 @@ StoppingRule parse_stopping_rule(std::string_view text, std::string_view what) {
 }
 
 StopReason parse_stop_reason(std::string_view text, std::string_view what) {
-  for (const StopReason reason : {StopReason::kReachedBound, StopReason::kNoImprovement, StopReason::kPaperTolerance,
-                                  StopReason::kMaxEpochs, StopReason::kNumericalFailure}) {
+  for (const StopReason reason :
+       {StopReason::kReachedBound, StopReason::kNoImprovement, StopReason::kPaperTolerance,
+        StopReason::kMaxEpochs, StopReason::kNumericalFailure}) {
     if (text == to_string(reason)) return reason;
   }
   throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
@@ -291,7 +295,8 @@ TrainingResult AdalineTrainer::train(AdalineWeights& weights, const TrainingSet&
   unsigned neurons = o.neurons & training.neurons();
   if (!validation.empty()) neurons &= validation.neurons();
   if (neurons == 0u) {
-    throw std::invalid_argument("none of the requested neurons has references in the training and validation sets");
+    throw std::invalid_argument(
+        "none of the requested neurons has references in the training and validation sets");
   }
 
   TrainingResult result;

@@ -40,7 +40,8 @@ AdaptiveFitOptions fit_options_of(const AdaptiveEkf::Options& o) {
 
 double memory_length(const OscillatorParameters& p, const AdaptiveEkf::Options& o) {
   if (o.memory_whole) return std::numeric_limits<double>::infinity();
-  const double seconds = o.memory_s > 0.0 ? o.memory_s : o.memory_periods * 2.0 * std::numbers::pi / p.damped_rate();
+  const double seconds =
+      o.memory_s > 0.0 ? o.memory_s : o.memory_periods * 2.0 * std::numbers::pi / p.damped_rate();
   return std::max(1.0, seconds / p.dt);
 }
 
@@ -58,7 +59,8 @@ adaptive::Covariance process_noise_of(const OscillatorParameters& p, const Adapt
   const double omega0_density = std::pow(o.omega0_walk * p.omega0, 2) / period;
   const double xi_density = std::pow(o.xi_walk * p.omega0, 2) / period;
   // d T / w0 changes by drift_walk per period: d by drift_walk w0 / T.
-  const double drift_density = o.estimate_drift ? std::pow(o.drift_walk * p.omega0 / period, 2) / period : 0.0;
+  const double drift_density =
+      o.estimate_drift ? std::pow(o.drift_walk * p.omega0 / period, 2) / period : 0.0;
   const double offset_density = std::pow(o.alpha_p_walk * radians_per_signal_unit, 2);
   // A white torque of density q on a'' changes a' by sqrt(q T) over a period, i.e. the amplitude by
   // sqrt(q T) / w0: q = (amplitude change * w0)^2 / T.
@@ -151,19 +153,26 @@ void joseph_update(const adaptive::State& gain, double r, adaptive::Covariance& 
 }  // namespace
 
 void AdaptiveEkf::Options::validate() const {
-  require_parameter(std::isfinite(noise_std) && noise_std >= 0.0, "noise_std", noise_std, "must be >= 0 (0: estimated)");
-  require_parameter(startup_periods >= 0.5 && std::isfinite(startup_periods), "startup_periods", startup_periods,
-                    "must be >= 0.5 periods");
-  require_parameter(std::isfinite(alpha_p_walk) && alpha_p_walk >= 0.0, "alpha_p_walk", alpha_p_walk, "must be >= 0");
+  require_parameter(std::isfinite(noise_std) && noise_std >= 0.0, "noise_std", noise_std,
+                    "must be >= 0 (0: estimated)");
+  require_parameter(startup_periods >= 0.5 && std::isfinite(startup_periods), "startup_periods",
+                    startup_periods, "must be >= 0.5 periods");
+  require_parameter(std::isfinite(alpha_p_walk) && alpha_p_walk >= 0.0, "alpha_p_walk", alpha_p_walk,
+                    "must be >= 0");
   require_parameter(memory_periods > 0.0 && std::isfinite(memory_periods), "memory_periods", memory_periods,
                     "must be > 0 periods");
-  require_parameter(memory_s >= 0.0 && std::isfinite(memory_s), "memory_s", memory_s, "must be >= 0 s (0: memory_periods)");
-  require_parameter(amplitude_walk_sigma >= 0.0 && std::isfinite(amplitude_walk_sigma), "amplitude_walk_sigma",
-                    amplitude_walk_sigma, "must be >= 0");
-  require_parameter(change_threshold > 0.0, "change_threshold", change_threshold, "must be > 0 (inf: no detector)");
-  require_parameter(change_drift > 0.0 && std::isfinite(change_drift), "change_drift", change_drift, "must be > 0");
-  require_parameter(change_memory > 0.0 && change_memory <= 1.0, "change_memory", change_memory, "must be in (0, 1]");
-  require_parameter(std::isfinite(omega0_walk) && omega0_walk >= 0.0, "omega0_walk", omega0_walk, "must be >= 0");
+  require_parameter(memory_s >= 0.0 && std::isfinite(memory_s), "memory_s", memory_s,
+                    "must be >= 0 s (0: memory_periods)");
+  require_parameter(amplitude_walk_sigma >= 0.0 && std::isfinite(amplitude_walk_sigma),
+                    "amplitude_walk_sigma", amplitude_walk_sigma, "must be >= 0");
+  require_parameter(change_threshold > 0.0, "change_threshold", change_threshold,
+                    "must be > 0 (inf: no detector)");
+  require_parameter(change_drift > 0.0 && std::isfinite(change_drift), "change_drift", change_drift,
+                    "must be > 0");
+  require_parameter(change_memory > 0.0 && change_memory <= 1.0, "change_memory", change_memory,
+                    "must be in (0, 1]");
+  require_parameter(std::isfinite(omega0_walk) && omega0_walk >= 0.0, "omega0_walk", omega0_walk,
+                    "must be >= 0");
   require_parameter(std::isfinite(xi_walk) && xi_walk >= 0.0, "xi_walk", xi_walk, "must be >= 0");
   require_parameter(std::isfinite(drift_walk) && drift_walk >= 0.0, "drift_walk", drift_walk, "must be >= 0");
   require_parameter(std::isfinite(drift_initial_std) && drift_initial_std > 0.0, "drift_initial_std",
@@ -179,8 +188,8 @@ void AdaptiveEkf::Options::validate() const {
   require_parameter(outlier_gate > 0.0, "outlier_gate", outlier_gate, "must be > 0 (inf: no gate)");
   require_parameter(max_consecutive_outliers >= 1, "max_consecutive_outliers", max_consecutive_outliers,
                     "must be >= 1");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase", max_substep_phase,
-                    "must be in (0, 0.5] rad");
+  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase",
+                    max_substep_phase, "must be in (0, 0.5] rad");
   fit.validate();
   ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
@@ -200,7 +209,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
       scratch_(startup_buffer_.size(), 0.0),
       monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
-               options.consistency_window > 0 ? options.consistency_window : default_consistency_window(first_guess)),
+               options.consistency_window > 0 ? options.consistency_window
+                                              : default_consistency_window(first_guess)),
       memory_samples_(memory_length(first_guess, options)) {
   reset();
 }
@@ -228,7 +238,8 @@ void AdaptiveEkf::reset() noexcept {
   changes_detected_ = 0;
 }
 
-void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept {
+void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0,
+                        double noise_std) noexcept {
   assert(noise_std > 0.0 && "AdaptiveEkf::reset: noise_std must be > 0");
   x_ = x0;
   p_ = 0.5 * (p0 + p0.transpose());
@@ -237,8 +248,8 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   // The model-error walk's unit: amplitude_walk_sigma sigma_DK per period of the first guess, as a variance
   // per sample of a (and w0^2 of it for a').
   model_walk_unit_ = options_.memory_whole ? 0.0
-                                           : std::pow(options_.amplitude_walk_sigma, 2) * r_ * first_guess_.dt *
-                                                 first_guess_.omega0 / (2.0 * std::numbers::pi);
+                                           : std::pow(options_.amplitude_walk_sigma, 2) * r_ *
+          first_guess_.dt * first_guess_.omega0 / (2.0 * std::numbers::pi);
   started_ = true;
   at_sample_time_ = true;
   consecutive_outliers_ = 0;
@@ -329,7 +340,8 @@ void AdaptiveEkf::reset_to_broad_prior(std::span<const double> window) noexcept 
   amplitude = std::max(amplitude, kMinimumNoise);
   const double omega0 = first_guess_.omega0;
   adaptive::State x0;
-  x0(kAngle) = window.empty() || !std::isfinite(window[0]) ? 0.0 : window[0] * radians_per_signal_unit_ - offset;
+  x0(kAngle) =
+      window.empty() || !std::isfinite(window[0]) ? 0.0 : window[0] * radians_per_signal_unit_ - offset;
   x0(kRate) = 0.0;
   x0(kOffset) = offset;
   x0(kOmega0) = omega0;
@@ -349,8 +361,8 @@ double AdaptiveEkf::noise_for(std::span<const double> window) noexcept {
   // sample level, sensor noise and model error alike (friction that is not viscous, a harmonic disturbance),
   // which is what the filter must expect of an innovation. Without a fit: the white noise alone.
   const double sigma = startup_fit_.ok() && startup_fit_.robust_std > 0.0
-                           ? startup_fit_.robust_std / radians_per_signal_unit_
-                           : difference_noise(window);
+      ? startup_fit_.robust_std / radians_per_signal_unit_
+      : difference_noise(window);
   const double floor = kMinimumNoise / radians_per_signal_unit_;
   return std::isfinite(sigma) ? std::max(sigma, floor) : floor;
 }
@@ -458,7 +470,8 @@ Status AdaptiveEkf::update(double z) noexcept {
 }
 
 Status AdaptiveEkf::filter(double alpha) noexcept {
-  assert(started_ && "AdaptiveEkf::filter before the start-up (call step, reset(x0, P0, sigma) or initialise_from)");
+  assert(started_ &&
+         "AdaptiveEkf::filter before the start-up (call step, reset(x0, P0, sigma) or initialise_from)");
   if (at_sample_time_) {
     at_sample_time_ = false;
     x_predicted_ = x_;
@@ -476,7 +489,8 @@ Estimate AdaptiveEkf::estimate(Status status) const noexcept {
     warmup.status = Status::kWarmup;
     return warmup;
   }
-  Estimate e = adaptive::to_estimate(x_, memory_covariance(), first_guess_.equilibrium, radians_per_signal_unit_, status);
+  Estimate e = adaptive::to_estimate(x_, memory_covariance(), first_guess_.equilibrium,
+                                     radians_per_signal_unit_, status);
   e.nis = nis_;
   return e;
 }

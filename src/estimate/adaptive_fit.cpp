@@ -84,8 +84,8 @@ struct SinusoidFit {
   Vector3 coefficients = Vector3::Constant(kNaN);
 };
 
-SinusoidFit fit_damped_sinusoid(std::span<const double> alpha, std::size_t stride, double to_radians, double dt,
-                                double lambda, double rate, bool hyperbolic) noexcept {
+SinusoidFit fit_damped_sinusoid(std::span<const double> alpha, std::size_t stride, double to_radians,
+                                double dt, double lambda, double rate, bool hyperbolic) noexcept {
   // Every stride-th sample (t = k stride dt).
   const double step = dt * static_cast<double>(stride);
   const double decay = std::exp(lambda * step);
@@ -117,12 +117,13 @@ void AdaptiveFitOptions::validate() const {
   require_parameter(search_min_ratio > 0.0 && search_min_ratio < search_max_ratio, "search_min_ratio",
                     search_min_ratio, "must be in (0, search_max_ratio)");
   require_parameter(std::isfinite(search_max_ratio), "search_max_ratio", search_max_ratio, "must be finite");
-  require_parameter(search_step > 0.0 && search_step <= 0.1, "search_step", search_step, "must be in (0, 0.1]");
+  require_parameter(search_step > 0.0 && search_step <= 0.1, "search_step", search_step,
+                    "must be in (0, 0.1]");
   require_parameter(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
   require_parameter(tolerance > 0.0 && tolerance <= 1e-3, "tolerance", tolerance, "must be in (0, 1e-3]");
   require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no refit)");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase", max_substep_phase,
-                    "must be in (0, 0.5] rad");
+  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase",
+                    max_substep_phase, "must be in (0, 0.5] rad");
 }
 
 AdaptiveFitter::AdaptiveFitter(const OscillatorParameters& first_guess, const AdaptiveFitOptions& options,
@@ -134,9 +135,9 @@ AdaptiveFitter::AdaptiveFitter(const OscillatorParameters& first_guess, const Ad
       propagator_(first_guess.equilibrium, first_guess.dt,
                   adaptive::substeps_for(first_guess.omega0 * std::max(1.0, options.search_max_ratio),
                                          first_guess.dt, options.max_substep_phase)),
-      search_samples_(std::max<long>(
-          kMinimumSamples,
-          std::lround(options.search_periods * 2.0 * std::numbers::pi / (first_guess.damped_rate() * first_guess.dt)))) {
+      search_samples_(std::max<long>(kMinimumSamples,
+                                     std::lround(options.search_periods * 2.0 * std::numbers::pi /
+                                                 (first_guess.damped_rate() * first_guess.dt)))) {
   ensure_capacity(capacity);
 }
 
@@ -148,7 +149,8 @@ void AdaptiveFitter::ensure_capacity(std::size_t samples) {
 }
 
 adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noexcept {
-  const std::span<const double> window = alpha.first(std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_)));
+  const std::span<const double> window =
+      alpha.first(std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_)));
   const auto finite = std::count_if(window.begin(), window.end(), [](double v) { return std::isfinite(v); });
   if (finite < kMinimumSamples) return adaptive::State::Constant(kNaN);
 
@@ -159,10 +161,11 @@ adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noex
   // The grid only has to find the main lobe of the residual: kSearchSamplesPerPeriod samples per period of
   // the fastest trial rate resolve it (Nyquist needs 2) at a fraction of the cost of every sample.
   const double samples_per_period = 2.0 * std::numbers::pi / (guess_rate * options_.search_max_ratio * dt);
-  const auto stride = static_cast<std::size_t>(std::max(1.0, std::floor(samples_per_period / kSearchSamplesPerPeriod)));
+  const auto stride =
+      static_cast<std::size_t>(std::max(1.0, std::floor(samples_per_period / kSearchSamplesPerPeriod)));
   const auto ssq_at = [&](double log_ratio) {
-    return fit_damped_sinusoid(window, stride, radians_per_signal_unit_, dt, -xi, guess_rate * std::exp(log_ratio),
-                               hyperbolic)
+    return fit_damped_sinusoid(window, stride, radians_per_signal_unit_, dt, -xi,
+                               guess_rate * std::exp(log_ratio), hyperbolic)
         .ssq;
   };
   // Geometric grid in the rate: the residual's main lobe has a constant relative width (about 1 / periods).
@@ -186,18 +189,20 @@ adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noex
     const double below = ssq_at(log_ratio - spacing);
     const double above = ssq_at(log_ratio + spacing);
     const double curvature = below - 2.0 * best_ssq + above;
-    if (curvature > 0.0) log_ratio += std::clamp(0.5 * spacing * (below - above) / curvature, -spacing, spacing);
+    if (curvature > 0.0)
+      log_ratio += std::clamp(0.5 * spacing * (below - above) / curvature, -spacing, spacing);
   }
   const double rate = guess_rate * std::exp(log_ratio);
   // The start values from every sample.
-  const SinusoidFit sinusoid = fit_damped_sinusoid(window, 1, radians_per_signal_unit_, dt, -xi, rate, hyperbolic);
+  const SinusoidFit sinusoid =
+      fit_damped_sinusoid(window, 1, radians_per_signal_unit_, dt, -xi, rate, hyperbolic);
   if (!std::isfinite(sinusoid.ssq)) return adaptive::State::Constant(kNaN);
   const double offset = sinusoid.coefficients(0);
   const double amp_c = sinusoid.coefficients(1);
   const double amp_s = sinusoid.coefficients(2);
 
   adaptive::State x;
-  x(kAngle) = amp_s;                     // b_S(0) = 1, b_C(0) = 0
+  x(kAngle) = amp_s;  // b_S(0) = 1, b_C(0) = 0
   x(kRate) = rate * amp_c - xi * amp_s;  // d/dt of e^{-xi t}(C sin + S cos) at t = 0
   x(kOffset) = offset;
   x(kXi) = xi;
@@ -207,7 +212,8 @@ adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noex
   } else {
     // The pendulum's period is 4 K(sin(A/2)) / w0: undo the amplitude's slow-down, with A in mid-window.
     const double half_window = 0.5 * dt * static_cast<double>(window.size() - 1);
-    const double amplitude = std::min(std::hypot(amp_c, amp_s) * std::exp(-xi * half_window), kMaximumCorrectedAmplitude);
+    const double amplitude =
+        std::min(std::hypot(amp_c, amp_s) * std::exp(-xi * half_window), kMaximumCorrectedAmplitude);
     const double linear_rate = rate * 2.0 * elliptic_k(std::sin(0.5 * amplitude)) / std::numbers::pi;
     x(kOmega0) = std::sqrt(linear_rate * linear_rate + xi * xi);
   }
@@ -352,7 +358,7 @@ AdaptiveFit AdaptiveFitter::finish(std::span<const double> alpha, adaptive::Stat
   // the few-percent uncertainty it starts from and the damping ratio xi/w0 to better than 0.1.
   const double omega0 = std::abs(theta(kOmega0));
   const bool identified = std::sqrt(out.covariance(kOmega0, kOmega0)) < kMaximumRelativeStd * omega0 &&
-                          std::sqrt(out.covariance(kXi, kXi)) < 0.1 * omega0;
+      std::sqrt(out.covariance(kXi, kXi)) < 0.1 * omega0;
   out.status = identified ? Status::kOk : Status::kRankDeficient;
   return out;
 }
@@ -387,8 +393,8 @@ double AdaptiveFitter::cost(std::span<const double> alpha, const adaptive::State
   return march(alpha, x0, false, nullptr);
 }
 
-adaptive::Covariance AdaptiveFitter::cramer_rao_bound(const adaptive::State& x0, long samples, double noise_std,
-                                                      bool with_drift) const noexcept {
+adaptive::Covariance AdaptiveFitter::cramer_rao_bound(const adaptive::State& x0, long samples,
+                                                      double noise_std, bool with_drift) const noexcept {
   adaptive::State x = x0;
   adaptive::Jacobian sensitivity = adaptive::Jacobian::Identity();
   adaptive::Jacobian transition;

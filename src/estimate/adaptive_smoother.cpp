@@ -11,9 +11,9 @@ namespace {
 struct ForwardStep {
   adaptive::State filtered_state;
   adaptive::Covariance filtered_covariance;
-  adaptive::State predicted_state;        // x_k|k-1
+  adaptive::State predicted_state;  // x_k|k-1
   adaptive::Covariance predicted_covariance;
-  adaptive::Jacobian transition;          // F from k-1 to k
+  adaptive::Jacobian transition;  // F from k-1 to k
   Status status = Status::kOk;
   double nis = kNaN;
 };

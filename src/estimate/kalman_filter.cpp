@@ -39,7 +39,7 @@ Matrix3 to_internal_coordinates(StateModel model) {
   if (model == StateModel::kOde) return Matrix3::Identity();
   Matrix3 t;
   t << 1.0, 1.0, 0.0,  //
-      0.0, 0.0, 1.0,   //
+      0.0, 0.0, 1.0,  //
       0.0, 1.0, 0.0;
   return t;
 }
@@ -49,7 +49,7 @@ Matrix3 to_model_coordinates(StateModel model) {
   if (model == StateModel::kOde) return Matrix3::Identity();
   Matrix3 t;
   t << 1.0, 0.0, -1.0,  //
-      0.0, 0.0, 1.0,    //
+      0.0, 0.0, 1.0,  //
       0.0, 1.0, 0.0;
   return t;
 }
@@ -83,7 +83,8 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
 // 2-vector temporaries), so the per-sample path has no calls and its values stay in registers. Both work on
 // 2-vectors (rows 0 and 1, the oscillation rows, one SSE2 register) plus the R row as a scalar, and on the upper
 // triangle of P and P(1, 0) (KalmanFilter::p_ keeps only those).
-[[gnu::always_inline]] inline void predict(const detail::KalmanStepConstants& t, Vector3& x, Matrix3& p) noexcept {
+[[gnu::always_inline]] inline void predict(const detail::KalmanStepConstants& t, Vector3& x,
+                                           Matrix3& p) noexcept {
   // The R row of Phi is [0 0 1] (constructor), so only the oscillation rows change; f_j = Phi(0:1, j):
   // (9)  x- = Phi x+:            x-(0:1) = f_0 x0 + f_1 x1 + f_2 x2,   x-(2) = x2;
   // (10) P- = Phi P+ Phi^T + Q:  B = Phi(0:1, :) P+ (2 x 3), P-(0:1, j) = sum_k B(:, k) Phi(j, k) for j = 0, 1,
@@ -102,8 +103,10 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
   const Vector2 b0(b_row0(0), b_row1(0)), b1(b_row0(1), b_row1(1));
   const Vector2 b2 = t.f_col0 * p02 + t.f_col1 * p12 + t.f_col2 * p22;
   // Q is added before the last sum (a shorter dependency chain from P+ to P-).
-  const Vector2 column0 = (b0.cwiseProduct(t.f00) + b1.cwiseProduct(t.f01)) + (b2.cwiseProduct(t.f02) + t.q_col0);
-  const Vector2 column1 = (b0.cwiseProduct(t.f10) + b1.cwiseProduct(t.f11)) + (b2.cwiseProduct(t.f12) + t.q_col1);
+  const Vector2 column0 =
+      (b0.cwiseProduct(t.f00) + b1.cwiseProduct(t.f01)) + (b2.cwiseProduct(t.f02) + t.q_col0);
+  const Vector2 column1 =
+      (b0.cwiseProduct(t.f10) + b1.cwiseProduct(t.f11)) + (b2.cwiseProduct(t.f12) + t.q_col1);
   x.head<2>() = x_top;
   // P(1, 0) := P(0, 1) exactly (column0's second lane is the same number rounded differently; Q is symmetric).
   p.block<2, 1>(0, 0) = Vector2(column0(0), column1(0));
@@ -152,7 +155,8 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
   const double k0 = k_top(0), k1 = k_top(1);
   const Vector2 new_column0 = m0_top + w_top * k0;
   const Vector2 new_column1 = (p.block<2, 1>(0, 1) - k_top * p01) + w_top * k1;
-  const Vector2 new_column2 = (p.block<2, 1>(0, 2) - k_top.cwiseProduct(p02_pair)) + w_top.cwiseProduct(k2_pair);
+  const Vector2 new_column2 =
+      (p.block<2, 1>(0, 2) - k_top.cwiseProduct(p02_pair)) + w_top.cwiseProduct(k2_pair);
   const double new22 = (p(2, 2) - k2 * p02) + w2 * k2;
   // One finite test of everything (see all_finite).
   if (!std::isfinite((x_top + new_column0 + new_column1 + new_column2).sum() + x2 + new22)) {
@@ -214,7 +218,9 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   // The amplitudes are linear in the state: in the internal coordinates of both models a = x(0) - x(2) and
   // a' = d0 a + d1 x(1) ((0, 1) for kOde, the first row of the block M for kPrecession), so
   // alpha_S = a and alpha_C = (a' - lambda a) / rate = c_a a + c_o x(1).
-  const auto rate_of_unit = [&](const Vector3& e) { return oscillation_state(model, block_, to_model_ * e)(1); };
+  const auto rate_of_unit = [&](const Vector3& e) {
+    return oscillation_state(model, block_, to_model_ * e)(1);
+  };
   const Vector2 from_a = basis_.amplitudes(1.0, rate_of_unit(Vector3(1.0, 0.0, 0.0)));
   const Vector2 from_o = basis_.amplitudes(0.0, rate_of_unit(Vector3(0.0, 1.0, 0.0)));
   alpha_c_per_a_ = from_a(0);
@@ -243,11 +249,13 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   const Matrix3 p0 = prior_std(model, params_, options_).array().square().matrix().asDiagonal();
   x_prior_ = to_internal * x0;
   p_prior_ = to_internal * p0 * to_internal.transpose();
-  const Matrix3 p_recovery = recovery_prior_std(model, params_, options_).array().square().matrix().asDiagonal();
+  const Matrix3 p_recovery =
+      recovery_prior_std(model, params_, options_).array().square().matrix().asDiagonal();
   p_recovery_ = to_internal * p_recovery * to_internal.transpose();
   const int window =
       options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
-  monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window);
+  monitor_ =
+      ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window);
   reset();
 }
 
@@ -263,7 +271,8 @@ void KalmanFilter::reset() noexcept {
 
 Estimate KalmanFilter::step(double alpha) noexcept {
   ++sample_count_;
-  if (!initialised_) [[unlikely]] return first_step(alpha);
+  if (!initialised_) [[unlikely]]
+    return first_step(alpha);
   const bool finite = std::isfinite(alpha);
   predict(constants_, x_, p_);
   // Only the unstable models can overflow in predict() (their motion grows without bound). With a sample,
@@ -313,6 +322,5 @@ void KalmanFilter::run(std::span<const double> alpha, std::span<Estimate> out) n
   assert(alpha.size() == out.size() && "KalmanFilter::run: output span must match the input span");
   for (std::size_t i = 0; i < alpha.size(); ++i) out[i] = step(alpha[i]);
 }
-
 
 }  // namespace accelid

@@ -5,7 +5,9 @@
 
 namespace accelid {
 
-double lsq_crlb(const LsqCoefficients& coefficients, double sigma) { return sigma * coefficients.noise_gain(); }
+double lsq_crlb(const LsqCoefficients& coefficients, double sigma) {
+  return sigma * coefficients.noise_gain();
+}
 
 double lsq_inflation(const LsqCoefficients& coefficients) {
   return std::sqrt(static_cast<double>(coefficients.window())) * coefficients.noise_gain();
@@ -33,7 +35,7 @@ bool lsq_window_shorter_than_period(const OscillatorParameters& params, int wind
   // Half a sample of tolerance: the whole number of samples nearest to one period (what --window-periods 1
   // gives) is one period, not a window "shorter than a period".
   return params.equilibrium == Equilibrium::kStable && lsq_window_periods(params, window) < 1.0 &&
-         window + 0.5 < params.samples_per_period();
+      window + 0.5 < params.samples_per_period();
 }
 
 namespace {
@@ -82,11 +84,13 @@ Vector2 amplitudes_at_window_start(const OscillationBasis& basis, double dt, int
   return shift_amplitude_origin(basis, current, -static_cast<double>(window) * dt);
 }
 
-Vector2 amplitudes_at_absolute_origin(const OscillationBasis& basis, double t_now, const Vector2& current) noexcept {
+Vector2 amplitudes_at_absolute_origin(const OscillationBasis& basis, double t_now,
+                                      const Vector2& current) noexcept {
   return shift_amplitude_origin(basis, current, -t_now);
 }
 
-LsqWindowSummary summarise_lsq_window(const OscillatorParameters& params, const LsqCoefficients& coefficients) {
+LsqWindowSummary summarise_lsq_window(const OscillatorParameters& params,
+                                      const LsqCoefficients& coefficients) {
   LsqWindowSummary out;
   out.window = coefficients.window();
   out.seconds = static_cast<double>(out.window) * params.dt;

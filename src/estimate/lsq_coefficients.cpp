@@ -39,7 +39,8 @@ Vector3 equilibrate_lsq_columns(Eigen::Ref<Eigen::MatrixXd> h, double rank_toler
   return scale;
 }
 
-LsqCoefficients lsq_coefficients(const OscillationBasis& basis, double dt, int window, double rank_tolerance) {
+LsqCoefficients lsq_coefficients(const OscillationBasis& basis, double dt, int window,
+                                 double rank_tolerance) {
   if (window < 3) {
     throw std::invalid_argument("window = " + std::to_string(window) +
                                 " is out of range: must be >= 3 samples (3 unknowns)");

@@ -31,8 +31,8 @@ const SlidingLsqOptions& validated(const OscillatorParameters& params, const Sli
     throw std::invalid_argument("reanchor_period = " + std::to_string(options.reanchor_period) +
                                 " is out of range: must be >= 0 (0 = automatic)");
   }
-  require_parameter(std::isnan(options.sigma) || (std::isfinite(options.sigma) && options.sigma > 0.0), "sigma",
-                    options.sigma, "must be > 0 (or NaN: no alpha_p_std)");
+  require_parameter(std::isnan(options.sigma) || (std::isfinite(options.sigma) && options.sigma > 0.0),
+                    "sigma", options.sigma, "must be > 0 (or NaN: no alpha_p_std)");
   require_parameter(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0, "rank_tolerance",
                     options.rank_tolerance, "must be in (0, 1)");
   ConsistencyOptions{.alarm_rate = options.alarm_rate, .window = options.consistency_window}.validate();
@@ -44,7 +44,8 @@ const SlidingLsqOptions& validated(const OscillatorParameters& params, const Sli
 // never wait longer than one window (the exact recompute then costs O(1) amortised).
 int automatic_reanchor_period(const OscillationBasis& basis, double dt, int window) noexcept {
   const double growth_rate = -basis.lambda + (basis.hyperbolic ? basis.rate : 0.0);
-  const double doubling_steps = growth_rate > 0.0 ? std::log(2.0) / (growth_rate * dt) : static_cast<double>(window);
+  const double doubling_steps =
+      growth_rate > 0.0 ? std::log(2.0) / (growth_rate * dt) : static_cast<double>(window);
   if (doubling_steps >= static_cast<double>(window)) return window;
   return std::max(1, static_cast<int>(doubling_steps));
 }
@@ -57,7 +58,7 @@ int automatic_reanchor_period(const OscillationBasis& basis, double dt, int wind
 struct DirectFactorisation {
   Eigen::VectorXd c, s;  // (0, q_C(0..K-2)), (0, q_S(0..K-2))
   Matrix3 map;
-  Vector3 newest;        // map columns 1, 2 times (q_C, q_S)(K - 1)
+  Vector3 newest;  // map columns 1, 2 times (q_C, q_S)(K - 1)
 };
 
 DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const LsqCoefficients& coefficients) {
@@ -117,8 +118,10 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   prediction_factor_ = 1.0 + h.dot(gram_inverse_ * h);
   if (!std::isnan(options.sigma) && coefficients_.full_rank()) {
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
-    const int w = options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
-    monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w);
+    const int w =
+        options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
+    monitor_ =
+        ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w);
   }
   reset();
 }
@@ -176,7 +179,8 @@ void SlidingLsq::reset() noexcept {
 
 [[gnu::always_inline]] inline double SlidingLsq::store_sample(double alpha) noexcept {
   const bool present = std::isfinite(alpha);
-  if (!present) [[unlikely]] record_gap();
+  if (!present) [[unlikely]]
+    record_gap();
   const double value = present ? alpha : 0.0;
   store(value);
   return value;
@@ -209,7 +213,8 @@ void SlidingLsq::reset() noexcept {
 void SlidingLsq::reanchor() noexcept {
   // Exact recompute u = H^T y from the buffer: discards whatever rounding the recursion accumulated.
   const auto y = window_values();
-  sums_ = sum_and_two_dots(design_.col(1).data(), design_.col(2).data(), y.data(), y.size());  // H = [1, b_C, b_S]
+  sums_ = sum_and_two_dots(design_.col(1).data(), design_.col(2).data(), y.data(),
+                           y.size());  // H = [1, b_C, b_S]
   since_reanchor_ = 0;
 }
 
@@ -222,7 +227,11 @@ void SlidingLsq::reanchor() noexcept {
 }
 
 [[gnu::always_inline]] inline Estimate SlidingLsq::full_window_estimate(const Vector3& z) const noexcept {
-  return {.alpha_p = z(0), .alpha_c = z(1), .alpha_s = z(2), .alpha_p_std = full_window_std_, .status = Status::kOk};
+  return {.alpha_p = z(0),
+          .alpha_c = z(1),
+          .alpha_s = z(2),
+          .alpha_p_std = full_window_std_,
+          .status = Status::kOk};
 }
 
 Estimate SlidingLsq::incomplete_window_estimate() noexcept {
@@ -291,7 +300,8 @@ int SlidingLsq::gaps_in_window() const noexcept {
   const double y_old = values_[head_];
   const double value = store_sample(alpha);
   update_sums(value, y_old);
-  if (newest_ < first_clean_index_) [[unlikely]] return incomplete_window_estimate();
+  if (newest_ < first_clean_index_) [[unlikely]]
+    return incomplete_window_estimate();
   return full_window_estimate(gram_inverse_ * sums_);
 }
 

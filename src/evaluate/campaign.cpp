@@ -53,7 +53,8 @@ class ByteReader {
     const auto n = get<std::uint64_t>();
     if (n > (bytes_.size() - at_) / sizeof(double)) fail();
     std::vector<double> v(static_cast<std::size_t>(n));
-    if (!v.empty()) std::memcpy(v.data(), bytes_.data() + at_, v.size() * sizeof(double));  // data() may be null
+    if (!v.empty())
+      std::memcpy(v.data(), bytes_.data() + at_, v.size() * sizeof(double));  // data() may be null
     at_ += v.size() * sizeof(double);
     return v;
   }
@@ -90,7 +91,8 @@ ErrorStats get_stats(ByteReader& r) {
 
 void put_text(std::string& out, double value) {
   std::array<char, 40> buffer;
-  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value, std::chars_format::hex);
+  const auto [end, ec] =
+      std::to_chars(buffer.data(), buffer.data() + buffer.size(), value, std::chars_format::hex);
   out.push_back(' ');
   out.append(buffer.data(), end);
 }
@@ -123,7 +125,9 @@ class TextReader {
     while (at_ < text_.size() && text_[at_] == ' ') ++at_;
     const std::size_t begin = at_;
     while (at_ < text_.size() && text_[at_] != ' ') ++at_;
-    if (begin == at_) throw std::runtime_error(std::string("missing ") + what + " (field " + std::to_string(field_ + 1) + ")");
+    if (begin == at_)
+      throw std::runtime_error(std::string("missing ") + what + " (field " + std::to_string(field_ + 1) +
+                               ")");
     ++field_;
     return text_.substr(begin, at_ - begin);
   }
@@ -168,8 +172,8 @@ class TextReader {
 
  private:
   [[noreturn]] void bad(const char* what, std::string_view t) const {
-    throw std::runtime_error(std::string(what) + " '" + std::string(t.substr(0, 40)) + "' is not a number (field " +
-                             std::to_string(field_) + ")");
+    throw std::runtime_error(std::string(what) + " '" + std::string(t.substr(0, 40)) +
+                             "' is not a number (field " + std::to_string(field_) + ")");
   }
   std::string_view text_;
   std::size_t at_ = 0;
@@ -242,7 +246,8 @@ RunResult decode_run_text(std::string_view text) {
   RunResult run;
   run.methods.resize(static_cast<std::size_t>(n));
   for (MethodRunResult& m : run.methods) {
-    for (ErrorStats* s : {&m.alpha_p, &m.alpha_p_second_half, &m.alpha_c, &m.alpha_s, &m.omega0}) *s = r.stats();
+    for (ErrorStats* s : {&m.alpha_p, &m.alpha_p_second_half, &m.alpha_c, &m.alpha_s, &m.omega0})
+      *s = r.stats();
     m.nis_sum = r.number("nis sum");
     m.nis_count = r.integer("nis count");
     m.step_ns = r.number("step ns");

@@ -28,7 +28,9 @@ std::string join_methods(const std::vector<Method>& methods) {
   return out;
 }
 
-std::string number_text(double value) { return std::isnan(value) ? std::string("default") : format_number(value); }
+std::string number_text(double value) {
+  return std::isnan(value) ? std::string("default") : format_number(value);
+}
 
 bool parse_int(std::string_view text, int& value) {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -44,7 +46,8 @@ std::string_view next_token(std::string_view& rest) {
 
 }  // namespace
 
-std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup, const std::vector<Method>& methods,
+std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup,
+                                               const std::vector<Method>& methods,
                                                const MonteCarloOptions& options, const SweepSpec* sweep) {
   std::vector<CampaignSetting> out;
   out.push_back({"accelid_version", ACCELID_VERSION});
@@ -67,9 +70,10 @@ std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup, con
   out.push_back({"span_begin", number_text(options.span_begin)});
   out.push_back({"span_end", number_text(options.span_end)});
   out.push_back({"crlb_window_periods", format_number(options.crlb_window_periods)});
-  out.push_back({"sweep", sweep == nullptr ? std::string("none")
-                                           : sweep->key + "=" + format_number(sweep->from) + ":" +
-                                                 format_number(sweep->to) + ":" + std::to_string(sweep->steps)});
+  out.push_back({"sweep",
+                 sweep == nullptr ? std::string("none")
+                                  : sweep->key + "=" + format_number(sweep->from) + ":" +
+                         format_number(sweep->to) + ":" + std::to_string(sweep->steps)});
   return out;
 }
 
@@ -79,7 +83,8 @@ Checkpoint::Checkpoint(std::filesystem::path path, std::vector<CampaignSetting> 
   const bool exists = std::filesystem::exists(path_, ec);
   if (exists) {
     std::ifstream in(path_, std::ios::binary);
-    if (!in) throw CheckpointFileError("cannot read checkpoint '" + path_.string() + "': " + std::strerror(errno));
+    if (!in)
+      throw CheckpointFileError("cannot read checkpoint '" + path_.string() + "': " + std::strerror(errno));
     std::ostringstream text;
     text << in.rdbuf();
     read_existing(text.str());
@@ -88,7 +93,8 @@ Checkpoint::Checkpoint(std::filesystem::path path, std::vector<CampaignSetting> 
   }
   file_ = std::fopen(path_.c_str(), "ab");
   if (file_ == nullptr) {
-    throw CheckpointFileError("cannot append to checkpoint '" + path_.string() + "': " + std::strerror(errno));
+    throw CheckpointFileError("cannot append to checkpoint '" + path_.string() +
+                              "': " + std::strerror(errno));
   }
 }
 
@@ -136,31 +142,33 @@ void Checkpoint::read_existing(const std::string& content) {
       std::string_view rest = line;
       int version = 0;
       if (next_token(rest) != kMagic || !parse_int(rest, version)) {
-        throw CheckpointFormatError(line_where + ": not an accelid checkpoint (expected '" + std::string(kMagic) + " " +
-                                    std::to_string(kVersion) + "')");
+        throw CheckpointFormatError(line_where + ": not an accelid checkpoint (expected '" +
+                                    std::string(kMagic) + " " + std::to_string(kVersion) + "')");
       }
       if (version != kVersion) {
-        throw CheckpointMismatch(where + ": format version " + std::to_string(version) + ", this accelid reads " +
-                                 std::to_string(kVersion));
+        throw CheckpointMismatch(where + ": format version " + std::to_string(version) +
+                                 ", this accelid reads " + std::to_string(kVersion));
       }
       continue;
     }
     if (!header_done) {
       if (line == kEndOfHeader) {
         if (setting < settings_.size()) {
-          throw CheckpointMismatch(where + " was made for other options: it has no setting " + settings_[setting].key +
-                                   " (here " + settings_[setting].value + ")");
+          throw CheckpointMismatch(where + " was made for other options: it has no setting " +
+                                   settings_[setting].key + " (here " + settings_[setting].value + ")");
         }
         header_done = true;
         continue;
       }
       std::string_view rest = line;
-      if (next_token(rest) != "setting") throw CheckpointFormatError(line_where + ": expected 'setting KEY VALUE'");
+      if (next_token(rest) != "setting")
+        throw CheckpointFormatError(line_where + ": expected 'setting KEY VALUE'");
       const std::string_view key = next_token(rest);
       if (setting >= settings_.size() || key != settings_[setting].key) {
         throw CheckpointMismatch(where + " was made for other options: setting " + std::string(key) +
-                                 (setting < settings_.size() ? " where " + settings_[setting].key + " was expected"
-                                                             : " is not known here"));
+                                 (setting < settings_.size()
+                                      ? " where " + settings_[setting].key + " was expected"
+                                      : " is not known here"));
       }
       if (rest != settings_[setting].value) {
         throw CheckpointMismatch(where + " was made for other options: " + std::string(key) + " = " +
@@ -180,12 +188,11 @@ void Checkpoint::read_existing(const std::string& content) {
     RunResult run;
     try {
       run = decode_run_text(rest);
-    } catch (const std::runtime_error& e) {
-      throw CheckpointFormatError(line_where + ": " + e.what());
-    }
+    } catch (const std::runtime_error& e) { throw CheckpointFormatError(line_where + ": " + e.what()); }
     if (stored_.emplace(std::pair{point, r}, std::move(run)).second) ++runs_read_;
   }
-  if (!header_done) throw CheckpointFormatError(where + ": the header ends before '" + std::string(kEndOfHeader) + "'");
+  if (!header_done)
+    throw CheckpointFormatError(where + ": the header ends before '" + std::string(kEndOfHeader) + "'");
   if (usable < content.size()) {
     std::error_code ec;
     std::filesystem::resize_file(path_, usable, ec);
@@ -215,7 +222,8 @@ void Checkpoint::append(int point, int r, const RunResult& result) {
   line += kRunEnd;
   line += '\n';
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0) {
-    throw CheckpointFileError("cannot append to checkpoint '" + path_.string() + "': " + std::strerror(errno));
+    throw CheckpointFileError("cannot append to checkpoint '" + path_.string() +
+                              "': " + std::strerror(errno));
   }
 }
 

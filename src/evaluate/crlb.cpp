@@ -20,11 +20,13 @@ constexpr double kJacobianRankTolerance = 1e-10;
 
 /// The same rounding as the estimators' windows (lsq_window_from_periods): K = round(periods T / dt).
 int reference_window(const OscillatorParameters& truth, double periods) {
-  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods, "must be > 0 periods");
-  const double period = truth.equilibrium == Equilibrium::kStable ? truth.period()
-                                                                  : 2.0 * std::numbers::pi / truth.omega0;
+  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods,
+                    "must be > 0 periods");
+  const double period =
+      truth.equilibrium == Equilibrium::kStable ? truth.period() : 2.0 * std::numbers::pi / truth.omega0;
   const double samples = std::round(periods * period / truth.dt);
-  require_parameter(samples >= 5.0, "window_periods", periods, "must give a window of >= 5 samples (5 unknowns)");
+  require_parameter(samples >= 5.0, "window_periods", periods,
+                    "must give a window of >= 5 samples (5 unknowns)");
   const int window = static_cast<int>(samples);
   return truth.equilibrium == Equilibrium::kStable ? lsq_window_from_periods(truth, periods) : window;
 }
@@ -41,8 +43,8 @@ Eigen::MatrixXd damped_sinusoid_jacobian(const OscillationBasis& basis, double d
     // d b_C / d mu = t e^{lambda t} cos(mu t) [cosh], d b_S / d mu = -t e^{lambda t} sin(mu t) [+ sinh].
     const double phase = basis.rate * t;
     const double d_rate = basis.hyperbolic
-                              ? t * envelope * (alpha_c * std::cosh(phase) + alpha_s * std::sinh(phase))
-                              : t * envelope * (alpha_c * std::cos(phase) - alpha_s * std::sin(phase));
+        ? t * envelope * (alpha_c * std::cosh(phase) + alpha_s * std::sinh(phase))
+        : t * envelope * (alpha_c * std::cos(phase) - alpha_s * std::sin(phase));
     j(k, 0) = 1.0;
     j(k, 1) = b(0);
     j(k, 2) = b(1);
@@ -82,7 +84,8 @@ CramerRaoBounds cramer_rao_bounds(const Scenario& scenario, double window_period
   const OscillatorParameters truth = scenario.true_parameters();
   CramerRaoBounds out;
   out.window = reference_window(truth, window_periods);
-  out.periods = truth.equilibrium == Equilibrium::kStable ? lsq_window_periods(truth, out.window) : window_periods;
+  out.periods =
+      truth.equilibrium == Equilibrium::kStable ? lsq_window_periods(truth, out.window) : window_periods;
   out.sigma = arcsec_to_units(scenario.sigma, scenario.units);
   const LsqCoefficients coefficients = lsq_coefficients(truth, out.window);
   out.known = coefficients.full_rank() ? lsq_crlb(coefficients, out.sigma) : kNaN;

@@ -32,8 +32,9 @@ void require_columns(const EstimateTable& table) {
     if (table.find(name) != nullptr) continue;
     std::string known;
     for (const auto& n : table.names) known += (known.empty() ? "" : ", ") + n;
-    throw CsvError(table.source, 1, "no column named '" + std::string(name) + "' (columns: " + known +
-                                        "): not an output of `accelid estimate`");
+    throw CsvError(table.source, 1,
+                   "no column named '" + std::string(name) + "' (columns: " + known +
+                       "): not an output of `accelid estimate`");
   }
 }
 
@@ -69,8 +70,8 @@ double quantile(std::vector<double>& v, double q) {
 }
 
 /// The band of value +- 2 std (empty when std is absent).
-DecimatedBand band_of(const std::vector<double>& t, const std::vector<double>& value, const std::vector<double>* std,
-                      double t0, double t1, std::size_t buckets) {
+DecimatedBand band_of(const std::vector<double>& t, const std::vector<double>& value,
+                      const std::vector<double>* std, double t0, double t1, std::size_t buckets) {
   if (std == nullptr) return {};
   std::vector<double> lo(value.size()), hi(value.size());
   for (std::size_t i = 0; i < value.size(); ++i) {
@@ -109,8 +110,8 @@ void write_status(const std::filesystem::path& path, const EstimatePlotData& d, 
     unsigned colour = 0;
     std::sscanf(kStatusColours[s.code] + 1, "%x", &colour);
     text += number(s.begin) + "," + number(s.end) + "," + std::to_string(s.code) + "," +
-            std::string(kStatusWords[s.code]) + "," + number(0.5 * (s.begin + s.end)) + "," + number(half) + "," +
-            std::to_string(colour) + "\n";
+        std::string(kStatusWords[s.code]) + "," + number(0.5 * (s.begin + s.end)) + "," + number(half) + "," +
+        std::to_string(colour) + "\n";
   }
   write_text_file(path, text);
 }
@@ -133,10 +134,11 @@ std::string line_panel(const std::string& ylabel, const std::string& line_file, 
   std::string s = "set ylabel " + gp_string(ylabel) + "\nset yrange [*:*]\nset format y '%.6g'\nplot ";
   if (band) {
     s += gp_string(band_file) + " using " + col("t") + ":" + col("lo") + ":" + col("hi") +
-         " with filledcurves fc rgb '" + colour + "' fs transparent solid 0.25 noborder title '+-2 std', \\\n     ";
+        " with filledcurves fc rgb '" + colour +
+        "' fs transparent solid 0.25 noborder title '+-2 std', \\\n     ";
   }
-  s += gp_string(line_file) + " using 1:2 with lines lw 1.5 lc rgb '" + colour + "' title " + gp_string(title) +
-       "\nset format y '% h'\n";
+  s += gp_string(line_file) + " using 1:2 with lines lw 1.5 lc rgb '" + colour + "' title " +
+      gp_string(title) + "\nset format y '% h'\n";
   return s;
 }
 
@@ -178,8 +180,10 @@ EstimateTable read_estimate_csv(std::istream& in, const std::string& source) {
     for (std::size_t k = 0; k < numeric.size(); ++k) table.columns[k].push_back(reader.value(k));
     const int code = status_code(reader.text());
     if (code < 0) {
-      throw CsvError(source, reader.line(), "column 'status': '" + reader.text() + "' is not a status word (ok, "
-                     "warmup, gap, outlier, rank_deficient, numerical_failure, model_mismatch)");
+      throw CsvError(source, reader.line(),
+                     "column 'status': '" + reader.text() +
+                         "' is not a status word (ok, "
+                         "warmup, gap, outlier, rank_deficient, numerical_failure, model_mismatch)");
     }
     table.columns.back().push_back(static_cast<double>(code));
   }
@@ -192,8 +196,9 @@ EstimateTable read_estimate_binary(std::istream& in, const std::string& source, 
   if (names.empty()) throw std::invalid_argument("read_estimate_binary: no column names");
   BinaryTableReader reader(in, source, layout, names.size());
   if (reader.columns() != names.size()) {
-    throw BinaryFormatError(source, 0, "the file has " + std::to_string(reader.columns()) + " columns, but " +
-                                           std::to_string(names.size()) + " column names were given");
+    throw BinaryFormatError(source, 0,
+                            "the file has " + std::to_string(reader.columns()) + " columns, but " +
+                                std::to_string(names.size()) + " column names were given");
   }
   EstimateTable table;
   table.source = source;
@@ -208,9 +213,10 @@ EstimateTable read_estimate_binary(std::istream& in, const std::string& source, 
     if (!reader.read_row(row)) break;
     const double s = row[status_index];
     if (!(s >= 0.0 && s < kStatusCodeCount && s == std::floor(s))) {
-      throw BinaryFormatError(source, offset, "row " + std::to_string(reader.rows_read()) + ": status " +
-                                                  number(s) + " is not a status code 0..6 (wrong column layout? "
-                                                  "give the columns in the order the file has them)");
+      throw BinaryFormatError(source, offset,
+                              "row " + std::to_string(reader.rows_read()) + ": status " + number(s) +
+                                  " is not a status code 0..6 (wrong column layout? "
+                                  "give the columns in the order the file has them)");
     }
     for (std::size_t k = 0; k < row.size(); ++k) table.columns[k].push_back(row[k]);
   }
@@ -235,8 +241,8 @@ PlotRecord read_plot_record(std::istream& in, const std::string& source, const s
   return record;
 }
 
-DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin, double x_end,
-                                 std::size_t buckets) {
+DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin,
+                                 double x_end, std::size_t buckets) {
   DecimatedSeries out;
   const std::size_t n = std::min(x.size(), y.size());
   if (buckets == 0 || n <= 2 * buckets) {
@@ -333,7 +339,8 @@ void EstimatePlotOptions::validate() const {
                     "must be 0 (by the panels) or in [150, 10000] pixels");
 }
 
-EstimatePlotData estimate_plot_data(const EstimateTable& e, const PlotRecord* record, const EstimatePlotOptions& o) {
+EstimatePlotData estimate_plot_data(const EstimateTable& e, const PlotRecord* record,
+                                    const EstimatePlotOptions& o) {
   o.validate();
   const std::vector<double>* t = e.find("t");
   const std::vector<double>* alpha_p = e.find("alpha_p");
@@ -394,7 +401,8 @@ EstimatePlotData estimate_plot_data(const EstimateTable& e, const PlotRecord* re
     d.alpha_p_hi = hi + pad;
   }
 
-  const auto optional_line = [&](const char* name, const char* std_name, DecimatedSeries& line, DecimatedBand& band) {
+  const auto optional_line = [&](const char* name, const char* std_name, DecimatedSeries& line,
+                                 DecimatedBand& band) {
     const auto* v = e.find(name);
     if (v == nullptr) return false;
     line = decimate_min_max(*t, *v, t0, t1, buckets);
@@ -407,49 +415,63 @@ EstimatePlotData estimate_plot_data(const EstimateTable& e, const PlotRecord* re
   return d;
 }
 
-std::string estimate_plot_script(const EstimatePlotData& d, const std::string& figure, const EstimatePlotOptions& o) {
+std::string estimate_plot_script(const EstimatePlotData& d, const std::string& figure,
+                                 const EstimatePlotOptions& o) {
   const std::string u(angle_unit_label(o.units));
   std::vector<Panel> panels;
   if (!d.signal.x.empty()) {
-    panels.push_back({1.0, "set ylabel " + gp_string("angle (" + u + ")") +
-                               "\nset yrange [*:*]\nplot 'plot_signal.csv' using 1:2 with lines lw 1 lc rgb '#808080' "
-                               "title 'measured alpha*', \\\n     'plot_alpha_p.csv' using 1:2 with lines lw 1.5 lc "
-                               "rgb '#1f77b4' title 'alpha_P estimate'\n"});
+    panels.push_back(
+        {1.0,
+         "set ylabel " + gp_string("angle (" + u + ")") +
+             "\nset yrange [*:*]\nplot 'plot_signal.csv' using 1:2 with lines lw 1 lc rgb '#808080' "
+             "title 'measured alpha*', \\\n     'plot_alpha_p.csv' using 1:2 with lines lw 1.5 lc "
+             "rgb '#1f77b4' title 'alpha_P estimate'\n"});
   }
   {
     std::string s = "set ylabel " + gp_string("alpha_P (" + u + ")") + "\n";
-    s += d.alpha_p_lo < d.alpha_p_hi ? "set yrange [" + number(d.alpha_p_lo) + ":" + number(d.alpha_p_hi) + "]\n"
-                                     : std::string("set yrange [*:*]\n");
+    s += d.alpha_p_lo < d.alpha_p_hi
+        ? "set yrange [" + number(d.alpha_p_lo) + ":" + number(d.alpha_p_hi) + "]\n"
+        : std::string("set yrange [*:*]\n");
     s += "plot ";
     if (!d.alpha_p_band.x.empty()) {
       s += "'plot_alpha_p_band.csv' using " + col("t") + ":" + col("lo") + ":" + col("hi") +
-           " with filledcurves fc rgb '#1f77b4' fs transparent solid 0.25 noborder title '+-2 alpha_p_std', \\\n     ";
+          " with filledcurves fc rgb '#1f77b4' fs transparent solid 0.25 noborder title '+-2 alpha_p_std', "
+          "\\\n     ";
     }
     s += "'plot_alpha_p.csv' using 1:2 with lines lw 1.5 lc rgb '#1f77b4' title 'alpha_P estimate'";
-    if (!d.truth.x.empty()) s += ", \\\n     'plot_truth.csv' using 1:2 with lines lw 1.5 dt 2 lc rgb '#000000' title 'alpha_p_true'";
+    if (!d.truth.x.empty())
+      s += ", \\\n     'plot_truth.csv' using 1:2 with lines lw 1.5 dt 2 lc rgb '#000000' title "
+           "'alpha_p_true'";
     panels.push_back({1.2, s + "\n"});
   }
   {
-    std::string s = "set ylabel 'status'\nset yrange [-0.6:" + std::to_string(kStatusCodeCount) + "-0.4]\nset ytics (";
+    std::string s =
+        "set ylabel 'status'\nset yrange [-0.6:" + std::to_string(kStatusCodeCount) + "-0.4]\nset ytics (";
     for (int c = 0; c < kStatusCodeCount; ++c) {
-      s += (c ? ", " : "") + gp_string(std::string(kStatusWords[c]) + " " + std::to_string(d.status_counts[c])) + " " +
-           std::to_string(c);
+      s += (c ? ", " : "") +
+          gp_string(std::string(kStatusWords[c]) + " " + std::to_string(d.status_counts[c])) + " " +
+          std::to_string(c);
     }
-    s += ")\nset grid noytics\nunset key\nplot 'plot_status.csv' using " + col("centre") + ":" + col("code") + ":" +
-         col("half_width") + ":(0.38):" + col("colour") + " with boxxyerror fs solid 1.0 noborder lc rgb variable notitle\n"
-         "set ytics autofreq\nset grid ytics\nset key top right opaque box\n";
+    s += ")\nset grid noytics\nunset key\nplot 'plot_status.csv' using " + col("centre") + ":" + col("code") +
+        ":" + col("half_width") + ":(0.38):" + col("colour") +
+        " with boxxyerror fs solid 1.0 noborder lc rgb variable notitle\n"
+        "set ytics autofreq\nset grid ytics\nset key top right opaque box\n";
     panels.push_back({0.9, s});
   }
   if (d.has_omega0) {
-    panels.push_back({0.8, line_panel("omega0 (rad/s)", "plot_omega0.csv", "plot_omega0_band.csv",
-                                      !d.omega0_band.x.empty(), "#ff7f0e", "omega0")});
+    panels.push_back({0.8,
+                      line_panel("omega0 (rad/s)", "plot_omega0.csv", "plot_omega0_band.csv",
+                                 !d.omega0_band.x.empty(), "#ff7f0e", "omega0")});
   }
   if (d.has_xi) {
-    panels.push_back({0.8, line_panel("xi (1/s)", "plot_xi.csv", "plot_xi_band.csv", !d.xi_band.x.empty(), "#2ca02c", "xi")});
+    panels.push_back(
+        {0.8,
+         line_panel("xi (1/s)", "plot_xi.csv", "plot_xi_band.csv", !d.xi_band.x.empty(), "#2ca02c", "xi")});
   }
   if (d.has_accel) {
-    panels.push_back({0.9, line_panel("accel", "plot_accel.csv", "plot_accel_band.csv", !d.accel_band.x.empty(),
-                                      "#9467bd", "accel")});
+    panels.push_back({0.9,
+                      line_panel("accel", "plot_accel.csv", "plot_accel_band.csv", !d.accel_band.x.empty(),
+                                 "#9467bd", "accel")});
   }
   double total = 0.0;
   for (const auto& p : panels) total += p.weight;
@@ -458,8 +480,8 @@ std::string estimate_plot_script(const EstimatePlotData& d, const std::string& f
 
   std::ostringstream s;
   s << "# Generated by accelid " << ACCELID_VERSION << "; run `gnuplot plot.gp` in its directory.\n"
-    << detail::kGnuplotPreamble << detail::gnuplot_terminal(extension, o.width, height)
-    << "set output " << gp_string(figure) << "\n"
+    << detail::kGnuplotPreamble << detail::gnuplot_terminal(extension, o.width, height) << "set output "
+    << gp_string(figure) << "\n"
     << xrange(d) << "set lmargin 19\nset rmargin 5\nset key top right opaque box\n"
     << "set multiplot title " << gp_string(d.title + " (" + std::to_string(d.rows) + " rows)") << "\n";
   // Panels stacked by weight below a title band; only the lowest one has the time label.
@@ -475,8 +497,9 @@ std::string estimate_plot_script(const EstimatePlotData& d, const std::string& f
   return s.str();
 }
 
-FigureResult write_estimate_figure(const std::filesystem::path& directory, const std::filesystem::path& figure,
-                                   const EstimatePlotData& d, const EstimatePlotOptions& o) {
+FigureResult write_estimate_figure(const std::filesystem::path& directory,
+                                   const std::filesystem::path& figure, const EstimatePlotData& d,
+                                   const EstimatePlotOptions& o) {
   o.validate();
   const std::string extension = figure.extension().string();
   if (extension != ".png" && extension != ".svg") {
@@ -498,9 +521,9 @@ FigureResult write_estimate_figure(const std::filesystem::path& directory, const
   write_series(directory / "plot_accel.csv", "accel", d.accel);
   write_band(directory / "plot_accel_band.csv", d.accel_band);
   write_text_file(directory / "plot.gp", estimate_plot_script(d, target.string(), o));
-  out.data_files = {"plot_alpha_p.csv", "plot_alpha_p_band.csv", "plot_signal.csv", "plot_truth.csv",
-                    "plot_status.csv", "plot_omega0.csv", "plot_omega0_band.csv", "plot_xi.csv",
-                    "plot_xi_band.csv", "plot_accel.csv", "plot_accel_band.csv", "plot.gp"};
+  out.data_files = {"plot_alpha_p.csv", "plot_alpha_p_band.csv", "plot_signal.csv",      "plot_truth.csv",
+                    "plot_status.csv",  "plot_omega0.csv",       "plot_omega0_band.csv", "plot_xi.csv",
+                    "plot_xi_band.csv", "plot_accel.csv",        "plot_accel_band.csv",  "plot.gp"};
   // A stale figure from an earlier run must not pass for this one.
   std::error_code ec;
   std::filesystem::remove(target, ec);

@@ -25,7 +25,8 @@ std::string available_names() {
 
 /// K for `periods` periods of `p`: damped periods near the stable equilibrium, 2 pi / w0 near the unstable one.
 int window_for(const OscillatorParameters& p, double periods) {
-  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods, "must be > 0 periods");
+  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods,
+                    "must be > 0 periods");
   if (p.equilibrium == Equilibrium::kStable) return lsq_window_from_periods(p, periods);
   const double samples = std::round(periods * 2.0 * std::numbers::pi / (p.omega0 * p.dt));
   require_parameter(samples >= 3.0, "window_periods", periods, "must give a window of >= 3 samples");
@@ -105,19 +106,21 @@ void MethodOptions::validate() const {
                     "must be > 0 periods");
   require_parameter(std::isfinite(kalman_q_r) && kalman_q_r >= 0.0, "kalman_q_r", kalman_q_r,
                     "must be >= 0 (signal units^2 per step)");
-  require_parameter(std::isfinite(adaptive_alpha_p_walk) && adaptive_alpha_p_walk >= 0.0, "adaptive_alpha_p_walk",
-                    adaptive_alpha_p_walk, "must be >= 0 (signal units / sqrt(s))");
-  require_parameter(adaline_records >= 1, "adaline_records", static_cast<double>(adaline_records), "must be >= 1");
+  require_parameter(std::isfinite(adaptive_alpha_p_walk) && adaptive_alpha_p_walk >= 0.0,
+                    "adaptive_alpha_p_walk", adaptive_alpha_p_walk, "must be >= 0 (signal units / sqrt(s))");
+  require_parameter(adaline_records >= 1, "adaline_records", static_cast<double>(adaline_records),
+                    "must be >= 1");
   require_parameter(adaline_stride >= 1, "adaline_stride", static_cast<double>(adaline_stride),
                     "must be >= 1 sample");
   require_parameter(adaline_epochs >= 1, "adaline_epochs", adaline_epochs, "must be >= 1");
-  require_parameter(std::isfinite(adaline_gamma) && adaline_gamma > 0.0 && adaline_gamma < 1.0, "adaline_gamma",
-                    adaline_gamma, "must be in (0, 1) (0 < 2 gamma < 2)");
+  require_parameter(std::isfinite(adaline_gamma) && adaline_gamma > 0.0 && adaline_gamma < 1.0,
+                    "adaline_gamma", adaline_gamma, "must be in (0, 1) (0 < 2 gamma < 2)");
   require_parameter(std::isfinite(adaline_validation) && adaline_validation > 0.0 && adaline_validation < 1.0,
                     "adaline_validation", adaline_validation, "must be in (0, 1)");
 }
 
-MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> methods, const MethodOptions& options)
+MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> methods,
+                             const MethodOptions& options)
     : scenario_(scenario), methods_(std::move(methods)), options_(options) {
   scenario_.validate();
   options_.validate();
@@ -164,7 +167,8 @@ void MethodFactory::train_adaline() {
 
 std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
   if (std::find(methods_.begin(), methods_.end(), method) == methods_.end()) {
-    throw std::invalid_argument("method '" + std::string(to_string(method)) + "' is not in this factory's list");
+    throw std::invalid_argument("method '" + std::string(to_string(method)) +
+                                "' is not in this factory's list");
   }
   const OscillatorParameters assumed = scenario_.assumed_parameters();
   switch (method) {

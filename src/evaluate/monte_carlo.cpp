@@ -129,9 +129,10 @@ void check_seed_ranges(const MethodFactory& factory, const MonteCarloOptions& o)
   const std::uint64_t a0 = o.base_seed, a1 = o.base_seed + static_cast<std::uint64_t>(o.runs);
   const std::uint64_t b0 = training->first_seed, b1 = training->first_seed + training->records;
   if (a0 < b1 && b0 < a1) {
-    throw std::invalid_argument("seed: the evaluation seeds [" + std::to_string(a0) + ", " + std::to_string(a1) +
-                                ") overlap the ADALINE training seeds [" + std::to_string(b0) + ", " +
-                                std::to_string(b1) + "); choose another seed or adaline_seed");
+    throw std::invalid_argument("seed: the evaluation seeds [" + std::to_string(a0) + ", " +
+                                std::to_string(a1) + ") overlap the ADALINE training seeds [" +
+                                std::to_string(b0) + ", " + std::to_string(b1) +
+                                "); choose another seed or adaline_seed");
   }
 }
 
@@ -158,12 +159,13 @@ MonteCarloResult result_settings(const MethodFactory& factory, const MonteCarloO
   result.sigma = factory.sigma();
   result.adaline = factory.adaline_training();
   result.settling_threshold = std::isfinite(options.settling_threshold)
-                                  ? options.settling_threshold
-                                  : options.settling_crlb_multiple * result.crlb.known;
+      ? options.settling_threshold
+      : options.settling_crlb_multiple * result.crlb.known;
   // Default start: the end of the first reference window of the bound. Before it no estimator has seen the
   // samples the CRLB assumes, and a recursive filter's start-up transient would swamp its steady error.
   const std::size_t samples = scenario.sample_count();
-  const std::size_t reference_end = std::min<std::size_t>(static_cast<std::size_t>(result.crlb.window), samples) - 1;
+  const std::size_t reference_end =
+      std::min<std::size_t>(static_cast<std::size_t>(result.crlb.window), samples) - 1;
   const double last = static_cast<double>(samples - 1) * scenario.dt;
   result.span_begin = std::isfinite(options.span_begin) ? options.span_begin
                                                         : static_cast<double>(reference_end) * scenario.dt;
@@ -172,8 +174,9 @@ MonteCarloResult result_settings(const MethodFactory& factory, const MonteCarloO
 }
 
 /// The metrics of method `m` from the reduced runs.
-MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m, const std::vector<double>& t,
-                            const MonteCarloResult& result, RunResult& first_run) {
+MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m,
+                            const std::vector<double>& t, const MonteCarloResult& result,
+                            RunResult& first_run) {
   const MonteCarloOptions& options = result.options;
   const Scenario& scenario = result.scenario;
   const MethodRun& total = reducer.total(m);
@@ -200,13 +203,15 @@ MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m
   const bool has_step = scenario.alpha_p_step != 0.0;
   const double start_end = has_step ? scenario.step_time - 3.0 * scenario.step_width : t.back();
   metrics.settling_start = settling_time(t, rmse, result.settling_threshold, t.front(), start_end);
-  if (has_step) metrics.settling_step = settling_time(t, rmse, result.settling_threshold, scenario.step_time, t.back());
+  if (has_step)
+    metrics.settling_step = settling_time(t, rmse, result.settling_threshold, scenario.step_time, t.back());
   if (has_step) {
     const long steps = std::lround(scenario.step_count);
     for (long j = 0; j < steps; ++j) {
       const double from = scenario.step_time + (static_cast<double>(j) + 0.5) * scenario.step_interval;
-      const double to = j + 1 < steps ? scenario.step_time + static_cast<double>(j + 1) * scenario.step_interval
-                                      : std::numeric_limits<double>::infinity();
+      const double to = j + 1 < steps
+          ? scenario.step_time + static_cast<double>(j + 1) * scenario.step_interval
+          : std::numeric_limits<double>::infinity();
       ErrorStats settled;
       for (std::size_t i = 0; i < t.size(); ++i)
         if (t[i] >= from && t[i] < to) settled.merge(ensemble[i]);
@@ -233,10 +238,11 @@ void MonteCarloOptions::validate() const {
   if (std::isfinite(span_begin) && std::isfinite(span_end)) {
     require_parameter(span_end >= span_begin, "span_end", span_end, "must be >= span_begin");
   }
-  require_parameter(std::isnan(settling_threshold) || (std::isfinite(settling_threshold) && settling_threshold > 0.0),
-                    "settling_threshold", settling_threshold, "must be > 0 (signal units), or NaN for a CRLB multiple");
-  require_parameter(std::isfinite(settling_crlb_multiple) && settling_crlb_multiple > 0.0, "settling_crlb_multiple",
-                    settling_crlb_multiple, "must be > 0");
+  require_parameter(
+      std::isnan(settling_threshold) || (std::isfinite(settling_threshold) && settling_threshold > 0.0),
+      "settling_threshold", settling_threshold, "must be > 0 (signal units), or NaN for a CRLB multiple");
+  require_parameter(std::isfinite(settling_crlb_multiple) && settling_crlb_multiple > 0.0,
+                    "settling_crlb_multiple", settling_crlb_multiple, "must be > 0");
   require_parameter(std::isfinite(crlb_window_periods) && crlb_window_periods > 0.0, "crlb_window_periods",
                     crlb_window_periods, "must be > 0 periods");
 }
@@ -303,12 +309,12 @@ MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloO
     bool ok = run.methods.size() == methods.size();
     for (std::size_t m = 0; ok && m < run.methods.size(); ++m) {
       ok = run.methods[m].alpha_p_error.size() == t.size() &&
-           run.methods[m].alpha_p_estimate.size() == (options.keep_curves && r == 0 ? t.size() : 0);
+          run.methods[m].alpha_p_estimate.size() == (options.keep_curves && r == 0 ? t.size() : 0);
     }
     if (!ok) {
       throw std::runtime_error("run " + std::to_string(r) + ": stored result does not fit this scenario (" +
-                               std::to_string(run.methods.size()) + " methods, record of " + std::to_string(t.size()) +
-                               " samples expected)");
+                               std::to_string(run.methods.size()) + " methods, record of " +
+                               std::to_string(t.size()) + " samples expected)");
     }
   };
   const auto drain = [&] {

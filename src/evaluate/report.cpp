@@ -44,8 +44,11 @@ Json numbers(const std::vector<double>& values) {
 }
 
 Json stats_json(const ErrorStats& s) {
-  return Json{{"count", s.count}, {"missing", s.missing}, {"bias", number(s.bias())},
-              {"rmse", number(s.rmse())}, {"max_abs", number(s.max())}};
+  return Json{{"count", s.count},
+              {"missing", s.missing},
+              {"bias", number(s.bias())},
+              {"rmse", number(s.rmse())},
+              {"max_abs", number(s.max())}};
 }
 
 Json scenario_json(const Scenario& scenario) {
@@ -57,17 +60,24 @@ Json scenario_json(const Scenario& scenario) {
 }
 
 Json crlb_json(const CramerRaoBounds& c) {
-  return Json{{"window_samples", c.window}, {"window_periods", number(c.periods)}, {"sigma", number(c.sigma)},
-              {"known_parameters", number(c.known)}, {"unknown_omega0_xi", number(c.unknown)},
+  return Json{{"window_samples", c.window},
+              {"window_periods", number(c.periods)},
+              {"sigma", number(c.sigma)},
+              {"known_parameters", number(c.known)},
+              {"unknown_omega0_xi", number(c.unknown)},
               {"inflation", number(c.inflation())}};
 }
 
 Json method_options_json(const MethodOptions& o) {
-  return Json{{"window_periods", o.window_periods}, {"kalman_q_r", o.kalman_q_r},
+  return Json{{"window_periods", o.window_periods},
+              {"kalman_q_r", o.kalman_q_r},
               {"adaptive_alpha_p_walk", o.adaptive_alpha_p_walk},
-              {"adaline_records", o.adaline_records}, {"adaline_stride", o.adaline_stride},
-              {"adaline_epochs", o.adaline_epochs}, {"adaline_gamma", o.adaline_gamma},
-              {"adaline_validation", o.adaline_validation}, {"adaline_seed", o.adaline_seed}};
+              {"adaline_records", o.adaline_records},
+              {"adaline_stride", o.adaline_stride},
+              {"adaline_epochs", o.adaline_epochs},
+              {"adaline_gamma", o.adaline_gamma},
+              {"adaline_validation", o.adaline_validation},
+              {"adaline_seed", o.adaline_seed}};
 }
 
 Json metrics_json(const MethodMetrics& m) {
@@ -91,8 +101,11 @@ Json evaluation_json(const MonteCarloResult& r) {
   Json out{{"scenario", scenario_json(r.scenario)},
            {"units", unit_of(r)},
            {"monte_carlo",
-            {{"runs", r.options.runs}, {"base_seed", r.options.base_seed}, {"threads", r.options.threads},
-             {"span_begin_s", number(r.span_begin)}, {"span_end_s", number(r.span_end)},
+            {{"runs", r.options.runs},
+             {"base_seed", r.options.base_seed},
+             {"threads", r.options.threads},
+             {"span_begin_s", number(r.span_begin)},
+             {"span_end_s", number(r.span_end)},
              {"settling_threshold", number(r.settling_threshold)},
              {"settling_crlb_multiple", r.options.settling_crlb_multiple}}},
            {"method_options", method_options_json(r.method_options)},
@@ -123,10 +136,15 @@ Json sweep_json(const SweepResult& s) {
   for (const auto& p : s.points) {
     Json methods = Json::array();
     for (const auto& m : p.result.methods) methods.push_back(metrics_json(m));
-    points.push_back(Json{{"value", p.value}, {"crlb", crlb_json(p.result.crlb)}, {"methods", std::move(methods)}});
+    points.push_back(
+        Json{{"value", p.value}, {"crlb", crlb_json(p.result.crlb)}, {"methods", std::move(methods)}});
   }
-  return Json{{"key", s.spec.key}, {"from", s.spec.from}, {"to", s.spec.to}, {"steps", s.spec.steps},
-              {"axis_label", sweep_axis_label(s.spec.key)}, {"points", std::move(points)}};
+  return Json{{"key", s.spec.key},
+              {"from", s.spec.from},
+              {"to", s.spec.to},
+              {"steps", s.spec.steps},
+              {"axis_label", sweep_axis_label(s.spec.key)},
+              {"points", std::move(points)}};
 }
 
 // ---- files --------------------------------------------------------------------------------------------
@@ -152,9 +170,12 @@ std::vector<ScenarioSetting> scenario_settings(const Scenario& scenario) {
   for (const auto& key : Scenario::keys()) {
     ScenarioSetting s;
     s.key = key;
-    if (const std::optional<std::string> text = scenario.text(key)) s.text = *text;
-    else if (const std::optional<double> value = scenario.number(key)) s.number = *value;
-    else continue;  // a text key this report does not know yet (the report test catches it)
+    if (const std::optional<std::string> text = scenario.text(key))
+      s.text = *text;
+    else if (const std::optional<double> value = scenario.number(key))
+      s.number = *value;
+    else
+      continue;  // a text key this report does not know yet (the report test catches it)
     out.push_back(std::move(s));
   }
   return out;
@@ -183,21 +204,21 @@ std::string markdown_table(const MonteCarloResult& r) {
   // Several steps: one more column, the settled RMSE after each step (MethodMetrics::settled_after_steps).
   const bool several_steps = has_step && r.scenario.step_count > 1.0;
   std::ostringstream out;
-  out << "| method | alpha_P bias (" << u << ") | RMSE (" << u << ") | max err (" << u << ") | RMSE 2nd half (" << u
-      << ") | RMSE/CRLB | RMSE/CRLB (w0, xi unknown) | alpha_C RMSE (" << u << ") | alpha_S RMSE (" << u
+  out << "| method | alpha_P bias (" << u << ") | RMSE (" << u << ") | max err (" << u
+      << ") | RMSE 2nd half (" << u << ") | RMSE/CRLB | RMSE/CRLB (w0, xi unknown) | alpha_C RMSE (" << u
+      << ") | alpha_S RMSE (" << u
       << ") | w0 RMSE (rad/s) | settling (s) | after step (s) | mean NIS | ns/sample |";
   if (several_steps) out << " settled after each step (" << u << ") |";
-  out << "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" << (several_steps ? "---:|" : "")
-      << "\n";
+  out << "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+      << (several_steps ? "---:|" : "") << "\n";
   for (const auto& m : r.methods) {
     out << "| " << method_name(m.method) << " | " << format_metric(m.alpha_p.bias()) << " | "
         << format_metric(m.alpha_p.rmse()) << " | " << format_metric(m.alpha_p.max()) << " | "
         << format_metric(m.alpha_p_second_half.rmse()) << " | " << format_metric(m.crlb_ratio_known) << " | "
         << format_metric(m.crlb_ratio_unknown) << " | " << format_metric(m.alpha_c.rmse()) << " | "
         << format_metric(m.alpha_s.rmse()) << " | " << format_metric(m.omega0.rmse()) << " | "
-        << settling_cell(m.settling_start, true) << " | "
-        << settling_cell(m.settling_step, has_step) << " | " << format_metric(m.mean_nis) << " | "
-        << format_metric(m.cost_ns_per_sample) << " |";
+        << settling_cell(m.settling_start, true) << " | " << settling_cell(m.settling_step, has_step) << " | "
+        << format_metric(m.mean_nis) << " | " << format_metric(m.cost_ns_per_sample) << " |";
     if (several_steps) {
       out << ' ';
       for (std::size_t j = 0; j < m.settled_after_steps.size(); ++j)
@@ -274,9 +295,9 @@ std::string verdict(const std::vector<MonteCarloResult>& evaluations) {
     }
     if (best == nullptr) continue;
     const std::string u = unit_of(r);
-    out << (first ? " " : "; ") << "on " << r.scenario.name << " " << method_name(best->method) << " is best ("
-        << format_metric(best->alpha_p.rmse()) << ' ' << u << " RMSE, " << format_metric(best->crlb_ratio_known)
-        << "x CRLB)";
+    out << (first ? " " : "; ") << "on " << r.scenario.name << " " << method_name(best->method)
+        << " is best (" << format_metric(best->alpha_p.rmse()) << ' ' << u << " RMSE, "
+        << format_metric(best->crlb_ratio_known) << "x CRLB)";
     if (worst != best) {
       out << ", " << method_name(worst->method) << " worst ("
           << format_metric(worst->alpha_p.rmse() / best->alpha_p.rmse()) << "x)";
@@ -292,33 +313,37 @@ std::string markdown_report(const EvaluationReport& report) {
   const ReportSettings& s = report.settings;
   std::ostringstream out;
   out << "# accelid " << s.command << " report\n\n";
-  out << "accelid " << ACCELID_VERSION << "; seed " << s.seed << " (run r uses seed " << s.seed << " + r); " << s.runs
-      << " runs; threads " << (s.threads == 0 ? std::string("all cores") : std::to_string(s.threads))
-      << "; scenario " << s.scenario_source;
+  out << "accelid " << ACCELID_VERSION << "; seed " << s.seed << " (run r uses seed " << s.seed << " + r); "
+      << s.runs << " runs; threads "
+      << (s.threads == 0 ? std::string("all cores") : std::to_string(s.threads)) << "; scenario "
+      << s.scenario_source;
   for (const auto& a : s.assignments) out << "; --set " << a;
   out << ".\n\n";
   for (const auto& r : report.evaluations) {
     const std::string u = unit_of(r);
     out << "## Scenario `" << r.scenario.name << "`\n\n";
     out << "CRLB of alpha_P for a " << format_metric(r.crlb.periods) << "-period window (" << r.crlb.window
-        << " samples, white noise " << format_metric(r.crlb.sigma) << ' ' << u << "): "
-        << format_metric(r.crlb.known) << ' ' << u << " with w0 and xi known, " << format_metric(r.crlb.unknown)
-        << ' ' << u << " with w0 and xi unknown. Evaluation span " << format_metric(r.span_begin) << "-"
-        << format_metric(r.span_end) << " s (samples with an estimate); settling threshold "
-        << format_metric(r.settling_threshold) << ' ' << u << " on the ensemble RMSE.\n\n";
+        << " samples, white noise " << format_metric(r.crlb.sigma) << ' ' << u
+        << "): " << format_metric(r.crlb.known) << ' ' << u << " with w0 and xi known, "
+        << format_metric(r.crlb.unknown) << ' ' << u << " with w0 and xi unknown. Evaluation span "
+        << format_metric(r.span_begin) << "-" << format_metric(r.span_end)
+        << " s (samples with an estimate); settling threshold " << format_metric(r.settling_threshold) << ' '
+        << u << " on the ensemble RMSE.\n\n";
     out << markdown_table(r) << '\n';
     if (r.adaline) {
-      out << "ADALINE trained on " << r.adaline->records << " simulated records (seeds from " << r.adaline->first_seed
-          << "), " << r.adaline->training_windows << " windows, " << r.adaline->result.epochs << " epochs, stop: "
-          << to_string(r.adaline->result.reason) << ".\n\n";
+      out << "ADALINE trained on " << r.adaline->records << " simulated records (seeds from "
+          << r.adaline->first_seed << "), " << r.adaline->training_windows << " windows, "
+          << r.adaline->result.epochs << " epochs, stop: " << to_string(r.adaline->result.reason) << ".\n\n";
     }
   }
   if (report.evaluations.size() > 1) {
-    out << "## Comparison\n\n" << markdown_comparison(report.evaluations) << '\n' << verdict(report.evaluations)
-        << "\n\n";
+    out << "## Comparison\n\n"
+        << markdown_comparison(report.evaluations) << '\n'
+        << verdict(report.evaluations) << "\n\n";
   }
   if (report.sweep) {
-    out << "## Sweep of `" << report.sweep->spec.key << "`\n\n" << markdown_sweep_table(*report.sweep) << '\n';
+    out << "## Sweep of `" << report.sweep->spec.key << "`\n\n"
+        << markdown_sweep_table(*report.sweep) << '\n';
   }
   if (!report.figures.empty() || !report.figure_message.empty()) {
     out << "## Figures\n\n";
@@ -335,7 +360,10 @@ std::string report_json(const EvaluationReport& report) {
   Json out{{"accelid_version", ACCELID_VERSION},
            {"command", s.command},
            {"settings",
-            {{"scenario", s.scenario_source}, {"seed", s.seed}, {"runs", s.runs}, {"threads", s.threads},
+            {{"scenario", s.scenario_source},
+             {"seed", s.seed},
+             {"runs", s.runs},
+             {"threads", s.threads},
              {"set", s.assignments}}}};
   Json evaluations = Json::array();
   for (const auto& r : report.evaluations) evaluations.push_back(evaluation_json(r));
@@ -351,12 +379,12 @@ std::string format_progress(int done, int total, double elapsed_seconds, std::st
   const double fraction = total > 0 ? std::clamp(static_cast<double>(done) / total, 0.0, 1.0) : 1.0;
   const int filled = static_cast<int>(std::lround(fraction * kWidth));
   std::string line = "[" + std::string(static_cast<std::size_t>(filled), '#') +
-                     std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] " + std::to_string(done) + "/" +
-                     std::to_string(total) + " " + std::string(what);
+      std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] " + std::to_string(done) + "/" +
+      std::to_string(total) + " " + std::string(what);
   if (done > 0 && elapsed_seconds > 0.0) {
     const double rate = done / elapsed_seconds;
     line += "  " + printf_string("%.3g", rate) + " " + std::string(what) + "/s  " +
-            printf_string("%.0f", (total - done) / rate) + " s left";
+        printf_string("%.0f", (total - done) / rate) + " s left";
   }
   return line;
 }
@@ -409,7 +437,10 @@ void write_sweep_csv(const std::filesystem::path& path, const SweepResult& s) {
     csv.add(p.value).add(p.value * scale).add(p.result.crlb.known).add(p.result.crlb.unknown);
     for (const Method method : methods) {
       const MethodMetrics* m = p.result.find(method);
-      csv.add(m->alpha_p.bias()).add(std::abs(m->alpha_p.bias())).add(m->alpha_p.rmse()).add(m->alpha_p.max());
+      csv.add(m->alpha_p.bias())
+          .add(std::abs(m->alpha_p.bias()))
+          .add(m->alpha_p.rmse())
+          .add(m->alpha_p.max());
       csv.add(m->alpha_p_second_half.rmse()).add(m->crlb_ratio_known);
     }
     csv.end_row();

@@ -15,9 +15,9 @@ namespace accelid {
 namespace {
 
 constexpr std::string_view kDerivedKeys[] = {"omega0_error", "xi_error"};
-constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records", "adaline_stride",
-                                             "adaline_epochs", "adaline_gamma",   "adaline_seed",
-                                             "kalman_q_r",     "adaptive_alpha_p_walk"};
+constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records",      "adaline_stride",
+                                            "adaline_epochs", "adaline_gamma",        "adaline_seed",
+                                            "kalman_q_r",     "adaptive_alpha_p_walk"};
 constexpr int kMaxSweepSteps = 10000;
 
 bool is_numeric_scenario_key(std::string_view key) { return Scenario{}.number(key).has_value(); }
@@ -30,18 +30,24 @@ std::string known_keys_text() {
 
 /// A non-negative whole number for a count or a seed field.
 double whole_number(std::string_view key, double value, double minimum) {
-  require_parameter(std::isfinite(value) && value == std::floor(value) && value >= minimum && value < 1.8e19, key,
-                    value, "must be a whole number >= " + format_number(minimum));
+  require_parameter(std::isfinite(value) && value == std::floor(value) && value >= minimum && value < 1.8e19,
+                    key, value, "must be a whole number >= " + format_number(minimum));
   return value;
 }
 
 void set_method_key(MethodOptions& o, std::string_view key, double value) {
-  if (key == "window_periods") o.window_periods = value;
-  else if (key == "kalman_q_r") o.kalman_q_r = value;
-  else if (key == "adaptive_alpha_p_walk") o.adaptive_alpha_p_walk = value;
-  else if (key == "adaline_gamma") o.adaline_gamma = value;
-  else if (key == "adaline_records") o.adaline_records = static_cast<std::size_t>(whole_number(key, value, 1));
-  else if (key == "adaline_stride") o.adaline_stride = static_cast<std::size_t>(whole_number(key, value, 1));
+  if (key == "window_periods")
+    o.window_periods = value;
+  else if (key == "kalman_q_r")
+    o.kalman_q_r = value;
+  else if (key == "adaptive_alpha_p_walk")
+    o.adaptive_alpha_p_walk = value;
+  else if (key == "adaline_gamma")
+    o.adaline_gamma = value;
+  else if (key == "adaline_records")
+    o.adaline_records = static_cast<std::size_t>(whole_number(key, value, 1));
+  else if (key == "adaline_stride")
+    o.adaline_stride = static_cast<std::size_t>(whole_number(key, value, 1));
   else if (key == "adaline_epochs") {
     require_parameter(value <= 1e6, key, value, "must be <= 1e6");
     o.adaline_epochs = static_cast<int>(whole_number(key, value, 1));
@@ -77,8 +83,8 @@ const std::vector<std::string>& numeric_evaluation_keys() {
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double value) {
   const auto& keys = numeric_evaluation_keys();
   if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-    throw std::invalid_argument("unknown or non-numeric key '" + std::string(key) + "'; numeric keys: " +
-                                known_keys_text());
+    throw std::invalid_argument("unknown or non-numeric key '" + std::string(key) +
+                                "'; numeric keys: " + known_keys_text());
   }
   Scenario& s = setup.scenario;
   if (key == "omega0_error") {
@@ -138,13 +144,14 @@ std::vector<double> SweepSpec::values() const {
 SweepSpec parse_sweep(std::string_view text, std::string_view what) {
   const std::string where = std::string(what) + " '" + std::string(text) + "'";
   const std::size_t eq = text.find('=');
-  if (eq == std::string_view::npos) throw std::invalid_argument(where + ": expected KEY=FROM:TO:STEPS (no '=')");
+  if (eq == std::string_view::npos)
+    throw std::invalid_argument(where + ": expected KEY=FROM:TO:STEPS (no '=')");
   SweepSpec spec;
   spec.key = std::string(trim(text.substr(0, eq)));
   const auto& keys = numeric_evaluation_keys();
   if (std::find(keys.begin(), keys.end(), spec.key) == keys.end()) {
-    throw std::invalid_argument(where + ": KEY '" + spec.key + "' is not a numeric key; sweepable keys: " +
-                                known_keys_text());
+    throw std::invalid_argument(where + ": KEY '" + spec.key +
+                                "' is not a numeric key; sweepable keys: " + known_keys_text());
   }
   const std::string_view range = text.substr(eq + 1);
   if (std::count(range.begin(), range.end(), ':') != 2) {
@@ -155,7 +162,8 @@ SweepSpec parse_sweep(std::string_view text, std::string_view what) {
   const auto number = [&](std::string_view part, const char* name) {
     const std::optional<double> v = parse_number(part);
     if (!v || !std::isfinite(*v)) {
-      throw std::invalid_argument(where + ": " + name + " = '" + std::string(part) + "' is not a finite number");
+      throw std::invalid_argument(where + ": " + name + " = '" + std::string(part) +
+                                  "' is not a finite number");
     }
     return *v;
   };
@@ -219,7 +227,8 @@ SweepResult run_sweep(const EvaluationSetup& base, const std::vector<Method>& me
     if (progress) point_progress = [&](int done, int) { progress(done_before + done, total); };
     CampaignContext point_context = context;
     point_context.point = context.point + static_cast<int>(k);
-    result.points.push_back({values[k], run_monte_carlo(factory, point_options, point_progress, point_context)});
+    result.points.push_back(
+        {values[k], run_monte_carlo(factory, point_options, point_progress, point_context)});
   }
   return result;
 }

@@ -61,15 +61,19 @@ class NpyDictParser {
         const std::size_t at = pos_;
         const std::string descr = quoted();
         if (descr != "<f8" && descr != "<d") {
-          fail(at, "dtype '" + descr + "' is not supported: only float64 little-endian ('<f8'); convert with "
+          fail(at,
+               "dtype '" + descr +
+                   "' is not supported: only float64 little-endian ('<f8'); convert with "
                    "numpy's astype('<f8')");
         }
         have_descr = true;
       } else if (key == "fortran_order") {
         const std::size_t at = pos_;
         const std::string word = identifier();
-        if (word == "True") fail(at, "fortran_order True (column-major) is not supported: save a C-order array "
-                                     "(numpy.ascontiguousarray)");
+        if (word == "True")
+          fail(at,
+               "fortran_order True (column-major) is not supported: save a C-order array "
+               "(numpy.ascontiguousarray)");
         if (word != "False") fail(at, "fortran_order must be True or False, not '" + word + "'");
         have_order = true;
       } else if (key == "shape") {
@@ -121,7 +125,8 @@ class NpyDictParser {
     std::uint64_t value = 0;
     while (pos_ < text_.size() && text_[pos_] >= '0' && text_[pos_] <= '9') {
       const auto digit = static_cast<std::uint64_t>(text_[pos_] - '0');
-      if (value > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) fail(start, "shape entry too large");
+      if (value > (std::numeric_limits<std::uint64_t>::max() - digit) / 10)
+        fail(start, "shape entry too large");
       value = value * 10 + digit;
       ++pos_;
     }
@@ -166,7 +171,8 @@ class NpyDictParser {
 }  // namespace
 
 BinaryFormatError::BinaryFormatError(std::string_view source, std::uint64_t offset, std::string_view problem)
-    : std::runtime_error(std::string(source) + ": byte " + std::to_string(offset) + ": " + std::string(problem)),
+    : std::runtime_error(std::string(source) + ": byte " + std::to_string(offset) + ": " +
+                         std::string(problem)),
       offset_(offset) {}
 
 NpyHeader read_npy_header(std::istream& in, std::string_view source) {
@@ -181,8 +187,9 @@ NpyHeader read_npy_header(std::istream& in, std::string_view source) {
   const int major = static_cast<unsigned char>(prefix[6]);
   const int minor = static_cast<unsigned char>(prefix[7]);
   if (major < 1 || major > 3 || minor != 0) {
-    throw BinaryFormatError(source, 6, ".npy format version " + std::to_string(major) + "." + std::to_string(minor) +
-                                           " is not supported (1.0, 2.0 and 3.0 are)");
+    throw BinaryFormatError(source, 6,
+                            ".npy format version " + std::to_string(major) + "." + std::to_string(minor) +
+                                " is not supported (1.0, 2.0 and 3.0 are)");
   }
   const std::size_t length_bytes = major == 1 ? 2 : 4;
   unsigned char length_field[4] = {0, 0, 0, 0};
@@ -194,14 +201,16 @@ NpyHeader read_npy_header(std::istream& in, std::string_view source) {
   for (std::size_t i = 0; i < length_bytes; ++i) header_length |= std::uint64_t{length_field[i]} << (8 * i);
   const std::uint64_t text_offset = sizeof prefix + length_bytes;
   if (header_length == 0 || header_length > (1u << 20)) {
-    throw BinaryFormatError(source, sizeof prefix, "implausible .npy header length " + std::to_string(header_length));
+    throw BinaryFormatError(source, sizeof prefix,
+                            "implausible .npy header length " + std::to_string(header_length));
   }
   std::string text(static_cast<std::size_t>(header_length), '\0');
   in.read(text.data(), static_cast<std::streamsize>(header_length));
   const auto text_got = static_cast<std::uint64_t>(in.gcount());
   if (text_got != header_length) {
-    throw BinaryFormatError(source, text_offset + text_got,
-                            "file ends inside the .npy header (" + std::to_string(header_length) + " bytes declared)");
+    throw BinaryFormatError(
+        source, text_offset + text_got,
+        "file ends inside the .npy header (" + std::to_string(header_length) + " bytes declared)");
   }
   NpyHeader header = NpyDictParser(text, text_offset, source).parse();
   header.data_offset = text_offset + header_length;
@@ -210,7 +219,7 @@ NpyHeader read_npy_header(std::istream& in, std::string_view source) {
 
 std::string npy_header(std::uint64_t rows, std::uint64_t columns, bool one_dimensional) {
   std::string dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + std::to_string(rows) +
-                     (one_dimensional ? std::string(",") : ", " + std::to_string(columns)) + "), }";
+      (one_dimensional ? std::string(",") : ", " + std::to_string(columns)) + "), }";
   const std::size_t preamble = kNpyMagicBytes + 2 + 2;
   // Room for any uint64 row and column counts; the total is a multiple of 64 (numpy's alignment).
   std::string out(kNpyMagic, kNpyMagicBytes);
@@ -234,8 +243,9 @@ BinaryTableReader::BinaryTableReader(std::istream& in, std::string source, Binar
     const NpyHeader header = read_npy_header(in_, source_);
     // A row is buffered whole: a header alone must not make us allocate (or overflow computing) its size.
     if (header.columns > kMaxColumns) {
-      throw BinaryFormatError(source_, header.data_offset, "shape has " + std::to_string(header.columns) +
-                                                               " columns (more than " + std::to_string(kMaxColumns) + ")");
+      throw BinaryFormatError(source_, header.data_offset,
+                              "shape has " + std::to_string(header.columns) + " columns (more than " +
+                                  std::to_string(kMaxColumns) + ")");
     }
     columns_ = static_cast<std::size_t>(header.columns);
     rows_ = header.rows;
@@ -243,7 +253,8 @@ BinaryTableReader::BinaryTableReader(std::istream& in, std::string source, Binar
     offset_ = header.data_offset;
   } else {
     if (raw_columns == 0 || raw_columns > kMaxColumns) {
-      throw std::invalid_argument("raw_columns = " + std::to_string(raw_columns) + ": must be 1 to " + std::to_string(kMaxColumns));
+      throw std::invalid_argument("raw_columns = " + std::to_string(raw_columns) + ": must be 1 to " +
+                                  std::to_string(kMaxColumns));
     }
     columns_ = raw_columns;
   }
@@ -270,10 +281,12 @@ bool BinaryTableReader::fill(std::size_t bytes) {
 }
 
 bool BinaryTableReader::read_row(std::span<double> row) {
-  if (row.size() != columns_) throw std::invalid_argument("BinaryTableReader::read_row: row size != columns()");
+  if (row.size() != columns_)
+    throw std::invalid_argument("BinaryTableReader::read_row: row size != columns()");
   const std::size_t row_bytes = columns_ * sizeof(double);
   if (rows_ && rows_read_ == *rows_) {
-    if (fill(1)) fail(offset_, "bytes after the " + std::to_string(*rows_) + " rows the .npy header declares");
+    if (fill(1))
+      fail(offset_, "bytes after the " + std::to_string(*rows_) + " rows the .npy header declares");
     return false;
   }
   if (!fill(row_bytes)) {
@@ -281,11 +294,13 @@ bool BinaryTableReader::read_row(std::span<double> row) {
     if (left == 0 && !rows_) return false;
     const std::string where = "row " + std::to_string(rows_read_ + 1) + ": ";
     if (left == 0) {
-      fail(offset_, where + "file ends after " + std::to_string(rows_read_) + " of the " + std::to_string(*rows_) +
-                        " rows the .npy header declares (truncated)");
+      fail(offset_,
+           where + "file ends after " + std::to_string(rows_read_) + " of the " + std::to_string(*rows_) +
+               " rows the .npy header declares (truncated)");
     }
-    fail(offset_ + left, where + "file ends inside the row (" + std::to_string(left) + " of " +
-                             std::to_string(row_bytes) + " bytes; truncated)");
+    fail(offset_ + left,
+         where + "file ends inside the row (" + std::to_string(left) + " of " + std::to_string(row_bytes) +
+             " bytes; truncated)");
   }
   const char* bytes = buffer_.data() + begin_;
   for (std::size_t i = 0; i < columns_; ++i) row[i] = load_double(bytes + i * sizeof(double));
@@ -300,12 +315,14 @@ BinarySignalReader::BinarySignalReader(std::istream& in, std::string source, Bin
     : table_(in, std::move(source), layout, 1), clock_(dt) {
   if (table_.columns() > 2) {
     throw BinaryFormatError(table_.source(), 0,
-                            std::to_string(table_.columns()) + " columns: expected 1 (the samples, with dt) or 2 "
-                            "(t, alpha)");
+                            std::to_string(table_.columns()) +
+                                " columns: expected 1 (the samples, with dt) or 2 "
+                                "(t, alpha)");
   }
   if (table_.columns() == 1 && !dt) {
-    throw std::invalid_argument("dt: a single-column binary input holds no time stamps; the sampling interval "
-                                "must be given");
+    throw std::invalid_argument(
+        "dt: a single-column binary input holds no time stamps; the sampling interval "
+        "must be given");
   }
 }
 
@@ -325,7 +342,8 @@ bool BinarySignalReader::next(SignalSample& sample) {
     sample.alpha = row_[1];
     const std::optional<std::size_t> missing = clock_.advance(sample.t);
     if (!missing) {
-      throw BinaryFormatError(table_.source(), byte, "row " + std::to_string(sample.line) + ": " + clock_.problem());
+      throw BinaryFormatError(table_.source(), byte,
+                              "row " + std::to_string(sample.line) + ": " + clock_.problem());
     }
     sample.missing_before = *missing;
   }
@@ -335,7 +353,8 @@ bool BinarySignalReader::next(SignalSample& sample) {
 
 // ---- writing ------------------------------------------------------------------------------------------------
 
-BinaryTableWriter::BinaryTableWriter(std::FILE* out, BinaryLayout layout, std::size_t columns, bool flush_each_row)
+BinaryTableWriter::BinaryTableWriter(std::FILE* out, BinaryLayout layout, std::size_t columns,
+                                     bool flush_each_row)
     : out_(out),
       layout_(layout),
       columns_(columns),
@@ -373,7 +392,8 @@ void BinaryTableWriter::flush_buffer() {
 }
 
 BinaryTableWriter& BinaryTableWriter::add(double value) {
-  if (in_row_ == columns_) throw std::logic_error("BinaryTableWriter::add: more values than columns in a row");
+  if (in_row_ == columns_)
+    throw std::logic_error("BinaryTableWriter::add: more values than columns in a row");
   // end_row() leaves room for a whole row, so a value always fits.
   store_double(value, buffer_.data() + used_);
   used_ += sizeof(double);

@@ -42,9 +42,7 @@ class Reader {
     const std::string text = string(object, key);
     try {
       return parse(text);
-    } catch (const std::invalid_argument& e) {
-      fail(key, e.what());
-    }
+    } catch (const std::invalid_argument& e) { fail(key, e.what()); }
   }
   const std::string& source() const noexcept { return source_; }
 
@@ -54,7 +52,8 @@ class Reader {
 
 }  // namespace
 
-std::string calibration_to_json(const CalibrationResult& r, const CalibrationOptions& o, std::string_view source) {
+std::string calibration_to_json(const CalibrationResult& r, const CalibrationOptions& o,
+                                std::string_view source) {
   const AccelerationModel& m = r.model;
   Json j;
   j["format"] = kCalibrationFormat;
@@ -121,28 +120,36 @@ AccelerationModel parse_calibration_json(std::string_view text, std::string_view
   try {
     j = Json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
-    throw CalibrationFileError(std::string(source) + ": not valid JSON (truncated or corrupted?): " + e.what());
+    throw CalibrationFileError(std::string(source) +
+                               ": not valid JSON (truncated or corrupted?): " + e.what());
   }
   const Reader r(source);
-  if (!j.is_object()) throw CalibrationFileError(std::string(source) + ": not a calibration file (not a JSON object)");
+  if (!j.is_object())
+    throw CalibrationFileError(std::string(source) + ": not a calibration file (not a JSON object)");
   const std::string format = r.string(j, "format");
   if (format != kCalibrationFormat) {
-    r.fail("format", "'" + format + "' is not " + kCalibrationFormat + " (not a calibration file of accelid calibrate)");
+    r.fail(
+        "format",
+        "'" + format + "' is not " + kCalibrationFormat + " (not a calibration file of accelid calibrate)");
   }
   const Json& version = r.at(j, "version");
   if (!version.is_number_integer() || version.get<std::int64_t>() != kCalibrationVersion) {
-    r.fail("version", version.dump() + " is not a version this accelid reads (" + std::to_string(kCalibrationVersion) +
-                          "): calibrate again with this version");
+    r.fail("version",
+           version.dump() + " is not a version this accelid reads (" + std::to_string(kCalibrationVersion) +
+               "): calibrate again with this version");
   }
   const std::string status = r.string(j, "status");
   if (status != "ok") {
-    r.fail("status", "'" + status + "': the calibration did not pass its goodness-of-fit test (see its positions "
-                     "table); fix the data and calibrate again");
+    r.fail("status",
+           "'" + status +
+               "': the calibration did not pass its goodness-of-fit test (see its positions "
+               "table); fix the data and calibrate again");
   }
   AccelerationModel m;
   m.kind = r.parsed(j, "model", [](const std::string& s) { return parse_accel_model(s, "model"); });
   m.units = r.parsed(j, "units", [](const std::string& s) { return parse_accel_unit(s, "units"); });
-  m.signal_units = r.parsed(j, "signal_units", [](const std::string& s) { return parse_angle_unit(s, "signal_units"); });
+  m.signal_units =
+      r.parsed(j, "signal_units", [](const std::string& s) { return parse_angle_unit(s, "signal_units"); });
   m.g = r.number(j, "g");
   m.scale_factor = r.number(j, "scale_factor");
   m.bias = r.number(j, "bias");
@@ -156,7 +163,8 @@ AccelerationModel parse_calibration_json(std::string_view text, std::string_view
     if (!row.is_array() || row.size() != 3) r.fail("covariance.matrix", "must be 3 x 3");
     for (int k = 0; k < 3; ++k) {
       const Json& v = row[static_cast<std::size_t>(k)];
-      if (!v.is_number() || !std::isfinite(v.get<double>())) r.fail("covariance.matrix", "must hold finite numbers");
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        r.fail("covariance.matrix", "must hold finite numbers");
       m.covariance(i, k) = v.get<double>();
     }
   }
@@ -173,23 +181,24 @@ AccelerationModel parse_calibration_json(std::string_view text, std::string_view
   }
   try {
     m.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail("model", e.what());
-  }
+  } catch (const std::invalid_argument& e) { r.fail("model", e.what()); }
   if (expected.units && *expected.units != m.units) {
     throw CalibrationUnitsError(std::string(source) + ": field 'units': the calibration is in " +
                                 std::string(to_string(m.units)) + ", not the requested " +
-                                std::string(to_string(*expected.units)) + " (omit --accel-units or calibrate again)");
+                                std::string(to_string(*expected.units)) +
+                                " (omit --accel-units or calibrate again)");
   }
   if (expected.signal_units && *expected.signal_units != m.signal_units) {
-    throw CalibrationUnitsError(std::string(source) + ": field 'signal_units': the calibration is for a signal in " +
+    throw CalibrationUnitsError(std::string(source) +
+                                ": field 'signal_units': the calibration is for a signal in " +
                                 std::string(to_string(m.signal_units)) + ", but the signal is in " +
                                 std::string(to_string(*expected.signal_units)) + " (--units)");
   }
   return m;
 }
 
-AccelerationModel load_calibration_json(const std::filesystem::path& path, const CalibrationExpectation& expected) {
+AccelerationModel load_calibration_json(const std::filesystem::path& path,
+                                        const CalibrationExpectation& expected) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CalibrationFileError("cannot read '" + path.string() + "': " + std::strerror(errno));
   std::ostringstream text;

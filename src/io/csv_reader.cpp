@@ -59,10 +59,12 @@ CsvReader::CsvReader(std::istream& in, std::string source)
   std::string_view line;
   do {
     if (!next_line(line)) {
-      throw CsvError(source_, std::max<std::size_t>(line_, 1), "empty input: expected a header line such as 't,alpha'");
+      throw CsvError(source_, std::max<std::size_t>(line_, 1),
+                     "empty input: expected a header line such as 't,alpha'");
     }
   } while (skippable(line));
-  if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // a UTF-8 byte-order mark (spreadsheet exports)
+  if (line.substr(0, 3) == "\xEF\xBB\xBF")
+    line.remove_prefix(3);  // a UTF-8 byte-order mark (spreadsheet exports)
   if (const std::size_t at = control_byte(line); at != std::string_view::npos) {
     fail("binary data (control byte " + std::to_string(static_cast<unsigned char>(line[at])) + " at column " +
          std::to_string(at + 1) + " of the header): not a CSV text file");
@@ -70,13 +72,18 @@ CsvReader::CsvReader(std::istream& in, std::string source)
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    const std::string_view name = trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start));
-    if (name.empty()) fail("empty column name in the header (field " + std::to_string(header_.size() + 1) + ")");
-    if (parse_number(name)) fail("the header line holds a number ('" + excerpt(name) + "'); the first line must name the columns, e.g. 't,alpha'");
+    const std::string_view name =
+        trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start));
+    if (name.empty())
+      fail("empty column name in the header (field " + std::to_string(header_.size() + 1) + ")");
+    if (parse_number(name))
+      fail("the header line holds a number ('" + excerpt(name) +
+           "'); the first line must name the columns, e.g. 't,alpha'");
     for (std::size_t i = 0; i < header_.size(); ++i) {
       if (header_[i] == name) {
-        fail("column name '" + excerpt(name) + "' appears twice in the header (fields " + std::to_string(i + 1) +
-             " and " + std::to_string(header_.size() + 1) + "): which one is meant cannot be told");
+        fail("column name '" + excerpt(name) + "' appears twice in the header (fields " +
+             std::to_string(i + 1) + " and " + std::to_string(header_.size() + 1) +
+             "): which one is meant cannot be told");
       }
     }
     header_.emplace_back(name);
@@ -98,9 +105,11 @@ int CsvReader::require_column(std::string_view name) const {
   // The list is bounded: a header of a million names (or one huge name) is not echoed whole.
   constexpr std::size_t kListed = 20;
   std::string known;
-  for (std::size_t i = 0; i < header_.size() && i < kListed; ++i) known += (i == 0 ? "" : ", ") + excerpt(header_[i], 40);
+  for (std::size_t i = 0; i < header_.size() && i < kListed; ++i)
+    known += (i == 0 ? "" : ", ") + excerpt(header_[i], 40);
   if (header_.size() > kListed) known += ", ... (" + std::to_string(header_.size() - kListed) + " more)";
-  throw CsvError(source_, 1, "no column named '" + excerpt(name) + "' (columns: " + known + ")" + header_hint(header_));
+  throw CsvError(source_, 1,
+                 "no column named '" + excerpt(name) + "' (columns: " + known + ")" + header_hint(header_));
 }
 
 void CsvReader::select(std::vector<int> columns) {
@@ -108,7 +117,8 @@ void CsvReader::select(std::vector<int> columns) {
   slot_of_column_.assign(header_.size(), -1);
   for (std::size_t i = 0; i < selected_.size(); ++i) {
     int& slot = slot_of_column_.at(static_cast<std::size_t>(selected_[i]));
-    if (slot >= 0) throw std::invalid_argument("CsvReader::select: column selected twice: " + header_[selected_[i]]);
+    if (slot >= 0)
+      throw std::invalid_argument("CsvReader::select: column selected twice: " + header_[selected_[i]]);
     slot = static_cast<int>(i);
   }
   values_.assign(selected_.size(), std::numeric_limits<double>::quiet_NaN());
@@ -122,7 +132,8 @@ void CsvReader::fill_buffer() {
   std::streambuf* source = in_.rdbuf();
   begin_ = 0;
   end_ = 0;
-  if (source == nullptr || std::char_traits<char>::eq_int_type(source->sgetc(), std::char_traits<char>::eof())) {
+  if (source == nullptr ||
+      std::char_traits<char>::eq_int_type(source->sgetc(), std::char_traits<char>::eof())) {
     eof_ = true;
     return;
   }
@@ -155,8 +166,9 @@ bool CsvReader::next_line(std::string_view& line) {
       return true;
     }
     if (carry_.size() + (end_ - begin_) > kMaxLineBytes) {
-      throw CsvError(source_, line_ + 1, "a line longer than " + std::to_string(kMaxLineBytes >> 20) +
-                                             " MiB (no line end): not a CSV text file of numbers");
+      throw CsvError(source_, line_ + 1,
+                     "a line longer than " + std::to_string(kMaxLineBytes >> 20) +
+                         " MiB (no line end): not a CSV text file of numbers");
     }
     carry_.append(start, end_ - begin_);
     begin_ = end_;
@@ -174,7 +186,8 @@ bool CsvReader::next_line(std::string_view& line) {
 }
 
 void CsvReader::parse_row(std::string_view line) {
-  if (std::memchr(line.data(), '\0', line.size()) != nullptr) fail("binary data (a NUL byte): not a CSV text file");
+  if (std::memchr(line.data(), '\0', line.size()) != nullptr)
+    fail("binary data (a NUL byte): not a CSV text file");
   std::size_t field = 0;
   std::size_t start = 0;
   while (true) {

@@ -16,7 +16,9 @@ using detail::raise_write_error;
 }  // namespace
 
 WriteError::WriteError(std::FILE* stream, int error)
-    : std::runtime_error(std::string("write failed: ") + std::strerror(error)), stream_(stream), error_(error) {}
+    : std::runtime_error(std::string("write failed: ") + std::strerror(error)),
+      stream_(stream),
+      error_(error) {}
 
 std::string format_number(double value) {
   if (std::isnan(value)) return {};

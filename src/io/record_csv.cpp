@@ -3,10 +3,9 @@
 namespace accelid {
 
 const std::vector<std::string>& record_csv_columns() {
-  static const std::vector<std::string> columns{"t",           "alpha",        "alpha_p_true",
-                                                "alpha_zm_true", "alpha_c_true", "alpha_s_true",
-                                                "omega0_true", "xi_true",      "alpha_p_accel_true",
-                                                "noise_true"};
+  static const std::vector<std::string> columns{
+      "t",           "alpha",   "alpha_p_true",       "alpha_zm_true", "alpha_c_true", "alpha_s_true",
+      "omega0_true", "xi_true", "alpha_p_accel_true", "noise_true"};
   return columns;
 }
 

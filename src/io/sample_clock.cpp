@@ -48,16 +48,17 @@ std::optional<std::size_t> SampleClock::advance(double t) {
   if (previous_t_) {
     const double step = t - *previous_t_;
     if (!(step > 0.0)) {
-      return reject("time " + format_time(t) + (step == 0.0 ? " repeats" : " goes backwards") + " (previous row: " +
-                    format_time(*previous_t_) + "); time must increase");
+      return reject("time " + format_time(t) + (step == 0.0 ? " repeats" : " goes backwards") +
+                    " (previous row: " + format_time(*previous_t_) + "); time must increase");
     }
     const double dt = dt_.value_or(step);
     const double ratio = step / dt;
     const double whole = std::round(ratio);
     if (whole < 1.0 || std::abs(ratio - whole) > kJitterTolerance * std::max(1.0, whole)) {
-      return reject("irregular sampling: time step " + format_short(step) + " s is not a whole multiple of dt = " +
-                    format_short(dt) + (dt_given_ ? " s, the dt given (resample the record, or check dt)"
-                                                  : " s, the first time step (resample the record, or give --dt)"));
+      return reject("irregular sampling: time step " + format_short(step) +
+                    " s is not a whole multiple of dt = " + format_short(dt) +
+                    (dt_given_ ? " s, the dt given (resample the record, or check dt)"
+                               : " s, the first time step (resample the record, or give --dt)"));
     }
     if (whole - 1.0 > kMaxMissingSamples) {
       return reject("time jumps by " + format_short(step) + " s, " + format_short(whole - 1.0) +

@@ -27,7 +27,7 @@ bool SignalReader::next(SignalSample& sample) {
   sample.alpha = csv_.value(1);
   for (std::size_t i = 0; i < 3; ++i) {
     sample.reference[i] = reference_slot_[i] >= 0 ? csv_.value(static_cast<std::size_t>(reference_slot_[i]))
-                                                 : std::numeric_limits<double>::quiet_NaN();
+                                                  : std::numeric_limits<double>::quiet_NaN();
   }
   if (!std::isfinite(sample.alpha)) sample.alpha = std::numeric_limits<double>::quiet_NaN();
   const std::optional<std::size_t> missing = clock_.advance(sample.t);

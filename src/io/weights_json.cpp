@@ -45,7 +45,8 @@ class FieldReader {
   }
 
   /// `object` must be a JSON object holding exactly `keys`.
-  void require_keys(const Json& object, std::string_view path, std::initializer_list<const char*> keys) const {
+  void require_keys(const Json& object, std::string_view path,
+                    std::initializer_list<const char*> keys) const {
     if (!object.is_object()) fail(path, std::string("must be an object, found ") + object.type_name());
     for (const char* key : keys) {
       if (!object.contains(key)) fail(join(path, key), "is missing");
@@ -73,7 +74,8 @@ class FieldReader {
     }
     const auto x = value.get<std::int64_t>();
     if (x < min || x > max) {
-      fail(path, std::to_string(x) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+      fail(path,
+           std::to_string(x) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     }
     return x;
   }
@@ -99,13 +101,12 @@ class FieldReader {
     const std::string text = string(value, path);
     try {
       return parse(text);
-    } catch (const std::invalid_argument& e) {
-      fail(path, e.what());
-    }
+    } catch (const std::invalid_argument& e) { fail(path, e.what()); }
   }
 
   unsigned neurons(const Json& value, std::string_view path) const {
-    if (!value.is_array()) fail(path, std::string("must be an array of neuron names, found ") + value.type_name());
+    if (!value.is_array())
+      fail(path, std::string("must be an array of neuron names, found ") + value.type_name());
     unsigned mask = 0u;
     for (std::size_t n = 0; n < value.size(); ++n) {
       const std::string item_path = std::string(path) + "[" + std::to_string(n) + "]";
@@ -137,20 +138,19 @@ OscillatorParameters read_nominal(const FieldReader& r, const Json& j, double dt
   p.dt = dt;
   p.equilibrium = r.parsed(j["equilibrium"], "nominal.equilibrium",
                            [](const std::string& s) { return parse_equilibrium(s, "equilibrium"); });
-  p.units = r.parsed(j["units"], "nominal.units", [](const std::string& s) { return parse_angle_unit(s, "units"); });
+  p.units = r.parsed(j["units"], "nominal.units",
+                     [](const std::string& s) { return parse_angle_unit(s, "units"); });
   try {
     p.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail("nominal", e.what());
-  }
+  } catch (const std::invalid_argument& e) { r.fail("nominal", e.what()); }
   return p;
 }
 
 void read_training(const FieldReader& r, const Json& j, AdalineWeightsFile& file) {
-  r.require_keys(j, "training",
-                 {"gamma", "eps", "max_epochs", "stopping", "sigma_dk", "reference_variance", "patience",
-                  "min_relative_improvement", "neurons", "shuffle", "seed", "training_windows",
-                  "validation_windows"});
+  r.require_keys(
+      j, "training",
+      {"gamma", "eps", "max_epochs", "stopping", "sigma_dk", "reference_variance", "patience",
+       "min_relative_improvement", "neurons", "shuffle", "seed", "training_windows", "validation_windows"});
   constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
   TrainingOptions& t = file.training;
   t.gamma = r.number(j["gamma"], "training.gamma");
@@ -169,22 +169,23 @@ void read_training(const FieldReader& r, const Json& j, AdalineWeightsFile& file
   file.validation_windows = r.unsigned_integer(j["validation_windows"], "training.validation_windows");
   try {
     t.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail("training", e.what());
-  }
+  } catch (const std::invalid_argument& e) { r.fail("training", e.what()); }
 }
 
 Status parse_training_status(const std::string& text) {
   for (const Status s : {Status::kOk, Status::kNumericalFailure}) {
     if (text == to_string(s)) return s;
   }
-  throw std::invalid_argument("status = '" + text + "' is not a training status: use ok or numerical_failure");
+  throw std::invalid_argument("status = '" + text +
+                              "' is not a training status: use ok or numerical_failure");
 }
 
 void read_result(const FieldReader& r, const Json& j, TrainingResult& result) {
-  r.require_keys(j, "result",
-                 {"epochs", "updates", "neurons", "train_mse", "validation_mse", "bound", "stop_reason", "status"});
-  result.epochs = static_cast<int>(r.integer(j["epochs"], "result.epochs", 0, std::numeric_limits<int>::max()));
+  r.require_keys(
+      j, "result",
+      {"epochs", "updates", "neurons", "train_mse", "validation_mse", "bound", "stop_reason", "status"});
+  result.epochs =
+      static_cast<int>(r.integer(j["epochs"], "result.epochs", 0, std::numeric_limits<int>::max()));
   result.updates = r.unsigned_integer(j["updates"], "result.updates");
   result.neurons = r.neurons(j["neurons"], "result.neurons");
   const auto mse = [&](const char* key) {
@@ -218,10 +219,12 @@ AdalineWeights read_weights(const FieldReader& r, const Json& j, int window) {
   return weights;
 }
 
-void check_expectation(const FieldReader& r, const AdalineWeightsFile& file, const WeightsExpectation& expected) {
+void check_expectation(const FieldReader& r, const AdalineWeightsFile& file,
+                       const WeightsExpectation& expected) {
   if (expected.window > 0 && file.window() != expected.window) {
-    r.fail("window", "the weights are for K = " + std::to_string(file.window()) +
-                         " samples, but the estimator expects K = " + std::to_string(expected.window));
+    r.fail("window",
+           "the weights are for K = " + std::to_string(file.window()) +
+               " samples, but the estimator expects K = " + std::to_string(expected.window));
   }
   if (expected.dt > 0.0 &&
       std::abs(file.nominal.dt - expected.dt) > expected.dt_relative_tolerance * expected.dt) {
@@ -301,15 +304,18 @@ AdalineWeightsFile parse_weights_json(std::string_view text, std::string_view so
   } catch (const std::exception& e) {
     throw WeightsFileError(std::string(source) + ": not valid JSON (truncated or corrupted?): " + e.what());
   }
-  r.require_keys(j, "", {"format", "version", "window", "dt", "nominal", "init", "training", "result", "weights"});
+  r.require_keys(j, "",
+                 {"format", "version", "window", "dt", "nominal", "init", "training", "result", "weights"});
   if (r.string(j["format"], "format") != kWeightsFormatName) {
-    r.fail("format", "is '" + j["format"].get<std::string>() + "', expected '" + std::string(kWeightsFormatName) +
-                         "' (not an ADALINE weights file)");
+    r.fail("format",
+           "is '" + j["format"].get<std::string>() + "', expected '" + std::string(kWeightsFormatName) +
+               "' (not an ADALINE weights file)");
   }
   const auto version = r.integer(j["version"], "version", 0, std::numeric_limits<std::int64_t>::max());
   if (version != kWeightsFormatVersion) {
-    r.fail("version", "is " + std::to_string(version) + ", this build reads version " +
-                          std::to_string(kWeightsFormatVersion));
+    r.fail("version",
+           "is " + std::to_string(version) + ", this build reads version " +
+               std::to_string(kWeightsFormatVersion));
   }
   AdalineWeightsFile file;
   const int window = static_cast<int>(r.integer(j["window"], "window", 3, kMaxWindow));
@@ -328,7 +334,8 @@ AdalineWeightsFile parse_weights_json(std::string_view text, std::string_view so
 
 AdalineWeightsFile load_weights_json(const std::filesystem::path& path, const WeightsExpectation& expected) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw WeightsFileError(path.string() + ": is a directory, not a weights file");
+  if (std::filesystem::is_directory(path, ec))
+    throw WeightsFileError(path.string() + ": is a directory, not a weights file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw WeightsFileError(path.string() + ": cannot open weights file: " + std::strerror(errno));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

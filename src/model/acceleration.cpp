@@ -52,7 +52,8 @@ std::string_view to_string(AccelModelKind kind) noexcept {
 void AccelerationModel::validate() const {
   if (kind == AccelModelKind::kPendulum) {
     require_parameter(std::isnan(scale_factor) || (std::isfinite(scale_factor) && scale_factor != 0.0),
-                      "scale_factor", scale_factor, "must be finite and != 0 (NaN: the nominal 1 rad per rad)");
+                      "scale_factor", scale_factor,
+                      "must be finite and != 0 (NaN: the nominal 1 rad per rad)");
     require_parameter(std::isfinite(g) && g > 0.0, "g", g, "must be > 0 m/s2");
     require_parameter(k2 == 0.0, "k2", k2, "must be 0 for the pendulum model (second order is linear only)");
   } else {
@@ -62,16 +63,17 @@ void AccelerationModel::validate() const {
   }
   require_parameter(std::isfinite(bias), "bias", bias, "must be finite");
   for (int i = 0; i < 3; ++i) {
-    require_parameter(std::isfinite(covariance(i, i)) && covariance(i, i) >= 0.0, "covariance", covariance(i, i),
-                      "diagonal must be finite and >= 0");
+    require_parameter(std::isfinite(covariance(i, i)) && covariance(i, i) >= 0.0, "covariance",
+                      covariance(i, i), "diagonal must be finite and >= 0");
   }
-  require_parameter((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <=
-                        1e-9 * covariance.cwiseAbs().maxCoeff(),
-                    "covariance", covariance(0, 1), "must be symmetric");
+  require_parameter(
+      (covariance - covariance.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * covariance.cwiseAbs().maxCoeff(),
+      "covariance", covariance(0, 1), "must be symmetric");
 }
 
 double AccelerationModel::resolved_scale_factor() const noexcept {
-  if (kind == AccelModelKind::kPendulum && std::isnan(scale_factor)) return 1.0 / radians_per_unit(signal_units);
+  if (kind == AccelModelKind::kPendulum && std::isnan(scale_factor))
+    return 1.0 / radians_per_unit(signal_units);
   return scale_factor;
 }
 
@@ -124,10 +126,11 @@ double AccelerationModel::acceleration(double alpha_p) const {
   if (std::isnan(inv.accel) && !std::isnan(alpha_p)) {
     std::ostringstream message;
     message.precision(17);
-    message << "alpha_P = " << alpha_p << " " << to_string(signal_units) << " is outside the " << to_string(kind)
-            << " model's range: ";
+    message << "alpha_P = " << alpha_p << " " << to_string(signal_units) << " is outside the "
+            << to_string(kind) << " model's range: ";
     if (kind == AccelModelKind::kPendulum) {
-      message << "|alpha_P - bias| must be < 90 deg (" << angle_range() << " " << to_string(signal_units) << ")";
+      message << "|alpha_P - bias| must be < 90 deg (" << angle_range() << " " << to_string(signal_units)
+              << ")";
     } else {
       message << "K^2 + 4 K2 (alpha_P - bias) < 0 (no real acceleration gives this reading)";
     }
@@ -148,7 +151,8 @@ AccelEstimate AccelerationModel::convert(double alpha_p, double alpha_p_std) con
   } else {
     j << -inv.slope, -inv.slope * d / k, 0.0;
   }
-  const double variance = inv.slope * inv.slope * alpha_p_std * alpha_p_std + (j * covariance * j.transpose())(0, 0);
+  const double variance =
+      inv.slope * inv.slope * alpha_p_std * alpha_p_std + (j * covariance * j.transpose())(0, 0);
   return {inv.accel, std::sqrt(variance), true};
 }
 

@@ -52,8 +52,8 @@ void require_parameter(bool ok, std::string_view name, double value, std::string
   // The shortest text that reads back as the value: what the user typed (0.1), not 0.10000000000000001.
   char text[32];
   char* end = std::to_chars(text, text + sizeof text, value).ptr;
-  throw std::invalid_argument(std::string(name) + " = " + std::string(text, end) + " is out of range: " +
-                              std::string(requirement));
+  throw std::invalid_argument(std::string(name) + " = " + std::string(text, end) +
+                              " is out of range: " + std::string(requirement));
 }
 
 void OscillatorParameters::validate() const {

@@ -32,9 +32,9 @@ double determinant_2x2(const Matrix2& m) noexcept { return m(0, 0) * m(1, 1) - m
 
 void PhiChoice::validate() const {
   if (method != PhiMethod::kSeries) return;
-  require_parameter(series_terms >= 1 && series_terms <= kMaxSeriesTerms, "series_terms",
-                    static_cast<double>(series_terms),
-                    "must be an integer in [1, " + std::to_string(kMaxSeriesTerms) + "] (highest power kept)");
+  require_parameter(
+      series_terms >= 1 && series_terms <= kMaxSeriesTerms, "series_terms", static_cast<double>(series_terms),
+      "must be an integer in [1, " + std::to_string(kMaxSeriesTerms) + "] (highest power kept)");
 }
 
 StateModel parse_state_model(std::string_view text, std::string_view what) {

@@ -84,8 +84,8 @@ const std::vector<std::string>& Scenario::keys() {
 }
 
 bool Scenario::is_text_key(std::string_view key) noexcept {
-  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" || key == "accel_units" ||
-         key == "accel_positions";
+  return key == "name" || key == "equilibrium" || key == "units" || key == "accel_model" ||
+      key == "accel_units" || key == "accel_positions";
 }
 
 std::optional<std::string> Scenario::text(std::string_view key) const {
@@ -174,8 +174,8 @@ void Scenario::validate() const {
   require_parameter(std::abs(amplitude_deg) < 180.0, "amplitude_deg", amplitude_deg,
                     "must be within (-180, 180) degrees");
   require_parameter(step_width > 0.0, "step_width", step_width, "must be > 0 s");
-  require_parameter(step_count >= 1.0 && step_count <= 1000.0 && step_count == std::floor(step_count), "step_count",
-                    step_count, "must be an integer in [1, 1000]");
+  require_parameter(step_count >= 1.0 && step_count <= 1000.0 && step_count == std::floor(step_count),
+                    "step_count", step_count, "must be an integer in [1, 1000]");
   require_parameter(step_interval > 0.0 && std::isfinite(step_interval), "step_interval", step_interval,
                     "must be > 0 s");
   require_parameter(thermal_tau > 0.0, "thermal_tau", thermal_tau, "must be > 0 s");
@@ -189,16 +189,19 @@ void Scenario::validate() const {
   require_parameter(sigma >= 0.0, "sigma", sigma, "must be >= 0 arcsec");
   require_parameter(ar1_sigma >= 0.0, "ar1_sigma", ar1_sigma, "must be >= 0 arcsec");
   require_parameter(ar1_tau > 0.0, "ar1_tau", ar1_tau, "must be > 0 s");
-  require_parameter(outlier_rate >= 0.0 && outlier_rate <= 1.0, "outlier_rate", outlier_rate, "must be in [0, 1]");
+  require_parameter(outlier_rate >= 0.0 && outlier_rate <= 1.0, "outlier_rate", outlier_rate,
+                    "must be in [0, 1]");
   require_parameter(quantisation >= 0.0, "quantisation", quantisation, "must be >= 0 arcsec");
-  require_parameter(dropout_rate >= 0.0 && dropout_rate < 1.0, "dropout_rate", dropout_rate, "must be in [0, 1)");
+  require_parameter(dropout_rate >= 0.0 && dropout_rate < 1.0, "dropout_rate", dropout_rate,
+                    "must be in [0, 1)");
   require_parameter(position_duration > 0.0, "position_duration", position_duration, "must be > 0 s");
   for (const double a : accel_positions) {
     require_parameter(std::isfinite(a), "accel_positions", a, "must hold finite numbers");
   }
   if (has_acceleration()) {
     if (accel_model == "linear") {
-      require_parameter(accel_scale != 0.0, "accel_scale", accel_scale, "must be != 0 arcsec per acceleration unit");
+      require_parameter(accel_scale != 0.0, "accel_scale", accel_scale,
+                        "must be != 0 arcsec per acceleration unit");
     } else {
       require_parameter(accel_k2 == 0.0, "accel_k2", accel_k2, "must be 0 for accel_model = pendulum");
     }
@@ -225,7 +228,8 @@ AccelerationModel Scenario::acceleration_model() const {
 double Scenario::acceleration_at(double t) const noexcept {
   if (!accel_positions.empty()) {
     const double k = std::floor(t / position_duration + 1e-9);  // t = i dt lands a hair off the boundary
-    const auto index = static_cast<std::size_t>(std::clamp(k, 0.0, static_cast<double>(accel_positions.size() - 1)));
+    const auto index =
+        static_cast<std::size_t>(std::clamp(k, 0.0, static_cast<double>(accel_positions.size() - 1)));
     return accel_positions[index];
   }
   return accel + accel_step * 0.5 * (1.0 + std::tanh((t - step_time) / step_width));
@@ -248,12 +252,12 @@ Scenario default_scenario() { return Scenario{}; }
 Scenario hard_scenario() {
   Scenario s;
   s.name = "hard";
-  s.xi = 0.0075;             // true damping; the estimators are told 0.005
-  s.omega0_drift = 0.03;     // +3 % over the record
+  s.xi = 0.0075;  // true damping; the estimators are told 0.005
+  s.omega0_drift = 0.03;  // +3 % over the record
   s.assumed_omega0 = 0.098;  // the algorithm's w0 is 2 % low
   s.assumed_xi = 0.005;
-  s.amplitude_deg = 5.0;     // nonlinearity dw/w = -A^2/16 = -4.8e-4
-  s.alpha_p_step = 10.0;     // +10" anomaly around t = 300 s
+  s.amplitude_deg = 5.0;  // nonlinearity dw/w = -A^2/16 = -4.8e-4
+  s.alpha_p_step = 10.0;  // +10" anomaly around t = 300 s
   s.thermal_drift = 5.0;
   s.thermal_tau = 300.0;
   s.harmonic_amp = 20.0;
@@ -288,13 +292,16 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
     table = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     std::ostringstream message;
-    message << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    message << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+            << e.description();
     throw std::invalid_argument(message.str());
   }
   Scenario s;
   if (auto base = table["base"].value<std::string>()) {
-    if (*base == "hard") s = hard_scenario();
-    else if (*base == "steps") s = steps_scenario();
+    if (*base == "hard")
+      s = hard_scenario();
+    else if (*base == "steps")
+      s = steps_scenario();
     else if (*base != "default")
       throw std::invalid_argument(std::string(source) + ": base = '" + *base +
                                   "': use \"default\", \"hard\" or \"steps\"");
@@ -310,8 +317,10 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
       return m.str();
     };
     std::string value;
-    if (auto str = node.value_exact<std::string>()) value = *str;
-    else if (const toml::array* list = name == "accel_positions" ? node.as_array() : nullptr) {  // [a1, a2, ...]
+    if (auto str = node.value_exact<std::string>())
+      value = *str;
+    else if (const toml::array* list =
+                 name == "accel_positions" ? node.as_array() : nullptr) {  // [a1, a2, ...]
       std::ostringstream m;
       m.precision(17);
       for (std::size_t i = 0; i < list->size(); ++i) {
@@ -330,9 +339,7 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
     }
     try {
       s.set(name, value);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(where() + ": " + e.what());
-    }
+    } catch (const std::invalid_argument& e) { throw std::invalid_argument(where() + ": " + e.what()); }
   }
   try {
     s.validate();
@@ -354,12 +361,15 @@ Scenario load_scenario(std::string_view name_or_path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ScenarioFileError("scenario '" + std::string(name_or_path) +
-                            "' is neither a built-in (default, hard, steps) nor a readable file: " + std::strerror(errno));
+    throw ScenarioFileError(
+        "scenario '" + std::string(name_or_path) +
+        "' is neither a built-in (default, hard, steps) nor a readable file: " + std::strerror(errno));
   }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw ScenarioFileError("scenario '" + std::string(name_or_path) + "': read failed: " + std::strerror(errno));
+  if (in.bad())
+    throw ScenarioFileError("scenario '" + std::string(name_or_path) +
+                            "': read failed: " + std::strerror(errno));
   return parse_scenario_toml(text.str(), path.string());
 }
 

@@ -53,7 +53,9 @@ double alpha_p_at(const Scenario& s, double t) {
   }
   return s.alpha_p + s.alpha_p_step * steps;
 }
-double thermal_at(const Scenario& s, double t) { return s.thermal_drift * (1.0 - std::exp(-t / s.thermal_tau)); }
+double thermal_at(const Scenario& s, double t) {
+  return s.thermal_drift * (1.0 - std::exp(-t / s.thermal_tau));
+}
 double harmonic_at(const Scenario& s, double t) {
   const double envelope = 1.0 + s.harmonic_mod * std::sin(2.0 * std::numbers::pi * t / s.harmonic_mod_period);
   return s.harmonic_amp * envelope * std::sin(s.harmonic_ratio * s.omega0 * t + s.harmonic_phase);
@@ -104,7 +106,9 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
   // alpha_P(t) in arcsec: from a(t) through the acceleration model's exact forward map, or the default profile.
   const bool accelerated = s.has_acceleration();
   const AccelerationModel accel_model = accelerated ? s.acceleration_model() : AccelerationModel{};
-  auto alpha_p_now = [&](double t) { return accelerated ? accel_model.angle(s.acceleration_at(t)) : alpha_p_at(s, t); };
+  auto alpha_p_now = [&](double t) {
+    return accelerated ? accel_model.angle(s.acceleration_at(t)) : alpha_p_at(s, t);
+  };
   if (accelerated) record.accel_true.reserve(n);
   const double rad_to_units = 1.0 / radians_per_unit(s.units);
 

@@ -50,9 +50,9 @@ class CalibrationError : public std::runtime_error {
 /// One input row.
 struct CalibrationSample {
   double t = kNaN;
-  double alpha = kNaN;     ///< signal units; NaN = gap
-  double known = kNaN;     ///< the known acceleration, acceleration units
-  std::size_t line = 0;    ///< the row's line in the file (messages); 0 = row index + 1
+  double alpha = kNaN;  ///< signal units; NaN = gap
+  double known = kNaN;  ///< the known acceleration, acceleration units
+  std::size_t line = 0;  ///< the row's line in the file (messages); 0 = row index + 1
 };
 
 enum class CalibrationMethod { kKalman, kLsq, kAdaptive };
@@ -61,19 +61,19 @@ std::string_view to_string(CalibrationMethod method) noexcept;
 
 struct CalibrationOptions {
   CalibrationMethod method = CalibrationMethod::kKalman;
-  double omega0 = kNaN;      ///< rad/s (adaptive: first guess); > 0
-  double xi = kNaN;          ///< 1/s (adaptive: first guess); >= 0
-  double dt = kNaN;          ///< s; NaN = the record's first time step
+  double omega0 = kNaN;  ///< rad/s (adaptive: first guess); > 0
+  double xi = kNaN;  ///< 1/s (adaptive: first guess); >= 0
+  double dt = kNaN;  ///< s; NaN = the record's first time step
   Equilibrium equilibrium = Equilibrium::kStable;
   AngleUnit signal_units = AngleUnit::kArcsec;
-  double sigma = kNaN;       ///< sensor noise std, signal units; NaN: 1 arcsec (kalman, lsq), estimated (adaptive)
-  double settle = 0.0;       ///< s skipped at the start of each position; >= 0
+  double sigma = kNaN;  ///< sensor noise std, signal units; NaN: 1 arcsec (kalman, lsq), estimated (adaptive)
+  double settle = 0.0;  ///< s skipped at the start of each position; >= 0
   double min_periods = 1.0;  ///< damped periods a position needs after `settle`; > 0
   AccelModelKind model = AccelModelKind::kLinear;
   AccelUnit units = AccelUnit::kMetrePerSecond2;
   double g = kStandardGravity;  ///< pendulum: m/s2
-  bool second_order = false;    ///< linear only: fit K2 too
-  double false_alarm = 0.01;    ///< per calibration, for the flags and for the chi^2 test; in (0, 0.5)
+  bool second_order = false;  ///< linear only: fit K2 too
+  double false_alarm = 0.01;  ///< per calibration, for the flags and for the chi^2 test; in (0, 0.5)
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
@@ -84,26 +84,26 @@ struct PositionResult {
   std::size_t index = 0;
   std::size_t first_line = 0, last_line = 0;
   double t_start = kNaN, t_end = kNaN;
-  std::size_t samples = 0;   ///< rows used (after `settle`)
-  double known = kNaN;       ///< acceleration units
-  double alpha_p = kNaN;     ///< signal units
+  std::size_t samples = 0;  ///< rows used (after `settle`)
+  double known = kNaN;  ///< acceleration units
+  double alpha_p = kNaN;  ///< signal units
   double alpha_p_std = kNaN;
   Status status = Status::kOk;  ///< of the estimator's last output
-  double fitted = kNaN;      ///< the fitted model's alpha_P at `known`
-  double residual = kNaN;    ///< alpha_p - fitted
+  double fitted = kNaN;  ///< the fitted model's alpha_P at `known`
+  double residual = kNaN;  ///< alpha_p - fitted
   double normalised_residual = kNaN;  ///< studentised (used) or prediction residual / its std (flagged)
-  bool flagged = false;      ///< left out of the fit: residual too large
+  bool flagged = false;  ///< left out of the fit: residual too large
 };
 
 struct CalibrationResult {
-  AccelerationModel model;   ///< the fitted model with the covariance of (bias, scale_factor, k2)
+  AccelerationModel model;  ///< the fitted model with the covariance of (bias, scale_factor, k2)
   std::vector<PositionResult> positions;
-  double chi2 = kNaN;        ///< over the positions used
-  int dof = 0;               ///< positions used - parameters
-  double p_value = kNaN;     ///< P(chi^2(dof) >= chi2)
+  double chi2 = kNaN;  ///< over the positions used
+  int dof = 0;  ///< positions used - parameters
+  double p_value = kNaN;  ///< P(chi^2(dof) >= chi2)
   double chi2_threshold = kNaN;  ///< chi^2(dof) quantile at 1 - false_alarm
   double flag_threshold = kNaN;  ///< |w| above this flags a position
-  std::string status;        ///< "ok", "positions_flagged" or "fit_rejected"
+  std::string status;  ///< "ok", "positions_flagged" or "fit_rejected"
   std::size_t flagged_count() const noexcept;
 };
 

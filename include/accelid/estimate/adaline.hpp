@@ -72,7 +72,7 @@ using AdalineWeights = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>
 /// How the weights start before any training.
 enum class WeightInit {
   kLeastSquares,  ///< the LS rows for the nominal parameters (the paper's constant coefficients)
-  kZero           ///< all zero (training from scratch converges to the minimum-norm LS rows, MODEL.md 3.5)
+  kZero  ///< all zero (training from scratch converges to the minimum-norm LS rows, MODEL.md 3.5)
 };
 
 std::string_view to_string(WeightInit init) noexcept;
@@ -162,14 +162,14 @@ class Adaline {
   Options options_;
   AdalineWeights initial_weights_;
   AdalineWeights weights_;
-  Eigen::VectorXd line_;        // 2K: every sample is written at i and i + K (doubled ring buffer)
-  Vector2 next_basis_;          // (b_C(dt), b_S(dt)) of the nominal basis, for the gap prediction
-  int head_ = 0;                // position of the oldest sample of the window in [0, K)
-  int known_run_ = 0;           // consecutive samples with a known value (measured or imputed), <= K
-  int measured_run_ = 0;        // consecutive measured samples, <= K
-  int since_recompute_ = 0;     // samples since x^T x was recomputed from the window
-  double norm2_ = 0.0;          // running x^T x of the window
-  double noise_gain_ = 0.0;     // ||l_P||, kept current under adaptation
+  Eigen::VectorXd line_;  // 2K: every sample is written at i and i + K (doubled ring buffer)
+  Vector2 next_basis_;  // (b_C(dt), b_S(dt)) of the nominal basis, for the gap prediction
+  int head_ = 0;  // position of the oldest sample of the window in [0, K)
+  int known_run_ = 0;  // consecutive samples with a known value (measured or imputed), <= K
+  int measured_run_ = 0;  // consecutive measured samples, <= K
+  int since_recompute_ = 0;  // samples since x^T x was recomputed from the window
+  double norm2_ = 0.0;  // running x^T x of the window
+  double noise_gain_ = 0.0;  // ||l_P||, kept current under adaptation
   Vector3 last_ = Vector3::Constant(kNaN);  // last valid (alpha_P, alpha_C, alpha_S)
   bool have_last_ = false;
   long adaptations_ = 0;

@@ -56,7 +56,7 @@ struct Scenario;  // simulate/scenario.hpp
 
 /// A record given as columns, for cutting training windows. All non-empty columns have the same length.
 struct RecordColumns {
-  std::span<const double> alpha;         ///< measured angle alpha* (NaN = missing sample)
+  std::span<const double> alpha;  ///< measured angle alpha* (NaN = missing sample)
   std::span<const double> alpha_p_true;  ///< reference alpha_P at each sample (required)
   std::span<const double> alpha_c_true;  ///< reference alpha_C at each sample (empty: not available)
   std::span<const double> alpha_s_true;  ///< reference alpha_S at each sample (empty: not available)
@@ -110,14 +110,14 @@ class TrainingSet {
 
 /// How simulated_training_set varies the records.
 struct SimulatedTrainingOptions {
-  std::size_t records = 10;     ///< simulated records, seeds first_seed, first_seed + 1, ...; >= 1
-  std::size_t stride = 10;      ///< samples between the newest samples of consecutive windows; >= 1
+  std::size_t records = 10;  ///< simulated records, seeds first_seed, first_seed + 1, ...; >= 1
+  std::size_t stride = 10;  ///< samples between the newest samples of consecutive windows; >= 1
   /// Each record's alpha_P is drawn from U(scenario.alpha_p -/+ this), arcsec (scenario units); >= 0.
   /// A spread >> sigma ||l_P|| keeps the MSE-optimal (Wiener) weights at DC gain 1: with a constant
   /// alpha_P they would shrink towards the constant (MODEL.md 3.5.3), a bias for any other alpha_P.
   /// NLMS moves that way only slowly, but the training set should not invite it.
   double alpha_p_spread = 100.0;
-  bool random_phase = true;     ///< draw each record's release phase from U(0, 2 pi)
+  bool random_phase = true;  ///< draw each record's release phase from U(0, 2 pi)
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
 };
@@ -130,13 +130,13 @@ TrainingSet simulated_training_set(const Scenario& scenario, int window, std::ui
 
 enum class StoppingRule {
   kValidation,  ///< validation MSE reaches the bound or stops improving (default; sound)
-  kPaper        ///< eq. (22): one window with |e_i| <= sigma_DK / sqrt(3) on all trained outputs
+  kPaper  ///< eq. (22): one window with |e_i| <= sigma_DK / sqrt(3) on all trained outputs
 };
 enum class StopReason {
-  kReachedBound,     ///< validation MSE <= bound (1 + 3 sqrt(2 / N_validation))
-  kNoImprovement,    ///< no validation improvement for `patience` epochs; best weights restored
-  kPaperTolerance,   ///< eq. (22) was satisfied
-  kMaxEpochs,        ///< `max_epochs` passes done (kValidation: best weights restored)
+  kReachedBound,  ///< validation MSE <= bound (1 + 3 sqrt(2 / N_validation))
+  kNoImprovement,  ///< no validation improvement for `patience` epochs; best weights restored
+  kPaperTolerance,  ///< eq. (22) was satisfied
+  kMaxEpochs,  ///< `max_epochs` passes done (kValidation: best weights restored)
   kNumericalFailure  ///< weights or errors became non-finite; best weights restored
 };
 
@@ -148,17 +148,17 @@ StoppingRule parse_stopping_rule(std::string_view text, std::string_view what = 
 StopReason parse_stop_reason(std::string_view text, std::string_view what = "stop_reason");
 
 struct TrainingOptions {
-  double gamma = 0.5;        ///< gain gamma of eq. (21), step mu = 2 gamma; 0 < 2 gamma < 2
-  double eps = 1e-9;         ///< regularisation of x^T x, signal units^2; > 0
-  int max_epochs = 100;      ///< passes over the training set; >= 1
+  double gamma = 0.5;  ///< gain gamma of eq. (21), step mu = 2 gamma; 0 < 2 gamma < 2
+  double eps = 1e-9;  ///< regularisation of x^T x, signal units^2; > 0
+  int max_epochs = 100;  ///< passes over the training set; >= 1
   StoppingRule stopping = StoppingRule::kValidation;  ///< see the header comment
-  double sigma_dk = 1.0;     ///< white-noise std of the training inputs, signal units; > 0 (eq. (22), bound)
+  double sigma_dk = 1.0;  ///< white-noise std of the training inputs, signal units; > 0 (eq. (22), bound)
   double reference_variance = 0.0;  ///< variance of the reference values themselves, signal units^2; >= 0
-  int patience = 5;          ///< kValidation: epochs without improvement before stopping; >= 1
+  int patience = 5;  ///< kValidation: epochs without improvement before stopping; >= 1
   double min_relative_improvement = 1e-3;  ///< an epoch improves if MSE < best (1 - this); in [0, 1)
   unsigned neurons = kAllNeurons;  ///< neurons to train (those with references in the set); non-zero
-  bool shuffle = true;       ///< visit the windows in a new seeded random order each epoch
-  std::uint64_t seed = 1;    ///< seed of the shuffle (std::mt19937_64, own Fisher-Yates: portable)
+  bool shuffle = true;  ///< visit the windows in a new seeded random order each epoch
+  std::uint64_t seed = 1;  ///< seed of the shuffle (std::mt19937_64, own Fisher-Yates: portable)
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
@@ -167,22 +167,22 @@ struct TrainingOptions {
 /// What the progress callback receives after each epoch (epoch 0: the start weights, before training).
 struct TrainingProgress {
   int epoch = 0;
-  std::size_t updates = 0;         ///< weight updates so far
-  double train_mse = kNaN;         ///< mean a-priori squared error of the epoch, summed over trained neurons
-  double validation_mse = kNaN;    ///< validation MSE (NaN without a validation set)
-  double bound = kNaN;             ///< sum_i sigma_DK^2 ||l_i||^2 + reference_variance
+  std::size_t updates = 0;  ///< weight updates so far
+  double train_mse = kNaN;  ///< mean a-priori squared error of the epoch, summed over trained neurons
+  double validation_mse = kNaN;  ///< validation MSE (NaN without a validation set)
+  double bound = kNaN;  ///< sum_i sigma_DK^2 ||l_i||^2 + reference_variance
 };
 using ProgressCallback = std::function<void(const TrainingProgress&)>;
 
 struct TrainingResult {
-  int epochs = 0;                  ///< epochs run (a partial epoch counts)
-  std::size_t updates = 0;         ///< weight updates applied
-  unsigned neurons = 0;            ///< neurons trained
-  double train_mse = kNaN;         ///< of the last epoch
-  double validation_mse = kNaN;    ///< of the returned weights (NaN without a validation set)
-  double bound = kNaN;             ///< of the returned weights
+  int epochs = 0;  ///< epochs run (a partial epoch counts)
+  std::size_t updates = 0;  ///< weight updates applied
+  unsigned neurons = 0;  ///< neurons trained
+  double train_mse = kNaN;  ///< of the last epoch
+  double validation_mse = kNaN;  ///< of the returned weights (NaN without a validation set)
+  double bound = kNaN;  ///< of the returned weights
   StopReason reason = StopReason::kMaxEpochs;
-  Status status = Status::kOk;     ///< kNumericalFailure with reason kNumericalFailure
+  Status status = Status::kOk;  ///< kNumericalFailure with reason kNumericalFailure
 };
 
 /// The Widrow-Hoff trainer.

@@ -125,31 +125,43 @@ namespace accelid {
 class AdaptiveEkf {
  public:
   struct Options {
-    double noise_std = 0.0;            ///< white sensor noise sigma_DK, signal units; >= 0 (0: robust std of the start-up fit's residuals)
-    double startup_periods = 2.0;      ///< start-up fit window, periods of the first-guess w0; >= 0.5
-    double alpha_p_walk = 0.0;         ///< extra random walk of alpha_P, signal units / sqrt(s); >= 0 (added to the memory's)
-    double memory_periods = 2.0;       ///< alpha_P memory, damped periods of the first guess; > 0 (used unless memory_s > 0)
-    double memory_s = 0.0;             ///< alpha_P memory, s; >= 0 (0: memory_periods)
-    bool memory_whole = false;         ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
-    double amplitude_walk_sigma = 1.0; ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
-    double change_threshold = 50.0;    ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
-    double change_drift = 0.5;         ///< CUSUM drift k, normalised innovations per sample; > 0
-    double change_memory = 0.1;        ///< memory right after a detected change, fraction of the memory; in (0, 1]
-    double omega0_walk = 1e-5;         ///< random walk of w0: relative std of its change over one period; >= 0
-    double xi_walk = 1e-5;             ///< random walk of xi: std of its change over one period, units of w0; >= 0
-    double drift_walk = 1e-5;          ///< random walk of d: std of the change of d T / w0 (relative drift per period) over one period; >= 0
-    bool estimate_drift = true;        ///< d in the state (else held at 0: w0 follows its random walk only)
-    double amplitude_walk = 0.0;       ///< white torque on a'': std of the amplitude change it causes per period, signal units; >= 0
-    double omega0_initial_std = 0.1;   ///< relative std of the first-guess w0 (only if the start-up fit fails); > 0
-    double xi_initial_std = 0.05;      ///< std of the first-guess xi, units of w0 (only if the start-up fit fails); > 0
-    double drift_initial_std = 0.01;   ///< std of d T / w0 at the start (only if the start-up fit fails); > 0
-    double startup_inflation = 100.0;  ///< factor on the start-up fit's covariance before the buffer is re-read; >= 1
-    double outlier_gate = 5.0;         ///< innovations beyond this many sqrt(S) are outliers; > 0 (inf: no gate)
-    int max_consecutive_outliers = 20; ///< after this many rejections in a row the sample is used anyway; >= 1
-    double max_substep_phase = 0.02;   ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
-    AdaptiveFitOptions fit;            ///< the start-up fit (frequency search, LM, its own outlier refit)
-    double alarm_rate = 1e-4;          ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
-    int consistency_window = 0;        ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+    double noise_std =
+        0.0;  ///< white sensor noise sigma_DK, signal units; >= 0 (0: robust std of the start-up fit's residuals)
+    double startup_periods = 2.0;  ///< start-up fit window, periods of the first-guess w0; >= 0.5
+    double alpha_p_walk =
+        0.0;  ///< extra random walk of alpha_P, signal units / sqrt(s); >= 0 (added to the memory's)
+    double memory_periods =
+        2.0;  ///< alpha_P memory, damped periods of the first guess; > 0 (used unless memory_s > 0)
+    double memory_s = 0.0;  ///< alpha_P memory, s; >= 0 (0: memory_periods)
+    bool memory_whole =
+        false;  ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
+    double amplitude_walk_sigma =
+        1.0;  ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
+    double change_threshold =
+        50.0;  ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
+    double change_drift = 0.5;  ///< CUSUM drift k, normalised innovations per sample; > 0
+    double change_memory = 0.1;  ///< memory right after a detected change, fraction of the memory; in (0, 1]
+    double omega0_walk = 1e-5;  ///< random walk of w0: relative std of its change over one period; >= 0
+    double xi_walk = 1e-5;  ///< random walk of xi: std of its change over one period, units of w0; >= 0
+    double drift_walk =
+        1e-5;  ///< random walk of d: std of the change of d T / w0 (relative drift per period) over one period; >= 0
+    bool estimate_drift = true;  ///< d in the state (else held at 0: w0 follows its random walk only)
+    double amplitude_walk =
+        0.0;  ///< white torque on a'': std of the amplitude change it causes per period, signal units; >= 0
+    double omega0_initial_std =
+        0.1;  ///< relative std of the first-guess w0 (only if the start-up fit fails); > 0
+    double xi_initial_std =
+        0.05;  ///< std of the first-guess xi, units of w0 (only if the start-up fit fails); > 0
+    double drift_initial_std = 0.01;  ///< std of d T / w0 at the start (only if the start-up fit fails); > 0
+    double startup_inflation =
+        100.0;  ///< factor on the start-up fit's covariance before the buffer is re-read; >= 1
+    double outlier_gate = 5.0;  ///< innovations beyond this many sqrt(S) are outliers; > 0 (inf: no gate)
+    int max_consecutive_outliers =
+        20;  ///< after this many rejections in a row the sample is used anyway; >= 1
+    double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
+    AdaptiveFitOptions fit;  ///< the start-up fit (frequency search, LM, its own outlier refit)
+    double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+    int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;

@@ -56,15 +56,15 @@
 namespace accelid {
 
 struct AdaptiveFitOptions {
-  double search_periods = 2.0;     ///< frequency-search window, in periods of the first guess; >= 0.5
-  double search_min_ratio = 0.4;   ///< lowest trial rate / first-guess rate; in (0, search_max_ratio)
-  double search_max_ratio = 1.6;   ///< highest trial rate / first-guess rate; > search_min_ratio
-  double search_step = 0.01;       ///< relative spacing of the trial rates; in (0, 0.1]
-  int max_iterations = 60;         ///< Levenberg-Marquardt iterations per stage; >= 1
-  double tolerance = 1e-10;        ///< stop when ||D step|| <= tolerance (||D theta|| + tolerance); in (0, 1e-3]
-  double outlier_gate = 5.0;       ///< refit without residuals beyond this many robust stds; > 1 (inf: never)
-  double max_substep_phase = 0.02; ///< RK4 sub-step bound w0 h, rad; in (0, 0.5] (adaptive_model.hpp)
-  bool estimate_drift = true;      ///< fit d = dw0/dt too (else d = 0); AdaptiveEkf sets it from its own option
+  double search_periods = 2.0;  ///< frequency-search window, in periods of the first guess; >= 0.5
+  double search_min_ratio = 0.4;  ///< lowest trial rate / first-guess rate; in (0, search_max_ratio)
+  double search_max_ratio = 1.6;  ///< highest trial rate / first-guess rate; > search_min_ratio
+  double search_step = 0.01;  ///< relative spacing of the trial rates; in (0, 0.1]
+  int max_iterations = 60;  ///< Levenberg-Marquardt iterations per stage; >= 1
+  double tolerance = 1e-10;  ///< stop when ||D step|| <= tolerance (||D theta|| + tolerance); in (0, 1e-3]
+  double outlier_gate = 5.0;  ///< refit without residuals beyond this many robust stds; > 1 (inf: never)
+  double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5] (adaptive_model.hpp)
+  bool estimate_drift = true;  ///< fit d = dw0/dt too (else d = 0); AdaptiveEkf sets it from its own option
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
@@ -73,13 +73,14 @@ struct AdaptiveFitOptions {
 /// Result of a batch fit. States are in internal units (adaptive_model.hpp).
 struct AdaptiveFit {
   adaptive::State x0 = adaptive::State::Constant(kNaN);  ///< theta: the state at the first sample of the span
-  adaptive::Covariance covariance = adaptive::Covariance::Constant(kNaN);  ///< noise_std^2 (J^T J)^{-1}; d row 0 if not fitted
-  double noise_std = kNaN;       ///< rms residual of the used samples (n - p dof, p = 5 or 6), rad
-  double robust_std = kNaN;      ///< 1.4826 median |residual| of all finite samples, rad
-  double cost = kNaN;            ///< sum of squared residuals of the used samples, rad^2
-  long used_samples = 0;         ///< finite samples inside the outlier gate
-  long rejected_samples = 0;     ///< finite samples outside it
-  int iterations = 0;            ///< Levenberg-Marquardt iterations, all stages
+  adaptive::Covariance covariance =
+      adaptive::Covariance::Constant(kNaN);  ///< noise_std^2 (J^T J)^{-1}; d row 0 if not fitted
+  double noise_std = kNaN;  ///< rms residual of the used samples (n - p dof, p = 5 or 6), rad
+  double robust_std = kNaN;  ///< 1.4826 median |residual| of all finite samples, rad
+  double cost = kNaN;  ///< sum of squared residuals of the used samples, rad^2
+  long used_samples = 0;  ///< finite samples inside the outlier gate
+  long rejected_samples = 0;  ///< finite samples outside it
+  int iterations = 0;  ///< Levenberg-Marquardt iterations, all stages
   /// kOk; kWarmup (fewer than 7 finite samples); kRankDeficient (w0/xi/R not separable on this span, or the
   /// oscillation is too weak to identify them: std(w0) >= 1 % of w0 or std(xi) >= 0.1 w0);
   /// kNumericalFailure (the model could not be integrated, e.g. a search that diverged).
@@ -122,12 +123,15 @@ class AdaptiveFitter {
   double march(std::span<const double> alpha, const adaptive::State& x0, bool use_mask,
                RowQr<adaptive::kStateSize>* qr) const noexcept;
   // Levenberg-Marquardt from `theta` over `alpha`; returns the iterations used (theta updated in place).
-  int levenberg_marquardt(std::span<const double> alpha, adaptive::State& theta, bool use_mask) const noexcept;
+  int levenberg_marquardt(std::span<const double> alpha, adaptive::State& theta,
+                          bool use_mask) const noexcept;
   // Gating, the covariance and the bookkeeping of the result, given the LM solution.
   AdaptiveFit finish(std::span<const double> alpha, adaptive::State theta, int iterations);
   void ensure_capacity(std::size_t samples);
   // Number of fitted parameters (leading columns): 6 with the drift, 5 without.
-  int parameters() const noexcept { return options_.estimate_drift ? adaptive::kStateSize : adaptive::kStateSize - 1; }
+  int parameters() const noexcept {
+    return options_.estimate_drift ? adaptive::kStateSize : adaptive::kStateSize - 1;
+  }
 
   OscillatorParameters first_guess_;
   AdaptiveFitOptions options_;

@@ -50,12 +50,12 @@ namespace accelid::adaptive {
 inline constexpr int kStateSize = 6;
 /// Positions in the augmented state (internal units in brackets).
 enum Index : int {
-  kAngle = 0,   ///< a = alpha - alpha_P, the oscillation alpha_ZM [rad]
-  kRate = 1,    ///< a' [rad/s]
+  kAngle = 0,  ///< a = alpha - alpha_P, the oscillation alpha_ZM [rad]
+  kRate = 1,  ///< a' [rad/s]
   kOffset = 2,  ///< R = alpha_P, the equilibrium reading [rad]
   kOmega0 = 3,  ///< w0 [rad/s]
-  kXi = 4,      ///< xi [1/s]
-  kDrift = 5    ///< d = dw0/dt [rad/s^2]
+  kXi = 4,  ///< xi [1/s]
+  kDrift = 5  ///< d = dw0/dt [rad/s^2]
 };
 
 using State = Eigen::Matrix<double, kStateSize, 1>;

@@ -49,7 +49,8 @@ class CompensatedSum {
   }
   /// Adds a - b (both as terms of the sum: the difference is not rounded first).
   void add_difference(double a, double b) noexcept {
-    const TwoSum difference = two_sum(a, -b);  // independent of the running sum: overlaps with the previous add
+    const TwoSum difference =
+        two_sum(a, -b);  // independent of the running sum: overlaps with the previous add
     const TwoSum t = two_sum(sum_, difference.sum);
     sum_ = t.sum;
     compensation_ += difference.error + t.error;

@@ -82,18 +82,20 @@ class ConsistencyMonitor {
   /// T_n, the current window's sum of (clamped) values.
   double statistic() const noexcept { return sum_; }
   /// c_m for m = count() (NaN when the window is empty).
-  double threshold() const noexcept { return count_ > 0 ? thresholds_[static_cast<std::size_t>(count_ - 1)] : kNaN; }
+  double threshold() const noexcept {
+    return count_ > 0 ? thresholds_[static_cast<std::size_t>(count_ - 1)] : kNaN;
+  }
   /// c_m for any m in 1..W.
   double threshold(int m) const noexcept { return thresholds_[static_cast<std::size_t>(m - 1)]; }
 
  private:
   std::vector<double> thresholds_;  // c_1 .. c_W
-  std::vector<double> values_;      // ring of the last W clamped values
-  int head_ = 0;                    // slot of the next value
+  std::vector<double> values_;  // ring of the last W clamped values
+  int head_ = 0;  // slot of the next value
   int count_ = 0;
   int since_recompute_ = 0;
   double sum_ = 0.0;
-  double clamp_ = 0.0;              // c_W
+  double clamp_ = 0.0;  // c_W
   bool alarm_ = false;
 };
 

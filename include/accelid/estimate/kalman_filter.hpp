@@ -105,11 +105,11 @@ namespace detail {
 /// (one SIMD register); an entry that multiplies a whole 2-vector is stored in both lanes, so that no broadcast
 /// is needed per sample.
 struct KalmanStepConstants {
-  Vector2 f_col0, f_col1, f_col2;      // Phi(0:1, j)
+  Vector2 f_col0, f_col1, f_col2;  // Phi(0:1, j)
   Vector2 f00, f01, f02, f10, f11, f12;  // (Phi(i, j), Phi(i, j))
-  Vector2 q_col0, q_col1, q_col2;      // Q(0:1, j)
-  double q22 = 0.0;                    // Q(2, 2)
-  Vector2 l = Vector2::Ones();         // (L, L), L = sigma^2
+  Vector2 q_col0, q_col1, q_col2;  // Q(0:1, j)
+  double q22 = 0.0;  // Q(2, 2)
+  Vector2 l = Vector2::Ones();  // (L, L), L = sigma^2
 };
 }  // namespace detail
 
@@ -124,18 +124,18 @@ struct KalmanFilterOptions {
   static constexpr double kDiffuseVarianceRatio = 1e12;
 
   StateModel model = StateModel::kOde;  ///< kOde (approach 2, default) or kPrecession (approach 1)
-  PhiChoice phi = {};                   ///< Phi: closed form (default) or the series (13) with N powers
-  double sigma = kNaN;                  ///< measurement std, signal units; > 0; NaN: 1" in the signal units
-  double q_r = 0.0;                     ///< random-walk variance of R per step, signal units^2; >= 0
-  double q_osc = 0.0;                   ///< random-walk variance of a'/w0 per step, signal units^2; >= 0
-  double gate_chi2 = 0.0;               ///< NIS gate; 0 = off, else > 0 (e.g. 29.7: 5e-8 false alarms)
-  double r0 = 0.0;                      ///< prior mean of R (16), signal units; finite
-  double a_max = kNaN;                  ///< largest release amplitude (17), signal units; > 0; NaN: 0.5 deg
-  double sigma_r0 = kNaN;               ///< prior std of R (17), signal units; > 0; NaN: equal to a_max
-  bool diffuse = false;                 ///< true: P0 = 1e12 sigma^2 (batch-LS limit), not (17)
-  int gate_recovery = 10;               ///< consecutive rejections that re-initialise the filter; >= 1
-  double alarm_rate = 1e-4;             ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
-  int consistency_window = 0;           ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+  PhiChoice phi = {};  ///< Phi: closed form (default) or the series (13) with N powers
+  double sigma = kNaN;  ///< measurement std, signal units; > 0; NaN: 1" in the signal units
+  double q_r = 0.0;  ///< random-walk variance of R per step, signal units^2; >= 0
+  double q_osc = 0.0;  ///< random-walk variance of a'/w0 per step, signal units^2; >= 0
+  double gate_chi2 = 0.0;  ///< NIS gate; 0 = off, else > 0 (e.g. 29.7: 5e-8 false alarms)
+  double r0 = 0.0;  ///< prior mean of R (16), signal units; finite
+  double a_max = kNaN;  ///< largest release amplitude (17), signal units; > 0; NaN: 0.5 deg
+  double sigma_r0 = kNaN;  ///< prior std of R (17), signal units; > 0; NaN: equal to a_max
+  bool diffuse = false;  ///< true: P0 = 1e12 sigma^2 (batch-LS limit), not (17)
+  int gate_recovery = 10;  ///< consecutive rejections that re-initialise the filter; >= 1
+  double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+  int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
   /// The options with every NaN default replaced by its value in `p.units`. Throws
   /// std::invalid_argument naming the field and its valid range.
@@ -215,14 +215,15 @@ class KalmanFilter {
   // ... and the ones the filter runs on, in the internal coordinates x_int = T x (see "Numerics").
   Matrix3 to_model_;  // T^{-1}
   detail::KalmanStepConstants constants_;  // T Phi T^{-1}, T Q T^T and L as step() uses them
-  RowVector3 c_;      // C T^{-1} = [1 0 0]
-  Vector3 x_prior_;   // T x0 (before the first sample sets the measured coordinate)
-  Matrix3 p_prior_;   // T P0 T^T
+  RowVector3 c_;  // C T^{-1} = [1 0 0]
+  Vector3 x_prior_;  // T x0 (before the first sample sets the measured coordinate)
+  Matrix3 p_prior_;  // T P0 T^T
   Matrix3 p_recovery_;  // the prior of a gate recovery (sigma_r0 at least a_max), internal coordinates
-  Matrix2 block_;     // the oscillation block M of A (for alpha_ZM' in the precession model)
+  Matrix2 block_;  // the oscillation block M of A (for alpha_ZM' in the precession model)
   OscillationBasis basis_;
   double gate_ = 0.0;  // options_.gate_chi2, or the largest double when the gate is off (one comparison)
-  double alpha_c_per_a_ = 0.0;  // alpha_C = alpha_c_per_a_ * (x(0) - x(2)) + alpha_c_per_o_ * x(1), internally
+  double alpha_c_per_a_ =
+      0.0;  // alpha_C = alpha_c_per_a_ * (x(0) - x(2)) + alpha_c_per_o_ * x(1), internally
   double alpha_c_per_o_ = 0.0;
   static constexpr int kR = 2;  // index of R in the internal coordinates (both models)
   Vector3 x_;

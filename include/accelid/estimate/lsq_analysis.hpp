@@ -70,20 +70,22 @@ Vector2 shift_amplitude_origin(const OscillationBasis& basis, const Vector2& amp
 Vector2 amplitudes_at_window_start(const OscillationBasis& basis, double dt, int window,
                                    const Vector2& current) noexcept;
 /// Current-time amplitudes at the absolute time `t_now` (s) -> amplitudes referred to t = 0.
-Vector2 amplitudes_at_absolute_origin(const OscillationBasis& basis, double t_now, const Vector2& current) noexcept;
+Vector2 amplitudes_at_absolute_origin(const OscillationBasis& basis, double t_now,
+                                      const Vector2& current) noexcept;
 
 /// Everything `accelid coefficients` prints about one window besides the coefficients themselves.
 struct LsqWindowSummary {
-  int window = 0;                    ///< K, samples
-  double seconds = 0.0;              ///< K dt, s
-  double periods = 0.0;              ///< K dt / T (0 near the unstable equilibrium)
+  int window = 0;  ///< K, samples
+  double seconds = 0.0;  ///< K dt, s
+  double periods = 0.0;  ///< K dt / T (0 near the unstable equilibrium)
   bool shorter_than_period = false;  ///< the warning of lsq_window_shorter_than_period
-  int rank = 0;                      ///< numerical rank of H; < 3: alpha_P not separable
-  double condition = 0.0;            ///< |R_11 / R_33| of the equilibrated, pivoted QR
-  double noise_gain = 0.0;           ///< ||l_P|| (times sigma: the CRLB)
-  double inflation = 0.0;            ///< sqrt(K) ||l_P||
-  double sum_l_p = 0.0;              ///< sum_j l_P,j (1 when full rank: the DC gain H_P(0))
+  int rank = 0;  ///< numerical rank of H; < 3: alpha_P not separable
+  double condition = 0.0;  ///< |R_11 / R_33| of the equilibrated, pivoted QR
+  double noise_gain = 0.0;  ///< ||l_P|| (times sigma: the CRLB)
+  double inflation = 0.0;  ///< sqrt(K) ||l_P||
+  double sum_l_p = 0.0;  ///< sum_j l_P,j (1 when full rank: the DC gain H_P(0))
 };
-LsqWindowSummary summarise_lsq_window(const OscillatorParameters& params, const LsqCoefficients& coefficients);
+LsqWindowSummary summarise_lsq_window(const OscillatorParameters& params,
+                                      const LsqCoefficients& coefficients);
 
 }  // namespace accelid

@@ -35,7 +35,7 @@ inline constexpr double kDefaultRankTolerance = 1e-8;
 
 struct LsqCoefficients {
   CoefficientMatrix rows;  ///< 3 x K: l_P, l_C, l_S (zero where rank-deficient)
-  int rank = 0;            ///< numerical rank of H (3 when alpha_P is separable)
+  int rank = 0;  ///< numerical rank of H (3 when alpha_P is separable)
   double condition = 0.0;  ///< |R_11 / R_33| of the pivoted QR of the column-equilibrated H (cheap estimate)
 
   bool full_rank() const noexcept { return rank == 3; }

@@ -94,25 +94,26 @@
 namespace accelid {
 
 enum class LsqForm : std::uint8_t {
-  kDirect,    ///< ring buffer and one pass (a sum, two dot products) per output: O(K), exact every sample
+  kDirect,  ///< ring buffer and one pass (a sum, two dot products) per output: O(K), exact every sample
   kRecursive  ///< sliding sums u = H^T y, O(1) per sample, re-anchored periodically
 };
 
 enum class LsqGapPolicy : std::uint8_t {
   kRecompute,  ///< estimate from the samples present (QR into preallocated workspace), status kGap
-  kFlag        ///< no estimate while a gap is in the window: NaN fields, status kGap
+  kFlag  ///< no estimate while a gap is in the window: NaN fields, status kGap
 };
 
 struct SlidingLsqOptions {
-  int window = 1257;               ///< K, samples per window; >= 3 (1257 = 2 periods at w0 = 0.1 rad/s, dt = 0.1 s)
-  LsqForm form = LsqForm::kDirect; ///< how each output is computed (same numbers to rounding)
-  int reanchor_period = 0;         ///< kRecursive: exact recompute of the sums every N samples, >= 0; 0 = automatic:
-                                   ///< N = K, or less so that the error growth e^{(xi + nu_h) N dt} stays <= 2
+  int window = 1257;  ///< K, samples per window; >= 3 (1257 = 2 periods at w0 = 0.1 rad/s, dt = 0.1 s)
+  LsqForm form = LsqForm::kDirect;  ///< how each output is computed (same numbers to rounding)
+  int reanchor_period = 0;  ///< kRecursive: exact recompute of the sums every N samples, >= 0; 0 = automatic:
+      ///< N = K, or less so that the error growth e^{(xi + nu_h) N dt} stays <= 2
   LsqGapPolicy gaps = LsqGapPolicy::kRecompute;  ///< what a window with NaN samples yields
-  double sigma = kNaN;             ///< white noise std of alpha*, signal units; > 0 gives alpha_p_std, NaN = none
-  double rank_tolerance = kDefaultRankTolerance;  ///< relative rank threshold of the (reduced) window; in (0, 1)
-  double alarm_rate = 1e-4;        ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
-  int consistency_window = 0;      ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+  double sigma = kNaN;  ///< white noise std of alpha*, signal units; > 0 gives alpha_p_std, NaN = none
+  double rank_tolerance =
+      kDefaultRankTolerance;  ///< relative rank threshold of the (reduced) window; in (0, 1)
+  double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
+  int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 };
 
 class SlidingLsq {
@@ -160,9 +161,11 @@ class SlidingLsq {
  private:
   Estimate step_unchecked(double alpha) noexcept;
   // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
-  Eigen::Map<const Eigen::VectorXd> window_values() const noexcept { return {values_.data() + head_ + 1, window_}; }
-  bool advance() noexcept;            // moves the head to the new sample's slot; true when it wrapped to 0
-  void record_gap() noexcept;         // the sample at the head is missing
+  Eigen::Map<const Eigen::VectorXd> window_values() const noexcept {
+    return {values_.data() + head_ + 1, window_};
+  }
+  bool advance() noexcept;  // moves the head to the new sample's slot; true when it wrapped to 0
+  void record_gap() noexcept;  // the sample at the head is missing
   void store(double value) noexcept;  // writes the new sample at the head (both copies)
   // store() of a sample as it comes: a NaN or Inf is recorded as a gap and stored as 0. Returns the value stored.
   double store_sample(double alpha) noexcept;
@@ -191,7 +194,7 @@ class SlidingLsq {
   LsqCoefficients coefficients_;
   double full_window_std_;
 
-  Eigen::MatrixXd design_;        // H, K x 3, rows oldest..newest
+  Eigen::MatrixXd design_;  // H, K x 3, rows oldest..newest
   // q_C, q_S: orthonormal and orthogonal to the constant (kDirect). Two vectors, not one K x 2 matrix: each
   // allocation is aligned to the SIMD packet, while a second column starts K doubles on, off the packet grid for
   // odd K, and its loads then straddle cache lines (BM_LsqDirect/1257 ran 15 % slower so placed).
@@ -200,14 +203,14 @@ class SlidingLsq {
   Eigen::VectorXd direct_c_, direct_s_;
   Matrix3 direct_map_ = Matrix3::Zero();  // Z = direct_map_ (sum y, q_C . y, q_S . y); column 0 = e_0 / K
   Vector3 newest_map_ = Vector3::Zero();  // direct_map_ columns 1, 2 times w
-  Matrix3 gram_inverse_;          // (H^T H)^{-1} = L L^T, for the recursive form
-  Matrix2 shift_back_;            // M(-dt)
-  Vector2 basis_leaving_;         // b(-K dt): the weight the leaving sample had after the shift
+  Matrix3 gram_inverse_;  // (H^T H)^{-1} = L L^T, for the recursive form
+  Matrix2 shift_back_;  // M(-dt)
+  Vector2 basis_leaving_;  // b(-K dt): the weight the leaving sample had after the shift
 
   // Doubled ring buffer: sample i of the stream lives at i mod K and at i mod K + K.
-  Eigen::VectorXd values_;              // 2K, gaps stored as 0
-  int head_ = 0;                        // slot of the newest sample (0..K-1)
-  long long newest_ = -1;               // stream index of the newest sample since reset (-1: none yet)
+  Eigen::VectorXd values_;  // 2K, gaps stored as 0
+  int head_ = 0;  // slot of the newest sample (0..K-1)
+  long long newest_ = -1;  // stream index of the newest sample since reset (-1: none yet)
   // Gaps are marked by time, not by a flag per sample: slot i holds the stream index of the last gap written to
   // it. The window's samples have the indices oldest_index()..newest_, one per slot, so an index >= oldest_index()
   // is a gap in the window (at row index - oldest_index()) and an older one has left. A present sample writes nothing,
@@ -215,7 +218,7 @@ class SlidingLsq {
   // full rank: first_clean_index_ = max(K - 1, last gap + K), or never when the full window is rank deficient.
   // 64-bit indices: 2^63 samples (29,000 years at 10 MHz) before they could overflow.
   static constexpr long long kNoGap = std::numeric_limits<long long>::min();  // older than any window
-  std::vector<long long> gap_index_;    // K
+  std::vector<long long> gap_index_;  // K
   long long first_clean_index_ = 0;
 
   // Recursive form.
@@ -228,8 +231,8 @@ class SlidingLsq {
   int wraps_since_sum_recompute_ = 0;
 
   // Gap path workspace (sized at construction).
-  Eigen::MatrixXd masked_design_;                   // K x 3
-  Eigen::VectorXd rotated_values_;                  // K: Q^T y
+  Eigen::MatrixXd masked_design_;  // K x 3
+  Eigen::VectorXd rotated_values_;  // K: Q^T y
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;  // (K, 3)
 
   // Consistency test: the prediction of the next sample from the last complete window (NaN: none).

@@ -93,7 +93,8 @@ inline Vector2 two_dots(const double* w0, const double* w1, const double* x, Eig
 }
 
 /// (sum x, c . x, s . x) over `size` contiguous values each. Allocation-free.
-inline Vector3 sum_and_two_dots(const double* c, const double* s, const double* x, Eigen::Index size) noexcept {
+inline Vector3 sum_and_two_dots(const double* c, const double* s, const double* x,
+                                Eigen::Index size) noexcept {
   return detail::one_pass_dots<true>(nullptr, c, s, x, size);
 }
 

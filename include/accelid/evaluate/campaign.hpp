@@ -29,8 +29,8 @@ struct MethodRunResult {
   ErrorStats alpha_p, alpha_p_second_half, alpha_c, alpha_s, omega0;
   double nis_sum = 0.0;
   std::int64_t nis_count = 0;
-  double step_ns = 0.0;                  ///< measured time in step(), ns (a timing, not a result)
-  std::vector<double> alpha_p_error;     ///< per sample (NaN: no estimate), for the ensemble curves
+  double step_ns = 0.0;  ///< measured time in step(), ns (a timing, not a result)
+  std::vector<double> alpha_p_error;  ///< per sample (NaN: no estimate), for the ensemble curves
   std::vector<double> alpha_p_estimate;  ///< run 0 with curves kept only; else empty
 };
 
@@ -95,8 +95,8 @@ class RunStore {
 /// Where the runs of one run_monte_carlo call go (every member optional).
 struct CampaignContext {
   RunExecutor* executor = nullptr;  ///< nullptr: a ThreadExecutor
-  RunStore* store = nullptr;        ///< nullptr: nothing stored, nothing skipped (only the root has one)
-  int point = 0;                    ///< the key of these runs in the store
+  RunStore* store = nullptr;  ///< nullptr: nothing stored, nothing skipped (only the root has one)
+  int point = 0;  ///< the key of these runs in the store
 };
 
 }  // namespace accelid

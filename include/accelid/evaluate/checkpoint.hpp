@@ -40,7 +40,8 @@ struct CampaignSetting {
 /// The settings the per-run results of `accelid evaluate` depend on: accelid version, every scenario key,
 /// every method option, the methods, seed, runs, span, CRLB window and the sweep (if any). Thread and
 /// process counts, outputs and the settling threshold are not among them: they change no per-run result.
-std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup, const std::vector<Method>& methods,
+std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup,
+                                               const std::vector<Method>& methods,
                                                const MonteCarloOptions& options, const SweepSpec* sweep);
 
 /// The checkpoint cannot be created, read or written (the message names the file and the reason).

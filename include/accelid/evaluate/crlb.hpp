@@ -39,11 +39,11 @@
 namespace accelid {
 
 struct CramerRaoBounds {
-  int window = 0;        ///< K of the reference window, samples
+  int window = 0;  ///< K of the reference window, samples
   double periods = 0.0;  ///< its length in damped periods of the true parameters
-  double sigma = kNaN;   ///< white-noise std used, signal units
-  double known = kNaN;   ///< std bound of alpha_P with w0, xi known, signal units
-  double unknown = kNaN; ///< std bound of alpha_P with w0, xi estimated too (NaN: amplitude 0 or rank < 5)
+  double sigma = kNaN;  ///< white-noise std used, signal units
+  double known = kNaN;  ///< std bound of alpha_P with w0, xi known, signal units
+  double unknown = kNaN;  ///< std bound of alpha_P with w0, xi estimated too (NaN: amplitude 0 or rank < 5)
 
   /// unknown / known (MODEL.md 3.3: about 1.09 for 2 periods).
   double inflation() const noexcept { return unknown / known; }

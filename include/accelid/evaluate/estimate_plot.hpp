@@ -80,8 +80,8 @@ struct DecimatedBand {
 /// with finite values keeps its smallest and its largest (both, in time order; one when they are the same
 /// point), a bucket whose values are all NaN keeps one NaN point. Points outside [x_begin, x_end] fall into the
 /// end buckets. With at most 2 * buckets points the series is returned unchanged. x must not decrease.
-DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin, double x_end,
-                                 std::size_t buckets);
+DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin,
+                                 double x_end, std::size_t buckets);
 /// The same for a band: per bucket the smallest lower edge and the largest upper edge at the bucket's mean x
 /// (rows where either edge is NaN are skipped; a bucket without a finite pair keeps one NaN point).
 DecimatedBand decimate_band(std::span<const double> x, std::span<const double> lo, std::span<const double> hi,
@@ -99,10 +99,10 @@ std::vector<StatusInterval> status_intervals(std::span<const double> t, std::spa
 
 struct EstimatePlotOptions {
   AngleUnit units = AngleUnit::kArcsec;  ///< units of the angle columns (axis labels only)
-  int width = 1000;                      ///< figure width, pixels (also the number of decimation buckets); [200, 10000]
-  int height = 0;                        ///< figure height, pixels; 0 = by the number of panels; else [150, 10000]
-  std::string title;                     ///< figure title; empty = the estimate's file name
-  std::string gnuplot = "gnuplot";       ///< the plotting program, looked up on PATH; non-empty
+  int width = 1000;  ///< figure width, pixels (also the number of decimation buckets); [200, 10000]
+  int height = 0;  ///< figure height, pixels; 0 = by the number of panels; else [150, 10000]
+  std::string title;  ///< figure title; empty = the estimate's file name
+  std::string gnuplot = "gnuplot";  ///< the plotting program, looked up on PATH; non-empty
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
@@ -113,11 +113,12 @@ struct EstimatePlotData {
   std::string title;
   std::size_t rows = 0;
   double t_begin = 0.0, t_end = 0.0;
-  DecimatedSeries signal;       ///< the record's measured angle (empty without a record)
-  DecimatedSeries truth;        ///< alpha_p_true (empty when absent)
+  DecimatedSeries signal;  ///< the record's measured angle (empty without a record)
+  DecimatedSeries truth;  ///< alpha_p_true (empty when absent)
   DecimatedSeries alpha_p;
-  DecimatedBand alpha_p_band;   ///< alpha_p +- 2 alpha_p_std (empty without alpha_p_std)
-  double alpha_p_lo = 0.0, alpha_p_hi = 0.0;  ///< y range of the alpha_P panel (robust: 0.5 %..99.5 % of ok rows)
+  DecimatedBand alpha_p_band;  ///< alpha_p +- 2 alpha_p_std (empty without alpha_p_std)
+  double alpha_p_lo = 0.0,
+         alpha_p_hi = 0.0;  ///< y range of the alpha_P panel (robust: 0.5 %..99.5 % of ok rows)
   std::vector<StatusInterval> status;
   std::array<std::size_t, kStatusCodeCount> status_counts{};  ///< rows per status code
   DecimatedSeries omega0, xi, accel;  ///< empty when the column is absent
@@ -139,7 +140,8 @@ std::string estimate_plot_script(const EstimatePlotData& data, const std::string
 /// gnuplot, which writes `figure` (.png or .svg; a relative path is taken from the current directory). Throws
 /// std::invalid_argument for another extension and std::runtime_error when a file cannot be written; a missing
 /// or failing gnuplot is reported in the result (message), not thrown.
-FigureResult write_estimate_figure(const std::filesystem::path& directory, const std::filesystem::path& figure,
-                                   const EstimatePlotData& data, const EstimatePlotOptions& options = {});
+FigureResult write_estimate_figure(const std::filesystem::path& directory,
+                                   const std::filesystem::path& figure, const EstimatePlotData& data,
+                                   const EstimatePlotOptions& options = {});
 
 }  // namespace accelid

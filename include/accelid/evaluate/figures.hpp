@@ -26,20 +26,20 @@ namespace accelid {
 
 struct FigureOptions {
   std::string gnuplot = "gnuplot";  ///< the plotting program, looked up on PATH; non-empty
-  bool png = true;                  ///< write PNG files
-  bool svg = true;                  ///< write SVG files
-  int width = 1000;                 ///< figure width, pixels; in [200, 10000]
-  int height = 600;                 ///< figure height, pixels (the signal figure is 1.4x as tall); in [150, 10000]
+  bool png = true;  ///< write PNG files
+  bool svg = true;  ///< write SVG files
+  int width = 1000;  ///< figure width, pixels; in [200, 10000]
+  int height = 600;  ///< figure height, pixels (the signal figure is 1.4x as tall); in [150, 10000]
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
 };
 
 struct FigureResult {
-  bool rendered = false;                ///< gnuplot ran and every figure file exists
-  std::vector<std::string> figures;     ///< figure files (relative to the directory) that exist
+  bool rendered = false;  ///< gnuplot ran and every figure file exists
+  std::vector<std::string> figures;  ///< figure files (relative to the directory) that exist
   std::vector<std::string> data_files;  ///< CSV files and the script, relative to the directory
-  std::string message;                  ///< empty when rendered; otherwise what went wrong
+  std::string message;  ///< empty when rendered; otherwise what went wrong
 };
 
 /// True when `program` can be found by the shell (`command -v`).
@@ -49,8 +49,8 @@ bool program_available(const std::string& program);
 std::string evaluation_gnuplot_script(const MonteCarloResult& result, const std::string& curves_csv,
                                       const std::string& prefix, const FigureOptions& options = {});
 /// The script for the sweep figure, reading `sweep_csv` (relative name).
-std::string sweep_gnuplot_script(const SweepResult& sweep, const std::string& sweep_csv, const std::string& prefix,
-                                 const FigureOptions& options = {});
+std::string sweep_gnuplot_script(const SweepResult& sweep, const std::string& sweep_csv,
+                                 const std::string& prefix, const FigureOptions& options = {});
 
 /// Writes <prefix>curves.csv and <prefix>figures.gp into `directory` (created if needed) and renders the
 /// signal, error and rmse figures. `result` needs its curves (keep_curves). Throws std::runtime_error when a

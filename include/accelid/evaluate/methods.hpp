@@ -38,8 +38,8 @@
 namespace accelid {
 
 enum class Method : std::uint8_t {
-  kKalman,   ///< the paper's Kalman filter, eqs. (3)-(18)
-  kLsq,      ///< sliding least squares with constant coefficients
+  kKalman,  ///< the paper's Kalman filter, eqs. (3)-(18)
+  kLsq,  ///< sliding least squares with constant coefficients
   kAdaline,  ///< the ADALINE of eqs. (19)-(21), trained on simulated records of the scenario
   kAdaptive  ///< the self-calibrating estimator (w0 and xi identified from the data)
 };

@@ -21,11 +21,11 @@
 namespace accelid {
 
 struct ErrorStats {
-  std::int64_t count = 0;     ///< errors accumulated
-  std::int64_t missing = 0;   ///< samples skipped because the estimate was NaN
-  double sum = 0.0;           ///< sum of the errors
-  double sum_squares = 0.0;   ///< sum of the squared errors
-  double max_abs = 0.0;       ///< largest |error| (0 while count == 0)
+  std::int64_t count = 0;  ///< errors accumulated
+  std::int64_t missing = 0;  ///< samples skipped because the estimate was NaN
+  double sum = 0.0;  ///< sum of the errors
+  double sum_squares = 0.0;  ///< sum of the squared errors
+  double max_abs = 0.0;  ///< largest |error| (0 while count == 0)
 
   /// Adds `estimate - truth`; a NaN estimate counts as missing. The truth must be finite (asserted).
   void add(double estimate, double truth) noexcept;

@@ -49,15 +49,15 @@
 namespace accelid {
 
 struct MonteCarloOptions {
-  int runs = 20;                       ///< N seeded runs; >= 1
-  std::uint64_t base_seed = 1;         ///< run r uses seed base_seed + r
-  int threads = 0;                     ///< worker threads; 0 = std::thread::hardware_concurrency(); >= 0
-  double span_begin = kNaN;            ///< evaluation span start, s; NaN = end of the first CRLB window
-  double span_end = kNaN;              ///< evaluation span end, s (inclusive); NaN = the last sample
-  double settling_threshold = kNaN;    ///< settling threshold, signal units; > 0, NaN = multiple x CRLB
-  double settling_crlb_multiple = 3.0; ///< the threshold in known-parameter CRLBs when not given; > 0
-  double crlb_window_periods = 2.0;    ///< reference window of the bounds, true periods; > 0
-  bool keep_curves = true;             ///< keep run 0's estimates and the ensemble curves in the result
+  int runs = 20;  ///< N seeded runs; >= 1
+  std::uint64_t base_seed = 1;  ///< run r uses seed base_seed + r
+  int threads = 0;  ///< worker threads; 0 = std::thread::hardware_concurrency(); >= 0
+  double span_begin = kNaN;  ///< evaluation span start, s; NaN = end of the first CRLB window
+  double span_end = kNaN;  ///< evaluation span end, s (inclusive); NaN = the last sample
+  double settling_threshold = kNaN;  ///< settling threshold, signal units; > 0, NaN = multiple x CRLB
+  double settling_crlb_multiple = 3.0;  ///< the threshold in known-parameter CRLBs when not given; > 0
+  double crlb_window_periods = 2.0;  ///< reference window of the bounds, true periods; > 0
+  bool keep_curves = true;  ///< keep run 0's estimates and the ensemble curves in the result
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
@@ -66,24 +66,24 @@ struct MonteCarloOptions {
 /// Everything measured for one method.
 struct MethodMetrics {
   Method method = Method::kLsq;
-  ErrorStats alpha_p;              ///< alpha_P over the span
+  ErrorStats alpha_p;  ///< alpha_P over the span
   ErrorStats alpha_p_second_half;  ///< alpha_P over the second half of the span
-  ErrorStats alpha_c;              ///< alpha_C over the span (count 0: not produced)
-  ErrorStats alpha_s;              ///< alpha_S over the span
-  ErrorStats omega0;               ///< identified w0 - true w0(t), rad/s (count 0: not identified)
+  ErrorStats alpha_c;  ///< alpha_C over the span (count 0: not produced)
+  ErrorStats alpha_s;  ///< alpha_S over the span
+  ErrorStats omega0;  ///< identified w0 - true w0(t), rad/s (count 0: not identified)
   double crlb_ratio_known = kNaN;  ///< alpha_P RMSE / CRLB (w0, xi known)
   double crlb_ratio_unknown = kNaN;  ///< alpha_P RMSE / CRLB (w0, xi estimated too)
-  double settling_start = kNaN;    ///< s after the first sample; NaN: never settles
-  double settling_step = kNaN;     ///< s after step_time; NaN: no step, or never settles
+  double settling_start = kNaN;  ///< s after the first sample; NaN: never settles
+  double settling_step = kNaN;  ///< s after step_time; NaN: no step, or never settles
   /// Per step of alpha_P (scenario.step_count of them; none without a step): the RMSE of alpha_P pooled over
   /// the runs in the second half of the interval that follows the step (t_j + step_interval / 2 up to the
   /// next step or the end), i.e. once the step has settled; NaN where that interval holds no estimate.
   std::vector<double> settled_after_steps;
-  double mean_nis = kNaN;          ///< mean NIS over the span (NaN: the method reports none)
+  double mean_nis = kNaN;  ///< mean NIS over the span (NaN: the method reports none)
   std::int64_t nis_count = 0;
   double cost_ns_per_sample = kNaN;  ///< measured wall-clock cost of step(), ns (not deterministic)
   // Curves (keep_curves only), one entry per sample of the record:
-  std::vector<double> run0_alpha_p;   ///< run 0's alpha_P estimate
+  std::vector<double> run0_alpha_p;  ///< run 0's alpha_P estimate
   std::vector<double> ensemble_rmse;  ///< RMS over runs of the alpha_P error (NaN where a run has none)
   std::vector<double> ensemble_bias;  ///< mean over runs of the alpha_P error
 };
@@ -93,9 +93,9 @@ struct MonteCarloResult {
   MonteCarloOptions options;
   MethodOptions method_options;
   CramerRaoBounds crlb;
-  int window = 0;                  ///< K of the LSQ / ADALINE window, samples
-  double sigma = kNaN;             ///< noise std given to the estimators, signal units
-  double span_begin = kNaN;        ///< the span actually used, s
+  int window = 0;  ///< K of the LSQ / ADALINE window, samples
+  double sigma = kNaN;  ///< noise std given to the estimators, signal units
+  double span_begin = kNaN;  ///< the span actually used, s
   double span_end = kNaN;
   double settling_threshold = kNaN;  ///< signal units
   std::optional<AdalineTrainingSummary> adaline;
@@ -104,7 +104,7 @@ struct MonteCarloResult {
   std::vector<double> t;
   std::vector<double> run0_alpha;
   std::vector<double> run0_alpha_p_true;
-  double wall_seconds = kNaN;      ///< elapsed time of the whole run (measured)
+  double wall_seconds = kNaN;  ///< elapsed time of the whole run (measured)
 
   /// The metrics of `method`, or nullptr.
   const MethodMetrics* find(Method method) const noexcept;
@@ -119,7 +119,8 @@ using MonteCarloProgress = std::function<void(int done, int total)>;
 /// the runs go through context.executor. On a process that is not the executor's root the result holds the
 /// settings only (no metrics): the root has them. Progress counts stored runs as done.
 MonteCarloResult run_monte_carlo(const MethodFactory& factory, const MonteCarloOptions& options,
-                                 const MonteCarloProgress& progress = {}, const CampaignContext& context = {});
+                                 const MonteCarloProgress& progress = {},
+                                 const CampaignContext& context = {});
 
 /// The number of worker threads `options.threads` means for `runs` runs (0: hardware concurrency; never
 /// more threads than runs, at least 1).

@@ -31,20 +31,20 @@ namespace accelid {
 
 /// How the report was produced (echoed into the JSON and the Markdown).
 struct ReportSettings {
-  std::string command = "evaluate";        ///< "evaluate" or "demo"
-  std::string scenario_source = "default"; ///< --scenario (built-in name or file)
-  std::uint64_t seed = 1;                  ///< base seed: run r uses seed + r
+  std::string command = "evaluate";  ///< "evaluate" or "demo"
+  std::string scenario_source = "default";  ///< --scenario (built-in name or file)
+  std::uint64_t seed = 1;  ///< base seed: run r uses seed + r
   int runs = 0;
-  int threads = 0;                         ///< as requested (0 = all cores)
-  std::vector<std::string> assignments;    ///< --set KEY=VALUE, in order
+  int threads = 0;  ///< as requested (0 = all cores)
+  std::vector<std::string> assignments;  ///< --set KEY=VALUE, in order
 };
 
 struct EvaluationReport {
   ReportSettings settings;
   std::vector<MonteCarloResult> evaluations;  ///< one per scenario
   std::optional<SweepResult> sweep;
-  std::vector<std::string> figures;           ///< figure files written, relative to the report directory
-  std::string figure_message;                 ///< why figures are missing, if they are (e.g. no gnuplot)
+  std::vector<std::string> figures;  ///< figure files written, relative to the report directory
+  std::string figure_message;  ///< why figures are missing, if they are (e.g. no gnuplot)
 };
 
 /// One scenario key and its value (numbers for numeric keys, text for name, units, equilibrium).

@@ -46,10 +46,10 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double val
 void apply_assignment(EvaluationSetup& setup, std::string_view assignment, std::string_view what = "--set");
 
 struct SweepSpec {
-  std::string key;    ///< one of numeric_evaluation_keys()
+  std::string key;  ///< one of numeric_evaluation_keys()
   double from = 0.0;  ///< first value
-  double to = 0.0;    ///< last value (equal to `from` when steps == 1)
-  int steps = 1;      ///< number of values; >= 1
+  double to = 0.0;  ///< last value (equal to `from` when steps == 1)
+  int steps = 1;  ///< number of values; >= 1
 
   /// from, from + (to - from) / (steps - 1), ..., to (the last one exactly `to`).
   std::vector<double> values() const;

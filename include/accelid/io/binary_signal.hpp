@@ -37,7 +37,7 @@ namespace accelid {
 
 enum class BinaryLayout : std::uint8_t {
   kRawF64,  ///< little-endian float64 values, nothing else
-  kNpy      ///< NumPy .npy, dtype '<f8', C order
+  kNpy  ///< NumPy .npy, dtype '<f8', C order
 };
 
 /// A malformed binary file: what() is "<source>: byte <offset>: <problem>".
@@ -114,7 +114,7 @@ class BinaryTableWriter {
   BinaryTableWriter& operator=(const BinaryTableWriter&) = delete;
 
   BinaryTableWriter& add(double value);  ///< one value of the current row
-  void end_row();                        ///< exactly columns() values must have been added
+  void end_row();  ///< exactly columns() values must have been added
   /// Writes what is buffered; for .npy completes the file (header with the row count). Call once at the end.
   void finish();
 

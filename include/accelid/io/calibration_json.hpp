@@ -52,6 +52,7 @@ std::string calibration_to_json(const CalibrationResult& result, const Calibrati
 AccelerationModel parse_calibration_json(std::string_view text, std::string_view source,
                                          const CalibrationExpectation& expected = {});
 /// Reads a file; CalibrationFileError if it cannot be read (the message says so) or is wrong.
-AccelerationModel load_calibration_json(const std::filesystem::path& path, const CalibrationExpectation& expected = {});
+AccelerationModel load_calibration_json(const std::filesystem::path& path,
+                                        const CalibrationExpectation& expected = {});
 
 }  // namespace accelid

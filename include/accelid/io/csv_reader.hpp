@@ -79,7 +79,7 @@ class CsvReader {
   std::istream& in_;
   std::string source_;
   std::vector<std::string> header_;
-  std::vector<int> selected_;       // column indices, in the caller's order
+  std::vector<int> selected_;  // column indices, in the caller's order
   std::vector<int> slot_of_column_;  // column index -> position in selected_, or -1
   std::vector<double> values_;
   int text_column_ = -1;

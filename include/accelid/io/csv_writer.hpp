@@ -49,9 +49,9 @@ class CsvWriter {
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   void write_header(const std::vector<std::string>& names);
-  CsvWriter& add(double value);      ///< one numeric cell (shortest round-trip; NaN -> empty)
+  CsvWriter& add(double value);  ///< one numeric cell (shortest round-trip; NaN -> empty)
   CsvWriter& add(std::string_view text);  ///< one text cell, written as is
-  void end_row();                    ///< ends the row; flushes when asked to
+  void end_row();  ///< ends the row; flushes when asked to
   void flush();
 
  private:

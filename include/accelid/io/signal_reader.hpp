@@ -21,9 +21,9 @@ namespace accelid {
 
 struct SignalSample {
   double t = 0.0;
-  double alpha = 0.0;               ///< NaN for a gap
+  double alpha = 0.0;  ///< NaN for a gap
   std::array<double, 3> reference{};  ///< optional reference columns (NaN where absent)
-  std::size_t missing_before = 0;   ///< samples missing between the previous row and this one
+  std::size_t missing_before = 0;  ///< samples missing between the previous row and this one
   std::size_t line = 0;
 };
 

@@ -42,21 +42,21 @@ inline constexpr int kWeightsFormatVersion = 1;
 
 /// Everything a weights file holds.
 struct AdalineWeightsFile {
-  OscillatorParameters nominal{};   ///< nominal parameters; nominal.dt is the file's "dt"
+  OscillatorParameters nominal{};  ///< nominal parameters; nominal.dt is the file's "dt"
   WeightInit init = WeightInit::kLeastSquares;  ///< how the weights started
-  TrainingOptions training{};       ///< the settings used
+  TrainingOptions training{};  ///< the settings used
   std::size_t training_windows = 0;
   std::size_t validation_windows = 0;
-  TrainingResult result{};          ///< epochs, final errors and why training stopped
-  AdalineWeights weights;           ///< 3 x K
+  TrainingResult result{};  ///< epochs, final errors and why training stopped
+  AdalineWeights weights;  ///< 3 x K
 
   int window() const noexcept { return static_cast<int>(weights.cols()); }
 };
 
 /// What the caller needs the file to be made for; 0 = accept any.
 struct WeightsExpectation {
-  int window = 0;                    ///< K, samples
-  double dt = 0.0;                   ///< sampling interval, s
+  int window = 0;  ///< K, samples
+  double dt = 0.0;  ///< sampling interval, s
   double dt_relative_tolerance = 1e-9;  ///< |dt_file - dt| <= this * dt (dt read back from a CSV time column)
 };
 
@@ -74,6 +74,7 @@ void save_weights_json(const std::filesystem::path& path, const AdalineWeightsFi
 AdalineWeightsFile parse_weights_json(std::string_view text, std::string_view source,
                                       const WeightsExpectation& expected = {});
 /// Reads, parses and checks the file at `path`.
-AdalineWeightsFile load_weights_json(const std::filesystem::path& path, const WeightsExpectation& expected = {});
+AdalineWeightsFile load_weights_json(const std::filesystem::path& path,
+                                     const WeightsExpectation& expected = {});
 
 }  // namespace accelid

@@ -53,11 +53,11 @@ struct AccelEstimate {
 struct AccelerationModel {
   AccelModelKind kind = AccelModelKind::kLinear;
   double scale_factor = 1.0;  ///< K (header comment); != 0. Pendulum: NaN = the nominal 1 / radians_per_unit
-  double bias = 0.0;          ///< alpha_P at a = 0, signal units
-  double k2 = 0.0;            ///< linear only: second-order term, signal units per unit^2
+  double bias = 0.0;  ///< alpha_P at a = 0, signal units
+  double k2 = 0.0;  ///< linear only: second-order term, signal units per unit^2
   double g = kStandardGravity;  ///< pendulum only: local gravity, m/s2; > 0
-  AccelUnit units = AccelUnit::kMetrePerSecond2;   ///< units of a
-  AngleUnit signal_units = AngleUnit::kArcsec;     ///< units of alpha_P, bias, K
+  AccelUnit units = AccelUnit::kMetrePerSecond2;  ///< units of a
+  AngleUnit signal_units = AngleUnit::kArcsec;  ///< units of alpha_P, bias, K
   /// Covariance of (bias, scale_factor, k2), from a calibration; zero = the numbers are exact.
   Matrix3 covariance = Matrix3::Zero();
 

@@ -17,8 +17,8 @@
 namespace accelid {
 
 struct OscillationBasis {
-  double lambda = 0.0;      ///< real part of the eigenvalues, 1/s
-  double rate = 0.0;        ///< mu (trigonometric) or nu (hyperbolic), rad/s or 1/s; > 0
+  double lambda = 0.0;  ///< real part of the eigenvalues, 1/s
+  double rate = 0.0;  ///< mu (trigonometric) or nu (hyperbolic), rad/s or 1/s; > 0
   bool hyperbolic = false;  ///< true near the unstable equilibrium
 
   /// (b_C(tau), b_S(tau)).
@@ -28,9 +28,7 @@ struct OscillationBasis {
     return {envelope * std::sin(rate * tau), envelope * std::cos(rate * tau)};
   }
   /// (alpha_C, alpha_S) from the oscillation state (a, a') at the current time.
-  Vector2 amplitudes(double a, double a_dot) const noexcept {
-    return {(a_dot - lambda * a) / rate, a};
-  }
+  Vector2 amplitudes(double a, double a_dot) const noexcept { return {(a_dot - lambda * a) / rate, a}; }
   /// (a, a') from (alpha_C, alpha_S), the inverse of `amplitudes`.
   Vector2 state(double alpha_c, double alpha_s) const noexcept {
     return {alpha_s, rate * alpha_c + lambda * alpha_s};

@@ -25,9 +25,9 @@ std::string_view to_string(Equilibrium equilibrium) noexcept;
 /// Parameters of the SE and of the sampling. Construct with designated initialisers, then call
 /// `validate()` (every estimator and the simulator do so in their constructors).
 struct OscillatorParameters {
-  double omega0 = 0.1;        ///< undamped natural frequency w0, rad/s; > 0
-  double xi = 0.005;          ///< damping coefficient, 1/s; >= 0, and < w0 near the stable equilibrium
-  double dt = 0.1;            ///< sampling interval delta, s; > 0
+  double omega0 = 0.1;  ///< undamped natural frequency w0, rad/s; > 0
+  double xi = 0.005;  ///< damping coefficient, 1/s; >= 0, and < w0 near the stable equilibrium
+  double dt = 0.1;  ///< sampling interval delta, s; > 0
   Equilibrium equilibrium = Equilibrium::kStable;
   AngleUnit units = AngleUnit::kArcsec;  ///< units of the angle signal
 

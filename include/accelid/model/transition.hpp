@@ -58,8 +58,8 @@ namespace accelid {
 
 /// Which state vector the filter carries (see the file comment).
 enum class StateModel {
-  kOde,        ///< approach 2: x = [alpha, alpha', R], C = [1 0 0]
-  kPrecession,        ///< approach 1, damping in tilt: x = [alpha_ZM, R, beta~], C = [1 1 0]; equation (1)
+  kOde,  ///< approach 2: x = [alpha, alpha', R], C = [1 0 0]
+  kPrecession,  ///< approach 1, damping in tilt: x = [alpha_ZM, R, beta~], C = [1 1 0]; equation (1)
   kPrecessionAzimuth  ///< approach 1, the paper-literal damping in azimuth: anti-damped near S
 };
 
@@ -69,13 +69,13 @@ constexpr bool is_precession(StateModel model) noexcept { return model != StateM
 /// How Phi = e^{A dt} is computed.
 enum class PhiMethod {
   kClosedForm,  ///< Cayley-Hamilton closed form, exact to rounding
-  kSeries       ///< truncated Taylor series (13) with `series_terms` powers
+  kSeries  ///< truncated Taylor series (13) with `series_terms` powers
 };
 
 /// The Phi method and, for the series, its highest power N (1 <= N <= kMaxSeriesTerms).
 struct PhiChoice {
   PhiMethod method = PhiMethod::kClosedForm;  ///< closed form (default) or truncated series
-  int series_terms = 6;                        ///< N, the highest power of (A dt) kept; used by kSeries only
+  int series_terms = 6;  ///< N, the highest power of (A dt) kept; used by kSeries only
 
   /// Throws std::invalid_argument naming "series_terms" and the valid range when kSeries has a bad N.
   void validate() const;
@@ -88,9 +88,7 @@ inline constexpr int kMaxSeriesTerms = 30;
 /// Index of R in the state vector (2 for kOde, 1 for kPrecession).
 constexpr int r_index(StateModel model) noexcept { return model == StateModel::kOde ? 2 : 1; }
 /// Index of the second oscillation coordinate (alpha' for kOde, beta~ for kPrecession).
-constexpr int oscillation_rate_index(StateModel model) noexcept {
-  return model == StateModel::kOde ? 1 : 2;
-}
+constexpr int oscillation_rate_index(StateModel model) noexcept { return model == StateModel::kOde ? 1 : 2; }
 
 /// Parses "ode", "precession" or "precession-azimuth"; throws std::invalid_argument naming `what` and the
 /// accepted words.

@@ -44,57 +44,58 @@ namespace accelid {
 struct Scenario {
   std::string name = "default";
   // The element and the sampling.
-  double omega0 = 0.1;          ///< true w0 at t = 0, rad/s
-  double xi = 0.005;            ///< true damping, 1/s
-  double dt = 0.1;              ///< sampling interval, s
-  double duration = 600.0;      ///< record length, s (samples at t = 0, dt, ..., < duration + dt/2)
+  double omega0 = 0.1;  ///< true w0 at t = 0, rad/s
+  double xi = 0.005;  ///< true damping, 1/s
+  double dt = 0.1;  ///< sampling interval, s
+  double duration = 600.0;  ///< record length, s (samples at t = 0, dt, ..., < duration + dt/2)
   Equilibrium equilibrium = Equilibrium::kStable;
   AngleUnit units = AngleUnit::kArcsec;  ///< units of the written signal and truth columns
-  double amplitude_deg = 0.5;   ///< release amplitude A, degrees
-  double phase = 0.7;           ///< release phase, rad
+  double amplitude_deg = 0.5;  ///< release amplitude A, degrees
+  double phase = 0.7;  ///< release phase, rad
   // What is measured.
-  double alpha_p = 100.0;       ///< alpha_P, "
-  double alpha_p_step = 0.0;    ///< smooth change of alpha_P, "
-  double step_time = 300.0;     ///< centre of the change, s
-  double step_width = 30.0;     ///< tanh width of the change, s
-  double step_count = 1.0;      ///< number of equal changes (an integer >= 1)
-  double step_interval = 100.0; ///< time between the changes, s
+  double alpha_p = 100.0;  ///< alpha_P, "
+  double alpha_p_step = 0.0;  ///< smooth change of alpha_P, "
+  double step_time = 300.0;  ///< centre of the change, s
+  double step_width = 30.0;  ///< tanh width of the change, s
+  double step_count = 1.0;  ///< number of equal changes (an integer >= 1)
+  double step_interval = 100.0;  ///< time between the changes, s
   // Disturbances.
-  double thermal_drift = 0.0;   ///< zero drift R_th final value, "
-  double thermal_tau = 300.0;   ///< its time constant, s
-  double harmonic_amp = 0.0;    ///< harmonic disturbance amplitude, "
-  double harmonic_ratio = 0.97; ///< its frequency / w0
-  double harmonic_mod = 0.0;    ///< relative amplitude modulation
+  double thermal_drift = 0.0;  ///< zero drift R_th final value, "
+  double thermal_tau = 300.0;  ///< its time constant, s
+  double harmonic_amp = 0.0;  ///< harmonic disturbance amplitude, "
+  double harmonic_ratio = 0.97;  ///< its frequency / w0
+  double harmonic_mod = 0.0;  ///< relative amplitude modulation
   double harmonic_mod_period = 300.0;  ///< s
   double harmonic_phase = 1.1;  ///< rad
-  double forcing_amp = 0.0;     ///< base-motion forcing f amplitude, "
-  double forcing_ratio = 1.0;   ///< its frequency / w0
-  double omega0_drift = 0.0;    ///< relative linear drift of w0 over `omega0_drift_time`
+  double forcing_amp = 0.0;  ///< base-motion forcing f amplitude, "
+  double forcing_ratio = 1.0;  ///< its frequency / w0
+  double omega0_drift = 0.0;  ///< relative linear drift of w0 over `omega0_drift_time`
   double omega0_drift_time = 600.0;  ///< s (so shortening `duration` does not change the drift rate)
-  double omega0_step = 0.0;     ///< relative jump of w0 at `omega0_step_time` (a model change mid-record); > -1
+  double omega0_step = 0.0;  ///< relative jump of w0 at `omega0_step_time` (a model change mid-record); > -1
   double omega0_step_time = 300.0;  ///< s
-  double k2 = 0.0;              ///< pick-off nonlinearity, per rad
-  double sigma = 1.0;           ///< white sensor noise sigma_DK, "
-  double ar1_sigma = 0.0;       ///< stationary rms of the AR(1) coloured noise, "
-  double ar1_tau = 5.0;         ///< its correlation time, s
-  double outlier_rate = 0.0;    ///< probability per sample of an outlier
-  double outlier_amp = 20.0;    ///< outlier size, " (random sign)
-  double quantisation = 0.0;    ///< quantisation step of the reading, " (0: none)
-  double dropout_rate = 0.0;    ///< probability per sample that the sample is missing (NaN)
+  double k2 = 0.0;  ///< pick-off nonlinearity, per rad
+  double sigma = 1.0;  ///< white sensor noise sigma_DK, "
+  double ar1_sigma = 0.0;  ///< stationary rms of the AR(1) coloured noise, "
+  double ar1_tau = 5.0;  ///< its correlation time, s
+  double outlier_rate = 0.0;  ///< probability per sample of an outlier
+  double outlier_amp = 20.0;  ///< outlier size, " (random sign)
+  double quantisation = 0.0;  ///< quantisation step of the reading, " (0: none)
+  double dropout_rate = 0.0;  ///< probability per sample that the sample is missing (NaN)
   // Acceleration profile and model (header comment); "none" keeps alpha_p / alpha_p_step.
   std::string accel_model = "none";  ///< none | linear | pendulum
   std::string accel_units = "mGal";  ///< m/s2 | mGal | ug | g
-  double accel_scale = 1.0;     ///< linear K, " per acceleration unit; != 0
-  double accel_bias = 0.0;      ///< alpha_P at a = 0, "
-  double accel_k2 = 0.0;        ///< linear K2, " per unit^2
-  double accel_g = 9.80665;     ///< pendulum g, m/s2; > 0
-  double accel = 0.0;           ///< constant acceleration, accel_units
-  double accel_step = 0.0;      ///< smooth change of a (step_time, step_width), accel_units
-  std::vector<double> accel_positions;  ///< known inputs of a multi-position record ("a1,a2,..."); empty: none
-  double position_duration = 60.0;      ///< s per position; > 0
+  double accel_scale = 1.0;  ///< linear K, " per acceleration unit; != 0
+  double accel_bias = 0.0;  ///< alpha_P at a = 0, "
+  double accel_k2 = 0.0;  ///< linear K2, " per unit^2
+  double accel_g = 9.80665;  ///< pendulum g, m/s2; > 0
+  double accel = 0.0;  ///< constant acceleration, accel_units
+  double accel_step = 0.0;  ///< smooth change of a (step_time, step_width), accel_units
+  std::vector<double>
+      accel_positions;  ///< known inputs of a multi-position record ("a1,a2,..."); empty: none
+  double position_duration = 60.0;  ///< s per position; > 0
   // What the estimators are told (the "assumed" parameters of MODEL.md 5.4).
   double assumed_omega0 = 0.1;  ///< rad/s
-  double assumed_xi = 0.005;    ///< 1/s
+  double assumed_xi = 0.005;  ///< 1/s
 
   /// Throws std::invalid_argument naming the key and its valid range.
   void validate() const;

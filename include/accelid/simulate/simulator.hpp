@@ -16,17 +16,17 @@ namespace accelid {
 struct SimulatedRecord {
   Scenario scenario;
   std::uint64_t seed = 0;
-  std::vector<double> t;              ///< s
-  std::vector<double> alpha;          ///< the measured angle alpha* (NaN at dropouts)
-  std::vector<double> alpha_p_true;   ///< equilibrium reading alpha_P(t) + R_th(t): what an estimator can see
+  std::vector<double> t;  ///< s
+  std::vector<double> alpha;  ///< the measured angle alpha* (NaN at dropouts)
+  std::vector<double> alpha_p_true;  ///< equilibrium reading alpha_P(t) + R_th(t): what an estimator can see
   std::vector<double> alpha_p_accel_true;  ///< alpha_P(t) alone (the acceleration part)
   std::vector<double> alpha_zm_true;  ///< the oscillation a(t) of equation (1)
-  std::vector<double> alpha_c_true;   ///< current-time amplitudes of a (types.hpp), with w0(t), xi
+  std::vector<double> alpha_c_true;  ///< current-time amplitudes of a (types.hpp), with w0(t), xi
   std::vector<double> alpha_s_true;
-  std::vector<double> omega0_true;    ///< w0(t), rad/s
-  std::vector<double> xi_true;        ///< xi, 1/s
-  std::vector<double> noise_true;     ///< white + coloured + outliers + quantisation error (what is left)
-  std::vector<double> accel_true;     ///< a(t) in accel_units; empty unless the scenario has an accel_model
+  std::vector<double> omega0_true;  ///< w0(t), rad/s
+  std::vector<double> xi_true;  ///< xi, 1/s
+  std::vector<double> noise_true;  ///< white + coloured + outliers + quantisation error (what is left)
+  std::vector<double> accel_true;  ///< a(t) in accel_units; empty unless the scenario has an accel_model
 
   std::size_t size() const noexcept { return t.size(); }
 };
