@@ -105,6 +105,7 @@ void print_summary(const CalibrationResult& r, const CalibrationOptions& o) {
 }
 
 void run_calibrate(const CalibrateFlags& f) {
+  refuse_output_over_input(f.output, {f.input});
   const CalibrationOptions o = options_from(f);
   const std::vector<CalibrationSample> rows = read_rows(f);
   CalibrationResult result;
@@ -113,10 +114,7 @@ void run_calibrate(const CalibrateFlags& f) {
   } catch (const CalibrationError& e) { throw CliError(kExitBadInput, f.input + ": " + e.what()); }
   print_summary(result, o);
   const std::string text = calibration_to_json(result, o, f.input);
-  OutputFile out = open_output(f.output);
-  if (std::fwrite(text.data(), 1, text.size(), out.get()) != text.size() || std::fflush(out.get()) != 0) {
-    throw CliError(kExitIo, "cannot write '" + f.output + "': " + std::strerror(errno));
-  }
+  write_file_atomically(f.output, text);
   if (result.status != "ok") {
     std::string flagged;
     for (const auto& p : result.positions) {

@@ -5,6 +5,7 @@
 
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -52,6 +53,44 @@ TEST(ConsistencyMonitor, PartialWindowsAreTestedAgainstTheirOwnDegreesOfFreedom)
   monitor.reset();
   EXPECT_EQ(monitor.count(), 0);
   EXPECT_FALSE(monitor.alarm());
+}
+
+// With an estimated scale the window's statistic is m F(m, nu): the thresholds are its quantiles, above the
+// chi-square ones and tending to them as nu grows; and a Monte Carlo of the whole chain (s^2 from nu degrees of
+// freedom, W chi^2(1) values normalised by it) flags the alarm rate of windows, within 5 binomial sigma.
+TEST(ConsistencyMonitor, AnEstimatedScaleGivesFisherThresholdsThatKeepTheRate) {
+  const int w = 50;
+  const double rate = 1e-2;
+  ConsistencyMonitor known({.alarm_rate = rate}, w), estimated({.alarm_rate = rate}, w);
+  estimated.set_scale_dof(40.0);
+  for (int m = 1; m <= w; ++m) EXPECT_GT(estimated.threshold(m), known.threshold(m)) << "m = " << m;
+  estimated.set_scale_dof(1e9);
+  for (int m = 1; m <= w; ++m)
+    EXPECT_NEAR(estimated.threshold(m), known.threshold(m), 1e-6 * known.threshold(m));
+
+  const std::uint64_t seed = test::test_seed(183);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  const double nu = 40.0;
+  std::chi_squared_distribution<double> scale(nu);
+  const int trials = 20000;
+  int flagged = 0;
+  for (int k = 0; k < trials; ++k) {
+    ConsistencyMonitor monitor({.alarm_rate = rate}, w);
+    monitor.set_scale_dof(nu);
+    const double s2 = scale(rng) / nu;  // the estimated variance over the true one
+    for (int i = 0; i < w; ++i) {
+      const double y = normal(rng);
+      monitor.push(y * y / s2);
+    }
+    flagged += monitor.alarm() ? 1 : 0;
+  }
+  const double share = static_cast<double>(flagged) / trials;
+  const double sd = std::sqrt(rate * (1.0 - rate) / trials);
+  std::printf("estimated scale (nu = 40): %d of %d full windows flagged, %.4f (rate %.4f +- %.4f)\n", flagged,
+              trials, share, rate, sd);
+  EXPECT_NEAR(share, rate, 5.0 * sd);
 }
 
 TEST(ConsistencyMonitor, ApplyTurnsOnlyOkIntoModelMismatch) {

@@ -149,6 +149,7 @@ Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size
     case CalibrationMethod::kAdaptive: {
       AdaptiveEkf::Options ao;
       ao.noise_std = std::isnan(o.sigma) ? 0.0 : o.sigma;
+      ao.memory_whole = true;  // the input is constant over a position: every sample of it counts
       AdaptiveEkf ekf(params, ao);
       run(ekf);
       break;

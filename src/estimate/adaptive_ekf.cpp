@@ -18,6 +18,8 @@ using adaptive::kXi;
 
 // 1 / Phi^{-1}(3/4) (median absolute deviation -> std for Gaussian data).
 constexpr double kMadToStd = 1.482602218505602;
+// Asymptotic efficiency of the median absolute deviation against the sample std for Gaussian data.
+constexpr double kMadEfficiency = 0.3675;
 // Floor of sigma_DK, rad (2e-7"): keeps S away from 0 on noise-free synthetic data.
 constexpr double kMinimumNoise = 1e-12;
 // Fewer finite samples than this in the start-up window: keep warming up.
@@ -363,6 +365,12 @@ double AdaptiveEkf::noise_for(std::span<const double> window) noexcept {
   const double sigma = startup_fit_.ok() && startup_fit_.robust_std > 0.0
       ? startup_fit_.robust_std / radians_per_signal_unit_
       : difference_noise(window);
+  // The consistency test must allow for this estimate's own scatter (consistency_monitor.hpp, "Estimated
+  // noise scale"): a median-based scale of n residuals of a fit of kStateSize parameters has the variance of
+  // a chi-square estimate with kMadEfficiency (n - kStateSize) degrees of freedom.
+  const auto finite = std::count_if(window.begin(), window.end(), [](double v) { return std::isfinite(v); });
+  monitor_.set_scale_dof(kMadEfficiency *
+                         std::max<double>(static_cast<double>(finite) - adaptive::kStateSize, 1.0));
   const double floor = kMinimumNoise / radians_per_signal_unit_;
   return std::isfinite(sigma) ? std::max(sigma, floor) : floor;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 #include <numbers>
 
@@ -24,14 +25,35 @@ ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int wi
   options.validate();
   require_parameter(window >= 1, "consistency_window", window, "must be >= 1 (tested samples summed)");
   if (!options.enabled()) return;
+  alarm_rate_ = options.alarm_rate;
   thresholds_.resize(static_cast<std::size_t>(window));
-  for (int m = 1; m <= window; ++m) {
-    const boost::math::chi_squared chi2(m);
-    thresholds_[static_cast<std::size_t>(m - 1)] =
-        boost::math::quantile(boost::math::complement(chi2, options.alarm_rate));
-  }
-  clamp_ = thresholds_.back();
+  compute_thresholds();
   values_.assign(static_cast<std::size_t>(window), 0.0);
+}
+
+void ConsistencyMonitor::compute_thresholds() noexcept {
+  const int window = static_cast<int>(thresholds_.size());
+  for (int m = 1; m <= window; ++m) {
+    double c = 0.0;
+    if (scale_dof_ > 0.0 && std::isfinite(scale_dof_)) {
+      const boost::math::fisher_f f(m, scale_dof_);
+      c = m * boost::math::quantile(boost::math::complement(f, alarm_rate_));
+    } else {
+      const boost::math::chi_squared chi2(m);
+      c = boost::math::quantile(boost::math::complement(chi2, alarm_rate_));
+    }
+    thresholds_[static_cast<std::size_t>(m - 1)] = c;
+  }
+  clamp_ = thresholds_.empty() ? 0.0 : thresholds_.back();
+}
+
+void ConsistencyMonitor::set_scale_dof(double dof) noexcept {
+  const double d = dof > 0.0 ? dof : 0.0;
+  if (d == scale_dof_ || thresholds_.empty()) return;
+  scale_dof_ = d;
+  // Valid arguments (m >= 1, dof > 0, 0 < a < 0.5): Boost.Math does not throw here.
+  compute_thresholds();
+  reset();
 }
 
 void ConsistencyMonitor::reset() noexcept {

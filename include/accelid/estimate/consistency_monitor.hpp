@@ -15,6 +15,12 @@
 // whose window holds it), the indicators of rows more than W apart are independent and Cov(I_i, I_j) <= a, so
 // over N rows Var(share) <= a (2W - 1) / N, which is the bound the tests use (Chebyshev).
 //
+// Estimated noise scale. When the variance that normalises the innovations was itself estimated from the
+// data (an estimator told no sigma), the values are e_i = y_i^2 / (s^2 / sigma^2 var(y_i)) with
+// s^2 ~ sigma^2 chi^2(nu) / nu, so T_n / m ~ F(m, nu) rather than chi^2(m) / m (treating s^2 as independent of
+// the window). set_scale_dof(nu) then makes c_m = m Q_{F(m, nu)}(1 - a), which keeps the per-row false-alarm
+// rate a; nu = infinity is the chi-square test above.
+//
 // Numerics. The sum slides by one addition and one subtraction per value; each value is clamped to c_W first
 // (a value at or above c_W alarms every window that holds it either way, c_m <= c_W, so the decision is
 // unchanged), which bounds the sliding sum's rounding, and the sum is recomputed from the buffer every W values
@@ -74,6 +80,9 @@ class ConsistencyMonitor {
   }
   /// Empties the window (no alarm).
   void reset() noexcept;
+  /// The normalising variance was estimated with `dof` degrees of freedom (infinity: known): thresholds from
+  /// F(m, dof) (see "Estimated noise scale"). Not per sample: W quantiles, no allocation.
+  void set_scale_dof(double dof) noexcept;
 
   bool enabled() const noexcept { return !thresholds_.empty(); }
   int window() const noexcept { return static_cast<int>(thresholds_.size()); }
@@ -89,6 +98,8 @@ class ConsistencyMonitor {
   double threshold(int m) const noexcept { return thresholds_[static_cast<std::size_t>(m - 1)]; }
 
  private:
+  void compute_thresholds() noexcept;
+
   std::vector<double> thresholds_;  // c_1 .. c_W
   std::vector<double> values_;  // ring of the last W clamped values
   int head_ = 0;  // slot of the next value
@@ -96,6 +107,8 @@ class ConsistencyMonitor {
   int since_recompute_ = 0;
   double sum_ = 0.0;
   double clamp_ = 0.0;  // c_W
+  double alarm_rate_ = 0.0;
+  double scale_dof_ = 0.0;  // 0: known scale (chi-square thresholds)
   bool alarm_ = false;
 };
 
