@@ -12,7 +12,7 @@
 
 namespace accelid::cli {
 
-/// Exit codes (README "Exit codes"): 0 ok, 1 bad input data (file, line named), 2 bad usage or parameter,
+/// Exit codes (docs/errors.md): 0 ok, 1 bad input data (file, line named), 2 bad usage or parameter,
 /// 3 I/O failure (cannot open or write a file), 130 (128 + SIGINT) stopped by SIGINT after flushing.
 enum ExitCode : int { kExitOk = 0, kExitBadInput = 1, kExitUsage = 2, kExitIo = 3, kExitInterrupted = 130 };
 

@@ -23,7 +23,7 @@ struct DemoFlags {
   std::vector<std::string> set;
 };
 
-/// The mismatch sweep of MODEL.md 3.4 on the default scenario: assumed w0 from 5 % low to 5 % high.
+/// The mismatch sweep of docs/theory.md 3.4 on the default scenario: assumed w0 from 5 % low to 5 % high.
 constexpr const char* kDemoSweep = "omega0_error=-0.05:0.05:11";
 /// File-name prefixes of the two scenarios' figures, in the order they are run (fixed, not the scenario
 /// names, which --set name=... could make equal).

@@ -105,7 +105,7 @@ int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {
   if (f.window_s) return lsq_window_from_seconds(p, *f.window_s);
   if (f.window_periods) return lsq_window_from_periods(p, *f.window_periods);
   if (f.window) return *f.window;
-  return lsq_window_from_periods(p, 2.0);  // MODEL.md 4.2: a 2-period window
+  return lsq_window_from_periods(p, 2.0);  // docs/theory.md 4.2: a 2-period window
 }
 
 AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {

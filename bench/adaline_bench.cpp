@@ -1,6 +1,6 @@
 // bench/adaline_bench.cpp: ADALINE inference and training cost per sample, against three bare dot products.
 //
-// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2);
+// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, docs/theory.md 4.2);
 // from bench_util.hpp as for the LS benchmarks, so the rows compare directly. items_per_second is samples/s.
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
-// Benchmarks of the self-calibrating estimator (issue 7): samples/s of the EKF step, of the start-up fit
-// and of the fixed-interval smoother, on the default scenario (MODEL.md 5.3: dt = 0.1 s, 600 s, A = 0.5 deg,
+// Benchmarks of the self-calibrating estimator: samples/s of the EKF step, of the start-up fit
+// and of the fixed-interval smoother, on the default scenario (docs/theory.md 5.3: dt = 0.1 s, 600 s, A = 0.5 deg,
 // sigma = 1") with first guesses 10 % off in w0 and 50 % off in xi.
 #include <benchmark/benchmark.h>
 

@@ -20,7 +20,7 @@ namespace accelid::bench {
 /// Length of the looped input of the per-sample benchmarks: a power of two, so the index wraps with a mask.
 inline constexpr std::size_t kSignalLength = 8192;
 
-/// K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2). The
+/// K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, docs/theory.md 4.2). The
 /// LSQ, ADALINE and dot-product benchmarks use the same lengths, so their rows compare directly.
 inline constexpr std::array<int, 8> kWindowLengths{64, 128, 256, 512, 1024, 1257, 2048, 4096};
 
@@ -28,7 +28,7 @@ inline void window_lengths(benchmark::internal::Benchmark* b) {
   for (const int k : kWindowLengths) b->Arg(k);
 }
 
-/// The default element at 10 Hz (w0 = 0.1 rad/s, xi = 0.005 1/s, MODEL.md 4.2): a 1800" oscillation at the
+/// The default element at 10 Hz (w0 = 0.1 rad/s, xi = 0.005 1/s, docs/theory.md 4.2): a 1800" oscillation at the
 /// damped frequency around alpha_P = 100", white noise of 1" (seed 1), and every `gap_every`-th sample NaN
 /// (0 = no gaps), as in a record with dropouts.
 inline std::vector<double> noisy_oscillation(std::size_t n, std::size_t gap_every = 0) {
@@ -44,7 +44,7 @@ inline std::vector<double> noisy_oscillation(std::size_t n, std::size_t gap_ever
   return s;
 }
 
-/// The measured angle of the default scenario (MODEL.md 5.3: the default element at 10 Hz, 600 s, released at
+/// The measured angle of the default scenario (docs/theory.md 5.3: the default element at 10 Hz, 600 s, released at
 /// A = 0.5 deg, alpha_P = 100", sigma = 1"), seed 20260701, with every `gap_every`-th sample NaN (0 = none).
 /// The filters' benchmarks feed it pass after pass and restart the filter at each pass (a new release): a
 /// signal that the filter's model explains, so every sample takes the full update (a signal the model does

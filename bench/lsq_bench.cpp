@@ -1,7 +1,7 @@
 // bench/lsq_bench.cpp: sliding-window LSQ cost per sample, direct (O(K)) against recursive (O(1)), the
 // gap path (one QR per output), and one bare Eigen dot product as the reference.
 //
-// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, MODEL.md 4.2),
+// Sizes: K = 64 .. 4096 in powers of two plus 1257 (2 periods of the default element at 10 Hz, docs/theory.md 4.2),
 // from bench_util.hpp as for bench/adaline_bench.cpp, so the rows compare directly. items_per_second is samples/s.
 // BM_LsqRecursiveSoak runs the 1e7-sample comparison of the two forms once and reports the largest
 // relative difference as the counter max_rel_diff (the test suite asserts it, in optimised builds, at 1e-12).

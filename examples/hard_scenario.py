@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The hard scenario (MODEL.md 5.4) through every estimator, notebook style: simulate, estimate, compare with
+"""The hard scenario (docs/theory.md 5.4) through every estimator, notebook style: simulate, estimate, compare with
 the truth and the Cramer-Rao bound, save a figure.
 
     PYTHONPATH=build/release/python /usr/bin/python3 examples/hard_scenario.py --output hard.png

@@ -1,4 +1,4 @@
-// soak/soak.cpp: `accelid_soak`, the long-run check of issue 8 (not a test: minutes, not seconds).
+// soak/soak.cpp: `accelid_soak`, the long-run check (not a test: minutes, not seconds).
 //
 // Feeds a generated signal through each estimator for N samples (default 1e8) and checks what must hold
 // however long an instrument runs:
@@ -63,11 +63,11 @@ struct SoakSettings {
   double train_fraction = 0.1;
 };
 
-constexpr double kSymmetryBound = 1e-12;  // issue 8: covariance symmetric
-constexpr double kRecursiveLsqBound = 1e-12;  // issue 8: recursive LSQ within 1e-12 of the direct form
+constexpr double kSymmetryBound = 1e-12;  // covariance symmetric
+constexpr double kRecursiveLsqBound = 1e-12;  // recursive LSQ within 1e-12 of the direct form
 constexpr double kDelayLineBound = 1e-12;  // ADALINE output vs W x from an own copy of the window
 constexpr long kRssGrowthBoundKb = 1024;  // allocator and page noise; a per-sample leak of 1 byte is 95 MiB
-constexpr int kWindow = 1257;  // 2 periods of the default element at 10 Hz (MODEL.md 4.2)
+constexpr int kWindow = 1257;  // 2 periods of the default element at 10 Hz (docs/theory.md 4.2)
 constexpr std::int64_t kReleaseEvery = 6000;  // lsq/adaline signal: released again every 600 s (~9.5 periods)
 
 // ---- the signal -----------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-/// MODEL.md 3.5: K = 126 samples at dt = 1 s is 2 periods of the default element.
+/// docs/theory.md 3.5: K = 126 samples at dt = 1 s is 2 periods of the default element.
 OscillatorParameters model35_parameters() { return {.omega0 = 0.1, .xi = 0.005, .dt = 1.0}; }
 
 /// A noise-free linear signal alpha(t_n) = P + a(t_n), a = A e^{lambda t} sin(rate t + phi), and its truth

@@ -22,7 +22,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// MODEL.md 3.5: K = 126 samples at dt = 1 s is 2 periods of the default element.
+/// docs/theory.md 3.5: K = 126 samples at dt = 1 s is 2 periods of the default element.
 constexpr int kWindow = 126;
 OscillatorParameters true_parameters() { return {.omega0 = 0.1, .xi = 0.005, .dt = 1.0}; }
 /// The nominal parameters of a 5 %-wrong w0.
@@ -80,7 +80,7 @@ std::string trainer_message(const TrainingOptions& options) {
   return {};
 }
 
-// MODEL.md 3.5.1: noise-free windows lie in span(H); NLMS from zero converges to the minimum-norm solution
+// docs/theory.md 3.5.1: noise-free windows lie in span(H); NLMS from zero converges to the minimum-norm solution
 // of H^T l_i = e_i, which is row i of the LS pseudo-inverse.
 TEST(AdalineTraining, NoiseFreeTrainingFromZeroConvergesToTheLeastSquaresRows) {
   const std::uint64_t seed = test::test_seed(511);
@@ -88,12 +88,12 @@ TEST(AdalineTraining, NoiseFreeTrainingFromZeroConvergesToTheLeastSquaresRows) {
   std::mt19937_64 rng(seed);
   // alpha_P and the oscillation of comparable size: NLMS converges along each direction of span(H) at a
   // rate proportional to that direction's share of x^T x, so a tiny alpha_P spread would slow the DC
-  // direction (the test would need more than the 2e4 steps of MODEL.md 3.5).
+  // direction (the test would need more than the 2e4 steps of docs/theory.md 3.5).
   const TrainingSet training = synthetic_set(true_parameters(), 200, {}, rng);
   const TrainingSet validation = synthetic_set(true_parameters(), 50, {}, rng);
   TrainingOptions options;
   options.gamma = 0.5;
-  options.max_epochs = 100;  // 100 epochs x 200 windows = 2e4 updates, as in MODEL.md 3.5
+  options.max_epochs = 100;  // 100 epochs x 200 windows = 2e4 updates, as in docs/theory.md 3.5
   options.patience = 100;
   options.sigma_dk = 1e-150;  // noise-free: the bound is ~0 and never stops training early
   AdalineWeights weights = initial_weights(true_parameters(), kWindow, WeightInit::kZero);
@@ -105,12 +105,12 @@ TEST(AdalineTraining, NoiseFreeTrainingFromZeroConvergesToTheLeastSquaresRows) {
   EXPECT_EQ(result.status, Status::kOk);
   EXPECT_EQ(result.neurons, kAllNeurons);
   EXPECT_LE(result.updates, 20000u);
-  // MODEL.md 3.5.1 asks 1e-10 (it reached 1e-16): all three rows, entries of size ~1/K and ~2/K.
+  // docs/theory.md 3.5.1 asks 1e-10 (it reached 1e-16): all three rows, entries of size ~1/K and ~2/K.
   EXPECT_LE((weights.row(0) - lsq.row(0)).cwiseAbs().maxCoeff(), 1e-10);
   EXPECT_LE(deviation, 1e-10);
 }
 
-// MODEL.md 3.5.2: started from the LS rows of a 5 %-wrong w0 and trained on the true element, the bias is
+// docs/theory.md 3.5.2: started from the LS rows of a 5 %-wrong w0 and trained on the true element, the bias is
 // removed while the noise gain hardly moves.
 TEST(AdalineTraining, TrainingRemovesTheBiasOfAFivePercentFrequencyError) {
   const std::uint64_t seed = test::test_seed(512);
@@ -132,14 +132,14 @@ TEST(AdalineTraining, TrainingRemovesTheBiasOfAFivePercentFrequencyError) {
   measured("worst-case bias per unit amplitude " + num(before) + " -> " + num(after) + " (ratio " +
            num(before / after) + "), noise gain / LS - 1 = " + num(gain / ls_gain - 1.0) + ", " +
            num(result.updates) + " updates");
-  EXPECT_GE(before, 0.03);  // MODEL.md 3.4: about |eps| = 5 % per unit amplitude
+  EXPECT_GE(before, 0.03);  // docs/theory.md 3.4: about |eps| = 5 % per unit amplitude
   EXPECT_LE(after, before / 1000.0);
   EXPECT_NEAR(gain / ls_gain, 1.0, 0.01);
   // The DC gain stays 1: alpha_P itself is not scaled (every training window constrains l^T 1 = 1).
   EXPECT_NEAR(weights.row(0).sum(), 1.0, 1e-9);
 }
 
-// MODEL.md 3.5.4: the paper's one-shot rule (22) cannot see a bias below ~0.6 sigma_DK, the validation
+// docs/theory.md 3.5.4: the paper's one-shot rule (22) cannot see a bias below ~0.6 sigma_DK, the validation
 // rule can. The biased estimator here has a worst-case bias of 0.3 sigma_DK.
 TEST(AdalineTraining, PaperRulePassesABiasedEstimatorThatTheValidationRuleRejects) {
   const std::uint64_t seed = test::test_seed(513);
@@ -394,7 +394,7 @@ Evaluation evaluate_on_records(const Scenario& scenario, const AdalineWeights& w
   return {std::sqrt(trained_sq / static_cast<double>(n_ok)), std::sqrt(ls_sq / static_cast<double>(n_ok))};
 }
 
-/// MODEL.md 5.3 at 2 Hz (K = 252 is 2 periods) and 400 s, with the nominal w0 2 % low (MODEL.md 5.4).
+/// docs/theory.md 5.3 at 2 Hz (K = 252 is 2 periods) and 400 s, with the nominal w0 2 % low (docs/theory.md 5.4).
 Scenario calibration_scenario() {
   Scenario scenario = default_scenario();
   scenario.dt = 0.5;
@@ -462,7 +462,7 @@ TEST(AdalineTraining, TrainingOnSimulatedRecordsRemovesTheMismatchBias) {
            " epochs; alpha_P rms: nominal LS " + num(e.ls_rms) + "\", trained " + num(e.trained_rms) +
            "\", noise floor " + num(floor) + "\", DC gain - 1 = " + num(weights.row(0).sum() - 1.0));
   EXPECT_EQ(result.status, Status::kOk);
-  // The mismatch bias of the nominal LS is ~ 2 % of the amplitude (MODEL.md 3.4): arcseconds, not 0.06".
+  // The mismatch bias of the nominal LS is ~ 2 % of the amplitude (docs/theory.md 3.4): arcseconds, not 0.06".
   EXPECT_GT(e.ls_rms, 50.0 * floor);
   // Trained: at the noise floor. Consecutive outputs share most of their window, so each record gives only
   // about (801 - 252) / 126 ~ 4 independent errors; over 4 records nu ~ 16, and an unbiased estimator

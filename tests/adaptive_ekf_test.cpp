@@ -67,8 +67,8 @@ std::vector<Estimate> run(AdaptiveEkf& ekf, const std::vector<double>& alpha) {
 
 // ---- the paper's filter ---------------------------------------------------------------------------------
 // With w0 and xi known and fixed (zero variance, zero walks), a small amplitude (sin a = a to 1e-7) and a
-// diffuse prior, the EKF is the Kalman filter of MODEL.md 2.5, whose R_hat equals the batch LS estimate
-// l_P . z over the same samples (MODEL.md 0.3, verified there to 1e-6"). Differences left: the prior
+// diffuse prior, the EKF is the Kalman filter of docs/theory.md 2.5, whose R_hat equals the batch LS estimate
+// l_P . z over the same samples (docs/theory.md 0.3, verified there to 1e-6"). Differences left: the prior
 // (posterior/prior variance ~ (0.03"/1000")^2 = 1e-9, times the 12" offset: 1e-8"), sin vs a (frequency
 // shift A^2/16 = 5e-8 at A = 180", bias ~ 5e-8 A = 1e-5"), RK4 (1e-12). Tolerance 1e-3 of the CRB
 // (3e-5" at 2 periods), and the filter's P_RR must be the CRB sigma^2 ||l_P||^2 to 1e-3.
@@ -112,7 +112,7 @@ TEST(AdaptiveEkf, KnownParametersReproduceThePapersLeastSquaresFilter) {
 }
 
 // ---- convergence from wrong first guesses, consistency and efficiency ----------------------------------
-// M seeded default-scenario records (MODEL.md 5.3, 250 s), first guesses 10 % high in w0 and 50 % low in xi.
+// M seeded default-scenario records (docs/theory.md 5.3, 250 s), first guesses 10 % high in w0 and 50 % low in xi.
 // Two filters read each record:
 //  * "exact": the model of the truth (no random walks; w0 and xi are constant in the scenario). At the end of
 //    each record the errors of w0, xi and alpha_P are divided by the filter's own std; if the stds are right,

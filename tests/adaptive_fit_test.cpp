@@ -1,6 +1,6 @@
 // Tests of the batch nonlinear least-squares fit (adaptive_fit.hpp): recovery from wrong first guesses on
 // records of the independent simulator (Dormand-Prince, not our RK4), the Cramer-Rao bound against the
-// table of MODEL.md 3.3, efficiency and covariance by Monte Carlo, outliers, gaps, rank deficiency.
+// table of docs/theory.md 3.3, efficiency and covariance by Monte Carlo, outliers, gaps, rank deficiency.
 #include "accelid/estimate/adaptive_fit.hpp"
 
 #include <gtest/gtest.h>
@@ -84,7 +84,7 @@ TEST(AdaptiveFit, RecoversLargeAmplitudeNoiseFree) {
   EXPECT_NEAR(fit.x0(kOffset), truth(kOffset), 1e-2 * kArcsec);
 }
 
-// MODEL.md 3.3 (5-parameter Fisher matrix of the linear damped-sinusoid model, A = 1800", sigma = 1"):
+// docs/theory.md 3.3 (5-parameter Fisher matrix of the linear damped-sinusoid model, A = 1800", sigma = 1"):
 // CRB(alpha_P) = 0.0308" for 2 periods, 0.0861" for 1 period, 3.20" for 0.48 period. Our bound uses the
 // nonlinear model's sensitivities; at 0.5 deg the difference is O(A^2/16) ~ 5e-6 in the frequency, but the
 // table's numbers are rounded to 3 digits and its window lengths to the sample: 3 % tolerance, 5 % for the
@@ -104,8 +104,8 @@ TEST(AdaptiveFit, CramerRaoBoundReproducesModelTable) {
     const long samples = std::lround(row.periods * period_samples);
     const double bound =
         std::sqrt(fitter.cramer_rao_bound(truth, samples, kArcsec, false)(kOffset, kOffset)) / kArcsec;
-    std::printf("%.2f periods (%ld samples): CRB(alpha_P) = %.4f\" (MODEL.md 3.3: %.4f\")\n", row.periods,
-                samples, bound, row.expected);
+    std::printf("%.2f periods (%ld samples): CRB(alpha_P) = %.4f\" (docs/theory.md 3.3: %.4f\")\n",
+                row.periods, samples, bound, row.expected);
     EXPECT_NEAR(bound, row.expected, row.tolerance * row.expected);
   }
   // Estimating the drift too costs little over 2 periods.
@@ -228,7 +228,7 @@ TEST(AdaptiveFit, RejectsBadOptionsNamingThem) {
 namespace accelid {
 namespace {
 
-// Near the unstable equilibrium (MODEL.md 5.5, optional S test): a'' + 2 xi a' - w0^2 sin(a) = 0, released
+// Near the unstable equilibrium (docs/theory.md 5.5, optional S test): a'' + 2 xi a' - w0^2 sin(a) = 0, released
 // 0.5 deg from R_S and growing like e^{(nu - xi) t} to ~20 deg in 40 s, where sin(a) departs from a and
 // separates w0 from xi. (While the motion stays linear only the growth rate nu - xi is well determined:
 // 0.1 deg -> 3 deg in 35 s gives std(w0)/w0 = 4 %, which the fit reports as kRankDeficient.) The search runs

@@ -82,7 +82,7 @@ TEST(AdaptiveModel, JacobianMatchesCentralDifferencesUnstable) {
 }
 
 // Small amplitudes: sin(a) = a to 1e-13 relative, so one step must equal the closed-form transition of
-// MODEL.md 2.2 (damped; trigonometric near the stable, hyperbolic near the unstable equilibrium). RK4 error per step
+// docs/theory.md 2.2 (damped; trigonometric near the stable, hyperbolic near the unstable equilibrium). RK4 error per step
 // at w0 dt = 0.01 is ~(w0 dt)^5 / 120 = 1e-12; the tolerance 1e-10 leaves a factor of 100.
 TEST(AdaptiveModel, SmallAmplitudeStepMatchesClosedFormTransition) {
   const double omega0 = 0.1, xi = 0.005, dt = 0.1, a = 1e-6, a_dot = 3e-8;

@@ -2,7 +2,7 @@
 // swings of one rig, released at 90, 135 and 45 degrees, 1000 Hz, 5000 samples each, in degrees, quantised
 // to ~0.09 deg, with friction that is not viscous. The small-amplitude w0 and the equilibrium alpha_P are the
 // same physical quantities in all three, so the self-calibrating estimator, started from a first guess of
-// 10 rad/s, must find the same w0 (spread <= 0.5 %, issue 7) and the same alpha_P in each.
+// 10 rad/s, must find the same w0 (spread <= 0.5 %) and the same alpha_P in each.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Evaluation of the self-calibrating estimator on the hard non-stationary scenario (MODEL.md 5.4): w0 drifts
+// Evaluation of the self-calibrating estimator on the hard non-stationary scenario (docs/theory.md 5.4): w0 drifts
 // by 3 % and is assumed 2 % low, xi is assumed 0.005 instead of 0.0075, A = 5 deg, an alpha_P anomaly of
 // +10" around t = 300 s, thermal drift, a 20" harmonic at 0.97 w0, resonant forcing, k2, white + coloured
 // noise, outliers, quantisation. The paper's LSQ is off by 114" here (43" in the second half); the issue's
@@ -19,7 +19,7 @@ namespace accelid {
 namespace {
 
 // Options for a non-stationary record, chosen by a scan over the walks on this scenario (reported with
-// issue 7). They express what the scenario is: alpha_P changes by ~10" within a minute; w0 drifts (the drift
+// the targets). They express what the scenario is: alpha_P changes by ~10" within a minute; w0 drifts (the drift
 // state follows that) and two sinusoids near w0 (the harmonic, the forced response) that the model does not
 // contain must be absorbed by the oscillation's own states, through a torque walk and walks on w0 and xi.
 AdaptiveEkf::Options nonstationary_options() {

@@ -82,7 +82,7 @@ TEST(AdaptiveSmoother, MatchesTheBatchFitWithConstantParameters) {
   EXPECT_LT(worst, 0.1);
 }
 
-// Never worse than the filter: on hard-scenario records (MODEL.md 5.4: drifting w0, alpha_P anomaly, harmonic,
+// Never worse than the filter: on hard-scenario records (docs/theory.md 5.4: drifting w0, alpha_P anomaly, harmonic,
 // coloured noise, outliers) with random walks on everything, the smoothed alpha_P's RMSE is at most the
 // real-time filter's, on the samples the filter has estimates for, and at every sample the smoothed std is
 // at most the filtered one (P_k|N <= P_k|k is a theorem of the RTS recursion; 1e-9 relative slack for

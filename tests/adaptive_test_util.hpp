@@ -1,5 +1,5 @@
 // tests/adaptive_test_util.hpp: what the adaptive-estimator tests share (the simulator's true state, the
-// wrong first guesses of issue 7).
+// wrong first guesses).
 #pragma once
 
 #include <cmath>
@@ -22,7 +22,7 @@ inline adaptive::State true_initial_state(const Scenario& s) {
   return x;
 }
 
-/// First guesses 10 % high in w0 and 50 % low in xi (issue 7).
+/// First guesses 10 % high in w0 and 50 % low in xi.
 inline Scenario wrong_guesses(Scenario s) {
   s.assumed_omega0 = 1.1 * s.omega0;
   s.assumed_xi = 0.5 * s.xi;

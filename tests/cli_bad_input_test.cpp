@@ -1,8 +1,8 @@
-// tests/cli_bad_input_test.cpp: every bad-input class of issue 8, end to end through the `accelid` CLI.
+// tests/cli_bad_input_test.cpp: every bad-input class, end to end through the `accelid` CLI.
 //
-// Each test checks the exit code (README "Exit codes": 1 bad data, 2 bad parameter, 3 I/O) and that stderr
+// Each test checks the exit code (docs/errors.md: 1 bad data, 2 bad parameter, 3 I/O) and that stderr
 // names the place: "<file>:<line>: ..." (with the column where one applies) or the parameter. The classes
-// already covered end to end elsewhere are listed in README "Bad input"; the tests here are the rest, plus the
+// already covered end to end elsewhere are listed in docs/errors.md; the tests here are the rest, plus the
 // "nothing lost" side: gaps (NaN/Inf, missing rows) keep exactly one output row per input row for every method.
 #include <gtest/gtest.h>
 

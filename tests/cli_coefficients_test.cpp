@@ -8,7 +8,7 @@
 namespace accelid::test {
 namespace {
 
-// Whole periods, xi = 0 (MODEL.md 3.1): l_P = 1/K for every tap, inflation 1, sum l_P = 1.
+// Whole periods, xi = 0 (docs/theory.md 3.1): l_P = 1/K for every tap, inflation 1, sum l_P = 1.
 TEST(CliCoefficients, WholePeriodsGiveTheMovingAverage) {
   // w0 dt = 2 pi / 40: K = 80 is exactly 2 periods.
   std::ostringstream w0_text;

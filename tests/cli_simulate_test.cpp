@@ -48,7 +48,7 @@ TEST(CliSimulate, BadParametersAreNamedWithExitCode2) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nonsense"), std::string::npos);
   r = run_accelid("simulate --scenario /nonexistent.toml");
-  EXPECT_EQ(r.exit_code, 3);  // a file that cannot be opened (README "Exit codes")
+  EXPECT_EQ(r.exit_code, 3);  // a file that cannot be opened (docs/errors.md)
   EXPECT_NE(r.err.find("/nonexistent.toml"), std::string::npos);
   const auto bad = temp_dir() / "bad.toml";
   write_file(bad, "sigma = 1\nxi = -3\n");

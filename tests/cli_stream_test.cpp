@@ -240,7 +240,7 @@ TEST_F(CliStream, SigintWhileWaitingForInputEndsAfterEveryRowWithFollow) {
   ASSERT_EQ(::kill(child.pid(), SIGINT), 0);
   const auto code = child.wait_exit();
   ASSERT_TRUE(code) << "SIGINT did not end a read blocked on stdin";
-  EXPECT_EQ(*code, 130);  // 128 + SIGINT, after flushing (README "Exit codes")
+  EXPECT_EQ(*code, 130);  // 128 + SIGINT, after flushing (docs/errors.md)
   EXPECT_EQ(child.read_to_end(), "");  // nothing more, nothing partial
   EXPECT_EQ(child.err(), "");
 }

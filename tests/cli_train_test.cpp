@@ -32,8 +32,8 @@ double rmse(const std::string& estimate_csv, const std::string& record_csv) {
   return n > 0 ? std::sqrt(sum / n) : INFINITY;
 }
 
-// The ADALINE's purpose (MODEL.md 3.5): trained on a calibration record of the real element, it removes the
-// bias that LSQ coefficients for a 2 %-wrong w0 leave (about |eps| A ~ 0.02 x 1800" at the start, MODEL.md 3.4).
+// The ADALINE's purpose (docs/theory.md 3.5): trained on a calibration record of the real element, it removes the
+// bias that LSQ coefficients for a 2 %-wrong w0 leave (about |eps| A ~ 0.02 x 1800" at the start, docs/theory.md 3.4).
 TEST(CliTrain, TrainedAdalineRemovesTheMismatchBiasOfTheNominalLsq) {
   const std::string sim = "simulate --set dt=0.5 --set duration=2000 --set xi=0.001 --set assumed_xi=0.001 ";
   const auto calibration = temp_dir() / "calibration.csv", record = temp_dir() / "record.csv";

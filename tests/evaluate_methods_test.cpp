@@ -87,7 +87,7 @@ TEST(EvaluateMethods, EstimatorsAreToldTheAssumedParametersOnly) {
     if (std::isfinite(a))
       largest_difference_to_truth = std::max(largest_difference_to_truth, std::abs(a - c));
   }
-  // A 2 % error in w0 with A = 1800" moves alpha_P by tens of arcseconds (MODEL.md 3.4): far from rounding.
+  // A 2 % error in w0 with A = 1800" moves alpha_P by tens of arcseconds (docs/theory.md 3.4): far from rounding.
   EXPECT_GT(largest_difference_to_truth, 1.0);
   auto kalman = factory.make(Method::kKalman);
   const auto& filter = static_cast<EstimatorAdapter<KalmanFilter>&>(*kalman).get();
@@ -111,12 +111,12 @@ TEST(EvaluateMethods, SigmaIsTheScenarioSigmaInTheScenarioUnits) {
 }
 
 TEST(EvaluateMethods, AdalineTrainedOnTheScenarioRemovesTheMismatchBias) {
-  // MODEL.md 3.5.2: started from the LS weights for a wrong w0 and trained on windows with the true w0, the
+  // docs/theory.md 3.5.2: started from the LS weights for a wrong w0 and trained on windows with the true w0, the
   // ADALINE removes the mismatch bias (|eps| A ~ 36" here, 2 % of 1800"), down to the noise. The test asks
   // for a 10x smaller alpha_P RMSE than LSQ with the same wrong w0 over one evaluation record (seed apart
-  // from the training seeds), a margin far inside the >100x of MODEL.md 3.5.
+  // from the training seeds), a margin far inside the >100x of docs/theory.md 3.5.
   Scenario s;
-  s.dt = 1.0;  // K = 126: the MODEL.md 3.5 set-up
+  s.dt = 1.0;  // K = 126: the docs/theory.md 3.5 set-up
   s.duration = 600.0;
   s.assumed_omega0 = 0.098;
   MethodOptions m;

@@ -75,7 +75,7 @@ TEST(EvaluateMetrics, SettlingTimeIsTheStartOfTheFinalRunBelowThreshold) {
 
 // ---- Cramer-Rao bounds ---------------------------------------------------------------------------------
 
-/// A scenario whose 2-period window is exactly K = 1000 samples with xi = 0 (MODEL.md 3.1 "whole periods").
+/// A scenario whose 2-period window is exactly K = 1000 samples with xi = 0 (docs/theory.md 3.1 "whole periods").
 Scenario whole_period_scenario() {
   Scenario s;
   s.dt = 0.1;
@@ -92,7 +92,7 @@ TEST(EvaluateCrlb, KnownBoundIsSigmaOverSqrtKForWholePeriods) {
   const CramerRaoBounds c = cramer_rao_bounds(s, 2.0);
   ASSERT_EQ(c.window, 1000);
   EXPECT_NEAR(c.periods, 2.0, 1e-12);
-  // MODEL.md 3.1: l_P = 1/K for whole periods and xi = 0, so the bound is sigma / sqrt(K).
+  // docs/theory.md 3.1: l_P = 1/K for whole periods and xi = 0, so the bound is sigma / sqrt(K).
   EXPECT_NEAR(c.known / (s.sigma / std::sqrt(1000.0)), 1.0, 1e-10);
   // Adding two parameters cannot make the bound smaller (the Schur complement only removes information).
   EXPECT_GE(c.unknown, c.known * (1.0 - 1e-12));
@@ -170,7 +170,7 @@ TEST(EvaluateCrlb, UnknownParameterBoundDoesNotDependOnTheAmplitude) {
 }
 
 TEST(EvaluateCrlb, ShortWindowsInflateTheUnknownBoundMore) {
-  // MODEL.md 3.3: the price of estimating w0 and xi grows quickly below two periods.
+  // docs/theory.md 3.3: the price of estimating w0 and xi grows quickly below two periods.
   const Scenario s;
   const double two = cramer_rao_bounds(s, 2.0).inflation();
   const double one = cramer_rao_bounds(s, 1.0).inflation();

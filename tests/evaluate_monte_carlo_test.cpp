@@ -15,7 +15,7 @@ namespace accelid {
 namespace {
 
 /// A small default-like scenario: dt = 0.5 s keeps Debug runs short while a 2-period window still holds
-/// 252 samples. Amplitude 0.05 deg: the pendulum's frequency shift -A^2/16 (MODEL.md 3.4) is 5e-8, so the
+/// 252 samples. Amplitude 0.05 deg: the pendulum's frequency shift -A^2/16 (docs/theory.md 3.4) is 5e-8, so the
 /// model the estimators assume is exact to far below the noise.
 Scenario small_scenario(double duration) {
   Scenario s;
@@ -43,7 +43,7 @@ void expect_same_curve(const std::vector<double>& a, const std::vector<double>& 
 TEST(EvaluateMonteCarlo, LeastSquaresRmseIsTheCramerRaoBound) {
   // One estimate per run (the span is the last sample), made from a window of exactly the CRLB reference
   // length K = 126 (dt = 1 s, 2 damped periods), so the N errors are independent N(0, s^2) with s the bound
-  // (LS is efficient for the linear Gaussian model, MODEL.md 3.3).
+  // (LS is efficient for the linear Gaussian model, docs/theory.md 3.3).
   // Monte Carlo bound: N RMSE^2 / s^2 ~ chi^2_N, whose variance is 2N, so RMSE^2 / s^2 has sd sqrt(2 / N)
   // and, by the delta method, RMSE / s = 1 + (chi^2_N / N - 1) / 2 has sd 1 / sqrt(2N). The mean error has
   // sd s / sqrt(N). Both are tested at 4 sd (two-sided false-alarm probability 6e-5 each); N = 600 makes

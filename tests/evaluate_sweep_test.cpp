@@ -93,7 +93,7 @@ TEST(EvaluateSweep, DerivedAndMethodKeysSetWhatTheySay) {
 }
 
 TEST(EvaluateSweep, MismatchSweepReproducesTheLsqFrequencyResponse) {
-  // MODEL.md 3.4 as a sweep. Noise-free, xi = 0, small amplitude (no nonlinearity): the LSQ error at each
+  // docs/theory.md 3.4 as a sweep. Noise-free, xi = 0, small amplitude (no nonlinearity): the LSQ error at each
   // sample is the oscillation leaking through the assumed-parameter filter, e(t) = A |H_P(w_true)| sin(w t + psi)
   // (lsq_analysis.hpp), so its RMS over the span is A |H_P| / sqrt(2), up to the partial period at the span's
   // ends (relative error <= 1 / (w T_span) = 1 / (0.1 x 475 s) ~ 2 %, allowed 5 %). Second formulation:

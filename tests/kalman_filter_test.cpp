@@ -1,4 +1,4 @@
-// Tests of estimate/kalman_filter.hpp: configuration, equivalence with batch least squares (MODEL.md 2.5),
+// Tests of estimate/kalman_filter.hpp: configuration, equivalence with batch least squares (docs/theory.md 2.5),
 // equivalence of the two state models near N, Monte Carlo against the Cramer-Rao bound, NIS consistency,
 // following a step with a random walk, the innovation gate, gaps, no allocation per sample.
 //
@@ -81,7 +81,7 @@ std::vector<double> noisy_signal(const FreeMotion& motion, double r, double dt, 
   return z;
 }
 
-// Batch least squares of MODEL.md 2.5: z_k = C Phi^k x_0, k = 0..K-1, solved for x_0 by column-pivoting QR.
+// Batch least squares of docs/theory.md 2.5: z_k = C Phi^k x_0, k = 0..K-1, solved for x_0 by column-pivoting QR.
 double batch_ls_r(StateModel m, const OscillatorParameters& p, const std::vector<double>& z, int count) {
   const Matrix3 phi = transition_closed_form(m, p);
   Eigen::MatrixXd h(count, 3);
@@ -150,7 +150,7 @@ TEST(KalmanFilter, InvalidOptionsAreRejectedNamingTheField) {
 }
 
 TEST(KalmanFilter, DefaultsResolveInTheSignalUnits) {
-  // MODEL.md 4.2: sigma 1", A_max 0.5 deg, sigma_R0 of the order of A_max.
+  // docs/theory.md 4.2: sigma 1", A_max 0.5 deg, sigma_R0 of the order of A_max.
   OscillatorParameters p = default_parameters();
   const Options arcsec = KalmanFilter(p).options();
   EXPECT_DOUBLE_EQ(arcsec.sigma, 1.0);
@@ -172,7 +172,7 @@ TEST(KalmanFilter, DefaultsResolveInTheSignalUnits) {
 }
 
 TEST(KalmanFilter, DiffuseFilterEqualsBatchLeastSquares) {
-  // MODEL.md 2.5: with Q = 0 and a diffuse prior, R_hat(K) is the batch LS estimate on the same K samples.
+  // docs/theory.md 2.5: with Q = 0 and a diffuse prior, R_hat(K) is the batch LS estimate on the same K samples.
   // Checkpoints from one third of a period on (before that the LS problem itself is ill-conditioned);
   // the unstable records are kept to 30 s because the motion grows like e^{0.1 t}.
   const std::uint64_t seed = test::test_seed(3001);
@@ -288,7 +288,7 @@ TEST(KalmanFilter, AmplitudesAreThoseOfTheCurrentTime) {
 }
 
 // ---- Monte Carlo (informative prior (16)-(17), 300 runs) ------------------------------------------------
-// MODEL.md 2.5 uses 10 Hz and two periods (K = 1257); the runs here sample at 2 Hz (K = 252 for two periods)
+// docs/theory.md 2.5 uses 10 Hz and two periods (K = 1257); the runs here sample at 2 Hz (K = 252 for two periods)
 // so that 300 runs stay within a second in an unoptimised build. The statistics do not depend on dt; the
 // 10 Hz configuration is checked deterministically (OwnStdIsTheCrbOfModelMd).
 
@@ -388,7 +388,7 @@ TEST(KalmanFilter, MonteCarloMatchesTheCrbTheNisAndItsOwnStd) {
 }
 
 TEST(KalmanFilter, OwnStdIsTheCrbOfModelMd) {
-  // MODEL.md 2.5 / 3.3: w0 = 0.1, xi = 0.005, 10 Hz, K = 1257 (two periods), sigma = 1": CRB 0.0283".
+  // docs/theory.md 2.5 / 3.3: w0 = 0.1, xi = 0.005, 10 Hz, K = 1257 (two periods), sigma = 1": CRB 0.0283".
   // With Q = 0, P does not depend on the data, so one noise-free pass gives the filter's std.
   const OscillatorParameters p = default_parameters();
   const FreeMotion motion(StateModel::kOde, p, 1000.0, 1500.0);
@@ -405,7 +405,7 @@ TEST(KalmanFilter, OwnStdIsTheCrbOfModelMd) {
 // ---- Non-stationary alpha_P, outliers, gaps ---------------------------------------------------------------
 
 TEST(KalmanFilter, RandomWalkOnRFollowsAStepAndQZeroDoesNot) {
-  // MODEL.md 2.5: +10" at t = 200 s, sigma = 1", q_R = 1e-4 "^2 per step; 600 s at 10 Hz.
+  // docs/theory.md 2.5: +10" at t = 200 s, sigma = 1", q_R = 1e-4 "^2 per step; 600 s at 10 Hz.
   const std::uint64_t seed = test::test_seed(3004);
   ACCELID_SEED_TRACE(seed);
   std::mt19937_64 rng(seed);
@@ -443,7 +443,7 @@ TEST(KalmanFilter, RandomWalkOnRFollowsAStepAndQZeroDoesNot) {
       EXPECT_LE(std::abs(e_walk.alpha_p - 10.0), 1.0);
       EXPECT_LE(std::abs(e_walk_precession.alpha_p - 10.0), 1.0);
       // Q = 0 is a growing-memory LS fit of a constant: over whole periods l_P ~ 1/K, so it returns about
-      // the time average 10 (t - 200) / t = 5" at 400 s and 6.7" at 600 s (MODEL.md 2.5: 5.0" and 6.7").
+      // the time average 10 (t - 200) / t = 5" at 400 s and 6.7" at 600 s (docs/theory.md 2.5: 5.0" and 6.7").
       // 0.5" covers the non-uniform l_P of the damped oscillation (measured: < 0.1").
       const double average = 10.0 * (t - 200.0) / t;
       EXPECT_NEAR(e_fixed.alpha_p, average, 0.5);

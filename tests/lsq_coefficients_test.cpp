@@ -1,4 +1,4 @@
-// Tests of lsq_coefficients.hpp and lsq_analysis.hpp: the closed forms of MODEL.md 3.1-3.4 against the QR
+// Tests of lsq_coefficients.hpp and lsq_analysis.hpp: the closed forms of docs/theory.md 3.1-3.4 against the QR
 // coefficients, a second numerical formulation (SVD pseudo-inverse), and the analysis helpers.
 #include "accelid/estimate/lsq_coefficients.hpp"
 
@@ -62,14 +62,14 @@ Eigen::MatrixXd shifted_design(const OscillationBasis& basis, double dt, int win
   return h;
 }
 
-// MODEL.md 3.1's geometric-sum closed form, rewritten for our current-time origin. With m = K-1-j the local
+// docs/theory.md 3.1's geometric-sum closed form, rewritten for our current-time origin. With m = K-1-j the local
 // time is tau = -m dt, so e^{(lambda + i mu) tau} = b_S + i b_C = z^m with z = e^{-(lambda + i mu) dt}:
 //     C1 + i S1 = sum b_S + i sum b_C = (1 - z^K) / (1 - z)
 //     E2 = sum e^{2 lambda tau} = (1 - r^K) / (1 - r),  r = e^{-2 lambda dt}   (= K when lambda = 0)
 //     Q2 = sum e^{2 lambda tau} e^{2 i mu tau} = (1 - z^{2K}) / (1 - z^2)
 //     ss = (E2 - Re Q2)/2, cc = (E2 + Re Q2)/2, sc = Im Q2 / 2
 //     G = [[K, S1, C1], [S1, ss, sc], [C1, sc, cc]],   L = adj(G) H^T / det G.
-// The adjugate is written out (the 3 x 3 cofactors), as MODEL.md does for g11, g12, g13.
+// The adjugate is written out (the 3 x 3 cofactors), as docs/theory.md does for g11, g12, g13.
 Eigen::MatrixXd closed_form_coefficients(const OscillationBasis& basis, double dt, int window) {
   using Complex = std::complex<double>;
   const double k = static_cast<double>(window);
@@ -112,7 +112,8 @@ TEST(LsqCoefficients, EqualTheSvdPseudoInverse) {
 
 TEST(LsqCoefficients, EqualTheGeometricSumClosedForm) {
   for (const auto& c : window_cases()) {
-    if (c.params.equilibrium == Equilibrium::kUnstable) continue;  // MODEL.md 3.1's sums are trigonometric
+    if (c.params.equilibrium == Equilibrium::kUnstable)
+      continue;  // docs/theory.md 3.1's sums are trigonometric
     SCOPED_TRACE(c.name);
     const auto basis = oscillation_basis(c.params);
     const LsqCoefficients lsq = lsq_coefficients(c.params, c.window);
@@ -130,7 +131,7 @@ TEST(LsqCoefficients, EqualTheGeometricSumClosedForm) {
 // sum_j e^{i w tau_j} = 0 and sum_j e^{2 i w tau_j} = 0 (for 2 w dt not a multiple of 2 pi), whatever the
 // origin of tau. So the columns of H are orthogonal with H^T H = diag(K, K/2, K/2), and L = (H^T H)^{-1} H^T:
 //     l_P,j = 1/K,   l_C,j = (2/K) sin(w tau_j),   l_S,j = (2/K) cos(w tau_j),   tau_j = (j - K + 1) dt,
-// the MODEL.md 3.1 forms with our current-time origin (MODEL.md's t_j = j dt is tau_j + K dt).
+// the docs/theory.md 3.1 forms with our current-time origin (docs/theory.md's t_j = j dt is tau_j + K dt).
 TEST(LsqCoefficients, WholePeriodsUndampedAreAMovingAverageAndAQuadratureFilter) {
   for (const int window : {20, 40, 61, 126}) {
     for (const int periods : {1, 2, 3}) {
@@ -148,7 +149,7 @@ TEST(LsqCoefficients, WholePeriodsUndampedAreAMovingAverageAndAQuadratureFilter)
       }
       // Rounding only (the identities are exact): K eps relative, with a factor 10 for the constants.
       EXPECT_LE(test::relative_difference(lsq.rows, expected), 10.0 * window * kEps);
-      // The bound is then sigma / sqrt(K) exactly: MODEL.md 3.1, K [(H^T H)^-1]_11 = 1.
+      // The bound is then sigma / sqrt(K) exactly: docs/theory.md 3.1, K [(H^T H)^-1]_11 = 1.
       EXPECT_NEAR(lsq_inflation(lsq), 1.0, 10.0 * window * kEps);
     }
   }
@@ -165,7 +166,7 @@ TEST(LsqCoefficients, SumOfOffsetCoefficientsIsOne) {
   }
 }
 
-// MODEL.md 3.2: l_P does not depend on the window's time origin (the span of {b_C, b_S} is shift
+// docs/theory.md 3.2: l_P does not depend on the window's time origin (the span of {b_C, b_S} is shift
 // invariant), while the amplitude rows rotate: amplitudes referred to origin o + d are M(d)^T a, so the
 // coefficient rows for that origin are M(d)^T [l_C; l_S].
 TEST(LsqCoefficients, OffsetRowIsIndependentOfTheWindowPosition) {
@@ -174,7 +175,7 @@ TEST(LsqCoefficients, OffsetRowIsIndependentOfTheWindowPosition) {
     const auto basis = oscillation_basis(c.params);
     const LsqCoefficients lsq = lsq_coefficients(c.params, c.window);
     const double window_s = c.window * c.params.dt;
-    // The window-start origin of MODEL.md 3.2 (d = -K dt), an arbitrary one, and one in the future.
+    // The window-start origin of docs/theory.md 3.2 (d = -K dt), an arbitrary one, and one in the future.
     for (const double origin_shift : {-window_s, -0.37 * window_s, 0.5 * window_s}) {
       SCOPED_TRACE("origin shift = " + std::to_string(origin_shift));
       // Design with the origin at o + d: tau' = tau - d, i.e. basis evaluated at tau - d.
@@ -188,7 +189,7 @@ TEST(LsqCoefficients, OffsetRowIsIndependentOfTheWindowPosition) {
   }
 }
 
-// MODEL.md 3.3: sqrt(K g11) for xi = 0 and 20 samples per period. Cauchy-Schwarz with sum l_P = 1 gives
+// docs/theory.md 3.3: sqrt(K g11) for xi = 0 and 20 samples per period. Cauchy-Schwarz with sum l_P = 1 gives
 // ||l_P||^2 >= 1/K, with equality iff l_P is constant, which happens for whole periods; so the inflation is 1
 // at 1 and >= 2 whole periods and > 1 otherwise. The table's printed values (3 significant digits) are
 // cross-checked to half a unit of their last digit: they come from the team's independent numpy check.
@@ -257,7 +258,7 @@ TEST(LsqAnalysis, ResponseAtTheModelRatesIsExact) {
 
 // Whole periods, xi = 0: l_P = 1/K, so H_P(i W) is the Dirichlet kernel, |H_P| = |sin(K W dt/2)| / (K
 // |sin(W dt/2)|), and at W = w (1 + eps) it is |sin(pi m eps)| / (K sin(pi (1+eps) m / K)) ~ |eps|
-// (MODEL.md 3.4's rule of thumb, independent of m), to relative order (pi m eps)^2/6 + |eps| + (pi m/K)^2/6.
+// (docs/theory.md 3.4's rule of thumb, independent of m), to relative order (pi m eps)^2/6 + |eps| + (pi m/K)^2/6.
 TEST(LsqAnalysis, WholePeriodResponseIsTheDirichletKernel) {
   const double omega0 = 0.1;
   for (const int periods : {1, 2, 5}) {
@@ -348,7 +349,7 @@ TEST(LsqAnalysis, AmplitudeOriginShiftDescribesTheSameOscillation) {
                 1e-13 * std::exp(4.0));
     }
   }
-  // MODEL.md 3.2 written out: window start tau on the absolute clock, stable equilibrium.
+  // docs/theory.md 3.2 written out: window start tau on the absolute clock, stable equilibrium.
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
   const auto basis = oscillation_basis(p);
   const double w = p.damped_rate(), xi = p.xi, tau = 47.3;

@@ -1,4 +1,4 @@
-// tests/no_allocation_test.cpp: no estimator allocates per sample (README "Real time"), every one in one place
+// tests/no_allocation_test.cpp: no estimator allocates per sample (docs/performance.md), every one in one place
 // and in every build type.
 //
 // Two guards, because no single one sees everything: a counting global operator new (this file replaces it, so

@@ -149,7 +149,7 @@ TEST(SlidingLsq, MonteCarloRmseMatchesTheCramerRaoBound) {
   }
 }
 
-// MODEL.md 3.4. The assumed w is off: the true signal is A e^{-xi_t t} sin(w_t t + phi0) with w_t = w (1 + eps).
+// docs/theory.md 3.4. The assumed w is off: the true signal is A e^{-xi_t t} sin(w_t t + phi0) with w_t = w (1 + eps).
 // At the newest sample t_n its amplitude and phase are A_n = A e^{-xi_t t_n}, phi_n = w_t t_n + phi0, and
 // alpha_ZM(t_n + tau) = Im(A_n e^{i phi_n} e^{s_t tau}), s_t = -xi_t + i w_t. With sum l_P = 1 the error of
 // alpha_P_hat is therefore exactly Im(A_n e^{i phi_n} H_P(s_t)) (checked sample by sample), and its worst case
@@ -636,7 +636,7 @@ TEST(SlidingLsq, WarnsWhenShorterThanOnePeriod) {
   EXPECT_GT(SlidingLsq(p, {.window = 40, .sigma = 1.0}).crlb(), 1.0 / std::sqrt(40.0));
 }
 
-// MODEL.md 3.2: the current-time amplitudes, converted to the absolute time axis, are the constant
+// docs/theory.md 3.2: the current-time amplitudes, converted to the absolute time axis, are the constant
 // amplitudes that generated the signal, at every output.
 TEST(SlidingLsq, AmplitudesOnTheAbsoluteAxisAreConstant) {
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.5};
@@ -666,7 +666,7 @@ TEST(SlidingLsq, WorksBehindTheRunTimeInterface) {
   }
 }
 
-// MODEL.md 2.5: with Q = 0 and a diffuse prior the Kalman filter is recursive least squares, so after K
+// docs/theory.md 2.5: with Q = 0 and a diffuse prior the Kalman filter is recursive least squares, so after K
 // samples its estimate equals the sliding LSQ estimate of the first full window. The filter's own diffuse
 // factor bounds the agreement at ~1e-9 relative (kalman_filter.hpp).
 TEST(SlidingLsq, EqualsTheDiffuseKalmanFilterOnTheSameSamples) {
@@ -688,7 +688,7 @@ TEST(SlidingLsq, EqualsTheDiffuseKalmanFilterOnTheSameSamples) {
   ASSERT_EQ(from_lsq.status, Status::kOk);
   const Vector3 z = as_vector(from_lsq);
   EXPECT_LE((as_vector(from_kalman) - z).cwiseAbs().maxCoeff() / z.cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_NEAR(from_kalman.alpha_p, from_lsq.alpha_p, 1e-6);  // MODEL.md 2.5: to 1e-6 arcsec
+  EXPECT_NEAR(from_kalman.alpha_p, from_lsq.alpha_p, 1e-6);  // docs/theory.md 2.5: to 1e-6 arcsec
 }
 
 }  // namespace

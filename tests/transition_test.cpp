@@ -1,5 +1,5 @@
 // Tests of model/transition.hpp: A, C, the closed-form Phi (against Eigen's matrix exponential and the
-// explicit elements of MODEL.md 2.2/2.3), the series (13) and its truncation table, and the amplitude basis.
+// explicit elements of docs/theory.md 2.2/2.3), the series (13) and its truncation table, and the amplitude basis.
 #include "accelid/model/transition.hpp"
 
 #include <gtest/gtest.h>
@@ -20,7 +20,7 @@ namespace {
 constexpr StateModel kModels[] = {StateModel::kOde, StateModel::kPrecession, StateModel::kPrecessionAzimuth};
 constexpr Equilibrium kEquilibria[] = {Equilibrium::kStable, Equilibrium::kUnstable};
 
-// Parameter sets spanning the configurations of MODEL.md 4.2 and the corners of the closed form:
+// Parameter sets spanning the configurations of docs/theory.md 4.2 and the corners of the closed form:
 // undamped, light and heavy damping, near-critical damping (w = 0.014 w0), long steps (w dt = 1), the slow
 // element, and (unstable only) over-damping.
 struct Case {
@@ -69,7 +69,7 @@ TEST(Transition, ClosedFormMatchesMatrixExponential) {
 }
 
 TEST(Transition, UndampedIsThePurelyTrigonometricAndHyperbolicForm) {
-  // MODEL.md 2.2, the probable (15): xi = 0 written out.
+  // docs/theory.md 2.2, the probable (15): xi = 0 written out.
   const double w0 = 0.1, dt = 0.7;
   const double c = std::cos(w0 * dt), s = std::sin(w0 * dt);
   const double ch = std::cosh(w0 * dt), sh = std::sinh(w0 * dt);
@@ -84,7 +84,7 @@ TEST(Transition, UndampedIsThePurelyTrigonometricAndHyperbolicForm) {
 }
 
 TEST(Transition, DampedClosedFormMatchesModelElements) {
-  // MODEL.md 2.2 (p11..p22, ordering (a)) and 2.3 (explicit elements with d_a = 2 xi, d_b = 0,
+  // docs/theory.md 2.2 (p11..p22, ordering (a)) and 2.3 (explicit elements with d_a = 2 xi, d_b = 0,
   // w_p = w_h = w0 after the rescaling of beta).
   const double w0 = 0.1, xi = 0.005, dt = 0.3;
   const double env = std::exp(-xi * dt);
@@ -180,7 +180,7 @@ TEST(Transition, MatricesHaveThePapersStructure) {
 }
 
 TEST(Transition, EveryVariantIsObservable) {
-  // rank [C; C Phi; C Phi^2] = 3 (MODEL.md 2.2/2.3): alpha_P is separable from the oscillation.
+  // rank [C; C Phi; C Phi^2] = 3 (docs/theory.md 2.2/2.3): alpha_P is separable from the oscillation.
   for (Equilibrium e : kEquilibria) {
     const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1, .equilibrium = e};
     for (StateModel m : kModels) {
@@ -282,7 +282,7 @@ TEST(Transition, BasisFollowsTheModelsEigenStructure) {
 }
 
 TEST(Transition, SeriesTruncationMatchesTheModelTable) {
-  // MODEL.md 2.2: w0 dt = 0.1 (w0 = 0.1, dt = 1 s, xi = 0.005), max |Phi_N - e^{A dt}| for N powers.
+  // docs/theory.md 2.2: w0 dt = 0.1 (w0 = 0.1, dt = 1 s, xi = 0.005), max |Phi_N - e^{A dt}| for N powers.
   // The table prints two significant digits, so it is honoured to half a unit in the last digit.
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0};
   const Matrix3 exact = transition_closed_form(StateModel::kOde, p);

@@ -1,6 +1,6 @@
 // accelid/types.hpp: fixed-size Eigen types, the per-sample Status and the Estimate every estimator emits.
 //
-// Notation (docs/notation.md): the sensor reads alpha*(t_i) = alpha_P + alpha_ZM(t_i) + noise. The state to
+// Notation (docs/theory.md, "Notation"): the sensor reads alpha*(t_i) = alpha_P + alpha_ZM(t_i) + noise. The state to
 // identify is Z = (alpha_P, alpha_C, alpha_S). alpha_C and alpha_S are the amplitudes of the oscillation
 // "at the current time": with the time origin at the newest sample t_n,
 //     alpha_ZM(t_n + tau) = e^{lambda tau} (alpha_C sin(mu tau) + alpha_S cos(mu tau))        (stable)

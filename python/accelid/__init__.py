@@ -10,7 +10,7 @@ oscillating sensitive element, from angle samples -- the C++ library from Python
 Every estimator has step(sample) (one Estimate) and run(array) (numpy columns filled in C++ with the GIL
 released); options are the C++ Options fields, given as keywords or as an Options object. Bad parameters raise
 ValueError with the C++ message naming the field; bad files raise CsvError or WeightsFileError (both
-accelid.Error, a RuntimeError). Plots: accelid.plot (matplotlib). See README.md, section "Python".
+accelid.Error, a RuntimeError). Plots: accelid.plot (matplotlib). See docs/python.md.
 """
 
 from ._core import *  # noqa: F401,F403  (the extension defines everything listed in __all__ below)

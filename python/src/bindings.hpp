@@ -4,7 +4,7 @@
 // evaluation); module.cpp calls them in dependency order (a type must be registered before a signature that
 // mentions it is shown in a docstring).
 //
-// Conventions of the Python API (README "Python"):
+// Conventions of the Python API (docs/python.md):
 //   * enumerations are plain strings with the C++ parsers' words ("ode", "series:6", "recompute", ...), so a
 //     bad word raises ValueError with the C++ message naming the field;
 //   * every Options class can be built from keyword arguments with the C++ field names and lists them in

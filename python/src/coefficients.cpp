@@ -93,7 +93,7 @@ void bind_coefficients(py::module_& m) {
                 omega, "omega", [&](double w) { return lsq_frequency_response(c, dt, w, which); });
           },
           py::arg("coefficients"), py::arg("dt"), py::arg("omega"), py::arg("output") = "alpha_p",
-          "H(i W) at each angular frequency W (rad/s): MODEL.md 3.4's H_P(W).")
+          "H(i W) at each angular frequency W (rad/s): docs/theory.md 3.4's H_P(W).")
       .def("lsq_window_periods", &lsq_window_periods, py::arg("params"), py::arg("window"))
       .def("lsq_window_shorter_than_period", &lsq_window_shorter_than_period, py::arg("params"),
            py::arg("window"))

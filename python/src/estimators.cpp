@@ -73,7 +73,8 @@ Estimate adaline_step(Adaline& a, double alpha, const Vector3& reference) {
 
 void bind_kalman(py::module_& m) {
   auto options = py::class_<KalmanFilterOptions>(
-      m, "KalmanFilterOptions", "KalmanFilter::Options (kalman_filter.hpp); NaN = the MODEL.md 4.2 default.");
+      m, "KalmanFilterOptions",
+      "KalmanFilter::Options (kalman_filter.hpp); NaN = the docs/theory.md 4.2 default.");
   def_kwargs_init<KalmanFilterOptions>(options);
   options
       .def_property(

@@ -143,10 +143,10 @@ void bind_model_and_simulator(py::module_& m) {
         py::arg("params"), "The basis of equation (1) linearised about params.equilibrium (lambda = -xi).");
 
   auto scenario = py::class_<Scenario>(
-      m, "Scenario", "Every disturbance of MODEL.md 5.2 as a named key (the keys of `--set`).");
+      m, "Scenario", "Every disturbance of docs/theory.md 5.2 as a named key (the keys of `--set`).");
   scenario.def(py::init<>())
-      .def_static("default", &default_scenario, "MODEL.md 5.3, the default scenario.")
-      .def_static("hard", &hard_scenario, "MODEL.md 5.4, the hard, non-stationary scenario.")
+      .def_static("default", &default_scenario, "docs/theory.md 5.3, the default scenario.")
+      .def_static("hard", &hard_scenario, "docs/theory.md 5.4, the hard, non-stationary scenario.")
       .def_static("steps", &steps_scenario,
                   "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
       .def_static(

@@ -1,4 +1,4 @@
-"""ADALINE training through the bindings (mirrors tests/adaline_training_test.cpp, MODEL.md 3.5)."""
+"""ADALINE training through the bindings (mirrors tests/adaline_training_test.cpp, docs/theory.md 3.5)."""
 
 import math
 
@@ -31,9 +31,9 @@ def noise_free_trainer(epochs):
 
 
 def test_noise_free_training_from_zero_converges_to_the_least_squares_rows(seed_for):
-    # MODEL.md 3.5.1: noise-free windows lie in span(H); NLMS from zero converges to the minimum-norm solution
+    # docs/theory.md 3.5.1: noise-free windows lie in span(H); NLMS from zero converges to the minimum-norm solution
     # of H^T l_i = e_i, which is row i of the LS pseudo-inverse. 100 epochs x 200 windows = 2e4 updates; the
-    # C++ test (and MODEL.md 3.5) asks 1e-10 of entries of size ~1/K, ~2/K.
+    # C++ test (and docs/theory.md 3.5) asks 1e-10 of entries of size ~1/K, ~2/K.
     rng = np.random.default_rng(seed_for(511))
     training, validation = synthetic_set(TRUE, 200, rng), synthetic_set(TRUE, 50, rng)
     start = accelid.initial_weights(TRUE, WINDOW, "zero")
@@ -50,7 +50,7 @@ def test_noise_free_training_from_zero_converges_to_the_least_squares_rows(seed_
 
 
 def test_training_removes_the_bias_of_a_five_percent_frequency_error(seed_for):
-    # MODEL.md 3.5.2: from the LS rows of a 5 %-wrong w0, trained on the true element, the worst-case bias per
+    # docs/theory.md 3.5.2: from the LS rows of a 5 %-wrong w0, trained on the true element, the worst-case bias per
     # unit amplitude (about |eps| = 0.05 before) drops by 1000x while the noise gain ||l_P|| moves by < 1 % and
     # the DC gain stays 1 (every window constrains l^T 1 = 1).
     rng = np.random.default_rng(seed_for(512))

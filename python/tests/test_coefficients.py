@@ -59,7 +59,7 @@ def test_known_parameter_crlb_is_the_least_squares_bound():
     j = accelid.damped_sinusoid_jacobian(basis, s.dt, bounds.window, 1000.0, 500.0)
     assert j.shape == (1258, 5)
     assert accelid.crlb_first_parameter(j[:, :3], s.sigma) == pytest.approx(bounds.known, rel=1e-10)
-    # MODEL.md 3.3: estimating w0 and xi too costs about 9 % for a 2-period window.
+    # docs/theory.md 3.3: estimating w0 and xi too costs about 9 % for a 2-period window.
     print(f"CRLB known {bounds.known:.5f}\", unknown {bounds.unknown:.5f}\", inflation {bounds.inflation:.4f}")
     assert 1.0 < bounds.inflation < 1.2
     with pytest.raises(ValueError, match="window_periods"):

@@ -26,7 +26,7 @@ def free_motion(params, n, alpha_p, amplitude, phase, sigma, rng):
 
 
 def test_diffuse_kalman_filter_equals_batch_least_squares(seed_for):
-    # MODEL.md 2.5 / KalmanFilter.DiffuseFilterEqualsBatchLeastSquares: with Q = 0 and a diffuse prior the
+    # docs/theory.md 2.5 / KalmanFilter.DiffuseFilterEqualsBatchLeastSquares: with Q = 0 and a diffuse prior the
     # filter is recursive least squares, so after K samples alpha_P equals the batch LS estimate on them. The
     # diffuse prior's finite variance (1e12 sigma^2) and the Joseph updates' rounding bound the agreement at
     # ~1e-10 relative (kalman_filter.hpp); 1e-9 is the C++ test's tolerance. Checkpoints from a third of a

@@ -61,7 +61,7 @@ def test_results_are_identical_for_any_thread_count_and_keep_the_curves(seed_for
 
 
 def test_mismatch_sweep_biases_the_non_adaptive_methods(seed_for):
-    # MODEL.md 3.4: an assumed w0 off by eps biases LSQ by up to |eps| A(t) (A(0) = 0.5 deg = 1800", decaying
+    # docs/theory.md 3.4: an assumed w0 off by eps biases LSQ by up to |eps| A(t) (A(0) = 0.5 deg = 1800", decaying
     # as e^{-xi t}; tens of arcseconds at 5 %), far above the noise (CRLB ~0.1" at dt = 1 s) that is all
     # that is left at eps = 0.
     seed = seed_for(5)

@@ -26,8 +26,8 @@ constexpr double kInitialDamping = 1e-3;
 // Beyond this damping the step is zero to machine precision: LM has stalled at a minimum.
 constexpr double kMaximumDamping = 1e16;
 // Largest std(w0) / w0 for which a fit counts as having identified the oscillation: 1 %, below the "few
-// percent" by which w0 is uncertain a priori (MODEL.md 1), far above what a visible oscillation gives
-// (8.5e-6 at A = 1800", 4.3e-4 at A = 36", sigma = 1", 2 periods: MODEL.md 3.3).
+// percent" by which w0 is uncertain a priori (docs/theory.md 1), far above what a visible oscillation gives
+// (8.5e-6 at A = 1800", 4.3e-4 at A = 36", sigma = 1", 2 periods: docs/theory.md 3.3).
 constexpr double kMaximumRelativeStd = 0.01;
 // Samples per period of the fastest trial rate used by the frequency search.
 constexpr double kSearchSamplesPerPeriod = 24.0;

@@ -8,7 +8,7 @@
 namespace accelid {
 namespace {
 
-// MODEL.md 4.2 defaults, in arcseconds: sensor noise 1", release amplitude 0.5 deg = 1800".
+// docs/theory.md 4.2 defaults, in arcseconds: sensor noise 1", release amplitude 0.5 deg = 1800".
 constexpr double kDefaultSigmaArcsec = 1.0;
 constexpr double kDefaultAmaxArcsec = 1800.0;
 
@@ -60,7 +60,7 @@ bool all_finite(const Vector3& x, const Matrix3& p) noexcept {
   return std::isfinite(x.sum() + p(0, 0) + p(0, 1) + p(0, 2) + p(1, 1) + p(1, 2) + p(2, 2));
 }
 
-// The (16)-(17) prior of MODEL.md 2.4 in the model's coordinates; the measured coordinate is set later
+// The (16)-(17) prior of docs/theory.md 2.4 in the model's coordinates; the measured coordinate is set later
 // from the first sample. Returns the standard deviations of the diagonal P0.
 Vector3 prior_std(StateModel model, const OscillatorParameters& p, const KalmanFilterOptions& o) {
   if (o.diffuse) {

@@ -20,7 +20,7 @@ double sinhc(double x) noexcept {
 }
 
 // Sign of the restoring term: +1 near the stable equilibrium (sin a ~ a), -1 near the unstable one
-// (sin(pi + a) = -sin a), MODEL.md 2.1.
+// (sin(pi + a) = -sin a), docs/theory.md 2.1.
 double restoring_sign(const OscillatorParameters& p) noexcept {
   return p.equilibrium == Equilibrium::kStable ? 1.0 : -1.0;
 }

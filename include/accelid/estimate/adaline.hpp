@@ -1,13 +1,13 @@
 // accelid/estimate/adaline.hpp: the paper's ADALINE, a tapped delay line feeding three linear neurons.
 //
-// Purpose. The third method of the paper (MODEL.md 1 and 3.5, eqs. (19)-(21)): a delay line holds the latest
+// Purpose. The third method of the paper (docs/theory.md 1 and 3.5, eqs. (19)-(21)): a delay line holds the latest
 // K samples x_n = (alpha*_{n-K+1}, ..., alpha*_n)^T (oldest first) and three linear neurons with weight rows
 // l_P, l_C, l_S (a 3 x K matrix L) output
 //     Z_hat_n = (alpha_P_hat, alpha_C_hat, alpha_S_hat)^T = L x_n                              (19)-(20)
 // with alpha_C, alpha_S the amplitudes "at the current time" (types.hpp). With L equal to the least-squares
 // rows of lsq_coefficients.hpp the ADALINE is the paper's constant-coefficient LS estimator; training
 // (adaline_training.hpp) moves L so that it fits the real w0, xi and dt of the instrument, which differ from
-// the nominal ones by a few percent and otherwise leave a bias of about |dw/w| A (MODEL.md 3.4).
+// the nominal ones by a few percent and otherwise leave a bias of about |dw/w| A (docs/theory.md 3.4).
 //
 // Real-time guarantees. Construction allocates everything (a doubled ring buffer of 2K samples, so the
 // window is always one contiguous span, and the 3 x K weights). `step` is O(K) (three contiguous dot
@@ -40,10 +40,10 @@
 // Stability. Inference is a finite impulse response and always stable. The update (21) is the normalised
 // LMS rule with step mu = 2 gamma, stable in the mean square for 0 < mu < 2, i.e. 0 < gamma < 1; eps > 0
 // keeps it defined for an all-zero window. K >= 3 (three unknowns), and the LS start weights need a window
-// in which alpha_P is separable from the oscillation (rank 3, MODEL.md 3.3).
+// in which alpha_P is separable from the oscillation (rank 3, docs/theory.md 3.3).
 //
 // References. The paper, "Algorithmic methods of high-precision determination of linear accelerations",
-// eqs. (19)-(21) (MODEL.md 1, 3.5). B. Widrow, S. D. Stearns, "Adaptive Signal Processing", Prentice-Hall
+// eqs. (19)-(21) (docs/theory.md 1, 3.5). B. Widrow, S. D. Stearns, "Adaptive Signal Processing", Prentice-Hall
 // 1985, ch. 6 (the LMS algorithm) ; S. Haykin, "Adaptive Filter Theory", 4th ed., Prentice-Hall 2002,
 // sec. 6.1-6.3 (normalised LMS as the minimum-norm correction, stability for 0 < mu < 2).
 #pragma once
@@ -72,7 +72,7 @@ using AdalineWeights = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>
 /// How the weights start before any training.
 enum class WeightInit {
   kLeastSquares,  ///< the LS rows for the nominal parameters (the paper's constant coefficients)
-  kZero  ///< all zero (training from scratch converges to the minimum-norm LS rows, MODEL.md 3.5)
+  kZero  ///< all zero (training from scratch converges to the minimum-norm LS rows, docs/theory.md 3.5)
 };
 
 std::string_view to_string(WeightInit init) noexcept;

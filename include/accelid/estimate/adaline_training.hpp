@@ -9,7 +9,7 @@
 // An epoch is one pass over the training set in a seeded random order. Neurons without a reference (e.g. a
 // calibration record with only alpha_p_true) keep their start weights.
 //
-// Why it works (MODEL.md 3.5). Noise-free windows lie in span(H) of lsq_coefficients.hpp, and normalised
+// Why it works (docs/theory.md 3.5). Noise-free windows lie in span(H) of lsq_coefficients.hpp, and normalised
 // LMS converges to the solution of H^T l = e_1 nearest to its start, so from zero weights it reaches the
 // minimum-norm solution H (H^T H)^{-1} e_1 = l_P exactly; from LS weights for the wrong w0 it removes the
 // mismatch bias while ||l_P|| (the noise gain) moves by well under 1 %.
@@ -17,12 +17,12 @@
 // Stopping rules.
 //  * kPaper, eq. (22): stop at the first window whose a-priori errors satisfy |e_i| <= sigma_DK / sqrt(3)
 //    on every trained output. A one-shot test: an estimator whose bias is well below the threshold
-//    (0.577 sigma_DK) passes at once, bias and all (MODEL.md 3.5.4).
+//    (0.577 sigma_DK) passes at once, bias and all (docs/theory.md 3.5.4).
 //  * kValidation (default): after each epoch the mean squared error over a held-out validation set,
 //        MSE = sum_i mean_q (Z_{q,i} - l_i^T x_q)^2 over the trained neurons i,
 //    is compared with the variance an unbiased estimator with the current weights must have,
 //        bound = sum_i (sigma_DK^2 ||l_i||^2 + reference_variance)
-//    (for l_i = the LS row this is the Cramer-Rao bound of the window, MODEL.md 3.3). Because MSE = bound +
+//    (for l_i = the LS row this is the Cramer-Rao bound of the window, docs/theory.md 3.3). Because MSE = bound +
 //    bias^2 for white noise, reaching the bound means the bias is gone. Stop when MSE <= bound (1 + m) with
 //    m = 3 sqrt(2 / N_validation) (the statistical resolution of the validation set, see the .cpp), or
 //    when the MSE has not improved by `min_relative_improvement` for `patience` epochs (then the best
@@ -31,7 +31,7 @@
 // Real-time. Training is offline and allocates (shuffled order, best weights); it never prints: progress is
 // reported through a callback. Numerical failure (non-finite weights) is returned as a Status.
 //
-// References. The paper, eqs. (21)-(22) (MODEL.md 1, 3.5). B. Widrow, S. D. Stearns, "Adaptive Signal
+// References. The paper, eqs. (21)-(22) (docs/theory.md 1, 3.5). B. Widrow, S. D. Stearns, "Adaptive Signal
 // Processing", 1985, ch. 6; S. Haykin, "Adaptive Filter Theory", 4th ed., 2002, sec. 6.1-6.3 (NLMS);
 // C. M. Bishop, "Neural Networks for Pattern Recognition", 1995, sec. 9.2.4 (early stopping on a
 // validation set).
@@ -114,7 +114,7 @@ struct SimulatedTrainingOptions {
   std::size_t stride = 10;  ///< samples between the newest samples of consecutive windows; >= 1
   /// Each record's alpha_P is drawn from U(scenario.alpha_p -/+ this), arcsec (scenario units); >= 0.
   /// A spread >> sigma ||l_P|| keeps the MSE-optimal (Wiener) weights at DC gain 1: with a constant
-  /// alpha_P they would shrink towards the constant (MODEL.md 3.5.3), a bias for any other alpha_P.
+  /// alpha_P they would shrink towards the constant (docs/theory.md 3.5.3), a bias for any other alpha_P.
   /// NLMS moves that way only slowly, but the training set should not invite it.
   double alpha_p_spread = 100.0;
   bool random_phase = true;  ///< draw each record's release phase from U(0, 2 pi)

@@ -1,8 +1,8 @@
-// accelid/estimate/adaptive_ekf.hpp: the self-calibrating estimator (issue 7): alpha_P, alpha_C, alpha_S
+// accelid/estimate/adaptive_ekf.hpp: the self-calibrating estimator: alpha_P, alpha_C, alpha_S
 // together with w0 and xi, sample by sample, on the exact nonlinear equation (1).
 //
 // Purpose. The paper's estimators (LSQ, Kalman filter, ADALINE) need w0 and xi; an error eps in w0 biases
-// alpha_P by about |eps| A (MODEL.md 3.4), and the sin(alpha) of (1) acts as an amplitude-dependent frequency
+// alpha_P by about |eps| A (docs/theory.md 3.4), and the sin(alpha) of (1) acts as an amplitude-dependent frequency
 // error. This filter identifies w0 and xi from the signal itself, as it goes, and uses sin, not its
 // linearisation, so amplitudes of tens of degrees are handled. Only first guesses of w0 and xi are needed.
 //
@@ -33,11 +33,11 @@
 //    and xi (omega0_walk, drift_walk, xi_walk, expressed per period of the first guess so one value means the
 //    same for a 0.1 rad/s gravimeter and a 10 rad/s pendulum), and an optional white torque on a''
 //    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
-//    With memory_whole, the defaults are for a stationary element (MODEL.md 5.3: RMSE / CRB = 0.93-1.07 over
-//    40 records), and a non-stationary record needs wider walks: for MODEL.md 5.4, alpha_p_walk 0.4"/sqrt(s),
+//    With memory_whole, the defaults are for a stationary element (docs/theory.md 5.3: RMSE / CRB = 0.93-1.07 over
+//    40 records), and a non-stationary record needs wider walks: for docs/theory.md 5.4, alpha_p_walk 0.4"/sqrt(s),
 //    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real
 //    pendulum with dry friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp). The finite memory below
-//    needs none of them on MODEL.md 5.4 (tests/adaptive_tracking_test.cpp).
+//    needs none of them on docs/theory.md 5.4 (tests/adaptive_tracking_test.cpp).
 //  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
 //    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
 //    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes
@@ -93,13 +93,13 @@
 //
 // Stability and observability conditions: the oscillation must be visible (amplitude >> sigma) for w0 and
 // xi to be observable; when it has decayed into the noise their variances simply stop shrinking. R is
-// separated from a after about half a period (MODEL.md 3.3: the CRB of alpha_P with w0, xi unknown is
+// separated from a after about half a period (docs/theory.md 3.3: the CRB of alpha_P with w0, xi unknown is
 // 3.2" for 0.48 period, 0.086" for 1 period, 0.031" for 2 at sigma = 1", A = 1800"). The RK4 sub-step keeps
 // w0 h <= max_substep_phase (adaptive_model.hpp). Near the unstable equilibrium (s = -1) the filter is valid
 // while |a| stays well below pi.
 //
 // References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
-// equations (1), (9)-(13) and (18) (MODEL.md 1, 2.4, 2.5); A. H. Jazwinski, "Stochastic Processes and
+// equations (1), (9)-(13) and (18) (docs/theory.md 1, 2.4, 2.5); A. H. Jazwinski, "Stochastic Processes and
 // Filtering Theory", Academic Press 1970, ch. 8 (extended Kalman filter); Y. Bar-Shalom, X. R. Li,
 // T. Kirubarajan, "Estimation with Applications to Tracking and Navigation", Wiley 2001, ch. 5 (Joseph form,
 // NIS and NEES consistency tests) and ch. 10 (EKF); D. Simon, "Optimal State Estimation", Wiley 2006,

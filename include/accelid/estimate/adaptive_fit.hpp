@@ -9,7 +9,7 @@
 // whole record that the fixed-interval smoother (adaptive_smoother.hpp) must reproduce.
 //
 // Method.
-//  1. Frequency search (MODEL.md 3.3, variable projection). On the first `search_periods` periods of the
+//  1. Frequency search (docs/theory.md 3.3, variable projection). On the first `search_periods` periods of the
 //     first guess, the damped-sinusoid model alpha* = P + e^{-xi t}(C sin mu t + S cos mu t) is linear in
 //     (P, C, S); for each trial rate mu on a geometric grid [search_min_ratio, search_max_ratio] times the
 //     first-guess rate its residual is a 3-column least-squares problem (RowQr<3>); the best grid point is
@@ -35,7 +35,7 @@
 // Conditions: the span should hold at least about one period of a visible oscillation (amplitude well above
 // the noise) or w0/xi are not identifiable: that is reported as Status::kRankDeficient.
 //
-// References: the paper (see MODEL.md 3.3 for the 5-parameter model and its Cramer-Rao bound);
+// References: the paper (see docs/theory.md 3.3 for the 5-parameter model and its Cramer-Rao bound);
 // G. H. Golub, V. Pereyra, "Separable nonlinear least squares: the variable projection method and its
 // applications", Inverse Problems 19 (2003) R1-R26; J. J. More, "The Levenberg-Marquardt algorithm:
 // implementation and theory", Lecture Notes in Mathematics 630 (1978) 105-116; H. B. Nielsen, "Damping
@@ -108,7 +108,7 @@ class AdaptiveFitter {
   double cost(std::span<const double> alpha, const adaptive::State& x0) const noexcept;
   /// Cramer-Rao bound of theta for `samples` consecutive samples with white noise `noise_std` (rad):
   /// noise_std^2 (J^T J)^{-1} with J evaluated at the true `x0` (the Fisher information of the model).
-  /// `with_drift` false: d known (the 5-parameter bound of MODEL.md 3.3); its row is then 0.
+  /// `with_drift` false: d known (the 5-parameter bound of docs/theory.md 3.3); its row is then 0.
   adaptive::Covariance cramer_rao_bound(const adaptive::State& x0, long samples, double noise_std,
                                         bool with_drift) const noexcept;
 

@@ -4,11 +4,11 @@
 // work on one augmented state, in internal units (radians, whatever the signal's units):
 //     x = [a, a', R, w0, xi, d]     a = alpha - R (rad), a' (rad/s), R = alpha_P (rad), w0 (rad/s), xi (1/s),
 //                                   d = dw0/dt (rad/s^2), the drift of w0
-// and on the exact nonlinear equation (1) of the paper (MODEL.md 1, 2.1, 5.2):
+// and on the exact nonlinear equation (1) of the paper (docs/theory.md 1, 2.1, 5.2):
 //     a'' + 2 xi a' + s w0(t)^2 sin(a) = 0,   s = +1 near the stable, -1 near the unstable equilibrium,
 //     w0' = d,  R' = xi' = d' = 0          (the random walks of the filters are added as process noise),
 //     measurement  z = alpha* = R + a + v.
-// Why a drift state: MODEL.md 5.4 drifts w0 by 3 % over a record. A random walk on w0 alone must be made so
+// Why a drift state: docs/theory.md 5.4 drifts w0 by 3 % over a record. A random walk on w0 alone must be made so
 // wide to follow that (about 3e-3 per period) that the oscillation's phase is uncertain by ~20" per period,
 // and alpha_P can then no longer be told apart from the oscillation within a period: measured, the
 // filter's second-half error grows from 1.0" to 2.3-3.4" in the hard scenario. With d in the state the
@@ -34,7 +34,7 @@
 // F; the estimators stay valid while the model holds (|a| well below pi).
 //
 // References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
-// equation (1) (MODEL.md 1); E. Hairer, S. P. Norsett, G. Wanner, "Solving Ordinary Differential Equations I",
+// equation (1) (docs/theory.md 1); E. Hairer, S. P. Norsett, G. Wanner, "Solving Ordinary Differential Equations I",
 // 2nd ed., Springer 1993, sections II.1 (RK4) and I.14 / II.6 (variational equations, internal
 // differentiation).
 #pragma once

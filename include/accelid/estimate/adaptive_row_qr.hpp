@@ -5,7 +5,7 @@
 // Levenberg-Marquardt) and thousands of rows that are generated while integrating the model. Storing J is
 // unnecessary: each row is rotated into the triangular factor as it arrives (Givens rotations), so
 //     Q^T [J | r] = [[U, d], [0, e]],   x = U^{-1} d,   ||J x - r||^2 = ||e||^2 = residual_ssq().
-// This is the QR route of the house rules (never the normal equations) with O(N^2) fixed storage, no
+// This is the QR route (never the normal equations) with O(N^2) fixed storage, no
 // allocation, and the numerical behaviour of Householder QR (orthogonal transformations only).
 // Covariance of the solution for white residuals of std sigma: sigma^2 (J^T J)^{-1} = sigma^2 U^{-1} U^{-T},
 // obtained by triangular solves.

@@ -27,7 +27,7 @@
 //
 // References: H. E. Rauch, F. Tung, C. T. Striebel, "Maximum likelihood estimates of linear dynamic
 // systems", AIAA Journal 3(8), 1965, 1445-1450; S. Sarkka, "Bayesian Filtering and Smoothing", Cambridge
-// 2013, sections 8.2 (RTS) and 9.1 (extended RTS smoother); the paper's filter, MODEL.md 2.5.
+// 2013, sections 8.2 (RTS) and 9.1 (extended RTS smoother); the paper's filter, docs/theory.md 2.5.
 #pragma once
 
 #include <span>

@@ -1,5 +1,5 @@
 // accelid/estimate/kalman_filter.hpp: the paper's discrete Kalman filter, eqs. (3)-(18), for both state
-// models and both equilibria (MODEL.md 2.2-2.5).
+// models and both equilibria (docs/theory.md 2.2-2.5).
 //
 // Purpose. Identifies Z = (alpha_P, alpha_C, alpha_S) sample by sample from alpha*(t_i) = alpha_P +
 // alpha_ZM(t_i) + v_i, given only w0, xi and dt (OscillatorParameters). alpha_P is the state R; alpha_C,
@@ -9,23 +9,23 @@
 // Real-time guarantees. step() is O(1) (a fixed number of 3x3 operations), noexcept and allocation-free:
 // every matrix is a fixed-size Eigen member, Phi and Q are computed once at construction. Outputs are
 // available for every input sample, gaps and rejected samples included. Cost: about 200 instructions per
-// sample with the release flags (README "Performance"; scripts/callgrind), because the products skip what the
+// sample with the release flags (docs/performance.md; scripts/callgrind), because the products skip what the
 // structure makes 0 or 1 (C = [1 0 0], the R row of Phi = [0 0 1], A = I - K C differs from I in one column), P
 // is computed as one triangle, and rows 0 and 1 travel as 2-vectors (one SSE2 register).
 //
-// Equations (x, P, Phi, C, Q, L, K, S, y as in docs/notation.md; state models in transition.hpp):
+// Equations (x, P, Phi, C, Q, L, K, S, y as in docs/theory.md, "Notation"; state models in transition.hpp):
 //     predict   (9), (10):  x- = Phi x+,   P- = Phi P+ Phi^T + Q                  (paper: Q = 0)
 //     innovation (11):      y = z - C x-,   S = C P- C^T + L,   NIS = y^2 / S     (scalar; L = sigma^2, (18))
 //     gain      (12):       K = P- C^T / S                                          (a division, no inverse)
 //     update:               x+ = x- + K y
 //                           P+ = (I - K C) P- (I - K C)^T + K L K^T                 (Joseph form)
 //                           P exactly symmetric: one triangle computed, mirrored
-// The first finite sample z_1 initialises the state at its own time, as (16)-(17) reconstructed in MODEL.md
+// The first finite sample z_1 initialises the state at its own time, as (16)-(17) reconstructed in docs/theory.md
 // 2.4 (no prediction before it):
 //     kOde:        x = [z_1, 0, r0],        P = diag(a_max^2, (w0 a_max)^2, sigma_r0^2)
 //     kPrecession: x = [z_1 - r0, r0, 0],   P = diag(a_max^2, sigma_r0^2, a_max^2)       (beta~ rescaled)
 // and is then updated with z_1. `diffuse` replaces P by kDiffuseVarianceRatio * sigma^2 * diag(1, w0^2, 1)
-// (kOde) or * diag(1, 1, 1) (kPrecession): the batch-LS limit of MODEL.md 2.5.
+// (kOde) or * diag(1, 1, 1) (kPrecession): the batch-LS limit of docs/theory.md 2.5.
 //
 // Numerics. Both models are propagated in coordinates in which the measured angle is the first state and R
 // the last: kOde as it is, kPrecession as x_int = T x with T = [[1,1,0],[0,0,1],[0,1,0]], i.e.
@@ -38,7 +38,7 @@
 //
 // Process noise (an addition to the paper, Q = 0 by default):
 //   * q_r: random walk of R, variance q_r per step. It moves the equilibrium and the measured angle together
-//     and leaves the oscillation a = alpha - R untouched (as the simulator's alpha_P(t), MODEL.md 5.2):
+//     and leaves the oscillation a = alpha - R untouched (as the simulator's alpha_P(t), docs/theory.md 5.2):
 //     kOde adds q_r g g^T with g = (1, 0, 1); kPrecession adds q_r to P(R, R).
 //   * q_osc: random walk of the oscillation's quadrature amplitude a'/w0, variance q_osc per step (signal
 //     units^2): kOde adds q_osc w0^2 to P(alpha', alpha'); kPrecession adds q_osc to P(beta~, beta~), which is
@@ -47,7 +47,7 @@
 //   N_steps q_r, so q_r ~ delta^2 / N_steps; a random-walk rate rho (signal units / sqrt(s)) gives
 //   q_r = rho^2 dt. The price: for q_r << L the filter's memory for R is about sqrt(L / q_r) samples and its
 //   steady-state std about (q_r L)^(1/4) (scalar random walk plus white noise: the steady Riccati solution
-//   P- = (q + sqrt(q^2 + 4 q L)) / 2 ~ sqrt(q L), gain ~ sqrt(q / L)). Example (MODEL.md 2.5): sigma = 1",
+//   P- = (q + sqrt(q^2 + 4 q L)) / 2 ~ sqrt(q L), gain ~ sqrt(q / L)). Example (docs/theory.md 2.5): sigma = 1",
 //   q_r = 1e-4 "^2/step gives a memory of ~100 samples (10 s at 10 Hz), follows a 10" step to well under
 //   1" within 200 s, with a std near 0.1"; with q_r = 0 the estimate is a growing-memory average.
 //
@@ -57,8 +57,8 @@
 // P(NIS > 23.93) = 1e-6, P(NIS > 29.72) = 5e-8 per sample. The gate only bites once the state is determined
 // by the data (after a few samples); early innovations are dominated by the prior.
 //
-// Stability conditions. Observability: (A, C) has rank 3 for both models and equilibria (MODEL.md 2.2/2.3),
-// so with Q = 0 the filter is recursive least squares and converges like the batch LS of MODEL.md 2.5
+// Stability conditions. Observability: (A, C) has rank 3 for both models and equilibria (docs/theory.md 2.2/2.3),
+// so with Q = 0 the filter is recursive least squares and converges like the batch LS of docs/theory.md 2.5
 // (equal to it for a diffuse prior). S >= L = sigma^2 > 0 by construction. Near the unstable equilibrium the
 // motion grows like e^{(nu - xi) t} (kOde) or e^{(nu + xi) t} (kPrecession) and overflows after ~700 / rate
 // seconds; overflow and a non-finite or non-positive S are reported as kNumericalFailure (state kept at the
@@ -80,7 +80,7 @@
 // gate.
 //
 // References: the paper, "Algorithmic methods of high-precision determination of linear accelerations",
-// eqs. (3)-(18) as numbered in MODEL.md; R. E. Kalman, "A new approach to linear filtering and prediction
+// eqs. (3)-(18) as numbered in docs/theory.md; R. E. Kalman, "A new approach to linear filtering and prediction
 // problems", J. Basic Eng. 82 (1960); D. Simon, "Optimal State Estimation", Wiley 2006, sec. 3.3 (recursive
 // least squares and the Joseph form) and ch. 5 (the discrete-time Kalman filter); Y. Bar-Shalom, X. R. Li,
 // T. Kirubarajan, "Estimation with Applications to Tracking and Navigation", Wiley 2001, ch. 5 (the NIS
@@ -114,7 +114,7 @@ struct KalmanStepConstants {
 }  // namespace detail
 
 /// Configuration of KalmanFilter (also spelled KalmanFilter::Options). "Signal units" are those of
-/// OscillatorParameters::units; a NaN default is replaced by resolved() with the MODEL.md 4.2 value.
+/// OscillatorParameters::units; a NaN default is replaced by resolved() with the docs/theory.md 4.2 value.
 struct KalmanFilterOptions {
   /// The diffuse prior variance per angle coordinate, in units of sigma^2 (P0 = 1e12 sigma^2, a prior std
   /// of 1e6 sigma). Why this value: the prior's pull on the estimate is ~ (data-limited variance / prior

@@ -1,4 +1,4 @@
-// accelid/estimate/lsq_analysis.hpp: what a sliding-LSQ window costs and what it passes (MODEL.md 3.2-3.4).
+// accelid/estimate/lsq_analysis.hpp: what a sliding-LSQ window costs and what it passes (docs/theory.md 3.2-3.4).
 //
 // Everything here is off-line analysis of the constant coefficients of lsq_coefficients.hpp (it allocates;
 // nothing is meant for the per-sample path):
@@ -7,7 +7,7 @@
 //     when l_P = 1/K, i.e. for whole periods and xi = 0 (Cauchy-Schwarz, since sum_j l_P,j = 1);
 //   * the transfer function of each output filter, H_P(s) = sum_j l_P,j e^{s tau_j} (tau_j = (j - K + 1) dt
 //     <= 0: our current-time origin; the magnitude does not depend on the origin). On the imaginary axis,
-//     s = i W, it is the frequency response of MODEL.md 3.4. For a signal A e^{lambda_t t} sin(W t + phi)
+//     s = i W, it is the frequency response of docs/theory.md 3.4. For a signal A e^{lambda_t t} sin(W t + phi)
 //     the alpha_P estimate is off by Im(A_n e^{i phi_n} H_P(lambda_t + i W)), A_n and phi_n being the amplitude
 //     and phase at the newest sample, so the worst case over phase is A_n |H_P(lambda_t + i W)|. With the
 //     model's own s = lambda + i mu, H_P = 0 (the oscillation is annihilated) and H_P(0) = 1;
@@ -17,13 +17,13 @@
 //     Because b(tau + d) = M(d) b(tau) for the 2 x 2 shift matrix
 //         M(d) = e^{lambda d} [[cos mu d, sin mu d], [-sin mu d, cos mu d]]       (trigonometric)
 //         M(d) = e^{lambda d} [[cosh nu d, sinh nu d], [sinh nu d, cosh nu d]]    (hyperbolic),
-//     amplitudes referred to an origin o become M(d)^T (alpha_C, alpha_S) when referred to o + d. MODEL.md
+//     amplitudes referred to an origin o become M(d)^T (alpha_C, alpha_S) when referred to o + d. docs/theory.md
 //     3.2's window-local convention (t'_j = j dt, j = 1..K, origin one step before the oldest sample) is
 //     d = -K dt; the absolute time axis (origin t = 0, newest sample at t_n) is d = -t_n. The latter grows as
 //     e^{xi t_n} and overflows for xi t_n > ~700: inherent to that convention, not a rounding problem.
 //
 // Reference: "Algorithmic methods of high-precision determination of linear accelerations" (LS method with
-// constant coefficients), MODEL.md 3.2 (phase convention), 3.3 (CRB, inflation table) and 3.4 (mismatch
+// constant coefficients), docs/theory.md 3.2 (phase convention), 3.3 (CRB, inflation table) and 3.4 (mismatch
 // bias, frequency response); Kay, Fundamentals of Statistical Signal Processing: Estimation Theory, ch. 3-4
 // (the CRLB of the linear Gaussian model is sigma^2 (H^T H)^{-1}).
 #pragma once
@@ -45,7 +45,7 @@ double lsq_inflation(const LsqCoefficients& coefficients);
 /// Transfer function sum_j l_j e^{s tau_j} of output `output` at the complex rate `s` (1/s), tau_j <= 0.
 std::complex<double> lsq_response(const LsqCoefficients& coefficients, double dt, std::complex<double> s,
                                   LsqOutput output = LsqOutput::kAlphaP);
-/// Frequency response H(i W) at the angular frequency `omega` (rad/s): MODEL.md 3.4's H_P(W) for kAlphaP.
+/// Frequency response H(i W) at the angular frequency `omega` (rad/s): docs/theory.md 3.4's H_P(W) for kAlphaP.
 inline std::complex<double> lsq_frequency_response(const LsqCoefficients& coefficients, double dt,
                                                    double omega, LsqOutput output = LsqOutput::kAlphaP) {
   return lsq_response(coefficients, dt, {0.0, omega}, output);
@@ -54,7 +54,7 @@ inline std::complex<double> lsq_frequency_response(const LsqCoefficients& coeffi
 /// Window length K dt / T in damped periods T = 2 pi / w (0 near the unstable equilibrium: no period).
 double lsq_window_periods(const OscillatorParameters& params, int window) noexcept;
 /// True when the window is shorter than one damped period (stable equilibrium only): the CRLB inflates
-/// quickly below one period (MODEL.md 3.3) and the estimate is sensitive to model mismatch.
+/// quickly below one period (docs/theory.md 3.3) and the estimate is sensitive to model mismatch.
 bool lsq_window_shorter_than_period(const OscillatorParameters& params, int window) noexcept;
 /// K = round(seconds / dt); throws std::invalid_argument naming "window_s" unless K >= 3.
 int lsq_window_from_seconds(const OscillatorParameters& params, double seconds);
@@ -66,7 +66,7 @@ int lsq_window_from_periods(const OscillatorParameters& params, double periods);
 Matrix2 basis_shift(const OscillationBasis& basis, double d) noexcept;
 /// (alpha_C, alpha_S) referred to origin o, re-expressed for origin o + d: M(d)^T (alpha_C, alpha_S).
 Vector2 shift_amplitude_origin(const OscillationBasis& basis, const Vector2& amplitudes, double d) noexcept;
-/// Current-time amplitudes (newest sample) -> MODEL.md 3.2's window-start convention (t'_j = j dt, j = 1..K).
+/// Current-time amplitudes (newest sample) -> docs/theory.md 3.2's window-start convention (t'_j = j dt, j = 1..K).
 Vector2 amplitudes_at_window_start(const OscillationBasis& basis, double dt, int window,
                                    const Vector2& current) noexcept;
 /// Current-time amplitudes at the absolute time `t_now` (s) -> amplitudes referred to t = 0.

@@ -1,4 +1,4 @@
-// accelid/estimate/lsq_coefficients.hpp: the paper's constant least-squares coefficients (MODEL.md 3.1).
+// accelid/estimate/lsq_coefficients.hpp: the paper's constant least-squares coefficients (docs/theory.md 3.1).
 //
 // Over a window of K samples at local times tau_j = (j - K + 1) dt, j = 0..K-1 (column K-1 is the newest
 // sample, tau = 0), the model is alpha*_j = alpha_P + alpha_C b_C(tau_j) + alpha_S b_S(tau_j) + v_j with the
@@ -10,11 +10,11 @@
 // not with how large b_C, b_S happen to be for this w, xi and window (they grow into the past when xi > 0
 // or near the unstable equilibrium).
 // Because the span of {b_C, b_S} is invariant under a time shift, l_P does not depend on where the window
-// sits (MODEL.md 3.2); l_C, l_S give the amplitudes at the newest sample (the convention of types.hpp).
+// sits (docs/theory.md 3.2); l_C, l_S give the amplitudes at the newest sample (the convention of types.hpp).
 // Cramer-Rao bound for white noise of std sigma and known parameters: sigma ||l_P|| = sigma sqrt([(H^T H)^-1]_11).
 //
 // Reference: "Algorithmic methods of high-precision determination of linear accelerations" (the LS method
-// with constant coefficients l_{P,j}, l_{C,j}, l_{S,j}); MODEL.md 3.1-3.3. QR least squares and rank
+// with constant coefficients l_{P,j}, l_{C,j}, l_{S,j}); docs/theory.md 3.1-3.3. QR least squares and rank
 // revealing: Golub & Van Loan, Matrix Computations, 4th ed., sections 5.3.3 and 5.4.2.
 #pragma once
 

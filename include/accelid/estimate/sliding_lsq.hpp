@@ -1,11 +1,11 @@
 // accelid/estimate/sliding_lsq.hpp: the paper's least squares with constant coefficients, streamed over a
-// sliding window of the latest K samples (MODEL.md 3.1-3.2).
+// sliding window of the latest K samples (docs/theory.md 3.1-3.2).
 //
 // Purpose. alpha_P_hat(n) = sum_j l_P,j alpha*_{n-K+1+j} (and likewise alpha_C, alpha_S with l_C, l_S), with
 // the constant coefficients L = (H^T H)^{-1} H^T of lsq_coefficients.hpp, computed once by QR at construction.
 // Every window uses its own time origin at its newest sample, which is what makes the coefficients constant;
 // (alpha_C, alpha_S) are therefore the amplitudes at the current time (types.hpp). lsq_analysis.hpp converts
-// them to MODEL.md 3.2's window-start convention and to the absolute time axis.
+// them to docs/theory.md 3.2's window-start convention and to the absolute time axis.
 //
 // Real-time guarantees. The constructor validates, computes the coefficients and allocates everything;
 // step() and reset() never allocate (tested with Eigen's malloc guard) and never throw.
@@ -68,12 +68,12 @@
 //
 // Stability conditions. K >= 3; the full window must have rank 3 (else every full window reports
 // kRankDeficient: e.g. w dt a multiple of pi aliases the oscillation onto the offset); windows shorter than one
-// period are legal but inflate the CRLB (MODEL.md 3.3 table), see shorter_than_period(). The estimate is
+// period are legal but inflate the CRLB (docs/theory.md 3.3 table), see shorter_than_period(). The estimate is
 // unbiased only if w and xi are right: a relative error eps in w biases alpha_P by about |eps| A
-// (MODEL.md 3.4; lsq_analysis.hpp gives the exact response).
+// (docs/theory.md 3.4; lsq_analysis.hpp gives the exact response).
 //
 // Reference: "Algorithmic methods of high-precision determination of linear accelerations", the LS method with
-// constant coefficients over j = n-k+1..n (MODEL.md 3.1-3.3); QR least squares: Golub & Van Loan, Matrix
+// constant coefficients over j = n-k+1..n (docs/theory.md 3.1-3.3); QR least squares: Golub & Van Loan, Matrix
 // Computations, 4th ed., 5.3; sliding (recursive) DFT-style updates: Jacobsen & Lyons, "The sliding DFT",
 // IEEE Signal Processing Magazine 20(2), 2003.
 #pragma once

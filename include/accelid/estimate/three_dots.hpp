@@ -12,7 +12,7 @@
 // all accumulators plus the loaded block must fit the 16 vector registers of SSE2 and AVX (AVX-512 has 32; the
 // release build targets SSE2). three_dots and sum_and_two_dots use blocks of 2 packets (3 x 2 accumulators;
 // wider blocks spilled and ran 1.8x slower in our measurements); two_dots uses 4 (2 x 4 accumulators), which also
-// made its speed independent of where the linker places the loop (README "Performance"). The hardware bound per
+// made its speed independent of where the linker places the loop (docs/performance.md). The hardware bound per
 // sample: 4 loads and 3 multiply-adds for three_dots, 3 loads and 2 multiply-adds for two_dots, against 2 loads
 // and 1 multiply-add of one plain dot product; two_dots runs at its loads' bound (BM_TwoDots: 1.5x one dot).
 // Rounding: the partial sums are added at the end (a different association than a sequential sum; both are

@@ -1,4 +1,4 @@
-// accelid/evaluate/crlb.hpp: the Cramer-Rao bounds every evaluated method is compared with (MODEL.md 3.3).
+// accelid/evaluate/crlb.hpp: the Cramer-Rao bounds every evaluated method is compared with (docs/theory.md 3.3).
 //
 // Reference window: `window_periods` damped periods of the TRUE parameters at t = 0 (2 periods = 1257 samples
 // for the default element at 10 Hz), white Gaussian noise of std sigma = scenario.sigma (signal units).
@@ -12,7 +12,7 @@
 //              J^T J / sigma^2 with the K x 5 Jacobian
 //                  J = [1, b_C, b_S, t e^{lambda t}(alpha_C cos mu t - alpha_S sin mu t), t (alpha_C b_C + alpha_S b_S)]
 //              (cosh / sinh for the hyperbolic basis). (w0, xi) <-> (mu, lambda) is a smooth bijection, so the
-//              bound on alpha_P is the same in either parametrisation (Kay, vol. I, sec. 3.8). MODEL.md 3.3
+//              bound on alpha_P is the same in either parametrisation (Kay, vol. I, sec. 3.8). docs/theory.md 3.3
 //              gives +9 % over `known` for a 2-period window at A = 1800".
 //              The amplitudes are those of the release, alpha_S = a(0), alpha_C = (a'(0) + xi a(0)) / mu with
 //              a(0) = A sin(phase), a'(0) = A w0 cos(phase) (scenario.hpp). Scaling the amplitude scales the
@@ -27,7 +27,7 @@
 //
 // References: S. M. Kay, "Fundamentals of Statistical Signal Processing: Estimation Theory", Prentice-Hall
 // 1993, ch. 3 (CRLB, sec. 3.8 reparametrisation) and 4.3 (linear model); the paper, "Algorithmic methods of
-// high-precision determination of linear accelerations", as reconstructed in MODEL.md 3.3.
+// high-precision determination of linear accelerations", as reconstructed in docs/theory.md 3.3.
 #pragma once
 
 #include <Eigen/Core>
@@ -45,7 +45,7 @@ struct CramerRaoBounds {
   double known = kNaN;  ///< std bound of alpha_P with w0, xi known, signal units
   double unknown = kNaN;  ///< std bound of alpha_P with w0, xi estimated too (NaN: amplitude 0 or rank < 5)
 
-  /// unknown / known (MODEL.md 3.3: about 1.09 for 2 periods).
+  /// unknown / known (docs/theory.md 3.3: about 1.09 for 2 periods).
   double inflation() const noexcept { return unknown / known; }
 };
 

@@ -9,9 +9,9 @@
 // MethodOptions::adaline_seed, far from the evaluation seeds (the Monte Carlo driver checks that the two
 // ranges are disjoint, so no evaluation record was ever seen in training).
 //
-// Configuration of each method (MODEL.md 4.2 defaults):
+// Configuration of each method (docs/theory.md 4.2 defaults):
 //   kalman   KalmanFilter (approach 2, closed-form Phi, the paper's Q = 0 unless kalman_q_r > 0), sigma as
-//            above, a_max = the scenario's release amplitude (the prior (17) of MODEL.md 2.4).
+//            above, a_max = the scenario's release amplitude (the prior (17) of docs/theory.md 2.4).
 //   lsq      SlidingLsq, direct form, window = window_periods damped periods of the assumed parameters
 //            (2 periods = 1257 samples for the default element at 10 Hz), gaps recomputed.
 //   adaline  Adaline with the LSQ window, started from the LS weights of the assumed parameters and trained

@@ -12,7 +12,7 @@
 // each from scratch (the ADALINE is retrained for each value, on records of that value's scenario), with the
 // same seeds for every value, so neighbouring points differ by the setting and not by the noise.
 //
-// MODEL.md 3.4 and 5.5 as sweeps, e.g.:
+// docs/theory.md 3.4 and 5.5 as sweeps, e.g.:
 //   --sweep omega0_error=-0.05:0.05:11              bias ~ |eps| A of the non-adaptive methods (3.4)
 //   --set omega0_error=-0.02, --set xi_error=-0.5   the "assumed w0 2 % low" / "assumed xi 0.0025" rows of 5.5
 //   --sweep window_periods=1:5:5, --sweep sigma=0.1:5:6, --sweep amplitude_deg=0.5:10:5

@@ -2,7 +2,7 @@
 //
 // Near either equilibrium the linearised alpha_ZM obeys a 2-D linear ODE whose eigenvalues are
 // lambda +/- i mu (stable: trigonometric) or lambda +/- nu (unstable: hyperbolic). For equation (1)
-// lambda = -xi, mu = w = sqrt(w0^2 - xi^2), nu = sqrt(w0^2 + xi^2) (MODEL.md 2.1). With the time origin at
+// lambda = -xi, mu = w = sqrt(w0^2 - xi^2), nu = sqrt(w0^2 + xi^2) (docs/theory.md 2.1). With the time origin at
 // the current sample (types.hpp), alpha_ZM(tau) = alpha_C b_C(tau) + alpha_S b_S(tau) with
 //     b_C(tau) = e^{lambda tau} sin(mu tau)   [sinh(nu tau)]
 //     b_S(tau) = e^{lambda tau} cos(mu tau)   [cosh(nu tau)]

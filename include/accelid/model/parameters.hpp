@@ -2,7 +2,7 @@
 //
 // Equation (1) of the paper: alpha_ZM'' + 2 xi alpha_ZM' + w0^2 sin(alpha_ZM) = 0, linearised near the
 // stable equilibrium to a'' + 2 xi a' + w0^2 a = 0 (damped frequency w = sqrt(w0^2 - xi^2)) and near the
-// unstable one to a'' + 2 xi a' - w0^2 a = 0 (hyperbolic rate nu = sqrt(w0^2 + xi^2)); MODEL.md 2.1.
+// unstable one to a'' + 2 xi a' - w0^2 a = 0 (hyperbolic rate nu = sqrt(w0^2 + xi^2)); docs/theory.md 2.1.
 #pragma once
 
 #include <string>

@@ -1,8 +1,8 @@
 // accelid/model/transition.hpp: the two linear state models of the paper, their continuous matrices A,
-// measurement rows C and discrete transition matrices Phi = e^{A dt} (MODEL.md 2.2, 2.3; paper eqs. (3)-(6),
+// measurement rows C and discrete transition matrices Phi = e^{A dt} (docs/theory.md 2.2, 2.3; paper eqs. (3)-(6),
 // (13), (15)).
 //
-// Approach 2, `StateModel::kOde` (MODEL.md 2.2, ordering (a)): x = [alpha, alpha', R], z = alpha = C x,
+// Approach 2, `StateModel::kOde` (docs/theory.md 2.2, ordering (a)): x = [alpha, alpha', R], z = alpha = C x,
 //     A_N = [[0, 1, 0], [-w0^2, -2 xi, +w0^2], [0, 0, 0]]     (stable equilibrium, a'' + 2 xi a' + w0^2 a = 0)
 //     A_S = [[0, 1, 0], [+w0^2, -2 xi, -w0^2], [0, 0, 0]]     (unstable,           a'' + 2 xi a' - w0^2 a = 0)
 //     C = [1 0 0]
@@ -28,22 +28,22 @@
 //
 // Closed form (both models, both equilibria, damped and undamped). Each A has a 2x2 oscillation block M
 // (rows/columns {0,1} for kOde, {0,2} for kPrecession); with tau = tr(M)/2 and D = det(M), Cayley-Hamilton
-// gives (MODEL.md 2.3, "General rule")
+// gives (docs/theory.md 2.3, "General rule")
 //     D > tau^2:  e^{M t} = e^{tau t} [cos(mu t) I + sin(mu t)/mu (M - tau I)],   mu = sqrt(D - tau^2)
 //     D < tau^2:  e^{M t} = e^{tau t} [cosh(nu t) I + sinh(nu t)/nu (M - tau I)], nu = sqrt(tau^2 - D)
 //     D = tau^2:  e^{M t} = e^{tau t} [I + t (M - tau I)]                        (the common limit)
 // and, with p = e^{M dt},
-//     kOde:        Phi = [[p11, p12, 1 - p11], [p21, p22, -p21], [0, 0, 1]]      (MODEL.md 2.2)
+//     kOde:        Phi = [[p11, p12, 1 - p11], [p21, p22, -p21], [0, 0, 1]]      (docs/theory.md 2.2)
 //     kPrecession: Phi = [[p11, 0, p12], [0, 1, 0], [p21, 0, p22]]
 // For xi = 0 these are exactly the undamped trigonometric/hyperbolic matrices (the paper's (15)); no
 // separate code path is needed because E = e^0 = 1 and every xi term vanishes identically.
 //
-// Series (13): Phi_N = sum_{n=0}^{N} (A dt)^n / n!, with N the highest power kept (the count MODEL.md 2.2's
+// Series (13): Phi_N = sum_{n=0}^{N} (A dt)^n / n!, with N the highest power kept (the count docs/theory.md 2.2's
 // truncation table uses: at w0 dt = 0.1, dt = 1 s, xi = 0.005 the max error is 6.6e-3 for N = 1, 1.6e-3 for
 // N = 2, 9.1e-6 for N = 3, 8.0e-7 for N = 4, 1.9e-10 for N = 6). It exists so the paper's truncation error can
 // be studied; use the closed form in production.
 //
-// References: paper eqs. (1), (3)-(6), (13), (15) as numbered in MODEL.md; C. Moler, C. Van Loan, "Nineteen
+// References: paper eqs. (1), (3)-(6), (13), (15) as numbered in docs/theory.md; C. Moler, C. Van Loan, "Nineteen
 // dubious ways to compute the exponential of a matrix, twenty-five years later", SIAM Review 45(1), 2003,
 // sec. 3 (Taylor series) and sec. 8 (Cayley-Hamilton methods).
 #pragma once

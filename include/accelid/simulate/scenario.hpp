@@ -1,8 +1,8 @@
-// accelid/simulate/scenario.hpp: every disturbance of MODEL.md 5.2 as a named scenario parameter.
+// accelid/simulate/scenario.hpp: every disturbance of docs/theory.md 5.2 as a named scenario parameter.
 //
 // The simulator integrates the exact nonlinear equation (1),
 //     a'' + 2 xi a' + s w0(t)^2 sin(a) = w0^2 f(t),   s = +1 (stable) or -1 (unstable equilibrium),
-// with a = alpha - alpha_P, and builds the measured angle (MODEL.md 5.2)
+// with a = alpha - alpha_P, and builds the measured angle (docs/theory.md 5.2)
 //     alpha* = alpha_P(t) + R_th(t) + a + k2 a^2 + h(t) + coloured + white + outliers    (quantised)
 //     alpha_P(t) = alpha_p + alpha_p_step sum_{j < step_count} (1 + tanh((t - t_j)/step_width)) / 2,
 //                  t_j = step_time + j step_interval
@@ -93,7 +93,7 @@ struct Scenario {
   std::vector<double>
       accel_positions;  ///< known inputs of a multi-position record ("a1,a2,..."); empty: none
   double position_duration = 60.0;  ///< s per position; > 0
-  // What the estimators are told (the "assumed" parameters of MODEL.md 5.4).
+  // What the estimators are told (the "assumed" parameters of docs/theory.md 5.4).
   double assumed_omega0 = 0.1;  ///< rad/s
   double assumed_xi = 0.005;  ///< 1/s
 
@@ -126,9 +126,9 @@ struct Scenario {
   double acceleration_at(double t) const noexcept;
 };
 
-/// MODEL.md 5.3: w0 = 0.1, xi = 0.005, dt = 0.1, 600 s, A = 0.5 deg, phase 0.7, alpha_P = 100", sigma 1".
+/// docs/theory.md 5.3: w0 = 0.1, xi = 0.005, dt = 0.1, 600 s, A = 0.5 deg, phase 0.7, alpha_P = 100", sigma 1".
 Scenario default_scenario();
-/// MODEL.md 5.4: the hard, non-stationary scenario.
+/// docs/theory.md 5.4: the hard, non-stationary scenario.
 Scenario hard_scenario();
 /// The default scenario with four +5" steps of alpha_P, 120 s apart from t = 150 s, each within ~1 s
 /// (step_width 0.3 s): a record on which an estimator must follow several changes (docs/tracking.md).
