@@ -76,9 +76,10 @@ TEST(ConsistencyMonitor, AnEstimatedScaleGivesFisherThresholdsThatKeepTheRate) {
   std::chi_squared_distribution<double> scale(nu);
   const int trials = 20000;
   int flagged = 0;
+  ConsistencyMonitor monitor({.alarm_rate = rate}, w);
+  monitor.set_scale_dof(nu);
   for (int k = 0; k < trials; ++k) {
-    ConsistencyMonitor monitor({.alarm_rate = rate}, w);
-    monitor.set_scale_dof(nu);
+    monitor.reset();
     const double s2 = scale(rng) / nu;  // the estimated variance over the true one
     for (int i = 0; i < w; ++i) {
       const double y = normal(rng);
