@@ -51,19 +51,10 @@ constexpr double kArcsec = test::kArcsecRad;
 using test::true_initial_state;
 using test::wrong_guesses;
 
-// Wilson-Hilferty chi-square quantile (k dof, standard-normal quantile z), ~1e-3 relative for k >= 10.
-double chi_square_quantile(double k, double z) {
-  const double c = 2.0 / (9.0 * k);
-  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
-}
-constexpr double kZ = 3.29;  // two-sided 99.9 %
+using test::chi_square_quantile;
+using test::kZ;
 
-std::vector<Estimate> run(AdaptiveEkf& ekf, const std::vector<double>& alpha) {
-  std::vector<Estimate> out;
-  out.reserve(alpha.size());
-  for (const double value : alpha) out.push_back(ekf.step(value));
-  return out;
-}
+using test::run;
 
 // ---- the paper's filter ---------------------------------------------------------------------------------
 // With w0 and xi known and fixed (zero variance, zero walks), a small amplitude (sin a = a to 1e-7) and a

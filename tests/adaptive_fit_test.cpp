@@ -29,14 +29,8 @@ constexpr double kArcsec = test::kArcsecRad;
 using test::true_initial_state;
 using test::wrong_guesses;
 
-// Wilson-Hilferty approximation of the chi-square quantile with k dof at the standard-normal quantile z
-// (accurate to ~1e-3 relative for k >= 10): used for the Monte Carlo bounds below.
-double chi_square_quantile(double k, double z) {
-  const double c = 2.0 / (9.0 * k);
-  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
-}
-// Two-sided 99.9 % bounds: z = +/- 3.29.
-constexpr double kZ = 3.29;
+using test::chi_square_quantile;
+using test::kZ;
 
 // Noise-free record of the simulator: the fit must land on the truth up to the difference of the two
 // integrators (DOPRI5 at rel 1e-12 vs our RK4 with w0 dt = 0.01: phase error ~1e-9 rad over the record,

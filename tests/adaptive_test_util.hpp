@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
+#include "accelid/estimate/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive_model.hpp"
 #include "accelid/simulate/scenario.hpp"
 
@@ -27,6 +29,14 @@ inline Scenario wrong_guesses(Scenario s) {
   s.assumed_omega0 = 1.1 * s.omega0;
   s.assumed_xi = 0.5 * s.xi;
   return s;
+}
+
+/// The estimates of `alpha` stepped through `ekf`, one per sample.
+inline std::vector<Estimate> run(AdaptiveEkf& ekf, const std::vector<double>& alpha) {
+  std::vector<Estimate> out;
+  out.reserve(alpha.size());
+  for (const double value : alpha) out.push_back(ekf.step(value));
+  return out;
 }
 
 }  // namespace accelid::test

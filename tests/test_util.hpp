@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -22,6 +23,15 @@ double relative_difference(const A& a, const B& b) {
   const double scale = std::max(b.cwiseAbs().maxCoeff(), 1e-300);
   return (a - b).cwiseAbs().maxCoeff() / scale;
 }
+
+/// Wilson-Hilferty approximation of the chi-square quantile with k dof at the standard-normal quantile z
+/// (accurate to ~1e-3 relative for k >= 10), for Monte Carlo bounds.
+inline double chi_square_quantile(double k, double z) {
+  const double c = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - c + z * std::sqrt(c), 3);
+}
+/// Two-sided 99.9 % bounds: z = +/- 3.29.
+inline constexpr double kZ = 3.29;
 
 }  // namespace accelid::test
 
