@@ -205,6 +205,24 @@ std::string format(double v, int digits = 3) {
   return text;
 }
 
+// The consistency test flags a share alarm_rate of clean rows, in runs of up to W rows (consistency_monitor.hpp):
+// over n clean rows the flagged share has mean a and, by Chebyshev, std <= sqrt(a (2 W - 1) / n). The soak
+// counts flagged rows where the model holds and bounds them at the mean plus five such std.
+struct FlaggedRows {
+  std::int64_t flagged = 0, clean = 0;
+  void count(const Estimate& e) {
+    ++clean;
+    if (e.status == Status::kModelMismatch) ++flagged;
+  }
+  Check check(const accelid::ConsistencyMonitor& monitor, double alarm_rate) const {
+    const double n = static_cast<double>(std::max<std::int64_t>(clean, 1));
+    const double bound = alarm_rate + 5.0 * std::sqrt(alarm_rate * (2.0 * monitor.window() - 1.0) / n);
+    const double share = static_cast<double>(flagged) / n;
+    return {"model_mismatch share of " + std::to_string(clean) + " rows the model explains", format(share),
+            "<= " + format(bound), share <= bound};
+  }
+};
+
 bool finite_estimate(const Estimate& e) {
   return std::isfinite(e.alpha_p) && std::isfinite(e.alpha_c) && std::isfinite(e.alpha_s);
 }
@@ -246,13 +264,15 @@ void soak_kalman(const SoakSettings& settings, std::vector<RunReport>& reports) 
     SoakSignal signal(shape, settings.seed);
     CovarianceCheck<3> covariance;
     std::int64_t not_ok = 0, not_finite = 0, nis_count = 0;
+    FlaggedRows flagged;
     double nis_sum = 0.0;
     constexpr std::int64_t kNisSkip = 1000;  // the first innovations are dominated by the prior
     Vector3 truth;
     Estimate last;
     timed_run(report, settings.samples, [&](std::int64_t n) {
       last = filter.step(signal.next(truth));
-      if (last.status != Status::kOk)
+      flagged.count(last);
+      if (last.status != Status::kOk && last.status != Status::kModelMismatch)
         ++not_ok;
       else if (!finite_estimate(last))
         ++not_finite;
@@ -271,9 +291,10 @@ void soak_kalman(const SoakSettings& settings, std::vector<RunReport>& reports) 
                                  format(covariance.smallest_eigenvalue) + ")",
                              "0", covariance.not_spd == 0});
     report.checks.push_back(
-        {"status ok and finite every sample",
+        {"status ok (or model_mismatch) and finite every sample",
          std::to_string(not_ok) + " not ok, " + std::to_string(not_finite) + " non-finite", "0",
          not_ok == 0 && not_finite == 0});
+    report.checks.push_back(flagged.check(filter.monitor(), o.alarm_rate));
     const double mean_nis = nis_count > 0 ? nis_sum / static_cast<double>(nis_count) : accelid::kNaN;
     if (q_r == 0.0) {
       // NIS ~ chi^2(1), i.i.d. for the exact model: the mean has std sqrt(2 / n).
@@ -309,14 +330,21 @@ void soak_lsq(const SoakSettings& settings, std::vector<RunReport>& reports) {
   SoakSignal signal(shape, settings.seed);
   double worst = 0.0, squared_error = 0.0;
   std::int64_t compared = 0, not_ok = 0, error_count = 0;
+  FlaggedRows flagged;
+  // The model holds for the test once the monitor's W prediction errors all come from windows within one
+  // release (each error is predicted from the window before it); a window across a release is a model break
+  // that the test should flag.
+  const std::int64_t clean_after = kWindow + lsq.monitor().window();
   Vector3 truth;
   timed_run(report, settings.samples, [&](std::int64_t n) {
     const bool in_one_release = signal.since_release() >= kWindow - 1;
+    const bool model_holds = signal.since_release() >= clean_after;
     const double y = signal.next(truth);
     window.push(y);
     const Estimate e = lsq.step(y);
     if (n < kWindow - 1) return;  // warm-up
-    if (e.status != Status::kOk || !finite_estimate(e)) ++not_ok;
+    if (model_holds) flagged.count(e);
+    if ((e.status != Status::kOk && e.status != Status::kModelMismatch) || !finite_estimate(e)) ++not_ok;
     if ((n + 1) % settings.check_every != 0) return;
     const Vector3 direct = coefficients * window.window();
     const double diff = (Vector3(e.alpha_p, e.alpha_c, e.alpha_s) - direct).cwiseAbs().maxCoeff();
@@ -330,8 +358,9 @@ void soak_lsq(const SoakSettings& settings, std::vector<RunReport>& reports) {
   report.checks.push_back(
       {"recursive - direct, max over " + std::to_string(compared) + " samples / (abs(alpha_P) + A)",
        format(worst), "<= 1e-12", worst <= kRecursiveLsqBound});
-  report.checks.push_back(
-      {"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back({"status ok (or model_mismatch) and finite after warm-up",
+                           std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back(flagged.check(lsq.monitor(), o.alarm_rate));
   // MSE / CRLB^2: the compared windows within one release are about error_count * check_every / K
   // independent ones at least, so the ratio's std is at most sqrt(2 K / (error_count * check_every)).
   const double ratio =
@@ -363,20 +392,27 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
       static_cast<std::int64_t>(settings.train_fraction * static_cast<double>(settings.samples));
   double worst = 0.0;
   std::int64_t compared = 0, not_ok = 0;
+  FlaggedRows flagged;
+  const std::int64_t clean_after = kWindow + adaline.monitor().window();  // as for the LSQ
   long updates_when_training_ended = 0;
   Vector3 truth;
   timed_run(report, settings.samples, [&](std::int64_t n) {
+    const bool in_one_release = signal.since_release() >= kWindow - 1;
+    const bool model_holds = signal.since_release() >= clean_after;
     const double y = signal.next(truth);
     window.push(y);
     Estimate e;
     if (n < training_samples) {
-      e = adaline.step(y, truth, accelid::kAllNeurons);
+      // Train only on windows the constant-coefficient model fits: one across a release would teach the
+      // network a wrong map (as accelid train skips windows whose reference changes).
+      e = in_one_release ? adaline.step(y, truth, accelid::kAllNeurons) : adaline.step(y);
     } else {
       if (n == training_samples) updates_when_training_ended = adaline.adaptation_count();
       e = adaline.step(y);
     }
     if (n < kWindow - 1) return;
-    if (e.status != Status::kOk || !finite_estimate(e)) ++not_ok;
+    if (model_holds && n >= training_samples) flagged.count(e);
+    if ((e.status != Status::kOk && e.status != Status::kModelMismatch) || !finite_estimate(e)) ++not_ok;
     if (n < training_samples || (n + 1) % settings.check_every != 0) return;
     const Vector3 direct = adaline.weights() * window.window();
     worst = std::max(
@@ -387,8 +423,9 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
   report.checks.push_back(
       {"output - W x (own window copy), max over " + std::to_string(compared) + " samples / scale",
        format(worst), "<= 1e-12", worst <= kDelayLineBound});
-  report.checks.push_back(
-      {"status ok and finite after warm-up", std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back({"status ok (or model_mismatch) and finite after warm-up",
+                           std::to_string(not_ok) + " not ok", "0", not_ok == 0});
+  report.checks.push_back(flagged.check(adaline.monitor(), o.alarm_rate));
   report.checks.push_back({"weights finite after " + std::to_string(updates_when_training_ended) + " updates",
                            adaline.weights().allFinite() ? "finite" : "NOT finite", "finite",
                            adaline.weights().allFinite()});
