@@ -279,7 +279,10 @@ TEST(Adaline, StepDoesNotAllocate) {
     const double x = n % 97 == 50 ? std::numeric_limits<double>::quiet_NaN() : s.alpha[n];
     const Estimate plain = adaline.step(x);
     const Estimate adapted = adaline.step(x, s.truth[n], kAllNeurons);
-    ok += (plain.status == Status::kOk) + (adapted.status == Status::kOk);
+    // A full update counts whether or not the consistency test alarms (stepping each sample twice is no
+    // model the test accepts).
+    const auto full = [](Status st) { return st == Status::kOk || st == Status::kModelMismatch; };
+    ok += full(plain.status) + full(adapted.status);
   }
   adaline.reset();
   Eigen::internal::set_is_malloc_allowed(true);

@@ -626,7 +626,8 @@ TEST(KalmanFilter, StepNeverAllocates) {
   for (KalmanFilter& filter : filters) {
     for (std::size_t k = 0; k < z.size(); ++k) {
       out[k] = filter.step(z[k]);
-      statuses += out[k].status == Status::kOk ? 1 : 0;
+      // The consistency test may alarm after the outlier and the failure: kModelMismatch is a full update too.
+      statuses += out[k].status == Status::kOk || out[k].status == Status::kModelMismatch ? 1 : 0;
     }
     filter.reset();
     filter.run(z, out);

@@ -83,9 +83,11 @@ std::vector<double> record(bool sparse_gaps = false) {
 }
 
 /// Runs `step` over `alpha` twice (reset() in between) under both guards; returns the operator new count and
-/// fills `statuses` with how often each Status came back.
+/// fills `statuses` with how often each Status came back (kOk and kModelMismatch are the same full update,
+/// the second while the consistency test alarms: the checks below count them together).
 template <typename Estimator>
-long count_allocations(Estimator& estimator, const std::vector<double>& alpha, std::array<int, 6>& statuses) {
+long count_allocations(Estimator& estimator, const std::vector<double>& alpha,
+                       std::array<int, kStatusCount>& statuses) {
   statuses = {};
   NoAllocationScope scope;
   for (int pass = 0; pass < 2; ++pass) {
@@ -100,9 +102,10 @@ TEST(NoAllocation, KalmanFilterStepBothModelsAndTheRunBlockForm) {
   for (const StateModel model : {StateModel::kOde, StateModel::kPrecession}) {
     SCOPED_TRACE(to_string(model));
     KalmanFilter filter(p, {.model = model, .sigma = 1.0, .q_r = 1e-4, .q_osc = 1e-6, .gate_chi2 = 10.0});
-    std::array<int, 6> statuses{};
+    std::array<int, kStatusCount> statuses{};
     EXPECT_EQ(count_allocations(filter, record(), statuses), 0);
-    EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+    EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+              0);
     EXPECT_GT(statuses[static_cast<int>(Status::kGap)], 0);
     EXPECT_GT(statuses[static_cast<int>(Status::kOutlier)], 0);
     const std::vector<double> alpha = record();
@@ -122,11 +125,13 @@ TEST(NoAllocation, SlidingLsqDirectRecursiveAndTheGapPath) {
   for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
     SCOPED_TRACE(form == LsqForm::kDirect ? "direct" : "recursive");
     SlidingLsq lsq(p, {.window = 629, .form = form, .sigma = 1.0});
-    std::array<int, 6> statuses{};
+    std::array<int, kStatusCount> statuses{};
     EXPECT_EQ(count_allocations(lsq, record(), statuses), 0);
     EXPECT_GT(statuses[static_cast<int>(Status::kWarmup)], 0);
     EXPECT_GT(statuses[static_cast<int>(Status::kGap)], 0);  // a window with dropouts: the masked QR
-    EXPECT_GT(statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kGap)], 1000);
+    EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]) +
+                  statuses[static_cast<int>(Status::kGap)],
+              1000);
   }
 }
 
@@ -134,9 +139,10 @@ TEST(NoAllocation, AdalineInferenceOnlineAdaptationAndTheTrainingUpdate) {
   const OscillatorParameters p{};
   Adaline adaline({.nominal = p, .window = 629, .sigma = 1.0});
   const std::vector<double> alpha = record(/*sparse_gaps=*/true);
-  std::array<int, 6> statuses{};
+  std::array<int, kStatusCount> statuses{};
   EXPECT_EQ(count_allocations(adaline, alpha, statuses), 0);
-  EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+  EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+            0);
   EXPECT_GT(statuses[static_cast<int>(Status::kGap)], 0);
   // Online adaptation: step with a reference (eq. (21) on every sample with a full measured window).
   const Vector3 reference(100.0, 0.0, 0.0);
@@ -167,9 +173,10 @@ TEST(NoAllocation, AdaptiveEkfStepStartUpIncluded) {
   Scenario s = default_scenario();
   s.assumed_omega0 = 1.05 * s.omega0;
   AdaptiveEkf ekf(s.assumed_parameters());
-  std::array<int, 6> statuses{};
+  std::array<int, kStatusCount> statuses{};
   EXPECT_EQ(count_allocations(ekf, record(), statuses), 0);
-  EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+  EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+            0);
 }
 
 TEST(NoAllocation, AdaptiveTrackingThroughADetectedChangeAndTheWholeMemory) {
@@ -184,9 +191,10 @@ TEST(NoAllocation, AdaptiveTrackingThroughADetectedChangeAndTheWholeMemory) {
     AdaptiveEkf::Options o;
     o.memory_whole = whole;
     AdaptiveEkf ekf(s.assumed_parameters(), o);
-    std::array<int, 6> statuses{};
+    std::array<int, kStatusCount> statuses{};
     EXPECT_EQ(count_allocations(ekf, r.alpha, statuses), 0) << "whole " << whole;
-    EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+    EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+              0);
     if (whole) continue;
     for (const double x : r.alpha) ekf.step(x);
     EXPECT_GE(ekf.changes_detected(), 1);  // the detector's path was taken
@@ -204,9 +212,10 @@ TEST(NoAllocation, TheEstimatorInterfaceAddsNone) {
   const std::vector<double> alpha = record(/*sparse_gaps=*/true);
   for (auto& estimator : estimators) {
     SCOPED_TRACE(std::string(estimator->name()));
-    std::array<int, 6> statuses{};
+    std::array<int, kStatusCount> statuses{};
     EXPECT_EQ(count_allocations(*estimator, alpha, statuses), 0);
-    EXPECT_GT(statuses[static_cast<int>(Status::kOk)], 0);
+    EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+              0);
   }
 }
 
