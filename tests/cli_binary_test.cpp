@@ -20,7 +20,6 @@ namespace accelid::test {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::string kParams = " --omega0 0.1 --xi 0.005 ";
 
 struct Table {
   std::vector<std::string> header;

@@ -12,15 +12,6 @@
 namespace accelid::test {
 namespace {
 
-const std::string kParams = " --omega0 0.1 --xi 0.005 ";
-
-std::filesystem::path simulated(const std::string& name, const std::string& flags) {
-  const auto file = temp_dir() / name;
-  const CommandResult r = run_accelid("simulate " + flags + " -o " + file.string());
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return file;
-}
-
 // The estimator output as columns by name (numbers as text).
 struct Output {
   std::map<std::string, std::vector<std::string>> columns;

@@ -8,15 +8,6 @@
 namespace accelid::test {
 namespace {
 
-const std::string kParams = " --omega0 0.1 --xi 0.005 ";
-
-std::filesystem::path simulated(const std::string& name, const std::string& flags) {
-  const auto file = temp_dir() / name;
-  const CommandResult r = run_accelid("simulate " + flags + " -o " + file.string());
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return file;
-}
-
 // Parses the estimator output: a column by name.
 std::vector<std::string> column(const std::string& csv, const std::string& name) {
   std::istringstream in(csv);

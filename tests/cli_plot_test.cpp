@@ -20,8 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kParams = " --omega0 0.1 --xi 0.005 ";
-
 struct PlotFixture : ::testing::Test {
   static void SetUpTestSuite() {
     dir = temp_dir() / "plot";

@@ -59,4 +59,15 @@ inline std::size_t count_lines(const std::string& text) {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
+/// The default element's flags for `estimate` (w0 = 0.1 rad/s, xi = 0.005 1/s).
+inline const std::string kParams = " --omega0 0.1 --xi 0.005 ";
+
+/// `accelid simulate FLAGS` into temp_dir() / name (the exit code is checked).
+inline std::filesystem::path simulated(const std::string& name, const std::string& flags) {
+  const auto file = temp_dir() / name;
+  const CommandResult r = run_accelid("simulate " + flags + " -o " + file.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return file;
+}
+
 }  // namespace accelid::test

@@ -20,10 +20,6 @@ namespace {
 
 using detail::gp_string;
 
-// types.hpp's words for 0..5; model_mismatch (6) is listed here as well, so that files written by a build
-// that has it are read whatever this build's Status enum holds.
-constexpr std::string_view kStatusWords[kStatusCodeCount] = {
-    "ok", "warmup", "gap", "outlier", "rank_deficient", "numerical_failure", "model_mismatch"};
 constexpr const char* kStatusColours[kStatusCodeCount] = {"#2ca02c", "#a0a0a0", "#1f77b4", "#ff7f0e",
                                                           "#9467bd", "#d62728", "#8c564b"};
 
@@ -110,7 +106,7 @@ void write_status(const std::filesystem::path& path, const EstimatePlotData& d, 
     unsigned colour = 0;
     std::sscanf(kStatusColours[s.code] + 1, "%x", &colour);
     text += number(s.begin) + "," + number(s.end) + "," + std::to_string(s.code) + "," +
-        std::string(kStatusWords[s.code]) + "," + number(0.5 * (s.begin + s.end)) + "," + number(half) + "," +
+        std::string(status_word(s.code)) + "," + number(0.5 * (s.begin + s.end)) + "," + number(half) + "," +
         std::to_string(colour) + "\n";
   }
   write_text_file(path, text);
@@ -145,12 +141,12 @@ std::string line_panel(const std::string& ylabel, const std::string& line_file, 
 }  // namespace
 
 std::string_view status_word(int code) noexcept {
-  return code >= 0 && code < kStatusCodeCount ? kStatusWords[code] : std::string_view();
+  return code >= 0 && code < kStatusCodeCount ? to_string(static_cast<Status>(code)) : std::string_view();
 }
 
 int status_code(std::string_view word) noexcept {
   for (int c = 0; c < kStatusCodeCount; ++c)
-    if (kStatusWords[c] == word) return c;
+    if (to_string(static_cast<Status>(c)) == word) return c;
   return -1;
 }
 
@@ -449,7 +445,7 @@ std::string estimate_plot_script(const EstimatePlotData& d, const std::string& f
         "set ylabel 'status'\nset yrange [-0.6:" + std::to_string(kStatusCodeCount) + "-0.4]\nset ytics (";
     for (int c = 0; c < kStatusCodeCount; ++c) {
       s += (c ? ", " : "") +
-          gp_string(std::string(kStatusWords[c]) + " " + std::to_string(d.status_counts[c])) + " " +
+          gp_string(std::string(status_word(c)) + " " + std::to_string(d.status_counts[c])) + " " +
           std::to_string(c);
     }
     s += ")\nset grid noytics\nunset key\nplot 'plot_status.csv' using " + col("centre") + ":" + col("code") +

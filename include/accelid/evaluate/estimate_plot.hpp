@@ -28,11 +28,12 @@
 #include "accelid/evaluate/figures.hpp"
 #include "accelid/io/binary_signal.hpp"
 #include "accelid/model/parameters.hpp"
+#include "accelid/types.hpp"
 
 namespace accelid {
 
 /// Status codes 0..6 as written by `estimate` (types.hpp; code 6 is model_mismatch).
-inline constexpr int kStatusCodeCount = 7;
+inline constexpr int kStatusCodeCount = kStatusCount;  // the words are types.hpp's to_string(Status)
 /// The CSV word of a status code; "" when the code is not one of 0..6.
 std::string_view status_word(int code) noexcept;
 /// The code of a status word; -1 when it is none.
