@@ -3,7 +3,7 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/csv_writer.hpp"
 
 namespace accelid::cli {

@@ -10,8 +10,8 @@
 
 #include "cli_common.hpp"
 #include "option_owners.hpp"
-#include "accelid/estimate/adaline_training.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "accelid/io/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
 #include "accelid/model/parameters.hpp"
 #include "bench_util.hpp"
 
@@ -47,7 +47,7 @@ void BM_AdalineTrainStep(benchmark::State& state) {
 BENCHMARK(BM_AdalineTrainStep)->Apply(window_lengths);
 
 /// The reference of the inference target (<= 1.5x this): three Eigen dot products of length K on contiguous rows.
-/// Inference itself runs the three in one pass (estimate/three_dots.hpp), so it comes out below this.
+/// Inference itself runs the three in one pass (estimate/kernels/window_dots.hpp), so it comes out below this.
 void BM_ThreeDots(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   const AdalineWeights weights = AdalineWeights::Random(3, k);

@@ -7,9 +7,9 @@
 #include <span>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_fit.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/simulate/simulator.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "accelid/types.hpp"
 

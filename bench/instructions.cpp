@@ -27,10 +27,10 @@
 #include <string_view>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "bench_util.hpp"
 #include "peers.hpp"

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/model/parameters.hpp"
 #include "bench_util.hpp"
 

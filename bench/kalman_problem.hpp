@@ -4,7 +4,7 @@
 
 #include <span>
 
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 #include "bench_util.hpp"

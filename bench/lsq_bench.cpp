@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "accelid/estimate/sliding_lsq.hpp"
-#include "accelid/estimate/three_dots.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/kernels/window_dots.hpp"
 #include "accelid/model/parameters.hpp"
 #include "bench_util.hpp"
 
@@ -55,7 +55,7 @@ BENCHMARK(BM_LsqGapWindow)->Apply(window_lengths);
 
 /// The reference of the direct form's target (<= 2x this): one Eigen dot product of length K on contiguous memory.
 /// The direct form reads three streams where this reads two: the window, and two basis vectors (the third row of
-/// the basis is the constant, whose projection, the window's sum, slides in O(1); estimate/three_dots.hpp).
+/// the basis is the constant, whose projection, the window's sum, slides in O(1); estimate/kernels/window_dots.hpp).
 void BM_EigenDot(benchmark::State& state) {
   const auto k = static_cast<Eigen::Index>(state.range(0));
   const Eigen::VectorXd a = Eigen::VectorXd::Random(k);
@@ -68,7 +68,7 @@ void BM_EigenDot(benchmark::State& state) {
 }
 BENCHMARK(BM_EigenDot)->Apply(window_lengths);
 
-/// The direct form's O(K) part alone: two_dots (three_dots.hpp) of length K, with the window aligned to the SIMD
+/// The direct form's O(K) part alone: two_dots (kernels/window_dots.hpp) of length K, with the window aligned to the SIMD
 /// packet (offset 0) and one double off it (offset 1), as the sliding window is on every other step. Against
 /// BM_EigenDot of the same K: how much of BM_LsqDirect is the pass itself and how much the fixed work per output.
 void BM_TwoDots(benchmark::State& state) {

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/simulate/simulator.hpp"
 
 int main() {

@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "test_util.hpp"
 

@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "accelid/simulate/simulator.hpp"

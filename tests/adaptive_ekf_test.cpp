@@ -2,7 +2,7 @@
 // on the linear model with known parameters; convergence from wrong first guesses with consistent standard
 // deviations and efficiency against the Cramer-Rao bound (seeded Monte Carlo, bounds from the run count);
 // gaps, outliers, reset, units, options; no heap allocation per sample.
-#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "accelid/estimate/adaptive_fit.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "adaptive_test_util.hpp"
 #include "test_util.hpp"

@@ -1,7 +1,7 @@
 // Tests of the batch nonlinear least-squares fit (adaptive_fit.hpp): recovery from wrong first guesses on
 // records of the independent simulator (Dormand-Prince, not our RK4), the Cramer-Rao bound against the
 // table of docs/theory.md 3.3, efficiency and covariance by Monte Carlo, outliers, gaps, rank deficiency.
-#include "accelid/estimate/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
 
 #include <gtest/gtest.h>
 

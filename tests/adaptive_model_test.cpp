@@ -1,6 +1,6 @@
 // Tests of the augmented nonlinear model of the adaptive estimators (adaptive_model.hpp): the RK4
 // propagation against closed forms and invariants, and its Jacobian against central differences.
-#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
 
 #include <gtest/gtest.h>
 

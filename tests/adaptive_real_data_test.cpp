@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 
 namespace accelid {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of the row-by-row QR least squares (adaptive_row_qr.hpp) against Eigen's pivoted Householder QR.
-#include "accelid/estimate/adaptive_row_qr.hpp"
+#include "accelid/estimate/adaptive/adaptive_row_qr.hpp"
 
 #include <gtest/gtest.h>
 

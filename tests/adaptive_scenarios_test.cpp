@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"
 

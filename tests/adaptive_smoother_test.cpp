@@ -1,7 +1,7 @@
 // Tests of the fixed-interval smoother of the adaptive EKF (adaptive_smoother.hpp): it reproduces the batch
 // nonlinear least-squares fit of the whole record when the parameters are constant, and it is never worse
 // than the filter on the same record.
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <numbers>
 #include <vector>
 
-#include "accelid/estimate/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "adaptive_test_util.hpp"
 #include "test_util.hpp"

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 namespace accelid::test {

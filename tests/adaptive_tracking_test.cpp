@@ -11,8 +11,8 @@
 #include <limits>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/evaluate/crlb.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"

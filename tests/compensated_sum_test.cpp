@@ -1,6 +1,6 @@
 // Tests of compensated_sum.hpp: TwoSum is error-free and the running sum meets its rounding bound, checked
 // against exact integer arithmetic in __int128 (integer-valued doubles, or dyadic ones scaled to integers).
-#include "accelid/estimate/compensated_sum.hpp"
+#include "accelid/estimate/kernels/compensated_sum.hpp"
 
 #include <gtest/gtest.h>
 

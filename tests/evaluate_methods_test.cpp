@@ -6,10 +6,10 @@
 #include <cstring>
 #include <string>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"

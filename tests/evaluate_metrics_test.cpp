@@ -6,8 +6,8 @@
 #include <numbers>
 #include <vector>
 
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/evaluate/crlb.hpp"
 #include "test_util.hpp"
 

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <string>
 
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "test_util.hpp"
 
 namespace accelid {

@@ -1,11 +1,11 @@
-// Tests of estimate/kalman_filter.hpp: configuration, equivalence with batch least squares (docs/theory.md 2.5),
+// Tests of estimate/kalman/kalman_filter.hpp: configuration, equivalence with batch least squares (docs/theory.md 2.5),
 // equivalence of the two state models near N, Monte Carlo against the Cramer-Rao bound, NIS consistency,
 // following a step with a random walk, the innovation gate, gaps, no allocation per sample.
 //
 // Every signal here is synthesised in the test from the analytic solution of the linearised motion,
 //     alpha*(t_k) = R(t_k) + e^{lambda t_k} (c sin(rate t_k) + s cos(rate t_k)) + sigma n_k   (stable)
 // with sinh/cosh near the unstable equilibrium, t_k = k dt, lambda and rate written out per model below.
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "test_util.hpp"
 
 namespace accelid {

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "test_util.hpp"
 
 namespace accelid {

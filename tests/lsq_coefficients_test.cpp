@@ -1,6 +1,6 @@
 // Tests of lsq_coefficients.hpp and lsq_analysis.hpp: the closed forms of docs/theory.md 3.1-3.4 against the QR
 // coefficients, a second numerical formulation (SVD pseudo-inverse), and the analysis helpers.
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "test_util.hpp"
 
 namespace accelid {

@@ -16,11 +16,11 @@
 #include <new>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/estimator.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"
 

@@ -1,5 +1,5 @@
 // Tests of sliding_lsq.hpp: the streamed constant-coefficient LS estimator (direct and recursive forms).
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "accelid/estimate/estimator.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "test_util.hpp"
 
 namespace accelid {

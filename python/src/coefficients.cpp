@@ -7,8 +7,8 @@
 #include <complex>
 #include <string>
 
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/evaluate/crlb.hpp"
 #include "bindings.hpp"
 

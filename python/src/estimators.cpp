@@ -10,13 +10,13 @@
 #include <cmath>
 #include <string>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/estimate/estimator.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"

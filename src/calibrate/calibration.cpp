@@ -8,9 +8,9 @@
 #include <memory>
 #include <sstream>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 
 namespace accelid {
 

@@ -7,10 +7,10 @@
 #include <string>
 #include <utility>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/kalman_filter.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 
 namespace accelid {
 namespace {

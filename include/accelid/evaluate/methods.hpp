@@ -16,7 +16,7 @@
 //            (2 periods = 1257 samples for the default element at 10 Hz), gaps recomputed.
 //   adaline  Adaline with the LSQ window, started from the LS weights of the assumed parameters and trained
 //            by Widrow-Hoff (eq. (21)) with the validation stopping rule; no online adaptation while evaluated.
-//   adaptive AdaptiveEkf (estimate/adaptive_ekf.hpp): the assumed w0 and xi are only its first guesses; it
+//   adaptive AdaptiveEkf (estimate/adaptive/adaptive_ekf.hpp): the assumed w0 and xi are only its first guesses; it
 //            identifies w0 and xi itself (start-up batch fit, then an EKF on equation (1)); its own defaults
 //            except noise_std = sigma and alpha_p_walk = adaptive_alpha_p_walk (0, like the Kalman filter's Q).
 //
@@ -30,8 +30,8 @@
 #include <string_view>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/simulate/scenario.hpp"
 

@@ -31,8 +31,8 @@
 #include <string>
 #include <string_view>
 
-#include "accelid/estimate/adaline.hpp"
-#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/model/parameters.hpp"
 
 namespace accelid {

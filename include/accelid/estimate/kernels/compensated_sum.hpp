@@ -1,4 +1,4 @@
-// accelid/estimate/compensated_sum.hpp: a running sum that carries its own rounding error, for the sum of the
+// accelid/estimate/kernels/compensated_sum.hpp: a running sum that carries its own rounding error, for the sum of the
 // sliding LSQ window (sliding_lsq.hpp, direct form), which slides by one addition and one subtraction per sample.
 //
 // Why compensated: a plain running sum keeps the rounding of every value that ever passed through it. A sample of

@@ -1,4 +1,4 @@
-// accelid/estimate/sliding_lsq.hpp: the paper's least squares with constant coefficients, streamed over a
+// accelid/estimate/lsq/sliding_lsq.hpp: the paper's least squares with constant coefficients, streamed over a
 // sliding window of the latest K samples (docs/theory.md 3.1-3.2).
 //
 // Purpose. alpha_P_hat(n) = sum_j l_P,j alpha*_{n-K+1+j} (and likewise alpha_C, alpha_S with l_C, l_S), with
@@ -14,7 +14,7 @@
 //     lie in the span of the columns of H, whose first column is the constant 1; with B = [1/sqrt(K), q_C, q_S]
 //     an orthonormal basis of that span (thin QR of H at construction), L = (L B) B^T, so
 //         Z = L y = (L B) diag(1/sqrt(K), 1, 1) (sum y, q_C . y, q_S . y):
-//     two dot products in one pass (three_dots.hpp, two_dots), the window's sum, and a constant 3 x 3 map. The
+//     two dot products in one pass (kernels/window_dots.hpp, two_dots), the window's sum, and a constant 3 x 3 map. The
 //     sum slides: y_new - y_old is added as one compensated difference (two TwoSums, compensated_sum.hpp) and
 //     the sum is recomputed from the buffer every K max(1, floor(4096 / K)) <= max(K, 4096) samples (when the
 //     ring wraps), so it is accurate to one rounding of itself plus ~4e-24 of the magnitudes that passed
@@ -84,9 +84,9 @@
 #include <limits>
 #include <vector>
 
-#include "accelid/estimate/compensated_sum.hpp"
+#include "accelid/estimate/kernels/compensated_sum.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"

@@ -1,4 +1,4 @@
-// accelid/estimate/lsq_coefficients.hpp: the paper's constant least-squares coefficients (docs/theory.md 3.1).
+// accelid/estimate/lsq/lsq_coefficients.hpp: the paper's constant least-squares coefficients (docs/theory.md 3.1).
 //
 // Over a window of K samples at local times tau_j = (j - K + 1) dt, j = 0..K-1 (column K-1 is the newest
 // sample, tau = 0), the model is alpha*_j = alpha_P + alpha_C b_C(tau_j) + alpha_S b_S(tau_j) + v_j with the

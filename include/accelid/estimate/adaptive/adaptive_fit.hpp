@@ -1,4 +1,4 @@
-// accelid/estimate/adaptive_fit.hpp: batch nonlinear least squares of equation (1) over a span of samples.
+// accelid/estimate/adaptive/adaptive_fit.hpp: batch nonlinear least squares of equation (1) over a span of samples.
 //
 // Purpose. Fits the six numbers theta = x(t_0) = [a_0, a'_0, R, w0, xi, d] (adaptive_model.hpp, internal
 // units; d, the drift of w0, only if estimate_drift, else held at 0) that make the exact nonlinear model
@@ -48,8 +48,8 @@
 #include <span>
 #include <vector>
 
-#include "accelid/estimate/adaptive_model.hpp"
-#include "accelid/estimate/adaptive_row_qr.hpp"
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/adaptive_row_qr.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 

@@ -1,4 +1,4 @@
-#include "accelid/estimate/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_filter.hpp"
 
 #include <algorithm>
 #include <cassert>

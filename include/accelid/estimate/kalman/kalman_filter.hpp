@@ -1,4 +1,4 @@
-// accelid/estimate/kalman_filter.hpp: the paper's discrete Kalman filter, eqs. (3)-(18), for both state
+// accelid/estimate/kalman/kalman_filter.hpp: the paper's discrete Kalman filter, eqs. (3)-(18), for both state
 // models and both equilibria (docs/theory.md 2.2-2.5).
 //
 // Purpose. Identifies Z = (alpha_P, alpha_C, alpha_S) sample by sample from alpha*(t_i) = alpha_P +

@@ -1,4 +1,4 @@
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 
 #include <Eigen/QR>
 #include <cmath>

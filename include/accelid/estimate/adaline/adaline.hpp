@@ -1,4 +1,4 @@
-// accelid/estimate/adaline.hpp: the paper's ADALINE, a tapped delay line feeding three linear neurons.
+// accelid/estimate/adaline/adaline.hpp: the paper's ADALINE, a tapped delay line feeding three linear neurons.
 //
 // Purpose. The third method of the paper (docs/theory.md 1 and 3.5, eqs. (19)-(21)): a delay line holds the latest
 // K samples x_n = (alpha*_{n-K+1}, ..., alpha*_n)^T (oldest first) and three linear neurons with weight rows

@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
 
 #include <algorithm>
 #include <cmath>

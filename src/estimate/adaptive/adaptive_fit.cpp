@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
 
 #include <algorithm>
 #include <cmath>

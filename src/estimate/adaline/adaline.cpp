@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "accelid/estimate/lsq_coefficients.hpp"
-#include "accelid/estimate/three_dots.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
+#include "accelid/estimate/kernels/window_dots.hpp"
 
 namespace accelid {
 
@@ -174,7 +174,7 @@ Estimate Adaline::step_unchecked(double alpha) noexcept {
     return out;
   }
   const auto x = delay_line();
-  // Eqs. (19)-(20): each neuron is one dot product with the delay line (the three in one pass, three_dots.hpp).
+  // Eqs. (19)-(20): each neuron is one dot product with the delay line (the three in one pass, kernels/window_dots.hpp).
   last_ =
       three_dots(weights_.row(0).data(), weights_.row(1).data(), weights_.row(2).data(), x.data(), x.size());
   have_last_ = true;

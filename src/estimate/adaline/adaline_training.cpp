@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline_training.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "accelid/estimate/lsq_analysis.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "accelid/estimate/sliding_lsq.hpp"
+#include "accelid/estimate/lsq/sliding_lsq.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -8,9 +8,9 @@
 #include <string>
 #include <utility>
 
-#include "accelid/estimate/compensated_sum.hpp"
-#include "accelid/estimate/lsq_analysis.hpp"
-#include "accelid/estimate/three_dots.hpp"
+#include "accelid/estimate/kernels/compensated_sum.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/kernels/window_dots.hpp"
 
 namespace accelid {
 

@@ -1,4 +1,4 @@
-// accelid/estimate/three_dots.hpp: two or three inner products with one signal window in one pass over it, the
+// accelid/estimate/kernels/window_dots.hpp: two or three inner products with one signal window in one pass over it, the
 // inner loops of the ADALINE (three neurons, adaline.hpp) and of the sliding LSQ (sliding_lsq.hpp).
 //
 //   three_dots(w0, w1, w2, x)   = (w0 . x, w1 . x, w2 . x): three arbitrary weight rows (ADALINE).

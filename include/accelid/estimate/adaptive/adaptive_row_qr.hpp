@@ -1,4 +1,4 @@
-// accelid/estimate/adaptive_row_qr.hpp: least squares by a QR factorisation built one row at a time.
+// accelid/estimate/adaptive/adaptive_row_qr.hpp: least squares by a QR factorisation built one row at a time.
 //
 // Purpose. The batch fits of the adaptive estimator (adaptive_fit.hpp) solve linear least-squares problems
 // min_x ||J x - r||^2 with a handful of columns (3 for the damped-sinusoid search, 5 for Gauss-Newton /

@@ -1,4 +1,4 @@
-// accelid/estimate/lsq_analysis.hpp: what a sliding-LSQ window costs and what it passes (docs/theory.md 3.2-3.4).
+// accelid/estimate/lsq/lsq_analysis.hpp: what a sliding-LSQ window costs and what it passes (docs/theory.md 3.2-3.4).
 //
 // Everything here is off-line analysis of the constant coefficients of lsq_coefficients.hpp (it allocates;
 // nothing is meant for the per-sample path):
@@ -30,7 +30,7 @@
 
 #include <complex>
 
-#include "accelid/estimate/lsq_coefficients.hpp"
+#include "accelid/estimate/lsq/lsq_coefficients.hpp"
 
 namespace accelid {
 

@@ -1,4 +1,4 @@
-// accelid/estimate/adaptive_ekf.hpp: the self-calibrating estimator: alpha_P, alpha_C, alpha_S
+// accelid/estimate/adaptive/adaptive_ekf.hpp: the self-calibrating estimator: alpha_P, alpha_C, alpha_S
 // together with w0 and xi, sample by sample, on the exact nonlinear equation (1).
 //
 // Purpose. The paper's estimators (LSQ, Kalman filter, ADALINE) need w0 and xi; an error eps in w0 biases
@@ -114,8 +114,8 @@
 #include <span>
 #include <vector>
 
-#include "accelid/estimate/adaptive_fit.hpp"
-#include "accelid/estimate/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"

@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -1,4 +1,4 @@
-// accelid/estimate/adaptive_model.hpp: the augmented nonlinear model shared by the adaptive estimators.
+// accelid/estimate/adaptive/adaptive_model.hpp: the augmented nonlinear model shared by the adaptive estimators.
 //
 // Purpose. The self-calibrating estimators (adaptive_ekf.hpp, adaptive_smoother.hpp, adaptive_fit.hpp) all
 // work on one augmented state, in internal units (radians, whatever the signal's units):

@@ -1,4 +1,4 @@
-// accelid/estimate/adaline_training.hpp: Widrow-Hoff training of the ADALINE (adaline.hpp), training sets
+// accelid/estimate/adaline/adaline_training.hpp: Widrow-Hoff training of the ADALINE (adaline.hpp), training sets
 // and stopping rules.
 //
 // Purpose. Offline training of the three neurons on windows x_q (K samples, oldest first) with reference
@@ -46,7 +46,7 @@
 #include <utility>
 #include <vector>
 
-#include "accelid/estimate/adaline.hpp"
+#include "accelid/estimate/adaline/adaline.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/types.hpp"
 

@@ -1,4 +1,4 @@
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

@@ -1,4 +1,4 @@
-// accelid/estimate/adaptive_smoother.hpp: the fixed-interval (Rauch-Tung-Striebel) smoother of the adaptive
+// accelid/estimate/adaptive/adaptive_smoother.hpp: the fixed-interval (Rauch-Tung-Striebel) smoother of the adaptive
 // EKF, for recorded data (`accelid estimate --method adaptive --smooth`).
 //
 // Purpose. Given a whole record, every sample gets the estimate from all the data, before and after it:
@@ -33,7 +33,7 @@
 #include <span>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 
