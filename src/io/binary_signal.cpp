@@ -334,6 +334,7 @@ bool BinarySignalReader::next(SignalSample& sample) {
   sample.line = static_cast<std::size_t>(table_.rows_read());
   sample.reference.fill(std::numeric_limits<double>::quiet_NaN());
   sample.missing_before = 0;
+  sample.step = std::numeric_limits<double>::quiet_NaN();
   if (table_.columns() == 1) {
     sample.t = static_cast<double>(offset) * *clock_.dt();
     sample.alpha = row_[0];
@@ -346,6 +347,7 @@ bool BinarySignalReader::next(SignalSample& sample) {
                               "row " + std::to_string(sample.line) + ": " + clock_.problem());
     }
     sample.missing_before = *missing;
+    sample.step = clock_.step();
   }
   if (!std::isfinite(sample.alpha)) sample.alpha = std::numeric_limits<double>::quiet_NaN();
   return true;

@@ -33,6 +33,7 @@ bool SignalReader::next(SignalSample& sample) {
   const std::optional<std::size_t> missing = clock_.advance(sample.t);
   if (!missing) throw CsvError(csv_.source(), sample.line, clock_.problem());
   sample.missing_before = *missing;
+  sample.step = clock_.step();
   return true;
 }
 

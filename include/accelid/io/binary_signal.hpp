@@ -136,7 +136,8 @@ class BinaryTableWriter {
 
 /// The (t, alpha) stream an estimator consumes, from a binary table: one column is the samples at
 /// t = i dt (i = 0, 1, ...; `dt` required); two columns are rows (t, alpha), checked by SampleClock (the CSV
-/// rules: time increasing, regular, a step of m dt = m - 1 missing samples) with `dt` optional. Other column
+/// rules: time increasing, regular within --time-jitter, a step of m dt = m - 1 missing samples; the actual
+/// step in SignalSample::step) with `dt` optional. Other column
 /// counts are refused. Errors are BinaryFormatError naming the row and its byte offset.
 class BinarySignalReader {
  public:
@@ -145,6 +146,9 @@ class BinarySignalReader {
   /// Next sample; false at the end (SignalSample::line is the 1-based row, reference NaN).
   bool next(SignalSample& sample);
   std::optional<double> dt() const noexcept { return clock_.dt(); }
+  /// The time-grid rules of two-column input: set_jitter() before the first row (sample_clock.hpp).
+  SampleClock& clock() noexcept { return clock_; }
+  const SampleClock& clock() const noexcept { return clock_; }
   const std::string& source() const noexcept { return table_.source(); }
   std::uint64_t rows_read() const noexcept { return table_.rows_read(); }
 

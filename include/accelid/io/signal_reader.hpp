@@ -2,14 +2,16 @@
 //
 // Checks what the estimators rely on: time is finite and strictly increasing (a repeat or a step back is an
 // error naming the line), and the sampling is regular. The sampling interval is `dt` if given, else the
-// first time step. A step of m * dt (m >= 2, within 1e-3 dt) is a run of m - 1 missing samples: `next`
-// reports it in `missing_before` so the caller predicts through them (lossless; no output row is invented
-// or dropped). Any other irregular step is an error naming the line. A NaN/empty alpha is a gap, kept.
+// first time step. A step of m * dt (m >= 2, within the tolerance of sample_clock.hpp: --time-jitter) is a run
+// of m - 1 missing samples: `next` reports it in `missing_before` so the caller predicts through them (lossless;
+// no output row is invented or dropped), and the actual step in `step`. Any other irregular step is an error
+// naming the line. A NaN/empty alpha is a gap, kept.
 #pragma once
 
 #include <array>
 #include <functional>
 #include <istream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +26,9 @@ struct SignalSample {
   double alpha = 0.0;  ///< NaN for a gap
   std::array<double, 3> reference{};  ///< optional reference columns (NaN where absent)
   std::size_t missing_before = 0;  ///< samples missing between the previous row and this one
+  /// The actual time since the previous row (s): missing_before + 1 sampling intervals, jitter included;
+  /// NaN for the first row.
+  double step = std::numeric_limits<double>::quiet_NaN();
   std::size_t line = 0;
 };
 
@@ -44,6 +49,9 @@ class SignalReader {
   bool next(SignalSample& sample);
   /// The sampling interval once known (after two rows, or from the constructor).
   std::optional<double> dt() const noexcept { return clock_.dt(); }
+  /// The time-grid rules: set_jitter() before the first row; settled(), grid_dt(), stats() (sample_clock.hpp).
+  SampleClock& clock() noexcept { return clock_; }
+  const SampleClock& clock() const noexcept { return clock_; }
   bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
   const std::string& source() const noexcept { return csv_.source(); }
   /// Line number of the last line read (the current row, or the header before any row).

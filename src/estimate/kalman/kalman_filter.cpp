@@ -78,6 +78,25 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
   return prior_std(model, p, o);
 }
 
+// The per-step constants from the internal Phi and Q (the constructor, and step(alpha, dt) for each timed step).
+[[gnu::always_inline]] inline detail::KalmanStepConstants make_step_constants(const Matrix3& phi, const Matrix3& q,
+                                                                              double l) noexcept {
+  return {.f_col0 = phi.block<2, 1>(0, 0),
+          .f_col1 = phi.block<2, 1>(0, 1),
+          .f_col2 = phi.block<2, 1>(0, 2),
+          .f00 = Vector2::Constant(phi(0, 0)),
+          .f01 = Vector2::Constant(phi(0, 1)),
+          .f02 = Vector2::Constant(phi(0, 2)),
+          .f10 = Vector2::Constant(phi(1, 0)),
+          .f11 = Vector2::Constant(phi(1, 1)),
+          .f12 = Vector2::Constant(phi(1, 2)),
+          .q_col0 = q.block<2, 1>(0, 0),
+          .q_col1 = q.block<2, 1>(0, 1),
+          .q_col2 = q.block<2, 1>(0, 2),
+          .q22 = q(2, 2),
+          .l = Vector2::Constant(l)};
+}
+
 // predict() and update() are free functions of the filter's arrays, local to this file and called from step()
 // only; always_inline folds them into it (GCC otherwise keeps them out of line for the stack size of their
 // 2-vector temporaries), so the per-sample path has no calls and its values stay in registers. Both work on
@@ -206,6 +225,7 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   q_model_ = process_noise_matrix(model, params_, options_.q_r, options_.q_osc);
   c_model_ = measurement_row(model);
   const Matrix3 to_internal = to_internal_coordinates(model);
+  to_internal_ = to_internal;
   to_model_ = to_model_coordinates(model);
   // R is a constant (plus its random walk, which is in Q) in both models, so the R row of the internal Phi is
   // exactly [0 0 1] (closed form and series alike: every power of A has a zero R row); predict() relies on it.
@@ -227,20 +247,8 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   alpha_c_per_o_ = from_o(0);
   const double l = options_.sigma * options_.sigma;
   const Matrix3 q = to_internal * q_model_ * to_internal.transpose();
-  constants_ = {.f_col0 = phi.block<2, 1>(0, 0),
-                .f_col1 = phi.block<2, 1>(0, 1),
-                .f_col2 = phi.block<2, 1>(0, 2),
-                .f00 = Vector2::Constant(phi(0, 0)),
-                .f01 = Vector2::Constant(phi(0, 1)),
-                .f02 = Vector2::Constant(phi(0, 2)),
-                .f10 = Vector2::Constant(phi(1, 0)),
-                .f11 = Vector2::Constant(phi(1, 1)),
-                .f12 = Vector2::Constant(phi(1, 2)),
-                .q_col0 = q.block<2, 1>(0, 0),
-                .q_col1 = q.block<2, 1>(0, 1),
-                .q_col2 = q.block<2, 1>(0, 2),
-                .q22 = q(2, 2),
-                .l = Vector2::Constant(l)};
+  constants_ = make_step_constants(phi, q, l);
+  q_internal_ = q;
   gate_ = options_.gate_chi2 > 0.0 ? options_.gate_chi2 : std::numeric_limits<double>::max();
   // Until a finite sample arrives the output is the prior: R = r0, no oscillation (alpha = r0 for kOde).
   Vector3 x0 = Vector3::Zero();
@@ -269,18 +277,41 @@ void KalmanFilter::reset() noexcept {
   recoveries_ = 0;
 }
 
-Estimate KalmanFilter::step(double alpha) noexcept {
+// One step on the given constants (always_inline: step(alpha) keeps the one-pass code it had).
+[[gnu::always_inline]] inline Estimate KalmanFilter::step_with(const detail::KalmanStepConstants& constants,
+                                                               double alpha) noexcept {
   ++sample_count_;
   if (!initialised_) [[unlikely]]
     return first_step(alpha);
   const bool finite = std::isfinite(alpha);
-  predict(constants_, x_, p_);
+  predict(constants, x_, p_);
   // Only the unstable models can overflow in predict() (their motion grows without bound). With a sample,
   // update() reports it (every element of x- and P- enters its finite checks); with a gap, this test.
   if (!finite) return make_estimate(all_finite(x_, p_) ? Status::kGap : Status::kNumericalFailure, kNaN);
   double nis = kNaN;
-  const Status status = update(constants_, gate_, alpha, x_, p_, nis);
+  const Status status = update(constants, gate_, alpha, x_, p_, nis);
   return make_estimate(checked(status, nis, alpha), nis);
+}
+
+Estimate KalmanFilter::step(double alpha) noexcept { return step_with(constants_, alpha); }
+
+Estimate KalmanFilter::step(double alpha, double dt) noexcept {
+  assert(dt > 0.0 && std::isfinite(dt) && "KalmanFilter::step: dt must be finite and > 0");
+  if (dt == params_.dt || !(dt > 0.0 && std::isfinite(dt))) return step_with(constants_, alpha);
+  // Before the first sample nothing is predicted, so the step's constants are not needed.
+  if (!initialised_) return step_with(constants_, alpha);
+  return step_with(timed_constants(dt), alpha);
+}
+
+detail::KalmanStepConstants KalmanFilter::timed_constants(double dt) const noexcept {
+  // Phi(dt) = e^{A dt} by the chosen method; the random walks' variance grows with time, Q(dt) = Q dt / dt_nominal.
+  OscillatorParameters p = params_;
+  p.dt = dt;
+  const Matrix3 phi_model = options_.phi.method == PhiMethod::kSeries
+      ? transition_series(options_.model, p, options_.phi.series_terms)
+      : transition_closed_form(options_.model, p);
+  const Matrix3 phi = to_internal_ * phi_model * to_model_;
+  return make_step_constants(phi, q_internal_ * (dt / params_.dt), constants_.l(0));
 }
 
 Status KalmanFilter::checked(Status status, double nis, double alpha) noexcept {

@@ -7,7 +7,8 @@
 // oscillation state with the model's own eigen-structure (oscillation_basis(model, p), transition.hpp).
 //
 // Real-time guarantees. step() is O(1) (a fixed number of 3x3 operations), noexcept and allocation-free:
-// every matrix is a fixed-size Eigen member, Phi and Q are computed once at construction. Outputs are
+// every matrix is a fixed-size Eigen member, Phi and Q are computed once at construction (a timed step,
+// step(alpha, dt), computes its own: "Time steps"). Outputs are
 // available for every input sample, gaps and rejected samples included. Cost: about 200 instructions per
 // sample with the release flags (docs/performance.md; scripts/callgrind), because the products skip what the
 // structure makes 0 or 1 (C = [1 0 0], the R row of Phi = [0 0 1], A = I - K C differs from I in one column), P
@@ -50,6 +51,13 @@
 //   P- = (q + sqrt(q^2 + 4 q L)) / 2 ~ sqrt(q L), gain ~ sqrt(q / L)). Example (docs/theory.md 2.5): sigma = 1",
 //   q_r = 1e-4 "^2/step gives a memory of ~100 samples (10 s at 10 Hz), follows a 10" step to well under
 //   1" within 200 s, with a std near 0.1"; with q_r = 0 the estimate is a growing-memory average.
+//
+// Time steps (jittered time stamps, docs/time-stamps.md). step(alpha, dt) takes a sample dt s after the previous
+// one instead of the nominal parameters().dt: the same predict and update, on Phi(dt) = e^{A dt} (closed form,
+// or the series (13) with the same N, computed for this step) and Q(dt) = Q dt / dt_nominal (q_r and q_osc are
+// random walks, whose variance grows in proportion to time). Bounded cost (one 2x2 exponential, a few 3x3
+// products, no allocation); the nominal step(alpha) is unchanged. The model allows it because A does not depend
+// on dt: the sampled system is e^{A t} at whatever times the samples were taken.
 //
 // Gaps and outliers. A non-finite sample is a gap: predict only, the output is still written (status kGap,
 // nis NaN). With gate_chi2 > 0 a sample whose NIS exceeds the gate is rejected the same way (status
@@ -152,6 +160,9 @@ class KalmanFilter {
 
   /// Consumes the sample taken dt after the previous one (NaN/Inf = gap) and returns the estimate there.
   Estimate step(double alpha) noexcept;
+  /// The same for a sample taken `dt` s after the previous one (jittered time stamps; dt > 0 and finite,
+  /// asserted): Phi(dt) and Q(dt) for this step ("Time steps" above); dt == parameters().dt is step(alpha).
+  Estimate step(double alpha, double dt) noexcept;
   /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
   void run(std::span<const double> alpha, std::span<Estimate> out) noexcept;
   /// Back to the state right after construction (the next finite sample initialises the state again).
@@ -186,6 +197,10 @@ class KalmanFilter {
   std::int64_t recoveries() const noexcept { return recoveries_; }
 
  private:
+  /// One step on the given per-step constants (constants_ for the nominal dt).
+  Estimate step_with(const detail::KalmanStepConstants& constants, double alpha) noexcept;
+  /// The per-step constants of a step of `dt` s (timed step).
+  detail::KalmanStepConstants timed_constants(double dt) const noexcept;
   /// step() of the first sample after reset() (out of line: see step()).
   Estimate first_step(double alpha) noexcept;
   /// The status of an update after the consistency test and the gate recovery (which may restart the state).
@@ -214,6 +229,8 @@ class KalmanFilter {
   RowVector3 c_model_;
   // ... and the ones the filter runs on, in the internal coordinates x_int = T x (see "Numerics").
   Matrix3 to_model_;  // T^{-1}
+  Matrix3 to_internal_;  // T
+  Matrix3 q_internal_;  // T Q T^T for the nominal dt (scaled by a timed step)
   detail::KalmanStepConstants constants_;  // T Phi T^{-1}, T Q T^T and L as step() uses them
   RowVector3 c_;  // C T^{-1} = [1 0 0]
   Vector3 x_prior_;  // T x0 (before the first sample sets the measured coordinate)
