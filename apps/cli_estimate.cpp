@@ -36,6 +36,8 @@ struct EstimateFlags {
   std::string units = "arcsec";
   std::string time_col = "t", signal_col = "alpha";
   bool follow = false;
+  double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
+  std::string sample_times = "actual";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
   // consistency test (every method)
   double alarm_rate = 1e-4;
@@ -285,6 +287,12 @@ void run_estimate(const EstimateFlags& f) {
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
   options.dt = f.dt;
+  if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
+    throw CliError(kExitUsage, "--time-jitter " + format_number(f.time_jitter) +
+                                   " is out of range: must be >= 0 and < 0.5 (a fraction of dt; 0 = strict)");
+  }
+  options.time_jitter = f.time_jitter;
+  options.nominal_times = f.sample_times == "nominal";
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
@@ -355,6 +363,15 @@ void add_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
+  cmd->add_option("--time-jitter", f->time_jitter,
+                  "Tolerance of the time stamps, a fraction of dt: a step within it of a whole number of "
+                  "sampling intervals is accepted (0 = strict, 1e-3 of the step)")
+      ->capture_default_str();
+  cmd->add_option("--sample-times", f->sample_times,
+                  "actual: methods that can (kalman) use each row's actual time step | nominal: every method "
+                  "on the regular dt grid (time stamps that are noisy, sampling that is regular)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"actual", "nominal"}));
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
   cmd->add_option(
          "--input-format", f->input_format,

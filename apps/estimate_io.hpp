@@ -35,6 +35,9 @@ class SampleSource {
   SampleSource(InputFile& file, TableFormat format, const SignalColumns& columns, std::optional<double> dt);
   bool next(SignalSample& sample) { return csv_ ? csv_->next(sample) : next_binary(sample); }
   std::optional<double> dt() const noexcept { return csv_ ? csv_->dt() : binary_->dt(); }
+  /// The time-grid rules (sample_clock.hpp): the --time-jitter tolerance, settled(), the jitter statistics.
+  SampleClock& clock() noexcept { return csv_ ? csv_->clock() : binary_->clock(); }
+  const SampleClock& clock() const noexcept { return csv_ ? csv_->clock() : binary_->clock(); }
   const std::string& source() const noexcept { return csv_ ? csv_->source() : binary_->source(); }
   /// Line (CSV) or row (binary) of the last sample.
   std::size_t line() const noexcept;

@@ -1,6 +1,8 @@
 #include "estimate_pipeline.hpp"
 
+#include <cmath>
 #include <iostream>
+#include <sstream>
 
 #include "cli_common.hpp"
 #include "input_stream.hpp"
@@ -58,6 +60,68 @@ void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, do
   writer.end_row();
 }
 
+std::string percent(double fraction) {
+  std::ostringstream text;
+  text.precision(3);
+  text << 100.0 * fraction << " %";
+  return text.str();
+}
+
+/// The once-only warnings about the time stamps: jitter beyond the strict rule's 1e-3, and a grid interval that
+/// drifts away from the nominal dt the grid-bound methods were built with.
+class TimeStampWarnings {
+ public:
+  TimeStampWarnings(const PipelineOptions& options, std::string methods)
+      : checks_(options.checks), nominal_times_(options.nominal_times), methods_(std::move(methods)) {}
+  /// After each row (`line` of the input) once the nominal dt is known.
+  void observe(const SampleSource& reader, std::size_t line, bool timed) {
+    if (checks_ == nullptr) return;
+    const SampleClock& clock = reader.clock();
+    const TimeJitterStats& stats = clock.stats();
+    if (!jitter_warned_ && stats.beyond_strict > 0 && clock.dt()) {
+      jitter_warned_ = true;
+      std::ostringstream text;
+      text << reader.source() << ": time stamps jitter: by line " << line << " the steps deviate from whole "
+           << "multiples of dt = " << *clock.dt() << " s by up to " << percent(stats.max_deviation)
+           << " of it (rms " << percent(stats.rms()) << " over " << stats.steps << " steps; accepted within "
+           << "--time-jitter " << clock.jitter() << "); "
+           << (timed ? "this method uses the actual sample times"
+                     : "this method runs on the nominal grid (dt = " + format(*clock.dt()) + " s)" +
+                           (nominal_times_ ? ", as --sample-times nominal asks" : ""))
+           << " (" << methods_ << ")";
+      checks_->warn("time-jitter", text.str());
+    }
+    // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.
+    const double threshold = std::max(1e-3, 6.0 * stats.rms() / static_cast<double>(kClockWindow));
+    if (!drift_warned_ && clock.settled() && stats.max_drift > threshold) {
+      drift_warned_ = true;
+      std::ostringstream text;
+      text << reader.source() << ":" << line << ": the sampling interval drifts: " << clock.grid_dt()
+           << " s over the last " << kClockWindow << " stamps, " << percent(clock.grid_dt() / *clock.dt() - 1.0)
+           << " from the nominal dt = " << *clock.dt() << " s; "
+           << (timed ? "this method follows it (actual sample times), "
+                     : "this method runs on the nominal grid, ")
+           << "a method on the nominal grid sees a w0 error of that size";
+      checks_->warn("time-drift", text.str());
+    }
+  }
+
+ private:
+  static std::string format(double v) {
+    std::ostringstream text;
+    text << v;
+    return text.str();
+  }
+  RunChecks* checks_;
+  bool nominal_times_;
+  std::string methods_;
+  bool jitter_warned_ = false, drift_warned_ = false;
+};
+
+// Which methods use the actual sample times, for the warning.
+constexpr const char* kTimedMethods =
+    "kalman uses the actual sample times; lsq, adaline and adaptive run on the nominal grid";
+
 }  // namespace
 
 void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
@@ -65,6 +129,8 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   stop_on_sigint();
   InputFile file(input);
   SampleSource reader(file, options.input_format, options.columns, options.dt);
+  reader.clock().set_jitter(options.time_jitter);
+  TimeStampWarnings time_warnings(options, kTimedMethods);
   std::vector<double> alpha, times;
   std::vector<std::size_t> row_index, lines;  // grid index and input line of each input row
   SignalSample sample;
@@ -75,6 +141,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
     alpha.push_back(sample.alpha);
     times.push_back(sample.t);
     lines.push_back(reader.line());
+    time_warnings.observe(reader, reader.line(), false);
   }
   warn_if_unterminated(reader);
   require_rows(reader, times.size());
@@ -107,25 +174,35 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   stop_on_sigint();
   InputFile file(input);
   SampleSource reader(file, options.input_format, options.columns, options.dt);
+  reader.clock().set_jitter(options.time_jitter);
 
-  // The estimator needs dt: take it from --dt, or read the second row first.
+  // The estimator needs dt: take it from --dt, or from the first rows' time stamps (the first step, or with
+  // --time-jitter > 0 their mean over up to 64 steps: sample_clock.hpp).
   std::vector<SignalSample> pending;
   SignalSample sample;
-  while (!reader.dt() && reader.next(sample)) pending.push_back(sample);
+  while (!reader.clock().settled() && reader.next(sample)) pending.push_back(sample);
   if (!reader.dt()) {
     require_rows(reader, pending.size());
     if (interrupted()) return;  // SIGINT before the second row: nothing can be estimated without dt
     throw CliError(kExitUsage,
                    reader.source() + ": a single data row does not give the sampling interval: give --dt");
   }
-  std::unique_ptr<Estimator> estimator = factory(*reader.dt());
+  const double nominal_dt = *reader.dt();
+  std::unique_ptr<Estimator> estimator = factory(nominal_dt);
+  const bool timed = estimator->uses_sample_times() && !options.nominal_times;
+  TimeStampWarnings time_warnings(options, kTimedMethods);
 
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   std::vector<double> extra(options.extra_columns.size());
   AccelColumns accel(options);
   auto process = [&](const SignalSample& s) {
-    for (std::size_t m = 0; m < s.missing_before; ++m) (void)estimator->step(kNaN);
-    const Estimate e = options.step ? options.step(*estimator, s) : estimator->step(s.alpha);
+    // The actual step, split evenly over the missing samples before this row; the nominal step when it agrees.
+    const double h = timed ? timed_interval(s.step, s.missing_before, nominal_dt) : kNaN;
+    const bool off_grid = !std::isnan(h);
+    for (std::size_t m = 0; m < s.missing_before; ++m)
+      (void)(off_grid ? estimator->step(kNaN, h) : estimator->step(kNaN));
+    const Estimate e = options.step ? options.step(*estimator, s)
+                                    : (off_grid ? estimator->step(s.alpha, h) : estimator->step(s.alpha));
     writer.add(s.t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
     if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
     if (options.extra) {
@@ -136,6 +213,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     writer.add(e.status);
     writer.end_row();
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
+    time_warnings.observe(reader, reader.line(), timed);
   };
   for (const auto& s : pending) process(s);
   std::size_t rows = pending.size();

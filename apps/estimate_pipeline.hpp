@@ -21,6 +21,10 @@ using EstimatorFactory = std::function<std::unique_ptr<Estimator>(double dt)>;
 struct PipelineOptions {
   SignalColumns columns;
   std::optional<double> dt;
+  /// --time-jitter: the tolerance of the time-grid rules, a fraction of dt (sample_clock.hpp).
+  double time_jitter = kDefaultTimeJitter;
+  /// --sample-times nominal: every estimator on the nominal grid, even one that can take the actual steps.
+  bool nominal_times = false;
   TableFormat input_format = TableFormat::kCsv;  ///< estimate_io.hpp
   TableFormat output_format = TableFormat::kCsv;
   bool follow = false;
@@ -49,7 +53,11 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
                         const PipelineOptions& options);
 
 /// Reads `input` ('-' = stdin), runs the estimator, writes `output` ('-' = stdout). Missing rows (a time step
-/// of m dt) are predicted through without output rows; every input row gets exactly one output row.
+/// of m dt) are predicted through without output rows; every input row gets exactly one output row. An
+/// estimator with a timed step (Estimator::uses_sample_times) gets each row's actual step (split evenly over the
+/// missing samples before it) when it differs from the nominal dt by more than rounding; the others, and every
+/// estimator with nominal_times, run on the nominal grid. The estimator is built once the nominal dt is settled
+/// (sample_clock.hpp: at once with --dt, else after up to 64 rows).
 void run_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
                   const PipelineOptions& options);
 

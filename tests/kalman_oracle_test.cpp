@@ -195,5 +195,84 @@ TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
   std::printf("worst relative difference from the dense textbook filter: %.3g (bound 1e-11)\n", worst);
 }
 
+
+// The timed step, step(z, h): the same dense textbook filter with the per-step Phi(h) = e^{A h} (transition.hpp's
+// closed form or series at h) and Q(h) = Q h / dt (the header's "Time steps"), on steps that jitter by 5 % of dt
+// (std) and with gaps, for both state models and both Phi methods. Same tolerance as above.
+TEST(KalmanOracle, TimedStepEqualsTheDenseTextbookFilterWithThePerStepPhi) {
+  const std::uint64_t seed = test::test_seed(21);
+  ACCELID_SEED_TRACE(seed);
+  struct TimedCase {
+    StateModel model;
+    PhiChoice phi;
+    double q_r, q_osc;
+  };
+  const TimedCase cases[] = {
+      {StateModel::kOde, {}, 0.0, 0.0},
+      {StateModel::kOde, {}, 1e-4, 1e-3},
+      {StateModel::kPrecession, {}, 1e-4, 1e-3},
+      {StateModel::kOde, {.method = PhiMethod::kSeries, .series_terms = 4}, 1e-4, 0.0},
+  };
+  double worst = 0.0;
+  for (const TimedCase& cs : cases) {
+    SCOPED_TRACE(std::string(to_string(cs.model)) + (cs.phi.method == PhiMethod::kSeries ? " series" : " closed"));
+    const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+    KalmanFilter::Options o;
+    o.model = cs.model;
+    o.phi = cs.phi;
+    o.sigma = 1.0;
+    o.q_r = cs.q_r;
+    o.q_osc = cs.q_osc;
+    o.r0 = 90.0;
+    KalmanFilter filter(p, o);
+    DenseKalman oracle(filter);
+    const Matrix3 q_nominal = oracle.q;
+    const KalmanFilter::Options& used = filter.options();
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const double scale = std::max(100.0, used.a_max);
+    double t = 0.0;
+    for (int i = 0; i < 3000; ++i) {
+      const double h = p.dt * (1.0 + 0.05 * std::clamp(normal(rng), -4.0, 4.0));
+      if (i > 0) t += h;
+      double z = 100.0 + 1800.0 * std::exp(-p.xi * t) * std::cos(0.1 * t) + normal(rng);
+      if (i % 97 == 50) z = kNaN;
+      const Estimate e = i == 0 ? filter.step(z) : filter.step(z, h);
+      if (!oracle.initialised) {
+        if (std::isfinite(z)) {
+          oracle.initialise(z, used, p.omega0);
+          (void)oracle.update(z);
+        }
+      } else {
+        OscillatorParameters ph = p;
+        ph.dt = h;
+        const Matrix3 phi_model = cs.phi.method == PhiMethod::kSeries
+            ? transition_series(cs.model, ph, cs.phi.series_terms)
+            : transition_closed_form(cs.model, ph);
+        oracle.phi = oracle.t * phi_model * oracle.t_inv;
+        oracle.q = q_nominal * (h / p.dt);
+        oracle.predict();
+        if (std::isfinite(z)) (void)oracle.update(z);
+      }
+      if (!oracle.initialised) continue;
+      ASSERT_EQ(e.status == Status::kGap, !std::isfinite(z)) << "sample " << i;
+      const double d_state = (filter.state() - oracle.model_state()).cwiseAbs().maxCoeff() / scale;
+      const double d_cov =
+          (filter.covariance() - oracle.model_covariance()).cwiseAbs().maxCoeff() / (scale * scale);
+      worst = std::max({worst, d_state, d_cov});
+      ASSERT_LE(d_state, 1e-11) << "sample " << i;
+      ASSERT_LE(d_cov, 1e-11) << "sample " << i;
+    }
+    // A timed step of exactly the nominal dt is the nominal step, bit for bit.
+    KalmanFilter a(p, o), b(p, o);
+    for (int i = 0; i < 50; ++i) {
+      const double z = 100.0 + 1800.0 * std::cos(0.01 * i) + normal(rng);
+      ASSERT_EQ(a.step(z).alpha_p, b.step(z, p.dt).alpha_p) << "sample " << i;
+    }
+  }
+  std::printf("timed step: worst relative difference from the dense textbook filter: %.3g (bound 1e-11)\n",
+              worst);
+}
+
 }  // namespace
 }  // namespace accelid

@@ -33,6 +33,19 @@ std::string format_short(double v) {
   return text;
 }
 
+// The nominal dt from the telescoped mean of n intervals whose std is `std`: the value with the fewest significant
+// digits (1 to 4: a logger's nominal rate, 10 Hz, 100 Hz, 1 kHz ...) within 3 std of the mean, else the mean.
+double simplest_within(double mean, double std) {
+  if (!(std > 0.0)) return mean;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(mean)));
+  for (int digits = 1; digits <= 4; ++digits) {
+    const double unit = magnitude / std::pow(10.0, digits - 1);
+    const double candidate = std::round(mean / unit) * unit;
+    if (std::abs(candidate - mean) <= 3.0 * std) return candidate;
+  }
+  return mean;
+}
+
 }  // namespace
 
 double TimeJitterStats::rms() const noexcept {
@@ -118,9 +131,12 @@ void SampleClock::follow(double t) {
     const std::size_t oldest = ring_size_ < kClockWindow ? 0 : ring_next_;
     grid_dt_ = (t - ring_t_[oldest]) / (grid_index_ - ring_n_[oldest]);
     if (!settled_) {
-      // Without a given dt, the nominal one is the mean interval since the first stamp (errors telescope).
+      // Without a given dt, the nominal one is the mean interval since the first stamp (errors telescope: its
+      // std is the steps' rms deviation / n), as the simplest value it cannot be told from.
       const double mean = (t - first_t_) / grid_index_;
-      dt_ = std::abs(mean / first_step_ - 1.0) <= kRegularGridAgreement ? first_step_ : mean;
+      dt_ = std::abs(mean / first_step_ - 1.0) <= kRegularGridAgreement
+          ? first_step_
+          : simplest_within(mean, stats_.rms() * mean / grid_index_);
       if (stats_.steps >= kClockWindow) settled_ = true;
     }
   }

@@ -54,6 +54,8 @@ constexpr NumericKey kNumericKeys[] = {
     {"outlier_amp", &Scenario::outlier_amp},
     {"quantisation", &Scenario::quantisation},
     {"dropout_rate", &Scenario::dropout_rate},
+    {"time_jitter", &Scenario::time_jitter},
+    {"dt_drift", &Scenario::dt_drift},
     {"accel_scale", &Scenario::accel_scale},
     {"accel_bias", &Scenario::accel_bias},
     {"accel_k2", &Scenario::accel_k2},
@@ -194,6 +196,10 @@ void Scenario::validate() const {
   require_parameter(quantisation >= 0.0, "quantisation", quantisation, "must be >= 0 arcsec");
   require_parameter(dropout_rate >= 0.0 && dropout_rate < 1.0, "dropout_rate", dropout_rate,
                     "must be in [0, 1)");
+  require_parameter(time_jitter >= 0.0 && time_jitter <= 0.1, "time_jitter", time_jitter,
+                    "must be in [0, 0.1] (std of the sample-time error, fraction of dt)");
+  require_parameter(dt_drift > -0.5 && dt_drift < 0.5, "dt_drift", dt_drift,
+                    "must be in (-0.5, 0.5) (relative change of the sampling interval over the record)");
   require_parameter(position_duration > 0.0, "position_duration", position_duration, "must be > 0 s");
   for (const double a : accel_positions) {
     require_parameter(std::isfinite(a), "accel_positions", a, "must hold finite numbers");

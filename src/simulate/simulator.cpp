@@ -1,5 +1,6 @@
 #include "accelid/simulate/simulator.hpp"
 
+#include <algorithm>
 #include <array>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
@@ -24,7 +25,7 @@ std::mt19937_64 make_stream(std::uint64_t seed, std::uint64_t stream) {
   return std::mt19937_64(z ^ (z >> 31));
 }
 
-enum StreamId : std::uint64_t { kWhite = 0, kColoured, kOutlierWhen, kOutlierSign, kDropout };
+enum StreamId : std::uint64_t { kWhite = 0, kColoured, kOutlierWhen, kOutlierSign, kDropout, kTimeJitter };
 
 /// Equation (1) with time-varying w0 and base forcing (scenario.hpp).
 struct NonlinearOscillator {
@@ -79,8 +80,17 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
   const std::size_t n = s.sample_count();
   reserve_all(record, n);
 
+  // The sample times: the regular grid, or (time_jitter, dt_drift) a logger's clock, whose samples are taken at
+  // the jittered times and stamped with them. The jitter is truncated at 4 std (<= 0.4 dt), so time increases.
   std::vector<double> times(n);
-  for (std::size_t i = 0; i < n; ++i) times[i] = static_cast<double>(i) * s.dt;
+  std::mt19937_64 jitter_rng = make_stream(seed, kTimeJitter);
+  std::normal_distribution<double> jitter_normal(0.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double nominal = static_cast<double>(i) * s.dt;
+    times[i] = nominal;
+    if (s.dt_drift != 0.0) times[i] += s.dt_drift * nominal * nominal / (2.0 * s.duration);
+    if (s.time_jitter > 0.0 && i > 0) times[i] += s.time_jitter * s.dt * std::clamp(jitter_normal(jitter_rng), -4.0, 4.0);
+  }
 
   const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;
   State x{amplitude * std::sin(s.phase), amplitude * s.omega0 * std::cos(s.phase)};

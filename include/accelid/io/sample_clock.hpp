@@ -18,15 +18,19 @@
 //   * F = 0: the strict rule of a regular grid: h is fixed (dt given, or the first step) and a step must be within
 //     1e-3 m h of m h.
 // The nominal interval dt() is what estimators on a regular grid are built with: the dt given; with F = 0 the
-// first step; with F > 0 and no dt given, (t_k - t_0) / n_k once kClockWindow steps are seen (settled()), or at
-// the end of a shorter record, and the first step itself when it agrees with that to 1e-9 (a regular grid written
-// in decimals, so a regular file gives the same dt as with F = 0).
+// first step; with F > 0 and no dt given, the mean m = (t_k - t_0) / n_k once kClockWindow steps are seen
+// (settled()), or at the end of a shorter record: the first step itself when it agrees with m to 1e-9 (a regular
+// grid written in decimals, so a regular file gives the same dt as with F = 0), else the value with the fewest
+// significant digits (up to 4: a logger's nominal 10 Hz, 100 Hz ...) within 3 std of m (std = the steps' rms
+// deviation h / n_k), else m. Why: the estimators on the nominal grid take a dt error as a w0 error, and m alone
+// is off by ~sqrt(2) s dt / 64 (5e-4 at s = 3 %), which biases them measurably.
 // The problems are returned as text, so that each reader raises its own error type naming its own position
 // (line, row, byte).
 #pragma once
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -38,6 +42,16 @@ inline constexpr double kDefaultTimeJitter = 0.25;
 inline constexpr double kStrictTimeTolerance = 1e-3;
 /// Stamps over which the grid interval is followed (and the nominal dt estimated when not given).
 inline constexpr std::size_t kClockWindow = 64;
+
+/// The sampling interval an estimator with a timed step should be given for a row `step` s after the previous
+/// one with `missing_before` samples missing between (the step split evenly), or NaN when that agrees with
+/// `nominal_dt` to 1e-9 (the rounding of a regular grid's decimal stamps: the estimator's nominal step), or when
+/// `step` is NaN (the first row).
+inline double timed_interval(double step, std::size_t missing_before, double nominal_dt) noexcept {
+  const double h = step / static_cast<double>(missing_before + 1);
+  const double off = h - nominal_dt;
+  return off > 1e-9 * nominal_dt || off < -1e-9 * nominal_dt ? h : std::numeric_limits<double>::quiet_NaN();
+}
 
 /// How far the accepted time stamps were from a regular grid, in fractions of the grid interval.
 struct TimeJitterStats {

@@ -81,6 +81,12 @@ struct Scenario {
   double outlier_amp = 20.0;  ///< outlier size, " (random sign)
   double quantisation = 0.0;  ///< quantisation step of the reading, " (0: none)
   double dropout_rate = 0.0;  ///< probability per sample that the sample is missing (NaN)
+  /// Sample-time jitter: std of each sample's time error, fraction of dt (normal, truncated at 4 std); the
+  /// sample is taken at, and stamped with, the jittered time (a logger's clock; docs/time-stamps.md). [0, 0.1]
+  double time_jitter = 0.0;
+  /// Slow drift of the sampling interval: it grows linearly from dt to dt (1 + dt_drift) over `duration`
+  /// (the sample times t_i = i dt (1 + dt_drift i dt / (2 duration)) + jitter). (-0.5, 0.5)
+  double dt_drift = 0.0;
   // Acceleration profile and model (header comment); "none" keeps alpha_p / alpha_p_step.
   std::string accel_model = "none";  ///< none | linear | pendulum
   std::string accel_units = "mGal";  ///< m/s2 | mGal | ug | g
