@@ -67,12 +67,16 @@ std::string percent(double fraction) {
   return text.str();
 }
 
+// Which methods use the actual sample times, for the warning.
+constexpr const char* kTimedMethods =
+    "kalman can use the actual sample times, lsq, adaline and adaptive run on the nominal grid";
+
 /// The once-only warnings about the time stamps: jitter beyond the strict rule's 1e-3, and a grid interval that
 /// drifts away from the nominal dt the grid-bound methods were built with.
 class TimeStampWarnings {
  public:
-  TimeStampWarnings(const PipelineOptions& options, std::string methods)
-      : checks_(options.checks), nominal_times_(options.nominal_times), methods_(std::move(methods)) {}
+  TimeStampWarnings(const PipelineOptions& options, std::string method)
+      : checks_(options.checks), nominal_times_(options.nominal_times), method_(std::move(method)) {}
   /// After each row (`line` of the input) once the nominal dt is known.
   void observe(const SampleSource& reader, std::size_t line, bool timed) {
     if (checks_ == nullptr) return;
@@ -85,10 +89,10 @@ class TimeStampWarnings {
            << "multiples of dt = " << *clock.dt() << " s by up to " << percent(stats.max_deviation)
            << " of it (rms " << percent(stats.rms()) << " over " << stats.steps << " steps; accepted within "
            << "--time-jitter " << clock.jitter() << "); "
-           << (timed ? "this method uses the actual sample times"
-                     : "this method runs on the nominal grid (dt = " + format(*clock.dt()) + " s)" +
-                           (nominal_times_ ? ", as --sample-times nominal asks" : ""))
-           << " (" << methods_ << ")";
+           << (timed ? method_ + " uses the actual sample times"
+                     : method_ + " runs on the nominal grid (dt = " + format(*clock.dt()) + " s" +
+                           (nominal_times_ ? ", as --sample-times nominal asks" : "") + ")")
+           << "; " << kTimedMethods;
       checks_->warn("time-jitter", text.str());
     }
     // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.
@@ -99,9 +103,8 @@ class TimeStampWarnings {
       text << reader.source() << ":" << line << ": the sampling interval drifts: " << clock.grid_dt()
            << " s over the last " << kClockWindow << " stamps, " << percent(clock.grid_dt() / *clock.dt() - 1.0)
            << " from the nominal dt = " << *clock.dt() << " s; "
-           << (timed ? "this method follows it (actual sample times), "
-                     : "this method runs on the nominal grid, ")
-           << "a method on the nominal grid sees a w0 error of that size";
+           << (timed ? method_ + " follows it (actual sample times)" : method_ + " runs on the nominal grid")
+           << "; a method on the nominal grid sees it as a w0 error of that size";
       checks_->warn("time-drift", text.str());
     }
   }
@@ -114,13 +117,9 @@ class TimeStampWarnings {
   }
   RunChecks* checks_;
   bool nominal_times_;
-  std::string methods_;
+  std::string method_;
   bool jitter_warned_ = false, drift_warned_ = false;
 };
-
-// Which methods use the actual sample times, for the warning.
-constexpr const char* kTimedMethods =
-    "kalman uses the actual sample times; lsq, adaline and adaptive run on the nominal grid";
 
 }  // namespace
 
@@ -130,7 +129,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   InputFile file(input);
   SampleSource reader(file, options.input_format, options.columns, options.dt);
   reader.clock().set_jitter(options.time_jitter);
-  TimeStampWarnings time_warnings(options, kTimedMethods);
+  TimeStampWarnings time_warnings(options, "the smoother");
   std::vector<double> alpha, times;
   std::vector<std::size_t> row_index, lines;  // grid index and input line of each input row
   SignalSample sample;
@@ -190,7 +189,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   const double nominal_dt = *reader.dt();
   std::unique_ptr<Estimator> estimator = factory(nominal_dt);
   const bool timed = estimator->uses_sample_times() && !options.nominal_times;
-  TimeStampWarnings time_warnings(options, kTimedMethods);
+  TimeStampWarnings time_warnings(options, std::string(estimator->name()));
 
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
   std::vector<double> extra(options.extra_columns.size());
