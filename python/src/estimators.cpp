@@ -8,7 +8,9 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "accelid/estimate/adaline/adaline.hpp"
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
@@ -17,6 +19,7 @@
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/io/sample_clock.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
@@ -55,6 +58,55 @@ void def_kwargs_init(Class& cls) {
 
 std::string phi_text(const PhiChoice& phi) {
   return phi.method == PhiMethod::kClosedForm ? "closed" : "series:" + std::to_string(phi.series_terms);
+}
+
+/// The sampling intervals of a timed run: h[i] = timed_interval(t[i] - t[i-1], 0, dt) (NaN: the nominal step;
+/// always for i = 0), as `accelid estimate` gives them; ValueError unless t has alpha's length and increases.
+std::vector<double> timed_intervals(std::span<const double> alpha, const InputArray& t_array, double dt) {
+  const std::span<const double> t = samples_of(t_array, "t");
+  if (t.size() != alpha.size()) {
+    throw py::value_error("t: " + std::to_string(t.size()) + " time stamps for " + std::to_string(alpha.size()) +
+                          " samples (one per sample)");
+  }
+  std::vector<double> h(t.size(), kNaN);
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double step = t[i] - t[i - 1];
+    if (!(step > 0.0 && std::isfinite(step))) {
+      throw py::value_error("t: time must be finite and increase (t[" + std::to_string(i) + "] - t[" +
+                            std::to_string(i - 1) + "] = " + std::to_string(step) + ")");
+    }
+    h[i] = timed_interval(step, 0, dt);
+  }
+  return h;
+}
+
+/// step(alpha, dt) and run(alpha, t) for an estimator with a timed step, run through `step`.
+template <typename T, typename Class, typename Step, typename Nominal>
+void def_timed(Class& cls, bool adaptive_columns, Step step, Nominal nominal, const char* nominal_note) {
+  cls.def(
+         "step", [step](T& e, double alpha, double dt) {
+           if (!(dt > 0.0 && std::isfinite(dt))) throw py::value_error("dt: must be finite and > 0 s");
+           return step(e, alpha, dt);
+         },
+         py::arg("alpha"), py::arg("dt"), nominal_note)
+      .def(
+          "run",
+          [adaptive_columns, step, nominal](T& e, const InputArray& alpha, const InputArray& t,
+                                            std::optional<double> dt) {
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            const std::vector<double> h = timed_intervals(samples, t, dt ? *dt : nominal(e));
+            EstimateColumns out(samples.size(), adaptive_columns);
+            {
+              py::gil_scoped_release release;
+              for (std::size_t i = 0; i < samples.size(); ++i) out.set(i, step(e, samples[i], h[i]));
+            }
+            return out.to_dict();
+          },
+          py::arg("alpha"), py::arg("t"), py::arg("dt") = py::none(),
+          "run() at the actual sample times t (s, increasing; the first sample follows the previous call's last "
+          "one by the nominal dt), as `accelid estimate` with its default --sample-times actual: each step "
+          "t[i] - t[i-1] that differs from the nominal dt (default: the estimator's parameters.dt) by more "
+          "than 1e-9 of it is a timed step.");
 }
 
 unsigned neurons_with_reference(const Vector3& reference) {
@@ -111,6 +163,12 @@ void bind_kalman(py::module_& m) {
              }),
              py::arg("params"), py::arg("options") = py::none());
   def_streaming<KalmanFilter>(kalman, false);
+  def_timed<KalmanFilter>(
+      kalman, false,
+      [](KalmanFilter& e, double alpha, double h) { return std::isnan(h) ? e.step(alpha) : e.step(alpha, h); },
+      [](const KalmanFilter& e) { return e.parameters().dt; },
+      "Consumes one sample taken dt s after the previous one (jittered time stamps): Phi(dt), Q(dt) for this "
+      "step (kalman_filter.hpp, docs/time-stamps.md).");
   kalman.def("current_estimate", &KalmanFilter::current_estimate)
       .def_property_readonly("state", &KalmanFilter::state)
       .def_property_readonly("covariance", &KalmanFilter::covariance)
@@ -404,6 +462,13 @@ void bind_estimator_interface(py::module_& m) {
   auto estimator =
       py::class_<Estimator>(m, "Estimator", "The run-time interface (e.g. from MethodFactory.make).");
   estimator.def_property_readonly("name", [](const Estimator& e) { return std::string(e.name()); });
+  estimator.def_property_readonly("uses_sample_times", &Estimator::uses_sample_times,
+                                  "True when step(alpha, dt) uses dt (kalman); else the nominal grid.");
+  def_timed<Estimator>(
+      estimator, false,
+      [](Estimator& e, double alpha, double h) { return std::isnan(h) ? e.step(alpha) : e.step(alpha, h); },
+      [](const Estimator&) -> double { throw py::value_error("dt: give the nominal sampling interval (s)"); },
+      "Consumes one sample taken dt s after the previous one; estimators without a timed step ignore dt.");
   estimator
       .def(
           "step", [](Estimator& e, double alpha) { return e.step(alpha); }, py::arg("alpha"))

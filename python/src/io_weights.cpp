@@ -14,6 +14,7 @@
 
 #include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/io/csv_reader.hpp"
+#include "accelid/io/sample_clock.hpp"
 #include "accelid/io/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "bindings.hpp"
@@ -93,6 +94,33 @@ py::dict read_csv_columns(const std::filesystem::path& path,
 }  // namespace
 
 void bind_io(py::module_& m) {
+  // The time-grid rules of `accelid estimate`'s input (sample_clock.hpp, docs/time-stamps.md).
+  m.attr("DEFAULT_TIME_JITTER") = kDefaultTimeJitter;
+  py::class_<SampleClock>(m, "SampleClock",
+                          "The time-grid rules of `accelid estimate` (--dt, --time-jitter): advance(t) per stamp.")
+      .def(py::init([](std::optional<double> dt, double time_jitter) {
+             try {
+               return SampleClock(dt, time_jitter);
+             } catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
+           }),
+           py::arg("dt") = py::none(), py::arg("time_jitter") = kDefaultTimeJitter)
+      .def(
+          "advance",
+          [](SampleClock& c, double t) {
+            const std::optional<std::size_t> missing = c.advance(t);
+            if (!missing) throw py::value_error(c.problem());
+            return *missing;
+          },
+          py::arg("t"),
+          "The number of samples missing before the stamp t; ValueError (the CLI's message) if t breaks the rules.")
+      .def_property_readonly("dt", &SampleClock::dt, "The nominal sampling interval (None before two stamps).")
+      .def_property_readonly("settled", &SampleClock::settled)
+      .def_property_readonly("grid_dt", &SampleClock::grid_dt, "The interval followed from the stamps.")
+      .def_property_readonly("step", &SampleClock::step, "The last accepted step, s.")
+      .def_property_readonly("time_jitter", &SampleClock::jitter)
+      .def_property_readonly("max_deviation", [](const SampleClock& c) { return c.stats().max_deviation; })
+      .def_property_readonly("rms_deviation", [](const SampleClock& c) { return c.stats().rms(); });
+
   auto training_options = py::class_<TrainingOptions>(
       m, "TrainingOptions", "Widrow-Hoff training settings (adaline_training.hpp).");
   training_options
