@@ -140,8 +140,8 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
     alpha.push_back(sample.alpha);
     times.push_back(sample.t);
     lines.push_back(reader.line());
-    time_warnings.observe(reader, reader.line(), false);
   }
+  time_warnings.observe(reader, reader.line(), false);  // the whole record's statistics
   warn_if_unterminated(reader);
   require_rows(reader, times.size());
   if (times.empty()) return;

@@ -48,3 +48,31 @@ void BM_KalmanPrecession(benchmark::State& state) { run_steps(state, StateModel:
 BENCHMARK(BM_KalmanPrecession)->Arg(0)->Arg(1);
 
 }  // namespace
+
+namespace {
+
+/// The timed step, step(alpha, dt), on steps that jitter by 3 % of dt: Phi(dt) and Q(dt) are computed per sample
+/// (kalman_filter.hpp, "Time steps"), the price of using a jittered record's actual sample times.
+void BM_KalmanOdeTimed(benchmark::State& state) {
+  KalmanFilter filter(accelid::OscillatorParameters{}, accelid::bench::kalman_options(StateModel::kOde));
+  const std::vector<double> input = accelid::bench::default_record(0);
+  std::vector<double> steps(input.size());
+  std::uint64_t z = 12345;
+  for (double& h : steps) {  // a cheap deterministic +/- 3 % spread (the cost does not depend on its shape)
+    z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+    h = 0.1 * (1.0 + 0.06 * (static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5));
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const accelid::Estimate e = filter.step(input[i], steps[i]);
+    benchmark::DoNotOptimize(e);
+    if (++i == input.size()) {
+      i = 0;
+      filter.reset();
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+BENCHMARK(BM_KalmanOdeTimed);
+
+}  // namespace

@@ -92,10 +92,17 @@ std::optional<std::size_t> SampleClock::advance(double t) {
                                            : kStrictTimeTolerance * std::max(1.0, whole);
     const double deviation = std::abs(ratio - whole);
     if (whole < 1.0 || deviation > tolerance) {
-      const bool followed = jitter_ > 0.0 && stats_.steps > 0;
-      std::string what = " s is not a whole multiple of dt = " + format_short(h) +
-          (followed ? " s, the interval followed from the time stamps"
-                    : (dt_given_ ? " s, the dt given" : " s, the first time step"));
+      // Name where h came from: the dt given (while the stamps agree with it), the first step, or the stamps.
+      std::string source;
+      if (dt_given_ && h == *dt_) {
+        source = "the dt given";
+      } else if (dt_given_) {
+        source = "the interval followed from the time stamps (the dt given: " + format_short(*dt_) + " s)";
+      } else {
+        source = stats_.steps > 1 && jitter_ > 0.0 ? "the interval followed from the time stamps"
+                                                   : "the first time step";
+      }
+      std::string what = " s is not a whole multiple of dt = " + format_short(h) + " s, " + source;
       if (jitter_ > 0.0) what += ", to within --time-jitter " + format_short(jitter_) + " of it";
       what += dt_given_ ? " (resample the record, or check dt)" : " (resample the record, or give --dt)";
       return reject("irregular sampling: time step " + format_short(step) + what);
