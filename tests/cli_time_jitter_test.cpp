@@ -118,6 +118,21 @@ TEST(CliTimeJitter, ARealGapIsAGapAndAStampBeyondTheToleranceIsAnErrorNamingTheL
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
+TEST(CliTimeJitter, ADriftingRateIsFollowedAndWarnedAbout) {
+  // The interval grows by 5 % over the record: accepted (the grid interval is followed), and the warning says by
+  // how much it moved from the nominal dt, which the grid-bound methods take as a w0 error.
+  const auto file = simulated("drift.csv", "--seed 2 --duration 300 --set dt_drift=0.05");
+  const CommandResult r = run_accelid("estimate --method lsq" + kParams + file.string() + " -o -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.err, "the sampling interval drifts")) << r.err;
+  EXPECT_TRUE(contains(r.err, "lsq runs on the nominal grid; a method on the nominal grid sees it as a w0 error"))
+      << r.err;
+  // --time-jitter 0 (a fixed interval) refuses it once the drift exceeds 1e-3 of a step.
+  const CommandResult strict = run_accelid("estimate --method lsq --time-jitter 0" + kParams + file.string());
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_TRUE(contains(strict.err, "irregular sampling")) << strict.err;
+}
+
 void write_npy(const std::filesystem::path& path, const SimulatedRecord& record, std::size_t bad_row) {
   std::FILE* out = std::fopen(path.c_str(), "wb");
   ASSERT_NE(out, nullptr);

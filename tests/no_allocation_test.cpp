@@ -120,6 +120,25 @@ TEST(NoAllocation, KalmanFilterStepBothModelsAndTheRunBlockForm) {
   }
 }
 
+TEST(NoAllocation, KalmanFilterTimedStep) {
+  // step(alpha, dt) computes Phi(dt) and Q(dt) per sample (closed form and series): still nothing allocated.
+  const OscillatorParameters p{};
+  for (const PhiChoice phi : {PhiChoice{}, PhiChoice{.method = PhiMethod::kSeries, .series_terms = 6}}) {
+    KalmanFilter filter(p, {.phi = phi, .sigma = 1.0, .q_r = 1e-4, .gate_chi2 = 10.0});
+    const std::vector<double> alpha = record();
+    std::vector<Estimate> out(alpha.size());
+    long allocations = 0;
+    {
+      NoAllocationScope scope;
+      for (std::size_t i = 0; i < alpha.size(); ++i)
+        out[i] = filter.step(alpha[i], p.dt * (1.0 + 0.03 * static_cast<double>(i % 7) / 7.0));
+      allocations = scope.end();
+    }
+    EXPECT_EQ(allocations, 0);
+    EXPECT_GT(filter.sample_count(), 0);
+  }
+}
+
 TEST(NoAllocation, SlidingLsqDirectRecursiveAndTheGapPath) {
   const OscillatorParameters p{};
   for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
