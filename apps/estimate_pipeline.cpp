@@ -67,10 +67,6 @@ std::string percent(double fraction) {
   return text.str();
 }
 
-// Which methods use the actual sample times, for the warning.
-constexpr const char* kTimedMethods =
-    "kalman can use the actual sample times, lsq, adaline and adaptive run on the nominal grid";
-
 /// The once-only warnings about the time stamps: jitter beyond the strict rule's 1e-3, and a grid interval that
 /// drifts away from the nominal dt the grid-bound methods were built with.
 class TimeStampWarnings {
@@ -89,10 +85,10 @@ class TimeStampWarnings {
            << "multiples of dt = " << *clock.dt() << " s by up to " << percent(stats.max_deviation)
            << " of it (rms " << percent(stats.rms()) << " over " << stats.steps << " steps; accepted within "
            << "--time-jitter " << clock.jitter() << "); "
-           << (timed ? method_ + " uses the actual sample times"
+           << (timed ? method_ + " uses the actual sample times (lsq, adaline and adaptive run on the nominal grid)"
                      : method_ + " runs on the nominal grid (dt = " + format(*clock.dt()) + " s" +
-                           (nominal_times_ ? ", as --sample-times nominal asks" : "") + ")")
-           << "; " << kTimedMethods;
+                           (nominal_times_ ? ", as --sample-times nominal asks" : "") +
+                           "); kalman can use the actual sample times");
       checks_->warn("time-jitter", text.str());
     }
     // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.
