@@ -353,7 +353,7 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
   cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s");
   cmd->add_option("--xi", f->xi, "Damping xi, 1/s");
-  cmd->add_option("--dt", f->dt, "Sampling interval, s (default: the first time step)");
+  cmd->add_option("--dt", f->dt, "Sampling interval, s (default: from the time stamps)");
   cmd->add_option("--sigma", f->sigma, "Sensor noise std, signal units (default: 1 arcsec)");
   cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
       ->capture_default_str()
