@@ -1,8 +1,13 @@
 #include "accelid/evaluate/figures.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -13,10 +18,59 @@
 #include "accelid/io/csv_writer.hpp"
 #include "gnuplot.hpp"
 
+extern char** environ;
+
 namespace accelid {
 namespace {
 
 using detail::gp_string;
+
+// Lock-free, so that a signal handler may read it (running_figure_process()).
+std::atomic<int> g_figure_process{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+/// Runs `argv` in `directory` with stdout and stderr to `log` (in that directory) and waits for it: the exit
+/// status as waitpid gives it, or -1 when it could not be started.
+int spawn_and_wait(const std::filesystem::path& directory, const std::string& log,
+                   const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawnattr_t attributes;
+  if (posix_spawn_file_actions_init(&actions) != 0) return -1;
+  if (posix_spawnattr_init(&attributes) != 0) {
+    posix_spawn_file_actions_destroy(&actions);
+    return -1;
+  }
+  // Absolute: the file actions run in order, the open after the chdir.
+  std::error_code ec;
+  const std::string log_path = std::filesystem::absolute(directory / log, ec).string();
+  posix_spawn_file_actions_addchdir_np(&actions, directory.c_str());
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0666);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  // The child starts with the usual signals whatever the caller ignores or blocks (SIGPIPE, SIGINT).
+  sigset_t defaults, none;
+  sigemptyset(&defaults);
+  for (const int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = 0;
+  const int error = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  if (error != 0) return -1;
+  g_figure_process.store(static_cast<int>(pid));
+  int status = 0;
+  pid_t waited = 0;
+  do { waited = ::waitpid(pid, &status, 0); } while (waited < 0 && errno == EINTR);
+  g_figure_process.store(0);
+  return waited == pid ? status : -1;
+}
 using detail::shell_quote;
 
 constexpr const char* kFigureNames[] = {"signal", "error", "rmse"};
@@ -253,16 +307,18 @@ const char* const kGnuplotPreamble =
     "set key top right opaque box\n";
 
 void run_gnuplot(const std::filesystem::path& directory, const std::string& script, const std::string& log,
-                 const std::vector<std::string>& files, const std::string& gnuplot, FigureResult& result) {
+                 const std::vector<std::string>& files, const std::string& gnuplot, FigureResult& result,
+                 const std::vector<std::string>& arguments) {
   if (!program_available(gnuplot)) {
     result.message = "gnuplot ('" + gnuplot +
         "') was not found, so no figures were drawn; the data and the " + "script are in " +
         directory.string() + " (install gnuplot-nox, then run `gnuplot " + script + "` there)";
     return;
   }
-  const std::string command = "cd " + shell_quote(directory.string()) + " && " + shell_quote(gnuplot) + " " +
-      shell_quote(script) + " >" + shell_quote(log) + " 2>&1";
-  const int status = std::system(command.c_str());
+  std::vector<std::string> argv{gnuplot};
+  argv.insert(argv.end(), arguments.begin(), arguments.end());
+  argv.push_back(script);
+  const int status = spawn_and_wait(directory, log, argv);
   const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   for (const auto& f : files) {
     std::error_code ec;
@@ -282,6 +338,8 @@ void FigureOptions::validate() const {
   require_parameter(width >= 200 && width <= 10000, "width", width, "must be in [200, 10000] pixels");
   require_parameter(height >= 150 && height <= 10000, "height", height, "must be in [150, 10000] pixels");
 }
+
+int running_figure_process() noexcept { return g_figure_process.load(); }
 
 bool program_available(const std::string& program) {
   const std::string command = "command -v " + shell_quote(program) + " >/dev/null 2>&1";
@@ -322,6 +380,22 @@ std::string sweep_gnuplot_script(const SweepResult& sweep, const std::string& sw
   }
   s << "\n";
   return assemble(o, {{prefix + "sweep", s.str()}}, {1.0});
+}
+
+std::vector<std::string> evaluation_figure_files(const std::string& prefix, const FigureOptions& options) {
+  const std::string p = safe_prefix(prefix);
+  std::vector<std::string> stems;
+  for (const char* name : kFigureNames) stems.push_back(p + name);
+  std::vector<std::string> out{p + "curves.csv", p + "figures.gp", p + "gnuplot.log"};
+  for (auto& f : expected_files(options, stems)) out.push_back(std::move(f));
+  return out;
+}
+
+std::vector<std::string> sweep_figure_files(const std::string& prefix, const FigureOptions& options) {
+  const std::string p = safe_prefix(prefix);
+  std::vector<std::string> out{p + "sweep.csv", p + "sweep.gp", p + "sweep_gnuplot.log"};
+  for (auto& f : expected_files(options, {p + "sweep"})) out.push_back(std::move(f));
+  return out;
 }
 
 FigureResult write_evaluation_figures(const std::filesystem::path& directory, const std::string& prefix,

@@ -20,9 +20,11 @@ std::string gnuplot_terminal(const std::string& extension, int width, int height
 /// reset, comma-separated data with a header line, grid, key.
 extern const char* const kGnuplotPreamble;
 
-/// Runs `gnuplot script` in `directory` (its output in `log`), then lists which of `files` (relative to the
-/// directory, or absolute) exist and are not empty. A missing or failing gnuplot is reported in `result`.
+/// Runs `gnuplot [arguments] script` in `directory` (its output in `log`), then lists which of `files`
+/// (relative to the directory, or absolute) exist and are not empty. A missing or failing gnuplot is reported
+/// in `result`. gnuplot is spawned directly (no shell), so running_figure_process() can name it.
 void run_gnuplot(const std::filesystem::path& directory, const std::string& script, const std::string& log,
-                 const std::vector<std::string>& files, const std::string& gnuplot, FigureResult& result);
+                 const std::vector<std::string>& files, const std::string& gnuplot, FigureResult& result,
+                 const std::vector<std::string>& arguments = {});
 
 }  // namespace accelid::detail

@@ -161,7 +161,27 @@ std::unique_ptr<std::FILE, FileCloser> open_for_writing(const std::filesystem::p
   return std::unique_ptr<std::FILE, FileCloser>(file);
 }
 
+[[noreturn]] void fail(const std::filesystem::path& path, int error) {
+  throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(error));
+}
+
+/// Closes `file`, naming `path` when the last buffered bytes cannot be written.
+void close_file(std::unique_ptr<std::FILE, FileCloser> file, const std::filesystem::path& path) {
+  if (std::fclose(file.release()) != 0) fail(path, errno);
+}
+
+/// Runs `write`, turning a WriteError (which carries only the FILE*) into an error naming `path`.
+template <typename Write>
+void writing(const std::filesystem::path& path, Write&& write) {
+  try {
+    write();
+  } catch (const WriteError& e) { fail(path, e.error()); }
+}
+
 double at(const std::vector<double>& v, std::size_t i) { return i < v.size() ? v[i] : kNaN; }
+
+void write_curves(std::FILE* file, const MonteCarloResult& r);
+void write_sweep(std::FILE* file, const SweepResult& s);
 
 }  // namespace
 
@@ -392,13 +412,27 @@ std::string format_progress(int done, int total, double elapsed_seconds, std::st
 void write_text_file(const std::filesystem::path& path, std::string_view text) {
   auto file = open_for_writing(path);
   if (std::fwrite(text.data(), 1, text.size(), file.get()) != text.size() || std::fflush(file.get()) != 0) {
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
+    fail(path, errno);
   }
+  close_file(std::move(file), path);
 }
 
 void write_curves_csv(const std::filesystem::path& path, const MonteCarloResult& r) {
   auto file = open_for_writing(path);
-  CsvWriter csv(file.get());
+  writing(path, [&] { write_curves(file.get(), r); });
+  close_file(std::move(file), path);
+}
+
+void write_sweep_csv(const std::filesystem::path& path, const SweepResult& s) {
+  auto file = open_for_writing(path);
+  writing(path, [&] { write_sweep(file.get(), s); });
+  close_file(std::move(file), path);
+}
+
+namespace {
+
+void write_curves(std::FILE* file, const MonteCarloResult& r) {
+  CsvWriter csv(file);
   std::vector<std::string> header{"t", "alpha", "alpha_p_true"};
   for (const auto& m : r.methods) {
     const std::string n = method_name(m.method);
@@ -417,9 +451,8 @@ void write_curves_csv(const std::filesystem::path& path, const MonteCarloResult&
   csv.flush();
 }
 
-void write_sweep_csv(const std::filesystem::path& path, const SweepResult& s) {
-  auto file = open_for_writing(path);
-  CsvWriter csv(file.get());
+void write_sweep(std::FILE* file, const SweepResult& s) {
+  CsvWriter csv(file);
   std::vector<Method> methods;
   if (!s.points.empty()) {
     for (const auto& m : s.points.front().result.methods) methods.push_back(m.method);
@@ -447,5 +480,7 @@ void write_sweep_csv(const std::filesystem::path& path, const SweepResult& s) {
   }
   csv.flush();
 }
+
+}  // namespace
 
 }  // namespace accelid

@@ -141,8 +141,11 @@ std::string estimate_plot_script(const EstimatePlotData& data, const std::string
 /// gnuplot, which writes `figure` (.png or .svg; a relative path is taken from the current directory). Throws
 /// std::invalid_argument for another extension and std::runtime_error when a file cannot be written; a missing
 /// or failing gnuplot is reported in the result (message), not thrown.
+/// With `draw_to`, this run draws into that file instead (a temporary name the caller renames over `figure`
+/// when it is complete); plot.gp still names `figure`, so `gnuplot plot.gp` redraws it there.
 FigureResult write_estimate_figure(const std::filesystem::path& directory,
                                    const std::filesystem::path& figure, const EstimatePlotData& data,
-                                   const EstimatePlotOptions& options = {});
+                                   const EstimatePlotOptions& options = {},
+                                   const std::filesystem::path& draw_to = {});
 
 }  // namespace accelid

@@ -45,12 +45,24 @@ struct FigureResult {
 /// True when `program` can be found by the shell (`command -v`).
 bool program_available(const std::string& program);
 
+/// The process id of the gnuplot a figure function is running now, 0 when none. Async-signal-safe: a
+/// program that removes its temporary files on SIGINT/SIGTERM ends this child first, so that it cannot go
+/// on writing figures into them.
+int running_figure_process() noexcept;
+
 /// The script for the signal, error and rmse figures of `result`, reading `curves_csv` (relative name).
 std::string evaluation_gnuplot_script(const MonteCarloResult& result, const std::string& curves_csv,
                                       const std::string& prefix, const FigureOptions& options = {});
 /// The script for the sweep figure, reading `sweep_csv` (relative name).
 std::string sweep_gnuplot_script(const SweepResult& sweep, const std::string& sweep_csv,
                                  const std::string& prefix, const FigureOptions& options = {});
+
+/// Every file name write_evaluation_figures() may write for `prefix` (data, script, gnuplot log, figures),
+/// so that a caller can refuse an output over an input before anything is written.
+std::vector<std::string> evaluation_figure_files(const std::string& prefix,
+                                                 const FigureOptions& options = {});
+/// The same for write_sweep_figures().
+std::vector<std::string> sweep_figure_files(const std::string& prefix, const FigureOptions& options = {});
 
 /// Writes <prefix>curves.csv and <prefix>figures.gp into `directory` (created if needed) and renders the
 /// signal, error and rmse figures. `result` needs its curves (keep_curves). Throws std::runtime_error when a
