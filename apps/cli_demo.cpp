@@ -100,6 +100,7 @@ std::string acceleration_table(const std::vector<MonteCarloResult>& evaluations)
 }
 
 void run_demo(const DemoFlags& f) {
+  require_report_folder(f.output);
   const std::vector<Method>& methods = all_methods();
   MonteCarloOptions mc;
   mc.runs = f.runs;

@@ -64,8 +64,13 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
 
 void run_evaluate(const EvaluateFlags& f) {
   if (!f.output.empty()) {
-    for (const char* name : {"evaluation.json", "report.md"})
-      refuse_output_over_input((std::filesystem::path(f.output) / name).string(), {f.scenario}, "--output");
+    require_report_folder(f.output);
+    const std::string prefixes[] = {""};
+    for (const std::string& name :
+         report_directory_files(prefixes, "", !f.sweep.empty(), "evaluation.json")) {
+      refuse_output_over_input((std::filesystem::path(f.output) / name).string(), {f.scenario, f.checkpoint},
+                               "--output");
+    }
   }
   // Every rank parses the same flags, so a bad flag ends every rank alike before any communication.
   MpiSession mpi;

@@ -1,4 +1,6 @@
 // accelid plot: the figure of one `accelid estimate` output (evaluate/estimate_plot.hpp), drawn by gnuplot.
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -90,36 +92,6 @@ std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) 
   return match;
 }
 
-/// A private directory for the data and the script, removed at the end (unless --keep-data names one).
-class WorkDirectory {
- public:
-  explicit WorkDirectory(const std::string& keep) {
-    if (!keep.empty()) {
-      path_ = keep;
-      return;
-    }
-    std::string pattern = (std::filesystem::temp_directory_path() / "accelid-plot-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) {
-      throw CliError(
-          kExitIo,
-          "cannot create a temporary directory in " + std::filesystem::temp_directory_path().string());
-    }
-    path_ = pattern;
-    remove_ = true;
-  }
-  ~WorkDirectory() {
-    std::error_code ec;
-    if (remove_) std::filesystem::remove_all(path_, ec);
-  }
-  WorkDirectory(const WorkDirectory&) = delete;
-  WorkDirectory& operator=(const WorkDirectory&) = delete;
-  const std::filesystem::path& path() const noexcept { return path_; }
-
- private:
-  std::filesystem::path path_;
-  bool remove_ = false;
-};
-
 void run_plot(const PlotFlags& f) {
   EstimatePlotOptions options;
   options.units = parse_angle_unit(f.units, "--units");
@@ -134,6 +106,12 @@ void run_plot(const PlotFlags& f) {
   if (figure.empty()) figure = std::filesystem::path(f.estimate).replace_extension(".png");
   if (figure.extension() != ".png" && figure.extension() != ".svg") {
     throw CliError(kExitUsage, "-o '" + figure.string() + "': the figure's name must end in .png or .svg");
+  }
+  refuse_output_over_input(figure.string(), {f.estimate, f.input});
+  if (!f.keep_data.empty()) {
+    for (const char* name : {"plot.gp", "gnuplot.log"})
+      refuse_output_over_input((std::filesystem::path(f.keep_data) / name).string(), {f.estimate, f.input},
+                               "--keep-data");
   }
   if (!program_available(options.gnuplot)) {
     throw CliError(kExitIo,
@@ -160,15 +138,62 @@ void run_plot(const PlotFlags& f) {
     record = read_plot_record(file.stream(), file.name(), f.time_col, f.signal_col);
   }
   const EstimatePlotData data = estimate_plot_data(table, record ? &*record : nullptr, options);
-  WorkDirectory work(f.keep_data);
+
+  // The data and the script are made in a staging folder: in /tmp, removed at the end, or in --keep-data DIR,
+  // whose files are renamed into DIR when complete. gnuplot draws the figure into a staging folder next to it,
+  // renamed over the figure only when gnuplot succeeded: an earlier figure is never lost to a failed run.
+  namespace fs = std::filesystem;
+  const bool keep = !f.keep_data.empty();
+  if (keep) {
+    std::error_code ec;
+    if (fs::exists(f.keep_data, ec) && !fs::is_directory(f.keep_data, ec))
+      throw CliError(kExitIo, "--keep-data '" + f.keep_data + "': it is not a folder");
+    fs::create_directories(f.keep_data, ec);
+    if (ec) throw CliError(kExitIo, "--keep-data '" + f.keep_data + "': " + ec.message());
+  }
+  StagingFolder work(keep ? fs::path(f.keep_data) : fs::temp_directory_path(), "plot",
+                     keep ? "the --keep-data files in '" + f.keep_data + "'" : "the plot's data");
+  if (!keep) work.finish();  // nothing of it is kept: no note when it is removed
+  const fs::path target = rename_target(figure);
+  struct stat st {};
+  const bool exists = ::stat(target.c_str(), &st) == 0;
+  if (exists && S_ISDIR(st.st_mode))
+    throw CliError(kExitIo, "cannot write '" + figure.string() + "': it is a directory");
+  const bool in_place =
+      exists && !S_ISREG(st.st_mode);  // a FIFO or device: a live consumer, nothing to rename
+  std::optional<StagingFolder> drawing;
+  fs::path draw_to = figure;
+  if (!in_place) {
+    drawing.emplace(target.has_parent_path() ? target.parent_path() : fs::path("."),
+                    target.filename().string(), "'" + figure.string() + "'");
+    draw_to = drawing->path() / target.filename();
+  }
   FigureResult result;
   try {
-    result = write_estimate_figure(work.path(), figure, data, options);
+    result = write_estimate_figure(work.path(), figure, data, options, draw_to);
   } catch (const std::runtime_error& e) { throw CliError(kExitIo, e.what()); }
+  if (keep) {
+    std::vector<std::string> names = result.data_files;
+    if (fs::exists(work.path() / "gnuplot.log")) names.push_back("gnuplot.log");
+    for (const std::string& name : names) work.publish(name, fs::path(f.keep_data) / name);
+    work.finish();
+  }
   if (!result.rendered) {
+    std::string message = result.message;
+    if (keep) {  // gnuplot's message names the staging folder; its files are now in DIR
+      const std::string staged = (work.path() / "").string(),
+                        final_prefix = (fs::path(f.keep_data) / "").string();
+      for (std::size_t at = 0; (at = message.find(staged, at)) != std::string::npos;
+           at += final_prefix.size())
+        message.replace(at, staged.size(), final_prefix);
+    }
     throw CliError(kExitIo,
-                   "no figure written to '" + figure.string() + "': " + result.message +
-                       (f.keep_data.empty() ? " (give --keep-data DIR to keep the script and its log)" : ""));
+                   "no figure written to '" + figure.string() + "': " + message +
+                       (keep ? "" : " (give --keep-data DIR to keep the script and its log)"));
+  }
+  if (drawing) {
+    drawing->publish(target.filename().string(), figure);
+    drawing->finish();
   }
 }
 

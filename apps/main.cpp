@@ -22,6 +22,7 @@ bool interrupted() noexcept { return g_interrupted != 0; }
 
 void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly
+  remove_temporaries_on_signals();  // temporaries.hpp: no .NAME.accelid-* file is left behind by a signal
 }
 
 void stop_on_sigint() {

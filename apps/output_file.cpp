@@ -80,7 +80,8 @@ OutputFile OutputFile::open(const std::string& path, bool in_place) {
   const fs::path target(out.target_);
   const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::string temp = (folder / ("." + target.filename().string() + ".accelid-XXXXXX")).string();
-  const int fd = ::mkstemp(temp.data());
+  int fd = -1;
+  out.registration_ = Temporary::make_file(temp, fd);
   if (fd < 0) throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(errno));
   // mkstemp makes the file 0600; the output gets the mode of the file it replaces, or the usual one.
   (void)::fchmod(fd, exists ? (st.st_mode & 07777) : new_file_mode());
@@ -101,6 +102,7 @@ OutputFile::OutputFile(OutputFile&& other) noexcept
       name_(std::move(other.name_)),
       target_(std::move(other.target_)),
       temp_(std::move(other.temp_)),
+      registration_(std::move(other.registration_)),
       committed_(other.committed_) {
   other.temp_.clear();
 }
@@ -113,6 +115,7 @@ OutputFile& OutputFile::operator=(OutputFile&& other) noexcept {
     target_ = std::move(other.target_);
     temp_ = std::move(other.temp_);
     other.temp_.clear();
+    registration_ = std::move(other.registration_);
     committed_ = other.committed_;
   }
   return *this;
@@ -131,6 +134,7 @@ void OutputFile::discard() noexcept {
   try {
     if (!temp_.empty()) {
       ::unlink(temp_.c_str());
+      registration_.release();
       notes().push_back(in_quotes(name_) +
                         " was not written: the partial output (a temporary file next to it) was "
                         "removed; an earlier file of that name is untouched");
@@ -168,14 +172,83 @@ void OutputFile::commit() {
   if (error != 0) {
     if (!temp_.empty()) {
       ::unlink(temp_.c_str());
+      registration_.release();
       throw CliError(kExitIo,
                      "cannot write " + in_quotes(name_) + ": " + what + std::strerror(error) +
                          " (nothing was written under that name; an earlier file is untouched)");
     }
     fail_write(in_quotes(name_), error, what);
   }
+  registration_.release();
   committed_ = true;
 }
+
+fs::path rename_target(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(path, ec))) {
+    const fs::path resolved = fs::weakly_canonical(path, ec);
+    if (!ec) return resolved;
+  }
+  return path;
+}
+
+StagingFolder::StagingFolder(const fs::path& parent, const std::string& label, std::string what)
+    : what_(std::move(what)) {
+  std::string pattern =
+      ((parent.empty() ? fs::path(".") : parent) / ("." + label + ".accelid-XXXXXX")).string();
+  bool made = false;
+  registration_ = Temporary::make_folder(pattern, made);
+  if (!made) {
+    throw CliError(kExitIo,
+                   "cannot write " + what_ + ": cannot create a temporary folder in " +
+                       in_quotes(parent.empty() ? "." : parent.string()) + ": " + std::strerror(errno));
+  }
+  path_ = pattern;
+}
+
+StagingFolder::~StagingFolder() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+  registration_.release();
+  if (finished_) return;
+  try {
+    if (published_ == 0) {
+      notes().push_back(what_ +
+                        " was not written: the partial output (a temporary folder next to it) was "
+                        "removed; earlier files of those names are untouched");
+    } else {
+      notes().push_back(what_ + " is incomplete: " + std::to_string(published_) +
+                        " of its files were replaced before the failure, the others are as they were");
+    }
+  } catch (...) {
+    // Out of memory for a note: the folder is still removed.
+  }
+}
+
+void StagingFolder::publish(const std::string& name, const fs::path& target_path) {
+  const fs::path from = path_ / name;
+  const fs::path target = rename_target(target_path);
+  const auto fail = [&](int error) {
+    throw CliError(kExitIo, "cannot write " + in_quotes(target_path.string()) + ": " + std::strerror(error));
+  };
+  struct stat st {};
+  if (::stat(target.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode))
+      throw CliError(kExitIo, "cannot write " + in_quotes(target_path.string()) + ": it is a directory");
+    if (S_ISREG(st.st_mode)) (void)::chmod(from.c_str(), st.st_mode & 07777);
+  }
+  const int fd = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(errno);
+  // Durable before the rename, so that a crash cannot leave an empty file under the name.
+  const bool synced = ::fsync(fd) == 0 || errno == EINVAL;
+  const int sync_error = errno;
+  ::close(fd);
+  if (!synced) fail(sync_error);
+  if (std::rename(from.c_str(), target.c_str()) != 0) fail(errno);
+  ++published_;
+}
+
+void StagingFolder::finish() noexcept { finished_ = true; }
 
 void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs,
                               const std::string& flag) {

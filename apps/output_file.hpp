@@ -15,8 +15,11 @@
 #pragma once
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include "temporaries.hpp"
 
 namespace accelid::cli {
 
@@ -45,8 +48,40 @@ class OutputFile {
   std::string name_;  // as given
   std::string target_;  // the file to replace (symlinks resolved)
   std::string temp_;  // "" = written in place
+  Temporary registration_;  // removes temp_ on SIGINT/SIGTERM/SIGHUP
   bool committed_ = false;
 };
+
+/// A folder `.LABEL.accelid-XXXXXX` created in `parent`, for files that are made as a set or by another
+/// program (gnuplot): they are written there and moved into `parent` (or next to it) by publish() once all of
+/// them are complete. Until then nothing under a final name changes; the destructor removes the folder with
+/// whatever is left in it (and notes it when nothing was published), and so does SIGINT/SIGTERM/SIGHUP.
+class StagingFolder {
+ public:
+  /// `what` names the output in messages (e.g. "the report in 'out/'"). CliError kExitIo naming `parent`
+  /// when the folder cannot be created.
+  StagingFolder(const std::filesystem::path& parent, const std::string& label, std::string what);
+  ~StagingFolder();
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+
+  const std::filesystem::path& path() const noexcept { return path_; }
+  /// Moves `name` (a file in the folder) over `target` after an fsync; `target` keeps its mode if it exists
+  /// and a symlink `target` is followed. CliError kExitIo naming `target` on failure.
+  void publish(const std::string& name, const std::filesystem::path& target);
+  /// Every published file is in place: the folder is removed, no note.
+  void finish() noexcept;
+
+ private:
+  std::filesystem::path path_;
+  std::string what_;
+  Temporary registration_;
+  int published_ = 0;
+  bool finished_ = false;
+};
+
+/// Where an output file named `path` really is (a symlink followed), for renaming a file over it.
+std::filesystem::path rename_target(const std::filesystem::path& path);
 
 /// The name of the output `stream` was opened as ("standard output" for stdout), for write-error messages.
 std::string output_name(std::FILE* stream);

@@ -2,8 +2,15 @@
 // wrong (docs/errors.md). Each case runs the built `accelid` end to end.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <filesystem>
 #include <map>
@@ -12,6 +19,8 @@
 
 #include "../apps/option_owners.hpp"
 #include "cli_test_util.hpp"
+
+extern char** environ;
 
 namespace accelid::test {
 namespace {
@@ -316,6 +325,183 @@ TEST(CliSafety, SmallerCases) {
   EXPECT_TRUE(contains(r.err, "time step 0.15 s is not a whole multiple of dt = 0.1 s, the dt given"))
       << r.err;
   EXPECT_FALSE(contains(r.err, "give --dt")) << r.err;
+}
+
+/// The names in `d` of accelid's temporary files and folders (".NAME.accelid-XXXXXX").
+std::vector<std::string> temporaries_in(const fs::path& d) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(d)) {
+    const std::string name = e.path().filename().string();
+    if (contains(name, ".accelid-")) out.push_back(name);
+  }
+  return out;
+}
+
+bool gnuplot_installed() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+TEST(CliSafety, EvaluateAndDemoStageTheirFiguresAndKeepTheEarlierReportOnFailure) {
+  const fs::path d = folder("report");
+  const fs::path out = d / "out";
+  const std::string evaluate =
+      "evaluate --runs 1 --methods kalman --set duration=200 --output " + out.string();
+  auto r = run_accelid(evaluate);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = read_file(out / "report.md"), curves = read_file(out / "curves.csv");
+  EXPECT_TRUE(temporaries_in(out).empty()) << "the staging folder was removed";
+  if (gnuplot_installed()) {
+    for (const char* figure : {"signal.png", "error.png", "rmse.png"}) {
+      EXPECT_TRUE(fs::file_size(out / figure) > 0) << figure;
+      EXPECT_TRUE(contains(report, figure)) << figure;
+    }
+    EXPECT_TRUE(fs::file_size(out / "error.svg") > 0);
+  }
+  // A file of the report that cannot be replaced (here a folder in its way) fails the run before any file
+  // is replaced: exit 3 naming it, the earlier report untouched, no staging folder left.
+  fs::remove(out / "evaluation.json");
+  fs::create_directories(out / "evaluation.json");
+  r = run_accelid(evaluate + " --seed 9");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot write '" + (out / "evaluation.json").string() + "': it is a directory"))
+      << r.err;
+  EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
+  EXPECT_FALSE(contains(r.err, ".report.accelid-")) << "messages name the final paths: " << r.err;
+  EXPECT_EQ(read_file(out / "report.md"), report);
+  EXPECT_EQ(read_file(out / "curves.csv"), curves);
+  EXPECT_TRUE(temporaries_in(out).empty());
+  fs::remove(out / "evaluation.json");
+  // An input among the files the report would write is refused before the run (exit 2), kept as it was.
+  const std::string scenario = "name = \"mine\"\nduration = 100\n";
+  write_file(out / "figures.gp", scenario);
+  r = run_accelid("evaluate --runs 1 --methods kalman --scenario " + (out / "figures.gp").string() +
+                  " --output " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+  EXPECT_EQ(read_file(out / "figures.gp"), scenario);
+  // A report folder that is a file, a FIFO or a device is refused naming it (exit 3).
+  write_file(d / "file", "keep\n");
+  ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0600), 0);
+  for (const std::string& folder_path :
+       {(d / "file").string(), (d / "fifo").string(), std::string("/dev/full")}) {
+    for (const std::string& command : {"evaluate --runs 1 --methods kalman --set duration=60 --output ",
+                                       "demo --runs 1 --sweep-runs 0 -o "}) {
+      r = run_accelid(command + folder_path);
+      EXPECT_EQ(r.exit_code, 3) << command << folder_path << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, "'" + folder_path + "': it is not a folder")) << r.err;
+    }
+  }
+  EXPECT_EQ(read_file(d / "file"), "keep\n");
+}
+
+TEST(CliSafety, PlotDrawsIntoATemporaryFileAndKeepsTheEarlierFigureOnFailure) {
+  if (!gnuplot_installed()) GTEST_SKIP() << "gnuplot is not installed";
+  const fs::path d = folder("plot");
+  const std::string input = (d / "in.csv").string(), estimate = (d / "est.csv").string();
+  write_file(input, record(300));
+  ASSERT_EQ(run_accelid(kKalman + input + " -o " + estimate).exit_code, 0);
+  const std::string figure = (d / "est.png").string();
+  write_file(figure, "an earlier figure");
+  // gnuplot failing (here `false`) leaves the earlier figure as it was, and no temporary file.
+  auto r = run_accelid("plot " + estimate + " -o " + figure + " --gnuplot false");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "no figure written to '" + figure + "'")) << r.err;
+  EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
+  EXPECT_EQ(read_file(figure), "an earlier figure");
+  EXPECT_TRUE(temporaries_in(d).empty());
+  // Success replaces it whole; --keep-data's script still names the figure, so it redraws it there.
+  const fs::path keep = d / "keep";
+  r = run_accelid("plot " + estimate + " -o " + figure + " --keep-data " + keep.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(figure).substr(1, 3), "PNG");
+  EXPECT_TRUE(contains(read_file(keep / "plot.gp"), figure));
+  EXPECT_TRUE(fs::exists(keep / "plot_alpha_p.csv"));
+  EXPECT_TRUE(temporaries_in(d).empty());
+  EXPECT_TRUE(temporaries_in(keep).empty());
+  // The figure may not be an input (exit 2), nor a folder (exit 3).
+  const std::string estimate_png = (d / "est-as.png").string();
+  fs::copy_file(estimate, estimate_png);
+  r = run_accelid("plot --format csv " + estimate_png + " -o " + estimate_png);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+  EXPECT_EQ(read_file(estimate_png), read_file(estimate));
+  fs::create_directories(d / "dir.png");
+  r = run_accelid("plot " + estimate + " -o " + (d / "dir.png").string());
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "it is a directory")) << r.err;
+}
+
+/// Starts `accelid args...` with the default signal actions, stdout and stderr to /dev/null.
+pid_t start_accelid(const std::vector<std::string>& args) {
+  std::vector<std::string> argv{ACCELID_CLI_PATH};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> pointers;
+  for (auto& a : argv) pointers.push_back(a.data());
+  pointers.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults, none;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = -1;
+  const int error = posix_spawn(&pid, pointers[0], &actions, &attributes, pointers.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  return error == 0 ? pid : -1;
+}
+
+/// Waits (at most 120 s: ASan is slow) until a temporary of accelid's appears in `d`, then sends `signal`;
+/// returns waitpid's status.
+int signal_once_writing(pid_t pid, const fs::path& d, int signal) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (temporaries_in(d).empty() && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return status;  // ended before it wrote anything
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, signal);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return status;
+}
+
+TEST(CliSafety, SigintAndSigtermRemoveTheTemporaryFilesAndKeepTheEarlierOnes) {
+  const fs::path d = folder("signal");
+  const std::string earlier = "an earlier file\n";
+  // simulate writing a large record (about 35 MB: it is stopped long before it ends).
+  const std::string record_path = (d / "big.csv").string();
+  for (const int signal : {SIGINT, SIGTERM}) {
+    write_file(record_path, earlier);
+    const pid_t pid = start_accelid({"simulate", "--duration", "50000", "-o", record_path});
+    ASSERT_GT(pid, 0);
+    const int status = signal_once_writing(pid, d, signal);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal)
+        << "simulate ended by signal " << signal << " (status " << status << ")";
+    EXPECT_EQ(temporaries_in(d), std::vector<std::string>{}) << "signal " << signal;
+    EXPECT_EQ(read_file(record_path), earlier);
+  }
+  // evaluate while it writes its report folder (the staging folder, gnuplot perhaps running in it).
+  const fs::path out = d / "out";
+  fs::create_directories(out);
+  write_file(out / "report.md", earlier);
+  const pid_t pid = start_accelid(
+      {"evaluate", "--runs", "1", "--methods", "lsq", "--set", "duration=5000", "--output", out.string()});
+  ASSERT_GT(pid, 0);
+  const int status = signal_once_writing(pid, out, SIGINT);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << "status " << status;
+  EXPECT_EQ(temporaries_in(out), std::vector<std::string>{});
+  EXPECT_EQ(read_file(out / "report.md"), earlier);
+  // A gnuplot still running would write its figures into a folder it re-creates: none appears.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(temporaries_in(out), std::vector<std::string>{});
+  EXPECT_EQ(files_in(out), 1u);
 }
 
 }  // namespace
