@@ -14,6 +14,7 @@
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "cli_common.hpp"
+#include "input_stream.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -33,9 +34,8 @@ struct CalibrateFlags {
 };
 
 std::vector<CalibrationSample> read_rows(const CalibrateFlags& f) {
-  std::ifstream in(f.input, std::ios::binary);
-  if (!in) throw CliError(kExitIo, "cannot read '" + f.input + "': " + std::strerror(errno));
-  CsvReader reader(in, f.input);
+  InputFile file(f.input);  // a directory or a missing file: exit 3 naming it (not a libstdc++ message)
+  CsvReader reader(file.stream(), file.name());
   reader.select({reader.require_column(f.time_col), reader.require_column(f.signal_col),
                  reader.require_column(f.known_col)});
   std::vector<CalibrationSample> rows;

@@ -63,6 +63,9 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
                     const CampaignContext& context, bool root);
 
 void run_evaluate(const EvaluateFlags& f) {
+  if (!f.checkpoint.empty() && std::filesystem::is_directory(f.checkpoint)) {
+    throw CliError(kExitIo, "--checkpoint '" + f.checkpoint + "': it is a directory, not a file");
+  }
   if (!f.output.empty()) {
     require_report_folder(f.output);
     const std::string prefixes[] = {""};

@@ -3,11 +3,13 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <system_error>
 
 #include "accelid/evaluate/estimate_plot.hpp"
+#include "accelid/io/number_parse.hpp"
 #include "cli_common.hpp"
 #include "estimate_io.hpp"
 #include "estimate_pipeline.hpp"
@@ -29,6 +31,7 @@ struct PlotFlags {
   std::string gnuplot = "gnuplot";
   int width = 1000;
   int height = 0;
+  bool time_col_given = false, signal_col_given = false;  // not their defaults: given on the command line
 };
 
 /// The column layouts `accelid estimate --method M` writes (estimate_pipeline.hpp's estimate_columns).
@@ -121,6 +124,21 @@ void run_plot(const PlotFlags& f) {
   }
 
   const TableFormat format = parse_table_format(f.format, f.estimate, "--format");
+  // Options that would change nothing are refused, as estimate refuses another method's (option_owners.hpp).
+  if (format == TableFormat::kCsv && !f.columns.empty()) {
+    throw CliError(
+        kExitUsage,
+        "--columns is an option of a binary estimate (.npy, .f64); a CSV estimate names its columns "
+        "in its header (remove it)");
+  }
+  for (const auto& [given, flag] :
+       {std::pair{f.time_col_given, "--time-col"}, {f.signal_col_given, "--signal-col"}}) {
+    if (given && f.input.empty())
+      throw CliError(kExitUsage,
+                     std::string(flag) +
+                         " is an option of --input; without --input it is not used "
+                         "(remove it, or give --input RECORD)");
+  }
   EstimateTable table;
   if (format == TableFormat::kCsv) {
     InputFile file(f.estimate);
@@ -178,6 +196,16 @@ void run_plot(const PlotFlags& f) {
     for (const std::string& name : names) work.publish(name, fs::path(f.keep_data) / name);
     work.finish();
   }
+  if (!result.rendered && !keep) {
+    // The log goes with the temporary folder: its first line is the message (80 bytes at most).
+    std::ifstream log(work.path() / "gnuplot.log");
+    std::string line;
+    while (std::getline(log, line) && line.find_first_not_of(" \t\r") == std::string::npos) {}
+    throw CliError(kExitIo,
+                   "no figure written to '" + figure.string() + "': gnuplot ('" + options.gnuplot +
+                       "') failed" + (line.empty() ? std::string() : ": " + excerpt(line)) +
+                       " (give --keep-data DIR to keep the script and its log)");
+  }
   if (!result.rendered) {
     std::string message = result.message;
     if (keep) {  // gnuplot's message names the staging folder; its files are now in DIR
@@ -231,7 +259,11 @@ void add_plot_command(CLI::App& app) {
   cmd->add_option("--keep-data", f->keep_data,
                   "Keep the plotted data (plot_*.csv) and the script (plot.gp) in DIR");
   cmd->add_option("--gnuplot", f->gnuplot, "The gnuplot program")->capture_default_str();
-  cmd->callback([f] { run_plot(*f); });
+  cmd->callback([f, cmd] {
+    f->time_col_given = cmd->count("--time-col") > 0;
+    f->signal_col_given = cmd->count("--signal-col") > 0;
+    run_plot(*f);
+  });
 }
 
 }  // namespace accelid::cli

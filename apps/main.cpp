@@ -76,6 +76,16 @@ int report(const std::string& message, int code) {
   return code;
 }
 
+/// --help and --version are output too: a failed write is exit 3, not a silent 0.
+int help_written(int code) {
+  try {
+    accelid::cli::flush_standard_output();
+  } catch (const accelid::BrokenPipe&) { return code; } catch (const accelid::cli::CliError& e) {
+    return report(e.what(), e.code());
+  }
+  return code;
+}
+
 int run(int argc, char** argv) {
   using namespace accelid::cli;
   std::ios::sync_with_stdio(false);
@@ -97,9 +107,13 @@ int run(int argc, char** argv) {
     sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) { return app.exit(e); } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) { return app.exit(e); } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
+    return help_written(app.exit(e));
+  } catch (const CLI::CallForAllHelp& e) {
+    return help_written(app.exit(e));
+  } catch (const CLI::CallForVersion& e) {
+    return help_written(app.exit(e));
+  } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitUsage;
   } catch (const accelid::BrokenPipe&) {

@@ -215,7 +215,7 @@ StagingFolder::~StagingFolder() {
     if (published_ == 0) {
       notes().push_back(what_ +
                         " was not written: the partial output (a temporary folder next to it) was "
-                        "removed; earlier files of those names are untouched");
+                        "removed; what was there before is untouched");
     } else {
       notes().push_back(what_ + " is incomplete: " + std::to_string(published_) +
                         " of its files were replaced before the failure, the others are as they were");

@@ -504,5 +504,48 @@ TEST(CliSafety, SigintAndSigtermRemoveTheTemporaryFilesAndKeepTheEarlierOnes) {
   EXPECT_EQ(files_in(out), 1u);
 }
 
+TEST(CliSafety, HelpVersionAndEveryInputOfEveryCommandAreCheckedToo) {
+  const fs::path d = folder("review");
+  // --help and --version are output: lost to a full disk is exit 3, not a silent 0.
+  for (const std::string& command : {"--help", "--version", "plot --help", "simulate --version"}) {
+    const auto r = run_to(command, "/dev/full");
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "cannot write standard output")) << command << ": " << r.err;
+  }
+  EXPECT_EQ(run_accelid("--help").exit_code, 0);
+  // A folder as calibrate's input or as evaluate's checkpoint: exit 3 naming it (was exit 1 with
+  // libstdc++'s "basic_filebuf::underflow" or a checkpoint format message).
+  const std::string dir = d.string();
+  for (const std::string& command :
+       {"calibrate --omega0 0.1 --xi 0.005 --known-col k " + dir + " -o " + dir + "/c.json",
+        "evaluate --runs 1 --methods kalman --set duration=60 --checkpoint " + dir}) {
+    const auto r = run_accelid(command);
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "'" + dir + "'") && contains(r.err, "irectory")) << command << ": " << r.err;
+  }
+  // plot options that would change nothing are refused naming them (exit 2), as estimate's are.
+  const std::string input = (d / "in.csv").string(), estimate = (d / "est.csv").string();
+  write_file(input, record(300));
+  ASSERT_EQ(run_accelid(kKalman + input + " -o " + estimate).exit_code, 0);
+  const std::string figure = " -o " + (d / "f.png").string();
+  auto r = run_accelid("plot " + estimate + " --columns kalman" + figure);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--columns is an option of a binary estimate")) << r.err;
+  for (const char* flag : {"--time-col", "--signal-col"}) {
+    r = run_accelid("plot " + estimate + " " + flag + " x" + figure);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(contains(r.err, std::string(flag) + " is an option of --input")) << r.err;
+  }
+  // --gnuplot by a relative path is the caller's file, and its failure message is quoted (80 bytes at most).
+  const std::string fake = (d / "fake-gnuplot").string();
+  write_file(fake, "#!/bin/sh\necho 'line 3: the fault of a fake gnuplot' >&2\nexit 1\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  r = run_accelid("plot " + estimate + figure + " --gnuplot " + fs::relative(fake).string());
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "failed: line 3: the fault of a fake gnuplot")) << r.err;
+  EXPECT_FALSE(fs::exists(d / "f.png"));
+  EXPECT_TRUE(temporaries_in(d).empty());
+}
+
 }  // namespace
 }  // namespace accelid::test
