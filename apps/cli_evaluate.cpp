@@ -1,4 +1,5 @@
 // accelid evaluate: Monte Carlo of a scenario through the estimators; Markdown on stdout, files in --output.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -57,6 +58,23 @@ int exit_code_of(const std::exception& e) {
   return kExitBadInput;
 }
 
+/// A method key (kalman_q_r, adaline_epochs, ...) of a method that --methods does not run would change
+/// nothing: refused like estimate's options of another method (exit 2).
+void refuse_keys_of_other_methods(const std::vector<std::string>& assignments,
+                                  const std::vector<Method>& methods) {
+  for (const std::string& assignment : assignments) {
+    const std::string key = assignment.substr(0, assignment.find('='));
+    for (const Method m : all_methods()) {
+      const std::string name(to_string(m));
+      if (key.rfind(name + "_", 0) != 0 || std::find(methods.begin(), methods.end(), m) != methods.end())
+        continue;
+      throw CliError(kExitUsage,
+                     "--set " + key + " is a key of --methods " + name +
+                         ", which this evaluation does not run (add it to --methods, or remove the key)");
+    }
+  }
+}
+
 void run_campaign(const EvaluateFlags& f, MpiSession& mpi);
 void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
                     const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
@@ -85,6 +103,7 @@ void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
   for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
   setup.scenario.validate();
   const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
+  refuse_keys_of_other_methods(f.set, methods);
   std::optional<SweepSpec> sweep;
   if (!f.sweep.empty()) sweep = parse_sweep(f.sweep, "--sweep");
 

@@ -213,9 +213,8 @@ StagingFolder::~StagingFolder() {
   if (finished_) return;
   try {
     if (published_ == 0) {
-      notes().push_back(what_ +
-                        " was not written: the partial output (a temporary folder next to it) was "
-                        "removed; what was there before is untouched");
+      notes().push_back(what_ + " was not written: the partial output (the temporary folder " +
+                        in_quotes(path_.string()) + ") was removed; what was there before is untouched");
     } else {
       notes().push_back(what_ + " is incomplete: " + std::to_string(published_) +
                         " of its files were replaced before the failure, the others are as they were");

@@ -364,7 +364,8 @@ TEST(CliSafety, EvaluateAndDemoStageTheirFiguresAndKeepTheEarlierReportOnFailure
   EXPECT_TRUE(contains(r.err, "cannot write '" + (out / "evaluation.json").string() + "': it is a directory"))
       << r.err;
   EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
-  EXPECT_FALSE(contains(r.err, ".report.accelid-")) << "messages name the final paths: " << r.err;
+  // The error names the final path; only the note names the temporary folder it removed.
+  EXPECT_FALSE(contains(r.err.substr(0, r.err.find('\n')), ".report.accelid-")) << r.err;
   EXPECT_EQ(read_file(out / "report.md"), report);
   EXPECT_EQ(read_file(out / "curves.csv"), curves);
   EXPECT_TRUE(temporaries_in(out).empty());
@@ -536,6 +537,10 @@ TEST(CliSafety, HelpVersionAndEveryInputOfEveryCommandAreCheckedToo) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_TRUE(contains(r.err, std::string(flag) + " is an option of --input")) << r.err;
   }
+  // evaluate: a method key of a method it does not run is refused (it would change nothing).
+  r = run_accelid("evaluate --runs 1 --methods lsq --set kalman_q_r=1e-6 --set duration=60");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--set kalman_q_r is a key of --methods kalman")) << r.err;
   // --gnuplot by a relative path is the caller's file, and its failure message is quoted (80 bytes at most).
   const std::string fake = (d / "fake-gnuplot").string();
   write_file(fake, "#!/bin/sh\necho 'line 3: the fault of a fake gnuplot' >&2\nexit 1\n");
