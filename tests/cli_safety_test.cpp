@@ -430,8 +430,9 @@ TEST(CliSafety, PlotDrawsIntoATemporaryFileAndKeepsTheEarlierFigureOnFailure) {
   EXPECT_TRUE(contains(r.err, "it is a directory")) << r.err;
 }
 
-/// Starts `accelid args...` with the default signal actions, stdout and stderr to /dev/null.
-pid_t start_accelid(const std::vector<std::string>& args) {
+/// Starts `accelid args...` with the default signal actions, stdout and stderr to /dev/null, stdin from
+/// `stdin_fd` (or /dev/null).
+pid_t start_accelid(const std::vector<std::string>& args, int stdin_fd = -1) {
   std::vector<std::string> argv{ACCELID_CLI_PATH};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> pointers;
@@ -439,6 +440,10 @@ pid_t start_accelid(const std::vector<std::string>& args) {
   pointers.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
+  if (stdin_fd >= 0)
+    posix_spawn_file_actions_adddup2(&actions, stdin_fd, STDIN_FILENO);
+  else
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawnattr_t attributes;
@@ -487,6 +492,26 @@ TEST(CliSafety, SigintAndSigtermRemoveTheTemporaryFilesAndKeepTheEarlierOnes) {
         << "simulate ended by signal " << signal << " (status " << status << ")";
     EXPECT_EQ(temporaries_in(d), std::vector<std::string>{}) << "signal " << signal;
     EXPECT_EQ(read_file(record_path), earlier);
+  }
+  // estimate keeps SIGINT for its clean stop; SIGTERM ends it like the others: a live stream that has sent
+  // some rows and then stays silent, the output's temporary file removed, the earlier file untouched.
+  {
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    const std::string estimate_out = (d / "est.csv").string();
+    write_file(estimate_out, earlier);
+    const pid_t est = start_accelid({"estimate", "--method", "kalman", "--omega0", "0.1", "--xi", "0.005",
+                                     "--dt", "0.1", "-", "-o", estimate_out},
+                                    fds[0]);
+    ASSERT_GT(est, 0);
+    ::close(fds[0]);
+    const std::string rows = record(100);
+    ASSERT_EQ(::write(fds[1], rows.data(), rows.size()), static_cast<ssize_t>(rows.size()));
+    const int est_status = signal_once_writing(est, d, SIGTERM);
+    ::close(fds[1]);
+    EXPECT_TRUE(WIFSIGNALED(est_status) && WTERMSIG(est_status) == SIGTERM) << "status " << est_status;
+    EXPECT_EQ(temporaries_in(d), std::vector<std::string>{});
+    EXPECT_EQ(read_file(estimate_out), earlier);
   }
   // evaluate while it writes its report folder (the staging folder, gnuplot perhaps running in it).
   const fs::path out = d / "out";
