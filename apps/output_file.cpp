@@ -184,12 +184,15 @@ void OutputFile::commit() {
 }
 
 fs::path rename_target(const fs::path& path) {
+  // Followed link by link (a dangling link too: its target is where the file goes), as rename(2) does not.
+  fs::path at = path;
   std::error_code ec;
-  if (fs::is_symlink(fs::symlink_status(path, ec))) {
-    const fs::path resolved = fs::weakly_canonical(path, ec);
-    if (!ec) return resolved;
+  for (int depth = 0; depth < 40 && fs::is_symlink(fs::symlink_status(at, ec)); ++depth) {
+    const fs::path link = fs::read_symlink(at, ec);
+    if (ec) break;
+    at = link.is_absolute() ? link : at.parent_path() / link;
   }
-  return path;
+  return at;
 }
 
 StagingFolder::StagingFolder(const fs::path& parent, const std::string& label, std::string what)

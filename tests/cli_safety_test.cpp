@@ -417,6 +417,12 @@ TEST(CliSafety, PlotDrawsIntoATemporaryFileAndKeepsTheEarlierFigureOnFailure) {
   EXPECT_TRUE(fs::exists(keep / "plot_alpha_p.csv"));
   EXPECT_TRUE(temporaries_in(d).empty());
   EXPECT_TRUE(temporaries_in(keep).empty());
+  // A symlink (here dangling) is followed: the file it names is written, the link kept.
+  fs::create_symlink("target.png", d / "link.png");
+  r = run_accelid("plot " + estimate + " -o " + (d / "link.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(d / "link.png"));
+  EXPECT_EQ(read_file(d / "target.png").substr(1, 3), "PNG");
   // The figure may not be an input (exit 2), nor a folder (exit 3).
   const std::string estimate_png = (d / "est-as.png").string();
   fs::copy_file(estimate, estimate_png);
