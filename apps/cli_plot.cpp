@@ -170,7 +170,7 @@ void run_plot(const PlotFlags& f) {
     if (ec) throw CliError(kExitIo, "--keep-data '" + f.keep_data + "': " + ec.message());
   }
   StagingFolder work(keep ? fs::path(f.keep_data) : fs::temp_directory_path(), "plot",
-                     keep ? "the --keep-data files in '" + f.keep_data + "'" : "the plot's data");
+                     keep ? "the --keep-data folder '" + f.keep_data + "'" : "the plot's data");
   if (!keep) work.finish();  // nothing of it is kept: no note when it is removed
   const fs::path target = rename_target(figure);
   struct stat st {};

@@ -317,8 +317,9 @@ void run_gnuplot(const std::filesystem::path& directory, const std::string& scri
   }
   // A program named by a path is taken from the caller's directory, not from `directory` gnuplot runs in.
   std::error_code path_error;
-  std::vector<std::string> argv{
-      gnuplot.find('/') == std::string::npos ? gnuplot : std::filesystem::absolute(gnuplot, path_error).string()};
+  std::vector<std::string> argv{gnuplot.find('/') == std::string::npos
+                                    ? gnuplot
+                                    : std::filesystem::absolute(gnuplot, path_error).string()};
   argv.insert(argv.end(), arguments.begin(), arguments.end());
   argv.push_back(script);
   const int status = spawn_and_wait(directory, log, argv);
