@@ -2,8 +2,15 @@
 // wrong (docs/errors.md). Each case runs the built `accelid` end to end.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <filesystem>
 #include <map>
@@ -12,6 +19,8 @@
 
 #include "../apps/option_owners.hpp"
 #include "cli_test_util.hpp"
+
+extern char** environ;
 
 namespace accelid::test {
 namespace {
@@ -316,6 +325,262 @@ TEST(CliSafety, SmallerCases) {
   EXPECT_TRUE(contains(r.err, "time step 0.15 s is not a whole multiple of dt = 0.1 s, the dt given"))
       << r.err;
   EXPECT_FALSE(contains(r.err, "give --dt")) << r.err;
+}
+
+/// The names in `d` of accelid's temporary files and folders (".NAME.accelid-XXXXXX").
+std::vector<std::string> temporaries_in(const fs::path& d) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(d)) {
+    const std::string name = e.path().filename().string();
+    if (contains(name, ".accelid-")) out.push_back(name);
+  }
+  return out;
+}
+
+bool gnuplot_installed() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+TEST(CliSafety, EvaluateAndDemoStageTheirFiguresAndKeepTheEarlierReportOnFailure) {
+  const fs::path d = folder("report");
+  const fs::path out = d / "out";
+  const std::string evaluate =
+      "evaluate --runs 1 --methods kalman --set duration=200 --output " + out.string();
+  auto r = run_accelid(evaluate);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = read_file(out / "report.md"), curves = read_file(out / "curves.csv");
+  EXPECT_TRUE(temporaries_in(out).empty()) << "the staging folder was removed";
+  if (gnuplot_installed()) {
+    for (const char* figure : {"signal.png", "error.png", "rmse.png"}) {
+      EXPECT_TRUE(fs::file_size(out / figure) > 0) << figure;
+      EXPECT_TRUE(contains(report, figure)) << figure;
+    }
+    EXPECT_TRUE(fs::file_size(out / "error.svg") > 0);
+  }
+  // A file of the report that cannot be replaced (here a folder in its way) fails the run before any file
+  // is replaced: exit 3 naming it, the earlier report untouched, no staging folder left.
+  fs::remove(out / "evaluation.json");
+  fs::create_directories(out / "evaluation.json");
+  r = run_accelid(evaluate + " --seed 9");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot write '" + (out / "evaluation.json").string() + "': it is a directory"))
+      << r.err;
+  EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
+  // The error names the final path; only the note names the temporary folder it removed.
+  EXPECT_FALSE(contains(r.err.substr(0, r.err.find('\n')), ".report.accelid-")) << r.err;
+  EXPECT_EQ(read_file(out / "report.md"), report);
+  EXPECT_EQ(read_file(out / "curves.csv"), curves);
+  EXPECT_TRUE(temporaries_in(out).empty());
+  fs::remove(out / "evaluation.json");
+  // An input among the files the report would write is refused before the run (exit 2), kept as it was.
+  const std::string scenario = "name = \"mine\"\nduration = 100\n";
+  write_file(out / "figures.gp", scenario);
+  r = run_accelid("evaluate --runs 1 --methods kalman --scenario " + (out / "figures.gp").string() +
+                  " --output " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+  EXPECT_EQ(read_file(out / "figures.gp"), scenario);
+  // A report folder that is a file, a FIFO or a device is refused naming it (exit 3).
+  write_file(d / "file", "keep\n");
+  ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0600), 0);
+  for (const std::string& folder_path :
+       {(d / "file").string(), (d / "fifo").string(), std::string("/dev/full")}) {
+    for (const std::string& command : {"evaluate --runs 1 --methods kalman --set duration=60 --output ",
+                                       "demo --runs 1 --sweep-runs 0 -o "}) {
+      r = run_accelid(command + folder_path);
+      EXPECT_EQ(r.exit_code, 3) << command << folder_path << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, "'" + folder_path + "': it is not a folder")) << r.err;
+    }
+  }
+  EXPECT_EQ(read_file(d / "file"), "keep\n");
+}
+
+TEST(CliSafety, PlotDrawsIntoATemporaryFileAndKeepsTheEarlierFigureOnFailure) {
+  if (!gnuplot_installed()) GTEST_SKIP() << "gnuplot is not installed";
+  const fs::path d = folder("plot");
+  const std::string input = (d / "in.csv").string(), estimate = (d / "est.csv").string();
+  write_file(input, record(300));
+  ASSERT_EQ(run_accelid(kKalman + input + " -o " + estimate).exit_code, 0);
+  const std::string figure = (d / "est.png").string();
+  write_file(figure, "an earlier figure");
+  // gnuplot failing (here `false`) leaves the earlier figure as it was, and no temporary file.
+  auto r = run_accelid("plot " + estimate + " -o " + figure + " --gnuplot false");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "no figure written to '" + figure + "'")) << r.err;
+  EXPECT_TRUE(contains(r.err, "was not written")) << r.err;
+  EXPECT_EQ(read_file(figure), "an earlier figure");
+  EXPECT_TRUE(temporaries_in(d).empty());
+  // Success replaces it whole; --keep-data's script still names the figure, so it redraws it there.
+  const fs::path keep = d / "keep";
+  r = run_accelid("plot " + estimate + " -o " + figure + " --keep-data " + keep.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(figure).substr(1, 3), "PNG");
+  EXPECT_TRUE(contains(read_file(keep / "plot.gp"), figure));
+  EXPECT_TRUE(fs::exists(keep / "plot_alpha_p.csv"));
+  EXPECT_TRUE(temporaries_in(d).empty());
+  EXPECT_TRUE(temporaries_in(keep).empty());
+  // A symlink (here dangling) is followed: the file it names is written, the link kept.
+  fs::create_symlink("target.png", d / "link.png");
+  r = run_accelid("plot " + estimate + " -o " + (d / "link.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(d / "link.png"));
+  EXPECT_EQ(read_file(d / "target.png").substr(1, 3), "PNG");
+  // The figure may not be an input (exit 2), nor a folder (exit 3).
+  const std::string estimate_png = (d / "est-as.png").string();
+  fs::copy_file(estimate, estimate_png);
+  r = run_accelid("plot --format csv " + estimate_png + " -o " + estimate_png);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+  EXPECT_EQ(read_file(estimate_png), read_file(estimate));
+  fs::create_directories(d / "dir.png");
+  r = run_accelid("plot " + estimate + " -o " + (d / "dir.png").string());
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "it is a directory")) << r.err;
+}
+
+/// Starts `accelid args...` with the default signal actions, stdout and stderr to /dev/null, stdin from
+/// `stdin_fd` (or /dev/null).
+pid_t start_accelid(const std::vector<std::string>& args, int stdin_fd = -1) {
+  std::vector<std::string> argv{ACCELID_CLI_PATH};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> pointers;
+  for (auto& a : argv) pointers.push_back(a.data());
+  pointers.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (stdin_fd >= 0)
+    posix_spawn_file_actions_adddup2(&actions, stdin_fd, STDIN_FILENO);
+  else
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults, none;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = -1;
+  const int error = posix_spawn(&pid, pointers[0], &actions, &attributes, pointers.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  return error == 0 ? pid : -1;
+}
+
+/// Waits (at most 120 s: ASan is slow) until a temporary of accelid's appears in `d`, then sends `signal`;
+/// returns waitpid's status.
+int signal_once_writing(pid_t pid, const fs::path& d, int signal) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (temporaries_in(d).empty() && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return status;  // ended before it wrote anything
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, signal);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return status;
+}
+
+TEST(CliSafety, SigintAndSigtermRemoveTheTemporaryFilesAndKeepTheEarlierOnes) {
+  const fs::path d = folder("signal");
+  const std::string earlier = "an earlier file\n";
+  // simulate writing a large record (about 35 MB: it is stopped long before it ends).
+  const std::string record_path = (d / "big.csv").string();
+  for (const int signal : {SIGINT, SIGTERM}) {
+    write_file(record_path, earlier);
+    const pid_t pid = start_accelid({"simulate", "--duration", "50000", "-o", record_path});
+    ASSERT_GT(pid, 0);
+    const int status = signal_once_writing(pid, d, signal);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal)
+        << "simulate ended by signal " << signal << " (status " << status << ")";
+    EXPECT_EQ(temporaries_in(d), std::vector<std::string>{}) << "signal " << signal;
+    EXPECT_EQ(read_file(record_path), earlier);
+  }
+  // estimate keeps SIGINT for its clean stop; SIGTERM ends it like the others: a live stream that has sent
+  // some rows and then stays silent, the output's temporary file removed, the earlier file untouched.
+  {
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    const std::string estimate_out = (d / "est.csv").string();
+    write_file(estimate_out, earlier);
+    const pid_t est = start_accelid({"estimate", "--method", "kalman", "--omega0", "0.1", "--xi", "0.005",
+                                     "--dt", "0.1", "-", "-o", estimate_out},
+                                    fds[0]);
+    ASSERT_GT(est, 0);
+    ::close(fds[0]);
+    const std::string rows = record(100);
+    ASSERT_EQ(::write(fds[1], rows.data(), rows.size()), static_cast<ssize_t>(rows.size()));
+    const int est_status = signal_once_writing(est, d, SIGTERM);
+    ::close(fds[1]);
+    EXPECT_TRUE(WIFSIGNALED(est_status) && WTERMSIG(est_status) == SIGTERM) << "status " << est_status;
+    EXPECT_EQ(temporaries_in(d), std::vector<std::string>{});
+    EXPECT_EQ(read_file(estimate_out), earlier);
+  }
+  // evaluate while it writes its report folder (the staging folder, gnuplot perhaps running in it).
+  const fs::path out = d / "out";
+  fs::create_directories(out);
+  write_file(out / "report.md", earlier);
+  const pid_t pid = start_accelid(
+      {"evaluate", "--runs", "1", "--methods", "lsq", "--set", "duration=5000", "--output", out.string()});
+  ASSERT_GT(pid, 0);
+  const int status = signal_once_writing(pid, out, SIGINT);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << "status " << status;
+  EXPECT_EQ(temporaries_in(out), std::vector<std::string>{});
+  EXPECT_EQ(read_file(out / "report.md"), earlier);
+  // A gnuplot still running would write its figures into a folder it re-creates: none appears.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(temporaries_in(out), std::vector<std::string>{});
+  EXPECT_EQ(files_in(out), 1u);
+}
+
+TEST(CliSafety, HelpVersionAndEveryInputOfEveryCommandAreCheckedToo) {
+  const fs::path d = folder("review");
+  // --help and --version are output: lost to a full disk is exit 3, not a silent 0.
+  for (const std::string& command : {"--help", "--version", "plot --help", "simulate --version"}) {
+    const auto r = run_to(command, "/dev/full");
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "cannot write standard output")) << command << ": " << r.err;
+  }
+  EXPECT_EQ(run_accelid("--help").exit_code, 0);
+  // A folder as calibrate's input or as evaluate's checkpoint: exit 3 naming it (was exit 1 with
+  // libstdc++'s "basic_filebuf::underflow" or a checkpoint format message).
+  const std::string dir = d.string();
+  for (const std::string& command :
+       {"calibrate --omega0 0.1 --xi 0.005 --known-col k " + dir + " -o " + dir + "/c.json",
+        "evaluate --runs 1 --methods kalman --set duration=60 --checkpoint " + dir}) {
+    const auto r = run_accelid(command);
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "'" + dir + "'") && contains(r.err, "irectory")) << command << ": " << r.err;
+  }
+  // plot options that would change nothing are refused naming them (exit 2), as estimate's are.
+  const std::string input = (d / "in.csv").string(), estimate = (d / "est.csv").string();
+  write_file(input, record(300));
+  ASSERT_EQ(run_accelid(kKalman + input + " -o " + estimate).exit_code, 0);
+  const std::string figure = " -o " + (d / "f.png").string();
+  auto r = run_accelid("plot " + estimate + " --columns kalman" + figure);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--columns is an option of a binary estimate")) << r.err;
+  for (const char* flag : {"--time-col", "--signal-col"}) {
+    r = run_accelid("plot " + estimate + " " + flag + " x" + figure);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(contains(r.err, std::string(flag) + " is an option of --input")) << r.err;
+  }
+  // evaluate: a method key of a method it does not run is refused (it would change nothing).
+  r = run_accelid("evaluate --runs 1 --methods lsq --set kalman_q_r=1e-6 --set duration=60");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--set kalman_q_r is a key of --methods kalman")) << r.err;
+  // --gnuplot by a relative path is the caller's file, and its failure message is quoted (80 bytes at most).
+  const std::string fake = (d / "fake-gnuplot").string();
+  write_file(fake, "#!/bin/sh\necho 'line 3: the fault of a fake gnuplot' >&2\nexit 1\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  r = run_accelid("plot " + estimate + figure + " --gnuplot " + fs::relative(fake).string());
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "failed: line 3: the fault of a fake gnuplot")) << r.err;
+  EXPECT_FALSE(fs::exists(d / "f.png"));
+  EXPECT_TRUE(temporaries_in(d).empty());
 }
 
 }  // namespace
