@@ -12,6 +12,7 @@ option(ACCELID_PYTHON "Build the Python bindings (pybind11, numpy; python/)" OFF
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 include(cmake/warnings.cmake)
+include(cmake/source_lists.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)              # header-only: Odeint, Math (elliptic integrals)
@@ -20,9 +21,47 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
 
 # ---- the library ------------------------------------------------------------------------------------
-# Sources are listed by folder so the tree reads as the data flow: model -> simulate -> estimate ->
-# evaluate, with io beside them. CONFIGURE_DEPENDS makes a new file show up without re-running cmake.
-file(GLOB_RECURSE ACCELID_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+# Sources by folder, so the list reads as the data flow (docs/architecture.md); cmake/source_lists.cmake
+# stops the configuration if a file in src/ is missing from it.
+set(ACCELID_SOURCES
+  calibrate/calibration.cpp
+  estimate/adaline/adaline.cpp
+  estimate/adaline/adaline_training.cpp
+  estimate/adaptive/adaptive_ekf.cpp
+  estimate/adaptive/adaptive_fit.cpp
+  estimate/adaptive/adaptive_model.cpp
+  estimate/adaptive/adaptive_smoother.cpp
+  estimate/consistency_monitor.cpp
+  estimate/kalman/kalman_filter.cpp
+  estimate/lsq/lsq_analysis.cpp
+  estimate/lsq/lsq_coefficients.cpp
+  estimate/lsq/sliding_lsq.cpp
+  evaluate/campaign.cpp
+  evaluate/checkpoint.cpp
+  evaluate/crlb.cpp
+  evaluate/estimate_plot.cpp
+  evaluate/figures.cpp
+  evaluate/methods.cpp
+  evaluate/metrics.cpp
+  evaluate/monte_carlo.cpp
+  evaluate/report.cpp
+  evaluate/sweep.cpp
+  io/binary_signal.cpp
+  io/calibration_json.cpp
+  io/csv_reader.cpp
+  io/csv_writer.cpp
+  io/number_parse.cpp
+  io/record_csv.cpp
+  io/sample_clock.cpp
+  io/signal_reader.cpp
+  io/weights_json.cpp
+  model/acceleration.cpp
+  model/parameters.cpp
+  model/transition.cpp
+  simulate/scenario.cpp
+  simulate/simulator.cpp)
+accelid_check_listed(${PROJECT_SOURCE_DIR}/src "*.cpp" ${ACCELID_SOURCES})
+list(TRANSFORM ACCELID_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_library(accelid ${ACCELID_SOURCES})
 add_library(accelid::accelid ALIAS accelid)
 target_compile_features(accelid PUBLIC cxx_std_20)
@@ -43,7 +82,28 @@ accelid_set_warnings(accelid)
 if(ACCELID_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(Threads REQUIRED)
-  file(GLOB ACCELID_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
+  set(ACCELID_APP_SOURCES
+    accel_options.cpp
+    cli_calibrate.cpp
+    cli_coefficients.cpp
+    cli_demo.cpp
+    cli_estimate.cpp
+    cli_evaluate.cpp
+    cli_plot.cpp
+    cli_report.cpp
+    cli_simulate.cpp
+    cli_train.cpp
+    estimate_io.cpp
+    estimate_pipeline.cpp
+    input_stream.cpp
+    main.cpp
+    mpi_campaign.cpp
+    option_owners.cpp
+    output_file.cpp
+    run_checks.cpp
+    temporaries.cpp)
+  accelid_check_listed(${PROJECT_SOURCE_DIR}/apps "*.cpp" ${ACCELID_APP_SOURCES})
+  list(TRANSFORM ACCELID_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/apps/)
   add_executable(accelid_cli ${ACCELID_APP_SOURCES})
   set_target_properties(accelid_cli PROPERTIES OUTPUT_NAME accelid)
   target_link_libraries(accelid_cli PRIVATE accelid::accelid CLI11::CLI11 Threads::Threads)

@@ -288,8 +288,9 @@ void run_estimate(const EstimateFlags& f) {
   options.columns.signal = f.signal_col;
   options.dt = f.dt;
   if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
-    throw CliError(kExitUsage, "--time-jitter " + format_number(f.time_jitter) +
-                                   " is out of range: must be >= 0 and < 0.5 (a fraction of dt; 0 = strict)");
+    throw CliError(kExitUsage,
+                   "--time-jitter " + format_number(f.time_jitter) +
+                       " is out of range: must be >= 0 and < 0.5 (a fraction of dt; 0 = strict)");
   }
   options.time_jitter = f.time_jitter;
   options.nominal_times = f.sample_times == "nominal";

@@ -85,10 +85,11 @@ class TimeStampWarnings {
            << "multiples of dt = " << *clock.dt() << " s by up to " << percent(stats.max_deviation)
            << " of it (rms " << percent(stats.rms()) << " over " << stats.steps << " steps; accepted within "
            << "--time-jitter " << clock.jitter() << "); "
-           << (timed ? method_ + " uses the actual sample times (lsq, adaline and adaptive run on the nominal grid)"
+           << (timed ? method_ +
+                       " uses the actual sample times (lsq, adaline and adaptive run on the nominal grid)"
                      : method_ + " runs on the nominal grid (dt = " + format(*clock.dt()) + " s" +
-                           (nominal_times_ ? ", as --sample-times nominal asks" : "") +
-                           "); kalman can use the actual sample times");
+                       (nominal_times_ ? ", as --sample-times nominal asks" : "") +
+                       "); kalman can use the actual sample times");
       checks_->warn("time-jitter", text.str());
     }
     // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.
@@ -97,8 +98,9 @@ class TimeStampWarnings {
       drift_warned_ = true;
       std::ostringstream text;
       text << reader.source() << ":" << line << ": the sampling interval drifts: " << clock.grid_dt()
-           << " s over the last " << kClockWindow << " stamps, " << percent(clock.grid_dt() / *clock.dt() - 1.0)
-           << " from the nominal dt = " << *clock.dt() << " s; "
+           << " s over the last " << kClockWindow << " stamps, "
+           << percent(clock.grid_dt() / *clock.dt() - 1.0) << " from the nominal dt = " << *clock.dt()
+           << " s; "
            << (timed ? method_ + " follows it (actual sample times)" : method_ + " runs on the nominal grid")
            << "; a method on the nominal grid sees it as a w0 error of that size";
       checks_->warn("time-drift", text.str());

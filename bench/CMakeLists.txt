@@ -17,7 +17,19 @@ function(accelid_bench_peers target)
   endif()
 endfunction()
 
-file(GLOB ACCELID_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+set(ACCELID_BENCH_SOURCES
+  adaline_bench.cpp
+  adaptive_bench.cpp
+  campaign_bench.cpp
+  evaluate_bench.cpp
+  generic_ekf_peer_bench.cpp
+  io_bench.cpp
+  kalman_bench.cpp
+  lsq_bench.cpp
+  opencv_peer_bench.cpp
+  simulate_bench.cpp)
+accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_bench.cpp" ${ACCELID_BENCH_SOURCES})
+list(TRANSFORM ACCELID_BENCH_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 if(NOT OpenCV_FOUND)
   list(FILTER ACCELID_BENCH_SOURCES EXCLUDE REGEX "opencv_peer_bench\\.cpp$")
 endif()

@@ -35,7 +35,16 @@ foreach(import IN LISTS accelid_python_imports)
 endforeach()
 
 set(ACCELID_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/accelid)
-file(GLOB ACCELID_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(ACCELID_PYTHON_SOURCES
+  acceleration.cpp
+  coefficients.cpp
+  estimators.cpp
+  evaluate.cpp
+  io_weights.cpp
+  model_simulate.cpp
+  module.cpp)
+accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR}/src "*.cpp" ${ACCELID_PYTHON_SOURCES})
+list(TRANSFORM ACCELID_PYTHON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
 # NO_EXTRAS: no link-time optimisation (the library it links is not built for LTO, and GCC 12's LTO pass
 # reports false -Wstringop-overflow warnings inside libstdc++) and no stripping (keeps symbols for debugging).
 pybind11_add_module(accelid_python MODULE NO_EXTRAS ${ACCELID_PYTHON_SOURCES})
@@ -46,7 +55,11 @@ accelid_set_warnings(accelid_python)
 
 # The pure-Python part of the package is copied next to the extension at build time (so an edit shows up
 # after `cmake --build`, without re-configuring).
-file(GLOB ACCELID_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/accelid/*.py)
+set(ACCELID_PYTHON_FILES
+  __init__.py
+  plot.py)
+accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR}/accelid "*.py" ${ACCELID_PYTHON_FILES})
+list(TRANSFORM ACCELID_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/accelid/)
 set(accelid_python_copies)
 foreach(file IN LISTS ACCELID_PYTHON_FILES)
   get_filename_component(name ${file} NAME)

@@ -20,7 +20,9 @@
 namespace accelid::test {
 namespace {
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
@@ -72,18 +74,21 @@ TEST(CliTimeJitter, AJitteredCsvIsAcceptedByDefaultAndKalmanUsesTheActualSteps) 
   const CommandResult nominal =
       run_accelid("estimate --method kalman --sample-times nominal" + kParams + file.string());
   ASSERT_EQ(nominal.exit_code, 0) << nominal.err;
-  EXPECT_TRUE(contains(nominal.err, "kalman runs on the nominal grid (dt = 0.1 s, as --sample-times nominal asks)"))
+  EXPECT_TRUE(
+      contains(nominal.err, "kalman runs on the nominal grid (dt = 0.1 s, as --sample-times nominal asks)"))
       << nominal.err;
   // lsq runs on the nominal grid, and says so.
   const CommandResult lsq = run_accelid("estimate --method lsq" + kParams + file.string());
   ASSERT_EQ(lsq.exit_code, 0) << lsq.err;
   EXPECT_TRUE(contains(lsq.err, "lsq runs on the nominal grid (dt = 0.1 s)")) << lsq.err;
   // --time-jitter 0: the strict rule refuses the file at the first jittered step, naming the line.
-  const CommandResult strict = run_accelid("estimate --method kalman --time-jitter 0" + kParams + file.string());
+  const CommandResult strict =
+      run_accelid("estimate --method kalman --time-jitter 0" + kParams + file.string());
   EXPECT_EQ(strict.exit_code, 1);
   EXPECT_TRUE(contains(strict.err, file.string() + ":4: irregular sampling")) << strict.err;
   // The tolerance's range is a usage error naming the flag.
-  const CommandResult bad = run_accelid("estimate --method kalman --time-jitter 0.5" + kParams + file.string());
+  const CommandResult bad =
+      run_accelid("estimate --method kalman --time-jitter 0.5" + kParams + file.string());
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_TRUE(contains(bad.err, "--time-jitter 0.5 is out of range")) << bad.err;
 }
@@ -125,7 +130,8 @@ TEST(CliTimeJitter, ADriftingRateIsFollowedAndWarnedAbout) {
   const CommandResult r = run_accelid("estimate --method lsq" + kParams + file.string() + " -o -");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(contains(r.err, "the sampling interval drifts")) << r.err;
-  EXPECT_TRUE(contains(r.err, "lsq runs on the nominal grid; a method on the nominal grid sees it as a w0 error"))
+  EXPECT_TRUE(
+      contains(r.err, "lsq runs on the nominal grid; a method on the nominal grid sees it as a w0 error"))
       << r.err;
   // --time-jitter 0 (a fixed interval) refuses it once the drift exceeds 1e-3 of a step.
   const CommandResult strict = run_accelid("estimate --method lsq --time-jitter 0" + kParams + file.string());
@@ -162,7 +168,8 @@ TEST(CliTimeJitter, BinaryInputTheSame) {
   write_npy(npy, record, 1000);
   r = run_accelid("estimate --method kalman" + kParams + npy.string());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, "jitter.npy: byte " + std::to_string(128 + 16 * 1000) + ": row 1001: irregular sampling"))
+  EXPECT_TRUE(contains(
+      r.err, "jitter.npy: byte " + std::to_string(128 + 16 * 1000) + ": row 1001: irregular sampling"))
       << r.err;
 }
 

@@ -195,7 +195,6 @@ TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
   std::printf("worst relative difference from the dense textbook filter: %.3g (bound 1e-11)\n", worst);
 }
 
-
 // The timed step, step(z, h): the same dense textbook filter with the per-step Phi(h) = e^{A h} (transition.hpp's
 // closed form or series at h) and Q(h) = Q h / dt (the header's "Time steps"), on steps that jitter by 5 % of dt
 // (std) and with gaps, for both state models and both Phi methods. Same tolerance as above.
@@ -215,7 +214,8 @@ TEST(KalmanOracle, TimedStepEqualsTheDenseTextbookFilterWithThePerStepPhi) {
   };
   double worst = 0.0;
   for (const TimedCase& cs : cases) {
-    SCOPED_TRACE(std::string(to_string(cs.model)) + (cs.phi.method == PhiMethod::kSeries ? " series" : " closed"));
+    SCOPED_TRACE(std::string(to_string(cs.model)) +
+                 (cs.phi.method == PhiMethod::kSeries ? " series" : " closed"));
     const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
     KalmanFilter::Options o;
     o.model = cs.model;

@@ -26,7 +26,8 @@ std::vector<double> jittered_stamps(std::size_t n, double jitter, std::uint64_t 
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<double> t(n);
-  for (std::size_t i = 0; i < n; ++i) t[i] = 0.1 * static_cast<double>(i) + 0.1 * jitter * std::clamp(normal(rng), -4.0, 4.0);
+  for (std::size_t i = 0; i < n; ++i)
+    t[i] = 0.1 * static_cast<double>(i) + 0.1 * jitter * std::clamp(normal(rng), -4.0, 4.0);
   return t;
 }
 
@@ -68,7 +69,8 @@ TEST(SampleClock, AGapIsAGapAndAStampBeyondTheToleranceIsAnError) {
   EXPECT_EQ(clock.advance(0.0), 0u);
   EXPECT_EQ(clock.advance(0.103), 0u);
   EXPECT_EQ(clock.advance(0.197), 0u);
-  EXPECT_EQ(clock.advance(0.5 + 0.01), 2u);  // 3 intervals (0.0985 s, followed) plus 18 %: two missing samples
+  EXPECT_EQ(clock.advance(0.5 + 0.01),
+            2u);  // 3 intervals (0.0985 s, followed) plus 18 %: two missing samples
   EXPECT_DOUBLE_EQ(clock.step(), 0.51 - 0.197);
   // 1.27 intervals (of 0.102 s now): beyond the default 0.25, named with the rule.
   EXPECT_FALSE(clock.advance(0.51 + 0.13));
@@ -86,7 +88,8 @@ TEST(SampleClock, AGapIsAGapAndAStampBeyondTheToleranceIsAnError) {
   EXPECT_THROW(SampleClock(0.1, kNaN), std::invalid_argument);
   // A regular grid written in decimals gives the first step as the nominal dt, exactly (as the strict rule).
   SampleClock decimal(std::nullopt);
-  for (int k = 0; k <= 100; ++k) ASSERT_TRUE(decimal.advance(std::stod(std::to_string(k / 10) + "." + std::to_string(k % 10))));
+  for (int k = 0; k <= 100; ++k)
+    ASSERT_TRUE(decimal.advance(std::stod(std::to_string(k / 10) + "." + std::to_string(k % 10))));
   EXPECT_EQ(*decimal.dt(), 0.1);
   EXPECT_EQ(decimal.stats().beyond_strict, 0u);
 }
@@ -200,15 +203,17 @@ TEST(KalmanTimedStep, ReachesItsBoundOnJitteredStampsWhereTheNominalGridDoesNot)
     mse_nominal += std::pow(b.alpha_p - truth, 2) / runs;
     variance += a.alpha_p_std * a.alpha_p_std / runs;
   }
-  const double lower = test::chi_square_quantile(runs, -test::kZ), upper = test::chi_square_quantile(runs, test::kZ);
+  const double lower = test::chi_square_quantile(runs, -test::kZ),
+               upper = test::chi_square_quantile(runs, test::kZ);
   const auto count = static_cast<double>(nis_count);
   const double nis_lower = test::chi_square_quantile(count, -test::kZ) / count;
   const double nis_upper = test::chi_square_quantile(count, test::kZ) / count;
-  std::printf("3 %% jitter, %d runs: rms error of alpha_P: actual times %.4f\", nominal grid %.4f\", filter std "
-              "(CRLB) %.4f\"; sum z^2 %.1f and %.1f (bounds %.1f, %.1f); mean NIS %.4f and %.4f (bounds %.4f, "
-              "%.4f)\n",
-              runs, std::sqrt(mse_actual), std::sqrt(mse_nominal), std::sqrt(variance), z2_actual, z2_nominal,
-              lower, upper, nis_actual / count, nis_nominal / count, nis_lower, nis_upper);
+  std::printf(
+      "3 %% jitter, %d runs: rms error of alpha_P: actual times %.4f\", nominal grid %.4f\", filter std "
+      "(CRLB) %.4f\"; sum z^2 %.1f and %.1f (bounds %.1f, %.1f); mean NIS %.4f and %.4f (bounds %.4f, "
+      "%.4f)\n",
+      runs, std::sqrt(mse_actual), std::sqrt(mse_nominal), std::sqrt(variance), z2_actual, z2_nominal, lower,
+      upper, nis_actual / count, nis_nominal / count, nis_lower, nis_upper);
   EXPECT_GE(z2_actual, lower);
   EXPECT_LE(z2_actual, upper);
   EXPECT_GE(nis_actual / count, nis_lower);

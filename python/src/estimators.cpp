@@ -65,8 +65,8 @@ std::string phi_text(const PhiChoice& phi) {
 std::vector<double> timed_intervals(std::span<const double> alpha, const InputArray& t_array, double dt) {
   const std::span<const double> t = samples_of(t_array, "t");
   if (t.size() != alpha.size()) {
-    throw py::value_error("t: " + std::to_string(t.size()) + " time stamps for " + std::to_string(alpha.size()) +
-                          " samples (one per sample)");
+    throw py::value_error("t: " + std::to_string(t.size()) + " time stamps for " +
+                          std::to_string(alpha.size()) + " samples (one per sample)");
   }
   std::vector<double> h(t.size(), kNaN);
   for (std::size_t i = 1; i < t.size(); ++i) {
@@ -84,7 +84,8 @@ std::vector<double> timed_intervals(std::span<const double> alpha, const InputAr
 template <typename T, typename Class, typename Step, typename Nominal>
 void def_timed(Class& cls, bool adaptive_columns, Step step, Nominal nominal, const char* nominal_note) {
   cls.def(
-         "step", [step](T& e, double alpha, double dt) {
+         "step",
+         [step](T& e, double alpha, double dt) {
            if (!(dt > 0.0 && std::isfinite(dt))) throw py::value_error("dt: must be finite and > 0 s");
            return step(e, alpha, dt);
          },
@@ -103,7 +104,8 @@ void def_timed(Class& cls, bool adaptive_columns, Step step, Nominal nominal, co
             return out.to_dict();
           },
           py::arg("alpha"), py::arg("t"), py::arg("dt") = py::none(),
-          "run() at the actual sample times t (s, increasing; the first sample follows the previous call's last "
+          "run() at the actual sample times t (s, increasing; the first sample follows the previous call's "
+          "last "
           "one by the nominal dt), as `accelid estimate` with its default --sample-times actual: each step "
           "t[i] - t[i-1] that differs from the nominal dt (default: the estimator's parameters.dt) by more "
           "than 1e-9 of it is a timed step.");
@@ -165,7 +167,9 @@ void bind_kalman(py::module_& m) {
   def_streaming<KalmanFilter>(kalman, false);
   def_timed<KalmanFilter>(
       kalman, false,
-      [](KalmanFilter& e, double alpha, double h) { return std::isnan(h) ? e.step(alpha) : e.step(alpha, h); },
+      [](KalmanFilter& e, double alpha, double h) {
+        return std::isnan(h) ? e.step(alpha) : e.step(alpha, h);
+      },
       [](const KalmanFilter& e) { return e.parameters().dt; },
       "Consumes one sample taken dt s after the previous one (jittered time stamps): Phi(dt), Q(dt) for this "
       "step (kalman_filter.hpp, docs/time-stamps.md).");

@@ -96,8 +96,9 @@ py::dict read_csv_columns(const std::filesystem::path& path,
 void bind_io(py::module_& m) {
   // The time-grid rules of `accelid estimate`'s input (sample_clock.hpp, docs/time-stamps.md).
   m.attr("DEFAULT_TIME_JITTER") = kDefaultTimeJitter;
-  py::class_<SampleClock>(m, "SampleClock",
-                          "The time-grid rules of `accelid estimate` (--dt, --time-jitter): advance(t) per stamp.")
+  py::class_<SampleClock>(
+      m, "SampleClock",
+      "The time-grid rules of `accelid estimate` (--dt, --time-jitter): advance(t) per stamp.")
       .def(py::init([](std::optional<double> dt, double time_jitter) {
              try {
                return SampleClock(dt, time_jitter);
@@ -112,8 +113,10 @@ void bind_io(py::module_& m) {
             return *missing;
           },
           py::arg("t"),
-          "The number of samples missing before the stamp t; ValueError (the CLI's message) if t breaks the rules.")
-      .def_property_readonly("dt", &SampleClock::dt, "The nominal sampling interval (None before two stamps).")
+          "The number of samples missing before the stamp t; ValueError (the CLI's message) if t breaks the "
+          "rules.")
+      .def_property_readonly("dt", &SampleClock::dt,
+                             "The nominal sampling interval (None before two stamps).")
       .def_property_readonly("settled", &SampleClock::settled)
       .def_property_readonly("grid_dt", &SampleClock::grid_dt, "The interval followed from the stamps.")
       .def_property_readonly("step", &SampleClock::step, "The last accepted step, s.")

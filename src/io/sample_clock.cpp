@@ -53,8 +53,12 @@ double TimeJitterStats::rms() const noexcept {
 }
 
 SampleClock::SampleClock(std::optional<double> dt, double jitter)
-    : dt_(dt), dt_given_(dt.has_value()), settled_(dt.has_value()), grid_dt_(dt.value_or(kNaN)),
-      step_(kNaN), first_step_(kNaN) {
+    : dt_(dt),
+      dt_given_(dt.has_value()),
+      settled_(dt.has_value()),
+      grid_dt_(dt.value_or(kNaN)),
+      step_(kNaN),
+      first_step_(kNaN) {
   if (dt_ && !(*dt_ > 0.0 && std::isfinite(*dt_))) {
     throw std::invalid_argument("dt = " + format_short(*dt_) + " is out of range: must be > 0 s");
   }

@@ -89,7 +89,8 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
     const double nominal = static_cast<double>(i) * s.dt;
     times[i] = nominal;
     if (s.dt_drift != 0.0) times[i] += s.dt_drift * nominal * nominal / (2.0 * s.duration);
-    if (s.time_jitter > 0.0 && i > 0) times[i] += s.time_jitter * s.dt * std::clamp(jitter_normal(jitter_rng), -4.0, 4.0);
+    if (s.time_jitter > 0.0 && i > 0)
+      times[i] += s.time_jitter * s.dt * std::clamp(jitter_normal(jitter_rng), -4.0, 4.0);
   }
 
   const double amplitude = s.amplitude_deg * std::numbers::pi / 180.0;

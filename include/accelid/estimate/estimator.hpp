@@ -59,7 +59,7 @@ class EstimatorAdapter final : public Estimator {
   const T& get() const noexcept { return estimator_; }
 
  private:
-  static constexpr bool kTimed = requires(T& t, double a, double h) {
+  static constexpr bool kTimed = requires(T & t, double a, double h) {
     { t.step(a, h) } -> std::same_as<Estimate>;
   };
   std::string name_;

@@ -79,7 +79,8 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
 }
 
 // The per-step constants from the internal Phi and Q (the constructor, and step(alpha, dt) for each timed step).
-[[gnu::always_inline]] inline detail::KalmanStepConstants make_step_constants(const Matrix3& phi, const Matrix3& q,
+[[gnu::always_inline]] inline detail::KalmanStepConstants make_step_constants(const Matrix3& phi,
+                                                                              const Matrix3& q,
                                                                               double l) noexcept {
   return {.f_col0 = phi.block<2, 1>(0, 0),
           .f_col1 = phi.block<2, 1>(0, 1),
