@@ -35,6 +35,8 @@ struct EstimateFlags {
   std::string equilibrium = "stable";
   std::string units = "arcsec";
   std::string time_col = "t", signal_col = "alpha";
+  std::size_t skip_lines = 0;  // CSV layout (csv_reader.hpp): a logger's preamble, headerless data
+  bool no_header = false;
   bool follow = false;
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
   // consistency test (every method)
@@ -284,10 +286,15 @@ void run_estimate(const EstimateFlags& f) {
   options.checks = checks.get();
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
+  options.columns.layout = {.skip_lines = f.skip_lines, .no_header = f.no_header};
   options.dt = f.dt;
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
+  if ((f.skip_lines > 0 || f.no_header) && options.input_format != TableFormat::kCsv) {
+    throw CliError(kExitUsage, std::string(f.no_header ? "--no-header" : "--skip-lines") +
+                                   " is for a CSV (text) input, not a binary one");
+  }
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
@@ -355,6 +362,11 @@ void add_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
   cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
+  cmd->add_option("--skip-lines", f->skip_lines,
+                  "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
+      ->capture_default_str();
+  cmd->add_flag("--no-header", f->no_header,
+                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal");
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
   cmd->add_option(
          "--input-format", f->input_format,

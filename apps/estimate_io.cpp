@@ -33,7 +33,13 @@ TableFormat parse_table_format(std::string_view text, const std::string& path, s
 SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColumns& columns,
                            std::optional<double> dt) {
   if (format == TableFormat::kCsv) {
-    csv_ = std::make_unique<SignalReader>(file.stream(), file.name(), columns, dt);
+    try {
+      csv_ = std::make_unique<SignalReader>(file.stream(), file.name(), columns, dt);
+    } catch (const std::invalid_argument&) {
+      if (dt || !columns.layout.no_header) throw;
+      throw CliError(kExitUsage,
+                     file.name() + ": a headerless one-column input (--no-header) holds the samples only: give --dt");
+    }
     csv_->set_stop_check([] { return interrupted(); });  // a line cut by SIGINT is not a row
     return;
   }

@@ -1,6 +1,7 @@
 #include "accelid/estimate/adaptive_ekf.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -167,6 +168,8 @@ void AdaptiveEkf::Options::validate() const {
                     "must be >= 0 s (0: memory_periods)");
   require_parameter(amplitude_walk_sigma >= 0.0 && std::isfinite(amplitude_walk_sigma),
                     "amplitude_walk_sigma", amplitude_walk_sigma, "must be >= 0");
+  require_parameter(damping_walk_sigma >= 0.0 && std::isfinite(damping_walk_sigma), "damping_walk_sigma",
+                    damping_walk_sigma, "must be >= 0");
   require_parameter(change_threshold > 0.0, "change_threshold", change_threshold,
                     "must be > 0 (inf: no detector)");
   require_parameter(change_drift > 0.0 && std::isfinite(change_drift), "change_drift", change_drift,
@@ -192,6 +195,9 @@ void AdaptiveEkf::Options::validate() const {
                     "must be >= 1");
   require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase",
                     max_substep_phase, "must be in (0, 0.5] rad");
+  require_parameter(startup_check > 1.0, "startup_check", startup_check, "must be > 1 (inf: no check)");
+  require_parameter(reacquire_periods >= 0.0 && std::isfinite(reacquire_periods), "reacquire_periods",
+                    reacquire_periods, "must be >= 0 periods (0: never)");
   fit.validate();
   ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
@@ -213,7 +219,14 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
                options.consistency_window > 0 ? options.consistency_window
                                               : default_consistency_window(first_guess)),
-      memory_samples_(memory_length(first_guess, options)) {
+      memory_samples_(memory_length(first_guess, options)),
+      // xi's variance per sample for damping_walk_sigma w0 per period of the first guess.
+      damping_walk_unit_(std::pow(options.damping_walk_sigma * first_guess.omega0, 2) * first_guess.dt *
+                         first_guess.omega0 / (2.0 * std::numbers::pi)),
+      recent_(startup_buffer_.size(), kNaN),
+      reacquire_samples_(options.reacquire_periods > 0.0
+                             ? std::max<std::size_t>(1, startup_length(first_guess, options.reacquire_periods))
+                             : 0) {
   reset();
 }
 
@@ -238,6 +251,12 @@ void AdaptiveEkf::reset() noexcept {
   since_change_ = std::numeric_limits<double>::infinity();
   pending_inflation_ = 0.0;
   changes_detected_ = 0;
+  recent_next_ = recent_count_ = 0;
+  mismatch_run_ = 0;
+  mismatch_energy_ = 0.0;
+  last_innovation_ = kNaN;
+  startup_skipped_ = 0;
+  reacquisitions_ = 0;
 }
 
 void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0,
@@ -407,6 +426,9 @@ void AdaptiveEkf::predict() noexcept {
     p_predicted_(kAngle, kAngle) += walk;
     p_predicted_(kRate, kRate) += w0 * w0 * walk;
     p_predicted_(kOffset, kOffset) += offset_variance() + pending_inflation_;
+    // Dry friction: the damping walks while the model misses (the same excess as above), so an equivalent
+    // damping that grows as the amplitude falls is followed instead of being forced into w0 or alpha_P.
+    p_predicted_(kXi, kXi) += damping_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
     p_memory_(kOffset, kOffset) += pending_inflation_;
     pending_inflation_ = 0.0;
     since_change_ += 1.0;
@@ -416,12 +438,14 @@ void AdaptiveEkf::predict() noexcept {
 }
 
 Status AdaptiveEkf::update(double z) noexcept {
+  last_innovation_ = kNaN;
   if (!std::isfinite(z)) {
     nis_ = kNaN;
     return Status::kGap;
   }
   // y = z - H x-, with H = [1 0 1 0 0]: P- H^T is the sum of the a and R columns.
   const double innovation = z - (x_(kAngle) + x_(kOffset));
+  last_innovation_ = innovation;
   adaptive::State p_ht = p_.col(kAngle) + p_.col(kOffset);
   double s = p_ht(kAngle) + p_ht(kOffset) + r_;
   if (!(std::isfinite(s) && s > 0.0) || !std::isfinite(innovation)) return Status::kNumericalFailure;
@@ -503,21 +527,131 @@ Estimate AdaptiveEkf::estimate(Status status) const noexcept {
   return e;
 }
 
-Estimate AdaptiveEkf::step(double alpha) noexcept {
-  if (started_) return checked(estimate(filter(alpha)));
-  startup_buffer_[buffered_++] = alpha;
-  if (buffered_ < startup_buffer_.size()) return estimate(Status::kWarmup);
+std::size_t AdaptiveEkf::unexplained_lead(std::span<const double> window, const AdaptiveFit& fit) noexcept {
+  // The fit's residual, segment by segment: where the model explains the data its rms is about the same in
+  // every segment (noise, and model error that is spread over the swing); a hand that still holds or lifts
+  // the element, a clamp, a settling transient or a sensor that starts before the swing leave a leading
+  // stretch that the fit of the whole window cannot follow. The median segment is the reference, so the
+  // test needs no noise level.
+  constexpr std::size_t kSegments = 8;
+  if (!std::isfinite(options_.startup_check) || !fit.ok()) return 0;
+  const std::size_t length = window.size() / kSegments;
+  if (length < 2) return 0;
+  std::array<double, kSegments> rms{};
+  adaptive::State x = fit.x0;
+  for (std::size_t j = 0; j < kSegments; ++j) {
+    double sum = 0.0;
+    long count = 0;
+    for (std::size_t k = j * length; k < (j + 1) * length; ++k) {
+      const double z = window[k] * radians_per_signal_unit_;
+      if (std::isfinite(z)) {
+        const double r = z - (x(kAngle) + x(kOffset));
+        sum += r * r;
+        ++count;
+      }
+      x = propagator_.propagate(x);
+    }
+    rms[j] = count > 0 && std::isfinite(sum) ? std::sqrt(sum / static_cast<double>(count))
+                                             : std::numeric_limits<double>::infinity();
+  }
+  std::array<double, kSegments> sorted = rms;
+  std::nth_element(sorted.begin(), sorted.begin() + kSegments / 2, sorted.end());
+  const double median = sorted[kSegments / 2];
+  // Only the front half: a bad stretch later in the window is a later start-up's (or the filter's) business.
+  std::size_t lead = 0;
+  for (std::size_t j = 0; j < kSegments / 2; ++j) {
+    if (rms[j] > options_.startup_check * median) lead = (j + 1) * length;
+  }
+  if (lead > 0) return lead;
+  // A front so far from the model that it pulls the whole fit off (every segment is then bad alike) shows
+  // in a fit without it: the last three quarters alone fitted much better than the whole window.
+  const std::size_t quarter = 2 * length;
+  const AdaptiveFit tail = fitter_.fit(window.subspan(quarter));
+  if (tail.ok() && options_.startup_check * tail.robust_std < fit.robust_std) return quarter;
+  return 0;
+}
+
+bool AdaptiveEkf::start_from_buffer(Status& last) noexcept {
   const std::span<const double> window(startup_buffer_);
   if (initialise_from(window) == Status::kWarmup) {
     // Too few finite samples to fit anything: start the window again.
     started_ = false;
     buffered_ = 0;
-    return estimate(Status::kWarmup);
+    return false;
   }
-  Status status = Status::kOk;
-  for (const double value : window) status = filter(value);
+  if (const std::size_t lead = unexplained_lead(window, startup_fit_); lead > 0) {
+    // Keep what follows the unexplained lead and wait for the rest of a window.
+    started_ = false;
+    std::copy(startup_buffer_.begin() + static_cast<std::ptrdiff_t>(lead), startup_buffer_.end(),
+              startup_buffer_.begin());
+    buffered_ = startup_buffer_.size() - lead;
+    startup_skipped_ += static_cast<long>(lead);
+    return false;
+  }
+  for (const double value : window) last = filter(value);
   buffered_ = 0;
-  return checked(estimate(status));
+  return true;
+}
+
+bool AdaptiveEkf::try_reacquire(Status& last) noexcept {
+  // The recent window, oldest first, in the start-up buffer (free while the filter runs).
+  const std::size_t n = recent_.size();
+  for (std::size_t i = 0; i < n; ++i) startup_buffer_[i] = recent_[(recent_next_ + i) % n];
+  const std::span<const double> window(startup_buffer_);
+  const AdaptiveFit fit = fitter_.fit(window);
+  if (!fit.ok() || mismatch_run_ == 0) return false;
+  // Only a fit that explains the recent data clearly better than the filter did (half the rms) is a new
+  // start: a mismatch the fit shares (model error of the element itself) is not cured by starting again,
+  // and the rows keep saying model_mismatch.
+  const double filter_mean_square = mismatch_energy_ / static_cast<double>(mismatch_run_);
+  if (!(4.0 * fit.robust_std * fit.robust_std < filter_mean_square)) return false;
+  ++reacquisitions_;
+  monitor_.reset();
+  if (const std::size_t lead = unexplained_lead(window, fit); lead > 0) {
+    // The change lies inside the window: start up afresh from past it (warmup rows until the window fills).
+    started_ = false;
+    std::copy(startup_buffer_.begin() + static_cast<std::ptrdiff_t>(lead), startup_buffer_.end(),
+              startup_buffer_.begin());
+    buffered_ = n - lead;
+    startup_skipped_ += static_cast<long>(lead);
+    return true;
+  }
+  startup_fit_ = fit;
+  reset(fit.x0, options_.startup_inflation * fit.covariance, noise_for(window));
+  for (const double value : window) last = filter(value);
+  buffered_ = 0;
+  return true;
+}
+
+Estimate AdaptiveEkf::step(double alpha) noexcept {
+  recent_[recent_next_] = alpha;
+  recent_next_ = (recent_next_ + 1) % recent_.size();
+  recent_count_ = std::min(recent_count_ + 1, recent_.size());
+  if (started_) {
+    const Status status = filter(alpha);
+    const double innovation = last_innovation_;
+    Estimate e = checked(estimate(status));
+    if (reacquire_samples_ == 0) return e;
+    if (e.status == Status::kModelMismatch || e.status == Status::kOutlier) {
+      ++mismatch_run_;
+      if (std::isfinite(innovation)) mismatch_energy_ += innovation * innovation;
+    } else if (e.status != Status::kGap) {
+      mismatch_run_ = 0;
+      mismatch_energy_ = 0.0;
+    }
+    if (mismatch_run_ < reacquire_samples_ || recent_count_ < recent_.size()) return e;
+    Status last = Status::kOk;
+    const bool restarted = try_reacquire(last);
+    mismatch_run_ = 0;
+    mismatch_energy_ = 0.0;
+    if (!restarted) return e;
+    return started_ ? checked(estimate(last)) : estimate(Status::kWarmup);
+  }
+  startup_buffer_[buffered_++] = alpha;
+  if (buffered_ < startup_buffer_.size()) return estimate(Status::kWarmup);
+  Status last = Status::kOk;
+  if (!start_from_buffer(last)) return estimate(Status::kWarmup);
+  return checked(estimate(last));
 }
 
 }  // namespace accelid

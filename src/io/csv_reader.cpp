@@ -54,9 +54,37 @@ std::string header_hint(const std::vector<std::string>& header) {
 CsvError::CsvError(const std::string& source, std::size_t line, const std::string& problem)
     : std::runtime_error(source + ":" + std::to_string(line) + ": " + problem), line_(line) {}
 
-CsvReader::CsvReader(std::istream& in, std::string source)
+CsvReader::CsvReader(std::istream& in, std::string source) : CsvReader(in, std::move(source), CsvLayout{}) {}
+
+CsvReader::CsvReader(std::istream& in, std::string source, const CsvLayout& layout)
     : in_(in), source_(std::move(source)), buffer_(kBufferSize) {
   std::string_view line;
+  for (std::size_t skipped = 0; skipped < layout.skip_lines; ++skipped) {
+    if (!next_line(line)) {
+      throw CsvError(source_, std::max<std::size_t>(line_, 1),
+                     "the input ends within the " + std::to_string(layout.skip_lines) +
+                         " lines to skip (--skip-lines)");
+    }
+  }
+  if (layout.no_header) {
+    do {
+      if (!next_line(line)) {
+        throw CsvError(source_, std::max<std::size_t>(line_, 1),
+                       "empty input: no data line" +
+                           (layout.skip_lines > 0
+                                ? " after the " + std::to_string(layout.skip_lines) + " skipped lines"
+                                : std::string()));
+      }
+    } while (skippable(line));
+    if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    // The columns are named by position; the line itself is the first row (read_row()).
+    const std::size_t fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    for (std::size_t i = 0; i < fields; ++i) header_.push_back(std::to_string(i + 1));
+    pending_.assign(line);
+    has_pending_ = true;
+    slot_of_column_.assign(header_.size(), -1);
+    return;
+  }
   do {
     if (!next_line(line)) {
       throw CsvError(source_, std::max<std::size_t>(line_, 1),
@@ -221,6 +249,12 @@ void CsvReader::parse_row(std::string_view line) {
 }
 
 bool CsvReader::read_row() {
+  if (has_pending_) {
+    // The headerless input's first data line, read by the constructor (so line_ is still its number).
+    has_pending_ = false;
+    parse_row(pending_);
+    return true;
+  }
   std::string_view line;
   do {
     if (!next_line(line)) return false;

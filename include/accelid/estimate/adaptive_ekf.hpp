@@ -137,6 +137,9 @@ class AdaptiveEkf {
         false;  ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
     double amplitude_walk_sigma =
         1.0;  ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
+    double damping_walk_sigma =
+        1e-3;  ///< finite memory: walk of xi as xi_walk (units of w0 per period) times the excess of the mean
+               ///< NIS over 1 (dry friction: the equivalent damping grows as the amplitude falls); >= 0
     double change_threshold =
         50.0;  ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
     double change_drift = 0.5;  ///< CUSUM drift k, normalised innovations per sample; > 0
@@ -160,6 +163,12 @@ class AdaptiveEkf {
         20;  ///< after this many rejections in a row the sample is used anyway; >= 1
     double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
     AdaptiveFitOptions fit;  ///< the start-up fit (frequency search, LM, its own outlier refit)
+    double startup_check =
+        3.0;  ///< start-up: a leading segment whose residual rms exceeds this times the median one's is not
+              ///< the model's; the start moves past it; > 1 (inf: no check)
+    double reacquire_periods =
+        1.0;  ///< re-run the start-up on the recent window after this many periods of the first guess
+              ///< of rows in a row that are model_mismatch or outlier; >= 0 (0: never)
     double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
@@ -220,6 +229,11 @@ class AdaptiveEkf {
   double effective_memory_samples() const noexcept;
   /// Changes of alpha_P the detector has signalled since the last reset.
   long changes_detected() const noexcept { return changes_detected_; }
+  /// Samples the start-up has passed over as not explained by the model (start-up check), since the last
+  /// reset; they were warmup rows.
+  long startup_skipped() const noexcept { return startup_skipped_; }
+  /// Times the start-up was re-run on the recent window after a sustained mismatch, and taken.
+  long reacquisitions() const noexcept { return reacquisitions_; }
   /// The covariance of the estimate's error if alpha_P is constant over the memory (the finite-memory
   /// covariance the Estimate reports; equal to covariance() with memory_whole).
   const adaptive::Covariance& memory_covariance() const noexcept {
@@ -240,6 +254,14 @@ class AdaptiveEkf {
   void predict() noexcept;
   Status update(double z_radians) noexcept;
   void reset_to_broad_prior(std::span<const double> window) noexcept;
+  // Samples at the front of `window` that the fit `fit` does not explain (start-up check), 0 if none.
+  std::size_t unexplained_lead(std::span<const double> window, const AdaptiveFit& fit) noexcept;
+  // Start-up on the full buffer: starts the filter (true) or drops the unexplained lead and keeps
+  // buffering (false).
+  bool start_from_buffer(Status& last) noexcept;
+  // After a sustained mismatch: refits the recent window; restarts from it when it explains the recent data
+  // better than the filter does.
+  bool try_reacquire(Status& last) noexcept;
   // Robust sigma_DK (signal units) from the third differences of the window; NaN if none are finite.
   double difference_noise(std::span<const double> window) noexcept;
   // options.noise_std, or the estimate from the window, floored.
@@ -273,6 +295,7 @@ class AdaptiveEkf {
   // CUSUM sums, the normalised-innovation scale, the samples since the last detected change.
   double memory_samples_;
   double model_walk_unit_ = 0.0;  // rad^2 per sample
+  double damping_walk_unit_ = 0.0;  // (1/s)^2 per sample
   adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
   double cusum_up_ = 0.0;
   double cusum_down_ = 0.0;
@@ -281,6 +304,17 @@ class AdaptiveEkf {
   double run_up_ = 0.0, run_sum_up_ = 0.0, run_down_ = 0.0, run_sum_down_ = 0.0;  // since each sum left 0
   double pending_inflation_ = 0.0;  // added to the variance of R at the next prediction, rad^2
   long changes_detected_ = 0;
+
+  // Start-up check and re-acquisition: the last startup_samples() inputs (a ring), the current run of
+  // mismatch/outlier rows and its innovation energy, the counters.
+  std::vector<double> recent_;
+  std::size_t recent_next_ = 0, recent_count_ = 0;
+  std::size_t reacquire_samples_ = 0;  // 0: never
+  std::size_t mismatch_run_ = 0;
+  double mismatch_energy_ = 0.0;  // sum of squared innovations over the run, rad^2
+  double last_innovation_ = kNaN;  // rad
+  long startup_skipped_ = 0;
+  long reacquisitions_ = 0;
 };
 
 }  // namespace accelid

@@ -12,6 +12,11 @@
 // kMaxLineBytes is an error, and messages quote at most 80 bytes of the input (excerpt()). Column names
 // must be distinct. A stream that ends because the caller stopped it (stop_check, e.g. SIGINT) ends its
 // last, unterminated line in the middle of a row: that fragment is not a row and is dropped.
+//
+// Layout (CsvLayout), for the text files loggers write: `skip_lines` leading lines are skipped whatever they
+// hold (a logger's own preamble, e.g. "trigger_start_deg, sample_rate, duration_sec" and its values), and
+// with `no_header` the first line after them is data: the columns are named by position, "1", "2", ...
+// (the count is the first data line's). Line numbers in messages stay those of the file.
 #pragma once
 
 #include <cstddef>
@@ -34,6 +39,12 @@ class CsvError : public std::runtime_error {
   std::size_t line_;
 };
 
+/// Where the data start (see the header comment).
+struct CsvLayout {
+  std::size_t skip_lines = 0;  ///< leading lines skipped unread
+  bool no_header = false;  ///< no header line: columns named "1", "2", ... by position
+};
+
 class CsvReader {
  public:
   /// The longest line accepted (a file without line ends is not a CSV of numbers; memory stays bounded).
@@ -41,6 +52,9 @@ class CsvReader {
 
   /// Reads up to and including the header line; throws CsvError for an empty file or a bad header.
   CsvReader(std::istream& in, std::string source);
+  /// The same with a layout: skips `layout.skip_lines` lines first; with `layout.no_header` reads the first
+  /// data line (kept as the first row) only to count its fields. Throws CsvError for an input that ends first.
+  CsvReader(std::istream& in, std::string source, const CsvLayout& layout);
 
   const std::vector<std::string>& header() const noexcept { return header_; }
   const std::string& source() const noexcept { return source_; }
@@ -87,6 +101,8 @@ class CsvReader {
   std::vector<char> buffer_;
   std::size_t begin_ = 0, end_ = 0;
   std::string carry_;  // a line that straddles two buffer fills
+  std::string pending_;  // no_header: the first data line, read to count its fields, not yet a row
+  bool has_pending_ = false;
   std::size_t line_ = 0;
   bool eof_ = false;
   bool unterminated_ = false;

@@ -33,6 +33,9 @@ struct SignalColumns {
   /// Optional reference columns (e.g. alpha_p_true, alpha_c_true, alpha_s_true); "" = not wanted.
   std::array<std::string, 3> reference{};
   bool references_required = false;  ///< throw if a named reference column is missing
+  /// Leading lines to skip, headerless input (csv_reader.hpp). Headerless, the names above are not used:
+  /// one column is the signal on the dt grid (t = k dt, k from 0; dt must be given), two are t, signal.
+  CsvLayout layout{};
 };
 
 class SignalReader {
@@ -45,6 +48,8 @@ class SignalReader {
   /// The sampling interval once known (after two rows, or from the constructor).
   std::optional<double> dt() const noexcept { return clock_.dt(); }
   bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
+  /// False for a headerless one-column input: t is k dt on the given grid.
+  bool has_time() const noexcept { return signal_slot_ > 0; }
   const std::string& source() const noexcept { return csv_.source(); }
   /// Line number of the last line read (the current row, or the header before any row).
   std::size_t line() const noexcept { return csv_.line(); }
@@ -58,6 +63,8 @@ class SignalReader {
   CsvReader csv_;
   SampleClock clock_;  // the time-grid rules, shared with the binary reader
   std::array<int, 3> reference_slot_{-1, -1, -1};  // position among the parsed columns, or -1
+  int signal_slot_ = 1;  // 0: no time column (headerless, one column)
+  double rows_ = 0.0;  // rows read, for t = k dt without a time column
 };
 
 }  // namespace accelid
