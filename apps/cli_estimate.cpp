@@ -61,6 +61,9 @@ struct EstimateFlags {
   double change_threshold = AdaptiveEkf::Options{}.change_threshold;
   double change_memory = AdaptiveEkf::Options{}.change_memory;
   double amplitude_walk_sigma = AdaptiveEkf::Options{}.amplitude_walk_sigma;
+  double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
+  double startup_check = AdaptiveEkf::Options{}.startup_check;
+  double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -142,6 +145,10 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   if (!(f.amplitude_walk_sigma >= 0.0 && std::isfinite(f.amplitude_walk_sigma)))
     throw CliError(kExitUsage, "--amplitude-walk-sigma must be >= 0");
   o.amplitude_walk_sigma = f.amplitude_walk_sigma;
+  // Range errors name the flag through kEstimateFieldFlags (validate() names the field).
+  o.damping_walk_sigma = f.damping_walk_sigma;
+  o.startup_check = f.startup_check;
+  o.reacquire_periods = f.reacquire_periods;
   return o;
 }
 
@@ -445,6 +452,19 @@ void add_estimate_command(CLI::App& app) {
   adaptive
       ->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
                    "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--damping-walk-sigma", f->damping_walk_sigma,
+                   "Finite memory: walk of xi while the model misses, w0 per period (dry friction)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--startup-check", f->startup_check,
+                   "Start-up: skip a leading stretch whose fit residual exceeds this times the window's "
+                   "typical one (inf: off)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--reacquire-periods", f->reacquire_periods,
+                   "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -1,8 +1,16 @@
 // Real data nobody on the team generated (../shared/data/pendulum-free-swing/, see its README): three free
 // swings of one rig, released at 90, 135 and 45 degrees, 1000 Hz, 5000 samples each, in degrees, quantised
-// to ~0.09 deg, with friction that is not viscous. The small-amplitude w0 and the equilibrium alpha_P are the
-// same physical quantities in all three, so the self-calibrating estimator, started from a first guess of
-// 10 rad/s, must find the same w0 (spread <= 0.5 %) and the same alpha_P in each.
+// to ~0.09 deg, with friction that is not viscous. Each file is raw: two lines of the logger's own preamble,
+// then one angle per line, and each record starts while a hand still lifts the pendulum (|alpha| grows for
+// the first 120-240 ms). The small-amplitude w0 and the equilibrium alpha_P are the same physical
+// quantities in all three.
+//
+// The test runs exactly what a user runs (docs/real-data.md): the built CLI on the raw files, no trimming,
+//     accelid estimate --method adaptive --omega0 10 --xi 0.2 --sigma 0.05 --units deg
+//                      --skip-lines 2 --no-header --dt 0.001 FILE
+// and checks the targets: final w0 of the three within 0.3 % of each other and each within 1 % of the
+// record's own batch fit; final alpha_P within the record's friction dead band of that fit's; no `ok` row of
+// the second half whose w0 is more than 1 % off that fit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,19 +18,26 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
-#include "accelid/estimate/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive_smoother.hpp"
+#include "accelid/estimate/adaptive_fit.hpp"
+#include "cli_test_util.hpp"
 
 namespace accelid {
 namespace {
 
-const std::filesystem::path kFolder = std::filesystem::path(ACCELID_SHARED_DATA_DIR) / "pendulum-free-swing";
+using test::run_accelid;
 
-// Two header lines, then one angle (degrees) per line.
-std::vector<double> read_record(const std::filesystem::path& path) {
+const std::filesystem::path kFolder = std::filesystem::path(ACCELID_SHARED_DATA_DIR) / "pendulum-free-swing";
+const std::string kUserOptions =
+    "estimate --method adaptive --omega0 10 --xi 0.2 --sigma 0.05 --units deg --skip-lines 2 --no-header "
+    "--dt 0.001 ";
+
+// The angles (degrees) after the two preamble lines: for the reference fit and the dead band only.
+std::vector<double> read_angles(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
@@ -33,18 +48,9 @@ std::vector<double> read_record(const std::filesystem::path& path) {
   return angles;
 }
 
-// Each record starts while the pendulum is still being lifted by hand: |alpha| grows for the first
-// 100-250 ms, which is not a free swing and not equation (1). The free swing starts at the first turning
-// point, where |alpha| stops growing.
-std::size_t release_index(const std::vector<double>& angles) {
-  std::size_t k = 1;
-  while (k < angles.size() && std::abs(angles[k]) >= std::abs(angles[k - 1])) ++k;
-  return k - 1;
-}
-
 // Coulomb friction of deceleration c takes 2 c / w0^2 off the amplitude per half swing and lets the
 // pendulum stop anywhere within c / w0^2 of the equilibrium: the equilibrium is a physical quantity only to
-// within that dead band, i.e. half the amplitude lost per half swing. Measured here from the turning points of
+// within that dead band, i.e. half the amplitude lost per half swing. Measured from the turning points of
 // the record's second half (small amplitudes, where the friction is most nearly Coulomb).
 double dead_band(const std::vector<double>& angles) {
   std::vector<double> turning;
@@ -60,61 +66,90 @@ double dead_band(const std::vector<double>& angles) {
   return losses.empty() ? 0.0 : 0.5 * losses[losses.size() / 2];
 }
 
-struct Result {
-  Estimate filtered;
-  Estimate smoothed;
-  double band;
+struct Row {
+  double omega0 = 0.0, alpha_p = 0.0;
+  std::string status;
 };
 
-TEST(AdaptiveRealData, SameOmega0AndAlphaPInAllThreeRecords) {
+// The CLI's output: the omega0, alpha_p and status columns.
+std::vector<Row> parse_output(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::stringstream header(line); std::getline(header, line, ',');) names.push_back(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t w = column("omega0"), p = column("alpha_p"), s = column("status");
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    for (std::stringstream row(line); std::getline(row, line, ',');) fields.push_back(line);
+    // An empty field is NaN (warmup rows).
+    const auto number = [](const std::string& text) { return text.empty() ? std::nan("") : std::stod(text); };
+    rows.push_back({number(fields.at(w)), number(fields.at(p)), fields.at(s)});
+  }
+  return rows;
+}
+
+struct Result {
+  Row last;
+  double reference_omega0, reference_alpha_p, band;
+  long warmup, ok_off_second_half, ok_second_half;
+};
+
+TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
   if (!std::filesystem::exists(kFolder)) {
     GTEST_SKIP() << "real data not found: " << kFolder
-                 << " (the shared data folder is absent on this machine)";
+                 << " (the shared data folder ../shared/data is absent on this machine)";
   }
-  // First guesses: w0 = 10 rad/s (the issue's), xi = 0.1 1/s (the records decay about 2.5 times as fast).
-  const OscillatorParameters first_guess{.omega0 = 10.0, .xi = 0.1, .dt = 1e-3, .units = AngleUnit::kDeg};
-  AdaptiveEkf::Options options;
-  options.memory_whole = true;  // one alpha_P per record (the friction dead band's level)
-  // Dry friction: the equivalent viscous xi grows as the amplitude falls (from ~0.2 to ~0.6 1/s over a record),
-  // a change of ~5e-3 w0 per period; the default walk (1e-5 per period, for a gravimeter's constant damping)
-  // cannot follow it.
-  options.xi_walk = 1e-3;
   std::vector<Result> results;
   for (const char* name : {"pendulum_free_swing_data_01.txt", "pendulum_free_swing_data_02.txt",
                            "pendulum_free_swing_data_03.txt"}) {
-    const std::vector<double> record = read_record(kFolder / name);
-    ASSERT_EQ(record.size(), 5000u) << name;
-    const std::vector<double> swing(record.begin() + static_cast<long>(release_index(record)), record.end());
-    AdaptiveEkf ekf(first_guess, options);
-    Estimate last;
-    for (const double value : swing) last = ekf.step(value);
-    const Estimate smoothed = AdaptiveSmoother(first_guess, options).smooth(swing).front();
-    results.push_back({last, smoothed, dead_band(record)});
+    const auto file = kFolder / name;
+    const test::CommandResult r = run_accelid(kUserOptions + file.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::vector<Row> rows = parse_output(r.out);
+    const std::vector<double> angles = read_angles(file);
+    ASSERT_EQ(rows.size(), angles.size()) << name << ": one output row per input sample";
+    // The record's own reference: the batch fit of equation (1) (constant w0, xi, alpha_P) to its second
+    // half, long after the hand let go.
+    const OscillatorParameters guess{.omega0 = 10.0, .xi = 0.2, .dt = 1e-3, .units = AngleUnit::kDeg};
+    AdaptiveFitOptions fit_options;
+    fit_options.estimate_drift = false;
+    const std::span<const double> half = std::span<const double>(angles).subspan(angles.size() / 2);
+    const AdaptiveFit fit = AdaptiveFitter(guess, fit_options, half.size()).fit(half);
+    ASSERT_TRUE(fit.ok()) << name;
+    Result result{rows.back(), fit.x0(adaptive::kOmega0), fit.x0(adaptive::kOffset) * 180.0 / std::numbers::pi,
+                  dead_band(angles), 0, 0, 0};
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].status == "warmup") ++result.warmup;
+      if (k < rows.size() / 2 || rows[k].status != "ok") continue;
+      ++result.ok_second_half;
+      if (std::abs(rows[k].omega0 / result.reference_omega0 - 1.0) > 0.01) ++result.ok_off_second_half;
+    }
     std::printf(
-        "%s: free swing from sample %zu; filter w0 = %.4f +/- %.4f rad/s, alpha_P = %.3f +/- %.3f deg, "
-        "xi = %.3f 1/s; smoother w0 = %.4f; dead band %.2f deg\n",
-        name, release_index(record), last.omega0, last.omega0_std, last.alpha_p, last.alpha_p_std, last.xi,
-        smoothed.omega0, results.back().band);
-    ASSERT_EQ(last.status, Status::kOk) << name;
+        "%s: %ld warmup rows; final w0 = %.4f rad/s (%s), batch fit of the second half %.4f; final alpha_P "
+        "= %.3f deg, fit %.3f, dead band %.2f deg; second half: %ld ok rows, %ld of them > 1 %% off in w0\n",
+        name, result.warmup, result.last.omega0, result.last.status.c_str(), result.reference_omega0,
+        result.last.alpha_p, result.reference_alpha_p, result.band, result.ok_second_half,
+        result.ok_off_second_half);
+    EXPECT_LE(std::abs(result.last.omega0 / result.reference_omega0 - 1.0), 0.01) << name;
+    EXPECT_LE(std::abs(result.last.alpha_p - result.reference_alpha_p), result.band) << name;
+    EXPECT_EQ(result.ok_off_second_half, 0) << name;
+    // The hand-lift is warmup, not estimates: each record starts with one.
+    EXPECT_GT(result.warmup, 0) << name;
+    results.push_back(result);
   }
-  const auto spread = [&](auto field) {
-    const auto [low, high] =
-        std::minmax_element(results.begin(), results.end(),
-                            [&](const Result& a, const Result& b) { return field(a) < field(b); });
-    return field(*high) - field(*low);
-  };
-  const double omega0 = results[0].filtered.omega0;
-  const double omega0_spread = spread([](const Result& r) { return r.filtered.omega0; });
-  const double alpha_p_spread = spread([](const Result& r) { return r.filtered.alpha_p; });
-  const double band = std::min({results[0].band, results[1].band, results[2].band});
-  std::printf("spread of w0: %.3f %% (target 0.5 %%); spread of alpha_P: %.3f deg (dead band %.2f deg)\n",
-              100.0 * omega0_spread / omega0, alpha_p_spread, band);
-  EXPECT_LE(omega0_spread, 0.005 * omega0);
-  EXPECT_LE(alpha_p_spread, band);
-  // The first guess was 10 rad/s; the swing's own small-amplitude rate is ~11 rad/s (half period ~285 ms).
-  EXPECT_GT(omega0, 10.5);
-  // The smoother agrees with the filter's final w0 within the same tolerance.
-  EXPECT_LE(spread([](const Result& r) { return r.smoothed.omega0; }), 0.005 * omega0);
+  const auto [low, high] = std::minmax_element(
+      results.begin(), results.end(),
+      [](const Result& a, const Result& b) { return a.last.omega0 < b.last.omega0; });
+  const double spread = (high->last.omega0 - low->last.omega0) / low->last.omega0;
+  std::printf("spread of the final w0: %.3f %% (target 0.3 %%)\n", 100.0 * spread);
+  EXPECT_LE(spread, 0.003);
+  // The first guess was 10 rad/s; the swing's own small-amplitude rate is ~10.96 rad/s.
+  EXPECT_GT(low->last.omega0, 10.5);
 }
 
 }  // namespace

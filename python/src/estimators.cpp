@@ -297,6 +297,9 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("memory_s", &Options::memory_s)
       .def_readwrite("memory_whole", &Options::memory_whole)
       .def_readwrite("amplitude_walk_sigma", &Options::amplitude_walk_sigma)
+      .def_readwrite("damping_walk_sigma", &Options::damping_walk_sigma)
+      .def_readwrite("startup_check", &Options::startup_check)
+      .def_readwrite("reacquire_periods", &Options::reacquire_periods)
       .def_readwrite("change_threshold", &Options::change_threshold)
       .def_readwrite("change_drift", &Options::change_drift)
       .def_readwrite("change_memory", &Options::change_memory)
@@ -336,7 +339,10 @@ void bind_adaptive(py::module_& m) {
                   "amplitude_walk_sigma",
                   "change_threshold",
                   "change_drift",
-                  "change_memory"});
+                  "change_memory",
+                  "damping_walk_sigma",
+                  "startup_check",
+                  "reacquire_periods"});
 
   auto ekf = py::class_<AdaptiveEkf>(
       m, "AdaptiveEkf",

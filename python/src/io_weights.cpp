@@ -63,7 +63,8 @@ std::span<const double> optional_column(const std::optional<InputArray>& column,
 }
 
 py::dict read_csv_columns(const std::filesystem::path& path,
-                          const std::optional<std::vector<std::string>>& wanted) {
+                          const std::optional<std::vector<std::string>>& wanted, std::size_t skip_lines,
+                          bool no_header) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     PyErr_SetString(PyExc_IsADirectoryError,
@@ -76,10 +77,18 @@ py::dict read_csv_columns(const std::filesystem::path& path,
     PyErr_SetString(PyExc_OSError, message.c_str());
     throw py::error_already_set();
   }
-  CsvReader reader(in, path.string());
+  CsvReader reader(in, path.string(), CsvLayout{.skip_lines = skip_lines, .no_header = no_header});
+  // Headerless, the columns are "1", "2", ... (csv_reader.hpp), or named in order by `columns`.
+  const bool rename = no_header && wanted;
+  if (rename && wanted->size() != reader.header().size()) {
+    throw CsvError(path.string(), reader.line(),
+                   "read_csv: " + std::to_string(wanted->size()) + " column names for " +
+                       std::to_string(reader.header().size()) + " fields of a headerless file");
+  }
   const std::vector<std::string> names = wanted ? *wanted : reader.header();
   std::vector<int> indices;
-  for (const auto& name : names) indices.push_back(reader.require_column(name));
+  for (std::size_t i = 0; i < names.size(); ++i)
+    indices.push_back(rename ? static_cast<int>(i) : reader.require_column(names[i]));
   reader.select(indices);
   std::vector<std::vector<double>> columns(names.size());
   while (reader.read_row()) {
@@ -293,8 +302,11 @@ void bind_io(py::module_& m) {
           [](const std::filesystem::path& path, const AdalineWeightsFile& f) { save_weights_json(path, f); },
           py::arg("path"), py::arg("file"), "Writes the file; the round trip through load_weights is exact.")
       .def("read_csv", &read_csv_columns, py::arg("path"), py::arg("columns") = py::none(),
+           py::arg("skip_lines") = 0, py::arg("no_header") = false,
            "Numeric CSV columns (all, or those named) as float64 arrays, read by the library's reader: empty "
-           "cells are NaN, '#' lines are comments; CsvError names the file, line and column.");
+           "cells are NaN, '#' lines are comments; CsvError names the file, line and column. skip_lines: "
+           "leading lines skipped unread (a logger's preamble); no_header: no header line, the columns are "
+           "'1', '2', ... or named in order by `columns`.");
 }
 
 }  // namespace accelid::python

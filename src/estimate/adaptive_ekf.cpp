@@ -605,21 +605,16 @@ bool AdaptiveEkf::try_reacquire(Status& last) noexcept {
   // and the rows keep saying model_mismatch.
   const double filter_mean_square = mismatch_energy_ / static_cast<double>(mismatch_run_);
   if (!(4.0 * fit.robust_std * fit.robust_std < filter_mean_square)) return false;
+  // The start-up runs again on the data since the mismatch began (what came before it is the old model's),
+  // buffering the rest of its window as warmup rows; its own check then drops any unexplained lead.
   ++reacquisitions_;
   monitor_.reset();
-  if (const std::size_t lead = unexplained_lead(window, fit); lead > 0) {
-    // The change lies inside the window: start up afresh from past it (warmup rows until the window fills).
-    started_ = false;
-    std::copy(startup_buffer_.begin() + static_cast<std::ptrdiff_t>(lead), startup_buffer_.end(),
-              startup_buffer_.begin());
-    buffered_ = n - lead;
-    startup_skipped_ += static_cast<long>(lead);
-    return true;
-  }
-  startup_fit_ = fit;
-  reset(fit.x0, options_.startup_inflation * fit.covariance, noise_for(window));
-  for (const double value : window) last = filter(value);
-  buffered_ = 0;
+  started_ = false;
+  const std::size_t keep = std::min(mismatch_run_, n);
+  std::copy(startup_buffer_.end() - static_cast<std::ptrdiff_t>(keep), startup_buffer_.end(),
+            startup_buffer_.begin());
+  buffered_ = keep;
+  last = Status::kWarmup;
   return true;
 }
 
