@@ -61,6 +61,23 @@ void BM_AdaptiveTrackingStep(benchmark::State& state) {
 }
 BENCHMARK(BM_AdaptiveTrackingStep)->Unit(benchmark::kMillisecond);
 
+// A record whose w0 jumps by 8 % mid-way, defaults: the start-up check, the refit after the sustained
+// mismatch and the second start-up are in the cost per sample.
+void BM_AdaptiveReacquisition(benchmark::State& state) {
+  accelid::Scenario s = accelid::default_scenario();
+  s.omega0_step = 0.08;
+  const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
+  long reacquisitions = 0;
+  for (auto _ : state) {
+    accelid::AdaptiveEkf ekf(s.assumed_parameters());
+    for (const double value : record.alpha) benchmark::DoNotOptimize(ekf.step(value));
+    reacquisitions = ekf.reacquisitions();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(record.size()));
+  state.counters["reacquisitions"] = static_cast<double>(reacquisitions);
+}
+BENCHMARK(BM_AdaptiveReacquisition)->Unit(benchmark::kMillisecond);
+
 // The one-off work at the end of the start-up: search + Levenberg-Marquardt on the window, per call.
 void BM_AdaptiveStartupFit(benchmark::State& state) {
   const auto& record = default_record();

@@ -201,6 +201,23 @@ TEST(NoAllocation, AdaptiveTrackingThroughADetectedChangeAndTheWholeMemory) {
   }
 }
 
+TEST(NoAllocation, AdaptiveStartupCheckAndReacquisition) {
+  // The start-up check's refits (a leading stretch the model does not explain: the element held still for
+  // 40 s, then released) and a re-acquisition after a sustained mismatch (w0 jumps by 8 %).
+  Scenario s = default_scenario();
+  s.duration = 900.0;
+  s.omega0_step = 0.08;
+  s.omega0_step_time = 450.0;
+  const SimulatedRecord r = simulate(s, 5);
+  std::vector<double> alpha(400, s.alpha_p);
+  alpha.insert(alpha.end(), r.alpha.begin(), r.alpha.end());
+  AdaptiveEkf ekf(s.assumed_parameters());
+  std::array<int, kStatusCount> statuses{};
+  EXPECT_EQ(count_allocations(ekf, alpha, statuses), 0);
+  for (const double x : alpha) ekf.step(x);
+  EXPECT_GE(ekf.reacquisitions(), 1);  // the re-acquisition's path was taken
+}
+
 TEST(NoAllocation, TheEstimatorInterfaceAddsNone) {
   // The command line and the evaluation call every method through Estimator (one virtual call).
   const OscillatorParameters p{};

@@ -363,6 +363,8 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("memory_samples", &AdaptiveEkf::memory_samples)
       .def_property_readonly("effective_memory_samples", &AdaptiveEkf::effective_memory_samples)
       .def_property_readonly("changes_detected", &AdaptiveEkf::changes_detected)
+      .def_property_readonly("startup_skipped", &AdaptiveEkf::startup_skipped)
+      .def_property_readonly("reacquisitions", &AdaptiveEkf::reacquisitions)
       .def_property_readonly("memory_covariance", &AdaptiveEkf::memory_covariance)
       .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
       .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });

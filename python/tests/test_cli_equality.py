@@ -105,6 +105,8 @@ def test_adaptive_memory_options_equal_the_cli(cli, record, tmp_path):
          dict(memory_s=40.0, change_memory=0.2, amplitude_walk_sigma=0.5)),
         (["--memory", "whole"], dict(memory_whole=True)),
         (["--change-threshold", "inf"], dict(change_threshold=float("inf"))),
+        (["--damping-walk-sigma", 1e-3, "--startup-check", 2.5, "--reacquire-periods", 3],
+         dict(damping_walk_sigma=1e-3, startup_check=2.5, reacquire_periods=3.0)),
     ]
     for i, (flags, fields) in enumerate(cases):
         out = tmp_path / f"m{i}.csv"
@@ -158,3 +160,20 @@ def test_adaline_training_and_estimate_equal_the_cli(cli, tmp_path):
     adaline = accelid.Adaline(nominal=from_cli.nominal, window=from_cli.window, sigma=from_cli.training.sigma_dk,
                               weights=from_cli.weights)
     assert_same(read_estimates(tmp_path / "e.csv"), adaline.run(alpha), ESTIMATE_COLUMNS + ("status",))
+
+
+def test_raw_headerless_file_equals_the_cli(cli, record, tmp_path):
+    # A logger's raw file (two preamble lines, then one angle per line): the CLI's --skip-lines --no-header
+    # and read_csv(skip_lines=, no_header=) read the same samples, and the estimates are the same.
+    path, r = record
+    raw = tmp_path / "raw.txt"
+    raw.write_text("trigger_start_deg, sample_rate, duration_sec\n0, 10, 200\n" +
+                   "".join(f"{'' if np.isnan(a) else repr(float(a))}\n" for a in r["alpha"]))
+    dt = r["t"][1] - r["t"][0]
+    alpha = accelid.read_csv(raw, ["alpha"], skip_lines=2, no_header=True)["alpha"]
+    np.testing.assert_array_equal(alpha, r["alpha"])
+    run(cli, "estimate", "--method", "adaptive", "--omega0", 0.098, "--xi", 0.005, "--skip-lines", 2, "--no-header",
+        "--dt", dt, raw, "-o", tmp_path / "raw.csv")
+    guess = accelid.OscillatorParameters(omega0=0.098, xi=0.005, dt=dt)
+    adaptive_columns = ESTIMATE_COLUMNS + ("omega0", "omega0_std", "xi", "xi_std", "status")
+    assert_same(read_estimates(tmp_path / "raw.csv"), accelid.AdaptiveEkf(guess).run(alpha), adaptive_columns)

@@ -56,3 +56,18 @@ def test_read_csv_keeps_gaps_and_names_the_bad_line(tmp_path):
         accelid.read_csv(path)  # the status column is text
     with pytest.raises(accelid.CsvError, match="nope"):
         accelid.read_csv(path, ["nope"])
+
+
+def test_read_csv_skips_a_preamble_and_reads_headerless_columns(tmp_path):
+    path = tmp_path / "raw.txt"
+    path.write_text("trigger_start_deg, sample_rate, duration_sec\n90, 1000, 5 \n0,-90.36\n0.001,-90.64\n0.002,x\n")
+    with pytest.raises(accelid.CsvError, match=r"raw\.txt:5"):
+        accelid.read_csv(path, skip_lines=2, no_header=True)
+    path.write_text("trigger_start_deg, sample_rate, duration_sec\n90, 1000, 5 \n0,-90.36\n0.001,-90.64\n")
+    columns = accelid.read_csv(path, skip_lines=2, no_header=True)
+    assert list(columns) == ["1", "2"]
+    np.testing.assert_array_equal(columns["2"], [-90.36, -90.64])
+    named = accelid.read_csv(path, ["t", "angle"], skip_lines=2, no_header=True)
+    np.testing.assert_array_equal(named["t"], [0.0, 0.001])
+    with pytest.raises(accelid.CsvError, match="column names"):
+        accelid.read_csv(path, ["angle"], skip_lines=2, no_header=True)

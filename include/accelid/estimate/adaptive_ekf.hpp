@@ -138,7 +138,7 @@ class AdaptiveEkf {
     double amplitude_walk_sigma =
         1.0;  ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
     double damping_walk_sigma =
-        1e-3;  ///< finite memory: walk of xi as xi_walk (units of w0 per period) times the excess of the mean
+        3e-4;  ///< finite memory: walk of xi as xi_walk (units of w0 per period) times the excess of the mean
                ///< NIS over 1 (dry friction: the equivalent damping grows as the amplitude falls); >= 0
     double change_threshold =
         50.0;  ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
