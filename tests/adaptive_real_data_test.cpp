@@ -152,5 +152,42 @@ TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
   EXPECT_GT(low->last.omega0, 10.5);
 }
 
+// The same raw files through `--smooth`: the smoother starts where the filter last started, so its `ok` rows
+// (all of them, both halves) have the w0 of the record's batch fit within 1 %.
+TEST(AdaptiveRealData, RawRecordsThroughTheCliSmoother) {
+  if (!std::filesystem::exists(kFolder)) {
+    GTEST_SKIP() << "real data not found: " << kFolder
+                 << " (the shared data folder ../shared/data is absent on this machine)";
+  }
+  for (const char* name : {"pendulum_free_swing_data_01.txt", "pendulum_free_swing_data_02.txt",
+                           "pendulum_free_swing_data_03.txt"}) {
+    const auto file = kFolder / name;
+    const test::CommandResult r = run_accelid(kUserOptions + "--smooth " + file.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::vector<Row> rows = parse_output(r.out);
+    const std::vector<double> angles = read_angles(file);
+    ASSERT_EQ(rows.size(), angles.size()) << name;
+    const OscillatorParameters guess{.omega0 = 10.0, .xi = 0.2, .dt = 1e-3, .units = AngleUnit::kDeg};
+    AdaptiveFitOptions fit_options;
+    fit_options.estimate_drift = false;
+    const std::span<const double> half = std::span<const double>(angles).subspan(angles.size() / 2);
+    const AdaptiveFit fit = AdaptiveFitter(guess, fit_options, half.size()).fit(half);
+    ASSERT_TRUE(fit.ok()) << name;
+    long ok = 0, off = 0;
+    double worst = 0.0;
+    for (const Row& row : rows) {
+      if (row.status != "ok") continue;
+      ++ok;
+      const double error = std::abs(row.omega0 / fit.x0(adaptive::kOmega0) - 1.0);
+      worst = std::max(worst, error);
+      if (error > 0.01) ++off;
+    }
+    std::printf("%s, smoothed: %ld ok rows, largest w0 error %.3f %% of the batch fit's %.4f\n", name, ok,
+                100.0 * worst, fit.x0(adaptive::kOmega0));
+    EXPECT_GT(ok, static_cast<long>(rows.size() / 2)) << name;
+    EXPECT_EQ(off, 0) << name;
+  }
+}
+
 }  // namespace
 }  // namespace accelid

@@ -46,7 +46,34 @@ AdaptiveSmoother::AdaptiveSmoother(const OscillatorParameters& first_guess, cons
   options_.validate();
 }
 
-AdaptiveSmootherResult AdaptiveSmoother::run(std::span<const double> alpha) const {
+AdaptiveSmootherResult AdaptiveSmoother::run(std::span<const double> record) const {
+  AdaptiveSmootherResult result;
+  if (record.empty()) return result;
+  // Where the causal filter last started (its start-up check, and its re-acquisitions after a sustained
+  // mismatch): the rows before are warmup here too, and both passes run on the rest, so a hand-lift, a
+  // clamp or a start the filter itself had to give up is not smoothed into the swing.
+  std::size_t start = 0;
+  {
+    AdaptiveEkf probe(first_guess_, options_);
+    bool was_started = false;
+    for (std::size_t k = 0; k < record.size(); ++k) {
+      probe.step(record[k]);
+      if (probe.started() && !was_started) start = k + 1 - probe.startup_samples();
+      was_started = probe.started();
+    }
+  }
+  if (start > 0) {
+    AdaptiveSmootherResult rest = run_from_start(record.subspan(start));
+    result.filtered.assign(start, Estimate{.status = Status::kWarmup});
+    result.smoothed = result.filtered;
+    result.filtered.insert(result.filtered.end(), rest.filtered.begin(), rest.filtered.end());
+    result.smoothed.insert(result.smoothed.end(), rest.smoothed.begin(), rest.smoothed.end());
+    return result;
+  }
+  return run_from_start(record);
+}
+
+AdaptiveSmootherResult AdaptiveSmoother::run_from_start(std::span<const double> alpha) const {
   AdaptiveSmootherResult result;
   const std::size_t n = alpha.size();
   if (n == 0) return result;

@@ -27,6 +27,27 @@
 //    times, not twice), and re-reads the buffer. During the start-up the estimates are Status::kWarmup with
 //    NaN values. With it, the filter's normalised errors of w0, xi and alpha_P are chi-square consistent and
 //    its alpha_P RMSE equals the Cramer-Rao bound with w0, xi unknown (tests).
+//  * Start-up check: the start is where the model explains the record (a release from a hand or a clamp, a
+//    settling transient, a sensor that starts before the element swings: what comes before is not equation
+//    (1)). The fit's residual is split into 8 segments; with m the median segment rms, a segment in the
+//    front half with rms > startup_check m is not the model's, and the window up to its end is dropped
+//    (warmup rows); a front that pulls the whole fit off shows instead as a fit of the last three quarters
+//    whose robust residual std is startup_check times smaller than the whole window's, and the first quarter
+//    is dropped. The buffer keeps the rest and fills up again; the check repeats on each full window. It
+//    needs no noise level (the median segment is the reference); the cost is one more fit per start
+//    (tests/adaptive_startup_test.cpp: a hand that pulls the element over 20-40 s; the real records).
+//  * Re-acquisition: after reacquire_periods periods of the first guess of rows in a row that are
+//    kModelMismatch or kOutlier, the recent startup_periods window (a ring of the last inputs) is fitted. If
+//    that fit's robust residual rms is below half the rms of the filter's innovations over the run, the
+//    start-up runs again on the samples since the run began (warmup rows until its window is full, then the
+//    check above) instead of drifting on; otherwise the mismatch is one the model itself has (the fit shares
+//    it), a new start would not cure it, and the rows go on saying kModelMismatch. Tested on a w0 jump of
+//    8 % (tests/adaptive_startup_test.cpp).
+//  * Damping walk (finite memory): dry (Coulomb) friction of deceleration c has the equivalent viscous
+//    damping xi_eq = 2 c / (pi w0 A), which grows as the amplitude A falls; the model's constant xi then
+//    misses, and the innovations exceed their variance. xi gets a random walk of damping_walk_sigma w0 per
+//    period of the first guess times max(0, mean NIS - 1) (the same excess as the phase-plane walk below),
+//    so it is set by the data and vanishes where the model fits (docs/real-data.md).
 //  * sigma_DK: noise_std, or the robust std (1.4826 MAD) of the start-up fit's residuals: everything the model
 //    does not explain sample by sample, sensor noise and model error alike.
 //  * Process noise (random walks; continuous densities times dt per sample): on R (alpha_p_walk), on w0, d
@@ -35,9 +56,9 @@
 //    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
 //    With memory_whole, the defaults are for a stationary element (docs/theory.md 5.3: RMSE / CRB = 0.93-1.07 over
 //    40 records), and a non-stationary record needs wider walks: for docs/theory.md 5.4, alpha_p_walk 0.4"/sqrt(s),
-//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real
-//    pendulum with dry friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp). The finite memory below
-//    needs none of them on docs/theory.md 5.4 (tests/adaptive_tracking_test.cpp).
+//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp). The finite
+//    memory below needs none of them on docs/theory.md 5.4 (tests/adaptive_tracking_test.cpp), nor on the
+//    real pendulum with dry friction (tests/adaptive_real_data_test.cpp: the damping walk).
 //  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
 //    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
 //    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes

@@ -6,8 +6,11 @@
 // this is the batch nonlinear least-squares fit of the whole record (adaptive_fit.hpp); with random walks on
 // alpha_P, w0 and xi it is their two-sided (zero-lag) estimate, which a causal filter cannot give.
 //
-// Method. Forward: AdaptiveEkf with the same options, started from the batch fit of the first
-// startup_periods periods (AdaptiveEkf::initialise_from) and run over every sample, storing x_k|k, P_k|k,
+// Method. The start is where the causal filter last started (AdaptiveEkf's start-up with its check, or its
+// last re-acquisition): what comes before (a hand-lift, a clamp, a start the filter gave up) is warmup with
+// NaN fields here too, so a record whose model changes is smoothed from its last change. Forward: AdaptiveEkf
+// with the same options, started from the batch fit of the first startup_periods periods from there
+// (AdaptiveEkf::initialise_from) and run over every later sample, storing x_k|k, P_k|k,
 // x_k|k-1, P_k|k-1 and the exact RK4 Jacobian F_k (adaptive_model.hpp). Backward (Rauch, Tung, Striebel 1965):
 //     G_k     = P_k|k F_{k+1}^T P_{k+1|k}^{-1}          (LDLT solve of the Jacobi-scaled P_{k+1|k}, never an inverse)
 //     x_k|N   = x_k|k + G_k (x_{k+1|N} - x_{k+1|k})
@@ -62,6 +65,9 @@ class AdaptiveSmoother {
   const Options& options() const noexcept { return options_; }
 
  private:
+  // Both passes from the first sample of `alpha` (the start found by run()).
+  AdaptiveSmootherResult run_from_start(std::span<const double> alpha) const;
+
   OscillatorParameters first_guess_;
   Options options_;
 };
