@@ -299,8 +299,9 @@ void run_estimate(const EstimateFlags& f) {
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
   if ((f.skip_lines > 0 || f.no_header) && options.input_format != TableFormat::kCsv) {
-    throw CliError(kExitUsage, std::string(f.no_header ? "--no-header" : "--skip-lines") +
-                                   " is for a CSV (text) input, not a binary one");
+    throw CliError(kExitUsage,
+                   std::string(f.no_header ? "--no-header" : "--skip-lines") +
+                       " is for a CSV (text) input, not a binary one");
   }
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");

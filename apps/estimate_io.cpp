@@ -37,8 +37,9 @@ SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColu
       csv_ = std::make_unique<SignalReader>(file.stream(), file.name(), columns, dt);
     } catch (const std::invalid_argument&) {
       if (dt || !columns.layout.no_header) throw;
-      throw CliError(kExitUsage,
-                     file.name() + ": a headerless one-column input (--no-header) holds the samples only: give --dt");
+      throw CliError(
+          kExitUsage,
+          file.name() + ": a headerless one-column input (--no-header) holds the samples only: give --dt");
     }
     csv_->set_stop_check([] { return interrupted(); });  // a line cut by SIGINT is not a row
     return;

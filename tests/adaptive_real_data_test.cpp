@@ -121,8 +121,13 @@ TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
     const std::span<const double> half = std::span<const double>(angles).subspan(angles.size() / 2);
     const AdaptiveFit fit = AdaptiveFitter(guess, fit_options, half.size()).fit(half);
     ASSERT_TRUE(fit.ok()) << name;
-    Result result{rows.back(), fit.x0(adaptive::kOmega0), fit.x0(adaptive::kOffset) * 180.0 / std::numbers::pi,
-                  dead_band(angles), 0, 0, 0};
+    Result result{rows.back(),
+                  fit.x0(adaptive::kOmega0),
+                  fit.x0(adaptive::kOffset) * 180.0 / std::numbers::pi,
+                  dead_band(angles),
+                  0,
+                  0,
+                  0};
     for (std::size_t k = 0; k < rows.size(); ++k) {
       if (rows[k].status == "warmup") ++result.warmup;
       if (k < rows.size() / 2 || rows[k].status != "ok") continue;
@@ -142,9 +147,9 @@ TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
     EXPECT_GT(result.warmup, 0) << name;
     results.push_back(result);
   }
-  const auto [low, high] = std::minmax_element(
-      results.begin(), results.end(),
-      [](const Result& a, const Result& b) { return a.last.omega0 < b.last.omega0; });
+  const auto [low, high] =
+      std::minmax_element(results.begin(), results.end(),
+                          [](const Result& a, const Result& b) { return a.last.omega0 < b.last.omega0; });
   const double spread = (high->last.omega0 - low->last.omega0) / low->last.omega0;
   std::printf("spread of the final w0: %.3f %% (target 0.3 %%)\n", 100.0 * spread);
   EXPECT_LE(spread, 0.003);

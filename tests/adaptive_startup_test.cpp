@@ -70,8 +70,8 @@ TEST(AdaptiveStartup, ReleaseFromAHandOkRowsAfterFivePeriodsHaveTheTrueOmega0) {
           "seed %u, pull %.0f s: %ld of %zu rows before the release warmup; %ld ok rows after five periods, "
           "%ld of them > 1 %% off in w0; %ld samples skipped by the start-up check, %ld re-acquisitions; "
           "final w0 %.5f (truth %.5f)\n",
-          seed, pull_s, tally.warmup, release, tally.ok, tally.off, ekf.startup_skipped(), ekf.reacquisitions(),
-          out.back().omega0, free.omega0);
+          seed, pull_s, tally.warmup, release, tally.ok, tally.off, ekf.startup_skipped(),
+          ekf.reacquisitions(), out.back().omega0, free.omega0);
       EXPECT_EQ(tally.off, 0) << "seed " << seed << ", pull " << pull_s;
       // Most of the record after five periods is trusted (the target must not be met by saying nothing).
       EXPECT_GT(tally.ok, static_cast<long>(0.8 * static_cast<double>(out.size() - from)))

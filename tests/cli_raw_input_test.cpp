@@ -40,8 +40,8 @@ TEST(CliRawInput, HeaderlessFilesGiveTheRowsOfTheCsvWithAHeader) {
   const auto two = temp_dir() / "raw_two.txt";
   write_file(one, "trigger_start_deg, sample_rate, duration_sec\n0, 10, 60\n" + split.alpha_only);
   write_file(two, split.pairs);
-  const CommandResult r1 =
-      run_accelid("estimate --method kalman" + kParams + "--skip-lines 2 --no-header --dt 0.1 " + one.string());
+  const CommandResult r1 = run_accelid("estimate --method kalman" + kParams +
+                                       "--skip-lines 2 --no-header --dt 0.1 " + one.string());
   ASSERT_EQ(r1.exit_code, 0) << r1.err;
   const CommandResult r2 = run_accelid("estimate --method kalman" + kParams + "--no-header " + two.string());
   ASSERT_EQ(r2.exit_code, 0) << r2.err;
@@ -53,13 +53,16 @@ TEST(CliRawInput, HeaderlessFilesGiveTheRowsOfTheCsvWithAHeader) {
 TEST(CliRawInput, BadUseNamesTheFlagBadDataTheLine) {
   const auto one = temp_dir() / "raw_bad.txt";
   write_file(one, "preamble\n1\n2\nx\n");
-  CommandResult r = run_accelid("estimate --method kalman" + kParams + "--skip-lines 1 --no-header " + one.string());
+  CommandResult r =
+      run_accelid("estimate --method kalman" + kParams + "--skip-lines 1 --no-header " + one.string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--dt"), std::string::npos) << r.err;
-  r = run_accelid("estimate --method kalman" + kParams + "--skip-lines 1 --no-header --dt 0.1 " + one.string());
+  r = run_accelid("estimate --method kalman" + kParams + "--skip-lines 1 --no-header --dt 0.1 " +
+                  one.string());
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("raw_bad.txt:4:"), std::string::npos) << r.err;
-  r = run_accelid("estimate --method kalman" + kParams + "--no-header --input-format f64 --dt 0.1 " + one.string());
+  r = run_accelid("estimate --method kalman" + kParams + "--no-header --input-format f64 --dt 0.1 " +
+                  one.string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--no-header"), std::string::npos) << r.err;
   // Without the flags the preamble is read as a header and the message says which columns it found.
@@ -69,4 +72,4 @@ TEST(CliRawInput, BadUseNamesTheFlagBadDataTheLine) {
 }
 
 }  // namespace
-}  // namespace accelid
+}  // namespace accelid::test

@@ -25,7 +25,8 @@ TEST(CsvLayout, SkipLinesThenHeader) {
 }
 
 TEST(CsvLayout, HeaderlessColumnsByPositionFirstLineIsARow) {
-  std::istringstream in("trigger_start_deg, sample_rate, duration_sec\n90, 1000, 5 \n-90.36\n\n# note\n-90.64\n");
+  std::istringstream in(
+      "trigger_start_deg, sample_rate, duration_sec\n90, 1000, 5 \n-90.36\n\n# note\n-90.64\n");
   CsvReader reader(in, "raw.txt", CsvLayout{.skip_lines = 2, .no_header = true});
   EXPECT_EQ(reader.header(), (std::vector<std::string>{"1"}));
   reader.select({0});
@@ -49,7 +50,8 @@ TEST(CsvLayout, ErrorsNameTheFilesLine) {
     } catch (const CsvError& e) { return e.what(); }
     return {};
   };
-  EXPECT_NE(error("a\nb\n1\nx\n", {.skip_lines = 2, .no_header = true}).find("raw.txt:4:"), std::string::npos);
+  EXPECT_NE(error("a\nb\n1\nx\n", {.skip_lines = 2, .no_header = true}).find("raw.txt:4:"),
+            std::string::npos);
   EXPECT_NE(error("a\nb\nx\n", {.skip_lines = 2, .no_header = true}).find("raw.txt:3:"), std::string::npos);
   EXPECT_NE(error("1\n2\n1,2\n", {.no_header = true}).find("raw.txt:3: too many fields"), std::string::npos);
   EXPECT_NE(error("only one\n", {.skip_lines = 2}).find("lines to skip"), std::string::npos);

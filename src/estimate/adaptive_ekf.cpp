@@ -224,9 +224,10 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       damping_walk_unit_(std::pow(options.damping_walk_sigma * first_guess.omega0, 2) * first_guess.dt *
                          first_guess.omega0 / (2.0 * std::numbers::pi)),
       recent_(startup_buffer_.size(), kNaN),
-      reacquire_samples_(options.reacquire_periods > 0.0
-                             ? std::max<std::size_t>(1, startup_length(first_guess, options.reacquire_periods))
-                             : 0) {
+      reacquire_samples_(
+          options.reacquire_periods > 0.0
+              ? std::max<std::size_t>(1, startup_length(first_guess, options.reacquire_periods))
+              : 0) {
   reset();
 }
 

@@ -61,19 +61,19 @@ CsvReader::CsvReader(std::istream& in, std::string source, const CsvLayout& layo
   std::string_view line;
   for (std::size_t skipped = 0; skipped < layout.skip_lines; ++skipped) {
     if (!next_line(line)) {
-      throw CsvError(source_, std::max<std::size_t>(line_, 1),
-                     "the input ends within the " + std::to_string(layout.skip_lines) +
-                         " lines to skip (--skip-lines)");
+      throw CsvError(
+          source_, std::max<std::size_t>(line_, 1),
+          "the input ends within the " + std::to_string(layout.skip_lines) + " lines to skip (--skip-lines)");
     }
   }
   if (layout.no_header) {
     do {
       if (!next_line(line)) {
-        throw CsvError(source_, std::max<std::size_t>(line_, 1),
-                       "empty input: no data line" +
-                           (layout.skip_lines > 0
-                                ? " after the " + std::to_string(layout.skip_lines) + " skipped lines"
-                                : std::string()));
+        throw CsvError(
+            source_, std::max<std::size_t>(line_, 1),
+            "empty input: no data line" +
+                (layout.skip_lines > 0 ? " after the " + std::to_string(layout.skip_lines) + " skipped lines"
+                                       : std::string()));
       }
     } while (skippable(line));
     if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);

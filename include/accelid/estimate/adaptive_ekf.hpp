@@ -158,9 +158,8 @@ class AdaptiveEkf {
         false;  ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
     double amplitude_walk_sigma =
         1.0;  ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
-    double damping_walk_sigma =
-        3e-4;  ///< finite memory: walk of xi as xi_walk (units of w0 per period) times the excess of the mean
-               ///< NIS over 1 (dry friction: the equivalent damping grows as the amplitude falls); >= 0
+    /// Finite memory: walk of xi, w0 per period, times the excess of the mean NIS over 1 (dry friction); >= 0
+    double damping_walk_sigma = 3e-4;
     double change_threshold =
         50.0;  ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
     double change_drift = 0.5;  ///< CUSUM drift k, normalised innovations per sample; > 0
@@ -184,12 +183,12 @@ class AdaptiveEkf {
         20;  ///< after this many rejections in a row the sample is used anyway; >= 1
     double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
     AdaptiveFitOptions fit;  ///< the start-up fit (frequency search, LM, its own outlier refit)
-    double startup_check =
-        3.0;  ///< start-up: a leading segment whose residual rms exceeds this times the median one's is not
-              ///< the model's; the start moves past it; > 1 (inf: no check)
-    double reacquire_periods =
-        1.0;  ///< re-run the start-up on the recent window after this many periods of the first guess
-              ///< of rows in a row that are model_mismatch or outlier; >= 0 (0: never)
+    /// Start-up check: a leading stretch whose fit residual is this times the window's typical one is not
+    /// the model's, and the start moves past it; > 1 (inf: no check)
+    double startup_check = 3.0;
+    /// Re-run the start-up after this many periods (of the first guess) of model_mismatch or outlier rows
+    /// in a row, if a fit of the recent window explains them clearly better; >= 0 (0: never)
+    double reacquire_periods = 1.0;
     double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
