@@ -2,6 +2,7 @@
 // defaults a user gets from `accelid estimate --method adaptive` (only the first guesses are given):
 //  * a release from a hand: the angle pulled away from the equilibrium over tens of seconds, then free; the
 //    `ok` rows after five periods of free swing have w0 within 1 % of the truth, and the pull is warmup;
+//  * a sensor that runs 200 s before the element swings: those rows are warmup, the start waits for the swing;
 //  * a w0 that jumps by 8 % mid-record: the estimator re-runs its start-up on the recent window and its
 //    `ok` rows from five periods after the jump have w0 within 1 % of the new truth.
 // Seeds are fixed and printed.
@@ -77,6 +78,38 @@ TEST(AdaptiveStartup, ReleaseFromAHandOkRowsAfterFivePeriodsHaveTheTrueOmega0) {
       EXPECT_GT(tally.ok, static_cast<long>(0.8 * static_cast<double>(out.size() - from)))
           << "seed " << seed << ", pull " << pull_s;
     }
+  }
+}
+
+TEST(AdaptiveStartup, SensorThatRunsBeforeTheElementSwingsWaitsForTheSwing) {
+  // 200 s of the sensor alone (the element at rest at alpha_P, white noise), then the default swing.
+  const Scenario s = test::wrong_guesses(default_scenario());
+  const double period = 2.0 * std::numbers::pi / s.omega0;
+  for (const unsigned seed : {1u, 2u}) {
+    std::size_t release = 0;
+    const std::vector<double> swing = simulate(s, seed).alpha;
+    std::mt19937_64 rng(seed + 2000);
+    std::normal_distribution<double> noise(0.0, s.sigma);
+    std::vector<double> alpha;
+    for (int k = 0; k < 2000; ++k) alpha.push_back(s.alpha_p + noise(rng));
+    release = alpha.size();
+    alpha.insert(alpha.end(), swing.begin(), swing.end());
+    AdaptiveEkf ekf(s.assumed_parameters());
+    const std::vector<Estimate> out = test::run(ekf, alpha);
+    long before = 0, ok = 0, off = 0;
+    for (std::size_t k = 0; k < release; ++k) before += out[k].status == Status::kWarmup ? 1 : 0;
+    const std::size_t from = release + static_cast<std::size_t>(std::lround(5.0 * period / s.dt));
+    for (std::size_t k = from; k < out.size(); ++k) {
+      if (out[k].status != Status::kOk) continue;
+      ++ok;
+      if (std::abs(out[k].omega0 / s.omega0 - 1.0) > 0.01) ++off;
+    }
+    std::printf(
+        "seed %u: %ld of %zu rows before the swing warmup; %ld ok rows after five periods, %ld > 1 %% off\n",
+        seed, before, release, ok, off);
+    EXPECT_EQ(before, static_cast<long>(release)) << "seed " << seed;
+    EXPECT_EQ(off, 0) << "seed " << seed;
+    EXPECT_GT(ok, static_cast<long>(0.8 * static_cast<double>(out.size() - from))) << "seed " << seed;
   }
 }
 

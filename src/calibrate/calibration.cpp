@@ -5,6 +5,7 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -150,6 +151,9 @@ Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size
       AdaptiveEkf::Options ao;
       ao.noise_std = std::isnan(o.sigma) ? 0.0 : o.sigma;
       ao.memory_whole = true;  // the input is constant over a position: every sample of it counts
+      // A position is one level from its first sample, swinging or not: no start to search for, and no
+      // swing to wait for (the start-up check would keep a still element in warmup).
+      ao.startup_check = std::numeric_limits<double>::infinity();
       AdaptiveEkf ekf(params, ao);
       run(ekf);
       break;

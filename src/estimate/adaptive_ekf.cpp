@@ -580,7 +580,13 @@ bool AdaptiveEkf::start_from_buffer(Status& last) noexcept {
     buffered_ = 0;
     return false;
   }
-  if (const std::size_t lead = unexplained_lead(window, startup_fit_); lead > 0) {
+  std::size_t lead = unexplained_lead(window, startup_fit_);
+  if (startup_fit_.status == Status::kRankDeficient && std::isfinite(options_.startup_check)) {
+    // No oscillation to identify w0 and xi from (a sensor that runs before the element swings, an element
+    // at rest): not a start; the older half of the window is dropped and the start-up waits for a swing.
+    lead = startup_buffer_.size() / 2;
+  }
+  if (lead > 0) {
     // Keep what follows the unexplained lead and wait for the rest of a window.
     started_ = false;
     std::copy(startup_buffer_.begin() + static_cast<std::ptrdiff_t>(lead), startup_buffer_.end(),

@@ -33,7 +33,9 @@
 //    front half with rms > startup_check m is not the model's, and the window up to its end is dropped
 //    (warmup rows); a front that pulls the whole fit off shows instead as a fit of the last three quarters
 //    whose robust residual std is startup_check times smaller than the whole window's, and the first quarter
-//    is dropped. The buffer keeps the rest and fills up again; the check repeats on each full window. It
+//    is dropped; a window without an oscillation to identify (the fit is kRankDeficient: a sensor that
+//    runs before the element swings) drops its older half. The buffer keeps the rest and fills up again;
+//    the check repeats on each full window. It
 //    needs no noise level (the median segment is the reference); the cost is one more fit per start
 //    (tests/adaptive_startup_test.cpp: a hand that pulls the element over 20-40 s; the real records).
 //  * Re-acquisition: after reacquire_periods periods of the first guess of rows in a row that are
