@@ -35,6 +35,8 @@ struct EstimateFlags {
   std::string equilibrium = "stable";
   std::string units = "arcsec";
   std::string time_col = "t", signal_col = "alpha";
+  std::size_t skip_lines = 0;  // CSV layout (csv_reader.hpp): a logger's preamble, headerless data
+  bool no_header = false;
   bool follow = false;
   double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
   std::string sample_times = "actual";
@@ -61,6 +63,9 @@ struct EstimateFlags {
   double change_threshold = AdaptiveEkf::Options{}.change_threshold;
   double change_memory = AdaptiveEkf::Options{}.change_memory;
   double amplitude_walk_sigma = AdaptiveEkf::Options{}.amplitude_walk_sigma;
+  double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
+  double startup_check = AdaptiveEkf::Options{}.startup_check;
+  double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -142,6 +147,10 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   if (!(f.amplitude_walk_sigma >= 0.0 && std::isfinite(f.amplitude_walk_sigma)))
     throw CliError(kExitUsage, "--amplitude-walk-sigma must be >= 0");
   o.amplitude_walk_sigma = f.amplitude_walk_sigma;
+  // Range errors name the flag through kEstimateFieldFlags (validate() names the field).
+  o.damping_walk_sigma = f.damping_walk_sigma;
+  o.startup_check = f.startup_check;
+  o.reacquire_periods = f.reacquire_periods;
   return o;
 }
 
@@ -286,6 +295,7 @@ void run_estimate(const EstimateFlags& f) {
   options.checks = checks.get();
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
+  options.columns.layout = {.skip_lines = f.skip_lines, .no_header = f.no_header};
   options.dt = f.dt;
   if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
     throw CliError(kExitUsage,
@@ -297,6 +307,11 @@ void run_estimate(const EstimateFlags& f) {
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
+  if ((f.skip_lines > 0 || f.no_header) && options.input_format != TableFormat::kCsv) {
+    throw CliError(kExitUsage,
+                   std::string(f.no_header ? "--no-header" : "--skip-lines") +
+                       " is for a CSV (text) input, not a binary one");
+  }
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
@@ -373,6 +388,11 @@ void add_estimate_command(CLI::App& app) {
                   "on the regular dt grid (time stamps that are noisy, sampling that is regular)")
       ->capture_default_str()
       ->check(CLI::IsMember({"actual", "nominal"}));
+  cmd->add_option("--skip-lines", f->skip_lines,
+                  "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
+      ->capture_default_str();
+  cmd->add_flag("--no-header", f->no_header,
+                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal");
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
   cmd->add_option(
          "--input-format", f->input_format,
@@ -451,6 +471,19 @@ void add_estimate_command(CLI::App& app) {
   adaptive
       ->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
                    "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--damping-walk-sigma", f->damping_walk_sigma,
+                   "Finite memory: walk of xi while the model misses, w0 per period (dry friction)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--startup-check", f->startup_check,
+                   "Start-up: skip a leading stretch whose fit residual exceeds this times the window's "
+                   "typical one (inf: off)")
+      ->capture_default_str();
+  adaptive
+      ->add_option("--reacquire-periods", f->reacquire_periods,
+                   "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -13,6 +13,7 @@ set(ACCELID_TESTS
   adaptive_row_qr_test
   adaptive_scenarios_test
   adaptive_smoother_test
+  adaptive_startup_test
   adaptive_tracking_test
   binary_signal_test
   calibration_test
@@ -24,6 +25,7 @@ set(ACCELID_TESTS
   cli_consistency_test
   cli_estimate_test
   cli_plot_test
+  cli_raw_input_test
   cli_safety_test
   cli_simulate_test
   cli_stream_test
@@ -31,6 +33,7 @@ set(ACCELID_TESTS
   cli_train_test
   compensated_sum_test
   consistency_monitor_test
+  csv_layout_test
   csv_test
   estimate_plot_test
   evaluate_campaign_test

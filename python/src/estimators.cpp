@@ -359,6 +359,9 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("memory_s", &Options::memory_s)
       .def_readwrite("memory_whole", &Options::memory_whole)
       .def_readwrite("amplitude_walk_sigma", &Options::amplitude_walk_sigma)
+      .def_readwrite("damping_walk_sigma", &Options::damping_walk_sigma)
+      .def_readwrite("startup_check", &Options::startup_check)
+      .def_readwrite("reacquire_periods", &Options::reacquire_periods)
       .def_readwrite("change_threshold", &Options::change_threshold)
       .def_readwrite("change_drift", &Options::change_drift)
       .def_readwrite("change_memory", &Options::change_memory)
@@ -398,7 +401,10 @@ void bind_adaptive(py::module_& m) {
                   "amplitude_walk_sigma",
                   "change_threshold",
                   "change_drift",
-                  "change_memory"});
+                  "change_memory",
+                  "damping_walk_sigma",
+                  "startup_check",
+                  "reacquire_periods"});
 
   auto ekf = py::class_<AdaptiveEkf>(
       m, "AdaptiveEkf",
@@ -419,6 +425,8 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("memory_samples", &AdaptiveEkf::memory_samples)
       .def_property_readonly("effective_memory_samples", &AdaptiveEkf::effective_memory_samples)
       .def_property_readonly("changes_detected", &AdaptiveEkf::changes_detected)
+      .def_property_readonly("startup_skipped", &AdaptiveEkf::startup_skipped)
+      .def_property_readonly("reacquisitions", &AdaptiveEkf::reacquisitions)
       .def_property_readonly("memory_covariance", &AdaptiveEkf::memory_covariance)
       .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
       .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });

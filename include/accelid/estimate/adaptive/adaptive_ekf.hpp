@@ -27,6 +27,29 @@
 //    times, not twice), and re-reads the buffer. During the start-up the estimates are Status::kWarmup with
 //    NaN values. With it, the filter's normalised errors of w0, xi and alpha_P are chi-square consistent and
 //    its alpha_P RMSE equals the Cramer-Rao bound with w0, xi unknown (tests).
+//  * Start-up check: the start is where the model explains the record (a release from a hand or a clamp, a
+//    settling transient, a sensor that starts before the element swings: what comes before is not equation
+//    (1)). The fit's residual is split into 8 segments; with m the median segment rms, a segment in the
+//    front half with rms > startup_check m is not the model's, and the window up to its end is dropped
+//    (warmup rows); a front that pulls the whole fit off shows instead as a fit of the last three quarters
+//    whose robust residual std is startup_check times smaller than the whole window's, and the first quarter
+//    is dropped; a window without an oscillation to identify (the fit is kRankDeficient: a sensor that
+//    runs before the element swings) drops its older half. The buffer keeps the rest and fills up again;
+//    the check repeats on each full window. It
+//    needs no noise level (the median segment is the reference); the cost is one more fit per start
+//    (tests/adaptive_startup_test.cpp: a hand that pulls the element over 20-40 s; the real records).
+//  * Re-acquisition: after reacquire_periods periods of the first guess of rows in a row that are
+//    kModelMismatch or kOutlier, the recent startup_periods window (a ring of the last inputs) is fitted. If
+//    that fit's robust residual rms is below half the rms of the filter's innovations over the run, the
+//    start-up runs again on the samples since the run began (warmup rows until its window is full, then the
+//    check above) instead of drifting on; otherwise the mismatch is one the model itself has (the fit shares
+//    it), a new start would not cure it, and the rows go on saying kModelMismatch. Tested on a w0 jump of
+//    8 % (tests/adaptive_startup_test.cpp).
+//  * Damping walk (finite memory): dry (Coulomb) friction of deceleration c has the equivalent viscous
+//    damping xi_eq = 2 c / (pi w0 A), which grows as the amplitude A falls; the model's constant xi then
+//    misses, and the innovations exceed their variance. xi gets a random walk of damping_walk_sigma w0 per
+//    period of the first guess times max(0, mean NIS - 1) (the same excess as the phase-plane walk below),
+//    so it is set by the data and vanishes where the model fits (docs/real-data.md).
 //  * sigma_DK: noise_std, or the robust std (1.4826 MAD) of the start-up fit's residuals: everything the model
 //    does not explain sample by sample, sensor noise and model error alike.
 //  * Process noise (random walks; continuous densities times dt per sample): on R (alpha_p_walk), on w0, d
@@ -35,9 +58,9 @@
 //    (amplitude_walk). (w0, d) is an integrated random walk: Q_ww += q dt^3/3, Q_wd = q dt^2/2, Q_dd = q dt.
 //    With memory_whole, the defaults are for a stationary element (docs/theory.md 5.3: RMSE / CRB = 0.93-1.07 over
 //    40 records), and a non-stationary record needs wider walks: for docs/theory.md 5.4, alpha_p_walk 0.4"/sqrt(s),
-//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp); for the real
-//    pendulum with dry friction, xi_walk 1e-3 (tests/adaptive_real_data_test.cpp). The finite memory below
-//    needs none of them on docs/theory.md 5.4 (tests/adaptive_tracking_test.cpp).
+//    omega0_walk 5e-4, xi_walk 1e-3, amplitude_walk 5" (tests/adaptive_scenarios_test.cpp). The finite
+//    memory below needs none of them on docs/theory.md 5.4 (tests/adaptive_tracking_test.cpp), nor on the
+//    real pendulum with dry friction (tests/adaptive_real_data_test.cpp: the damping walk).
 //  * Robustness: innovation gate |y| > outlier_gate sqrt(S) => Status::kOutlier (predict only). After
 //    max_consecutive_outliers rejections in a row the model, not the data, is off and the oscillation is
 //    re-acquired: the sample is used with P_aa raised by y^2 - S (and P_a'a' by w0^2 times that), which makes
@@ -137,6 +160,8 @@ class AdaptiveEkf {
         false;  ///< growing memory for alpha_P (constant but for alpha_p_walk): no finite memory, no detector
     double amplitude_walk_sigma =
         1.0;  ///< finite memory: torque walk as amplitude_walk, in units of sigma_DK per period; >= 0
+    /// Finite memory: walk of xi, w0 per period, times the excess of the mean NIS over 1 (dry friction); >= 0
+    double damping_walk_sigma = 3e-4;
     double change_threshold =
         50.0;  ///< CUSUM alarm threshold h on the normalised innovations; > 0 (inf: no detector)
     double change_drift = 0.5;  ///< CUSUM drift k, normalised innovations per sample; > 0
@@ -160,6 +185,12 @@ class AdaptiveEkf {
         20;  ///< after this many rejections in a row the sample is used anyway; >= 1
     double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
     AdaptiveFitOptions fit;  ///< the start-up fit (frequency search, LM, its own outlier refit)
+    /// Start-up check: a leading stretch whose fit residual is this times the window's typical one is not
+    /// the model's, and the start moves past it; > 1 (inf: no check)
+    double startup_check = 3.0;
+    /// Re-run the start-up after this many periods (of the first guess) of model_mismatch or outlier rows
+    /// in a row, if a fit of the recent window explains them clearly better; >= 0 (0: never)
+    double reacquire_periods = 1.0;
     double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
@@ -220,6 +251,11 @@ class AdaptiveEkf {
   double effective_memory_samples() const noexcept;
   /// Changes of alpha_P the detector has signalled since the last reset.
   long changes_detected() const noexcept { return changes_detected_; }
+  /// Samples the start-up has passed over as not explained by the model (start-up check), since the last
+  /// reset; they were warmup rows.
+  long startup_skipped() const noexcept { return startup_skipped_; }
+  /// Times the start-up was re-run on the recent window after a sustained mismatch, and taken.
+  long reacquisitions() const noexcept { return reacquisitions_; }
   /// The covariance of the estimate's error if alpha_P is constant over the memory (the finite-memory
   /// covariance the Estimate reports; equal to covariance() with memory_whole).
   const adaptive::Covariance& memory_covariance() const noexcept {
@@ -240,6 +276,14 @@ class AdaptiveEkf {
   void predict() noexcept;
   Status update(double z_radians) noexcept;
   void reset_to_broad_prior(std::span<const double> window) noexcept;
+  // Samples at the front of `window` that the fit `fit` does not explain (start-up check), 0 if none.
+  std::size_t unexplained_lead(std::span<const double> window, const AdaptiveFit& fit) noexcept;
+  // Start-up on the full buffer: starts the filter (true) or drops the unexplained lead and keeps
+  // buffering (false).
+  bool start_from_buffer(Status& last) noexcept;
+  // After a sustained mismatch: refits the recent window; restarts from it when it explains the recent data
+  // better than the filter does.
+  bool try_reacquire(Status& last) noexcept;
   // Robust sigma_DK (signal units) from the third differences of the window; NaN if none are finite.
   double difference_noise(std::span<const double> window) noexcept;
   // options.noise_std, or the estimate from the window, floored.
@@ -273,6 +317,7 @@ class AdaptiveEkf {
   // CUSUM sums, the normalised-innovation scale, the samples since the last detected change.
   double memory_samples_;
   double model_walk_unit_ = 0.0;  // rad^2 per sample
+  double damping_walk_unit_ = 0.0;  // (1/s)^2 per sample
   adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
   double cusum_up_ = 0.0;
   double cusum_down_ = 0.0;
@@ -281,6 +326,17 @@ class AdaptiveEkf {
   double run_up_ = 0.0, run_sum_up_ = 0.0, run_down_ = 0.0, run_sum_down_ = 0.0;  // since each sum left 0
   double pending_inflation_ = 0.0;  // added to the variance of R at the next prediction, rad^2
   long changes_detected_ = 0;
+
+  // Start-up check and re-acquisition: the last startup_samples() inputs (a ring), the current run of
+  // mismatch/outlier rows and its innovation energy, the counters.
+  std::vector<double> recent_;
+  std::size_t recent_next_ = 0, recent_count_ = 0;
+  std::size_t reacquire_samples_ = 0;  // 0: never
+  std::size_t mismatch_run_ = 0;
+  double mismatch_energy_ = 0.0;  // sum of squared innovations over the run, rad^2
+  double last_innovation_ = kNaN;  // rad
+  long startup_skipped_ = 0;
+  long reacquisitions_ = 0;
 };
 
 }  // namespace accelid
