@@ -86,10 +86,11 @@ class TimeStampWarnings {
            << " of it (rms " << percent(stats.rms()) << " over " << stats.steps << " steps; accepted within "
            << "--time-jitter " << clock.jitter() << "); "
            << (timed ? method_ +
-                       " uses the actual sample times (lsq, adaline and adaptive run on the nominal grid)"
+                       " uses the actual sample times (lsq, adaline and adaptive --smooth run on the nominal "
+                       "grid)"
                      : method_ + " runs on the nominal grid (dt = " + format(*clock.dt()) + " s" +
                        (nominal_times_ ? ", as --sample-times nominal asks" : "") +
-                       "); kalman can use the actual sample times");
+                       "); kalman and adaptive can use the actual sample times");
       checks_->warn("time-jitter", text.str());
     }
     // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
@@ -238,6 +239,57 @@ TEST(EstimatorInterface, ATimedStepIsForwardedOnlyToEstimatorsThatHaveOne) {
   EXPECT_TRUE(std::isnan(timed_interval(0.30000000000000004 - 0.2, 0, 0.1)));
   EXPECT_TRUE(std::isnan(timed_interval(kNaN, 0, 0.1)));
   EXPECT_DOUBLE_EQ(timed_interval(0.33, 2, 0.1), 0.11);
+}
+
+// The self-calibrating estimator on the same jittered records (3 % of dt, --sigma given as the CLI passes it):
+// given the actual steps, its innovations are not inflated (the mean NIS of the ok rows below the upper
+// chi-square bound of their count; the lower side also holds the EKF's own w0, xi errors, so it is not tested)
+// and its final alpha_P is consistent with its std; on the nominal grid the timing error raises the NIS of the
+// same records (paired: the same noise, so even the small excess the finite memory leaves is seen). A timed
+// step at the nominal dt is step(alpha), bit for bit.
+TEST(AdaptiveTimedStep, FollowsTheActualStepsOfJitteredStamps) {
+  const std::uint64_t seed = test::test_seed(200);
+  ACCELID_SEED_TRACE(seed);
+  Scenario s = default_scenario();
+  s.time_jitter = 0.03;
+  const int runs = 20;
+  const OscillatorParameters p = s.assumed_parameters();
+  AdaptiveEkf::Options options;
+  options.noise_std = s.sigma;
+  double z2_actual = 0.0, nis_actual = 0.0, nis_nominal = 0.0;
+  std::size_t nis_count = 0;
+  for (int run = 0; run < runs; ++run) {
+    const SimulatedRecord r = simulate(s, seed + static_cast<std::uint64_t>(run));
+    auto actual = make_estimator<AdaptiveEkf>("adaptive", p, options);
+    AdaptiveEkf nominal(p, options), same(p, options), plain(p, options);
+    ASSERT_TRUE(actual->uses_sample_times());
+    Estimate a, b;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const double h = i == 0 ? kNaN : timed_interval(r.t[i] - r.t[i - 1], 0, p.dt);
+      a = std::isnan(h) ? actual->step(r.alpha[i]) : actual->step(r.alpha[i], h);
+      b = nominal.step(r.alpha[i]);
+      if (run == 0) {
+        const Estimate x = same.step(r.alpha[i], p.dt), y = plain.step(r.alpha[i]);
+        ASSERT_TRUE(x.alpha_p == y.alpha_p || (std::isnan(x.alpha_p) && std::isnan(y.alpha_p))) << i;
+      }
+      if (a.status == Status::kOk && b.status == Status::kOk && std::isfinite(a.nis) &&
+          std::isfinite(b.nis)) {
+        nis_actual += a.nis;
+        nis_nominal += b.nis;
+        ++nis_count;
+      }
+    }
+    z2_actual += std::pow((a.alpha_p - r.alpha_p_true.back()) / a.alpha_p_std, 2);
+  }
+  const auto count = static_cast<double>(nis_count);
+  std::printf(
+      "adaptive, 3 %% jitter, %d runs: sum z^2 of the final alpha_P %.1f (bounds %.1f, %.1f); mean NIS "
+      "actual %.4f, nominal %.4f over %zu rows\n",
+      runs, z2_actual, test::chi_square_quantile(runs, -test::kZ), test::chi_square_quantile(runs, test::kZ),
+      nis_actual / count, nis_nominal / count, nis_count);
+  EXPECT_LE(z2_actual, test::chi_square_quantile(runs, test::kZ));
+  EXPECT_LE(nis_actual / count, test::chi_square_quantile(count, test::kZ) / count);
+  EXPECT_LT(nis_actual, nis_nominal);
 }
 
 }  // namespace

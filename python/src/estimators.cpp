@@ -416,6 +416,13 @@ void bind_adaptive(py::module_& m) {
           }),
           py::arg("first_guess"), py::arg("options") = py::none());
   def_streaming<AdaptiveEkf>(ekf, true);
+  def_timed<AdaptiveEkf>(
+      ekf, true,
+      [](AdaptiveEkf& e, double alpha, double h) { return std::isnan(h) ? e.step(alpha) : e.step(alpha, h); },
+      [](const AdaptiveEkf& e) { return e.first_guess().dt; },
+      "Consumes one sample taken dt s after the previous one (jittered time stamps): the prediction over "
+      "that "
+      "step, Q for it (adaptive_ekf.hpp, docs/time-stamps.md).");
   ekf.def_property_readonly("started", &AdaptiveEkf::started)
       .def_property_readonly("startup_samples", &AdaptiveEkf::startup_samples)
       .def_property_readonly("state", &AdaptiveEkf::state, "[a, a', R, w0, xi, d] in internal units (rad, s)")

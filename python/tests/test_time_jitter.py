@@ -1,4 +1,5 @@
-"""Jittered time stamps from Python (docs/time-stamps.md): KalmanFilter.run(alpha, t) equals `accelid estimate`
+"""Jittered time stamps from Python (docs/time-stamps.md): KalmanFilter.run(alpha, t) and AdaptiveEkf.run(alpha, t)
+equal `accelid estimate`
 on the same record bit for bit (the CSV round-trips exactly and both call the same timed step), and
 SampleClock applies the CLI's --time-jitter rules."""
 
@@ -30,6 +31,21 @@ def test_kalman_on_actual_times_equals_the_cli(cli, tmp_path):
         np.testing.assert_array_equal(cli_out[name], py_out[name], err_msg=name)
     # On the nominal grid the numbers differ (the steps are not the nominal 0.1 s).
     nominal = accelid.KalmanFilter(s.assumed_parameters(), sigma=1.0).run(record["alpha"])
+    assert not np.array_equal(nominal["alpha_p"], py_out["alpha_p"])
+
+
+def test_adaptive_on_actual_times_equals_the_cli(cli, tmp_path):
+    s = jittered_scenario()
+    record = accelid.simulate(s, seed=8)
+    csv = tmp_path / "jitter.csv"
+    run(cli, "simulate", "--seed", 8, "--set", "time_jitter=0.03", "--duration", 200, "-o", csv)
+    out = tmp_path / "est.csv"
+    run(cli, "estimate", "--quiet", "--method", "adaptive", "--omega0", 0.1, "--xi", 0.005, csv, "-o", out)
+    cli_out = read_estimates(out)
+    py_out = accelid.AdaptiveEkf(s.assumed_parameters()).run(record["alpha"], record["t"])
+    for name in ("alpha_p", "alpha_s", "alpha_p_std", "omega0", "xi"):
+        np.testing.assert_array_equal(cli_out[name], py_out[name], err_msg=name)
+    nominal = accelid.AdaptiveEkf(s.assumed_parameters()).run(record["alpha"])
     assert not np.array_equal(nominal["alpha_p"], py_out["alpha_p"])
 
 

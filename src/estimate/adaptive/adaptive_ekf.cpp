@@ -214,6 +214,7 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
                                          first_guess.dt, options.max_substep_phase)),
       fitter_(first_guess, fit_options_of(options), startup_length(first_guess, options.startup_periods)),
       q_(process_noise_of(first_guess, options, radians_per_signal_unit_)),
+      step_dt_(first_guess.dt),
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
       scratch_(startup_buffer_.size(), 0.0),
       monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
@@ -408,28 +409,46 @@ Status AdaptiveEkf::initialise_from(std::span<const double> whole) noexcept {
 }
 
 void AdaptiveEkf::predict() noexcept {
-  // x- = f(x)
-  x_predicted_ = propagator_.propagate(x_, transition_);
+  // A timed step (step(alpha, dt)): the same propagation over the actual step, Q for it, and the walks per
+  // sample below scaled to it.
+  const bool timed = step_dt_ != first_guess_.dt;
+  const double ratio = step_dt_ / first_guess_.dt;
+  const double step_dt = step_dt_;
+  step_dt_ = first_guess_.dt;  // one prediction only: a re-acquisition's replay of the buffer is nominal
+  adaptive::Covariance q_timed;
+  if (timed) {
+    OscillatorParameters actual = first_guess_;
+    actual.dt = step_dt;
+    q_timed = process_noise_of(actual, options_, radians_per_signal_unit_);
+    // Sub-steps no longer than the nominal ones (the RK4 accuracy the nominal grid was sized for).
+    const int substeps = propagator_.substeps() * static_cast<int>(std::max(1.0, std::ceil(ratio)));
+    x_predicted_ = adaptive::OscillatorPropagator(first_guess_.equilibrium, step_dt, substeps)
+                       .propagate(x_, transition_);
+  } else {
+    // x- = f(x)
+    x_predicted_ = propagator_.propagate(x_, transition_);
+  }
+  const adaptive::Covariance& q = timed ? q_timed : q_;
   // P- = F P F^T + Q
-  predict_covariance(transition_, p_, q_, p_predicted_);
+  predict_covariance(transition_, p_, q, p_predicted_);
   if (!options_.memory_whole) {
     // Model error near w0 (a harmonic, forcing, friction the model lacks) shows as innovations above their
     // variance: the walk of the oscillation's phase plane grows with the excess of the running mean NIS over
     // 1 and vanishes on data the model explains (adaptive_ekf.hpp, "Finite memory").
-    const double walk = model_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
+    const double walk = ratio * model_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
     const double w0 = x_predicted_(kOmega0);
     adaptive::Covariance predicted_memory;
-    predict_covariance(transition_, p_memory_, q_, predicted_memory);
+    predict_covariance(transition_, p_memory_, q, predicted_memory);
     p_memory_ = predicted_memory;
     // The finite-memory covariance keeps only the model's own process noise (and the detector's inflation,
     // a real uncertainty about the new level): it is the error covariance when alpha_P is constant and the
     // model explains the data.
     p_predicted_(kAngle, kAngle) += walk;
     p_predicted_(kRate, kRate) += w0 * w0 * walk;
-    p_predicted_(kOffset, kOffset) += offset_variance() + pending_inflation_;
+    p_predicted_(kOffset, kOffset) += ratio * offset_variance() + pending_inflation_;
     // Dry friction: the damping walks while the model misses (the same excess as above), so an equivalent
     // damping that grows as the amplitude falls is followed instead of being forced into w0 or alpha_P.
-    p_predicted_(kXi, kXi) += damping_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
+    p_predicted_(kXi, kXi) += ratio * damping_walk_unit_ * std::max(0.0, innovation_scale_ - 1.0);
     p_memory_(kOffset, kOffset) += pending_inflation_;
     pending_inflation_ = 0.0;
     since_change_ += 1.0;
@@ -623,6 +642,16 @@ bool AdaptiveEkf::try_reacquire(Status& last) noexcept {
   buffered_ = keep;
   last = Status::kWarmup;
   return true;
+}
+
+Estimate AdaptiveEkf::step(double alpha, double dt) noexcept {
+  assert(std::isfinite(dt) && dt > 0.0 && "AdaptiveEkf::step(alpha, dt): dt must be finite and > 0");
+  if (std::abs(dt - first_guess_.dt) <= 1e-9 * first_guess_.dt) return step(alpha);
+  // Before the start the sample only joins the (nominal-grid) start-up buffer.
+  step_dt_ = started_ ? dt : first_guess_.dt;
+  const Estimate e = step(alpha);
+  step_dt_ = first_guess_.dt;
+  return e;
 }
 
 Estimate AdaptiveEkf::step(double alpha) noexcept {

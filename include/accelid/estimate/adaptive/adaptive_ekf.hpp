@@ -107,6 +107,10 @@
 // Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
 // identified w0 and xi; alpha_p_std, omega0_std, xi_std from memory_covariance(); nis = y^2 / S.
 //
+// Jittered time stamps: step(alpha, dt) propagates over the actual step (RK4 with the same number of
+// sub-steps, Q recomputed for dt, the per-sample walks scaled by dt / nominal dt); the prediction is the same
+// function of time, so only the grid of the batch fits (start-up, re-acquisition) stays nominal.
+//
 // Real-time guarantees. step() and filter() are noexcept and allocate nothing (the start-up buffer and the
 // fit's workspace are allocated by the constructor; a test proves it with Eigen's malloc guard and a
 // counting operator new). A step costs one RK4 propagation with sensitivities (4 x substeps sin/cos pairs)
@@ -205,6 +209,11 @@ class AdaptiveEkf {
 
   /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
   Estimate step(double alpha) noexcept;
+  /// One sample taken `dt` seconds after the previous one (a jittered time stamp; finite and > 0: asserted):
+  /// the prediction runs over that step, with its process noise. The
+  /// start-up fit and a re-acquisition's fit use the nominal grid. A step within 1e-9 of the nominal dt is
+  /// step(alpha), bit for bit.
+  Estimate step(double alpha, double dt) noexcept;
   /// Back to the state right after construction (start-up buffer empty).
   void reset() noexcept;
   /// Skips the start-up: the prior (x0, P0) (internal units, adaptive_model.hpp) holds at the time of the
@@ -295,6 +304,7 @@ class AdaptiveEkf {
   adaptive::OscillatorPropagator propagator_;
   AdaptiveFitter fitter_;
   adaptive::Covariance q_;
+  double step_dt_;  // the time since the previous sample, for predict(): first_guess_.dt unless timed
 
   std::vector<double> startup_buffer_;
   std::vector<double> scratch_;
