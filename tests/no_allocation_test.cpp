@@ -198,6 +198,24 @@ TEST(NoAllocation, AdaptiveEkfStepStartUpIncluded) {
             0);
 }
 
+TEST(NoAllocation, AdaptiveEkfTimedStep) {
+  // step(alpha, dt) builds a propagator and Q for the step on the stack: still nothing allocated.
+  const Scenario s = default_scenario();
+  const OscillatorParameters p = s.assumed_parameters();
+  AdaptiveEkf ekf(p);
+  const std::vector<double> alpha = record();
+  std::vector<Estimate> out(alpha.size());
+  long allocations = 0;
+  {
+    NoAllocationScope scope;
+    for (std::size_t i = 0; i < alpha.size(); ++i)
+      out[i] = ekf.step(alpha[i], p.dt * (1.0 + 0.03 * static_cast<double>(i % 7) / 7.0));
+    allocations = scope.end();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_TRUE(ekf.started());
+}
+
 TEST(NoAllocation, AdaptiveTrackingThroughADetectedChangeAndTheWholeMemory) {
   // The finite memory's path: a 10" step that the detector signals, then the restarted memory; and the
   // growing memory (--memory whole).
