@@ -14,13 +14,9 @@
 #include "estimate_pipeline.hpp"
 #include "option_owners.hpp"
 #include "run_checks.hpp"
-#include "accelid/estimate/adaline/adaline.hpp"
-#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
-#include "accelid/estimate/adaptive/adaptive_smoother.hpp"
-#include "accelid/estimate/kalman/kalman_filter.hpp"
-#include "accelid/io/weights_json.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
-#include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/registry.hpp"
+#include "accelid/io/weights_json.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -143,106 +139,126 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   return o;
 }
 
-EstimatorFactory make_factory(const EstimateFlags& f, std::vector<std::string>& extra_columns,
-                              const std::shared_ptr<RunChecks>& checks) {
-  if (f.method == "kalman") {
-    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
-      const OscillatorParameters p = parameters_from(f, dt);
-      KalmanFilter::Options o;
-      o.model = parse_state_model(f.model, "--model");
-      if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
-        checks->warn("model",
-                     "--model precession-azimuth near the unstable equilibrium is anti-damped "
-                     "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
-                     "(damping in tilt) or ode fit equation (1)");
-      }
-      o.phi = parse_phi_choice(f.phi, "--phi");
-      o.sigma = sigma_in_units(f, p);
-      o.q_r = f.q_r;
-      o.q_osc = f.q_osc;
-      o.gate_chi2 = f.gate;
-      o.r0 = f.r0;
-      if (f.a_max) o.a_max = *f.a_max;
-      if (f.sigma_r0) o.sigma_r0 = *f.sigma_r0;
-      o.diffuse = f.diffuse;
-      o.gate_recovery = f.gate_recovery;
-      o.alarm_rate = f.alarm_rate;
-      o.consistency_window = f.consistency_window;
-      // With q_r > 0 the memory for alpha_P is about sqrt(L / q_r) samples (kalman_filter.hpp).
-      const long long memory = o.q_r > 0.0 ? std::llround(std::sqrt(o.sigma * o.sigma / o.q_r)) : 0;
-      checks->configure(p, o.sigma, memory, "filter's memory for alpha_P, sqrt(sigma^2 / q_r),");
-      return make_estimator<KalmanFilter>("kalman", p, o);
-    };
+KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorParameters& p,
+                                     RunChecks& checks) {
+  KalmanFilter::Options o;
+  o.model = parse_state_model(f.model, "--model");
+  if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
+    checks.warn("model",
+                "--model precession-azimuth near the unstable equilibrium is anti-damped "
+                "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
+                "(damping in tilt) or ode fit equation (1)");
   }
-  if (f.method == "lsq") {
-    extra_columns = {"alpha_c_abs", "alpha_s_abs"};
-    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
-      const OscillatorParameters p = parameters_from(f, dt);
-      SlidingLsq::Options o;
-      o.window = lsq_window(f, p);
-      if (f.form != "direct" && f.form != "recursive")
-        throw CliError(kExitUsage, "--form '" + f.form + "': use direct or recursive");
-      o.form = f.form == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
-      if (f.gaps != "recompute" && f.gaps != "flag")
-        throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
-      o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
-      o.sigma = sigma_in_units(f, p);
-      o.alarm_rate = f.alarm_rate;
-      o.consistency_window = f.consistency_window;
-      checks->configure(p, o.sigma, o.window, "LSQ window");
-      auto estimator = make_estimator<SlidingLsq>("lsq", p, o);
-      const auto& lsq = static_cast<EstimatorAdapter<SlidingLsq>&>(*estimator).get();
-      if (lsq.rank() < 3) {
-        throw CliError(kExitUsage,
-                       "--window " + std::to_string(o.window) +
-                           " cannot separate alpha_P from the oscillation (rank " +
-                           std::to_string(lsq.rank()) + " < 3): use a longer window");
-      }
-      if (lsq.shorter_than_period()) {
-        std::ostringstream text;
-        text << "the window (" << o.window << " samples, " << lsq_window_periods(p, o.window)
-             << " periods) is shorter than one period; the noise gain is "
-             << lsq_inflation(lsq.coefficients()) << "x that of a whole-period window";
-        checks->warn("short-window", text.str());
-      }
-      return estimator;
-    };
+  o.phi = parse_phi_choice(f.phi, "--phi");
+  o.sigma = sigma_in_units(f, p);
+  o.q_r = f.q_r;
+  o.q_osc = f.q_osc;
+  o.gate_chi2 = f.gate;
+  o.r0 = f.r0;
+  if (f.a_max) o.a_max = *f.a_max;
+  if (f.sigma_r0) o.sigma_r0 = *f.sigma_r0;
+  o.diffuse = f.diffuse;
+  o.gate_recovery = f.gate_recovery;
+  o.alarm_rate = f.alarm_rate;
+  o.consistency_window = f.consistency_window;
+  return o;
+}
+
+SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParameters& p) {
+  SlidingLsq::Options o;
+  o.window = lsq_window(f, p);
+  if (f.form != "direct" && f.form != "recursive")
+    throw CliError(kExitUsage, "--form '" + f.form + "': use direct or recursive");
+  o.form = f.form == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
+  if (f.gaps != "recompute" && f.gaps != "flag")
+    throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
+  o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
+  o.sigma = sigma_in_units(f, p);
+  o.alarm_rate = f.alarm_rate;
+  o.consistency_window = f.consistency_window;
+  return o;
+}
+
+/// The LSQ window's problems the library reports as statuses or not at all: a rank-deficient window is a
+/// usage error here, a window shorter than a period a warning (the coefficients are those SlidingLsq uses).
+void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& o, RunChecks& checks) {
+  const LsqCoefficients coefficients = lsq_coefficients(p, o.window, o.rank_tolerance);
+  if (coefficients.rank < 3) {
+    throw CliError(kExitUsage,
+                   "--window " + std::to_string(o.window) +
+                       " cannot separate alpha_P from the oscillation (rank " +
+                       std::to_string(coefficients.rank) + " < 3): use a longer window");
   }
-  if (f.method == "adaptive") {
-    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
-      const OscillatorParameters p = parameters_from(f, dt);
-      auto estimator = make_estimator<AdaptiveEkf>("adaptive", p, adaptive_options(f));
-      const auto& ekf = static_cast<EstimatorAdapter<AdaptiveEkf>&>(*estimator).get();
-      checks->configure(p, f.sigma ? *f.sigma : kNaN, static_cast<long long>(ekf.startup_samples()),
-                        "start-up window");
-      return estimator;
-    };
+  if (lsq_window_shorter_than_period(p, o.window)) {
+    std::ostringstream text;
+    text << "the window (" << o.window << " samples, " << lsq_window_periods(p, o.window)
+         << " periods) is shorter than one period; the noise gain is " << lsq_inflation(coefficients)
+         << "x that of a whole-period window";
+    checks.warn("short-window", text.str());
   }
-  if (f.method == "adaline") {
-    if (f.weights.empty())
-      throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
-    return [f, checks](double dt) -> std::unique_ptr<Estimator> {
-      require_readable_file(f.weights);
-      // --window, if given, must match the file's K (a file made for another window is refused, naming it).
-      const AdalineWeightsFile file =
-          load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
-      Adaline::Options o;
-      o.nominal = file.nominal;
-      o.window = file.window();
-      o.gamma = f.gamma;
-      o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
-      o.alarm_rate = f.alarm_rate;
-      o.consistency_window = f.consistency_window;
-      if (f.units != to_string(file.nominal.units)) {
-        throw CliError(kExitUsage,
-                       "--units " + f.units + " differs from the weights file's units (" +
-                           std::string(to_string(file.nominal.units)) + ")");
+}
+
+/// Builds the estimator through the registry (estimate/registry.hpp) from the flags, once dt is known, and
+/// tells the run checks the parameters, sigma and the method's memory.
+EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks) {
+  const Method method = parse_method(f.method, "--method");
+  if (method == Method::kAdaline && f.weights.empty())
+    throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
+  return [f, checks, method](double dt) -> std::unique_ptr<Estimator> {
+    EstimatorSettings settings;
+    switch (method) {
+      case Method::kKalman: {
+        const OscillatorParameters p = parameters_from(f, dt);
+        settings.kalman = kalman_options(f, p, *checks);
+        const KalmanFilter::Options& o = settings.kalman;
+        // With q_r > 0 the memory for alpha_P is about sqrt(L / q_r) samples (kalman_filter.hpp).
+        const long long memory = o.q_r > 0.0 ? std::llround(std::sqrt(o.sigma * o.sigma / o.q_r)) : 0;
+        checks->configure(p, o.sigma, memory, "filter's memory for alpha_P, sqrt(sigma^2 / q_r),");
+        return make_estimator(method, p, settings);
       }
-      checks->configure(o.nominal, o.sigma, o.window, "ADALINE delay line");
-      return make_estimator<Adaline>("adaline", o, file.weights);
-    };
-  }
-  throw CliError(kExitUsage, "--method '" + f.method + "': use kalman, lsq, adaline or adaptive");
+      case Method::kLsq: {
+        const OscillatorParameters p = parameters_from(f, dt);
+        settings.lsq = lsq_options(f, p);
+        checks->configure(p, settings.lsq.sigma, settings.lsq.window, "LSQ window");
+        auto estimator = make_estimator(method, p, settings);  // validates the options first
+        check_lsq_window(p, settings.lsq, *checks);
+        return estimator;
+      }
+      case Method::kAdaptive: {
+        const OscillatorParameters p = parameters_from(f, dt);
+        settings.adaptive = adaptive_options(f);
+        const double sigma = f.sigma ? *f.sigma : kNaN;
+        if (f.smooth) {
+          checks->configure(p, sigma, 0, "");
+          return make_estimator(method, p, settings);
+        }
+        auto estimator = make_estimator(method, p, settings);
+        checks->configure(p, sigma, estimator->startup_samples(), "start-up window");
+        return estimator;
+      }
+      case Method::kAdaline: {
+        require_readable_file(f.weights);
+        // --window, if given, must match the file's K (a file made for another window is refused, naming it).
+        const AdalineWeightsFile file =
+            load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
+        Adaline::Options& o = settings.adaline;
+        o.window = file.window();
+        o.gamma = f.gamma;
+        o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
+        o.alarm_rate = f.alarm_rate;
+        o.consistency_window = f.consistency_window;
+        if (f.units != to_string(file.nominal.units)) {
+          throw CliError(kExitUsage,
+                         "--units " + f.units + " differs from the weights file's units (" +
+                             std::string(to_string(file.nominal.units)) + ")");
+        }
+        checks->configure(file.nominal, o.sigma, o.window, "ADALINE delay line");
+        settings.adaline_weights = file.weights;
+        return make_estimator(method, file.nominal, settings);
+      }
+    }
+    throw CliError(kExitUsage, "--method '" + f.method + "': use kalman, lsq, adaline or adaptive");
+  };
 }
 
 // The library names its fields (q_r = -1 ...); the user typed flags (--q-r). A window given in seconds or
@@ -268,14 +284,13 @@ void run_estimate(const EstimateFlags& f) {
                        "followed; to follow a growing file use `tail -f " +
                        f.input + " | accelid estimate --follow ... -`");
   }
-  std::vector<std::string> extra_columns;
   auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
                                                              .summary = f.summary,
                                                              .method = f.method,
                                                              .units = f.units,
                                                              .linear_model = f.method != "adaptive",
                                                              .adaptive = f.method == "adaptive"});
-  EstimatorFactory factory = [&f, inner = make_factory(f, extra_columns, checks)](double dt) {
+  EstimatorFactory factory = [&f, inner = make_factory(f, checks)](double dt) {
     try {
       return inner(dt);
     } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
@@ -291,42 +306,16 @@ void run_estimate(const EstimateFlags& f) {
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
-  options.extra_columns = extra_columns;
   options.accel = accel_model_from(f.accel, parse_angle_unit(f.units, "--units"));
-  if (f.method == "lsq") {
-    options.extra = [](const Estimator& e, double t, const Estimate& out, double* values) {
-      const auto& lsq = static_cast<const EstimatorAdapter<SlidingLsq>&>(e).get();
-      const Vector2 abs = amplitudes_at_absolute_origin(lsq.basis(), t, Vector2(out.alpha_c, out.alpha_s));
-      values[0] = abs[0];
-      values[1] = abs[1];
-    };
-  }
-  if (f.method == "adaptive") options.adaptive_columns = true;
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
-    run_batch_pipeline(
-        f.input, f.output,
-        [&f, &checks](const std::vector<double>& alpha, double dt) {
-          try {
-            const OscillatorParameters p = parameters_from(f, dt);
-            checks->configure(p, f.sigma ? *f.sigma : kNaN, 0, "");
-            return AdaptiveSmoother(p, adaptive_options(f)).smooth(alpha);
-          } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
-        },
-        options);
+    run_batch_pipeline(f.input, f.output, factory, options);
     checks->finish();
     return;
   }
   if (f.method == "adaline" && f.adapt) {
     options.columns.reference = split_reference_columns(f.reference_cols);
-    options.step = [](Estimator& e, const SignalSample& sample) {
-      auto& adaline = static_cast<EstimatorAdapter<Adaline>&>(e).get();
-      unsigned neurons = 0;
-      for (unsigned i = 0; i < 3; ++i)
-        if (std::isfinite(sample.reference[i])) neurons |= 1u << i;
-      const Vector3 reference(sample.reference[0], sample.reference[1], sample.reference[2]);
-      return neurons == 0 ? adaline.step(sample.alpha) : adaline.step(sample.alpha, reference, neurons);
-    };
+    options.reference_input = true;
   }
   run_pipeline(f.input, f.output, factory, options);
   checks->finish();

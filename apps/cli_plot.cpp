@@ -31,10 +31,7 @@ struct PlotFlags {
 
 /// The column layouts `accelid estimate --method M` writes (estimate_pipeline.hpp's estimate_columns).
 std::vector<std::string> method_layout(const std::string& method) {
-  PipelineOptions options;
-  if (method == "lsq") options.extra_columns = {"alpha_c_abs", "alpha_s_abs"};
-  if (method == "adaptive") options.adaptive_columns = true;
-  return estimate_columns(options);
+  return estimate_columns(PipelineOptions{}, method_outputs(parse_method(method)));
 }
 
 constexpr const char* kMethods[] = {"kalman", "lsq", "adaline", "adaptive"};

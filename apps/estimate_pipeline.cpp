@@ -49,10 +49,15 @@ class AccelColumns {
   std::size_t out_of_range_ = 0, first_line_ = 0;
 };
 
-void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, double t, const Estimate& e,
-                        AccelColumns& accel, std::size_t line) {
+/// One output row; `extra` holds room for the estimator's extra outputs.
+void write_estimate_row(EstimateSink& writer, const Estimator& estimator, double t, const Estimate& e,
+                        std::vector<double>& extra, AccelColumns& accel, std::size_t line) {
   writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
-  if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
+  if (estimator.identifies_parameters()) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
+  if (!extra.empty()) {
+    estimator.extra_outputs(t, e, extra);
+    for (double v : extra) writer.add(v);
+  }
   accel.add(writer, e, line);
   writer.add(e.status);
   writer.end_row();
@@ -60,7 +65,7 @@ void write_estimate_row(EstimateSink& writer, const PipelineOptions& options, do
 
 }  // namespace
 
-void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
+void run_batch_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
                         const PipelineOptions& options) {
   stop_on_sigint();
   InputFile file(input);
@@ -82,21 +87,29 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   if (!reader.dt())
     throw CliError(kExitUsage,
                    reader.source() + ": a single data row does not give the sampling interval: give --dt");
-  const std::vector<Estimate> estimates = batch(alpha, *reader.dt());
-  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
+  const std::unique_ptr<Estimator> estimator = factory(*reader.dt());
+  const std::vector<Estimate> estimates = estimator->smooth(alpha);
+  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options, *estimator));
+  std::vector<double> extra(estimator->extra_output_names().size());
   AccelColumns accel(options);
   for (std::size_t i = 0; i < times.size(); ++i) {
-    write_estimate_row(writer, options, times[i], estimates[row_index[i]], accel, lines[i]);
+    write_estimate_row(writer, *estimator, times[i], estimates[row_index[i]], extra, accel, lines[i]);
     if (options.checks != nullptr) options.checks->observe(alpha[row_index[i]], estimates[row_index[i]]);
   }
   writer.flush();
   accel.warn(reader.source());
 }
 
-std::vector<std::string> estimate_columns(const PipelineOptions& options) {
+std::vector<std::string> estimate_columns(const PipelineOptions& options, const Estimator& estimator) {
+  return estimate_columns(options,
+                          MethodOutputs{.parameters = estimator.identifies_parameters(),
+                                        .extra = estimator.extra_output_names()});
+}
+
+std::vector<std::string> estimate_columns(const PipelineOptions& options, const MethodOutputs& outputs) {
   std::vector<std::string> columns{"t", "alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "nis"};
-  if (options.adaptive_columns) columns.insert(columns.end(), {"omega0", "omega0_std", "xi", "xi_std"});
-  columns.insert(columns.end(), options.extra_columns.begin(), options.extra_columns.end());
+  if (outputs.parameters) columns.insert(columns.end(), {"omega0", "omega0_std", "xi", "xi_std"});
+  for (const std::string_view name : outputs.extra) columns.emplace_back(name);
   if (options.accel) columns.insert(columns.end(), {"accel", "accel_std"});
   columns.emplace_back("status");
   return columns;
@@ -120,21 +133,15 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   }
   std::unique_ptr<Estimator> estimator = factory(*reader.dt());
 
-  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options));
-  std::vector<double> extra(options.extra_columns.size());
+  EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options, *estimator));
+  std::vector<double> extra(estimator->extra_output_names().size());
   AccelColumns accel(options);
   auto process = [&](const SignalSample& s) {
     for (std::size_t m = 0; m < s.missing_before; ++m) (void)estimator->step(kNaN);
-    const Estimate e = options.step ? options.step(*estimator, s) : estimator->step(s.alpha);
-    writer.add(s.t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
-    if (options.adaptive_columns) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
-    if (options.extra) {
-      options.extra(*estimator, s.t, e, extra.data());
-      for (double v : extra) writer.add(v);
-    }
-    accel.add(writer, e, reader.line());
-    writer.add(e.status);
-    writer.end_row();
+    const Estimate e = options.reference_input
+        ? estimator->step_with_reference(s.alpha, Vector3(s.reference[0], s.reference[1], s.reference[2]))
+        : estimator->step(s.alpha);
+    write_estimate_row(writer, *estimator, s.t, e, extra, accel, reader.line());
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
   };
   for (const auto& s : pending) process(s);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelid/estimate/estimator.hpp"
+#include "accelid/estimate/registry.hpp"
 #include "accelid/model/acceleration.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "estimate_io.hpp"
@@ -24,28 +25,23 @@ struct PipelineOptions {
   TableFormat input_format = TableFormat::kCsv;  ///< estimate_io.hpp
   TableFormat output_format = TableFormat::kCsv;
   bool follow = false;
-  /// Method-specific columns written between `nis` (or the adaptive columns) and `status`.
-  std::vector<std::string> extra_columns;
-  std::function<void(const Estimator&, double t, const Estimate&, double* values)> extra;
-  bool adaptive_columns = false;  ///< write omega0, omega0_std, xi, xi_std
   /// When set: columns accel, accel_std (model/acceleration.hpp) after the extra columns, before status.
   std::optional<AccelerationModel> accel;
-  /// Replaces estimator.step(sample.alpha) for rows that carry references (online adaptation).
-  std::function<Estimate(Estimator&, const SignalSample&)> step;
+  /// Rows that carry reference columns go through Estimator::step_with_reference (online adaptation).
+  bool reference_input = false;
   /// Sees every input row and its estimate (warnings and the summary, run_checks.hpp); may be null.
   RunChecks* checks = nullptr;
 };
 
-/// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0...], [extra...], [accel,
-/// accel_std], status.
-std::vector<std::string> estimate_columns(const PipelineOptions& options);
+/// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0, omega0_std, xi, xi_std when the
+/// estimator identifies them], [its extra outputs...], [accel, accel_std], status.
+std::vector<std::string> estimate_columns(const PipelineOptions& options, const Estimator& estimator);
+/// The same header for a method's outputs (registry.hpp's method_outputs), without building an estimator.
+std::vector<std::string> estimate_columns(const PipelineOptions& options, const MethodOutputs& outputs);
 
-/// A whole-record estimator (e.g. a fixed-interval smoother): samples on the regular grid -> one Estimate each.
-using BatchEstimator = std::function<std::vector<Estimate>(const std::vector<double>& alpha, double dt)>;
-
-/// Reads the whole input, runs `batch` on the regular time grid (missing rows are NaN samples) and writes one
-/// row per input row.
-void run_batch_pipeline(const std::string& input, const std::string& output, const BatchEstimator& batch,
+/// Reads the whole input, builds the estimator, runs its whole-record smoother (Estimator::smooth) on the
+/// regular time grid (missing rows are NaN samples) and writes one row per input row.
+void run_batch_pipeline(const std::string& input, const std::string& output, const EstimatorFactory& factory,
                         const PipelineOptions& options);
 
 /// Reads `input` ('-' = stdin), runs the estimator, writes `output` ('-' = stdout). Missing rows (a time step

@@ -17,6 +17,7 @@
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/registry.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
@@ -55,20 +56,6 @@ void def_kwargs_init(Class& cls) {
 
 std::string phi_text(const PhiChoice& phi) {
   return phi.method == PhiMethod::kClosedForm ? "closed" : "series:" + std::to_string(phi.series_terms);
-}
-
-unsigned neurons_with_reference(const Vector3& reference) {
-  unsigned neurons = 0;
-  for (unsigned i = 0; i < 3; ++i)
-    if (std::isfinite(reference[i])) neurons |= 1u << i;
-  return neurons;
-}
-
-/// One ADALINE step with the online adaptation of `accelid estimate --method adaline --adapt`: the neurons
-/// whose reference entry is finite are adapted.
-Estimate adaline_step(Adaline& a, double alpha, const Vector3& reference) {
-  const unsigned neurons = neurons_with_reference(reference);
-  return neurons == 0 ? a.step(alpha) : a.step(alpha, reference, neurons);
 }
 
 void bind_kalman(py::module_& m) {
@@ -221,7 +208,7 @@ void bind_adaline(py::module_& m) {
       .def(
           "step",
           [](Adaline& a, double alpha, const Vector3& reference) {
-            return adaline_step(a, alpha, reference);
+            return a.step_with_reference(alpha, reference);
           },
           py::arg("alpha"), py::arg("reference"),
           "One sample, then online adaptation (eq. (21)) of the neurons whose reference (alpha_P, alpha_C, "
@@ -243,7 +230,9 @@ void bind_adaline(py::module_& m) {
             {
               py::gil_scoped_release release;
               for (std::size_t i = 0; i < samples.size(); ++i) {
-                out.set(i, adaline_step(a, samples[i], Vector3(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2])));
+                out.set(
+                    i,
+                    a.step_with_reference(samples[i], Vector3(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2])));
               }
             }
             return out.to_dict();
@@ -401,8 +390,8 @@ void bind_adaptive(py::module_& m) {
 }
 
 void bind_estimator_interface(py::module_& m) {
-  auto estimator =
-      py::class_<Estimator>(m, "Estimator", "The run-time interface (e.g. from MethodFactory.make).");
+  auto estimator = py::class_<Estimator>(
+      m, "Estimator", "The run-time interface (from accelid.make_estimator or MethodFactory.make).");
   estimator.def_property_readonly("name", [](const Estimator& e) { return std::string(e.name()); });
   estimator
       .def(
@@ -411,7 +400,7 @@ void bind_estimator_interface(py::module_& m) {
           "run",
           [](Estimator& e, const InputArray& alpha) {
             const std::span<const double> samples = samples_of(alpha, "alpha");
-            EstimateColumns out(samples.size(), e.name() == "adaptive");
+            EstimateColumns out(samples.size(), e.identifies_parameters());
             {
               py::gil_scoped_release release;
               for (std::size_t i = 0; i < samples.size(); ++i) out.set(i, e.step(samples[i]));
@@ -419,7 +408,56 @@ void bind_estimator_interface(py::module_& m) {
             return out.to_dict();
           },
           py::arg("alpha"))
-      .def("reset", &Estimator::reset);
+      .def("reset", &Estimator::reset)
+      .def_property_readonly("identifies_parameters", &Estimator::identifies_parameters,
+                             "True when the Estimate's omega0, omega0_std, xi, xi_std are estimated.")
+      .def_property_readonly("extra_output_names",
+                             [](const Estimator& e) {
+                               std::vector<std::string> names;
+                               for (const std::string_view n : e.extra_output_names()) names.emplace_back(n);
+                               return py::tuple(py::cast(names));
+                             })
+      .def_property_readonly("learns_from_reference", &Estimator::learns_from_reference)
+      .def_property_readonly("can_smooth", &Estimator::can_smooth)
+      .def(
+          "smooth",
+          [](const Estimator& e, const InputArray& alpha) {
+            if (!e.can_smooth())
+              throw py::value_error(std::string(e.name()) + ": this method has no smoother");
+            const std::span<const double> samples = samples_of(alpha, "alpha");
+            std::vector<Estimate> smoothed;
+            {
+              py::gil_scoped_release release;
+              smoothed = e.smooth(samples);
+            }
+            return estimates_to_dict(smoothed, e.identifies_parameters());
+          },
+          py::arg("alpha"), "The whole-record estimate (as `accelid estimate --smooth`).");
+
+  m.def(
+      "make_estimator",
+      [](const std::string& method, const OscillatorParameters& params, const py::object& options,
+         const std::optional<AdalineWeights>& weights) {
+        const Method which = parse_method(method, "method");
+        EstimatorSettings settings;
+        if (!options.is_none()) {
+          switch (which) {
+            case Method::kKalman: settings.kalman = options.cast<KalmanFilterOptions>(); break;
+            case Method::kLsq: settings.lsq = options.cast<SlidingLsqOptions>(); break;
+            case Method::kAdaline: settings.adaline = options.cast<Adaline::Options>(); break;
+            case Method::kAdaptive: settings.adaptive = options.cast<AdaptiveEkf::Options>(); break;
+          }
+        }
+        if (weights) {
+          if (which != Method::kAdaline) throw py::value_error("weights: only the adaline takes weights");
+          settings.adaline_weights = *weights;
+        }
+        return make_estimator(which, params, settings);
+      },
+      py::arg("method"), py::arg("params"), py::arg("options") = py::none(), py::arg("weights") = py::none(),
+      "The registry (estimate/registry.hpp): an accelid.Estimator of `method` ('kalman', 'lsq', 'adaline', "
+      "'adaptive') for `params`, with that method's Options object (None: its defaults) and, for the "
+      "adaline, start weights.");
 }
 
 }  // namespace

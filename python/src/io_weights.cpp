@@ -21,12 +21,10 @@
 namespace accelid::python {
 namespace {
 
-constexpr const char* kNeuronNames[3] = {"alpha_p", "alpha_c", "alpha_s"};
-
 py::tuple neuron_names(unsigned neurons) {
   std::vector<std::string> names;
-  for (unsigned i = 0; i < 3; ++i)
-    if ((neurons & (1u << i)) != 0u) names.emplace_back(kNeuronNames[i]);
+  for (int i = 0; i < 3; ++i)
+    if (has_neuron(neurons, i)) names.emplace_back(kNeuronNames[i]);
   return py::cast(names);
 }
 
@@ -35,9 +33,9 @@ unsigned parse_neurons(const py::iterable& names, const char* what) {
   for (const auto& item : names) {
     const std::string name = py::str(item);
     bool found = false;
-    for (unsigned i = 0; i < 3; ++i) {
+    for (int i = 0; i < 3; ++i) {
       if (name == kNeuronNames[i]) {
-        neurons |= 1u << i;
+        neurons |= neuron_bit(i);
         found = true;
       }
     }

@@ -8,9 +8,7 @@
 #include <memory>
 #include <sstream>
 
-#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
-#include "accelid/estimate/kalman/kalman_filter.hpp"
-#include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/registry.hpp"
 
 namespace accelid {
 
@@ -124,37 +122,30 @@ Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size
       .omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium, .units = o.signal_units};
   const double sigma =
       std::isnan(o.sigma) ? radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(o.signal_units) : o.sigma;
-  Estimate e;
-  auto run = [&](auto& estimator) {
-    for (std::size_t i = first; i <= last; ++i) e = estimator.step(rows[i].alpha);
-  };
+  EstimatorSettings settings;
+  Method method = Method::kKalman;
   switch (o.method) {
-    case CalibrationMethod::kKalman: {
-      KalmanFilter::Options ko;
-      ko.sigma = sigma;
-      ko.diffuse =
-          true;  // no pull towards a prior alpha_P: the final estimate is the batch LS of the position
-      KalmanFilter filter(params, ko);
-      run(filter);
+    case CalibrationMethod::kKalman:
+      method = Method::kKalman;
+      settings.kalman.sigma = sigma;
+      // No pull towards a prior alpha_P: the final estimate is the batch LS of the position.
+      settings.kalman.diffuse = true;
       break;
-    }
-    case CalibrationMethod::kLsq: {
-      SlidingLsq::Options lo;
-      lo.window = static_cast<int>(last - first + 1);
-      lo.sigma = sigma;
-      auto lsq = std::make_unique<SlidingLsq>(params, lo);  // the window's ring lives on the heap anyway
-      run(*lsq);
+    case CalibrationMethod::kLsq:
+      method = Method::kLsq;
+      settings.lsq.window = static_cast<int>(last - first + 1);
+      settings.lsq.sigma = sigma;
       break;
-    }
-    case CalibrationMethod::kAdaptive: {
-      AdaptiveEkf::Options ao;
-      ao.noise_std = std::isnan(o.sigma) ? 0.0 : o.sigma;
-      ao.memory_whole = true;  // the input is constant over a position: every sample of it counts
-      AdaptiveEkf ekf(params, ao);
-      run(ekf);
+    case CalibrationMethod::kAdaptive:
+      method = Method::kAdaptive;
+      settings.adaptive.noise_std = std::isnan(o.sigma) ? 0.0 : o.sigma;
+      settings.adaptive.memory_whole =
+          true;  // the input is constant over a position: every sample of it counts
       break;
-    }
   }
+  const std::unique_ptr<Estimator> estimator = make_estimator(method, params, settings);
+  Estimate e;
+  for (std::size_t i = first; i <= last; ++i) e = estimator->step(rows[i].alpha);
   return e;
 }
 

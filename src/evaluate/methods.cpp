@@ -7,21 +7,10 @@
 #include <string>
 #include <utility>
 
-#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
-#include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
-#include "accelid/estimate/lsq/sliding_lsq.hpp"
 
 namespace accelid {
 namespace {
-
-constexpr Method kEveryMethod[] = {Method::kKalman, Method::kLsq, Method::kAdaline, Method::kAdaptive};
-
-std::string available_names() {
-  std::string names;
-  for (const Method m : all_methods()) names += (names.empty() ? "" : ", ") + std::string(to_string(m));
-  return names;
-}
 
 /// K for `periods` periods of `p`: damped periods near the stable equilibrium, 2 pi / w0 near the unstable one.
 int window_for(const OscillatorParameters& p, double periods) {
@@ -34,68 +23,6 @@ int window_for(const OscillatorParameters& p, double periods) {
 }
 
 }  // namespace
-
-std::string_view to_string(Method method) noexcept {
-  switch (method) {
-    case Method::kKalman: return "kalman";
-    case Method::kLsq: return "lsq";
-    case Method::kAdaline: return "adaline";
-    case Method::kAdaptive: return "adaptive";
-  }
-  return "unknown";
-}
-
-bool method_available(Method method) noexcept {
-  switch (method) {
-    case Method::kKalman:
-    case Method::kLsq:
-    case Method::kAdaline:
-    case Method::kAdaptive: return true;
-  }
-  return false;
-}
-
-const std::vector<Method>& all_methods() {
-  static const std::vector<Method> methods = [] {
-    std::vector<Method> out;
-    for (const Method m : kEveryMethod) {
-      if (method_available(m)) out.push_back(m);
-    }
-    return out;
-  }();
-  return methods;
-}
-
-Method parse_method(std::string_view text, std::string_view what) {
-  for (const Method m : kEveryMethod) {
-    if (text != to_string(m)) continue;
-    if (!method_available(m)) {
-      throw std::invalid_argument(std::string(what) + ": method '" + std::string(text) +
-                                  "' is not implemented yet; available: " + available_names());
-    }
-    return m;
-  }
-  throw std::invalid_argument(std::string(what) + ": unknown method '" + std::string(text) +
-                              "'; available: " + available_names() + " (or all)");
-}
-
-std::vector<Method> parse_method_list(std::string_view text, std::string_view what) {
-  if (text == "all") return all_methods();
-  std::vector<Method> methods;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', begin), text.size());
-    const std::string_view name = text.substr(begin, comma - begin);
-    if (name.empty()) {
-      throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
-                                  "': empty method name; use a comma-separated list of " + available_names());
-    }
-    const Method m = parse_method(name, what);
-    if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
-    begin = comma + 1;
-  }
-  return methods;
-}
 
 double arcsec_to_units(double arcsec, AngleUnit units) noexcept {
   return arcsec * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(units);
@@ -125,11 +52,6 @@ MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> metho
   scenario_.validate();
   options_.validate();
   if (methods_.empty()) throw std::invalid_argument("methods: the list is empty; give at least one method");
-  for (const Method m : methods_) {
-    if (!method_available(m)) {
-      throw std::invalid_argument("methods: '" + std::string(to_string(m)) + "' is not implemented yet");
-    }
-  }
   const double sigma_arcsec = scenario_.sigma > 0.0 ? scenario_.sigma : kNoiseFreeSigmaArcsec;
   sigma_ = arcsec_to_units(sigma_arcsec, scenario_.units);
   window_ = window_for(scenario_.assumed_parameters(), options_.window_periods);
@@ -170,38 +92,20 @@ std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
     throw std::invalid_argument("method '" + std::string(to_string(method)) +
                                 "' is not in this factory's list");
   }
-  const OscillatorParameters assumed = scenario_.assumed_parameters();
-  switch (method) {
-    case Method::kKalman: {
-      KalmanFilter::Options o;
-      o.sigma = sigma_;
-      o.q_r = options_.kalman_q_r;
-      const double amplitude = arcsec_to_units(std::abs(scenario_.amplitude_deg) * 3600.0, scenario_.units);
-      if (amplitude > 0.0) o.a_max = amplitude;  // else the (17) default, 0.5 deg
-      return make_estimator<KalmanFilter>("kalman", assumed, o);
-    }
-    case Method::kLsq: {
-      SlidingLsq::Options o;
-      o.window = window_;
-      o.sigma = sigma_;
-      return make_estimator<SlidingLsq>("lsq", assumed, o);
-    }
-    case Method::kAdaline: {
-      Adaline::Options o;
-      o.nominal = assumed;
-      o.window = window_;
-      o.sigma = sigma_;
-      return make_estimator<Adaline>("adaline", o, adaline_weights_);
-    }
-    case Method::kAdaptive: {
-      // The assumed w0 and xi are only its first guesses; everything else is the estimator's own default.
-      AdaptiveEkf::Options o;
-      o.noise_std = sigma_;
-      o.alpha_p_walk = options_.adaptive_alpha_p_walk;
-      return make_estimator<AdaptiveEkf>("adaptive", assumed, o);
-    }
-  }
-  throw std::invalid_argument("method '" + std::string(to_string(method)) + "' is not implemented yet");
+  EstimatorSettings settings;
+  settings.kalman.sigma = sigma_;
+  settings.kalman.q_r = options_.kalman_q_r;
+  const double amplitude = arcsec_to_units(std::abs(scenario_.amplitude_deg) * 3600.0, scenario_.units);
+  if (amplitude > 0.0) settings.kalman.a_max = amplitude;  // else the (17) default, 0.5 deg
+  settings.lsq.window = window_;
+  settings.lsq.sigma = sigma_;
+  settings.adaline.window = window_;
+  settings.adaline.sigma = sigma_;
+  if (method == Method::kAdaline) settings.adaline_weights = adaline_weights_;
+  // The assumed w0 and xi are only its first guesses; everything else is the estimator's own default.
+  settings.adaptive.noise_std = sigma_;
+  settings.adaptive.alpha_p_walk = options_.adaptive_alpha_p_walk;
+  return make_estimator(method, scenario_.assumed_parameters(), settings);
 }
 
 }  // namespace accelid

@@ -17,7 +17,6 @@ namespace {
 // Insertion order is kept so the file reads top-down like the header comment.
 using Json = nlohmann::ordered_json;
 
-constexpr const char* kNeuronNames[3] = {"alpha_p", "alpha_c", "alpha_s"};
 // Larger windows than this are certainly not a real configuration (10 h at 100 Hz is 3.6e6); the limit
 // keeps a corrupted K from turning into a huge allocation.
 constexpr std::int64_t kMaxWindow = 10'000'000;
@@ -25,7 +24,7 @@ constexpr std::int64_t kMaxWindow = 10'000'000;
 Json neuron_list(unsigned neurons) {
   Json list = Json::array();
   for (int i = 0; i < 3; ++i) {
-    if ((neurons & (1u << i)) != 0u) list.push_back(kNeuronNames[i]);
+    if (has_neuron(neurons, i)) list.push_back(kNeuronNames[i]);
   }
   return list;
 }

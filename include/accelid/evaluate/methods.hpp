@@ -33,28 +33,10 @@
 #include "accelid/estimate/adaline/adaline.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/estimate/estimator.hpp"
+#include "accelid/estimate/registry.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 namespace accelid {
-
-enum class Method : std::uint8_t {
-  kKalman,  ///< the paper's Kalman filter, eqs. (3)-(18)
-  kLsq,  ///< sliding least squares with constant coefficients
-  kAdaline,  ///< the ADALINE of eqs. (19)-(21), trained on simulated records of the scenario
-  kAdaptive  ///< the self-calibrating estimator (w0 and xi identified from the data)
-};
-
-/// "kalman", "lsq", "adaline", "adaptive".
-std::string_view to_string(Method method) noexcept;
-/// Parses one method name; throws std::invalid_argument naming `what`, the text and the available methods.
-Method parse_method(std::string_view text, std::string_view what = "method");
-/// Comma-separated method names, or "all"; duplicates are dropped, the order is kept. Throws
-/// std::invalid_argument naming `what` for an empty list or an unknown name.
-std::vector<Method> parse_method_list(std::string_view text, std::string_view what = "--methods");
-/// Every method the library has, in report order.
-const std::vector<Method>& all_methods();
-/// True when the library has an implementation of `method`.
-bool method_available(Method method) noexcept;
 
 /// First seed of the ADALINE training records by default: 2^62, far above any evaluation seed a user types.
 inline constexpr std::uint64_t kDefaultTrainingSeed = std::uint64_t{1} << 62;
@@ -98,7 +80,8 @@ struct AdalineTrainingSummary {
   TrainingResult result;
 };
 
-/// Builds the estimators of `methods` for one scenario (see the header comment).
+/// Builds the estimators of `methods` for one scenario (see the header comment) through the registry
+/// (estimate/registry.hpp).
 class MethodFactory {
  public:
   /// Validates the scenario and the options, computes the window and trains the ADALINE if it is listed.

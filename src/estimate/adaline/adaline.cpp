@@ -37,13 +37,21 @@ void require_widrow_hoff_gain(double gamma, std::string_view name) {
                     "must satisfy 0 < 2 gamma < 2 (normalised LMS stability), i.e. 0 < gamma < 1");
 }
 
+unsigned neurons_with_reference(const Vector3& reference) noexcept {
+  unsigned neurons = 0u;
+  for (int i = 0; i < 3; ++i) {
+    if (std::isfinite(reference(i))) neurons |= neuron_bit(i);
+  }
+  return neurons;
+}
+
 void widrow_hoff_update(AdalineWeights& weights, const Eigen::Ref<const Eigen::VectorXd>& x, double x_norm2,
                         const Vector3& error, unsigned neurons, double gamma, double eps) noexcept {
   assert(weights.cols() == x.size());
   // Normalised step of eq. (21): mu / (eps + x^T x) with mu = 2 gamma.
   const double step = 2.0 * gamma / (eps + x_norm2);
   for (int i = 0; i < 3; ++i) {
-    if ((neurons & (1u << i)) == 0u) continue;
+    if (!has_neuron(neurons, i)) continue;
     // l_i <- l_i + mu e_i x / (eps + x^T x)
     weights.row(i) += (step * error(i)) * x.transpose();
   }
@@ -193,7 +201,7 @@ Estimate Adaline::step(double alpha, const Vector3& reference, unsigned neurons)
   if (out.status != Status::kOk || measured_run_ < options_.window) return checked(out, alpha, predicted);
   unsigned usable = 0u;
   for (int i = 0; i < 3; ++i) {
-    if ((neurons & (1u << i)) != 0u && std::isfinite(reference(i))) usable |= 1u << i;
+    if (has_neuron(neurons, i) && std::isfinite(reference(i))) usable |= neuron_bit(i);
   }
   if (usable == 0u) return checked(out, alpha, predicted);
   const Vector3 error = reference - last_;

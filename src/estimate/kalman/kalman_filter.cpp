@@ -178,24 +178,29 @@ KalmanFilterOptions KalmanFilterOptions::resolved(const OscillatorParameters& p)
   if (std::isnan(out.sigma)) out.sigma = arcsec_in_units(kDefaultSigmaArcsec, p.units);
   if (std::isnan(out.a_max)) out.a_max = arcsec_in_units(kDefaultAmaxArcsec, p.units);
   if (std::isnan(out.sigma_r0)) out.sigma_r0 = out.a_max;
-  require_parameter(std::isfinite(out.sigma) && out.sigma > 0.0, "sigma", out.sigma,
-                    "must be > 0 (measurement std, signal units), or NaN for 1 arcsec");
-  require_parameter(std::isfinite(out.q_r) && out.q_r >= 0.0, "q_r", out.q_r,
-                    "must be >= 0 (random-walk variance of R per step, signal units^2)");
-  require_parameter(std::isfinite(out.q_osc) && out.q_osc >= 0.0, "q_osc", out.q_osc,
-                    "must be >= 0 (random-walk variance of a'/w0 per step, signal units^2)");
-  require_parameter(std::isfinite(out.gate_chi2) && out.gate_chi2 >= 0.0, "gate_chi2", out.gate_chi2,
-                    "must be 0 (gate off) or > 0 (NIS threshold)");
-  require_parameter(std::isfinite(out.r0), "r0", out.r0, "must be finite (prior mean of R, signal units)");
-  require_parameter(std::isfinite(out.a_max) && out.a_max > 0.0, "a_max", out.a_max,
-                    "must be > 0 (largest release amplitude, signal units), or NaN for 0.5 deg");
-  require_parameter(std::isfinite(out.sigma_r0) && out.sigma_r0 > 0.0, "sigma_r0", out.sigma_r0,
-                    "must be > 0 (prior std of R, signal units), or NaN for a_max");
-  require_parameter(out.gate_recovery >= 1, "gate_recovery", out.gate_recovery,
-                    "must be >= 1 (consecutive gate rejections that re-initialise the filter)");
-  ConsistencyOptions{.alarm_rate = out.alarm_rate, .window = out.consistency_window}.validate();
-  out.phi.validate();
+  out.validate();
   return out;
+}
+
+void KalmanFilterOptions::validate() const {
+  // NaN is the documented "default" of sigma, a_max and sigma_r0 (resolved() replaces it).
+  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
+                    "must be > 0 (measurement std, signal units), or NaN for 1 arcsec");
+  require_parameter(std::isfinite(q_r) && q_r >= 0.0, "q_r", q_r,
+                    "must be >= 0 (random-walk variance of R per step, signal units^2)");
+  require_parameter(std::isfinite(q_osc) && q_osc >= 0.0, "q_osc", q_osc,
+                    "must be >= 0 (random-walk variance of a'/w0 per step, signal units^2)");
+  require_parameter(std::isfinite(gate_chi2) && gate_chi2 >= 0.0, "gate_chi2", gate_chi2,
+                    "must be 0 (gate off) or > 0 (NIS threshold)");
+  require_parameter(std::isfinite(r0), "r0", r0, "must be finite (prior mean of R, signal units)");
+  require_parameter(std::isnan(a_max) || (std::isfinite(a_max) && a_max > 0.0), "a_max", a_max,
+                    "must be > 0 (largest release amplitude, signal units), or NaN for 0.5 deg");
+  require_parameter(std::isnan(sigma_r0) || (std::isfinite(sigma_r0) && sigma_r0 > 0.0), "sigma_r0", sigma_r0,
+                    "must be > 0 (prior std of R, signal units), or NaN for a_max");
+  require_parameter(gate_recovery >= 1, "gate_recovery", gate_recovery,
+                    "must be >= 1 (consecutive gate rejections that re-initialise the filter)");
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  phi.validate();
 }
 
 KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options) : params_(p) {

@@ -18,24 +18,7 @@ namespace {
 
 const SlidingLsqOptions& validated(const OscillatorParameters& params, const SlidingLsqOptions& options) {
   params.validate();
-  if (options.window < 3) {
-    throw std::invalid_argument("window = " + std::to_string(options.window) +
-                                " is out of range: must be >= 3 samples (3 unknowns)");
-  }
-  // 2K doubles must stay addressable by int indices.
-  if (options.window > (1 << 28)) {
-    throw std::invalid_argument("window = " + std::to_string(options.window) +
-                                " is out of range: must be <= 2^28 samples");
-  }
-  if (options.reanchor_period < 0) {
-    throw std::invalid_argument("reanchor_period = " + std::to_string(options.reanchor_period) +
-                                " is out of range: must be >= 0 (0 = automatic)");
-  }
-  require_parameter(std::isnan(options.sigma) || (std::isfinite(options.sigma) && options.sigma > 0.0),
-                    "sigma", options.sigma, "must be > 0 (or NaN: no alpha_p_std)");
-  require_parameter(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0, "rank_tolerance",
-                    options.rank_tolerance, "must be in (0, 1)");
-  ConsistencyOptions{.alarm_rate = options.alarm_rate, .window = options.consistency_window}.validate();
+  options.validate();
   return options;
 }
 
@@ -140,6 +123,39 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   predicted_next_ = e.alpha_p + next_basis_(0) * e.alpha_c + next_basis_(1) * e.alpha_s;
   e.status = monitor_.apply(e.status);
   return e;
+}
+
+void SlidingLsqOptions::validate() const {
+  if (window < 3) {
+    throw std::invalid_argument("window = " + std::to_string(window) +
+                                " is out of range: must be >= 3 samples (3 unknowns)");
+  }
+  // 2K doubles must stay addressable by int indices.
+  if (window > (1 << 28)) {
+    throw std::invalid_argument("window = " + std::to_string(window) +
+                                " is out of range: must be <= 2^28 samples");
+  }
+  if (reanchor_period < 0) {
+    throw std::invalid_argument("reanchor_period = " + std::to_string(reanchor_period) +
+                                " is out of range: must be >= 0 (0 = automatic)");
+  }
+  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
+                    "must be > 0 (or NaN: no alpha_p_std)");
+  require_parameter(rank_tolerance > 0.0 && rank_tolerance < 1.0, "rank_tolerance", rank_tolerance,
+                    "must be in (0, 1)");
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+}
+
+void SlidingLsq::run(std::span<const double> alpha, std::span<Estimate> out) noexcept {
+  assert(alpha.size() == out.size() && "SlidingLsq::run: output span must match the input span");
+  for (std::size_t i = 0; i < alpha.size(); ++i) out[i] = step(alpha[i]);
+}
+
+void SlidingLsq::extra_outputs(double t, const Estimate& estimate, std::span<double> out) const noexcept {
+  assert(out.size() == 2);
+  const Vector2 abs = amplitudes_at_absolute_origin(basis_, t, Vector2(estimate.alpha_c, estimate.alpha_s));
+  out[0] = abs[0];
+  out[1] = abs[1];
 }
 
 void SlidingLsq::reset() noexcept {

@@ -49,6 +49,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cassert>
+#include <span>
 #include <string_view>
 
 #include "accelid/estimate/consistency_monitor.hpp"
@@ -63,6 +65,14 @@ inline constexpr unsigned kNeuronP = 1u << 0;  ///< the alpha_P neuron (row 0)
 inline constexpr unsigned kNeuronC = 1u << 1;  ///< the alpha_C neuron (row 1)
 inline constexpr unsigned kNeuronS = 1u << 2;  ///< the alpha_S neuron (row 2)
 inline constexpr unsigned kAllNeurons = kNeuronP | kNeuronC | kNeuronS;
+/// The bit of neuron i (0: alpha_P, 1: alpha_C, 2: alpha_S).
+constexpr unsigned neuron_bit(int i) noexcept { return 1u << i; }
+/// True when `neurons` selects neuron i.
+constexpr bool has_neuron(unsigned neurons, int i) noexcept { return (neurons & neuron_bit(i)) != 0u; }
+/// The neurons whose entry of `reference` (alpha_P, alpha_C, alpha_S) is finite.
+unsigned neurons_with_reference(const Vector3& reference) noexcept;
+/// Names of the neurons' outputs, in row order (the weights file and the Python API use them).
+inline constexpr const char* kNeuronNames[3] = {"alpha_p", "alpha_c", "alpha_s"};
 
 /// The 3 x K weights, one row per neuron (l_P, l_C, l_S); column K-1 multiplies the newest sample, as in
 /// lsq_coefficients.hpp (a CoefficientMatrix assigns to it directly). Row-major so that each neuron's
@@ -126,6 +136,12 @@ class Adaline {
   /// Start from given weights (e.g. loaded from a weights file): 3 x options.window, all finite; throws
   /// std::invalid_argument naming "weights" otherwise.
   Adaline(const Options& options, const AdalineWeights& weights);
+  /// The shape of the other estimators, (parameters, options[, weights]): `nominal` replaces
+  /// options.nominal.
+  Adaline(const OscillatorParameters& nominal, const Options& options)
+      : Adaline(with_nominal(nominal, options)) {}
+  Adaline(const OscillatorParameters& nominal, const Options& options, const AdalineWeights& weights)
+      : Adaline(with_nominal(nominal, options), weights) {}
 
   /// Consumes one sample (signal units; NaN/Inf = gap) and returns (alpha_P, alpha_C, alpha_S) at that
   /// sample: kWarmup (NaN) until the line holds K samples, kGap on an imputed sample, otherwise kOk.
@@ -134,8 +150,19 @@ class Adaline {
   /// using `options.gamma`. Skipped (weights unchanged) unless the returned status is kOk and the whole
   /// window holds measured samples. Returns the a-priori estimate.
   Estimate step(double alpha, const Vector3& reference, unsigned neurons) noexcept;
+  /// Online adaptation where the reference is known (`accelid estimate --adapt`): step(alpha) when no entry
+  /// of `reference` is finite, else step(alpha, reference, neurons_with_reference(reference)).
+  Estimate step_with_reference(double alpha, const Vector3& reference) noexcept {
+    const unsigned neurons = neurons_with_reference(reference);
+    return neurons == 0u ? step(alpha) : step(alpha, reference, neurons);
+  }
   /// Empty delay line and the weights given at construction (online adaptation is undone).
   void reset() noexcept;
+  /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
+  void run(std::span<const double> alpha, std::span<Estimate> out) noexcept {
+    assert(alpha.size() == out.size() && "Adaline::run: output span must match the input span");
+    for (std::size_t i = 0; i < alpha.size(); ++i) out[i] = step(alpha[i]);
+  }
 
   const AdalineWeights& weights() const noexcept { return weights_; }
   const Options& options() const noexcept { return options_; }
@@ -152,6 +179,10 @@ class Adaline {
   double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
  private:
+  static Options with_nominal(const OscillatorParameters& nominal, Options options) {
+    options.nominal = nominal;
+    return options;
+  }
   Estimate step_unchecked(double alpha) noexcept;
   // The consistency test of an output (`predicted`: the prediction of this sample made one step earlier).
   Estimate checked(Estimate out, double alpha, double predicted) noexcept;

@@ -109,6 +109,7 @@
 // Springer 1985, ch. 2 (CUSUM run lengths).
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -176,6 +177,11 @@ class AdaptiveEkf {
   Estimate step(double alpha) noexcept;
   /// Back to the state right after construction (start-up buffer empty).
   void reset() noexcept;
+  /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
+  void run(std::span<const double> alpha, std::span<Estimate> out) noexcept {
+    assert(alpha.size() == out.size() && "AdaptiveEkf::run: output span must match the input span");
+    for (std::size_t i = 0; i < alpha.size(); ++i) out[i] = step(alpha[i]);
+  }
   /// Skips the start-up: the prior (x0, P0) (internal units, adaptive_model.hpp) holds at the time of the
   /// next sample; `noise_std` is sigma_DK in signal units (> 0). Misuse (noise_std <= 0) is asserted.
   void reset(const adaptive::State& x0, const adaptive::Covariance& p0, double noise_std) noexcept;

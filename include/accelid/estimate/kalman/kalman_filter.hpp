@@ -137,8 +137,9 @@ struct KalmanFilterOptions {
   double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
   int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
 
-  /// The options with every NaN default replaced by its value in `p.units`. Throws
-  /// std::invalid_argument naming the field and its valid range.
+  /// Throws std::invalid_argument naming the field and its valid range (a NaN default is valid).
+  void validate() const;
+  /// The options with every NaN default replaced by its value in `p.units`, validated.
   KalmanFilterOptions resolved(const OscillatorParameters& p) const;
 };
 

@@ -82,6 +82,8 @@
 #include <Eigen/QR>
 #include <cstdint>
 #include <limits>
+#include <span>
+#include <string_view>
 #include <vector>
 
 #include "accelid/estimate/kernels/compensated_sum.hpp"
@@ -114,6 +116,9 @@ struct SlidingLsqOptions {
       kDefaultRankTolerance;  ///< relative rank threshold of the (reduced) window; in (0, 1)
   double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
   int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+
+  /// Throws std::invalid_argument naming the field and its valid range.
+  void validate() const;
 };
 
 class SlidingLsq {
@@ -135,6 +140,14 @@ class SlidingLsq {
   Estimate step(double alpha) noexcept;
   /// Empties the window (back to warm-up).
   void reset() noexcept;
+  /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
+  void run(std::span<const double> alpha, std::span<Estimate> out) noexcept;
+
+  /// The outputs beyond Estimate (estimator.hpp, ExtraOutputEstimator): (alpha_C, alpha_S) referred to the
+  /// absolute time origin t = 0 instead of the newest sample (amplitudes_at_absolute_origin, lsq_analysis.hpp).
+  static constexpr std::string_view kExtraOutputs[2] = {"alpha_c_abs", "alpha_s_abs"};
+  /// Writes kExtraOutputs of `estimate`, the estimate at time `t` (s); out.size() == 2 (asserted).
+  void extra_outputs(double t, const Estimate& estimate, std::span<double> out) const noexcept;
 
   const Options& options() const noexcept { return options_; }
   const OscillatorParameters& parameters() const noexcept { return params_; }
