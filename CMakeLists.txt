@@ -118,3 +118,8 @@ if(PROJECT_IS_TOP_LEVEL)
     add_test(NAME example.quickstart COMMAND accelid_quickstart)
   endif()
 endif()
+
+# The layer rule (docs/architecture.md): no #include goes against the layers' direction.
+if(PROJECT_IS_TOP_LEVEL AND ACCELID_BUILD_TESTS)
+  add_test(NAME layers.check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+endif()

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <utility>
 
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 
 namespace accelid::cli {
 

@@ -1,5 +1,5 @@
 // accelid calibrate: scale factor and bias of the acceleration model from a multi-position record
-// (calibrate/calibration.hpp has the procedure; io/calibration_json.hpp the file).
+// (calibrate/calibration.hpp has the procedure; formats/calibration_json.hpp the file).
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "accelid/calibrate/calibration.hpp"
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "cli_common.hpp"

@@ -16,7 +16,7 @@
 #include "run_checks.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/registry.hpp"
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 
 namespace accelid::cli {
 namespace {

@@ -2,7 +2,7 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "accelid/io/record_csv.hpp"
+#include "accelid/formats/record_csv.hpp"
 #include "accelid/simulate/simulator.hpp"
 
 namespace accelid::cli {

@@ -11,9 +11,10 @@
 #include "cli_common.hpp"
 #include "option_owners.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/signal_reader.hpp"
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 namespace accelid::cli {

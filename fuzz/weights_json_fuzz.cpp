@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

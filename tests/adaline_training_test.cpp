@@ -12,6 +12,7 @@
 
 #include "accelid/estimate/adaline/adaline.hpp"
 #include "accelid/estimate/lsq/lsq_coefficients.hpp"
+#include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "accelid/simulate/simulator.hpp"

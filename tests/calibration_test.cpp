@@ -1,6 +1,6 @@
 // Calibration (calibrate/calibration.hpp) on simulated multi-position records: the fitted scale factor and
 // bias against the truth over many seeds, the reported stds against the scatter, the goodness-of-fit flags,
-// the calibration file (io/calibration_json.hpp).
+// the calibration file (formats/calibration_json.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "accelid/calibrate/calibration.hpp"
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "cli_test_util.hpp"
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "accelid/calibrate/calibration.hpp"
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 #include "accelid/model/acceleration.hpp"
 #include "bindings.hpp"
 

@@ -1,4 +1,4 @@
-// python/src/io_weights.cpp: ADALINE training (adaline_training.hpp), the weights file (io/weights_json.hpp)
+// python/src/io_weights.cpp: ADALINE training (adaline_training.hpp), the weights file (formats/weights_json.hpp)
 // and reading numeric CSV columns with the library's own reader (io/csv_reader.hpp).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
@@ -13,8 +13,9 @@
 #include <vector>
 
 #include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/io/csv_reader.hpp"
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "bindings.hpp"
 
@@ -251,7 +252,7 @@ void bind_io(py::module_& m) {
           "Worst-case response of a weight row to a unit oscillation of `basis` (0 for the exact LS row).");
 
   auto file =
-      py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (io/weights_json.hpp).");
+      py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (formats/weights_json.hpp).");
   file.def(py::init([](const py::kwargs& fields) { return with_fields(AdalineWeightsFile{}, fields); }))
       .def_readwrite("nominal", &AdalineWeightsFile::nominal)
       .def_property(

@@ -5,15 +5,15 @@
 // their own classes, both subclasses of accelid.Error (itself a RuntimeError), so a caller can tell a bad
 // input file from a bug:
 //     accelid.CsvError          "<source>:<line>[:<column>]: <problem>"   (io/csv_reader.hpp)
-//     accelid.WeightsFileError  "<file>: field '<path>': <problem>"        (io/weights_json.hpp)
+//     accelid.WeightsFileError  "<file>: field '<path>': <problem>"        (formats/weights_json.hpp)
 #include <pybind11/pybind11.h>
 
 #include <string>
 
 #include "accelid/calibrate/calibration.hpp"
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 #include "accelid/io/csv_reader.hpp"
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "bindings.hpp"
 

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/evaluate/simulated_training.hpp"
 
 namespace accelid {
 namespace {

@@ -1,4 +1,4 @@
-#include "accelid/io/weights_json.hpp"
+#include "accelid/formats/weights_json.hpp"
 
 #include <cerrno>
 #include <cmath>

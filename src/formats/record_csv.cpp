@@ -1,4 +1,4 @@
-#include "accelid/io/record_csv.hpp"
+#include "accelid/formats/record_csv.hpp"
 
 namespace accelid {
 

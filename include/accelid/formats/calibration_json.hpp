@@ -1,4 +1,4 @@
-// accelid/io/calibration_json.hpp: the calibration file of `accelid calibrate` (JSON, format
+// accelid/formats/calibration_json.hpp: the calibration file of `accelid calibrate` (JSON, format
 // "accelid-acceleration-calibration", version 1; docs/acceleration.md has every field).
 //
 // Top level: format, version, status ("ok" | "positions_flagged" | "fit_rejected"), model ("linear" |

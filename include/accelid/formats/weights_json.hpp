@@ -1,4 +1,4 @@
-// accelid/io/weights_json.hpp: the ADALINE weights file (`accelid train` writes it, `accelid estimate
+// accelid/formats/weights_json.hpp: the ADALINE weights file (`accelid train` writes it, `accelid estimate
 // --method adaline --weights FILE` reads it).
 //
 // Layout (format "accelid-adaline-weights", version 1; every field is required):

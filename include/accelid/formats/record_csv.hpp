@@ -1,4 +1,4 @@
-// accelid/io/record_csv.hpp: the CSV layout of a simulated record (`accelid simulate`).
+// accelid/formats/record_csv.hpp: the CSV layout of a simulated record (`accelid simulate`).
 //
 // Columns: t, alpha (the measured angle, empty at dropouts), then the truth: alpha_p_true (the equilibrium
 // reading alpha_P + thermal drift, what an estimator can see), alpha_zm_true (the oscillation a),

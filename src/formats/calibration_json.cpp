@@ -1,4 +1,4 @@
-#include "accelid/io/calibration_json.hpp"
+#include "accelid/formats/calibration_json.hpp"
 
 #include <cerrno>
 #include <cmath>
