@@ -205,3 +205,32 @@ def test_method_factory_builds_the_evaluated_estimators():
     np.testing.assert_array_equal(out["alpha_p"], direct["alpha_p"])
     with pytest.raises(ValueError, match="adaline"):
         factory.make("adaline")
+
+
+def test_registry_builds_each_method_as_its_class(seed_for):
+    # estimate/registry.hpp through accelid.make_estimator: the same numbers as the class with the same
+    # options (bit for bit: the same C++ step), and the hooks say which columns the method has.
+    rng = np.random.default_rng(seed_for(3101))
+    z = free_motion(STABLE, 3000, alpha_p=12.0, amplitude=1500.0, phase=0.9, sigma=1.0, rng=rng)
+    cases = {
+        "kalman": (accelid.KalmanFilter, accelid.KalmanFilterOptions(sigma=1.0)),
+        "lsq": (accelid.SlidingLsq, accelid.SlidingLsqOptions(window=629, sigma=1.0)),
+        "adaptive": (accelid.AdaptiveEkf, accelid.AdaptiveEkfOptions(noise_std=1.0)),
+    }
+    for name, (cls, options) in cases.items():
+        built = accelid.make_estimator(name, STABLE, options)
+        assert built.name == name
+        assert built.identifies_parameters == (name == "adaptive")
+        assert built.can_smooth == (name == "adaptive")
+        got, expected = built.run(z), cls(STABLE, options).run(z)
+        for column in ("alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "status"):
+            np.testing.assert_array_equal(got[column], expected[column])
+    assert accelid.make_estimator("lsq", STABLE, accelid.SlidingLsqOptions(window=629)).extra_output_names == (
+        "alpha_c_abs", "alpha_s_abs")
+    adaline = accelid.make_estimator("adaline", STABLE, accelid.AdalineOptions(window=629, sigma=1.0))
+    assert adaline.learns_from_reference
+    smoothed = accelid.make_estimator("adaptive", STABLE, accelid.AdaptiveEkfOptions(noise_std=1.0)).smooth(z)
+    expected = accelid.AdaptiveSmoother(STABLE, accelid.AdaptiveEkfOptions(noise_std=1.0)).smooth(z)
+    np.testing.assert_array_equal(smoothed["alpha_p"], expected["alpha_p"])
+    with pytest.raises(ValueError, match="unknown method 'foo'"):
+        accelid.make_estimator("foo", STABLE)
