@@ -91,8 +91,7 @@ OscillatorParameters parameters_from(const EstimateFlags& f, double dt) {
 }
 
 double sigma_in_units(const EstimateFlags& f, const OscillatorParameters& p) {
-  return f.sigma ? *f.sigma
-                 : f.sigma_arcsec_default * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(p.units);
+  return f.sigma ? *f.sigma : arcsec_to_units(f.sigma_arcsec_default, p.units);
 }
 
 int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {

@@ -155,8 +155,7 @@ void train(TrainFlags f) {
   if (f.sigma)
     f.training.sigma_dk = *f.sigma;
   else if (scenario)
-    f.training.sigma_dk =
-        scenario->sigma * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(nominal.units);
+    f.training.sigma_dk = arcsec_to_units(scenario->sigma, nominal.units);
   require_parameter(f.validation_fraction > 0.0 && f.validation_fraction < 1.0, "--validation-fraction",
                     f.validation_fraction, "must be in (0, 1)");
 

@@ -120,8 +120,7 @@ Estimate estimate_position(const std::vector<CalibrationSample>& rows, std::size
                            const CalibrationOptions& o, double dt) {
   const OscillatorParameters params{
       .omega0 = o.omega0, .xi = o.xi, .dt = dt, .equilibrium = o.equilibrium, .units = o.signal_units};
-  const double sigma =
-      std::isnan(o.sigma) ? radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(o.signal_units) : o.sigma;
+  const double sigma = std::isnan(o.sigma) ? arcsec_to_units(1.0, o.signal_units) : o.sigma;
   EstimatorSettings settings;
   Method method = Method::kKalman;
   switch (o.method) {

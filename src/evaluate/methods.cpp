@@ -25,10 +25,6 @@ int window_for(const OscillatorParameters& p, double periods) {
 
 }  // namespace
 
-double arcsec_to_units(double arcsec, AngleUnit units) noexcept {
-  return arcsec * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(units);
-}
-
 void MethodOptions::validate() const {
   require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
                     "must be > 0 periods");

@@ -115,7 +115,4 @@ class MethodFactory {
   std::optional<AdalineTrainingSummary> training_;
 };
 
-/// `arcsec` arcseconds expressed in `units`.
-double arcsec_to_units(double arcsec, AngleUnit units) noexcept;
-
 }  // namespace accelid

@@ -15,6 +15,10 @@ enum class AngleUnit { kRad, kDeg, kArcsec };
 
 /// Radians in one unit of `unit` (rad: 1, deg: pi/180, arcsec: pi/648000).
 double radians_per_unit(AngleUnit unit) noexcept;
+/// `arcsec` arcseconds expressed in `units` (the defaults of sigma and amplitudes are stated in arcsec).
+inline double arcsec_to_units(double arcsec, AngleUnit units) noexcept {
+  return arcsec * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(units);
+}
 /// Parses "rad", "deg" or "arcsec"; throws std::invalid_argument naming `what` and the accepted words.
 AngleUnit parse_angle_unit(std::string_view text, std::string_view what = "units");
 /// Parses "stable" or "unstable"; throws std::invalid_argument naming `what`.

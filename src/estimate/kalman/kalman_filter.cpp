@@ -12,10 +12,6 @@ namespace {
 constexpr double kDefaultSigmaArcsec = 1.0;
 constexpr double kDefaultAmaxArcsec = 1800.0;
 
-double arcsec_in_units(double arcsec, AngleUnit units) noexcept {
-  return arcsec * radians_per_unit(AngleUnit::kArcsec) / radians_per_unit(units);
-}
-
 // Q of the filter: see "Process noise" in the header for why these directions.
 Matrix3 process_noise_matrix(StateModel model, const OscillatorParameters& p, double q_r, double q_osc) {
   Matrix3 q = Matrix3::Zero();
@@ -175,8 +171,8 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
 
 KalmanFilterOptions KalmanFilterOptions::resolved(const OscillatorParameters& p) const {
   KalmanFilterOptions out = *this;
-  if (std::isnan(out.sigma)) out.sigma = arcsec_in_units(kDefaultSigmaArcsec, p.units);
-  if (std::isnan(out.a_max)) out.a_max = arcsec_in_units(kDefaultAmaxArcsec, p.units);
+  if (std::isnan(out.sigma)) out.sigma = arcsec_to_units(kDefaultSigmaArcsec, p.units);
+  if (std::isnan(out.a_max)) out.a_max = arcsec_to_units(kDefaultAmaxArcsec, p.units);
   if (std::isnan(out.sigma_r0)) out.sigma_r0 = out.a_max;
   out.validate();
   return out;
