@@ -21,7 +21,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
 
 # ---- the library ------------------------------------------------------------------------------------
-# Sources by folder, so the list reads as the data flow (docs/architecture.md); cmake/source_lists.cmake
+# Sources by folder (the layers: docs/architecture.md); cmake/source_lists.cmake
 # stops the configuration if a file in src/ is missing from it.
 set(ACCELID_SOURCES
   calibrate/calibration.cpp
@@ -36,6 +36,7 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
+  estimate/registry.cpp
   evaluate/campaign.cpp
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp
@@ -45,16 +46,17 @@ set(ACCELID_SOURCES
   evaluate/metrics.cpp
   evaluate/monte_carlo.cpp
   evaluate/report.cpp
+  evaluate/simulated_training.cpp
   evaluate/sweep.cpp
+  formats/calibration_json.cpp
+  formats/record_csv.cpp
+  formats/weights_json.cpp
   io/binary_signal.cpp
-  io/calibration_json.cpp
   io/csv_reader.cpp
   io/csv_writer.cpp
   io/number_parse.cpp
-  io/record_csv.cpp
   io/sample_clock.cpp
   io/signal_reader.cpp
-  io/weights_json.cpp
   model/acceleration.cpp
   model/parameters.cpp
   model/transition.cpp
@@ -177,4 +179,9 @@ if(PROJECT_IS_TOP_LEVEL)
   if(ACCELID_BUILD_TESTS)
     add_test(NAME example.quickstart COMMAND accelid_quickstart)
   endif()
+endif()
+
+# The layer rule (docs/architecture.md): no #include goes against the layers' direction.
+if(PROJECT_IS_TOP_LEVEL AND ACCELID_BUILD_TESTS)
+  add_test(NAME layers.check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers)
 endif()

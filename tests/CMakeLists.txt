@@ -48,6 +48,7 @@ set(ACCELID_TESTS
   lsq_coefficients_test
   no_allocation_test
   parameters_test
+  registry_test
   scenario_test
   simulator_test
   sliding_lsq_test

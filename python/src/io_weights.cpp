@@ -1,4 +1,4 @@
-// python/src/io_weights.cpp: ADALINE training (adaline_training.hpp), the weights file (io/weights_json.hpp)
+// python/src/io_weights.cpp: ADALINE training (adaline_training.hpp), the weights file (formats/weights_json.hpp)
 // and reading numeric CSV columns with the library's own reader (io/csv_reader.hpp).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
@@ -13,21 +13,20 @@
 #include <vector>
 
 #include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/io/csv_reader.hpp"
+#include "accelid/formats/weights_json.hpp"
 #include "accelid/io/sample_clock.hpp"
-#include "accelid/io/weights_json.hpp"
 #include "accelid/simulate/scenario.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
 namespace {
 
-constexpr const char* kNeuronNames[3] = {"alpha_p", "alpha_c", "alpha_s"};
-
 py::tuple neuron_names(unsigned neurons) {
   std::vector<std::string> names;
-  for (unsigned i = 0; i < 3; ++i)
-    if ((neurons & (1u << i)) != 0u) names.emplace_back(kNeuronNames[i]);
+  for (int i = 0; i < 3; ++i)
+    if (has_neuron(neurons, i)) names.emplace_back(kNeuronNames[i]);
   return py::cast(names);
 }
 
@@ -36,9 +35,9 @@ unsigned parse_neurons(const py::iterable& names, const char* what) {
   for (const auto& item : names) {
     const std::string name = py::str(item);
     bool found = false;
-    for (unsigned i = 0; i < 3; ++i) {
+    for (int i = 0; i < 3; ++i) {
       if (name == kNeuronNames[i]) {
-        neurons |= 1u << i;
+        neurons |= neuron_bit(i);
         found = true;
       }
     }
@@ -293,7 +292,7 @@ void bind_io(py::module_& m) {
           "Worst-case response of a weight row to a unit oscillation of `basis` (0 for the exact LS row).");
 
   auto file =
-      py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (io/weights_json.hpp).");
+      py::class_<AdalineWeightsFile>(m, "WeightsFile", "An ADALINE weights file (formats/weights_json.hpp).");
   file.def(py::init([](const py::kwargs& fields) { return with_fields(AdalineWeightsFile{}, fields); }))
       .def_readwrite("nominal", &AdalineWeightsFile::nominal)
       .def_property(
