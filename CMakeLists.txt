@@ -50,6 +50,7 @@ set(ACCELID_SOURCES
   evaluate/sweep.cpp
   formats/calibration_json.cpp
   formats/record_csv.cpp
+  formats/scenario_toml.cpp
   formats/weights_json.cpp
   io/binary_signal.cpp
   io/csv_reader.cpp
@@ -103,6 +104,7 @@ if(ACCELID_BUILD_APPS)
     option_owners.cpp
     output_file.cpp
     run_checks.cpp
+    signals.cpp
     temporaries.cpp)
   accelid_check_listed(${PROJECT_SOURCE_DIR}/apps "*.cpp" ${ACCELID_APP_SOURCES})
   list(TRANSFORM ACCELID_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/apps/)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "output_file.hpp"
+#include "signals.hpp"
 
 namespace accelid::cli {
 
@@ -30,15 +31,6 @@ class CliError : public std::runtime_error {
 inline OutputFile open_output(const std::string& path, bool in_place = false) {
   return OutputFile::open(path, in_place);
 }
-
-/// Set by SIGINT once stop_on_sigint() ran: the input ends (input_stream.hpp), every row read is written
-/// and flushed, and main returns kExitInterrupted.
-bool interrupted() noexcept;
-/// Ignores SIGPIPE (a closed output shows up as EPIPE: BrokenPipe, ended quietly). SIGINT, SIGTERM and
-/// SIGHUP remove the temporary files of the outputs being written and end the program (temporaries.hpp).
-void install_signal_handlers();
-/// Streaming commands: from now on SIGINT sets interrupted() instead of killing the process.
-void stop_on_sigint();
 
 /// Refuses (CliError kExitIo naming `path`) a path that is a directory or cannot be opened for reading.
 void require_readable_file(const std::string& path);

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "cli_report.hpp"
 #include "mpi_campaign.hpp"
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/evaluate/checkpoint.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"

@@ -2,6 +2,7 @@
 #include <optional>
 
 #include "cli_common.hpp"
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/formats/record_csv.hpp"
 #include "accelid/simulate/simulator.hpp"
 
@@ -19,7 +20,7 @@ struct SimulateFlags {
 
 void apply_overrides(Scenario& s, const SimulateFlags& f) {
   const auto put = [&](const char* key, const std::optional<double>& v) {
-    if (v) s.set(key, format_number(*v));
+    if (v) s.set_number(key, *v);
   };
   put("omega0", f.omega0);
   put("xi", f.xi);
@@ -29,14 +30,14 @@ void apply_overrides(Scenario& s, const SimulateFlags& f) {
   put("phase", f.phase);
   put("alpha_p", f.alpha_p);
   put("sigma", f.sigma);
-  if (!f.units.empty()) s.set("units", f.units);
-  if (!f.equilibrium.empty()) s.set("equilibrium", f.equilibrium);
+  if (!f.units.empty()) set_scenario_key(s, "units", f.units);
+  if (!f.equilibrium.empty()) set_scenario_key(s, "equilibrium", f.equilibrium);
   for (const auto& assignment : f.set) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos) {
       throw std::invalid_argument("--set '" + assignment + "': expected KEY=VALUE");
     }
-    s.set(assignment.substr(0, eq), assignment.substr(eq + 1));
+    set_scenario_key(s, assignment.substr(0, eq), assignment.substr(eq + 1));
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "cli_common.hpp"
 #include "option_owners.hpp"
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
@@ -128,8 +129,8 @@ void train(TrainFlags f) {
     scenario = load_scenario(f.scenario);
     // The simulated records and the nominal parameters follow --equilibrium/--units (the weights file
     // records them, so they must be what the records were made with).
-    if (!f.equilibrium.empty()) scenario->set("equilibrium", f.equilibrium);
-    if (!f.units.empty()) scenario->set("units", f.units);
+    if (!f.equilibrium.empty()) set_scenario_key(*scenario, "equilibrium", f.equilibrium);
+    if (!f.units.empty()) set_scenario_key(*scenario, "units", f.units);
     scenario->validate();
   }
   // Nominal parameters: the flags, else the scenario's assumed ones.

@@ -1,11 +1,11 @@
 // accelid: the command line. Thin: every subcommand parses flags, calls the library and writes files.
 #include <charconv>
-#include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <iostream>
 
-#include "accelid/evaluate/allocator.hpp"
+#include "accelid/formats/scenario_toml.hpp"
+#include "accelid/evaluate/heap_tuning.hpp"
 #include "cli_common.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
@@ -13,31 +13,6 @@
 #include "accelid/simulate/scenario.hpp"
 
 namespace accelid::cli {
-namespace {
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_sigint(int) { g_interrupted = 1; }
-}  // namespace
-
-bool interrupted() noexcept { return g_interrupted != 0; }
-
-void install_signal_handlers() {
-  std::signal(SIGPIPE, SIG_IGN);  // a closed pipe shows up as EPIPE, handled quietly
-  remove_temporaries_on_signals();  // temporaries.hpp: no .NAME.accelid-* file is left behind by a signal
-}
-
-void stop_on_sigint() {
-  struct sigaction action {};
-  action.sa_handler = on_sigint;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;
-  sigaction(SIGINT, &action, nullptr);
-  // SIGINT stays blocked except while the input waits for data (input_stream.cpp, ppoll): a write can
-  // then never be interrupted half-way (EINTR), and a wait on a silent stream still ends at once.
-  sigset_t sigint;
-  sigemptyset(&sigint);
-  sigaddset(&sigint, SIGINT);
-  sigprocmask(SIG_BLOCK, &sigint, nullptr);
-}
 
 CLI::Validator seed_check() {
   return CLI::Validator(
@@ -89,7 +64,7 @@ int help_written(int code) {
 int run(int argc, char** argv) {
   using namespace accelid::cli;
   std::ios::sync_with_stdio(false);
-  accelid::keep_freed_memory_in_heaps();  // evaluate/allocator.hpp: Monte Carlo runs scale across threads
+  accelid::keep_freed_memory_in_heaps();  // evaluate/heap_tuning.hpp: Monte Carlo runs scale across threads
   install_signal_handlers();
   CLI::App app{"accelid: high-precision linear acceleration from an oscillating sensitive element"};
   app.set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);

@@ -7,12 +7,12 @@
 // for both rows (tests/evaluate_monte_carlo_test.cpp), only the time differs.
 #include <benchmark/benchmark.h>
 
-#include "accelid/evaluate/allocator.hpp"
+#include "accelid/evaluate/heap_tuning.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 
 namespace {
 
-/// The allocator setting of the `accelid` CLI (evaluate/allocator.hpp): freed memory stays in each thread's heap,
+/// The allocator setting of the `accelid` CLI (evaluate/heap_tuning.hpp): freed memory stays in each thread's heap,
 /// so the runs do not page-fault (which serialises two threads in the kernel). Without it the 2-thread row is ~8 %
 /// slower. It is set at start-up, so it holds for every benchmark of accelid_bench, as the CLI's setting holds for
 /// every command.

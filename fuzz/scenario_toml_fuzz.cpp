@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -40,9 +40,9 @@ set(ACCELID_PYTHON_SOURCES
   coefficients.cpp
   estimators.cpp
   evaluate.cpp
-  io_weights.cpp
   model_simulate.cpp
-  module.cpp)
+  module.cpp
+  training_and_io.cpp)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR}/src "*.cpp" ${ACCELID_PYTHON_SOURCES})
 list(TRANSFORM ACCELID_PYTHON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
 # NO_EXTRAS: no link-time optimisation (the library it links is not built for LTO, and GCC 12's LTO pass

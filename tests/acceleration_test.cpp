@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/model/acceleration.hpp"
 #include "accelid/simulate/simulator.hpp"
 
@@ -186,7 +187,7 @@ TEST(Acceleration, SimulatorBuildsAlphaPFromTheAccelerationProfile) {
   s.accel_scale = 100.0;
   s.accel_bias = 25.0;
   s.accel_k2 = 0.2;
-  s.set("accel_positions", "9.80665, 0, -9.80665, 4.9");
+  set_scenario_key(s, "accel_positions", "9.80665, 0, -9.80665, 4.9");
   s.position_duration = 10.0;
   const SimulatedRecord r = simulate(s, 3);
   ASSERT_EQ(r.accel_true.size(), r.size());
@@ -217,9 +218,9 @@ TEST(Acceleration, PendulumScenarioIsAnIdealPickOff) {
   s.accel_k2 = 1.0;
   EXPECT_THROW(s.validate(), std::invalid_argument);
   s.accel_k2 = 0.0;
-  EXPECT_THROW(s.set("accel_model", "spring"), std::invalid_argument);
-  EXPECT_THROW(s.set("accel_units", "furlong"), std::invalid_argument);
-  EXPECT_THROW(s.set("accel_positions", "1,x"), std::invalid_argument);
+  EXPECT_THROW(set_scenario_key(s, "accel_model", "spring"), std::invalid_argument);
+  EXPECT_THROW(set_scenario_key(s, "accel_units", "furlong"), std::invalid_argument);
+  EXPECT_THROW(set_scenario_key(s, "accel_positions", "1,x"), std::invalid_argument);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <limits>
 #include <vector>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/evaluate/crlb.hpp"

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/calibrate/calibration.hpp"
 #include "accelid/formats/calibration_json.hpp"
 #include "accelid/simulate/simulator.hpp"
@@ -44,7 +45,7 @@ Scenario calibration_scenario() {
   for (int k = 0; k < kPositions; ++k) {
     positions += (k ? "," : "") + format_double(kG * std::cos(k * std::numbers::pi / 4.0));
   }
-  s.set("accel_positions", positions);
+  set_scenario_key(s, "accel_positions", positions);
   s.position_duration = 60.0;
   return s;
 }
@@ -197,7 +198,7 @@ TEST(Calibration, PendulumScaleFactorIsTheRadianWithinItsStd) {
   std::string positions;
   for (int k = 0; k < kPositions; ++k)
     positions += (k ? "," : "") + format_double(0.8 * std::cos(k * std::numbers::pi / 4.0));
-  s.set("accel_positions", positions);
+  set_scenario_key(s, "accel_positions", positions);
   const CalibrationResult c = calibrate(rows_of(simulate(s, seed)), options_for(s));
   EXPECT_EQ(c.status, "ok");
   EXPECT_LE(std::abs(c.model.scale_factor - 648000.0 / std::numbers::pi),

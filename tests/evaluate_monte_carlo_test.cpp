@@ -1,5 +1,5 @@
 #include "accelid/evaluate/monte_carlo.hpp"
-#include "accelid/evaluate/allocator.hpp"
+#include "accelid/evaluate/heap_tuning.hpp"
 
 #include <gtest/gtest.h>
 
@@ -125,7 +125,7 @@ TEST(EvaluateMonteCarlo, ResultsAreBitIdenticalForAnyThreadCount) {
   EXPECT_GT(one.methods.front().alpha_p.count, 0);
 }
 
-// evaluate/allocator.hpp changes only where memory comes from: glibc must accept both thresholds (older glibc
+// evaluate/heap_tuning.hpp changes only where memory comes from: glibc must accept both thresholds (older glibc
 // refuses an mmap threshold above 32 MiB), and the results stay bit-identical with it.
 TEST(EvaluateMonteCarlo, AllocatorSettingIsAcceptedAndChangesNoResult) {
   const std::uint64_t seed = test::test_seed(78);

@@ -1,3 +1,4 @@
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/evaluate/report.hpp"
 
 #include <gtest/gtest.h>
@@ -69,16 +70,16 @@ const Fixture& fixture() {
 }
 
 TEST(EvaluateReport, EveryScenarioKeyIsReportedWithItsValue) {
-  // Give every numeric key a distinct value through Scenario::set and read it back from the report.
+  // Give every numeric key a distinct value through set_scenario_key and read it back from the report.
   Scenario s;
   const auto& keys = Scenario::keys();
   double value = 0.25;
   for (const auto& key : keys) {
     if (Scenario::is_text_key(key)) continue;
-    s.set(key, format_number(value));
+    set_scenario_key(s, key, format_number(value));
     value += 1.0;
   }
-  s.set("name", "probe");
+  set_scenario_key(s, "name", "probe");
   const std::vector<ScenarioSetting> settings = scenario_settings(s);
   ASSERT_EQ(settings.size(), keys.size()) << "a scenario key is missing from report.cpp's table";
   value = 0.25;

@@ -1,3 +1,4 @@
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/simulate/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -29,7 +30,7 @@ TEST(Scenario, EveryKeyRoundTripsThroughSet) {
   Scenario s;
   for (const auto& key : Scenario::keys()) {
     if (Scenario::is_text_key(key)) continue;
-    EXPECT_NO_THROW(s.set(key, "0.5")) << key;
+    EXPECT_NO_THROW(set_scenario_key(s, key, "0.5")) << key;
   }
 }
 
@@ -44,7 +45,7 @@ TEST(Scenario, NumberReadsBackEveryNumericKey) {
       continue;
     }
     const double value = 0.25 + 0.125 * static_cast<double>(written.size());  // exact in binary and decimal
-    s.set(key, std::to_string(value));
+    set_scenario_key(s, key, std::to_string(value));
     written.emplace_back(key, value);
   }
   for (const auto& [key, value] : written) {

@@ -30,7 +30,7 @@ std::vector<Method> methods_from(const py::object& methods) {
   return out;
 }
 
-/// The scenario and method options with `settings` (any key of numeric_evaluation_keys() or Scenario::set)
+/// The scenario and method options with `settings` (any key of numeric_evaluation_keys() or a scenario key)
 /// applied in order.
 EvaluationSetup setup_from(const Scenario& scenario, const py::object& method_options,
                            const py::object& settings) {

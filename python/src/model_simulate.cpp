@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
@@ -28,22 +29,22 @@ py::object scenario_value(const Scenario& s, const std::string& key) {
   if (key == "accel_positions") return py::cast(s.accel_positions);
   if (const auto v = s.number(key)) return py::float_(*v);
   Scenario probe = s;
-  probe.set(key, "");  // an unknown key: throws std::invalid_argument listing the known keys
+  set_scenario_key(probe, key, "");  // an unknown key: throws std::invalid_argument listing the known keys
   return py::none();
 }
 
-/// Scenario::set from a Python value: text as it is, numbers in their shortest round-trip form (exact).
+/// set_scenario_key from a Python value: text as it is, numbers in their shortest round-trip form (exact).
 void set_scenario_value(Scenario& s, const std::string& key, const py::handle& value) {
   if (py::isinstance<py::str>(value)) {
-    s.set(key, value.cast<std::string>());
+    set_scenario_key(s, key, value.cast<std::string>());
   } else if (is_text_key(key)) {
     throw py::type_error("scenario key '" + key + "' takes a string");
   } else if (key == "accel_positions") {  // a sequence of numbers (or their text "a1,a2,...")
     std::string text;
     for (const auto& item : value) text += (text.empty() ? "" : ",") + format_number(item.cast<double>());
-    s.set(key, text);
+    set_scenario_key(s, key, text);
   } else {
-    s.set(key, format_number(value.cast<double>()));
+    set_scenario_key(s, key, format_number(value.cast<double>()));
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include <string>
 
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/calibrate/calibration.hpp"
 #include "accelid/formats/calibration_json.hpp"
 #include "accelid/io/csv_reader.hpp"

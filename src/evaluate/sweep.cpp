@@ -1,3 +1,4 @@
+#include "accelid/formats/scenario_toml.hpp"
 #include "accelid/evaluate/sweep.hpp"
 
 #include <algorithm>
@@ -96,7 +97,7 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double val
                       "must be >= -1 (relative error: assumed_xi = xi (1 + value))");
     s.assumed_xi = s.xi * (1.0 + value);
   } else if (is_numeric_scenario_key(key)) {
-    s.set(key, format_number(value));
+    s.set_number(key, value);
   } else {
     set_method_key(setup.methods, key, value);
   }
@@ -107,7 +108,7 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::strin
   if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
     const auto& scenario_keys = Scenario::keys();
     if (std::find(scenario_keys.begin(), scenario_keys.end(), key) != scenario_keys.end()) {
-      setup.scenario.set(key, value);  // name, units, equilibrium
+      set_scenario_key(setup.scenario, key, value);  // name, units, equilibrium
       return;
     }
     throw std::invalid_argument("unknown key '" + std::string(key) + "'; keys: name, units, equilibrium, " +

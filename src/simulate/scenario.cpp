@@ -1,15 +1,9 @@
 #include "accelid/simulate/scenario.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <toml++/toml.h>
-
-#include "accelid/io/number_parse.hpp"
 
 namespace accelid {
 namespace {
@@ -113,53 +107,49 @@ std::optional<double> Scenario::number(std::string_view key) const noexcept {
   return std::nullopt;
 }
 
-void Scenario::set(std::string_view key, std::string_view value) {
-  if (key == "name") {
-    name = std::string(value);
-    return;
-  }
-  if (key == "equilibrium") {
-    equilibrium = parse_equilibrium(value, "equilibrium");
-    return;
-  }
-  if (key == "units") {
-    units = parse_angle_unit(value, "units");
-    return;
-  }
-  if (key == "accel_model") {
-    if (value != "none") (void)parse_accel_model(value, "accel_model");
-    accel_model = std::string(value);
-    return;
-  }
-  if (key == "accel_units") {
-    (void)parse_accel_unit(value, "accel_units");
-    accel_units = std::string(value);
-    return;
-  }
-  if (key == "accel_positions") {
-    accel_positions.clear();
-    if (value == "none") return;
-    std::size_t start = 0;
-    while (start < value.size()) {
-      std::size_t comma = value.find(',', start);
-      if (comma == std::string_view::npos) comma = value.size();
-      std::string_view item = value.substr(start, comma - start);
-      while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-      while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-      accel_positions.push_back(parse_number_or_throw(item, key));
-      start = comma + 1;
-    }
-    return;
-  }
+namespace {
+
+[[noreturn]] void throw_unknown_key(std::string_view key) {
+  std::string known;
+  for (const auto& k : Scenario::keys()) known += (known.empty() ? "" : ", ") + k;
+  throw std::invalid_argument("unknown scenario key '" + std::string(key) + "'; known keys: " + known);
+}
+
+}  // namespace
+
+void Scenario::set_number(std::string_view key, double value) {
   for (const auto& k : kNumericKeys) {
     if (key == k.name) {
-      this->*(k.field) = parse_number_or_throw(value, key);
+      this->*(k.field) = value;
       return;
     }
   }
-  std::string known;
-  for (const auto& k : keys()) known += (known.empty() ? "" : ", ") + k;
-  throw std::invalid_argument("unknown scenario key '" + std::string(key) + "'; known keys: " + known);
+  if (is_text_key(key)) {
+    throw std::invalid_argument("scenario key '" + std::string(key) + "' takes text, not a number");
+  }
+  throw_unknown_key(key);
+}
+
+void Scenario::set_text(std::string_view key, std::string_view value) {
+  if (key == "name") {
+    name = std::string(value);
+  } else if (key == "equilibrium") {
+    equilibrium = parse_equilibrium(value, "equilibrium");
+  } else if (key == "units") {
+    units = parse_angle_unit(value, "units");
+  } else if (key == "accel_model") {
+    if (value != "none") (void)parse_accel_model(value, "accel_model");
+    accel_model = std::string(value);
+  } else if (key == "accel_units") {
+    (void)parse_accel_unit(value, "accel_units");
+    accel_units = std::string(value);
+  } else if (key == "accel_positions") {
+    throw std::invalid_argument("scenario key 'accel_positions' is a list of numbers: set the field");
+  } else if (number(key)) {
+    throw std::invalid_argument("scenario key '" + std::string(key) + "' takes a number, not text");
+  } else {
+    throw_unknown_key(key);
+  }
 }
 
 void Scenario::validate() const {
@@ -290,93 +280,6 @@ Scenario steps_scenario() {
   s.step_interval = 120.0;
   s.step_width = 0.3;
   return s;
-}
-
-Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
-  toml::table table;
-  try {
-    table = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream message;
-    message << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-            << e.description();
-    throw std::invalid_argument(message.str());
-  }
-  Scenario s;
-  if (auto base = table["base"].value<std::string>()) {
-    if (*base == "hard")
-      s = hard_scenario();
-    else if (*base == "steps")
-      s = steps_scenario();
-    else if (*base != "default")
-      throw std::invalid_argument(std::string(source) + ": base = '" + *base +
-                                  "': use \"default\", \"hard\" or \"steps\"");
-  }
-  s.name = std::string(source);
-  for (const auto& entry : table) {
-    const std::string_view name = entry.first.str();
-    const toml::node& node = entry.second;
-    if (name == "base") continue;
-    const auto where = [&] {
-      std::ostringstream m;
-      m << source << ":" << node.source().begin.line << ": key '" << name << "'";
-      return m.str();
-    };
-    std::string value;
-    if (auto str = node.value_exact<std::string>())
-      value = *str;
-    else if (const toml::array* list =
-                 name == "accel_positions" ? node.as_array() : nullptr) {  // [a1, a2, ...]
-      std::ostringstream m;
-      m.precision(17);
-      for (std::size_t i = 0; i < list->size(); ++i) {
-        auto item = (*list)[i].value<double>();
-        if (!item) throw std::invalid_argument(where() + ": expected an array of numbers");
-        m << (i == 0 ? "" : ",") << *item;
-      }
-      value = m.str();
-    } else if (auto num = node.value<double>()) {
-      std::ostringstream m;
-      m.precision(17);
-      m << *num;
-      value = m.str();
-    } else {
-      throw std::invalid_argument(where() + ": expected a number or a string");
-    }
-    try {
-      s.set(name, value);
-    } catch (const std::invalid_argument& e) { throw std::invalid_argument(where() + ": " + e.what()); }
-  }
-  try {
-    s.validate();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(source) + ": " + e.what());
-  }
-  return s;
-}
-
-Scenario load_scenario(std::string_view name_or_path) {
-  if (name_or_path == "default") return default_scenario();
-  if (name_or_path == "hard") return hard_scenario();
-  if (name_or_path == "steps") return steps_scenario();
-  const std::filesystem::path path{std::string(name_or_path)};
-  // A directory opens like a file and reads as empty text, which would be the default scenario: refuse it.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ScenarioFileError("scenario '" + std::string(name_or_path) + "' is a directory, not a TOML file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ScenarioFileError(
-        "scenario '" + std::string(name_or_path) +
-        "' is neither a built-in (default, hard, steps) nor a readable file: " + std::strerror(errno));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad())
-    throw ScenarioFileError("scenario '" + std::string(name_or_path) +
-                            "': read failed: " + std::strerror(errno));
-  return parse_scenario_toml(text.str(), path.string());
 }
 
 }  // namespace accelid

@@ -2,7 +2,7 @@
 //
 // An evaluation is set up by a scenario (simulate/scenario.hpp) and the method options (methods.hpp). Any of
 // their numeric settings can be set (`--set KEY=VALUE`) or swept; the keys are
-//   * every numeric key of Scenario::set (omega0, xi, sigma, amplitude_deg, alpha_p_step, ...);
+//   * every numeric key of the scenario (Scenario::set_number) (omega0, xi, sigma, amplitude_deg, alpha_p_step, ...);
 //   * derived keys, applied to the scenario as it is at that moment:
 //       omega0_error   relative error of the assumed w0:  assumed_omega0 = omega0 (1 + value); > -1
 //       xi_error       relative error of the assumed xi:  assumed_xi = xi (1 + value); >= -1
@@ -37,7 +37,7 @@ struct EvaluationSetup {
 
 /// Every key set_evaluation_key accepts with a number: numeric scenario keys, derived keys, method keys.
 const std::vector<std::string>& numeric_evaluation_keys();
-/// Sets `key` (any Scenario::set key, or a derived/method key) from text; throws std::invalid_argument
+/// Sets `key` (any scenario key, or a derived/method key) from text; throws std::invalid_argument
 /// naming the key (and listing the known keys when it is unknown).
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::string_view value);
 /// Sets a numeric key (numeric_evaluation_keys()) to `value`.

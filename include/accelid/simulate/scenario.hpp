@@ -112,9 +112,14 @@ struct Scenario {
   /// Number of samples in the record.
   std::size_t sample_count() const;
 
-  /// Sets one key from its text value (TOML and --set use this); throws naming the key on failure.
-  void set(std::string_view key, std::string_view value);
-  /// The keys `set` accepts, in declaration order.
+  /// Sets a numeric key (every key but the text keys below); throws std::invalid_argument for a text or an
+  /// unknown key, listing the known keys. The text form of any key (TOML, --set) is
+  /// formats/scenario_toml.hpp's set_scenario_key().
+  void set_number(std::string_view key, double value);
+  /// Sets a text key (name, equilibrium, units, accel_model, accel_units), checking the value; throws
+  /// std::invalid_argument naming the key. accel_positions is a list of numbers: the field itself.
+  void set_text(std::string_view key, std::string_view value);
+  /// The keys there are, in declaration order.
   static const std::vector<std::string>& keys();
   /// The value of a numeric key (all keys but name, equilibrium, units, accel_model, accel_units,
   /// accel_positions); nullopt for the others.
@@ -139,18 +144,4 @@ Scenario hard_scenario();
 /// The default scenario with four +5" steps of alpha_P, 120 s apart from t = 150 s, each within ~1 s
 /// (step_width 0.3 s): a record on which an estimator must follow several changes (docs/tracking.md).
 Scenario steps_scenario();
-/// Thrown by load_scenario when the name is not a built-in and no file of that name can be opened (the CLI's
-/// exit code 3, "a file cannot be opened"); the message names it and the reason.
-class ScenarioFileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// "default", "hard", or a TOML file (keys as above; `base = "hard"` starts from a built-in).
-/// Throws ScenarioFileError if the file cannot be opened, std::invalid_argument / std::runtime_error naming the
-/// file, line and key if its content is wrong.
-Scenario load_scenario(std::string_view name_or_path);
-/// Parses TOML text (`source` names it in messages).
-Scenario parse_scenario_toml(std::string_view text, std::string_view source);
-
 }  // namespace accelid

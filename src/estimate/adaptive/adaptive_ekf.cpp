@@ -17,8 +17,7 @@ using adaptive::kOmega0;
 using adaptive::kRate;
 using adaptive::kXi;
 
-// 1 / Phi^{-1}(3/4) (median absolute deviation -> std for Gaussian data).
-constexpr double kMadToStd = 1.482602218505602;
+using adaptive::kMadToStd;
 // Asymptotic efficiency of the median absolute deviation against the sample std for Gaussian data.
 constexpr double kMadEfficiency = 0.3675;
 // Floor of sigma_DK, rad (2e-7"): keeps S away from 0 on noise-free synthetic data.

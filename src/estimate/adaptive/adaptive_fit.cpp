@@ -17,8 +17,7 @@ using adaptive::kStateSize;
 using adaptive::kXi;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// 1 / Phi^{-1}(3/4): turns the median absolute deviation of Gaussian residuals into their std.
-constexpr double kMadToStd = 1.482602218505602;
+using adaptive::kMadToStd;
 // Six parameters need at least seven samples for one residual degree of freedom.
 constexpr long kMinimumSamples = kStateSize + 1;
 // Starting LM damping relative to the column scaling D (More 1978 starts near the Gauss-Newton step).

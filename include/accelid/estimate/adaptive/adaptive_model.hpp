@@ -47,6 +47,10 @@
 
 namespace accelid::adaptive {
 
+/// 1 / Phi^{-1}(3/4): turns the median absolute deviation of Gaussian residuals into their std (the robust
+/// noise scales of the start-up fit and of the filter's noise estimate).
+inline constexpr double kMadToStd = 1.482602218505602;
+
 inline constexpr int kStateSize = 6;
 /// Positions in the augmented state (internal units in brackets).
 enum Index : int {

@@ -1,4 +1,4 @@
-// python/src/io_weights.cpp: ADALINE training (adaline_training.hpp), the weights file (formats/weights_json.hpp)
+// python/src/training_and_io.cpp: ADALINE training (adaline_training.hpp), the weights file (formats/weights_json.hpp)
 // and reading numeric CSV columns with the library's own reader (io/csv_reader.hpp).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>

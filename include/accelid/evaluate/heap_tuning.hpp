@@ -1,10 +1,10 @@
-// accelid/evaluate/allocator.hpp: the allocator setting under which Monte Carlo runs scale across threads.
+// accelid/evaluate/heap_tuning.hpp: the allocator setting under which Monte Carlo runs scale across threads.
 //
 // Why: glibc gives the free memory at the top of a heap back to the kernel as soon as it exceeds 128 KiB
 // (M_TRIM_THRESHOLD), and every thread's arena is such a heap. run_monte_carlo() allocates and frees about 1 MB per
 // run (a simulated record, the estimators' windows), so each run re-faulted its pages, and page faults of two
-// threads serialise in the kernel: 8 runs on 2 threads ran 1.74x faster than on 1 instead of ~1.9x
-// (bench/evaluate_bench.cpp). Keeping up to 32 MiB of freed memory per heap for reuse costs nothing else.
+// threads serialise in the kernel: the runs did not scale across threads (bench/evaluate_bench.cpp, measured in
+// docs/performance.md). Keeping up to 32 MiB of freed memory per heap for reuse costs nothing else.
 // Setting the trim threshold switches off glibc's adaptive mmap threshold, which would leave every block of
 // 128 KiB or more to a fresh mmap (page faults again): blocks up to 32 MiB come from the heaps too.
 // 32 MiB: glibc before 2.35 refuses an mmap threshold above HEAP_MAX_SIZE / 2 (32 MiB on 64-bit). Other C
