@@ -67,7 +67,7 @@ void add_estimates(MethodRun& run, const SimulatedRecord& record, const SpanIndi
 /// Steps the estimator through the record in chunks of a fixed buffer: only the steps are timed, and no
 /// record-length array of Estimates is allocated. Why that matters: at 72 bytes per sample such an array is
 /// above glibc's mmap threshold, so every run mapped, page-faulted and unmapped it, and page faults of two
-/// threads serialise in the kernel (2 threads ran 2 runs 1.03x faster than 1 thread, instead of ~2x).
+/// threads serialise in the kernel: the runs did not scale across threads (bench/evaluate_bench.cpp).
 MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const SpanIndices& span,
                      bool keep_estimate) {
   constexpr std::size_t kChunk = 256;

@@ -207,8 +207,8 @@ void SlidingLsq::reset() noexcept {
   // whose first copy step() writes after this pass; whatever that slot holds (finite: the buffer holds no NaN),
   // the leading zero weight ignores it. The newest sample enters in direct_solution(), from its register. Read
   // back from memory just after its store, inside a vector load with its neighbours, it would stall that load
-  // until the store retires (a store forwards only to a load of its own size): up to ~6 ns per output for short
-  // windows in the release build (BM_LsqDirectShort), ~7 ns at K = 64 with AVX-512. Once per K outputs (head_ = 0)
+  // until the store retires (a store forwards only to a load of its own size), which costs most for short
+  // windows (BM_LsqDirectShort). Once per K outputs (head_ = 0)
   // the pass does read the first copy written late by the step before (values_[K - 1]): one such wait per wrap.
   const double* y = values_.data() + head_;
   return two_dots(direct_c_.data(), direct_s_.data(), y, window_);

@@ -11,10 +11,10 @@
 // doubles: 2 with SSE2, 4 AVX, 8 AVX-512): the accumulators per sum must hide the latency of the additions, and
 // all accumulators plus the loaded block must fit the 16 vector registers of SSE2 and AVX (AVX-512 has 32; the
 // release build targets SSE2). three_dots and sum_and_two_dots use blocks of 2 packets (3 x 2 accumulators;
-// wider blocks spilled and ran 1.8x slower in our measurements); two_dots uses 4 (2 x 4 accumulators), which also
+// wider blocks spilled and ran slower: BM_ThreeDots); two_dots uses 4 (2 x 4 accumulators), which also
 // made its speed independent of where the linker places the loop (docs/performance.md). The hardware bound per
 // sample: 4 loads and 3 multiply-adds for three_dots, 3 loads and 2 multiply-adds for two_dots, against 2 loads
-// and 1 multiply-add of one plain dot product; two_dots runs at its loads' bound (BM_TwoDots: 1.5x one dot).
+// and 1 multiply-add of one plain dot product; two_dots runs at its loads' bound (BM_TwoDots against one dot product).
 // Rounding: the partial sums are added at the end (a different association than a sequential sum; both are
 // accurate to K eps relative to sum |w_i x_i|).
 #pragma once
