@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -31,7 +32,13 @@ namespace {
 
 using test::run_accelid;
 
-const std::filesystem::path kFolder = std::filesystem::path(ACCELID_SHARED_DATA_DIR) / "pendulum-free-swing";
+// ACCELID_DATA_DIR points at the records when the shared data folder is elsewhere.
+std::filesystem::path data_folder() {
+  const char* dir = std::getenv("ACCELID_DATA_DIR");
+  return std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : ACCELID_SHARED_DATA_DIR) /
+         "pendulum-free-swing";
+}
+const std::filesystem::path kFolder = data_folder();
 const std::string kUserOptions =
     "estimate --method adaptive --omega0 10 --xi 0.2 --sigma 0.05 --units deg --skip-lines 2 --no-header "
     "--dt 0.001 ";
@@ -102,7 +109,7 @@ struct Result {
 TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
   if (!std::filesystem::exists(kFolder)) {
     GTEST_SKIP() << "real data not found: " << kFolder
-                 << " (the shared data folder ../shared/data is absent on this machine)";
+                 << " (set ACCELID_DATA_DIR to the folder that holds pendulum-free-swing/)";
   }
   std::vector<Result> results;
   for (const char* name : {"pendulum_free_swing_data_01.txt", "pendulum_free_swing_data_02.txt",
@@ -162,7 +169,7 @@ TEST(AdaptiveRealData, RawRecordsThroughTheCliFindOneOmega0AndAlphaP) {
 TEST(AdaptiveRealData, RawRecordsThroughTheCliSmoother) {
   if (!std::filesystem::exists(kFolder)) {
     GTEST_SKIP() << "real data not found: " << kFolder
-                 << " (the shared data folder ../shared/data is absent on this machine)";
+                 << " (set ACCELID_DATA_DIR to the folder that holds pendulum-free-swing/)";
   }
   for (const char* name : {"pendulum_free_swing_data_01.txt", "pendulum_free_swing_data_02.txt",
                            "pendulum_free_swing_data_03.txt"}) {
