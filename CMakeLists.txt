@@ -191,8 +191,6 @@ endif()
 # Docs that stay true (docs/testing.md): every documented command runs, every generated number is current.
 # It runs the built command line and the Python package, so it needs both (the release preset builds them).
 if(PROJECT_IS_TOP_LEVEL AND ACCELID_BUILD_TESTS AND TARGET accelid_cli AND ACCELID_PYTHON)
-  find_package(Python3 COMPONENTS Interpreter REQUIRED)
-  add_test(NAME docs.check COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-docs
-    --build-dir ${PROJECT_BINARY_DIR})
+  add_test(NAME docs.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs --build-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(docs.check PROPERTIES LABELS docs TIMEOUT 1200)
 endif()
