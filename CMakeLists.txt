@@ -132,7 +132,7 @@ if(ACCELID_BUILD_APPS)
       COMMAND ${CMAKE_COMMAND} -DACCELID=$<TARGET_FILE:accelid_cli> -DHELP2MAN=${ACCELID_HELP2MAN}
         -DOUTPUT=${PROJECT_BINARY_DIR}/man/accelid.1 -DWORK=${PROJECT_BINARY_DIR}/man
         -P ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
-      DEPENDS accelid_cli ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+      DEPENDS accelid_cli ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake ${PROJECT_SOURCE_DIR}/cmake/man_examples.sh
       COMMENT "Generating the man page accelid.1 (help2man)")
     add_custom_target(accelid_man ALL DEPENDS ${PROJECT_BINARY_DIR}/man/accelid.1)
     install(FILES ${PROJECT_BINARY_DIR}/man/accelid.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

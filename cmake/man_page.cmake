@@ -42,7 +42,14 @@ foreach(entry IN LISTS names)
   as_roff("${help}" help)
   string(APPEND include ".SS \"accelid ${name}\"\n.nf${help}\n.fi\n")
 endforeach()
+# The examples are cmake/man_examples.sh, which scripts/check-docs runs like the docs' shell blocks.
+file(READ ${CMAKE_CURRENT_LIST_DIR}/man_examples.sh examples)
+as_roff("${examples}" examples)
 string(APPEND include "
+[EXAMPLES]
+.nf${examples}
+.fi
+
 [EXIT STATUS]
 .TP
 0
