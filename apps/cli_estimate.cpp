@@ -33,6 +33,7 @@ struct EstimateFlags {
   std::string time_col = "t", signal_col = "alpha";
   std::size_t skip_lines = 0;  // CSV layout (csv_reader.hpp): a logger's preamble, headerless data
   bool no_header = false;
+  std::string delimiter = "auto";
   bool follow = false;
   double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
   std::string sample_times = "actual";
@@ -283,6 +284,16 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
   throw std::invalid_argument(message);
 }
 
+char parse_delimiter(const std::string& text, std::string_view flag) {
+  if (text == "auto") return '\0';
+  if (text == "comma") return ',';
+  if (text == "semicolon") return ';';
+  if (text == "tab") return '\t';
+  if (text == "spaces") return ' ';
+  throw CliError(kExitUsage,
+                 std::string(flag) + " '" + text + "': use auto, comma, semicolon, tab or spaces");
+}
+
 void run_estimate(const EstimateFlags& f) {
   refuse_output_over_input(f.output, {f.input, f.weights});
   // A regular file is read to its end and the run stops there: --follow would suggest it waits for more.
@@ -309,7 +320,9 @@ void run_estimate(const EstimateFlags& f) {
   options.checks = checks.get();
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
-  options.columns.layout = {.skip_lines = f.skip_lines, .no_header = f.no_header};
+  options.columns.layout = {.skip_lines = f.skip_lines,
+                            .no_header = f.no_header,
+                            .delimiter = parse_delimiter(f.delimiter, "--delimiter")};
   options.dt = f.dt;
   if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
     throw CliError(kExitUsage,
@@ -321,9 +334,12 @@ void run_estimate(const EstimateFlags& f) {
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
-  if ((f.skip_lines > 0 || f.no_header) && options.input_format != TableFormat::kCsv) {
+  if ((f.skip_lines > 0 || f.no_header || f.delimiter != "auto") &&
+      options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage,
-                   std::string(f.no_header ? "--no-header" : "--skip-lines") +
+                   std::string(f.no_header            ? "--no-header"
+                                   : f.skip_lines > 0 ? "--skip-lines"
+                                                      : "--delimiter") +
                        " is for a CSV (text) input, not a binary one");
   }
   if (f.adapt && options.input_format != TableFormat::kCsv) {
@@ -365,8 +381,12 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")
       ->capture_default_str()
       ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
-  cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
-  cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
+  cmd->add_option("--time-col", f->time_col, "Time column: its name, or its 1-based number")
+      ->capture_default_str();
+  cmd->add_option("--signal-col", f->signal_col,
+                  "Signal column: its name, or its 1-based number (with --no-header and no --time-col: the "
+                  "signal on the --dt grid)")
+      ->capture_default_str();
   cmd->add_option("--time-jitter", f->time_jitter,
                   "Tolerance of the time stamps, a fraction of dt: a step within it of a whole number of "
                   "sampling intervals is accepted (0 = strict, 1e-3 of the step)")
@@ -380,7 +400,14 @@ void add_estimate_command(CLI::App& app) {
                   "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
       ->capture_default_str();
   cmd->add_flag("--no-header", f->no_header,
-                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal");
+                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal, more: "
+                "choose with --time-col N --signal-col M");
+  cmd->add_option(
+         "--delimiter", f->delimiter,
+         "CSV field delimiter: auto (detected on the first line: tab, ';', ',', else runs of spaces) | "
+         "comma | semicolon | tab | spaces")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "comma", "semicolon", "tab", "spaces"}));
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
   cmd->add_option(
          "--input-format", f->input_format,

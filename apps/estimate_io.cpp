@@ -67,6 +67,12 @@ bool SampleSource::next_binary(SignalSample& sample) {
   }
 }
 
+std::string SampleSource::layout_description() const {
+  if (!csv_) return {};
+  return std::string("fields separated by ") + delimiter_name(csv_->delimiter()) +
+      (csv_->decimal_comma() ? ", decimal commas" : "");
+}
+
 std::size_t SampleSource::line() const noexcept {
   return csv_ ? csv_->line() : static_cast<std::size_t>(binary_->rows_read());
 }

@@ -41,6 +41,8 @@ class SampleSource {
   const std::string& source() const noexcept { return csv_ ? csv_->source() : binary_->source(); }
   /// Line (CSV) or row (binary) of the last sample.
   std::size_t line() const noexcept;
+  /// CSV only: how the fields were read ("fields separated by tab, decimal commas"); "" for binary input.
+  std::string layout_description() const;
   /// CSV only: the last line had no line end.
   bool last_line_unterminated() const noexcept { return csv_ && csv_->last_line_unterminated(); }
 

@@ -147,6 +147,8 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   }
   time_warnings.observe(reader, reader.line(), false);  // the whole record's statistics
   warn_if_unterminated(reader);
+  if (options.checks != nullptr && !reader.layout_description().empty())
+    options.checks->note("input: " + reader.layout_description());
   require_rows(reader, times.size());
   if (times.empty()) return;
   if (!reader.dt())
@@ -228,6 +230,8 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     ++rows;
   }
   require_rows(reader, rows);  // before the output is put in place: a failed run leaves no header-only file
+  if (options.checks != nullptr && !reader.layout_description().empty())
+    options.checks->note("input: " + reader.layout_description());
   writer.flush();
   accel.warn(reader.source());
   warn_if_unterminated(reader);

@@ -141,6 +141,24 @@ void RunChecks::finish() {
          "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
              std::to_string(rows_) + " rows)");
   }
+  if (!have_last_ && rows_ > 0) {
+    // Never a row-less run without a reason: the start-up's findings, else what the record lacked.
+    std::string why;
+    for (const auto& r : reasons_) why += (why.empty() ? "" : "; ") + r;
+    if (why.empty() && configured_ && window_ > 0 && static_cast<long long>(rows_) < window_) {
+      why = "the " + window_what_ + " (" + std::to_string(window_) + " samples) is longer than the record (" +
+          std::to_string(rows_) + " rows)" +
+          (settings_.adaptive ? ": give a shorter --startup-s, or a longer record"
+                              : ": give a shorter window");
+    }
+    if (why.empty() && settings_.adaptive) {
+      why =
+          "the start-up fit explained no window of the record (every row warmup): no oscillation the "
+          "model fits was found; check --signal-col and --units, and give --startup-s for a longer window";
+    }
+    if (why.empty()) why = "every input row was a gap or an outlier";
+    warn("no-estimate", "no row has an estimate: " + why);
+  }
   if (!summary_wanted(settings_.summary, settings_.quiet)) return;
   std::ostringstream s;
   s << "accelid: summary: " << rows_ << " rows (" << settings_.method << "):";
@@ -152,6 +170,7 @@ void RunChecks::finish() {
     first = false;
   }
   s << "\n";
+  for (const auto& n : notes_) s << "accelid: summary: " << n << "\n";
   if (have_last_) {
     s << "accelid: summary: final alpha_P = " << number(last_.alpha_p, 10);
     if (std::isfinite(last_.alpha_p_std)) s << " +- " << number(last_.alpha_p_std, 3);

@@ -40,6 +40,11 @@ class RunChecks {
                  const std::string& window_what);
   /// One input sample and its estimate.
   void observe(double alpha, const Estimate& e);
+  /// A line of the summary that is not a warning (how the input was read, what the start-up found).
+  void note(const std::string& text) { notes_.push_back(text); }
+  /// Why rows may have no estimate (the start-up's findings); the warning at the end of a run in which no
+  /// row had one gives these reasons, each naming the flag that helps.
+  void explain(const std::string& reason) { reasons_.push_back(reason); }
   /// End of the record: the remaining warnings and the summary.
   void finish();
 
@@ -48,6 +53,7 @@ class RunChecks {
 
   RunCheckSettings settings_;
   std::vector<std::string> keys_, warnings_;
+  std::vector<std::string> notes_, reasons_;
   std::array<std::uint64_t, kStatusCount> counts_{};
   std::uint64_t rows_ = 0;
   Estimate last_{};

@@ -31,28 +31,84 @@ std::size_t control_byte(std::string_view line) {
   return std::string_view::npos;
 }
 
-// Why a header would not split into the columns asked for: the usual spreadsheet exports.
+// Why a header would not split into the columns asked for: a delimiter forced that the file does not use.
 std::string header_hint(const std::vector<std::string>& header) {
-  if (header.size() == 1 && header[0].find(';') != std::string::npos) {
-    return "; the header has one column containing ';': accelid reads comma-separated values (t,alpha), "
-           "not semicolon-separated ones";
+  if (header.size() != 1) return {};
+  const char found = detect_delimiter(header[0]);
+  if (found == ',') return {};
+  return std::string("; the header is one column that holds ") + delimiter_name(found) +
+      ": drop --delimiter to have it detected, or give --delimiter " + delimiter_name(found);
+}
+
+// Trims a field and drops the quotes around it ("Time ( s )").
+std::string_view unquote(std::string_view field) {
+  field = trim(field);
+  if (field.size() >= 2 &&
+      ((field.front() == '"' && field.back() == '"') || (field.front() == '\'' && field.back() == '\''))) {
+    field = trim(field.substr(1, field.size() - 2));
   }
-  if (header.size() == 1 && header[0].find('\t') != std::string::npos) {
-    return "; the header has one column containing a tab: accelid reads comma-separated values (t,alpha), "
-           "not tab-separated ones";
+  return field;
+}
+
+// The fields of a line, one by one, at `delimiter` (' ': runs of spaces and tabs, ends ignored).
+class FieldSplitter {
+ public:
+  FieldSplitter(std::string_view line, char delimiter) : line_(line), delimiter_(delimiter) {
+    if (delimiter_ == ' ') line_ = trim(line_);
   }
-  for (const auto& name : header) {
-    if (!name.empty() && (name.front() == '"' || name.front() == '\'')) {
-      return "; the column names are quoted: accelid reads plain CSV column names (t,alpha), without quotes";
+  bool next(std::string_view& field) {
+    if (done_) return false;
+    const std::size_t stop =
+        delimiter_ == ' ' ? line_.find_first_of(" \t", position_) : line_.find(delimiter_, position_);
+    field = line_.substr(position_, stop == std::string_view::npos ? line_.npos : stop - position_);
+    if (stop == std::string_view::npos) {
+      done_ = true;
+    } else {
+      position_ = delimiter_ == ' ' ? line_.find_first_not_of(" \t", stop) : stop + 1;
+      if (position_ == std::string_view::npos) position_ = line_.size();
     }
+    return true;
   }
-  return {};
+
+ private:
+  std::string_view line_;
+  char delimiter_;
+  std::size_t position_ = 0;
+  bool done_ = false;
+};
+
+std::size_t count_fields(std::string_view line, char delimiter) {
+  FieldSplitter fields(line, delimiter);
+  std::string_view field;
+  std::size_t count = 0;
+  while (fields.next(field)) ++count;
+  return count;
 }
 
 }  // namespace
 
+const char* delimiter_name(char delimiter) noexcept {
+  switch (delimiter) {
+    case ';': return "semicolon";
+    case '\t': return "tab";
+    case ' ': return "spaces";
+    default: return "comma";
+  }
+}
+
+char detect_delimiter(std::string_view line) noexcept {
+  line = trim(line);
+  if (line.find('\t') != std::string_view::npos) return '\t';
+  if (line.find(';') != std::string_view::npos) return ';';
+  if (line.find(',') != std::string_view::npos) return ',';
+  if (line.find(' ') != std::string_view::npos) return ' ';
+  return ',';
+}
+
 CsvError::CsvError(const std::string& source, std::size_t line, const std::string& problem)
-    : std::runtime_error(source + ":" + std::to_string(line) + ": " + problem), line_(line) {}
+    : std::runtime_error(source + ":" + std::to_string(line) + ": " + problem),
+      line_(line),
+      problem_(problem) {}
 
 CsvReader::CsvReader(std::istream& in, std::string source) : CsvReader(in, std::move(source), CsvLayout{}) {}
 
@@ -77,8 +133,9 @@ CsvReader::CsvReader(std::istream& in, std::string source, const CsvLayout& layo
       }
     } while (skippable(line));
     if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    delimiter_ = layout.delimiter != '\0' ? layout.delimiter : detect_delimiter(line);
     // The columns are named by position; the line itself is the first row (read_row()).
-    const std::size_t fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    const std::size_t fields = count_fields(line, delimiter_);
     for (std::size_t i = 0; i < fields; ++i) header_.push_back(std::to_string(i + 1));
     pending_.assign(line);
     has_pending_ = true;
@@ -97,11 +154,11 @@ CsvReader::CsvReader(std::istream& in, std::string source, const CsvLayout& layo
     fail("binary data (control byte " + std::to_string(static_cast<unsigned char>(line[at])) + " at column " +
          std::to_string(at + 1) + " of the header): not a CSV text file");
   }
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    const std::string_view name =
-        trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start));
+  delimiter_ = layout.delimiter != '\0' ? layout.delimiter : detect_delimiter(line);
+  FieldSplitter fields(line, delimiter_);
+  std::string_view field;
+  while (fields.next(field)) {
+    const std::string_view name = unquote(field);
     if (name.empty())
       fail("empty column name in the header (field " + std::to_string(header_.size() + 1) + ")");
     if (parse_number(name))
@@ -115,8 +172,6 @@ CsvReader::CsvReader(std::istream& in, std::string source, const CsvLayout& layo
       }
     }
     header_.emplace_back(name);
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
   }
   slot_of_column_.assign(header_.size(), -1);
 }
@@ -130,6 +185,14 @@ int CsvReader::find_column(std::string_view name) const noexcept {
 int CsvReader::require_column(std::string_view name) const {
   const int index = find_column(name);
   if (index >= 0) return index;
+  // A column number, 1-based (a header of long or spaced names, or none).
+  if (!name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string_view::npos) {
+    const std::size_t number = std::stoul(std::string(name));
+    if (number >= 1 && number <= header_.size()) return static_cast<int>(number - 1);
+    throw CsvError(source_, line_ > 0 ? line_ : 1,
+                   "no column number " + std::string(name) + ": the input has " +
+                       std::to_string(header_.size()) + " column(s) (numbers count from 1)");
+  }
   // The list is bounded: a header of a million names (or one huge name) is not echoed whole.
   constexpr std::size_t kListed = 20;
   std::string known;
@@ -213,38 +276,63 @@ bool CsvReader::next_line(std::string_view& line) {
   return true;
 }
 
+std::optional<double> CsvReader::parse_field(std::string_view text) {
+  if (auto number = parse_number(text)) return number;
+  // A decimal comma (European spreadsheets) where ',' is not the delimiter: "0,25" is 0.25.
+  const std::size_t comma = text.find(',');
+  if (delimiter_ == ',' || comma == std::string_view::npos || text.size() > 64 ||
+      text.find_first_of(".,", comma + 1) != std::string_view::npos ||
+      text.find('.') != std::string_view::npos) {
+    return std::nullopt;
+  }
+  char copy[64];
+  std::memcpy(copy, text.data(), text.size());
+  copy[comma] = '.';
+  auto number = parse_number(std::string_view(copy, text.size()));
+  if (number) decimal_comma_ = true;
+  return number;
+}
+
 void CsvReader::parse_row(std::string_view line) {
   if (std::memchr(line.data(), '\0', line.size()) != nullptr)
     fail("binary data (a NUL byte): not a CSV text file");
   std::size_t field = 0;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t stop = comma == std::string_view::npos ? line.size() : comma;
+  FieldSplitter fields(line, delimiter_);
+  std::string_view cell;
+  while (fields.next(cell)) {
     if (field >= header_.size()) {
-      fail("too many fields: expected " + std::to_string(header_.size()) + " (the header's count)");
+      fail("too many fields: expected " + std::to_string(header_.size()) +
+           " (the header's count; fields are " + "separated by " + delimiter_name(delimiter_) + ")" +
+           (delimiter_ == ','
+                ? "; numbers with a decimal comma need another delimiter: ';' (--delimiter semicolon)"
+                : ""));
     }
     const int slot = slot_of_column_[field];
     if (slot >= 0) {
-      const std::string_view text = trim(line.substr(start, stop - start));
+      const std::string_view text = unquote(cell);
       if (text.empty() || is_nan_word(text)) {
         values_[slot] = std::numeric_limits<double>::quiet_NaN();
-      } else if (auto number = parse_number(text)) {
+      } else if (auto number = parse_field(text)) {
         values_[slot] = *number;
       } else {
         fail("column '" + excerpt(header_[field], 40) + "' (field " + std::to_string(field + 1) + "): '" +
-             excerpt(text) + "' is not a number");
+             excerpt(text) + "' is not a number" +
+             (text.find(',') != std::string_view::npos
+                  ? " (a decimal comma is read as in '0,25'; thousands separators are not)"
+                  : ""));
       }
     } else if (static_cast<int>(field) == text_column_) {
-      text_.assign(trim(line.substr(start, stop - start)));
+      text_.assign(unquote(cell));
     }
     ++field;
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
   }
   if (field != header_.size()) {
     fail("too few fields: " + std::to_string(field) + " of " + std::to_string(header_.size()) +
-         " (a short or truncated row)");
+         " (a short or truncated row)" +
+         (delimiter_ == ',' && header_.size() > 1 && line.find(';') != std::string_view::npos
+              ? std::string("; the row holds ';': a decimal comma under ',' delimiters cannot be told from "
+                            "a delimiter: separate the fields with ';' (--delimiter semicolon)")
+              : std::string()));
   }
 }
 

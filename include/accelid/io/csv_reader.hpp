@@ -1,7 +1,11 @@
 // accelid/io/csv_reader.hpp: a streaming CSV reader (constant memory whatever the file size).
 //
 // Format: the first non-comment, non-blank line is the header (column names); then one row per line with
-// exactly as many comma-separated fields as the header. Lines starting with '#' and blank lines are
+// exactly as many fields as the header. The delimiter is detected on that first line (CsvLayout::delimiter
+// forces one): a tab if it holds one, else ';', else ',', else runs of spaces (a whitespace-aligned table);
+// a line without any of them is one column. Fields and names are trimmed and may be quoted ("Time ( s )";
+// a quoted field cannot hold the delimiter). Under a ';', tab or space delimiter a number with a decimal
+// comma ("0,25") is read as 0.25 (decimal_comma() tells); under ',' it cannot be told from two fields. Lines starting with '#' and blank lines are
 // skipped; CRLF is accepted. An empty field or "nan" is a gap (NaN), kept, never dropped. Anything else that
 // is not a number is an error naming the source, line and column. A NUL byte in a row, or a control byte in
 // the header, means a binary file (error). A last line without a line end is read as a row like any other
@@ -16,12 +20,14 @@
 // Layout (CsvLayout), for the text files loggers write: `skip_lines` leading lines are skipped whatever they
 // hold (a logger's own preamble, e.g. "trigger_start_deg, sample_rate, duration_sec" and its values), and
 // with `no_header` the first line after them is data: the columns are named by position, "1", "2", ...
-// (the count is the first data line's). Line numbers in messages stay those of the file.
+// (the count is the first data line's). Line numbers in messages stay those of the file. require_column()
+// also takes a 1-based column number ("3") when no column has that name, headerless or not.
 #pragma once
 
 #include <cstddef>
 #include <functional>
 #include <istream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -34,16 +40,26 @@ class CsvError : public std::runtime_error {
  public:
   CsvError(const std::string& source, std::size_t line, const std::string& problem);
   std::size_t line() const noexcept { return line_; }
+  /// The problem alone, without "<source>:<line>: ".
+  const std::string& problem() const noexcept { return problem_; }
 
  private:
   std::size_t line_;
+  std::string problem_;
 };
 
 /// Where the data start (see the header comment).
 struct CsvLayout {
   std::size_t skip_lines = 0;  ///< leading lines skipped unread
   bool no_header = false;  ///< no header line: columns named "1", "2", ... by position
+  /// ',', ';', '\t', ' ' (runs of spaces and tabs), or '\0' (default): detected on the first line read.
+  char delimiter = '\0';
 };
+
+/// The delimiter's name for messages and summaries: "comma", "semicolon", "tab", "spaces".
+const char* delimiter_name(char delimiter) noexcept;
+/// The delimiter of `line` (the rule of the header comment).
+char detect_delimiter(std::string_view line) noexcept;
 
 class CsvReader {
  public:
@@ -58,9 +74,14 @@ class CsvReader {
 
   const std::vector<std::string>& header() const noexcept { return header_; }
   const std::string& source() const noexcept { return source_; }
+  /// The delimiter in use (detected or forced).
+  char delimiter() const noexcept { return delimiter_; }
+  /// True once a field with a decimal comma was read as a number.
+  bool decimal_comma() const noexcept { return decimal_comma_; }
   /// Index of the column called `name`, or -1.
   int find_column(std::string_view name) const noexcept;
-  /// Index of `name`; throws CsvError listing the columns that exist.
+  /// Index of `name`, or of column number `name` (1-based) when no column has that name; throws CsvError
+  /// listing the columns that exist.
   int require_column(std::string_view name) const;
   /// Chooses the columns `read_row` parses and `value` returns (by position in `columns`).
   void select(std::vector<int> columns);
@@ -88,10 +109,13 @@ class CsvReader {
   bool next_line(std::string_view& line);
   void fill_buffer();
   void parse_row(std::string_view line);
+  std::optional<double> parse_field(std::string_view text);
   [[noreturn]] void fail(const std::string& problem) const;
 
   std::istream& in_;
   std::string source_;
+  char delimiter_ = ',';
+  bool decimal_comma_ = false;
   std::vector<std::string> header_;
   std::vector<int> selected_;  // column indices, in the caller's order
   std::vector<int> slot_of_column_;  // column index -> position in selected_, or -1

@@ -38,8 +38,10 @@ struct SignalColumns {
   /// Optional reference columns (e.g. alpha_p_true, alpha_c_true, alpha_s_true); "" = not wanted.
   std::array<std::string, 3> reference{};
   bool references_required = false;  ///< throw if a named reference column is missing
-  /// Leading lines to skip, headerless input (csv_reader.hpp). Headerless, the names above are not used:
-  /// one column is the signal on the dt grid (t = k dt, k from 0; dt must be given), two are t, signal.
+  /// Leading lines to skip, headerless input, delimiter (csv_reader.hpp). time and signal may be 1-based
+  /// column numbers ("3") with or without a header. Headerless with the default names: one column is the
+  /// signal on the dt grid (t = k dt, k from 0; dt must be given), two are t, signal, more are an error
+  /// naming --time-col/--signal-col; a signal chosen without a time column is on the dt grid too.
   CsvLayout layout{};
 };
 
@@ -59,6 +61,9 @@ class SignalReader {
   /// False for a headerless one-column input: t is k dt on the given grid.
   bool has_time() const noexcept { return signal_slot_ > 0; }
   const std::string& source() const noexcept { return csv_.source(); }
+  /// The CSV reader's delimiter and whether it read decimal commas (csv_reader.hpp).
+  char delimiter() const noexcept { return csv_.delimiter(); }
+  bool decimal_comma() const noexcept { return csv_.decimal_comma(); }
   /// Line number of the last line read (the current row, or the header before any row).
   std::size_t line() const noexcept { return csv_.line(); }
   /// See CsvReader::last_line_unterminated.
