@@ -32,6 +32,7 @@ set(ACCELID_SOURCES
   estimate/adaptive/adaptive_model.cpp
   estimate/adaptive/adaptive_smoother.cpp
   estimate/consistency_monitor.cpp
+  estimate/kernels/spectral_guess.cpp
   estimate/kalman/kalman_filter.cpp
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
@@ -105,6 +106,7 @@ if(ACCELID_BUILD_APPS)
     output_file.cpp
     run_checks.cpp
     signals.cpp
+    startup_guess.cpp
     temporaries.cpp)
   accelid_check_listed(${PROJECT_SOURCE_DIR}/apps "*.cpp" ${ACCELID_APP_SOURCES})
   list(TRANSFORM ACCELID_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/apps/)

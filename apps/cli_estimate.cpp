@@ -8,12 +8,14 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "accel_options.hpp"
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
 #include "option_owners.hpp"
 #include "run_checks.hpp"
+#include "startup_guess.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/registry.hpp"
 #include "accelid/formats/weights_json.hpp"
@@ -63,6 +65,7 @@ struct EstimateFlags {
   double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
   double startup_check = AdaptiveEkf::Options{}.startup_check;
   double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
+  std::optional<double> startup_s;  // start-up window, s (default: startup_periods of the first guess)
   // adaline
   std::string weights;
   bool adapt = false;
@@ -211,11 +214,12 @@ void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& 
 
 /// Builds the estimator through the registry (estimate/registry.hpp) from the flags, once dt is known, and
 /// tells the run checks the parameters, sigma and the method's memory.
-EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks) {
+EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks,
+                              const std::shared_ptr<StartupGuess>& startup = nullptr) {
   const Method method = parse_method(f.method, "--method");
   if (method == Method::kAdaline && f.weights.empty())
     throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
-  return [f, checks, method](double dt) -> std::unique_ptr<Estimator> {
+  return [f, checks, method, startup](double dt) -> std::unique_ptr<Estimator> {
     EstimatorSettings settings;
     switch (method) {
       case Method::kKalman: {
@@ -236,8 +240,24 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         return estimator;
       }
       case Method::kAdaptive: {
-        const OscillatorParameters p = parameters_from(f, dt);
+        EstimateFlags guessed = f;  // --omega0/--xi, or the data's (startup_guess.hpp)
+        if (startup) {
+          std::tie(guessed.omega0, guessed.xi) =
+              startup->first_guess(*checks, radians_per_unit(parse_angle_unit(f.units, "--units")));
+        }
+        const OscillatorParameters p = parameters_from(guessed, dt);
         settings.adaptive = adaptive_options(f);
+        if (f.startup_s) {
+          if (!(*f.startup_s > 0.0 && std::isfinite(*f.startup_s)))
+            throw CliError(kExitUsage, "--startup-s must be > 0 s");
+          settings.adaptive.startup_periods = *f.startup_s / p.period();
+          if (settings.adaptive.startup_periods < 0.5) {
+            throw CliError(kExitUsage,
+                           "--startup-s " + format_number(*f.startup_s) +
+                               " is shorter than half a period of the first guess (" +
+                               format_number(p.period()) + " s)");
+          }
+        }
         const double sigma = f.sigma ? *f.sigma : kNaN;
         if (f.smooth) {
           checks->configure(p, sigma, 0, "");
@@ -311,13 +331,21 @@ void run_estimate(const EstimateFlags& f) {
                                                              .units = f.units,
                                                              .linear_model = f.method != "adaptive",
                                                              .adaptive = f.method == "adaptive"});
-  EstimatorFactory factory = [&f, inner = make_factory(f, checks)](double dt) {
+  // The adaptive start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
+  const auto startup =
+      f.method == "adaptive" ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s) : nullptr;
+  EstimatorFactory factory = [&f, inner = make_factory(f, checks, startup)](double dt) {
     try {
       return inner(dt);
     } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
   };
   PipelineOptions options;
   options.checks = checks.get();
+  if (startup) {
+    options.prefix = [startup](std::span<const double> alpha, double dt, bool at_end) {
+      return startup->observe(alpha, dt, at_end);
+    };
+  }
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
   options.columns.layout = {.skip_lines = f.skip_lines,
@@ -460,7 +488,9 @@ void add_estimate_command(CLI::App& app) {
   lsq->add_option("--form", f->form, "direct | recursive")->capture_default_str();
   lsq->add_option("--gaps", f->gaps, "Windows with gaps: recompute (from the samples present) | flag")
       ->capture_default_str();
-  auto* adaptive = cmd->add_option_group("adaptive", "--method adaptive (--omega0/--xi are first guesses)");
+  auto* adaptive = cmd->add_option_group(
+      "adaptive",
+      "--method adaptive (--omega0/--xi are optional first guesses: without them the data decide)");
   adaptive->add_flag("--smooth", f->smooth, "Fixed-interval (RTS) smoothing of the whole record");
   adaptive
       ->add_option("--alpha-p-walk", f->alpha_p_walk,
@@ -500,6 +530,9 @@ void add_estimate_command(CLI::App& app) {
       ->add_option("--reacquire-periods", f->reacquire_periods,
                    "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
       ->capture_default_str();
+  adaptive->add_option("--startup-s", f->startup_s,
+                       "Start-up window, s (default: 2 periods of the first guess, which without --omega0 "
+                       "is the data's dominant frequency)");
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");
   adaline->add_flag("--adapt", f->adapt,

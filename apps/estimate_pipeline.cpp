@@ -154,6 +154,10 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
   if (!reader.dt())
     throw CliError(kExitUsage,
                    reader.source() + ": a single data row does not give the sampling interval: give --dt");
+  if (options.prefix) {
+    for (std::size_t n = 1; n <= alpha.size(); ++n)
+      if (options.prefix(std::span<const double>(alpha.data(), n), *reader.dt(), n == alpha.size())) break;
+  }
   const std::unique_ptr<Estimator> estimator = factory(*reader.dt());
   const std::vector<Estimate> estimates = estimator->smooth(alpha);
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options, *estimator));
@@ -201,6 +205,21 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
                    reader.source() + ": a single data row does not give the sampling interval: give --dt");
   }
   const double nominal_dt = *reader.dt();
+  if (options.prefix) {
+    std::vector<double> seen;
+    for (const auto& s : pending) {
+      seen.insert(seen.end(), s.missing_before, kNaN);
+      seen.push_back(s.alpha);
+    }
+    bool done = !seen.empty() && options.prefix(seen, nominal_dt, false);
+    while (!done && reader.next(sample)) {
+      pending.push_back(sample);
+      seen.insert(seen.end(), sample.missing_before, kNaN);
+      seen.push_back(sample.alpha);
+      done = options.prefix(seen, nominal_dt, false);
+    }
+    if (!done && !seen.empty()) options.prefix(seen, nominal_dt, true);
+  }
   std::unique_ptr<Estimator> estimator = factory(nominal_dt);
   const bool timed = estimator->uses_sample_times() && !options.nominal_times;
   TimeStampWarnings time_warnings(options, std::string(estimator->name()));

@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,11 @@ struct PipelineOptions {
   std::optional<AccelerationModel> accel;
   /// Rows that carry reference columns go through Estimator::step_with_reference (online adaptation).
   bool reference_input = false;
+  /// Before the estimator is built, rows are read and held until `prefix` returns true for the samples so
+  /// far (alpha on the nominal grid from the first row, NaN where rows are missing), or the input ends
+  /// (`at_end`); the factory can then use what it saw (the adaptive start-up's spectral guess). Unset: the
+  /// estimator is built as soon as dt is known.
+  std::function<bool(std::span<const double> alpha, double dt, bool at_end)> prefix;
   /// Sees every input row and its estimate (warnings and the summary, run_checks.hpp); may be null.
   RunChecks* checks = nullptr;
 };

@@ -50,6 +50,7 @@ inline constexpr OptionOwner kEstimateOptionOwners[] = {
     {"--damping-walk-sigma", "adaptive"},
     {"--startup-check", "adaptive"},
     {"--reacquire-periods", "adaptive"},
+    {"--startup-s", "adaptive"},
     {"--gate-recovery", "kalman"},
     {"--weights", "adaline"},
     {"--adapt", "adaline"},

@@ -1,0 +1,106 @@
+#include "startup_guess.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "cli_common.hpp"
+
+namespace accelid::cli {
+namespace {
+
+constexpr std::size_t kFirstPrefix = 256;
+
+std::string number(double v, int digits = 4) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+StartupGuess::StartupGuess(std::optional<double> omega0, std::optional<double> xi,
+                           std::optional<double> startup_s)
+    : omega0_(omega0), xi_(xi), startup_s_(startup_s) {}
+
+bool StartupGuess::observe(std::span<const double> alpha, double dt, bool at_end) {
+  if (decided_) return true;
+  if (next_ == 0) {
+    next_ = kFirstPrefix;
+    if (startup_s_ && *startup_s_ > 0.0 && std::isfinite(*startup_s_))
+      next_ = std::max<std::size_t>(16, static_cast<std::size_t>(std::llround(*startup_s_ / dt)));
+  }
+  if (!at_end && alpha.size() < next_) return false;
+  found_ = spectral_guess(alpha, dt);
+  if (found_.ok() || at_end || alpha.size() >= kMaxPrefix) {
+    decided_ = true;
+    return true;
+  }
+  next_ *= 2;
+  return false;
+}
+
+std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double radians_per_unit) {
+  const SpectralGuess& g = found_;
+  const std::string where = "in the first " + std::to_string(g.samples) + " samples";
+  // The pendulum's frequency falls with the amplitude A: the small-amplitude w0 is the rate times
+  // 2 K(sin(A / 2)) / pi (the period of equation (1) is 4 K / w0).
+  double omega0 = g.omega0;
+  const double amplitude_rad = g.amplitude * radians_per_unit;
+  if (g.ok() && amplitude_rad > 0.0 && amplitude_rad < 0.95 * std::numbers::pi)
+    omega0 *= 2.0 * std::comp_ellint_1(std::sin(0.5 * amplitude_rad)) / std::numbers::pi;
+  double xi_found = std::isfinite(g.xi) ? g.xi : 0.0;
+  const bool report = !reported_;
+  reported_ = true;
+  if (g.ok()) {
+    if (report && g.amplitude < 5.0 * g.noise_std) {
+      checks.explain("the oscillation's amplitude " + number(g.amplitude) + " is only " +
+                     number(g.amplitude / g.noise_std, 2) + " times the noise std " + number(g.noise_std) +
+                     ": too weak to identify w0 and xi (with w0 and xi known, use --method kalman or lsq)");
+    }
+    if (!omega0_) {
+      if (report) {
+        checks.note("start-up: first guess from the data: w0 = " + number(omega0, 6) +
+                    " rad/s, xi = " + number(xi_ ? *xi_ : xi_found, 4) + " 1/s (" + describe(g) + ")");
+      }
+      return {omega0, xi_ ? *xi_ : xi_found};
+    }
+    const double ratio = omega0 / *omega0_;
+    if (ratio > kFarRatio || ratio < 1.0 / kFarRatio) {
+      if (report) {
+        checks.warn("first-guess",
+                    "the dominant frequency of the data " + where + " gives w0 ~ " + number(omega0, 5) +
+                        " rad/s, " + number(ratio, 3) + " times the first guess --omega0 " +
+                        number(*omega0_, 5) + "; the start-up uses the data's (give --omega0 " +
+                        number(omega0, 4) + ", or leave --omega0 out)");
+        checks.explain("the data's dominant frequency (w0 ~ " + number(omega0, 5) + " rad/s) is " +
+                       number(ratio, 3) + " times the first guess --omega0 " + number(*omega0_, 5));
+      }
+      return {omega0, xi_ ? *xi_ : xi_found};
+    }
+    if (report) {
+      checks.note("start-up: first guess --omega0 " + number(*omega0_, 6) + " rad/s; the data's dominant " +
+                  "frequency agrees (w0 ~ " + number(omega0, 5) + " rad/s, " + number(ratio, 4) +
+                  " times it)");
+    }
+    return {*omega0_, xi_ ? *xi_ : xi_found};
+  }
+  const std::string reason = g.status == Status::kRankDeficient ? "no oscillation found " + where +
+          " (the largest spectral peak is " + number(g.peak_ratio, 3) + " times the noise power, noise std " +
+          number(g.noise_std) + "): check the column (--signal-col) and whether the element swings"
+      : g.samples < 16 ? "the record is too short (" + std::to_string(g.samples) + " samples) for a start-up"
+                       : "the record holds fewer than 4 periods of its dominant swing " + where + " (" +
+          number(g.periods, 3) + " periods of " + number(g.rate) +
+          " rad/s): too short for the start-up; give --startup-s shorter, or a longer record";
+  if (!omega0_) {
+    throw CliError(
+        kExitUsage,
+        "--method adaptive without --omega0: " + reason + "; give --omega0 and --xi (first guesses)");
+  }
+  if (report) checks.explain(reason);
+  // The damping is not known from the data: 1 % of w0, which the start-up fit searches from.
+  return {*omega0_, xi_ ? *xi_ : 0.01 * *omega0_};
+}
+
+}  // namespace accelid::cli

@@ -1,0 +1,48 @@
+// apps/startup_guess.hpp: the data's own first guess for `accelid estimate --method adaptive`.
+//
+// Before the estimator is built (PipelineOptions::prefix), the first rows are held and their periodogram is
+// taken (estimate/kernels/spectral_guess.hpp) on a prefix that doubles from --startup-s (or 256 samples)
+// until it holds at least 4 periods of a significant peak, at most kMaxPrefix samples. The first guess is
+// then:
+//  - without --omega0: the data's w0 (and xi, unless --xi is given);
+//  - with --omega0 within kFarRatio of the data's: the given guess, unchanged (the start-up fit's own search
+//    covers that range);
+//  - with --omega0 farther off: the data's w0, with a warning giving both numbers.
+// What was found goes into the summary; when nothing was (no oscillation, a record too short, the noise), the
+// reason goes to RunChecks::explain, so a run without estimates says why and which flag helps.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "accelid/estimate/kernels/spectral_guess.hpp"
+#include "run_checks.hpp"
+
+namespace accelid::cli {
+
+class StartupGuess {
+ public:
+  /// Prefix lengths double up to this many samples.
+  static constexpr std::size_t kMaxPrefix = std::size_t{1} << 16;
+  /// A given --omega0 within this ratio of the data's (either way) is kept.
+  static constexpr double kFarRatio = 1.25;
+
+  StartupGuess(std::optional<double> omega0, std::optional<double> xi, std::optional<double> startup_s);
+  /// The PipelineOptions::prefix hook: true once the guess is decided.
+  bool observe(std::span<const double> alpha, double dt, bool at_end);
+  /// The first guess (w0, xi) to build the estimator with; throws CliError when there is none (no --omega0
+  /// and no oscillation in the data). Reports to `checks` once (note, warning, reasons).
+  /// `radians_per_unit`: the signal's scale, for the amplitude correction of the pendulum's frequency.
+  std::pair<double, double> first_guess(RunChecks& checks, double radians_per_unit);
+  const SpectralGuess& found() const noexcept { return found_; }
+
+ private:
+  std::optional<double> omega0_, xi_, startup_s_;
+  std::size_t next_ = 0;
+  bool decided_ = false, reported_ = false;
+  SpectralGuess found_;
+};
+
+}  // namespace accelid::cli
