@@ -35,6 +35,7 @@ set(ACCELID_TESTS
   consistency_monitor_test
   csv_layout_test
   csv_test
+  cli_lab_records_test
   estimate_plot_test
   evaluate_campaign_test
   evaluate_cli_test
@@ -52,6 +53,7 @@ set(ACCELID_TESTS
   scenario_test
   simulator_test
   sliding_lsq_test
+  spectral_guess_test
   time_jitter_test
   transition_test
   weights_json_test)

@@ -307,14 +307,14 @@ TEST(CliSafety, SmallerCases) {
   r = run_accelid(kKalman + "--follow " + input);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(contains(r.err, "tail -f")) << r.err;
-  // Spreadsheet exports: a hint instead of a bare "no column named 't'".
-  const std::pair<std::string, std::string> headers[] = {{"t;alpha\n0;1\n", "semicolon"},
-                                                         {"t\talpha\n0\t1\n", "tab-separated"},
-                                                         {"\"t\",\"alpha\"\n0,1\n", "quoted"}};
-  for (const auto& [text, hint] : headers) {
-    r = run_accelid(kKalman + "-", text);
-    EXPECT_EQ(r.exit_code, 1) << r.err;
-    EXPECT_TRUE(contains(r.err, hint)) << r.err;
+  // Spreadsheet exports are read as they are: the delimiter is detected, quotes are dropped.
+  const std::pair<std::string, std::string> headers[] = {{"t;alpha\n0;1\n0,1;2\n", "semicolon"},
+                                                         {"t\talpha\n0\t1\n0.1\t2\n", "tab"},
+                                                         {"\"t\",\"alpha\"\n0,1\n0.1,2\n", "comma"}};
+  for (const auto& [text, name] : headers) {
+    r = run_accelid(kKalman + "--summary -", text);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(contains(r.err, "fields separated by " + name)) << r.err;
   }
   r = run_accelid(kKalman + "-", "t,alpha,t\n0,1,2\n");
   EXPECT_EQ(r.exit_code, 1);
