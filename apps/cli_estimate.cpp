@@ -15,6 +15,7 @@
 #include "estimate_pipeline.hpp"
 #include "option_owners.hpp"
 #include "run_checks.hpp"
+#include "scaled_estimator.hpp"
 #include "startup_guess.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/registry.hpp"
@@ -32,6 +33,8 @@ struct EstimateFlags {
   std::optional<double> sigma;
   std::string equilibrium = "stable";
   std::string units = "arcsec";
+  std::optional<double> signal_scale;  // --units NAME: radians per NAME (scaled_estimator.hpp)
+  double input_scale = 1.0;  // radians per unit of the input rows, for the start-up guess (in_radians)
   std::string time_col = "t", signal_col = "alpha";
   std::size_t skip_lines = 0;  // CSV layout (csv_reader.hpp): a logger's preamble, headerless data
   bool no_header = false;
@@ -242,8 +245,8 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
       case Method::kAdaptive: {
         EstimateFlags guessed = f;  // --omega0/--xi, or the data's (startup_guess.hpp)
         if (startup) {
-          std::tie(guessed.omega0, guessed.xi) =
-              startup->first_guess(*checks, radians_per_unit(parse_angle_unit(f.units, "--units")));
+          std::tie(guessed.omega0, guessed.xi) = startup->first_guess(
+              *checks, f.input_scale * radians_per_unit(parse_angle_unit(f.units, "--units")));
         }
         const OscillatorParameters p = parameters_from(guessed, dt);
         settings.adaptive = adaptive_options(f);
@@ -314,6 +317,73 @@ char parse_delimiter(const std::string& text, std::string_view flag) {
                  std::string(flag) + " '" + text + "': use auto, comma, semicolon, tab or spaces");
 }
 
+bool is_angle_unit(const std::string& units) { return units == "rad" || units == "deg" || units == "arcsec"; }
+
+/// The flags in signal units, in radians for a signal `radians_per_unit` times them (scaled_estimator.hpp).
+EstimateFlags in_radians(const EstimateFlags& f, double radians_per_unit) {
+  EstimateFlags g = f;
+  const double s = radians_per_unit;
+  g.units = "rad";
+  g.input_scale = s;
+  if (g.sigma) *g.sigma *= s;
+  g.alpha_p_walk *= s;
+  g.q_r *= s * s;
+  g.q_osc *= s * s;
+  g.r0 *= s;
+  if (g.a_max) *g.a_max *= s;
+  if (g.sigma_r0) *g.sigma_r0 *= s;
+  return g;
+}
+
+/// --units NAME --signal-scale S, --units linear: refused combinations (CliError naming the flags).
+void check_signal_units(const EstimateFlags& f) {
+  if (is_angle_unit(f.units)) {
+    if (f.signal_scale) {
+      throw CliError(kExitUsage,
+                     "--signal-scale is for a signal that is not an angle (--units NAME); the scale "
+                     "of --units " +
+                         f.units + " is known");
+    }
+    return;
+  }
+  if (f.units == "linear" && f.signal_scale)
+    throw CliError(kExitUsage, "--units linear is a signal of unknown scale: drop --signal-scale");
+  if (f.units != "linear" && !f.signal_scale) {
+    throw CliError(kExitUsage,
+                   "--units " + f.units +
+                       " is not an angle: give --signal-scale RAD_PER_UNIT "
+                       "(radians per " +
+                       f.units + "), or --units linear when the scale is unknown");
+  }
+  if (f.signal_scale && !(*f.signal_scale > 0.0 && std::isfinite(*f.signal_scale)))
+    throw CliError(kExitUsage, "--signal-scale must be > 0 (radians per " + f.units + ")");
+  if (!f.sigma && f.method != "adaptive") {
+    throw CliError(kExitUsage,
+                   "--units " + f.units + ": give --sigma, the sensor noise std in " + f.units +
+                       " (the default, 1 arcsec, is an angle)");
+  }
+  if (f.method == "adaline")
+    throw CliError(kExitUsage,
+                   "--units " + f.units + ": the ADALINE's weights are trained for an angle unit");
+}
+
+/// --units linear: a scale that makes the record's swing 1e-3 rad, where sin(a) = a to 2e-7: the RMS of the
+/// first samples about their mean, times sqrt(2) (a sinusoid's amplitude).
+double linear_scale(std::span<const double> alpha) {
+  double sum = 0.0, sum2 = 0.0;
+  long n = 0;
+  for (double a : alpha) {
+    if (!std::isfinite(a)) continue;
+    sum += a;
+    sum2 += a * a;
+    ++n;
+  }
+  if (n < 2) return 1.0;
+  const double mean = sum / static_cast<double>(n);
+  const double spread = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean) * 2.0);
+  return spread > 0.0 && std::isfinite(1e-3 / spread) ? 1e-3 / spread : 1.0;
+}
+
 void run_estimate(const EstimateFlags& f) {
   refuse_output_over_input(f.output, {f.input, f.weights});
   // A regular file is read to its end and the run stops there: --follow would suggest it waits for more.
@@ -325,25 +395,57 @@ void run_estimate(const EstimateFlags& f) {
                        "followed; to follow a growing file use `tail -f " +
                        f.input + " | accelid estimate --follow ... -`");
   }
-  auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
-                                                             .summary = f.summary,
-                                                             .method = f.method,
-                                                             .units = f.units,
-                                                             .linear_model = f.method != "adaptive",
-                                                             .adaptive = f.method == "adaptive"});
+  auto checks =
+      std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
+                                                   .summary = f.summary,
+                                                   .method = f.method,
+                                                   .units = f.units == "linear" ? "(input units)" : f.units,
+                                                   .linear_model = f.method != "adaptive",
+                                                   .adaptive = f.method == "adaptive"});
   // The adaptive start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
   const auto startup =
       f.method == "adaptive" ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s) : nullptr;
-  EstimatorFactory factory = [&f, inner = make_factory(f, checks, startup)](double dt) {
-    try {
-      return inner(dt);
-    } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
-  };
+  check_signal_units(f);
+  const bool scaled = !is_angle_unit(f.units);
+  EstimatorFactory factory;
+  // A signal that is not an angle: the estimator runs in radians, the rows stay in the input's units
+  // (scaled_estimator.hpp); --units linear takes its scale from the first rows (linear_scale).
+  auto scale = std::make_shared<double>(f.signal_scale.value_or(0.0));
+  if (scaled) {
+    factory = [&f, checks, startup, scale](double dt) -> std::unique_ptr<Estimator> {
+      try {
+        if (!(*scale > 0.0)) *scale = 1.0;  // no rows seen (cannot be estimated anyway)
+        checks->set_signal_scale(*scale);
+        const EstimateFlags g = in_radians(f, *scale);
+        auto inner = make_factory(g, checks, startup)(dt);
+        std::ostringstream text;
+        if (f.units == "linear") {
+          text << "units: linear, a sensor of unknown scale: read as " << *scale
+               << " rad per unit, which makes the swing 1e-3 rad (sin(a) = a); alpha_P, alpha_C, alpha_S and "
+                  "their std are in the input's units";
+        } else {
+          text << "units: the signal is in " << f.units << ", " << *scale << " rad per " << f.units
+               << " (--signal-scale); alpha_P, alpha_C, alpha_S and their std are in " << f.units;
+        }
+        checks->note(text.str());
+        return std::make_unique<ScaledEstimator>(std::move(inner), *scale);
+      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+    };
+  } else {
+    factory = [&f, inner = make_factory(f, checks, startup)](double dt) {
+      try {
+        return inner(dt);
+      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+    };
+  }
   PipelineOptions options;
   options.checks = checks.get();
-  if (startup) {
-    options.prefix = [startup](std::span<const double> alpha, double dt, bool at_end) {
-      return startup->observe(alpha, dt, at_end);
+  if (startup || f.units == "linear") {
+    options.prefix = [startup, scale, linear = f.units == "linear"](std::span<const double> alpha, double dt,
+                                                                    bool at_end) {
+      const bool done = startup ? startup->observe(alpha, dt, at_end) : alpha.size() >= 1024 || at_end;
+      if (done && linear) *scale = linear_scale(alpha);
+      return done;
     };
   }
   options.columns.time = f.time_col;
@@ -373,7 +475,13 @@ void run_estimate(const EstimateFlags& f) {
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
-  options.accel = accel_model_from(f.accel, parse_angle_unit(f.units, "--units"));
+  options.accel = accel_model_from(f.accel, parse_angle_unit(scaled ? "rad" : f.units, "--units"));
+  if (options.accel && scaled) {
+    throw CliError(kExitUsage,
+                   "--units " + f.units +
+                       ": the acceleration columns need the signal as an angle "
+                       "(--units rad, deg or arcsec)");
+  }
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
     run_batch_pipeline(f.input, f.output, factory, options);
@@ -406,9 +514,13 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
       ->capture_default_str()
       ->check(CLI::IsMember({"stable", "unstable"}));
-  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
+  cmd->add_option(
+         "--units", f->units,
+         "Units of the signal: rad | deg | arcsec | linear (a sensor of unknown scale: small angles, "
+         "no sin(alpha)) | NAME with --signal-scale (e.g. V)")
+      ->capture_default_str();
+  cmd->add_option("--signal-scale", f->signal_scale,
+                  "--units NAME: radians per NAME, to give equation (1) its angle; outputs stay in NAME");
   cmd->add_option("--time-col", f->time_col, "Time column: its name, or its 1-based number")
       ->capture_default_str();
   cmd->add_option("--signal-col", f->signal_col,

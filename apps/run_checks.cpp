@@ -53,6 +53,10 @@ void RunChecks::configure(const OscillatorParameters& p, double sigma, long long
   window_ = window;
   window_what_ = window_what;
   radians_per_unit_ = radians_per_unit(p.units);
+  if (signal_scale_ > 0.0) {
+    radians_per_unit_ = signal_scale_;
+    sigma_ = sigma / signal_scale_;
+  }
   const double phase_per_sample = p.omega0 * p.dt;
   if (phase_per_sample > std::numbers::pi) {
     warn("aliasing",

@@ -40,6 +40,9 @@ class RunChecks {
                  const std::string& window_what);
   /// One input sample and its estimate.
   void observe(double alpha, const Estimate& e);
+  /// A signal that is not an angle (scaled_estimator.hpp): `radians_per_unit` of the input; configure()'s
+  /// parameters and sigma are then the estimator's (radians), the rows the input's units. Before configure().
+  void set_signal_scale(double radians_per_unit) noexcept { signal_scale_ = radians_per_unit; }
   /// A line of the summary that is not a warning (how the input was read, what the start-up found).
   void note(const std::string& text) { notes_.push_back(text); }
   /// Why rows may have no estimate (the start-up's findings); the warning at the end of a run in which no
@@ -54,6 +57,7 @@ class RunChecks {
   RunCheckSettings settings_;
   std::vector<std::string> keys_, warnings_;
   std::vector<std::string> notes_, reasons_;
+  double signal_scale_ = 0.0;  // 0: the units are an angle
   std::array<std::uint64_t, kStatusCount> counts_{};
   std::uint64_t rows_ = 0;
   Estimate last_{};

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
@@ -184,6 +185,53 @@ TEST(CliLabRecords, AdaptiveStartUpFindsTheSwingFromFarGuessesOrNone) {
     EXPECT_LT(std::abs(w0 / from_truth - 1.0), 1e-3) << err;
     EXPECT_TRUE(contains(err, "start-up: first guess from the data")) << err;
   }
+}
+
+// The summary's final alpha_P.
+double final_alpha_p(const std::string& err) {
+  const auto at = err.find("final alpha_P = ");
+  return at == std::string::npos ? std::nan("") : std::stod(err.substr(at + 16));
+}
+
+TEST(CliLabRecords, ASignalInVoltsIsConvertedAndReportedInVolts) {
+  const fs::path d = test::temp_dir() / "lab-volts";
+  fs::create_directories(d);
+  // The record as a displacement sensor's volts: 2e-4 rad per V.
+  const double arcsec = std::numbers::pi / 648000.0, rad_per_volt = 2e-4;
+  const Table table = columns_of(record());
+  std::string text = "t,volts\n";
+  for (std::size_t k = 0; k < table.t.size(); ++k) {
+    std::ostringstream v;
+    v.precision(17);
+    v << std::stod(table.alpha[k]) * arcsec / rad_per_volt;
+    text += table.t[k] + "," + v.str() + "\n";
+  }
+  test::write_file(d / "volts.csv", text);
+  const std::string out = " -o " + (d / "o.csv").string() + " --summary ";
+  const auto angle = run_accelid("estimate --method adaptive" + out + record().string());
+  ASSERT_EQ(angle.exit_code, 0) << angle.err;
+  const auto volts =
+      run_accelid("estimate --method adaptive --units V --signal-scale 2e-4 --signal-col volts" + out +
+                  (d / "volts.csv").string());
+  ASSERT_EQ(volts.exit_code, 0) << volts.err;
+  EXPECT_TRUE(contains(volts.err, " V (status ")) << volts.err;
+  // The same estimate, in volts: equal to the arcsec run's but for the rounding of the volts text (1e-12).
+  EXPECT_NEAR(final_alpha_p(volts.err) * rad_per_volt / arcsec, final_alpha_p(angle.err),
+              1e-9 * std::abs(final_alpha_p(angle.err)))
+      << volts.err;
+  // Of unknown scale: small angles; w0 the same within its std (8e-6 rad/s: the summary's).
+  const auto linear = run_accelid("estimate --method adaptive --units linear --signal-col volts" + out +
+                                  (d / "volts.csv").string());
+  ASSERT_EQ(linear.exit_code, 0) << linear.err;
+  EXPECT_TRUE(contains(linear.err, "units: linear")) << linear.err;
+  const auto w0 = [](const std::string& err) { return std::stod(err.substr(err.find(", w0 = ") + 7)); };
+  EXPECT_NEAR(w0(linear.err), w0(angle.err), 1e-5) << linear.err;
+  // A unit that is not an angle needs its scale; an angle's scale is known.
+  auto r = run_accelid("estimate --method adaptive --units V" + out + (d / "volts.csv").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--signal-scale RAD_PER_UNIT")) << r.err;
+  r = run_accelid("estimate --method adaptive --units deg --signal-scale 2" + out + record().string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
 TEST(CliLabRecords, ARunWithoutEstimatesSaysWhy) {

@@ -14,6 +14,7 @@
 
 #include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/evaluate/simulated_training.hpp"
+#include "accelid/estimate/kernels/spectral_guess.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/formats/weights_json.hpp"
 #include "accelid/io/sample_clock.hpp"
@@ -64,7 +65,20 @@ std::span<const double> optional_column(const std::optional<InputArray>& column,
 
 py::dict read_csv_columns(const std::filesystem::path& path,
                           const std::optional<std::vector<std::string>>& wanted, std::size_t skip_lines,
-                          bool no_header) {
+                          bool no_header, const std::string& delimiter) {
+  // The CLI's --delimiter words (auto: detected on the first line, csv_reader.hpp).
+  char forced = '\0';
+  if (delimiter == "comma")
+    forced = ',';
+  else if (delimiter == "semicolon")
+    forced = ';';
+  else if (delimiter == "tab")
+    forced = '\t';
+  else if (delimiter == "spaces")
+    forced = ' ';
+  else if (delimiter != "auto")
+    throw py::value_error("read_csv: delimiter '" + delimiter +
+                          "': use auto, comma, semicolon, tab or spaces");
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     PyErr_SetString(PyExc_IsADirectoryError,
@@ -77,7 +91,8 @@ py::dict read_csv_columns(const std::filesystem::path& path,
     PyErr_SetString(PyExc_OSError, message.c_str());
     throw py::error_already_set();
   }
-  CsvReader reader(in, path.string(), CsvLayout{.skip_lines = skip_lines, .no_header = no_header});
+  CsvReader reader(in, path.string(),
+                   CsvLayout{.skip_lines = skip_lines, .no_header = no_header, .delimiter = forced});
   // Headerless, the columns are "1", "2", ... (csv_reader.hpp), or named in order by `columns`.
   const bool rename = no_header && wanted;
   if (rename && wanted->size() != reader.header().size()) {
@@ -332,11 +347,42 @@ void bind_io(py::module_& m) {
           [](const std::filesystem::path& path, const AdalineWeightsFile& f) { save_weights_json(path, f); },
           py::arg("path"), py::arg("file"), "Writes the file; the round trip through load_weights is exact.")
       .def("read_csv", &read_csv_columns, py::arg("path"), py::arg("columns") = py::none(),
-           py::arg("skip_lines") = 0, py::arg("no_header") = false,
+           py::arg("skip_lines") = 0, py::arg("no_header") = false, py::arg("delimiter") = "auto",
            "Numeric CSV columns (all, or those named) as float64 arrays, read by the library's reader: empty "
            "cells are NaN, '#' lines are comments; CsvError names the file, line and column. skip_lines: "
            "leading lines skipped unread (a logger's preamble); no_header: no header line, the columns are "
-           "'1', '2', ... or named in order by `columns`.");
+           "'1', '2', ... or named in order by `columns`. delimiter: auto (detected on the first line: tab, "
+           "';', "
+           "',', else runs of spaces), comma, semicolon, tab or spaces; decimal commas are read under ';', "
+           "tab "
+           "and spaces. A column may be asked for by its 1-based number ('3') when no column has that name.")
+      .def(
+          "spectral_guess",
+          [](const std::vector<double>& alpha, double dt, double min_periods) {
+            SpectralGuessOptions o{.min_periods = min_periods};
+            try {
+              o.validate();
+            } catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
+            const SpectralGuess g = spectral_guess(alpha, dt, o);
+            py::dict out;
+            out["status"] = g.status;
+            out["ok"] = g.ok();
+            out["rate"] = g.rate;
+            out["omega0"] = g.omega0;
+            out["xi"] = g.xi;
+            out["amplitude"] = g.amplitude;
+            out["noise_std"] = g.noise_std;
+            out["peak_ratio"] = g.peak_ratio;
+            out["periods"] = g.periods;
+            out["samples"] = g.samples;
+            return out;
+          },
+          py::arg("alpha"), py::arg("dt"), py::arg("min_periods") = SpectralGuessOptions{}.min_periods,
+          "The dominant oscillation of `alpha` (NaN = gap) from its periodogram, with no first guess "
+          "(estimate/kernels/spectral_guess.hpp; the first guess of `accelid estimate --method adaptive` "
+          "without --omega0): a dict of status, ok, rate, omega0, xi, amplitude, noise_std, peak_ratio, "
+          "periods, "
+          "samples.");
 }
 
 }  // namespace accelid::python
