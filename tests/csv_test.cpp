@@ -232,3 +232,54 @@ TEST(SignalReader, MissingRowsAreCountedNotInvented) {
 
 }  // namespace
 }  // namespace accelid
+
+namespace accelid {
+namespace {
+
+// The values of the columns `names` (names or 1-based numbers) of `text`.
+std::vector<std::vector<double>> read_columns(const std::string& text, const std::vector<std::string>& names,
+                                              const CsvLayout& layout = {}) {
+  std::istringstream in(text);
+  CsvReader reader(in, "x", layout);
+  std::vector<int> columns;
+  for (const auto& name : names) columns.push_back(reader.require_column(name));
+  reader.select(columns);
+  std::vector<std::vector<double>> rows;
+  while (reader.read_row()) {
+    rows.emplace_back();
+    for (std::size_t i = 0; i < names.size(); ++i) rows.back().push_back(reader.value(i));
+  }
+  return rows;
+}
+
+TEST(CsvLayouts, DelimitersAreDetectedOnTheFirstLine) {
+  EXPECT_EQ(detect_delimiter("t,alpha"), ',');
+  EXPECT_EQ(detect_delimiter("t;alpha"), ';');
+  EXPECT_EQ(detect_delimiter("Time ( s )\tVoltage ( V )"), '\t');  // a tab wins over the spaces in names
+  EXPECT_EQ(detect_delimiter("  t   alpha  \r"), ' ');
+  EXPECT_EQ(detect_delimiter("alpha"), ',');  // one column
+  const std::vector<std::vector<double>> expected = {{0.0, 1.5}, {0.1, -2.25}};
+  EXPECT_EQ(read_columns("t;alpha\n0;1,5\n0,1;-2,25\n", {"t", "alpha"}), expected);  // decimal commas
+  EXPECT_EQ(read_columns("  t  alpha\n 0   1.5 \n0.1\t-2.25\n", {"t", "alpha"}), expected);
+  EXPECT_EQ(read_columns("\"Time ( s )\"\t\"alpha\"\r\n0\t1.5\r\n0.1\t-2.25\r\n", {"Time ( s )", "2"}),
+            expected);
+  EXPECT_EQ(read_columns("9 0 1.5\n9 0.1 -2.25\n", {"2", "3"}, {.no_header = true}), expected);
+  // Forced: a space-separated header read with ',' is one column, and the message says what it holds.
+  try {
+    read_columns("t alpha\n0 1\n", {"t"}, {.delimiter = ','});
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    EXPECT_NE(std::string(e.what()).find("--delimiter spaces"), std::string::npos) << e.what();
+  }
+  // Column numbers beyond the columns are an error naming the count.
+  EXPECT_THROW(read_columns("t,alpha\n0,1\n", {"3"}), CsvError);
+  std::istringstream in("t;alpha\n0;1,5\n");
+  CsvReader reader(in, "x");
+  EXPECT_EQ(reader.delimiter(), ';');
+  reader.select({1});
+  ASSERT_TRUE(reader.read_row());
+  EXPECT_TRUE(reader.decimal_comma());
+}
+
+}  // namespace
+}  // namespace accelid
