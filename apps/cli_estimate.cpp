@@ -440,7 +440,8 @@ void run_estimate(const EstimateFlags& f) {
   }
   PipelineOptions options;
   options.checks = checks.get();
-  if (startup || f.units == "linear") {
+  // A live stream with a first guess is not held back (its rows are estimated as they arrive).
+  if ((startup && !(f.follow && f.omega0)) || f.units == "linear") {
     options.prefix = [startup, scale, linear = f.units == "linear"](std::span<const double> alpha, double dt,
                                                                     bool at_end) {
       const bool done = startup ? startup->observe(alpha, dt, at_end) : alpha.size() >= 1024 || at_end;

@@ -35,8 +35,10 @@ SampleSource::SampleSource(InputFile& file, TableFormat format, const SignalColu
   if (format == TableFormat::kCsv) {
     try {
       csv_ = std::make_unique<SignalReader>(file.stream(), file.name(), columns, dt);
-    } catch (const std::invalid_argument&) {
+    } catch (const std::invalid_argument& e) {
       if (dt || !columns.layout.no_header) throw;
+      if (std::string_view(e.what()).find("--signal-col") != std::string_view::npos)
+        throw CliError(kExitUsage, std::string(e.what()) + " (give --dt)");
       throw CliError(
           kExitUsage,
           file.name() + ": a headerless one-column input (--no-header) holds the samples only: give --dt");

@@ -25,6 +25,7 @@ StartupGuess::StartupGuess(std::optional<double> omega0, std::optional<double> x
     : omega0_(omega0), xi_(xi), startup_s_(startup_s) {}
 
 bool StartupGuess::observe(std::span<const double> alpha, double dt, bool at_end) {
+  observed_ = true;
   if (decided_) return true;
   if (next_ == 0) {
     next_ = kFirstPrefix;
@@ -42,6 +43,7 @@ bool StartupGuess::observe(std::span<const double> alpha, double dt, bool at_end
 }
 
 std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double radians_per_unit) {
+  if (!observed_ && omega0_) return {*omega0_, xi_ ? *xi_ : 0.01 * *omega0_};  // rows not held (--follow)
   const SpectralGuess& g = found_;
   const std::string where = "in the first " + std::to_string(g.samples) + " samples";
   // The pendulum's frequency falls with the amplitude A: the small-amplitude w0 is the rate times

@@ -8,7 +8,8 @@
 //  - with --omega0 within kFarRatio of the data's: the given guess, unchanged (the start-up fit's own search
 //    covers that range);
 //  - with --omega0 farther off: the data's w0, with a warning giving both numbers.
-// What was found goes into the summary; when nothing was (no oscillation, a record too short, the noise), the
+// A live stream (--follow) with --omega0 is not held: its rows are estimated as they arrive, from the given
+// guess. What was found goes into the summary; when nothing was (no oscillation, a record too short, the noise), the
 // reason goes to RunChecks::explain, so a run without estimates says why and which flag helps.
 #pragma once
 
@@ -41,7 +42,7 @@ class StartupGuess {
  private:
   std::optional<double> omega0_, xi_, startup_s_;
   std::size_t next_ = 0;
-  bool decided_ = false, reported_ = false;
+  bool decided_ = false, reported_ = false, observed_ = false;
   SpectralGuess found_;
 };
 

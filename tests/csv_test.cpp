@@ -258,6 +258,7 @@ TEST(CsvLayouts, DelimitersAreDetectedOnTheFirstLine) {
   EXPECT_EQ(detect_delimiter("Time ( s )\tVoltage ( V )"), '\t');  // a tab wins over the spaces in names
   EXPECT_EQ(detect_delimiter("  t   alpha  \r"), ' ');
   EXPECT_EQ(detect_delimiter("alpha"), ',');  // one column
+  EXPECT_EQ(detect_delimiter("t,\talpha"), ',');  // a tab that pads a comma
   const std::vector<std::vector<double>> expected = {{0.0, 1.5}, {0.1, -2.25}};
   EXPECT_EQ(read_columns("t;alpha\n0;1,5\n0,1;-2,25\n", {"t", "alpha"}), expected);  // decimal commas
   EXPECT_EQ(read_columns("  t  alpha\n 0   1.5 \n0.1\t-2.25\n", {"t", "alpha"}), expected);

@@ -98,7 +98,13 @@ const char* delimiter_name(char delimiter) noexcept {
 
 char detect_delimiter(std::string_view line) noexcept {
   line = trim(line);
-  if (line.find('\t') != std::string_view::npos) return '\t';
+  // A tab is the delimiter unless every tab only pads a ',' or ';' before it ("t,\talpha").
+  bool tab_delimits = false;
+  for (std::size_t at = line.find('\t'); at != std::string_view::npos; at = line.find('\t', at + 1)) {
+    const std::size_t before = line.find_last_not_of(" \t", at);
+    if (before == std::string_view::npos || (line[before] != ',' && line[before] != ';')) tab_delimits = true;
+  }
+  if (tab_delimits) return '\t';
   if (line.find(';') != std::string_view::npos) return ';';
   if (line.find(',') != std::string_view::npos) return ',';
   if (line.find(' ') != std::string_view::npos) return ' ';

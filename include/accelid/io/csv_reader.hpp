@@ -2,7 +2,7 @@
 //
 // Format: the first non-comment, non-blank line is the header (column names); then one row per line with
 // exactly as many fields as the header. The delimiter is detected on that first line (CsvLayout::delimiter
-// forces one): a tab if it holds one, else ';', else ',', else runs of spaces (a whitespace-aligned table);
+// forces one): a tab if it holds one (not one that only pads a ',' or ';'), else ';', else ',', else runs of spaces (a whitespace-aligned table);
 // a line without any of them is one column. Fields and names are trimmed and may be quoted ("Time ( s )";
 // a quoted field cannot hold the delimiter). Under a ';', tab or space delimiter a number with a decimal
 // comma ("0,25") is read as 0.25 (decimal_comma() tells); under ',' it cannot be told from two fields. Lines starting with '#' and blank lines are
