@@ -508,8 +508,8 @@ void add_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"kalman", "lsq", "adaline", "adaptive"}));
   cmd->add_option("input", f->input, "Input CSV ('-' = stdin)")->capture_default_str();
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
-  cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s");
-  cmd->add_option("--xi", f->xi, "Damping xi, 1/s");
+  cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s (adaptive: a first guess, optional)");
+  cmd->add_option("--xi", f->xi, "Damping xi, 1/s (adaptive: a first guess, optional)");
   cmd->add_option("--dt", f->dt, "Sampling interval, s (default: from the time stamps)");
   cmd->add_option("--sigma", f->sigma, "Sensor noise std, signal units (default: 1 arcsec)");
   cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
