@@ -8,12 +8,15 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "accel_options.hpp"
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
 #include "option_owners.hpp"
 #include "run_checks.hpp"
+#include "scaled_estimator.hpp"
+#include "startup_guess.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/registry.hpp"
 #include "accelid/formats/weights_json.hpp"
@@ -30,9 +33,12 @@ struct EstimateFlags {
   std::optional<double> sigma;
   std::string equilibrium = "stable";
   std::string units = "arcsec";
+  std::optional<double> signal_scale;  // --units NAME: radians per NAME (scaled_estimator.hpp)
+  double input_scale = 1.0;  // radians per unit of the input rows, for the start-up guess (in_radians)
   std::string time_col = "t", signal_col = "alpha";
   std::size_t skip_lines = 0;  // CSV layout (csv_reader.hpp): a logger's preamble, headerless data
   bool no_header = false;
+  std::string delimiter = "auto";
   bool follow = false;
   double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
   std::string sample_times = "actual";
@@ -62,6 +68,7 @@ struct EstimateFlags {
   double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
   double startup_check = AdaptiveEkf::Options{}.startup_check;
   double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
+  std::optional<double> startup_s;  // start-up window, s (default: startup_periods of the first guess)
   // adaline
   std::string weights;
   bool adapt = false;
@@ -210,11 +217,12 @@ void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& 
 
 /// Builds the estimator through the registry (estimate/registry.hpp) from the flags, once dt is known, and
 /// tells the run checks the parameters, sigma and the method's memory.
-EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks) {
+EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks,
+                              const std::shared_ptr<StartupGuess>& startup = nullptr) {
   const Method method = parse_method(f.method, "--method");
   if (method == Method::kAdaline && f.weights.empty())
     throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
-  return [f, checks, method](double dt) -> std::unique_ptr<Estimator> {
+  return [f, checks, method, startup](double dt) -> std::unique_ptr<Estimator> {
     EstimatorSettings settings;
     switch (method) {
       case Method::kKalman: {
@@ -235,8 +243,24 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         return estimator;
       }
       case Method::kAdaptive: {
-        const OscillatorParameters p = parameters_from(f, dt);
+        EstimateFlags guessed = f;  // --omega0/--xi, or the data's (startup_guess.hpp)
+        if (startup) {
+          std::tie(guessed.omega0, guessed.xi) = startup->first_guess(
+              *checks, f.input_scale * radians_per_unit(parse_angle_unit(f.units, "--units")));
+        }
+        const OscillatorParameters p = parameters_from(guessed, dt);
         settings.adaptive = adaptive_options(f);
+        if (f.startup_s) {
+          if (!(*f.startup_s > 0.0 && std::isfinite(*f.startup_s)))
+            throw CliError(kExitUsage, "--startup-s must be > 0 s");
+          settings.adaptive.startup_periods = *f.startup_s / p.period();
+          if (settings.adaptive.startup_periods < 0.5) {
+            throw CliError(kExitUsage,
+                           "--startup-s " + format_number(*f.startup_s) +
+                               " is shorter than half a period of the first guess (" +
+                               format_number(p.period()) + " s)");
+          }
+        }
         const double sigma = f.sigma ? *f.sigma : kNaN;
         if (f.smooth) {
           checks->configure(p, sigma, 0, "");
@@ -283,6 +307,83 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
   throw std::invalid_argument(message);
 }
 
+char parse_delimiter(const std::string& text, std::string_view flag) {
+  if (text == "auto") return '\0';
+  if (text == "comma") return ',';
+  if (text == "semicolon") return ';';
+  if (text == "tab") return '\t';
+  if (text == "spaces") return ' ';
+  throw CliError(kExitUsage,
+                 std::string(flag) + " '" + text + "': use auto, comma, semicolon, tab or spaces");
+}
+
+bool is_angle_unit(const std::string& units) { return units == "rad" || units == "deg" || units == "arcsec"; }
+
+/// The flags in signal units, in radians for a signal `radians_per_unit` times them (scaled_estimator.hpp).
+EstimateFlags in_radians(const EstimateFlags& f, double radians_per_unit) {
+  EstimateFlags g = f;
+  const double s = radians_per_unit;
+  g.units = "rad";
+  g.input_scale = s;
+  if (g.sigma) *g.sigma *= s;
+  g.alpha_p_walk *= s;
+  g.q_r *= s * s;
+  g.q_osc *= s * s;
+  g.r0 *= s;
+  if (g.a_max) *g.a_max *= s;
+  if (g.sigma_r0) *g.sigma_r0 *= s;
+  return g;
+}
+
+/// --units NAME --signal-scale S, --units linear: refused combinations (CliError naming the flags).
+void check_signal_units(const EstimateFlags& f) {
+  if (is_angle_unit(f.units)) {
+    if (f.signal_scale) {
+      throw CliError(kExitUsage,
+                     "--signal-scale is for a signal that is not an angle (--units NAME); the scale "
+                     "of --units " +
+                         f.units + " is known");
+    }
+    return;
+  }
+  if (f.units == "linear" && f.signal_scale)
+    throw CliError(kExitUsage, "--units linear is a signal of unknown scale: drop --signal-scale");
+  if (f.units != "linear" && !f.signal_scale) {
+    throw CliError(kExitUsage,
+                   "--units " + f.units +
+                       " is not an angle: give --signal-scale RAD_PER_UNIT "
+                       "(radians per " +
+                       f.units + "), or --units linear when the scale is unknown");
+  }
+  if (f.signal_scale && !(*f.signal_scale > 0.0 && std::isfinite(*f.signal_scale)))
+    throw CliError(kExitUsage, "--signal-scale must be > 0 (radians per " + f.units + ")");
+  if (!f.sigma && f.method != "adaptive") {
+    throw CliError(kExitUsage,
+                   "--units " + f.units + ": give --sigma, the sensor noise std in " + f.units +
+                       " (the default, 1 arcsec, is an angle)");
+  }
+  if (f.method == "adaline")
+    throw CliError(kExitUsage,
+                   "--units " + f.units + ": the ADALINE's weights are trained for an angle unit");
+}
+
+/// --units linear: a scale that makes the record's swing 1e-3 rad, where sin(a) = a to 2e-7: the RMS of the
+/// first samples about their mean, times sqrt(2) (a sinusoid's amplitude).
+double linear_scale(std::span<const double> alpha) {
+  double sum = 0.0, sum2 = 0.0;
+  long n = 0;
+  for (double a : alpha) {
+    if (!std::isfinite(a)) continue;
+    sum += a;
+    sum2 += a * a;
+    ++n;
+  }
+  if (n < 2) return 1.0;
+  const double mean = sum / static_cast<double>(n);
+  const double spread = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean) * 2.0);
+  return spread > 0.0 && std::isfinite(1e-3 / spread) ? 1e-3 / spread : 1.0;
+}
+
 void run_estimate(const EstimateFlags& f) {
   refuse_output_over_input(f.output, {f.input, f.weights});
   // A regular file is read to its end and the run stops there: --follow would suggest it waits for more.
@@ -294,22 +395,65 @@ void run_estimate(const EstimateFlags& f) {
                        "followed; to follow a growing file use `tail -f " +
                        f.input + " | accelid estimate --follow ... -`");
   }
-  auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
-                                                             .summary = f.summary,
-                                                             .method = f.method,
-                                                             .units = f.units,
-                                                             .linear_model = f.method != "adaptive",
-                                                             .adaptive = f.method == "adaptive"});
-  EstimatorFactory factory = [&f, inner = make_factory(f, checks)](double dt) {
-    try {
-      return inner(dt);
-    } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
-  };
+  auto checks =
+      std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
+                                                   .summary = f.summary,
+                                                   .method = f.method,
+                                                   .units = f.units == "linear" ? "(input units)" : f.units,
+                                                   .linear_model = f.method != "adaptive",
+                                                   .adaptive = f.method == "adaptive"});
+  // The adaptive start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
+  const auto startup =
+      f.method == "adaptive" ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s) : nullptr;
+  check_signal_units(f);
+  const bool scaled = !is_angle_unit(f.units);
+  EstimatorFactory factory;
+  // A signal that is not an angle: the estimator runs in radians, the rows stay in the input's units
+  // (scaled_estimator.hpp); --units linear takes its scale from the first rows (linear_scale).
+  auto scale = std::make_shared<double>(f.signal_scale.value_or(0.0));
+  if (scaled) {
+    factory = [&f, checks, startup, scale](double dt) -> std::unique_ptr<Estimator> {
+      try {
+        if (!(*scale > 0.0)) *scale = 1.0;  // no rows seen (cannot be estimated anyway)
+        checks->set_signal_scale(*scale);
+        const EstimateFlags g = in_radians(f, *scale);
+        auto inner = make_factory(g, checks, startup)(dt);
+        std::ostringstream text;
+        if (f.units == "linear") {
+          text << "units: linear, a sensor of unknown scale: read as " << *scale
+               << " rad per unit, which makes the swing 1e-3 rad (sin(a) = a); alpha_P, alpha_C, alpha_S and "
+                  "their std are in the input's units";
+        } else {
+          text << "units: the signal is in " << f.units << ", " << *scale << " rad per " << f.units
+               << " (--signal-scale); alpha_P, alpha_C, alpha_S and their std are in " << f.units;
+        }
+        checks->note(text.str());
+        return std::make_unique<ScaledEstimator>(std::move(inner), *scale);
+      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+    };
+  } else {
+    factory = [&f, inner = make_factory(f, checks, startup)](double dt) {
+      try {
+        return inner(dt);
+      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+    };
+  }
   PipelineOptions options;
   options.checks = checks.get();
+  // A live stream with a first guess is not held back (its rows are estimated as they arrive).
+  if ((startup && !(f.follow && f.omega0)) || f.units == "linear") {
+    options.prefix = [startup, scale, linear = f.units == "linear"](std::span<const double> alpha, double dt,
+                                                                    bool at_end) {
+      const bool done = startup ? startup->observe(alpha, dt, at_end) : alpha.size() >= 1024 || at_end;
+      if (done && linear) *scale = linear_scale(alpha);
+      return done;
+    };
+  }
   options.columns.time = f.time_col;
   options.columns.signal = f.signal_col;
-  options.columns.layout = {.skip_lines = f.skip_lines, .no_header = f.no_header};
+  options.columns.layout = {.skip_lines = f.skip_lines,
+                            .no_header = f.no_header,
+                            .delimiter = parse_delimiter(f.delimiter, "--delimiter")};
   options.dt = f.dt;
   if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
     throw CliError(kExitUsage,
@@ -321,15 +465,24 @@ void run_estimate(const EstimateFlags& f) {
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
-  if ((f.skip_lines > 0 || f.no_header) && options.input_format != TableFormat::kCsv) {
+  if ((f.skip_lines > 0 || f.no_header || f.delimiter != "auto") &&
+      options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage,
-                   std::string(f.no_header ? "--no-header" : "--skip-lines") +
+                   std::string(f.no_header            ? "--no-header"
+                                   : f.skip_lines > 0 ? "--skip-lines"
+                                                      : "--delimiter") +
                        " is for a CSV (text) input, not a binary one");
   }
   if (f.adapt && options.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
-  options.accel = accel_model_from(f.accel, parse_angle_unit(f.units, "--units"));
+  options.accel = accel_model_from(f.accel, parse_angle_unit(scaled ? "rad" : f.units, "--units"));
+  if (options.accel && scaled) {
+    throw CliError(kExitUsage,
+                   "--units " + f.units +
+                       ": the acceleration columns need the signal as an angle "
+                       "(--units rad, deg or arcsec)");
+  }
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
     run_batch_pipeline(f.input, f.output, factory, options);
@@ -355,18 +508,26 @@ void add_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"kalman", "lsq", "adaline", "adaptive"}));
   cmd->add_option("input", f->input, "Input CSV ('-' = stdin)")->capture_default_str();
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
-  cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s");
-  cmd->add_option("--xi", f->xi, "Damping xi, 1/s");
+  cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s (adaptive: a first guess, optional)");
+  cmd->add_option("--xi", f->xi, "Damping xi, 1/s (adaptive: a first guess, optional)");
   cmd->add_option("--dt", f->dt, "Sampling interval, s (default: from the time stamps)");
   cmd->add_option("--sigma", f->sigma, "Sensor noise std, signal units (default: 1 arcsec)");
   cmd->add_option("--equilibrium", f->equilibrium, "stable | unstable")
       ->capture_default_str()
       ->check(CLI::IsMember({"stable", "unstable"}));
-  cmd->add_option("--units", f->units, "Units of the signal: rad | deg | arcsec")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"rad", "deg", "arcsec"}));
-  cmd->add_option("--time-col", f->time_col, "Name of the time column")->capture_default_str();
-  cmd->add_option("--signal-col", f->signal_col, "Name of the signal column")->capture_default_str();
+  cmd->add_option(
+         "--units", f->units,
+         "Units of the signal: rad | deg | arcsec | linear (a sensor of unknown scale: small angles, "
+         "no sin(alpha)) | NAME with --signal-scale (e.g. V)")
+      ->capture_default_str();
+  cmd->add_option("--signal-scale", f->signal_scale,
+                  "--units NAME: radians per NAME, to give equation (1) its angle; outputs stay in NAME");
+  cmd->add_option("--time-col", f->time_col, "Time column: its name, or its 1-based number")
+      ->capture_default_str();
+  cmd->add_option("--signal-col", f->signal_col,
+                  "Signal column: its name, or its 1-based number (with --no-header and no --time-col: the "
+                  "signal on the --dt grid)")
+      ->capture_default_str();
   cmd->add_option("--time-jitter", f->time_jitter,
                   "Tolerance of the time stamps, a fraction of dt: a step within it of a whole number of "
                   "sampling intervals is accepted (0 = strict, 1e-3 of the step)")
@@ -380,7 +541,14 @@ void add_estimate_command(CLI::App& app) {
                   "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
       ->capture_default_str();
   cmd->add_flag("--no-header", f->no_header,
-                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal");
+                "CSV without a header line: one column = the signal on the --dt grid, two = t, signal, more: "
+                "choose with --time-col N --signal-col M");
+  cmd->add_option(
+         "--delimiter", f->delimiter,
+         "CSV field delimiter: auto (detected on the first line: tab, ';', ',', else runs of spaces) | "
+         "comma | semicolon | tab | spaces")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "comma", "semicolon", "tab", "spaces"}));
   cmd->add_flag("--follow", f->follow, "Flush every output row at once (live streams)");
   cmd->add_option(
          "--input-format", f->input_format,
@@ -433,7 +601,9 @@ void add_estimate_command(CLI::App& app) {
   lsq->add_option("--form", f->form, "direct | recursive")->capture_default_str();
   lsq->add_option("--gaps", f->gaps, "Windows with gaps: recompute (from the samples present) | flag")
       ->capture_default_str();
-  auto* adaptive = cmd->add_option_group("adaptive", "--method adaptive (--omega0/--xi are first guesses)");
+  auto* adaptive = cmd->add_option_group(
+      "adaptive",
+      "--method adaptive (--omega0/--xi are optional first guesses: without them the data decide)");
   adaptive->add_flag("--smooth", f->smooth, "Fixed-interval (RTS) smoothing of the whole record");
   adaptive
       ->add_option("--alpha-p-walk", f->alpha_p_walk,
@@ -473,6 +643,9 @@ void add_estimate_command(CLI::App& app) {
       ->add_option("--reacquire-periods", f->reacquire_periods,
                    "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
       ->capture_default_str();
+  adaptive->add_option("--startup-s", f->startup_s,
+                       "Start-up window, s (default: 2 periods of the first guess, which without --omega0 "
+                       "is the data's dominant frequency)");
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");
   adaline->add_flag("--adapt", f->adapt,
