@@ -19,6 +19,9 @@ find_package(Boost 1.74 REQUIRED)              # header-only: Odeint, Math (elli
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
+# GeographicLib (Debian libgeographiclib-dev): the WGS84 ellipsoid and its normal gravity (gravity/).
+find_path(ACCELID_GEOGRAPHICLIB_INCLUDE GeographicLib/NormalGravity.hpp REQUIRED)
+find_library(ACCELID_GEOGRAPHICLIB_LIBRARY NAMES GeographicLib REQUIRED)
 
 # ---- the library ------------------------------------------------------------------------------------
 # Sources by folder (the layers: docs/architecture.md); cmake/source_lists.cmake
@@ -52,6 +55,12 @@ set(ACCELID_SOURCES
   formats/record_csv.cpp
   formats/scenario_toml.cpp
   formats/weights_json.cpp
+  gravity/differentiator.cpp
+  gravity/eotvos.cpp
+  gravity/normal_gravity.cpp
+  gravity/reduction.cpp
+  gravity/survey_filter.cpp
+  gravity/tide.cpp
   io/binary_signal.cpp
   io/csv_reader.cpp
   io/csv_writer.cpp
@@ -74,6 +83,8 @@ target_include_directories(accelid PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(accelid PUBLIC Eigen3::Eigen
   PRIVATE Boost::headers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json FastFloat::fast_float)
+target_include_directories(accelid SYSTEM PRIVATE ${ACCELID_GEOGRAPHICLIB_INCLUDE})
+target_link_libraries(accelid PRIVATE ${ACCELID_GEOGRAPHICLIB_LIBRARY})
 target_compile_definitions(accelid PUBLIC ACCELID_VERSION="${PROJECT_VERSION}"
   # Debug builds of the library and of its tests get Eigen's allocation guard, so a test can prove that a
   # per-sample path never allocates (Eigen::internal::set_is_malloc_allowed(false)). PRIVATE: a program that

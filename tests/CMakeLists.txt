@@ -43,6 +43,9 @@ set(ACCELID_TESTS
   evaluate_monte_carlo_test
   evaluate_report_test
   evaluate_sweep_test
+  gravity_reduction_test
+  gravity_reference_test
+  gravity_signal_test
   kalman_filter_test
   kalman_oracle_test
   lsq_coefficients_test
