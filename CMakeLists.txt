@@ -103,6 +103,7 @@ if(ACCELID_BUILD_APPS)
     cli_demo.cpp
     cli_estimate.cpp
     cli_evaluate.cpp
+    cli_gravity.cpp
     cli_plot.cpp
     cli_report.cpp
     cli_simulate.cpp

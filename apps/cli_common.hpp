@@ -49,5 +49,6 @@ void add_coefficients_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
+void add_gravity_command(CLI::App& app);
 
 }  // namespace accelid::cli

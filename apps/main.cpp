@@ -77,6 +77,7 @@ int run(int argc, char** argv) {
   add_train_command(app);
   add_plot_command(app);
   add_calibrate_command(app);
+  add_gravity_command(app);
   // `accelid SUBCOMMAND --version` too (help2man and scripts ask any command for its version).
   for (CLI::App* sub : app.get_subcommands({}))
     sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);

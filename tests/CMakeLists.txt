@@ -43,6 +43,7 @@ set(ACCELID_TESTS
   evaluate_monte_carlo_test
   evaluate_report_test
   evaluate_sweep_test
+  gravity_cli_test
   gravity_reduction_test
   gravity_reference_test
   gravity_signal_test

@@ -55,11 +55,11 @@ Synthetic make_track(double nav_lag, bool velocities) {
       if (velocities) s.nav.v_north.push_back(vn), s.nav.v_east.push_back(ve);
     }
     if (i % 10 == 0) {
-      const double anomaly = 20.0 * kMilliGal * std::sin(2.0 * kPi * dist / 20000.0);
+      const double anomaly = 20.0 * kMgal * std::sin(2.0 * kPi * dist / 20000.0);
       s.t.push_back(t);
       s.anomaly_true.push_back(anomaly);
       s.accel.push_back(normal_gravity_at_height(lat, h) + anomaly + hdd - eotvos(lat, h, vn, ve));
-      s.sigma.push_back(0.5 * kMilliGal);
+      s.sigma.push_back(0.5 * kMgal);
       s.speed.push_back(v);
       s.ok.push_back(1);
     }
@@ -85,13 +85,15 @@ TEST(GravityReduction, RecoversTheAnomalyOfASyntheticLineThroughTheFilter) {
       ++ok_rows;
       worst = std::max(worst, std::abs(r.anomaly[i] - truth.value[i]));
     }
-    // The rows within half_width (6 s) of the track's ends have no navigation, the next half filter length
-    // (120 s) are `edge`, the rest ok.
-    EXPECT_NEAR(static_cast<double>(ok_rows), static_cast<double>(s.t.size()) - 2.0 * 1260.0, 4.0);
-    // Left after the filter: the swell's vertical acceleration (~6e4 mGal, which the 1 Hz differentiator with
-    // its +-6 s fit mostly misses at 6-11 s periods) through the Blackman stop band (|H| of a few 1e-6 there),
-    // and the differentiated velocities' error in E. 0.2 mGal is 1 % of the anomaly.
-    EXPECT_LE(worst, 0.2 * kMilliGal) << (velocities ? "given velocities" : "differentiated velocities");
+    // The rows within half_width samples (3 s) of the track's ends have no navigation, the next half filter
+    // length (120 s) are `edge`, the rest ok.
+    const double no_nav = 10.0 * o.differentiator.half_width;
+    EXPECT_NEAR(static_cast<double>(ok_rows), static_cast<double>(s.t.size()) - 2.0 * (no_nav + 1200.0), 4.0);
+    // Left after the filter: the part of the swell's vertical acceleration (~6e4 mGal) that the 1 Hz
+    // differentiator's +-3 s fit and the linear interpolation to 10 Hz miss (10 % at a 6 s period), through the
+    // Blackman stop band (|H| of a few 1e-6 there), and the differentiated velocities' error in E. 0.05 mGal
+    // is 1/400 of the anomaly.
+    EXPECT_LE(worst, 0.05 * kMgal) << (velocities ? "given velocities" : "differentiated velocities");
     std::vector<double> speeds = s.speed;
     std::nth_element(speeds.begin(), speeds.begin() + static_cast<long>(speeds.size() / 2), speeds.end());
     EXPECT_NEAR(r.median_speed, speeds[speeds.size() / 2], 0.01);
@@ -101,7 +103,7 @@ TEST(GravityReduction, RecoversTheAnomalyOfASyntheticLineThroughTheFilter) {
     const std::vector<double> w = filter_taps(o.filter, r.dt);
     double sum2 = 0.0;
     for (double v : w) sum2 += v * v;
-    EXPECT_NEAR(r.anomaly_std[s.t.size() / 2], 0.5 * kMilliGal * std::sqrt(sum2), 1e-12);
+    EXPECT_NEAR(r.anomaly_std[s.t.size() / 2], 0.5 * kMgal * std::sqrt(sum2), 1e-12);
   }
 }
 

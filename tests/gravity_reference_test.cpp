@@ -12,7 +12,7 @@ namespace accelid {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kMicroMilliGal = 1e-6 * kMilliGal;  // the target: 1e-6 mGal
+constexpr double kMicroMilliGal = 1e-6 * kMgal;  // the target: 1e-6 mGal
 
 TEST(NormalGravity, EqualsSomiglianasClosedFormWithGeographicLibsConstants) {
   const Wgs84& e = wgs84();
@@ -64,7 +64,7 @@ TEST(FreeAir, SecondOrderSeriesAgreesWithTheExactFieldToItsNeglectedOrders) {
       const double bound = gamma * (10.0 * e.f * e.f * x + 10.0 * e.f * x * x + 5.0 * x * x * x);
       EXPECT_LE(std::abs(free_air_second_order(lat, h) - exact), bound) << "lat " << lat << " h " << h;
       // The leading term: 0.3086 mGal/m at the equator.
-      if (lat == 0.0 && h == 10.0) EXPECT_NEAR(exact / h / kMilliGal, 0.30877, 1e-4);
+      if (lat == 0.0 && h == 10.0) EXPECT_NEAR(exact / h / kMgal, 0.30877, 1e-4);
     }
   }
 }
@@ -96,7 +96,7 @@ TEST(Eotvos, EastWestLineAtConstantSpeedAndLatitude) {
     }
   }
   // 10 m/s east on the equator at sea level: 147.41 mGal (2 w v = 145.84, v^2/a = 1.57).
-  EXPECT_NEAR(eotvos(0.0, 0.0, 0.0, 10.0) / kMilliGal, 147.410, 0.001);
+  EXPECT_NEAR(eotvos(0.0, 0.0, 0.0, 10.0) / kMgal, 147.410, 0.001);
 }
 
 TEST(Eotvos, NorthSouthLineIsTheMeridianCurvatureTermOnly) {
@@ -138,7 +138,7 @@ TEST(LongmanTide, EqualsAnIndependentImplementationAtAPublishedPoint) {
   // 0.00353474727722 mGal. Its constants differ in the last digits (mu = 6.673e-8, the sign of one T^2 term of
   // the perigee), which moves the value by ~1e-6 mGal; 1e-5 mGal is 3e-4 of the lunar term's 0.032 mGal.
   const double unix_time = 1429747200.0;
-  EXPECT_NEAR(longman_tide(unix_time, 40.7914, 282.1414, 370.0) / kMilliGal, 0.00353474727722, 1e-5);
+  EXPECT_NEAR(longman_tide(unix_time, 40.7914, 282.1414, 370.0) / kMgal, 0.00353474727722, 1e-5);
 }
 
 TEST(LongmanTide, AmplitudeAndPeriodOverALunarMonth) {
@@ -147,7 +147,7 @@ TEST(LongmanTide, AmplitudeAndPeriodOverALunarMonth) {
   double lo = 1e9, hi = -1e9;
   const double start = 1700000000.0;
   for (int hour = 0; hour < 30 * 24; ++hour) {
-    const double g = longman_tide(start + 3600.0 * hour, 45.0, 10.0, 0.0) / kMilliGal;
+    const double g = longman_tide(start + 3600.0 * hour, 45.0, 10.0, 0.0) / kMgal;
     lo = std::min(lo, g), hi = std::max(hi, g);
   }
   EXPECT_LE(std::abs(hi), 0.35);

@@ -22,7 +22,7 @@ namespace accelid {
 
 struct DifferentiatorOptions {
   int degree = 4;  ///< polynomial degree p (>= 2): exact on polynomials up to this degree
-  int half_width = 6;  ///< m: the fit uses 2m+1 samples; must give 2m+1 > degree
+  int half_width = 3;  ///< m: the fit uses 2m+1 samples; must give 2m+1 > degree
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };

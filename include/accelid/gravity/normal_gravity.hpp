@@ -11,13 +11,13 @@
 //   It leaves out terms O(f^2 h/a, f h^2/a^2, h^3/a^3): against the exact FA it is off by 0.010 mGal at 1 km and
 //   0.070 mGal at 10 km on the equator (gravity_reference_test), which is why the reduction uses the exact one.
 //   radii of curvature: M = a(1 - e^2) / W^3 (meridian), N = a / W (prime vertical), W = sqrt(1 - e^2 sin^2 phi).
-// Units: degrees (geodetic latitude), metres, m/s2. kMilliGal converts.
+// Units: degrees (geodetic latitude), metres, m/s2. kMgal converts.
 #pragma once
 
 namespace accelid {
 
 /// 1 mGal in m/s2.
-inline constexpr double kMilliGal = 1e-5;
+inline constexpr double kMgal = 1e-5;
 
 /// WGS84 constants as GeographicLib holds them.
 struct Wgs84 {
