@@ -49,6 +49,7 @@ set(ACCELID_SOURCES
   evaluate/metrics.cpp
   evaluate/monte_carlo.cpp
   evaluate/report.cpp
+  evaluate/response.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
   formats/calibration_json.cpp
@@ -106,6 +107,7 @@ if(ACCELID_BUILD_APPS)
     cli_gravity.cpp
     cli_plot.cpp
     cli_report.cpp
+    cli_response.cpp
     cli_simulate.cpp
     cli_train.cpp
     estimate_io.cpp

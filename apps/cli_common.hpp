@@ -50,5 +50,6 @@ void add_train_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_gravity_command(CLI::App& app);
+void add_response_command(CLI::App& app);
 
 }  // namespace accelid::cli

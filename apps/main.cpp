@@ -78,6 +78,7 @@ int run(int argc, char** argv) {
   add_plot_command(app);
   add_calibrate_command(app);
   add_gravity_command(app);
+  add_response_command(app);
   // `accelid SUBCOMMAND --version` too (help2man and scripts ask any command for its version).
   for (CLI::App* sub : app.get_subcommands({}))
     sub->set_version_flag("--version", std::string("accelid ") + ACCELID_VERSION);

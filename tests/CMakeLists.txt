@@ -42,6 +42,7 @@ set(ACCELID_TESTS
   evaluate_metrics_test
   evaluate_monte_carlo_test
   evaluate_report_test
+  evaluate_response_test
   evaluate_sweep_test
   gravity_cli_test
   gravity_reduction_test

@@ -1,0 +1,160 @@
+// accelid response: an estimator's response from a change of alpha_P to its output, measured by simulation
+// (evaluate/response.hpp): magnitude, phase and group delay against frequency, -3/-6 dB, step delay, rise.
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "accelid/evaluate/methods.hpp"
+#include "accelid/evaluate/response.hpp"
+#include "accelid/formats/scenario_toml.hpp"
+#include "accelid/io/csv_writer.hpp"
+#include "cli_common.hpp"
+
+namespace accelid::cli {
+namespace {
+
+struct ResponseFlags {
+  std::string method;
+  std::string scenario = "default";
+  std::vector<std::string> set;
+  double step = ResponseOptions{}.step;
+  int runs = ResponseOptions{}.runs;
+  std::uint64_t seed = ResponseOptions{}.seed;
+  int frequencies = ResponseOptions{}.frequencies;
+  std::string table = "frequency";
+  double after = ResponseOptions{}.after;
+  std::string baseline = "paired";
+  std::string output = "-";
+  // the methods' options
+  double window_periods = MethodOptions{}.window_periods;
+  double q_r = 0.0;
+  std::optional<double> memory_periods, memory_s, change_threshold;
+  std::string memory = "finite";
+  double alpha_p_walk = 0.0;
+};
+
+std::string summary_text(const EstimatorResponse& r) {
+  std::ostringstream s;
+  s.precision(4);
+  s << "step delay (50 %) " << r.step_delay << " s, rise (10-90 %) " << r.rise << " s (10 % at " << r.t10
+    << " s, 90 % at " << r.t90 << " s), final " << r.final_value << "; -3 dB at " << r.f_3db
+    << " Hz, -6 dB at " << r.f_6db << " Hz";
+  return s.str();
+}
+
+void run_response(const ResponseFlags& f) {
+  refuse_output_over_input(f.output, {f.scenario});
+  const Method method = parse_method(f.method, "--method");
+  Scenario scenario = load_scenario(f.scenario);
+  for (const auto& assignment : f.set) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument("--set '" + assignment + "': expected KEY=VALUE");
+    set_scenario_key(scenario, assignment.substr(0, eq), assignment.substr(eq + 1));
+  }
+  const bool adaptive_flags = f.memory_periods || f.memory_s || f.change_threshold || f.memory != "finite";
+  if (method != Method::kAdaptive && (adaptive_flags || f.alpha_p_walk != 0.0)) {
+    throw CliError(kExitUsage,
+                   "--memory, --memory-periods, --memory-s, --change-threshold and --alpha-p-walk are "
+                   "for --method adaptive");
+  }
+  if (method != Method::kKalman && f.q_r != 0.0) throw CliError(kExitUsage, "--q-r is for --method kalman");
+  MethodOptions mo;
+  mo.window_periods = f.window_periods;
+  mo.kalman_q_r = f.q_r;
+  mo.adaptive_alpha_p_walk = f.alpha_p_walk;
+  const MethodFactory factory(scenario, {method}, mo);
+  std::function<std::unique_ptr<Estimator>()> make = [&factory, method] { return factory.make(method); };
+  if (method == Method::kAdaptive && adaptive_flags) {
+    // The factory's configuration (evaluate/methods.hpp) plus the memory flags.
+    EstimatorSettings settings;
+    settings.adaptive.noise_std = factory.sigma();
+    settings.adaptive.alpha_p_walk = f.alpha_p_walk;
+    if (f.memory_periods) settings.adaptive.memory_periods = *f.memory_periods;
+    if (f.memory_s) settings.adaptive.memory_s = *f.memory_s;
+    if (f.change_threshold) settings.adaptive.change_threshold = *f.change_threshold;
+    settings.adaptive.memory_whole = f.memory == "whole";
+    const OscillatorParameters p = scenario.assumed_parameters();
+    (void)make_estimator(method, p,
+                         settings);  // validates the options (std::invalid_argument naming the field)
+    make = [settings, p, method] { return make_estimator(method, p, settings); };
+  }
+  const EstimatorResponse r = measure_response(scenario, make,
+                                               {.step = f.step,
+                                                .runs = f.runs,
+                                                .seed = f.seed,
+                                                .frequencies = f.frequencies,
+                                                .after = f.after,
+                                                .paired = f.baseline == "paired"});
+  OutputFile out = open_output(f.output);
+  std::fputs(("# accelid response --method " + f.method + ": " + summary_text(r) + "\n").c_str(), out.get());
+  CsvWriter w(out.get());
+  if (f.table == "step") {
+    w.write_header({"t", "response"});
+    for (std::size_t k = 0; k < r.t.size(); ++k) w.add(r.t[k]).add(r.step_response[k]).end_row();
+  } else {
+    w.write_header({"frequency", "magnitude", "magnitude_db", "phase_deg", "group_delay"});
+    for (const FrequencyPoint& p : r.frequency) {
+      w.add(p.frequency)
+          .add(p.magnitude)
+          .add(20.0 * std::log10(p.magnitude))
+          .add(p.phase * 180.0 / 3.141592653589793);
+      w.add(p.group_delay).end_row();
+    }
+  }
+  w.flush();
+  out.commit();
+  std::cerr << "accelid: response: " << f.method << " on " << f.scenario << " (" << f.runs << " runs, step "
+            << f.step << "): " << summary_text(r) << "\n";
+}
+
+}  // namespace
+
+void add_response_command(CLI::App& app) {
+  auto f = std::make_shared<ResponseFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "response",
+      "An estimator's response to a change of alpha_P: frequency response, step delay, rise (CSV)");
+  cmd->add_option("--method", f->method, "kalman | lsq | adaline | adaptive")->required();
+  cmd->add_option("--scenario", f->scenario, "Built-in scenario or a TOML file (the element and its noise)")
+      ->capture_default_str();
+  cmd->add_option("--set", f->set, "Any scenario key, KEY=VALUE (repeatable), e.g. duration=1200");
+  cmd->add_option("--step", f->step, "Size of the alpha_P step, signal units")->capture_default_str();
+  cmd->add_option("--runs", f->runs, "Seeded pairs of records averaged")
+      ->capture_default_str()
+      ->check(at_least(1));
+  cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")
+      ->capture_default_str()
+      ->check(seed_check());
+  cmd->add_option("--frequencies", f->frequencies, "Points of the frequency grid")
+      ->capture_default_str()
+      ->check(at_least(2));
+  cmd->add_option("--table", f->table,
+                  "frequency (frequency, magnitude, magnitude_db, phase_deg, group_delay) | step")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"frequency", "step"}));
+  cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
+  cmd->add_option("--after", f->after,
+                  "Seconds simulated after the step (the scenario's duration is step_time + this)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--baseline", f->baseline,
+         "paired: difference of two records with the same noise; truth: the estimate against the truth")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"paired", "truth"}));
+  cmd->add_option("--window-periods", f->window_periods, "lsq, adaline: window, damped periods")
+      ->capture_default_str();
+  cmd->add_option("--q-r", f->q_r, "kalman: random-walk variance of alpha_P per step")->capture_default_str();
+  cmd->add_option("--memory", f->memory, "adaptive: finite | whole")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"finite", "whole"}));
+  cmd->add_option("--memory-periods", f->memory_periods,
+                  "adaptive: alpha_P memory, damped periods (default 2)");
+  cmd->add_option("--memory-s", f->memory_s, "adaptive: alpha_P memory, s");
+  cmd->add_option("--change-threshold", f->change_threshold, "adaptive: change detector's h (inf: off)");
+  cmd->add_option("--alpha-p-walk", f->alpha_p_walk, "adaptive: extra random walk of alpha_P")
+      ->capture_default_str();
+  cmd->callback([f] { run_response(*f); });
+}
+
+}  // namespace accelid::cli
