@@ -40,6 +40,7 @@ set(ACCELID_PYTHON_SOURCES
   coefficients.cpp
   estimators.cpp
   evaluate.cpp
+  gravity.cpp
   model_simulate.cpp
   module.cpp
   training_and_io.cpp)

@@ -126,6 +126,7 @@ void bind_coefficients(py::module_& m);
 void bind_io(py::module_& m);
 void bind_evaluation(py::module_& m);
 void bind_acceleration(py::module_& m);
+void bind_gravity(py::module_& m);
 
 }  // namespace accelid::python
 

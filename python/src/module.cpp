@@ -113,4 +113,5 @@ PYBIND11_MODULE(_core, m) {
   bind_io(m);
   bind_evaluation(m);
   bind_acceleration(m);
+  bind_gravity(m);
 }

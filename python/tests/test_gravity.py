@@ -1,0 +1,69 @@
+"""The survey reduction and the estimators' response from Python (accelid/gravity/, evaluate/response.hpp)."""
+import math
+
+import numpy as np
+import pytest
+
+import accelid
+
+
+def test_normal_gravity_usual_values_and_vectorised():
+    # TR8350.2's printed values, to one unit of their last digit (1e-10 m/s2).
+    assert abs(accelid.normal_gravity(0.0) - 9.7803253359) <= 1e-10
+    assert abs(accelid.normal_gravity(90.0) - 9.8321849378) <= 1e-10
+    lat = np.array([0.0, 45.0, 90.0])
+    g = accelid.normal_gravity(lat)
+    assert g.shape == (3,)
+    assert np.all(np.abs(g - np.array([accelid.normal_gravity(x) for x in lat])) == 0.0)
+    # free air: the exact one is gamma0 - gamma(h); 0.3088 mGal/m at the equator.
+    fa = accelid.free_air_correction(0.0, 10.0)
+    assert abs(fa - (accelid.normal_gravity(0.0) - accelid.normal_gravity_at_height(0.0, 10.0))) <= 1e-11
+    assert abs(fa / accelid.MGAL / 10.0 - 0.30877) <= 1e-4
+
+
+def test_eotvos_closed_forms():
+    assert accelid.eotvos(30.0, 0.0, 0.0, 0.0) == 0.0
+    east = accelid.eotvos(0.0, 0.0, 0.0, 10.0) / accelid.MGAL
+    assert abs(east - 147.410) <= 1e-3
+    west = accelid.eotvos(0.0, 0.0, 0.0, -10.0) / accelid.MGAL
+    assert abs((east - west) * accelid.MGAL - 4 * 7.292115e-5 * 10.0) <= 1e-12
+
+
+def test_differentiator_exact_on_a_quartic():
+    t = np.arange(40.0) * 0.5
+    x = 0.3 * t**4 - t**3 + 2.0 * t
+    d = accelid.differentiate(t, x)
+    assert np.max(np.abs(d["second"] - (3.6 * t**2 - 6.0 * t))) <= 1e-7 * np.max(np.abs(x))
+    assert accelid.second_derivative_noise_gain() > 0.0
+
+
+def test_filter_dc_gain_and_symmetry():
+    w = accelid.filter_taps("blackman:240", 1.0)
+    assert len(w) == 241
+    assert abs(w.sum() - 1.0) <= 1e-13
+    assert np.array_equal(w, w[::-1])
+    with pytest.raises(ValueError, match="filter"):
+        accelid.filter_taps("boxcar:3", 1.0)
+
+
+def test_reduce_gravity_recovers_a_constant_anomaly():
+    # A ship at rest on 1 m of 9 s swell over a 10 mGal anomaly.
+    t = np.arange(0.0, 900.0, 0.5)
+    w = 2 * math.pi / 9.0
+    h = np.sin(w * t)
+    f = accelid.normal_gravity_at_height(45.0, h) + 10.0 * accelid.MGAL - w * w * np.sin(w * t)
+    nav = {"t": t[::2], "lat": np.full(t[::2].shape, 45.0), "lon": np.full(t[::2].shape, 10.0), "h": h[::2]}
+    r = accelid.reduce_gravity(t, f, nav=nav, filter="blackman:240")
+    ok = np.array([s == "ok" for s in r["status"]])
+    assert ok.sum() > 1000
+    assert np.max(np.abs(r["anomaly"][ok] / accelid.MGAL - 10.0)) <= 0.05
+    assert np.max(np.abs(r["eotvos"][ok])) <= 1e-12  # differentiated constant positions: rounding only
+    assert abs(r["half_wavelength"]) <= 1e-6  # at rest
+
+
+def test_measure_response_lsq_settles_within_its_window():
+    s = accelid.Scenario.default()
+    r = accelid.measure_response(s, "lsq", runs=1, after=300.0)
+    assert abs(r["final_value"] - 1.0) <= 1e-8
+    assert 0.0 < r["step_delay"] < 125.7
+    assert r["f_3db"] < r["f_6db"]
