@@ -145,5 +145,23 @@ TEST_F(CliGravity, BadInputNamesTheFileAndLine) {
   EXPECT_NE(r.err.find("--filter"), std::string::npos) << r.err;
 }
 
+TEST(CliResponse, WritesTheFrequencyAndStepTablesAndRefusesOtherMethodsFlags) {
+  auto r = run_accelid("response --method lsq --runs 1 --after 300 --frequencies 20");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("# accelid response --method lsq: step delay (50 %) ", 0), 0u)
+      << r.out.substr(0, 200);
+  EXPECT_NE(r.out.find("\nfrequency,magnitude,magnitude_db,phase_deg,group_delay\n"), std::string::npos);
+  EXPECT_EQ(test::count_lines(r.out), 1u + 1u + 20u);
+  EXPECT_NE(r.err.find("-6 dB at"), std::string::npos) << r.err;
+  r = run_accelid("response --method lsq --runs 1 --after 300 --table step");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nt,response\n"), std::string::npos);
+  r = run_accelid("response --method lsq --memory-periods 3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--method adaptive"), std::string::npos) << r.err;
+  for (const char* sub : {"gravity", "response"})
+    EXPECT_EQ(run_accelid(std::string(sub) + " --version").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace accelid
