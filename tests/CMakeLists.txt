@@ -43,7 +43,12 @@ set(ACCELID_TESTS
   evaluate_metrics_test
   evaluate_monte_carlo_test
   evaluate_report_test
+  evaluate_response_test
   evaluate_sweep_test
+  gravity_cli_test
+  gravity_reduction_test
+  gravity_reference_test
+  gravity_signal_test
   kalman_filter_test
   kalman_oracle_test
   lsq_coefficients_test
