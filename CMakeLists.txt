@@ -8,17 +8,31 @@ option(ACCELID_BUILD_APPS "Build the accelid command-line tool" ON)
 option(ACCELID_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 option(ACCELID_BUILD_SOAK "Build accelid_soak, the long-run check (soak/)" ${ACCELID_BUILD_BENCHMARKS})
 option(ACCELID_PYTHON "Build the Python bindings (pybind11, numpy; python/)" OFF)
+# An instrument's build, e.g. a cross build for a board (docs/embedded.md): accelid::core, the tests that link
+# only the core, and examples/quickstart; no CLI, benchmarks, Python or the full library (whose TOML and JSON
+# dependencies a board does not need).
+option(ACCELID_CORE_ONLY "Build only accelid::core, its tests and examples/quickstart" OFF)
+if(ACCELID_CORE_ONLY)
+  set(ACCELID_BUILD_APPS OFF)
+  set(ACCELID_BUILD_BENCHMARKS OFF)
+  set(ACCELID_BUILD_SOAK OFF)
+  set(ACCELID_BUILD_FUZZERS OFF)
+  set(ACCELID_PYTHON OFF)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 include(cmake/warnings.cmake)
 include(cmake/source_lists.cmake)
+include(cmake/targets.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)              # header-only: Odeint, Math (elliptic integrals)
-find_package(tomlplusplus REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
+if(NOT ACCELID_CORE_ONLY)
+  find_package(tomlplusplus REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+endif()
 
 # ---- the library ------------------------------------------------------------------------------------
 # Sources by folder (the layers: docs/architecture.md); cmake/source_lists.cmake
@@ -65,21 +79,30 @@ set(ACCELID_SOURCES
   simulate/simulator.cpp)
 accelid_check_listed(${PROJECT_SOURCE_DIR}/src "*.cpp" ${ACCELID_SOURCES})
 list(TRANSFORM ACCELID_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
-add_library(accelid ${ACCELID_SOURCES})
-add_library(accelid::accelid ALIAS accelid)
-target_compile_features(accelid PUBLIC cxx_std_20)
-set_target_properties(accelid PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
-target_include_directories(accelid PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(accelid PUBLIC Eigen3::Eigen
-  PRIVATE Boost::headers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json FastFloat::fast_float)
-target_compile_definitions(accelid PUBLIC ACCELID_VERSION="${PROJECT_VERSION}"
-  # Debug builds of the library and of its tests get Eigen's allocation guard, so a test can prove that a
-  # per-sample path never allocates (Eigen::internal::set_is_malloc_allowed(false)). PRIVATE: a program that
-  # links accelid does not inherit it (tests/CMakeLists.txt sets it for the tests).
-  PRIVATE $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
-accelid_set_warnings(accelid)
+# Two libraries from the one list, split by folder (cmake/targets.cmake): accelid::core is what an instrument
+# links (the layers in ACCELID_CORE_LAYERS: no process spawning, no globals, no iostream; ctest core.symbols
+# checks); accelid::accelid is everything else and links the core publicly, so a program that links
+# accelid::accelid gets both.
+set(ACCELID_CORE_LAYERS model estimate io)
+accelid_split_sources(ACCELID_SOURCES "${ACCELID_CORE_LAYERS}" ACCELID_CORE_SOURCES ACCELID_FULL_SOURCES)
+
+add_library(accelid_core ${ACCELID_CORE_SOURCES})
+add_library(accelid::core ALIAS accelid_core)
+set_target_properties(accelid_core PROPERTIES EXPORT_NAME core)
+# Header-only private dependencies are BUILD_INTERFACE: a program that links the installed static library
+# needs none of them (cmake/accelidConfig.cmake.in finds only what it must link).
+target_link_libraries(accelid_core PUBLIC Eigen3::Eigen
+  PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:FastFloat::fast_float>)
+accelid_library_properties(accelid_core)
+
+if(NOT ACCELID_CORE_ONLY)
+  add_library(accelid ${ACCELID_FULL_SOURCES})
+  add_library(accelid::accelid ALIAS accelid)
+  target_link_libraries(accelid PUBLIC accelid_core
+    PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:Boost::headers>
+      $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:FastFloat::fast_float>)
+  accelid_library_properties(accelid)
+endif()
 
 # ---- the command line -------------------------------------------------------------------------------
 if(ACCELID_BUILD_APPS)
@@ -142,7 +165,12 @@ if(ACCELID_BUILD_APPS)
 endif()
 
 # ---- install and package export --------------------------------------------------------------------
-install(TARGETS accelid EXPORT accelidTargets
+if(ACCELID_CORE_ONLY)
+  set(ACCELID_INSTALLED_LIBRARIES accelid_core)
+else()
+  set(ACCELID_INSTALLED_LIBRARIES accelid_core accelid)
+endif()
+install(TARGETS ${ACCELID_INSTALLED_LIBRARIES} EXPORT accelidTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -173,10 +201,18 @@ if(ACCELID_PYTHON AND PROJECT_IS_TOP_LEVEL)
   add_subdirectory(python)
 endif()
 
-# The README's C++ example: built by default, run by ctest.
+# The README's C++ example: built by default, run by ctest. A core-only build compiles the simulator's sources
+# into it (the example simulates its record; simulate/ depends only on model/ and Boost's headers).
 if(PROJECT_IS_TOP_LEVEL)
-  add_executable(accelid_quickstart examples/quickstart.cpp)
-  target_link_libraries(accelid_quickstart PRIVATE accelid::accelid)
+  if(ACCELID_CORE_ONLY)
+    set(quickstart_simulate ${ACCELID_FULL_SOURCES})
+    list(FILTER quickstart_simulate INCLUDE REGEX "/src/simulate/")
+    add_executable(accelid_quickstart examples/quickstart.cpp ${quickstart_simulate})
+    target_link_libraries(accelid_quickstart PRIVATE accelid::core Boost::headers)
+  else()
+    add_executable(accelid_quickstart examples/quickstart.cpp)
+    target_link_libraries(accelid_quickstart PRIVATE accelid::accelid)
+  endif()
   accelid_set_warnings(accelid_quickstart)
   if(ACCELID_BUILD_TESTS)
     add_test(NAME example.quickstart COMMAND accelid_quickstart)
@@ -186,4 +222,15 @@ endif()
 # The layer rule (docs/architecture.md): no #include goes against the layers' direction.
 if(PROJECT_IS_TOP_LEVEL AND ACCELID_BUILD_TESTS)
   add_test(NAME layers.check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+  # The core's symbols: nothing that spawns a process, no iostream objects (scripts/check-core-symbols).
+  if(CMAKE_NM AND CMAKE_OBJDUMP)
+    add_test(NAME core.symbols COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-core-symbols
+      --nm ${CMAKE_NM} --objdump ${CMAKE_OBJDUMP} $<TARGET_FILE:accelid_core>)
+    if(TARGET accelid)
+      # The check sees what it must: the full library (gnuplot's process, the CLI's figure global) fails it.
+      add_test(NAME core.symbols.detects COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-core-symbols
+        --nm ${CMAKE_NM} --objdump ${CMAKE_OBJDUMP} $<TARGET_FILE:accelid>)
+      set_tests_properties(core.symbols.detects PROPERTIES WILL_FAIL TRUE)
+    endif()
+  endif()
 endif()

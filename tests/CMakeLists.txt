@@ -1,4 +1,13 @@
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING AND NOT TARGET GTest::gtest_main)
+  # A cross build (docs/embedded.md) compiles GoogleTest for the target from Debian's source package.
+  set(ACCELID_GOOGLETEST_SOURCE /usr/src/googletest CACHE PATH "GoogleTest's sources for a cross build")
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(${ACCELID_GOOGLETEST_SOURCE} ${CMAKE_CURRENT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  add_library(GTest::gtest_main ALIAS gtest_main)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 # One <concept>_test.cpp per header, each its own executable; a file missing from this list stops the
 # configuration (cmake/source_lists.cmake).
@@ -57,9 +66,33 @@ set(ACCELID_TESTS
   weights_json_test)
 list(TRANSFORM ACCELID_TESTS APPEND .cpp OUTPUT_VARIABLE ACCELID_TEST_SOURCES)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_test.cpp" ${ACCELID_TEST_SOURCES})
+# The tests of ACCELID_TESTS that link only accelid::core (no simulator, no CLI): every build links them so,
+# and a core-only build (ACCELID_CORE_ONLY, the cross builds of scripts/cross-test) builds only these.
+set(ACCELID_CORE_TESTS
+  adaline_test
+  adaptive_model_test
+  adaptive_row_qr_test
+  binary_signal_test
+  compensated_sum_test
+  consistency_monitor_test
+  csv_layout_test
+  csv_test
+  kalman_filter_test
+  kalman_oracle_test
+  lsq_coefficients_test
+  parameters_test
+  sliding_lsq_test
+  transition_test)
+if(ACCELID_CORE_ONLY)
+  set(ACCELID_TESTS ${ACCELID_CORE_TESTS})
+endif()
 foreach(name ${ACCELID_TESTS})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE accelid::accelid GTest::gtest_main)
+  if(name IN_LIST ACCELID_CORE_TESTS)
+    target_link_libraries(${name} PRIVATE accelid::core GTest::gtest_main)
+  else()
+    target_link_libraries(${name} PRIVATE accelid::accelid GTest::gtest_main)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     ACCELID_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -72,3 +105,9 @@ foreach(name ${ACCELID_TESTS})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# One deterministic record through every estimator, each row printed to 17 digits: scripts/cross-test runs it
+# natively and under qemu and compares the two outputs (relative tolerance). Links only the core.
+add_executable(accelid_cross_values cross_values.cpp)
+target_link_libraries(accelid_cross_values PRIVATE accelid::core)
+accelid_set_warnings(accelid_cross_values)

@@ -1,10 +1,20 @@
 #include "accelid/estimate/consistency_monitor.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <istream>
+#include <numbers>
+#include <ostream>
+
+// Boost.Math's root finders include <iostream> for their optional instrumentation (off here), and with
+// libstdc++ every translation unit that includes it constructs iostream's objects at start-up. The core has no
+// iostream (ctest core.symbols): <iostream>'s include guard, set here, keeps it out of this file; what Boost
+// uses of it (<istream>, <ostream>) is included above.
+#if defined(__GLIBCXX__) && !defined(_GLIBCXX_IOSTREAM)
+#define _GLIBCXX_IOSTREAM 1
+#endif
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/fisher_f.hpp>
-#include <cmath>
-#include <numbers>
 
 namespace accelid {
 
