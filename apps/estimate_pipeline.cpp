@@ -98,9 +98,10 @@ class TimeStampWarnings {
                        "); kalman and adaptive can use the actual sample times");
       checks_->warn("time-jitter", text.str());
     }
-    // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that.
-    const double threshold = std::max(1e-3, 6.0 * stats.rms() / static_cast<double>(kClockWindow));
-    if (!drift_warned_ && clock.settled() && stats.max_drift > threshold) {
+    // The grid interval is the mean of 64 steps, so its own noise is about rms / 64: warn beyond 6 of that (and
+    // beyond 1e-3, tested first: this runs on every row and rms() takes a square root).
+    if (!drift_warned_ && clock.settled() && stats.max_drift > 1e-3 &&
+        stats.max_drift > 6.0 * stats.rms() / static_cast<double>(kClockWindow)) {
       drift_warned_ = true;
       std::ostringstream text;
       text << reader.source() << ":" << line << ": the sampling interval drifts: " << clock.grid_dt()

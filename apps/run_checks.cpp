@@ -91,7 +91,9 @@ void RunChecks::observe(double alpha, const Estimate& e) {
   const bool estimated = e.status == Status::kOk || e.status == Status::kModelMismatch;
   if (settings_.linear_model && configured_ && params_.equilibrium == Equilibrium::kStable && estimated &&
       std::isfinite(e.alpha_p_std) && e.alpha_p_std > 0.0) {
-    const double amplitude = std::hypot(e.alpha_c, e.alpha_s);  // signal units
+    // Signal units; sqrt of the sum of squares, not hypot (several times its cost on every row): amplitudes
+    // in any angle unit are far from overflow.
+    const double amplitude = std::sqrt(e.alpha_c * e.alpha_c + e.alpha_s * e.alpha_s);
     const double a_rad = amplitude * radians_per_unit_;
     const double shift = a_rad * a_rad / 16.0;
     const double bias = shift * amplitude;
