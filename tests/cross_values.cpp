@@ -60,7 +60,7 @@ std::vector<double> make_record(std::size_t n, const accelid::OscillatorParamete
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::size_t n = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 8000;
+  const auto n = static_cast<std::size_t>(argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 8000UL);
   const accelid::OscillatorParameters params{};  // w0 0.1 rad/s, xi 0.005 1/s, dt 0.1 s
   const std::vector<double> alpha = make_record(n, params);
   accelid::EstimatorSettings settings;
