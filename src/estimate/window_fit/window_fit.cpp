@@ -1,0 +1,488 @@
+#include "accelid/estimate/window_fit/window_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kParameters = 5;
+constexpr int kResidualColumn = 5;
+// The fewest samples in a window: a few periods' worth of rows per parameter is far more, but below this
+// even the three-parameter fit has too few degrees of freedom for a scale.
+constexpr int kMinimumWindow = 16;
+// Finite samples a window needs for a fit: five parameters and a residual degree of freedom for the scale.
+constexpr long kMinimumUsed = kParameters + 3;
+// Sine of the angle between a column and the span of the earlier ones below which it counts as dependent
+// (RowQr::kDefaultRankTolerance, the same reasoning).
+constexpr double kRankTolerance = 1e-8;
+// Identification of w0 and xi (adaptive_fit.cpp, the same criterion and reasons).
+constexpr double kMaximumRelativeStd = 0.01;
+constexpr double kMaximumDampingStd = 0.1;
+// Step halvings of the acquisition before it gives up on a direction.
+constexpr int kMaximumHalvings = 12;
+
+const OscillatorParameters& validated(const OscillatorParameters& p) {
+  p.validate();
+  if (p.equilibrium != Equilibrium::kStable) {
+    throw std::invalid_argument(
+        "equilibrium: window-fit fits a damped sinusoid, which exists only near the stable equilibrium");
+  }
+  return p;
+}
+const WindowFitOptions& validated(const WindowFitOptions& o) {
+  o.validate();
+  return o;
+}
+
+int resolve_window(const OscillatorParameters& p, const WindowFitOptions& o) {
+  const int k = o.window > 0 ? o.window : lsq_window_from_periods(p, o.window_periods);
+  require_parameter(k >= kMinimumWindow, o.window > 0 ? "window" : "window_periods",
+                    o.window > 0 ? static_cast<double>(o.window) : o.window_periods,
+                    "must give a window of >= 16 samples");
+  return k;
+}
+
+// E[min(Z^2, c^2)], Z ~ N(0, 1): Huber's Proposal 2 consistency constant (1 for c = inf).
+double huber_beta(double c) noexcept {
+  if (!std::isfinite(c)) return 1.0;
+  const double phi = std::exp(-0.5 * c * c) / std::sqrt(2.0 * std::numbers::pi);
+  const double tail = 0.5 * std::erfc(c / std::numbers::sqrt2);  // 1 - Phi(c)
+  return (1.0 - 2.0 * tail) - 2.0 * c * phi + 2.0 * c * c * tail;
+}
+
+}  // namespace
+
+void WindowFitOptions::validate() const {
+  require_parameter(window == 0 || window >= kMinimumWindow, "window", window,
+                    "must be 0 (periods) or >= 16");
+  require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
+                    "must be > 0 periods");
+  require_parameter(iterations >= 1 && iterations <= 10, "iterations", iterations, "must be in [1, 10]");
+  require_parameter(acquisition_iterations >= 1 && acquisition_iterations <= 500, "acquisition_iterations",
+                    acquisition_iterations, "must be in [1, 500]");
+  require_parameter(huber_k > 0.0, "huber_k", huber_k, "must be > 0 (inf: least squares)");
+  require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no gate)");
+  require_parameter(std::isfinite(hac_lag_periods) && hac_lag_periods >= 0.0, "hac_lag_periods",
+                    hac_lag_periods, "must be >= 0 periods (0: white residuals)");
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  search.validate();
+}
+
+WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& options)
+    : first_guess_(validated(first_guess)),
+      options_(validated(options)),
+      window_(resolve_window(first_guess_, options_)),
+      bandwidth_(1),
+      fixed_b_factor_(1.0),
+      beta_c_(huber_beta(options_.huber_k)),
+      searcher_(first_guess_, options_.search, 0),
+      ring_(2 * static_cast<std::size_t>(window_), kNaN),
+      search_copy_(static_cast<std::size_t>(window_)),
+      columns_(window_, 6),
+      series_(window_),
+      prefix_(window_ + 1),
+      abs_residuals_(static_cast<std::size_t>(window_)),
+      monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+               options_.consistency_window > 0 ? options_.consistency_window
+                                               : default_consistency_window(first_guess_)) {
+  const double period_samples = 2.0 * std::numbers::pi / (first_guess_.damped_rate() * first_guess_.dt);
+  bandwidth_ =
+      std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
+  const double beta = static_cast<double>(bandwidth_) / static_cast<double>(window_);
+  fixed_b_factor_ = bandwidth_ > 1 ? 1.0 - beta + beta * beta / 3.0 : 1.0;
+  monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
+  residual3_.resize(window_);
+  reset();
+}
+
+void WindowFit::reset() noexcept {
+  std::fill(ring_.begin(), ring_.end(), kNaN);
+  head_ = -1;
+  count_ = 0;
+  next_acquisition_ = 0;
+  started_ = false;
+  frozen_ = false;
+  acquisitions_ = 0;
+  theta_ = Theta::Constant(kNaN);
+  scale_ = kNaN;
+  stds_ = Eigen::Vector3d::Constant(kNaN);
+  gram_inverse_.setZero();
+  nis_ = kNaN;
+  monitor_.reset();
+}
+
+WindowFit::Theta WindowFit::shifted(const Theta& theta, double by) const noexcept {
+  // alpha_ZM(t + by + tau) in the basis at t + by: (C, S) -> e^{-xi by} [[cos, -sin], [sin, cos]] (C, S).
+  const double decay = std::exp(-theta(4) * by);
+  const double c = std::cos(theta(3) * by);
+  const double s = std::sin(theta(3) * by);
+  Theta out = theta;
+  out(1) = decay * (theta(1) * c - theta(2) * s);
+  out(2) = decay * (theta(1) * s + theta(2) * c);
+  return out;
+}
+
+bool WindowFit::in_range(const Theta& theta) const noexcept {
+  return theta.allFinite() && theta(3) > 0.0 && theta(3) < std::numbers::pi / first_guess_.dt &&
+      std::abs(theta(4)) < theta(3);
+}
+
+WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) noexcept {
+  Pass out;
+  out.columns = columns;
+  const double* y = window_data();
+  const double p0 = theta(0), c0 = theta(1), s0 = theta(2), mu = theta(3), xi = theta(4);
+  const double dt = first_guess_.dt;
+  // One step back in time: b(tau - dt) = e^{xi dt} R(-mu dt) b(tau).
+  const double growth = std::exp(xi * dt);
+  const double cd = std::cos(mu * dt);
+  const double sd = std::sin(mu * dt);
+  const double clip = std::isfinite(scale) ? options_.huber_k * scale : kInf;
+  double b_c = 0.0;  // e^{-xi tau} sin(mu tau)
+  double b_s = 1.0;  // e^{-xi tau} cos(mu tau)
+  double clipped = 0.0, objective = 0.0;
+  long used = 0;
+  double* col0 = columns_.col(0).data();
+  double* col1 = columns_.col(1).data();
+  double* col2 = columns_.col(2).data();
+  double* col3 = columns_.col(3).data();
+  double* col4 = columns_.col(4).data();
+  double* col5 = columns_.col(kResidualColumn).data();
+  for (int j = window_ - 1; j >= 0; --j) {
+    const double tau = -static_cast<double>(window_ - 1 - j) * dt;
+    const double value = y[j];
+    if (std::isfinite(value)) {
+      const double r = value - (p0 + c0 * b_c + s0 * b_s);
+      const double a = std::abs(r);
+      double sw = 1.0;
+      if (a <= clip) {
+        clipped += r * r;
+        objective += 0.5 * r * r;
+      } else {
+        clipped += clip * clip;
+        objective += clip * (a - 0.5 * clip);
+        sw = std::sqrt(clip / a);
+      }
+      col0[j] = sw;
+      col1[j] = sw * b_c;
+      col2[j] = sw * b_s;
+      col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
+      col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
+      col5[j] = sw * r;
+      ++used;
+    } else {
+      col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
+    }
+    const double next_c = growth * (b_c * cd - b_s * sd);
+    const double next_s = growth * (b_s * cd + b_c * sd);
+    b_c = next_c;
+    b_s = next_s;
+  }
+  out.clipped_ssq = clipped;
+  out.objective = objective;
+  out.used = used;
+  if (used < kMinimumUsed || !std::isfinite(objective)) return out;
+
+  // Modified Gram-Schmidt on the columns in order, then the residual column.
+  double norms[kParameters];
+  for (int i = 0; i < columns; ++i) norms[i] = columns_.col(i).norm();
+  out.rank = 0;
+  for (int i = 0; i < columns; ++i) {
+    const double norm = columns_.col(i).norm();
+    if (!(norm > kRankTolerance * norms[i])) break;
+    columns_.col(i) /= norm;
+    out.r(i, i) = norm;
+    for (int k = i + 1; k < columns; ++k) {
+      const double proj = columns_.col(i).dot(columns_.col(k));
+      out.r(i, k) = proj;
+      columns_.col(k) -= proj * columns_.col(i);
+    }
+    const double proj = columns_.col(i).dot(columns_.col(kResidualColumn));
+    out.r(i, kResidualColumn) = proj;
+    columns_.col(kResidualColumn) -= proj * columns_.col(i);
+    out.rank = i + 1;
+  }
+  out.ok = out.rank == columns;
+  if (out.ok) out.step = solve(out, columns);
+  return out;
+}
+
+WindowFit::Theta WindowFit::solve(const Pass& p, int columns) noexcept {
+  Theta x = Theta::Zero();
+  x.head(columns) = p.r.col(kResidualColumn).head(columns);
+  p.r.topLeftCorner(columns, columns).triangularView<Eigen::Upper>().solveInPlace(x.head(columns));
+  return x;
+}
+
+void WindowFit::update_scale(const Pass& p) noexcept {
+  const double dof = static_cast<double>(p.used - p.columns);
+  if (dof > 0.0) scale_ = std::sqrt(p.clipped_ssq / (dof * beta_c_));
+}
+
+Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns) noexcept {
+  Eigen::Matrix<double, 5, 5> inv = Eigen::Matrix<double, 5, 5>::Identity();
+  p.r.topLeftCorner(columns, columns)
+      .triangularView<Eigen::Upper>()
+      .solveInPlace(inv.topLeftCorner(columns, columns));
+  if (columns < kParameters) {
+    inv.bottomRows(kParameters - columns).setZero();
+    inv.rightCols(kParameters - columns).setZero();
+  }
+  return inv;
+}
+
+double WindowFit::long_run_variance(const Theta& m, int columns,
+                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used) noexcept {
+  // h_j = (Q m)_j e_j: the influence of sample j on the quantity.
+  series_.setZero();
+  for (int c = 0; c < columns; ++c) series_ += m(c) * columns_.col(c);
+  series_.array() *= residual.array();
+  const double white = series_.squaredNorm() * used / std::max(used - columns, 1.0);
+  if (bandwidth_ <= 1) return white;
+  prefix_(0) = 0.0;
+  for (int j = 0; j < window_; ++j) prefix_(j + 1) = prefix_(j) + series_(j);
+  double blocks = 0.0;
+  const int b = bandwidth_;
+  for (int i = -b + 1; i < window_; ++i) {
+    const double block = prefix_(std::min(i + b, window_)) - prefix_(std::max(i, 0));
+    blocks += block * block;
+  }
+  const double newey_west = blocks / static_cast<double>(b) / fixed_b_factor_;
+  return std::max(white, newey_west);
+}
+
+void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
+                           const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept {
+  const int columns = five ? kParameters : 3;
+  const Eigen::Matrix<double, 5, 5> inv = upper_inverse(p, columns);
+  gram_inverse_ = inv * inv.transpose();
+  const double used = static_cast<double>(p.used);
+  // Row k of R^{-1}: the weights of the orthonormal columns in parameter k's influence.
+  stds_(0) = std::sqrt(long_run_variance(inv.row(0).transpose(), columns, residual, used));
+  if (five) {
+    const double mu = theta(3), xi = theta(4);
+    const double w0 = std::hypot(mu, xi);
+    const Theta m_w0 = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
+    stds_(1) = std::sqrt(long_run_variance(m_w0, columns, residual, used));
+    stds_(2) = std::sqrt(long_run_variance(inv.row(4).transpose(), columns, residual, used));
+  }
+}
+
+bool WindowFit::identified(const Pass& p, const Theta& theta) const noexcept {
+  if (p.rank < kParameters) return false;
+  Eigen::Matrix<double, 5, 5> inv = Eigen::Matrix<double, 5, 5>::Identity();
+  p.r.topLeftCorner(kParameters, kParameters).triangularView<Eigen::Upper>().solveInPlace(inv);
+  const Eigen::Matrix<double, 5, 5> g = inv * inv.transpose();
+  const double s2 = scale_ * scale_;
+  const double mu = theta(3), xi = theta(4);
+  const double w0 = std::hypot(mu, xi);
+  const double var_w0 = s2 * (mu * mu * g(3, 3) + 2.0 * mu * xi * g(3, 4) + xi * xi * g(4, 4)) / (w0 * w0);
+  const double var_xi = s2 * g(4, 4);
+  return std::sqrt(var_w0) < kMaximumRelativeStd * w0 && std::sqrt(var_xi) < kMaximumDampingStd * w0;
+}
+
+WindowFit::Theta WindowFit::converge(const Theta& start, int max_iterations, bool commit) noexcept {
+  Theta theta = start;
+  double scale = scale_;
+  for (int it = 0; it < max_iterations; ++it) {
+    Pass p = pass(theta, scale, kParameters);
+    if (!p.ok) break;
+    const double dof = static_cast<double>(p.used - kParameters);
+    const double next_scale = std::sqrt(p.clipped_ssq / (dof * beta_c_));
+    double lambda = 1.0;
+    Theta trial = theta + p.step;
+    bool accepted = false;
+    for (int h = 0; h <= kMaximumHalvings; ++h) {
+      if (in_range(trial)) {
+        const Pass q = pass(trial, scale, 0);
+        if (q.used >= kMinimumUsed && q.objective <= p.objective * (1.0 + 1e-12)) {
+          accepted = true;
+          break;
+        }
+      }
+      lambda *= 0.5;
+      trial = theta + lambda * p.step;
+    }
+    if (!accepted) break;
+    const double change = (trial - theta).cwiseAbs().maxCoeff();
+    theta = trial;
+    scale = next_scale;
+    if (change <= 1e-12 * (theta.cwiseAbs().maxCoeff() + 1e-300)) break;
+  }
+  if (commit) {
+    theta_ = theta;
+    scale_ = scale;
+  }
+  return theta;
+}
+
+bool WindowFit::acquire() noexcept {
+  ++acquisitions_;
+  const double* y = window_data();
+  std::copy(y, y + window_, search_copy_.begin());
+  const adaptive::State x = searcher_.search(std::span<const double>(search_copy_));
+  if (!x.allFinite()) return false;
+  const double per_unit = radians_per_unit(first_guess_.units);
+  const double xi = x(adaptive::kXi);
+  const double mu = std::sqrt(std::max(x(adaptive::kOmega0) * x(adaptive::kOmega0) - xi * xi, 1e-12));
+  const double a0 = x(adaptive::kAngle) / per_unit;
+  const double a0_dot = x(adaptive::kRate) / per_unit;
+  Theta start;
+  start << x(adaptive::kOffset) / per_unit, (a0_dot + xi * a0) / mu, a0, mu, xi;
+  start = shifted(start, static_cast<double>(window_ - 1) * first_guess_.dt);
+  if (!in_range(start)) return false;
+  // Scale from the median absolute residual at the start values.
+  {
+    const double dt = first_guess_.dt;
+    long n = 0;
+    for (int j = 0; j < window_; ++j) {
+      if (!std::isfinite(y[j])) continue;
+      const double tau = -static_cast<double>(window_ - 1 - j) * dt;
+      const double envelope = std::exp(-start(4) * tau);
+      const double model =
+          start(0) + envelope * (start(1) * std::sin(start(3) * tau) + start(2) * std::cos(start(3) * tau));
+      abs_residuals_[static_cast<std::size_t>(n++)] = std::abs(y[j] - model);
+    }
+    if (n < kMinimumUsed) return false;
+    const auto middle = abs_residuals_.begin() + n / 2;
+    std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
+    scale_ = adaptive::kMadToStd * *middle;
+    if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
+  }
+  const Theta theta = converge(start, options_.acquisition_iterations, true);
+  return in_range(theta) && std::isfinite(scale_) && scale_ > 0.0;
+}
+
+double WindowFit::prediction_factor(const Theta& theta) const noexcept {
+  // h of the model at tau = dt in the frame of `theta`'s window.
+  const double dt = first_guess_.dt;
+  const double envelope = std::exp(-theta(4) * dt);
+  const double b_c = envelope * std::sin(theta(3) * dt);
+  const double b_s = envelope * std::cos(theta(3) * dt);
+  Theta h;
+  h << 1.0, b_c, b_s, dt * (theta(1) * b_s - theta(2) * b_c), -dt * (theta(1) * b_c + theta(2) * b_s);
+  return 1.0 + h.dot(gram_inverse_ * h);
+}
+
+Estimate WindowFit::estimate(Status status) const noexcept {
+  Estimate e;
+  e.status = status;
+  e.alpha_p = theta_(0);
+  e.alpha_c = theta_(1);
+  e.alpha_s = theta_(2);
+  e.alpha_p_std = stds_(0);
+  e.nis = nis_;
+  e.omega0 = std::hypot(theta_(3), theta_(4));
+  e.omega0_std = stds_(1);
+  e.xi = theta_(4);
+  e.xi_std = stds_(2);
+  return e;
+}
+
+Estimate WindowFit::step(double alpha) noexcept {
+  const bool gap = !std::isfinite(alpha);
+  const double value = gap ? kNaN : alpha;
+  head_ = head_ + 1 == window_ ? 0 : head_ + 1;
+  ring_[static_cast<std::size_t>(head_)] = value;
+  ring_[static_cast<std::size_t>(head_ + window_)] = value;
+  ++count_;
+  nis_ = kNaN;
+  if (count_ < window_) {
+    Estimate e;
+    e.status = Status::kWarmup;
+    return e;
+  }
+
+  if (!started_) {
+    if (count_ < next_acquisition_) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    // A failed acquisition is retried an eighth of a window later, which bounds its cost per sample.
+    next_acquisition_ = count_ + std::max(1, window_ / 8);
+    frozen_ = false;
+    if (!acquire()) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    const Pass p = pass(theta_, scale_, kParameters);
+    if (!p.ok || !identified(p, theta_)) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    covariance(p, theta_, true, columns_.col(kResidualColumn));
+    started_ = true;
+    monitor_.reset();
+    return estimate(gap ? Status::kGap : Status::kOk);
+  }
+
+  // The previous fit carried to this sample, and the new sample's prediction error.
+  const double factor = prediction_factor(theta_);
+  Theta theta = shifted(theta_, first_guess_.dt);
+  Status status = gap ? Status::kGap : Status::kOk;
+  if (!gap) {
+    const double error = value - (theta(0) + theta(2));
+    nis_ = error * error / (scale_ * scale_ * factor);
+    if (!(std::sqrt(nis_) <= options_.outlier_gate)) status = Status::kOutlier;
+  }
+
+  for (int it = 0; it < options_.iterations; ++it) {
+    Pass p = pass(theta, scale_, kParameters);
+    if (p.rank < 3) {
+      theta_ = theta;
+      Estimate e = estimate(Status::kRankDeficient);
+      return e;
+    }
+    const bool five = p.ok && identified(p, theta);
+    Theta next = theta;
+    if (five) {
+      next += p.step;
+    } else {
+      // Three-parameter fit at the last identified mu, xi: the leading block of the same factorisation.
+      next.head(3) += solve(p, 3).head(3);
+    }
+    if (!in_range(next)) {
+      theta_ = theta;
+      started_ = false;
+      next_acquisition_ = count_ + 1;
+      return estimate(Status::kNumericalFailure);
+    }
+    update_scale(p);
+    theta = next;
+    frozen_ = !five;
+    if (it + 1 == options_.iterations) {
+      if (five) {
+        covariance(p, theta, true, columns_.col(kResidualColumn));
+      } else {
+        // The three-parameter residual: the final column plus its parts along q_3, q_4 of the five.
+        residual3_ = columns_.col(kResidualColumn);
+        for (int i = 3; i < p.rank; ++i) residual3_ += p.r(i, kResidualColumn) * columns_.col(i);
+        covariance(p, theta, false, residual3_);
+      }
+    }
+  }
+  theta_ = theta;
+  if (status == Status::kOk && std::isfinite(nis_)) {
+    monitor_.push(nis_);
+    status = monitor_.apply(status);
+  }
+  return estimate(status);
+}
+
+void WindowFit::extra_outputs(double t, const Estimate& /*estimate*/, std::span<double> out) const noexcept {
+  assert(out.size() == 1 && "WindowFit::extra_outputs: one output (t_ref)");
+  out[0] = t - 0.5 * static_cast<double>(window_ - 1) * first_guess_.dt;
+}
+
+}  // namespace accelid
