@@ -62,6 +62,11 @@ struct EstimateFlags {
   double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
   double startup_check = AdaptiveEkf::Options{}.startup_check;
   double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
+  // window-fit (--window, --window-s, --window-periods and --outlier-gate shared with lsq, adaptive)
+  int iterations = WindowFit::Options{}.iterations;
+  int acquisition_iterations = WindowFit::Options{}.acquisition_iterations;
+  double huber_k = WindowFit::Options{}.huber_k;
+  double hac_lag_periods = WindowFit::Options{}.hac_lag_periods;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -189,6 +194,19 @@ SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParamete
   return o;
 }
 
+WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorParameters& p) {
+  WindowFit::Options o;
+  o.window = lsq_window(f, p);  // the LSQ's flags and default: 2 damped periods of the first guess
+  o.iterations = f.iterations;
+  o.acquisition_iterations = f.acquisition_iterations;
+  o.huber_k = f.huber_k;
+  o.hac_lag_periods = f.hac_lag_periods;
+  o.outlier_gate = f.outlier_gate;
+  o.alarm_rate = f.alarm_rate;
+  o.consistency_window = f.consistency_window;
+  return o;
+}
+
 /// The LSQ window's problems the library reports as statuses or not at all: a rank-deficient window is a
 /// usage error here, a window shorter than a period a warning (the coefficients are those SlidingLsq uses).
 void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& o, RunChecks& checks) {
@@ -246,6 +264,12 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         checks->configure(p, sigma, estimator->startup_samples(), "start-up window");
         return estimator;
       }
+      case Method::kWindowFit: {
+        const OscillatorParameters p = parameters_from(f, dt);
+        settings.window_fit = window_fit_options(f, p);
+        checks->configure(p, kNaN, settings.window_fit.window, "window");
+        return make_estimator(method, p, settings);
+      }
       case Method::kAdaline: {
         require_readable_file(f.weights);
         // --window, if given, must match the file's K (a file made for another window is refused, naming it).
@@ -267,7 +291,8 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         return make_estimator(method, file.nominal, settings);
       }
     }
-    throw CliError(kExitUsage, "--method '" + f.method + "': use kalman, lsq, adaline or adaptive");
+    throw CliError(kExitUsage,
+                   "--method '" + f.method + "': use kalman, lsq, adaline, adaptive or window-fit");
   };
 }
 
@@ -294,12 +319,13 @@ void run_estimate(const EstimateFlags& f) {
                        "followed; to follow a growing file use `tail -f " +
                        f.input + " | accelid estimate --follow ... -`");
   }
-  auto checks = std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
-                                                             .summary = f.summary,
-                                                             .method = f.method,
-                                                             .units = f.units,
-                                                             .linear_model = f.method != "adaptive",
-                                                             .adaptive = f.method == "adaptive"});
+  auto checks = std::make_shared<RunChecks>(
+      RunCheckSettings{.quiet = f.quiet,
+                       .summary = f.summary,
+                       .method = f.method,
+                       .units = f.units,
+                       .linear_model = f.method != "adaptive",
+                       .adaptive = f.method == "adaptive" || f.method == "window-fit"});
   EstimatorFactory factory = [&f, inner = make_factory(f, checks)](double dt) {
     try {
       return inner(dt);
@@ -350,9 +376,9 @@ void add_estimate_command(CLI::App& app) {
   auto f = std::make_shared<EstimateFlags>();
   CLI::App* cmd =
       app.add_subcommand("estimate", "Estimate alpha_P, alpha_C, alpha_S sample by sample from a CSV");
-  cmd->add_option("--method", f->method, "kalman | lsq | adaline | adaptive")
+  cmd->add_option("--method", f->method, "kalman | lsq | adaline | adaptive | window-fit")
       ->capture_default_str()
-      ->check(CLI::IsMember({"kalman", "lsq", "adaline", "adaptive"}));
+      ->check(CLI::IsMember({"kalman", "lsq", "adaline", "adaptive", "window-fit"}));
   cmd->add_option("input", f->input, "Input CSV ('-' = stdin)")->capture_default_str();
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
   cmd->add_option("--omega0", f->omega0, "w0 of the element, rad/s");
@@ -472,6 +498,22 @@ void add_estimate_command(CLI::App& app) {
   adaptive
       ->add_option("--reacquire-periods", f->reacquire_periods,
                    "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
+      ->capture_default_str();
+  auto* window_fit = cmd->add_option_group(
+      "window-fit",
+      "--method window-fit (--omega0/--xi are first guesses; --window, --window-s, --window-periods, "
+      "--outlier-gate as above)");
+  window_fit->add_option("--iterations", f->iterations, "Gauss-Newton (IRLS) steps per sample on the window")
+      ->capture_default_str();
+  window_fit
+      ->add_option("--acquisition-iterations", f->acquisition_iterations,
+                   "Gauss-Newton steps of the fit when the window first fills")
+      ->capture_default_str();
+  window_fit->add_option("--huber-k", f->huber_k, "Huber threshold, robust stds (inf: least squares)")
+      ->capture_default_str();
+  window_fit
+      ->add_option("--hac-lag-periods", f->hac_lag_periods,
+                   "Newey-West bandwidth of the std, damped periods (0: white residuals)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -21,9 +21,9 @@ struct OptionOwner {
 };
 
 inline constexpr OptionOwner kEstimateOptionOwners[] = {
-    {"--omega0", "kalman,lsq,adaptive"},  // adaline: the nominal w0, xi, equilibrium come from --weights
-    {"--xi", "kalman,lsq,adaptive"},
-    {"--equilibrium", "kalman,lsq,adaptive"},
+    {"--omega0", "kalman,lsq,adaptive,window-fit"},  // adaline: w0, xi, equilibrium come from --weights
+    {"--xi", "kalman,lsq,adaptive,window-fit"},
+    {"--equilibrium", "kalman,lsq,adaptive,window-fit"},
     {"--model", "kalman"},
     {"--phi", "kalman"},
     {"--q-r", "kalman"},
@@ -33,14 +33,14 @@ inline constexpr OptionOwner kEstimateOptionOwners[] = {
     {"--a-max", "kalman"},
     {"--sigma-r0", "kalman"},
     {"--diffuse", "kalman"},
-    {"--window", "lsq,adaline"},  // adaline: checked against the weights file's K
-    {"--window-s", "lsq"},
-    {"--window-periods", "lsq"},
+    {"--window", "lsq,adaline,window-fit"},  // adaline: checked against the weights file's K
+    {"--window-s", "lsq,window-fit"},
+    {"--window-periods", "lsq,window-fit"},
     {"--form", "lsq"},
     {"--gaps", "lsq"},
     {"--smooth", "adaptive"},
     {"--alpha-p-walk", "adaptive"},
-    {"--outlier-gate", "adaptive"},
+    {"--outlier-gate", "adaptive,window-fit"},
     {"--memory", "adaptive"},
     {"--memory-periods", "adaptive"},
     {"--memory-s", "adaptive"},
@@ -55,6 +55,11 @@ inline constexpr OptionOwner kEstimateOptionOwners[] = {
     {"--adapt", "adaline"},
     {"--gamma", "adaline"},
     {"--reference-cols", "adaline"},
+    {"--sigma", "kalman,lsq,adaline,adaptive"},  // window-fit: the robust scale of its residuals
+    {"--iterations", "window-fit"},
+    {"--acquisition-iterations", "window-fit"},
+    {"--huber-k", "window-fit"},
+    {"--hac-lag-periods", "window-fit"},
 };
 
 /// `accelid train`: options of one source of training data ("--scenario" or "--calibration").
@@ -91,6 +96,10 @@ inline constexpr FieldFlag kEstimateFieldFlags[] = {
     {"window", "--window"},
     {"window_s", "--window-s"},
     {"window_periods", "--window-periods"},
+    {"iterations", "--iterations"},
+    {"acquisition_iterations", "--acquisition-iterations"},
+    {"huber_k", "--huber-k"},
+    {"hac_lag_periods", "--hac-lag-periods"},
 };
 
 inline constexpr FieldFlag kTrainFieldFlags[] = {

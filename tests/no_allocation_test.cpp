@@ -21,6 +21,7 @@
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/window_fit/window_fit.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "test_util.hpp"
 
@@ -253,6 +254,19 @@ TEST(NoAllocation, AdaptiveStartupCheckAndReacquisition) {
   EXPECT_EQ(count_allocations(ekf, alpha, statuses), 0);
   for (const double x : alpha) ekf.step(x);
   EXPECT_GE(ekf.reacquisitions(), 1);  // the re-acquisition's path was taken
+}
+
+TEST(NoAllocation, WindowFitWarmupAcquisitionGapsAndOutliers) {
+  // The acquisition (frequency search, converged fit) runs inside the guarded loop, twice (reset()).
+  WindowFit fit(default_scenario().assumed_parameters(), {});
+  std::array<int, kStatusCount> statuses{};
+  EXPECT_EQ(count_allocations(fit, record(), statuses), 0);
+  EXPECT_GT(statuses[static_cast<int>(Status::kWarmup)], 0);
+  EXPECT_GT((statuses[static_cast<int>(Status::kOk)] + statuses[static_cast<int>(Status::kModelMismatch)]),
+            0);
+  EXPECT_GT(statuses[static_cast<int>(Status::kGap)], 0);
+  EXPECT_GT(statuses[static_cast<int>(Status::kOutlier)], 0);
+  EXPECT_EQ(fit.acquisitions(), 0);  // reset() after the second pass
 }
 
 TEST(NoAllocation, TheEstimatorInterfaceAddsNone) {

@@ -74,6 +74,7 @@ TEST(Registry, EveryMethodIsItsConcreteEstimator) {
       case Method::kLsq: expected = concrete_run<SlidingLsq>(record.alpha, p, s.lsq); break;
       case Method::kAdaline: expected = concrete_run<Adaline>(record.alpha, adaline); break;
       case Method::kAdaptive: expected = concrete_run<AdaptiveEkf>(record.alpha, p, s.adaptive); break;
+      case Method::kWindowFit: expected = concrete_run<WindowFit>(record.alpha, p, s.window_fit); break;
     }
     std::vector<Estimate> got(record.alpha.size());
     e->run(record.alpha, got);
@@ -106,6 +107,10 @@ TEST(Registry, HooksAgreeWithMethodOutputs) {
   EXPECT_EQ(method_outputs(Method::kLsq).extra[0], "alpha_c_abs");
   EXPECT_EQ(method_outputs(Method::kLsq).extra[1], "alpha_s_abs");
   EXPECT_TRUE(method_outputs(Method::kAdaptive).parameters);
+  EXPECT_TRUE(method_outputs(Method::kWindowFit).parameters);
+  ASSERT_EQ(method_outputs(Method::kWindowFit).extra.size(), 1u);
+  EXPECT_EQ(method_outputs(Method::kWindowFit).extra[0], "t_ref");
+  EXPECT_EQ(parse_method("window-fit"), Method::kWindowFit);
 }
 
 TEST(Registry, LsqExtraOutputsAreTheAmplitudesAtTheTimeOrigin) {

@@ -201,16 +201,22 @@ TEST(WindowFit, StdIsHonestOnWhiteAndAr1Noise) {
   const double spread = std::sqrt(2.0 / rows);
   EXPECT_GE(white, 1.0 - 4.0 * spread - 0.2);
   EXPECT_LE(white, 1.0 + 4.0 * spread);
-  // AR(1), 1" with tau = 5 s on 1" white: the white-noise std is sqrt(10.5) too small (the long-run variance
-  // of this noise is 10.5 times its variance at dt = 0.5 s). The Newey-West sandwich must recover most of it.
+  // AR(1), 1" with tau = 5 s on 1" white: the white-noise sandwich is sqrt(10.5) too small (the long-run
+  // variance of this noise is 10.5 times its variance at dt = 0.5 s). The Newey-West sandwich with its
+  // design-bias factor recovers most of it: for a flat spectrum over the fitted bands it is unbiased, here
+  // (the spectrum falls by 20 % between 0 and mu) E[V] / truth = 0.74 (exact, from the traces), so var(z) is
+  // about 1.35 times the noise factor of the averaged inflation; measured 2.26. Bound: 1.35 + 3 spreads of
+  // var(z) over these rows (sqrt(2 / n) of it) and the averaging's noise, and <= 1/4 of the white sandwich's.
   s.ar1_sigma = 1.0;
   s.ar1_tau = 5.0;
   const double ar1 = variance_of_z(s, {}, 4, seed + 100, &rows);
   const double ar1_white = variance_of_z(s, {.hac_lag_periods = 0.0}, 4, seed + 100, &rows);
   std::printf("window-fit AR(1) tau 5 s: var(z) = %.3f (white-noise sandwich: %.3f) over %d rows\n", ar1,
               ar1_white, rows);
-  EXPECT_GE(ar1_white, 5.0);
-  EXPECT_LE(ar1, 0.75 * ar1_white);
+  EXPECT_GE(ar1_white, 10.0);
+  EXPECT_GE(ar1, 0.5);
+  EXPECT_LE(ar1, 3.5);
+  EXPECT_LE(ar1, 0.25 * ar1_white);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/estimate/estimator.hpp"
+#include "accelid/estimate/window_fit/window_fit.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
@@ -466,6 +467,45 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("options", [](const AdaptiveSmoother& e) { return e.options(); });
 }
 
+void bind_window_fit(py::module_& m) {
+  using Options = WindowFit::Options;
+  auto options = py::class_<Options>(m, "WindowFitOptions", "WindowFit::Options (window_fit.hpp).");
+  def_kwargs_init<Options>(options);
+  options.def_readwrite("window", &Options::window)
+      .def_readwrite("window_periods", &Options::window_periods)
+      .def_readwrite("iterations", &Options::iterations)
+      .def_readwrite("acquisition_iterations", &Options::acquisition_iterations)
+      .def_readwrite("huber_k", &Options::huber_k)
+      .def_readwrite("outlier_gate", &Options::outlier_gate)
+      .def_readwrite("hac_lag_periods", &Options::hac_lag_periods)
+      .def_readwrite("alarm_rate", &Options::alarm_rate)
+      .def_readwrite("consistency_window", &Options::consistency_window)
+      .def_readwrite("search", &Options::search)
+      .def("validate", &Options::validate);
+  declare_fields(options,
+                 {"window", "window_periods", "iterations", "acquisition_iterations", "huber_k",
+                  "outlier_gate", "hac_lag_periods", "alarm_rate", "consistency_window", "search"});
+
+  auto fit = py::class_<WindowFit>(
+      m, "WindowFit",
+      "Robust damped-sinusoid fit with free w0 and xi to each sliding window (window_fit.hpp).");
+  fit.attr("Options") = options;
+  fit.attr("name") = "window-fit";
+  fit.def(py::init([](const OscillatorParameters& p, const py::object& o, const py::kwargs& fields) {
+            return WindowFit(p, options_from<Options>(o, fields));
+          }),
+          py::arg("first_guess"), py::arg("options") = py::none());
+  def_streaming<WindowFit>(fit, true);
+  fit.def_property_readonly("window", &WindowFit::window)
+      .def_property_readonly("hac_bandwidth", &WindowFit::hac_bandwidth)
+      .def_property_readonly("theta", &WindowFit::theta, "(P, C, S, mu, xi): signal units, rad/s, 1/s")
+      .def_property_readonly("scale", &WindowFit::scale)
+      .def_property_readonly("frozen", &WindowFit::frozen)
+      .def_property_readonly("acquisitions", &WindowFit::acquisitions)
+      .def_property_readonly("first_guess", [](const WindowFit& e) { return e.first_guess(); })
+      .def_property_readonly("options", [](const WindowFit& e) { return e.options(); });
+}
+
 void bind_estimator_interface(py::module_& m) {
   auto estimator = py::class_<Estimator>(
       m, "Estimator", "The run-time interface (from accelid.make_estimator or MethodFactory.make).");
@@ -530,6 +570,7 @@ void bind_estimator_interface(py::module_& m) {
             case Method::kLsq: settings.lsq = options.cast<SlidingLsqOptions>(); break;
             case Method::kAdaline: settings.adaline = options.cast<Adaline::Options>(); break;
             case Method::kAdaptive: settings.adaptive = options.cast<AdaptiveEkf::Options>(); break;
+            case Method::kWindowFit: settings.window_fit = options.cast<WindowFit::Options>(); break;
           }
         }
         if (weights) {
@@ -540,7 +581,8 @@ void bind_estimator_interface(py::module_& m) {
       },
       py::arg("method"), py::arg("params"), py::arg("options") = py::none(), py::arg("weights") = py::none(),
       "The registry (estimate/registry.hpp): an accelid.Estimator of `method` ('kalman', 'lsq', 'adaline', "
-      "'adaptive') for `params`, with that method's Options object (None: its defaults) and, for the "
+      "'adaptive', 'window-fit') for `params`, with that method's Options object (None: its defaults) and, "
+      "for the "
       "adaline, start weights.");
 }
 
@@ -552,6 +594,7 @@ void bind_estimators(py::module_& m) {
   bind_sliding_lsq(m);
   bind_adaline(m);
   bind_adaptive(m);
+  bind_window_fit(m);
 }
 
 }  // namespace accelid::python

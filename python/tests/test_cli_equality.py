@@ -177,3 +177,24 @@ def test_raw_headerless_file_equals_the_cli(cli, record, tmp_path):
     guess = accelid.OscillatorParameters(omega0=0.098, xi=0.005, dt=dt)
     adaptive_columns = ESTIMATE_COLUMNS + ("omega0", "omega0_std", "xi", "xi_std", "status")
     assert_same(read_estimates(tmp_path / "raw.csv"), accelid.AdaptiveEkf(guess).run(alpha), adaptive_columns)
+
+
+def test_window_fit_equals_the_cli(cli, record, tmp_path):
+    path, r = record
+    dt = r["t"][1] - r["t"][0]
+    guess = accelid.OscillatorParameters(omega0=0.098, xi=0.004, dt=dt)
+    columns = ESTIMATE_COLUMNS + ("omega0", "omega0_std", "xi", "xi_std", "status")
+    run(cli, "estimate", "--method", "window-fit", "--omega0", 0.098, "--xi", 0.004, path, "-o", tmp_path / "w.csv")
+    cli_out = read_estimates(tmp_path / "w.csv")
+    assert_same(cli_out, accelid.WindowFit(guess).run(r["alpha"]), columns)
+    # The registry's estimator, with options: the same rows; t_ref is the window's centre.
+    run(cli, "estimate", "--method", "window-fit", "--omega0", 0.098, "--xi", 0.004, "--window-periods", 1.5,
+        "--huber-k", 2.0, "--hac-lag-periods", 0.5, "--iterations", 2, path, "-o", tmp_path / "w2.csv")
+    options = accelid.WindowFitOptions(window=accelid.lsq_window_from_periods(guess, 1.5), huber_k=2.0,
+                                       hac_lag_periods=0.5, iterations=2)
+    estimator = accelid.make_estimator("window-fit", guess, options)
+    assert estimator.identifies_parameters
+    assert estimator.extra_output_names == ("t_ref",)
+    cli_out = read_estimates(tmp_path / "w2.csv")
+    assert_same(cli_out, estimator.run(r["alpha"]), columns)
+    np.testing.assert_allclose(cli_out["t_ref"], r["t"] - 0.5 * (options.window - 1) * dt, rtol=0, atol=1e-9)

@@ -9,7 +9,8 @@
 namespace accelid {
 namespace {
 
-constexpr Method kEveryMethod[] = {Method::kKalman, Method::kLsq, Method::kAdaline, Method::kAdaptive};
+constexpr Method kEveryMethod[] = {Method::kKalman, Method::kLsq, Method::kAdaline, Method::kAdaptive,
+                                   Method::kWindowFit};
 
 std::string available_names() {
   std::string names;
@@ -33,6 +34,14 @@ class AdaptiveEstimator final : public EstimatorAdapter<AdaptiveEkf> {
   }
 };
 
+// The window fit's Estimate has w0 and xi.
+class WindowFitEstimator final : public EstimatorAdapter<WindowFit> {
+ public:
+  WindowFitEstimator(const OscillatorParameters& first_guess, const WindowFit::Options& options)
+      : EstimatorAdapter<WindowFit>("window-fit", first_guess, options) {}
+  bool identifies_parameters() const noexcept override { return true; }
+};
+
 }  // namespace
 
 std::string_view to_string(Method method) noexcept {
@@ -41,6 +50,7 @@ std::string_view to_string(Method method) noexcept {
     case Method::kLsq: return "lsq";
     case Method::kAdaline: return "adaline";
     case Method::kAdaptive: return "adaptive";
+    case Method::kWindowFit: return "window-fit";
   }
   return "unknown";
 }
@@ -82,6 +92,7 @@ MethodOutputs method_outputs(Method method) noexcept {
     case Method::kAdaline: return {};
     case Method::kLsq: return {.parameters = false, .extra = SlidingLsq::kExtraOutputs};
     case Method::kAdaptive: return {.parameters = true, .extra = {}};
+    case Method::kWindowFit: return {.parameters = true, .extra = WindowFit::kExtraOutputs};
   }
   return {};
 }
@@ -97,6 +108,7 @@ std::unique_ptr<Estimator> make_estimator(Method method, const OscillatorParamet
       return make_estimator<Adaline>("adaline", params, settings.adaline, settings.adaline_weights);
     }
     case Method::kAdaptive: return std::make_unique<AdaptiveEstimator>(params, settings.adaptive);
+    case Method::kWindowFit: return std::make_unique<WindowFitEstimator>(params, settings.window_fit);
   }
   throw std::invalid_argument("method: unknown method code " + std::to_string(static_cast<int>(method)));
 }

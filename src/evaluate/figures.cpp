@@ -84,6 +84,7 @@ std::string method_colour(Method m) {
     case Method::kLsq: return "lc rgb '#d62728'";
     case Method::kAdaline: return "lc rgb '#2ca02c'";
     case Method::kAdaptive: return "lc rgb '#ff7f0e'";
+    case Method::kWindowFit: return "lc rgb '#9467bd'";
   }
   return "";
 }

@@ -102,6 +102,9 @@ std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
   // The assumed w0 and xi are only its first guesses; everything else is the estimator's own default.
   settings.adaptive.noise_std = sigma_;
   settings.adaptive.alpha_p_walk = options_.adaptive_alpha_p_walk;
+  // The window fit: the LSQ window (window_periods of the assumed parameters), the assumed w0, xi as its first
+  // guesses, its own robust noise scale.
+  settings.window_fit.window = window_;
   return make_estimator(method, scenario_.assumed_parameters(), settings);
 }
 

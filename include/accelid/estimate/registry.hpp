@@ -22,6 +22,7 @@
 #include "accelid/estimate/estimator.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/window_fit/window_fit.hpp"
 #include "accelid/model/parameters.hpp"
 
 namespace accelid {
@@ -38,15 +39,17 @@ static_assert(BlockEstimator<KalmanFilter>);
 static_assert(BlockEstimator<SlidingLsq> && ExtraOutputEstimator<SlidingLsq>);
 static_assert(BlockEstimator<Adaline> && ReferenceLearningEstimator<Adaline>);
 static_assert(BlockEstimator<AdaptiveEkf>);
+static_assert(BlockEstimator<WindowFit> && ExtraOutputEstimator<WindowFit>);
 
 enum class Method : std::uint8_t {
   kKalman,  ///< the paper's Kalman filter, eqs. (3)-(18) (kalman/kalman_filter.hpp)
   kLsq,  ///< sliding least squares with constant coefficients (lsq/sliding_lsq.hpp)
   kAdaline,  ///< the ADALINE of eqs. (19)-(21) (adaline/adaline.hpp)
-  kAdaptive  ///< the self-calibrating estimator, w0 and xi identified from the data (adaptive/adaptive_ekf.hpp)
+  kAdaptive,  ///< the self-calibrating estimator, w0 and xi identified from the data (adaptive/adaptive_ekf.hpp)
+  kWindowFit  ///< robust damped-sinusoid fit with free w0, xi to each sliding window (window_fit/window_fit.hpp)
 };
 
-/// "kalman", "lsq", "adaline", "adaptive".
+/// "kalman", "lsq", "adaline", "adaptive", "window-fit".
 std::string_view to_string(Method method) noexcept;
 /// Parses one method name; throws std::invalid_argument naming `what`, the text and the available methods.
 Method parse_method(std::string_view text, std::string_view what = "method");
@@ -73,6 +76,8 @@ struct EstimatorSettings {
   /// ADALINE start weights, 3 x adaline.window (e.g. from a weights file or training); empty: adaline.init.
   AdalineWeights adaline_weights{};
   AdaptiveEkf::Options adaptive{};
+  /// Its window defaults to window_periods (2) damped periods of the parameters given to make_estimator().
+  WindowFit::Options window_fit{};
 };
 
 /// A fresh estimator of `method` for the element `params` (for the adaptive estimator: first guesses of w0 and

@@ -19,6 +19,9 @@
 //   adaptive AdaptiveEkf (estimate/adaptive/adaptive_ekf.hpp): the assumed w0 and xi are only its first guesses; it
 //            identifies w0 and xi itself (start-up batch fit, then an EKF on equation (1)); its own defaults
 //            except noise_std = sigma and alpha_p_walk = adaptive_alpha_p_walk (0, like the Kalman filter's Q).
+//   window-fit WindowFit (estimate/window_fit/window_fit.hpp) with the LSQ window; the assumed w0 and xi are
+//            only its first guesses; no sigma (it estimates its own robust scale). The reference the adaptive
+//            estimator is measured against: no long memory of w0 and xi.
 //
 // Construction (which trains the ADALINE) is the expensive part and happens once per scenario; make() is
 // const and thread-safe, so the Monte Carlo workers build their own estimator per run from one factory.

@@ -26,6 +26,14 @@ constexpr double kRankTolerance = 1e-8;
 // Identification of w0 and xi (adaptive_fit.cpp, the same criterion and reasons).
 constexpr double kMaximumRelativeStd = 0.01;
 constexpr double kMaximumDampingStd = 0.1;
+// The Newey-West bias factor depends only on the design (Q, R), which changes by O(1/K) per sample: it is
+// recomputed every kBiasRefresh samples (5 extra Bartlett passes per quantity), not every sample.
+constexpr int kBiasRefresh = 32;
+// Floor of that factor: a bandwidth so long that the fit removes nearly all of the Bartlett window's band
+// leaves no information on the long-run variance, and the white sandwich is the floor anyway.
+constexpr double kMinimumBias = 0.05;
+// Windows over which the Newey-West inflation of the white sandwich is averaged (header).
+constexpr double kInflationWindows = 8.0;
 // Step halvings of the acquisition before it gives up on a direction.
 constexpr int kMaximumHalvings = 12;
 
@@ -81,13 +89,12 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       options_(validated(options)),
       window_(resolve_window(first_guess_, options_)),
       bandwidth_(1),
-      fixed_b_factor_(1.0),
       beta_c_(huber_beta(options_.huber_k)),
       searcher_(first_guess_, options_.search, 0),
       ring_(2 * static_cast<std::size_t>(window_), kNaN),
       search_copy_(static_cast<std::size_t>(window_)),
       columns_(window_, 6),
-      series_(window_),
+      weights_(window_, 3),
       prefix_(window_ + 1),
       abs_residuals_(static_cast<std::size_t>(window_)),
       monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
@@ -96,8 +103,6 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
   const double period_samples = 2.0 * std::numbers::pi / (first_guess_.damped_rate() * first_guess_.dt);
   bandwidth_ =
       std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
-  const double beta = static_cast<double>(bandwidth_) / static_cast<double>(window_);
-  fixed_b_factor_ = bandwidth_ > 1 ? 1.0 - beta + beta * beta / 3.0 : 1.0;
   monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
   residual3_.resize(window_);
   reset();
@@ -116,6 +121,11 @@ void WindowFit::reset() noexcept {
   stds_ = Eigen::Vector3d::Constant(kNaN);
   gram_inverse_.setZero();
   nis_ = kNaN;
+  bias_ = {1.0, 1.0, 1.0};
+  bias_columns_ = 0;
+  since_bias_ = 0;
+  inflation_ = {1.0, 1.0, 1.0};
+  inflation_count_ = 0;
   monitor_.reset();
 }
 
@@ -149,6 +159,7 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   double b_c = 0.0;  // e^{-xi tau} sin(mu tau)
   double b_s = 1.0;  // e^{-xi tau} cos(mu tau)
   double clipped = 0.0, objective = 0.0;
+  double n0 = 0.0, n1 = 0.0, n2 = 0.0, n3 = 0.0, n4 = 0.0;  // squared column norms, for the rank test
   long used = 0;
   double* col0 = columns_.col(0).data();
   double* col1 = columns_.col(1).data();
@@ -177,6 +188,11 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
       col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
       col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
       col5[j] = sw * r;
+      n0 += col0[j] * col0[j];
+      n1 += col1[j] * col1[j];
+      n2 += col2[j] * col2[j];
+      n3 += col3[j] * col3[j];
+      n4 += col4[j] * col4[j];
       ++used;
     } else {
       col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
@@ -192,8 +208,8 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   if (used < kMinimumUsed || !std::isfinite(objective)) return out;
 
   // Modified Gram-Schmidt on the columns in order, then the residual column.
-  double norms[kParameters];
-  for (int i = 0; i < columns; ++i) norms[i] = columns_.col(i).norm();
+  const double norms[kParameters] = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3),
+                                     std::sqrt(n4)};
   out.rank = 0;
   for (int i = 0; i < columns; ++i) {
     const double norm = columns_.col(i).norm();
@@ -239,40 +255,90 @@ Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns)
   return inv;
 }
 
-double WindowFit::long_run_variance(const Theta& m, int columns,
-                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used) noexcept {
-  // h_j = (Q m)_j e_j: the influence of sample j on the quantity.
-  series_.setZero();
-  for (int c = 0; c < columns; ++c) series_ += m(c) * columns_.col(c);
-  series_.array() *= residual.array();
-  const double white = series_.squaredNorm() * used / std::max(used - columns, 1.0);
-  if (bandwidth_ <= 1) return white;
+double WindowFit::bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
+                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  // (1/B) sum_i H_i^2, H_i the sum of a .* b over [i, i + B) within the window: the Bartlett-weighted
+  // sum_l (1 - |l|/B) sum_j g_j g_{j+l} of g = a .* b.
   prefix_(0) = 0.0;
-  for (int j = 0; j < window_; ++j) prefix_(j + 1) = prefix_(j) + series_(j);
+  for (int j = 0; j < window_; ++j) prefix_(j + 1) = prefix_(j) + a(j) * b(j);
   double blocks = 0.0;
-  const int b = bandwidth_;
-  for (int i = -b + 1; i < window_; ++i) {
-    const double block = prefix_(std::min(i + b, window_)) - prefix_(std::max(i, 0));
+  const int width = bandwidth_;
+  for (int i = -width + 1; i < window_; ++i) {
+    const double block = prefix_(std::min(i + width, window_)) - prefix_(std::max(i, 0));
     blocks += block * block;
   }
-  const double newey_west = blocks / static_cast<double>(b) / fixed_b_factor_;
-  return std::max(white, newey_west);
+  return blocks / static_cast<double>(width);
+}
+
+double WindowFit::long_run_variance(int quantity, int columns,
+                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used,
+                                    bool refresh) noexcept {
+  const auto weights = weights_.col(quantity);  // L: the quantity's weights of the (weighted) samples
+  double white = 0.0;
+  for (int j = 0; j < window_; ++j) {
+    const double h = weights(j) * residual(j);  // the influence series h_j = L_j e_j
+    white += h * h;
+  }
+  white *= used / std::max(used - columns, 1.0);
+  if (bandwidth_ <= 1) return white;
+  if (refresh) {
+    // E[V_NW] / truth for noise whose spectrum is flat over the fitted band: tr(D K_B D M) / tr(D^2),
+    // D = diag(L), M = I - Q Q^T, K_B the Bartlett weights; = 1 - sum_c (L .* q_c)^T K_B (L .* q_c) / |L|^2.
+    double removed = 0.0;
+    for (int c = 0; c < columns; ++c) removed += bartlett(weights, columns_.col(c));
+    bias_[static_cast<std::size_t>(quantity)] = std::max(1.0 - removed / weights.squaredNorm(), kMinimumBias);
+  }
+  const double newey_west = bartlett(weights, residual) / bias_[static_cast<std::size_t>(quantity)];
+  // The inflation V_NW / V_0 is a property of the noise's correlation, which one window measures with only a
+  // few degrees of freedom: it is averaged over the last kInflationWindows windows (exponentially).
+  double& inflation = inflation_[static_cast<std::size_t>(quantity)];
+  const double ratio = white > 0.0 ? newey_west / white : 1.0;
+  const double memory = std::min(static_cast<double>(inflation_count_), kInflationWindows * window_);
+  inflation += (ratio - inflation) / memory;
+  return white * std::max(1.0, inflation);
 }
 
 void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
                            const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept {
   const int columns = five ? kParameters : 3;
+  const bool refresh = columns != bias_columns_ || since_bias_ >= kBiasRefresh;
+  since_bias_ = refresh ? 1 : since_bias_ + 1;
+  bias_columns_ = columns;
   const Eigen::Matrix<double, 5, 5> inv = upper_inverse(p, columns);
   gram_inverse_ = inv * inv.transpose();
-  const double used = static_cast<double>(p.used);
-  // Row k of R^{-1}: the weights of the orthonormal columns in parameter k's influence.
-  stds_(0) = std::sqrt(long_run_variance(inv.row(0).transpose(), columns, residual, used));
+  // Rows of R^{-1}: the weights of Q's columns in each quantity (w0 by the delta method); absent columns 0.
+  Eigen::Matrix<double, 5, 3> m = Eigen::Matrix<double, 5, 3>::Zero();
+  m.col(0) = inv.row(0).transpose();
   if (five) {
     const double mu = theta(3), xi = theta(4);
     const double w0 = std::hypot(mu, xi);
-    const Theta m_w0 = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
-    stds_(1) = std::sqrt(long_run_variance(m_w0, columns, residual, used));
-    stds_(2) = std::sqrt(long_run_variance(inv.row(4).transpose(), columns, residual, used));
+    m.col(1) = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
+    m.col(2) = inv.row(4).transpose();
+  }
+  // L = Q m in one pass over Q (the columns beyond `columns` are finite and weigh 0).
+  const double* q[kParameters];
+  for (int c = 0; c < kParameters; ++c) q[c] = columns_.col(c).data();
+  double* l0 = weights_.col(0).data();
+  double* l1 = weights_.col(1).data();
+  double* l2 = weights_.col(2).data();
+  for (int j = 0; j < window_; ++j) {
+    double a = 0.0, b = 0.0, c = 0.0;
+    for (int k = 0; k < kParameters; ++k) {
+      const double v = q[k][j];
+      a += m(k, 0) * v;
+      b += m(k, 1) * v;
+      c += m(k, 2) * v;
+    }
+    l0[j] = a;
+    l1[j] = b;
+    l2[j] = c;
+  }
+  const double used = static_cast<double>(p.used);
+  ++inflation_count_;
+  stds_(0) = std::sqrt(long_run_variance(0, columns, residual, used, refresh));
+  if (five) {
+    stds_(1) = std::sqrt(long_run_variance(1, columns, residual, used, refresh));
+    stds_(2) = std::sqrt(long_run_variance(2, columns, residual, used, refresh));
   }
 }
 

@@ -46,10 +46,23 @@
 //   * Newey-West with the Bartlett kernel over lags |l| < b (b = hac_lag_periods damped periods of the first
 //     guess, at most K): V_NW = (1/b) sum_{i=-b+1}^{K-1} H_i^2, H_i the sum of h over [i, i + b) within the
 //     window (zero padding). That is exactly sum_{|l|<b} (1 - |l|/b) sum_j h_j h_{j+l}, in O(K) by prefix sums.
-//     The scores sum to zero (the normal equations), so with b a fixed fraction beta = b / K of the window the
-//     estimator is biased by the factor 1 - beta + beta^2/3 (Kiefer & Vogelsang 2005, Bartlett kernel, the
-//     location model), which is divided out;
-//   * reported variance: max(V_0, V_NW / (1 - beta + beta^2/3)): the white-noise sandwich is the floor.
+//   * Bias. The residuals lack what the fit absorbed: with b a fixed fraction of the window, V_NW is biased
+//     low (Kiefer & Vogelsang 2005: 1 - beta + beta^2/3, beta = b / K, for a location model), and more so
+//     here, because the Bartlett window's band around frequency 0 reaches the band around mu that the
+//     oscillation's four columns remove. For noise whose spectrum is flat over those bands the bias factor
+//     of this design is exactly
+//         f = tr(D K_b D M) / tr(D^2) = 1 - sum_c (L .* q_c)^T K_b (L .* q_c) / |L|^2,
+//     D = diag(L), L = Q m the quantity's sample weights, M = I - Q Q^T, K_b the Bartlett weights (each term
+//     one more block-sum pass); V_NW / f is reported. f is refreshed every 32 samples (the design moves by
+//     O(1/K) per sample) and floored at 0.05. Measured (tests/window_fit_test.cpp): unbiased to ~25 % for a
+//     correlation time of 1/25 of the window, about half the truth for 1/6 (the spectrum is then no longer
+//     flat over the removed band);
+//   * Averaging. One window measures the long-run variance with only a few degrees of freedom (about
+//     1.5 K / b): a std whose square is that noisy is too small as often as too large, and var(z) grows as
+//     E[1 / chi^2_nu] does. The inflation V_NW / (f V_0), a property of the noise's correlation (stationary
+//     over a few windows), is therefore averaged exponentially over the last 8 windows (a plain mean over
+//     the samples since the acquisition before that), and the reported variance is V_0 max(1, inflation):
+//     the white-noise sandwich is the floor.
 // With w0 and xi not identified (see kRankDeficient below) the fit falls back to the three-parameter fit
 // (P, C, S) at the last identified mu, xi (IEEE 1057's three-parameter fit) and reports those as they were.
 //
@@ -80,6 +93,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cassert>
 #include <span>
 #include <string_view>
@@ -174,8 +188,11 @@ class WindowFit {
   bool acquire() noexcept;
   void update_scale(const Pass& p) noexcept;
   // The sandwich variance of the quantity whose influence weights on Q's columns are m (header).
-  double long_run_variance(const Theta& m, int columns, const Eigen::Ref<const Eigen::VectorXd>& residual,
-                           double used) noexcept;
+  // The sandwich variance of quantity 0 (alpha_P), 1 (w0), 2 (xi) from its weights weights_.col(quantity).
+  double long_run_variance(int quantity, int columns, const Eigen::Ref<const Eigen::VectorXd>& residual,
+                           double used, bool refresh) noexcept;
+  double bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
+                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   // stds_ (and gram_inverse_) from a pass: five parameters, or the three-parameter fit.
   void covariance(const Pass& p, const Theta& theta, bool five,
                   const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept;
@@ -192,7 +209,6 @@ class WindowFit {
   Options options_;
   int window_;
   int bandwidth_;
-  double fixed_b_factor_;  // 1 - beta + beta^2/3
   double beta_c_;  // E[min(Z^2, c^2)]
   AdaptiveFitter searcher_;
 
@@ -202,7 +218,7 @@ class WindowFit {
   long long next_acquisition_ = 0;  // count_ at which a failed acquisition is retried
   std::vector<double> search_copy_;  // the window for the frequency search (a copy: oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> columns_;  // [W^{1/2} J | W^{1/2} r], then [Q | e]
-  Eigen::VectorXd series_;  // one influence series
+  Eigen::Matrix<double, Eigen::Dynamic, 3> weights_;  // L = Q m of alpha_P, w0, xi
   Eigen::VectorXd prefix_;  // its prefix sums (K + 1)
   Eigen::VectorXd residual3_;  // the three-parameter fit's weighted residual
   std::vector<double> abs_residuals_;  // acquisition: |r| for the median
@@ -215,6 +231,11 @@ class WindowFit {
   Eigen::Vector3d stds_ = Eigen::Vector3d::Constant(kNaN);  // P, w0, xi
   Eigen::Matrix<double, 5, 5> gram_inverse_ = Eigen::Matrix<double, 5, 5>::Zero();  // (J^T W J)^{-1}
   double nis_ = kNaN;
+  std::array<double, 3> bias_{1.0, 1.0, 1.0};  // Newey-West bias factor of P, w0, xi (header)
+  int bias_columns_ = 0;  // columns it was computed for
+  int since_bias_ = 0;  // samples since
+  std::array<double, 3> inflation_{1.0, 1.0, 1.0};  // averaged V_NW / V_0 of P, w0, xi (header)
+  long long inflation_count_ = 0;  // samples averaged
   ConsistencyMonitor monitor_;
 };
 

@@ -1,0 +1,43 @@
+// Benchmarks of the sliding window fit (window_fit.hpp) on the default scenario (docs/theory.md 5.3: dt = 0.1 s,
+// 600 s, A = 0.5 deg, sigma = 1"), its default window of 2 damped periods = 1257 samples.
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+
+#include "accelid/estimate/window_fit/window_fit.hpp"
+#include "accelid/simulate/simulator.hpp"
+
+namespace {
+
+constexpr std::uint64_t kSeed = 20260701;
+
+// Steady-state cost per sample: the window is full and the fit acquired before the timed loop, which then
+// feeds the record over and over. Counter window: K.
+void BM_WindowFitStep(benchmark::State& state) {
+  const accelid::Scenario s = accelid::default_scenario();
+  const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
+  accelid::WindowFit fit(s.assumed_parameters(), {.iterations = static_cast<int>(state.range(0))});
+  std::size_t i = 0;
+  for (; i < static_cast<std::size_t>(fit.window()); ++i) benchmark::DoNotOptimize(fit.step(record.alpha[i]));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fit.step(record.alpha[i]));
+    if (++i == record.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["window"] = fit.window();
+}
+BENCHMARK(BM_WindowFitStep)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// Whole records with the defaults, a fresh estimator per record: the acquisition is in the cost per sample.
+void BM_WindowFitRecord(benchmark::State& state) {
+  const accelid::Scenario s = accelid::default_scenario();
+  const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
+  for (auto _ : state) {
+    accelid::WindowFit fit(s.assumed_parameters(), {});
+    for (const double value : record.alpha) benchmark::DoNotOptimize(fit.step(value));
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(record.size()));
+}
+BENCHMARK(BM_WindowFitRecord)->Unit(benchmark::kMillisecond);
+
+}  // namespace
