@@ -1,5 +1,6 @@
 // Benchmarks of the sliding window fit (window_fit.hpp) on the default scenario (docs/theory.md 5.3: dt = 0.1 s,
-// 600 s, A = 0.5 deg, sigma = 1"), its default window of 2 damped periods = 1257 samples.
+// 600 s, A = 0.5 deg, sigma = 1"); BM_WindowFitStep at a 1257-sample window (2 periods of w0 = 0.1 rad/s at 10 Hz),
+// BM_WindowFitRecord with the default window (2 damped periods of the first guess).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -16,7 +17,8 @@ constexpr std::uint64_t kSeed = 20260701;
 void BM_WindowFitStep(benchmark::State& state) {
   const accelid::Scenario s = accelid::default_scenario();
   const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
-  accelid::WindowFit fit(s.assumed_parameters(), {.iterations = static_cast<int>(state.range(0))});
+  accelid::WindowFit fit(s.assumed_parameters(),
+                         {.window = 1257, .iterations = static_cast<int>(state.range(0))});
   std::size_t i = 0;
   for (; i < static_cast<std::size_t>(fit.window()); ++i) benchmark::DoNotOptimize(fit.step(record.alpha[i]));
   for (auto _ : state) {

@@ -205,7 +205,7 @@ TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
   const std::set<std::string> switches{"--diffuse", "--smooth", "--adapt"};
   for (const cli::OptionOwner& row : cli::kEstimateOptionOwners) {
     std::string method;
-    for (const char* m : {"kalman", "lsq", "adaline", "adaptive"}) {
+    for (const char* m : {"kalman", "lsq", "adaline", "adaptive", "window-fit"}) {
       if (std::string(row.methods).find(m) == std::string::npos) {
         method = m;
         break;

@@ -156,8 +156,6 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   const double cd = std::cos(mu * dt);
   const double sd = std::sin(mu * dt);
   const double clip = std::isfinite(scale) ? options_.huber_k * scale : kInf;
-  double b_c = 0.0;  // e^{-xi tau} sin(mu tau)
-  double b_s = 1.0;  // e^{-xi tau} cos(mu tau)
   double clipped = 0.0, objective = 0.0;
   double n0 = 0.0, n1 = 0.0, n2 = 0.0, n3 = 0.0, n4 = 0.0;  // squared column norms, for the rank test
   long used = 0;
@@ -167,9 +165,40 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   double* col3 = columns_.col(3).data();
   double* col4 = columns_.col(4).data();
   double* col5 = columns_.col(kResidualColumn).data();
+  {
+    // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
+    // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
+    // independent chains, so the loop is not bound by one multiply-add chain's latency.
+    const double growth2 = growth * growth;
+    const double cd2 = cd * cd - sd * sd;
+    const double sd2 = 2.0 * sd * cd;
+    double a_c = 0.0, a_s = 1.0;  // tau = 0
+    double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
+    int j = window_ - 1;
+    for (; j >= 1; j -= 2) {
+      col1[j] = a_c;
+      col2[j] = a_s;
+      col1[j - 1] = b_c;
+      col2[j - 1] = b_s;
+      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
+      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
+      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
+      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
+      a_c = next_ac;
+      a_s = next_as;
+      b_c = next_bc;
+      b_s = next_bs;
+    }
+    if (j == 0) {
+      col1[0] = a_c;
+      col2[0] = a_s;
+    }
+  }
   for (int j = window_ - 1; j >= 0; --j) {
     const double tau = -static_cast<double>(window_ - 1 - j) * dt;
     const double value = y[j];
+    const double b_c = col1[j];
+    const double b_s = col2[j];
     if (std::isfinite(value)) {
       const double r = value - (p0 + c0 * b_c + s0 * b_s);
       const double a = std::abs(r);
@@ -197,10 +226,6 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
     } else {
       col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
     }
-    const double next_c = growth * (b_c * cd - b_s * sd);
-    const double next_s = growth * (b_s * cd + b_c * sd);
-    b_c = next_c;
-    b_s = next_s;
   }
   out.clipped_ssq = clipped;
   out.objective = objective;
@@ -257,14 +282,45 @@ Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns)
 
 double WindowFit::bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
                            const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-  // (1/B) sum_i H_i^2, H_i the sum of a .* b over [i, i + B) within the window: the Bartlett-weighted
-  // sum_l (1 - |l|/B) sum_j g_j g_{j+l} of g = a .* b.
-  prefix_(0) = 0.0;
-  for (int j = 0; j < window_; ++j) prefix_(j + 1) = prefix_(j) + a(j) * b(j);
-  double blocks = 0.0;
+  // (1/B) sum_i H_i^2, H_i the sum of g = a .* b over [i, i + B) within the window: the Bartlett-weighted
+  // sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_(n) = sum_{j<n} g_j, built as four interleaved partial
+  // prefixes (independent chains), then offset.
+  const int k = window_;
+  const int quarter = k / 4;
+  double* p = prefix_.data();
+  p[0] = 0.0;
+  {
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int j = 0; j < quarter; ++j) {
+      s0 += a(j) * b(j);
+      s1 += a(j + quarter) * b(j + quarter);
+      s2 += a(j + 2 * quarter) * b(j + 2 * quarter);
+      s3 += a(j + 3 * quarter) * b(j + 3 * quarter);
+      p[j + 1] = s0;
+      p[j + 1 + quarter] = s1;
+      p[j + 1 + 2 * quarter] = s2;
+      p[j + 1 + 3 * quarter] = s3;
+    }
+    for (int j = 4 * quarter; j < k; ++j) {
+      s3 += a(j) * b(j);
+      p[j + 1] = s3;
+    }
+    const double o1 = p[quarter], o2 = o1 + p[2 * quarter], o3 = o2 + p[3 * quarter];
+    for (int j = quarter + 1; j <= 2 * quarter; ++j) p[j] += o1;
+    for (int j = 2 * quarter + 1; j <= 3 * quarter; ++j) p[j] += o2;
+    for (int j = 3 * quarter + 1; j <= k; ++j) p[j] += o3;
+  }
   const int width = bandwidth_;
-  for (int i = -width + 1; i < window_; ++i) {
-    const double block = prefix_(std::min(i + width, window_)) - prefix_(std::max(i, 0));
+  double blocks = 0.0;
+  // Blocks starting before the window ([i, i + B) with i < 0: p[i + B] - p[0]), inside it, and running past
+  // its end (p[K] - p[i]).
+  for (int n = 1; n < width; ++n) blocks += p[n] * p[n];
+  for (int i = 0; i + width <= k; ++i) {
+    const double block = p[i + width] - p[i];
+    blocks += block * block;
+  }
+  for (int i = std::max(k - width + 1, 0); i < k; ++i) {
+    const double block = p[k] - p[i];
     blocks += block * block;
   }
   return blocks / static_cast<double>(width);
