@@ -491,7 +491,8 @@ double WindowFit::prediction_factor(const Theta& theta) const noexcept {
   const double b_s = envelope * std::cos(theta(3) * dt);
   Theta h;
   h << 1.0, b_c, b_s, dt * (theta(1) * b_s - theta(2) * b_c), -dt * (theta(1) * b_c + theta(2) * b_s);
-  return 1.0 + h.dot(gram_inverse_ * h);
+  // The prediction's own variance, with the correlation inflation of the std (alpha_P's, which dominates).
+  return 1.0 + h.dot(gram_inverse_ * h) * std::max(1.0, inflation_[0]);
 }
 
 Estimate WindowFit::estimate(Status status) const noexcept {

@@ -73,8 +73,8 @@
 // as identified when std(w0) < 1 % of w0 and std(xi) < 0.1 w0 (the criterion of adaptive_fit.hpp);
 // kNumericalFailure when a step leaves the model's range (non-finite, mu <= 0 or beyond Nyquist, |xi| >= mu):
 // the previous fit is kept and the next sample re-acquires; kModelMismatch: the consistency test
-// (consistency_monitor.hpp) on the one-step prediction error normalised by s^2 (1 + h^T (J^T W J)^{-1} h),
-// with s estimated on K - 5 degrees of freedom (set_scale_dof).
+// (consistency_monitor.hpp) on the one-step prediction error normalised by s^2 (1 + h^T (J^T W J)^{-1} h g),
+// g = max(1, alpha_P's averaged inflation below), with s estimated on K - 5 degrees of freedom (set_scale_dof).
 //
 // Real-time guarantees: the constructor validates and allocates everything (the doubled ring of K samples,
 // the K x 6 matrix, three K-vectors); step() is noexcept and allocates nothing (tests/no_allocation_test.cpp);
