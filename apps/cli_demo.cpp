@@ -101,7 +101,7 @@ std::string acceleration_table(const std::vector<MonteCarloResult>& evaluations)
 
 void run_demo(const DemoFlags& f) {
   require_report_folder(f.output);
-  const std::vector<Method>& methods = all_methods();
+  std::vector<Method> methods = all_methods();
   MonteCarloOptions mc;
   mc.runs = f.runs;
   mc.base_seed = f.seed;
@@ -115,6 +115,8 @@ void run_demo(const DemoFlags& f) {
                      .threads = f.threads,
                      .assignments = f.set};
   const EvaluationSetup base = setup_for(default_scenario(), f);
+  // The window fit's damped sinusoid exists only near the stable equilibrium (--set equilibrium=unstable).
+  if (base.scenario.equilibrium == Equilibrium::kUnstable) std::erase(methods, Method::kWindowFit);
   for (const Scenario& scenario : {default_scenario(), hard_scenario()}) {
     const EvaluationSetup setup = setup_for(scenario, f);
     const MethodFactory factory(setup.scenario, methods, setup.methods);

@@ -103,7 +103,11 @@ void run_campaign(const EvaluateFlags& f, MpiSession& mpi) {
   EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
   for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
   setup.scenario.validate();
-  const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
+  std::vector<Method> methods = parse_method_list(f.methods, "--methods");
+  // "all" is every method that can run: the window fit's damped sinusoid exists only near the stable
+  // equilibrium (asked for by name, it is refused naming the equilibrium).
+  if (f.methods == "all" && setup.scenario.equilibrium == Equilibrium::kUnstable)
+    std::erase(methods, Method::kWindowFit);
   refuse_keys_of_other_methods(f.set, methods);
   std::optional<SweepSpec> sweep;
   if (!f.sweep.empty()) sweep = parse_sweep(f.sweep, "--sweep");
