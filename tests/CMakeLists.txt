@@ -72,7 +72,8 @@ set(ACCELID_TESTS
   spectral_guess_test
   time_jitter_test
   transition_test
-  weights_json_test)
+  weights_json_test
+  window_fit_test)
 list(TRANSFORM ACCELID_TESTS APPEND .cpp OUTPUT_VARIABLE ACCELID_TEST_SOURCES)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_test.cpp" ${ACCELID_TEST_SOURCES})
 # The tests of ACCELID_TESTS that link only accelid::core (no simulator, no CLI): every build links them so,

@@ -1,0 +1,611 @@
+#include "accelid/estimate/window_fit/window_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "accelid/estimate/adaptive/adaptive_model.hpp"
+#include "accelid/estimate/lsq/lsq_analysis.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kParameters = 5;
+constexpr int kResidualColumn = 5;
+// The fewest samples in a window: a few periods' worth of rows per parameter is far more, but below this
+// even the three-parameter fit has too few degrees of freedom for a scale.
+constexpr int kMinimumWindow = 16;
+// Finite samples a window needs for a fit: five parameters and a residual degree of freedom for the scale.
+constexpr long kMinimumUsed = kParameters + 3;
+// Sine of the angle between a column and the span of the earlier ones below which it counts as dependent
+// (RowQr::kDefaultRankTolerance, the same reasoning).
+constexpr double kRankTolerance = 1e-8;
+// Identification of w0 and xi (adaptive_fit.cpp, the same criterion and reasons).
+constexpr double kMaximumRelativeStd = 0.01;
+constexpr double kMaximumDampingStd = 0.1;
+// The Newey-West bias factor depends only on the design (Q, R), which changes by O(1/K) per sample: it is
+// recomputed every kBiasRefresh samples (5 extra Bartlett passes per quantity), not every sample.
+constexpr int kBiasRefresh = 32;
+// Floor of that factor: a bandwidth so long that the fit removes nearly all of the Bartlett window's band
+// leaves no information on the long-run variance, and the white sandwich is the floor anyway.
+constexpr double kMinimumBias = 0.05;
+// Windows over which the Newey-West inflation of the white sandwich is averaged (header).
+constexpr double kInflationWindows = 8.0;
+// Step halvings of the acquisition before it gives up on a direction.
+constexpr int kMaximumHalvings = 12;
+
+const OscillatorParameters& validated(const OscillatorParameters& p) {
+  p.validate();
+  if (p.equilibrium != Equilibrium::kStable) {
+    throw std::invalid_argument(
+        "equilibrium: window-fit fits a damped sinusoid, which exists only near the stable equilibrium");
+  }
+  return p;
+}
+const WindowFitOptions& validated(const WindowFitOptions& o) {
+  o.validate();
+  return o;
+}
+
+int resolve_window(const OscillatorParameters& p, const WindowFitOptions& o) {
+  const int k = o.window > 0 ? o.window : lsq_window_from_periods(p, o.window_periods);
+  require_parameter(k >= kMinimumWindow, o.window > 0 ? "window" : "window_periods",
+                    o.window > 0 ? static_cast<double>(o.window) : o.window_periods,
+                    "must give a window of >= 16 samples");
+  return k;
+}
+
+// E[min(Z^2, c^2)], Z ~ N(0, 1): Huber's Proposal 2 consistency constant (1 for c = inf).
+double huber_beta(double c) noexcept {
+  if (!std::isfinite(c)) return 1.0;
+  const double phi = std::exp(-0.5 * c * c) / std::sqrt(2.0 * std::numbers::pi);
+  const double tail = 0.5 * std::erfc(c / std::numbers::sqrt2);  // 1 - Phi(c)
+  return (1.0 - 2.0 * tail) - 2.0 * c * phi + 2.0 * c * c * tail;
+}
+
+}  // namespace
+
+void WindowFitOptions::validate() const {
+  require_parameter(window == 0 || window >= kMinimumWindow, "window", window,
+                    "must be 0 (periods) or >= 16");
+  require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
+                    "must be > 0 periods");
+  require_parameter(iterations >= 1 && iterations <= 10, "iterations", iterations, "must be in [1, 10]");
+  require_parameter(acquisition_iterations >= 1 && acquisition_iterations <= 500, "acquisition_iterations",
+                    acquisition_iterations, "must be in [1, 500]");
+  require_parameter(huber_k > 0.0, "huber_k", huber_k, "must be > 0 (inf: least squares)");
+  require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no gate)");
+  require_parameter(std::isfinite(hac_lag_periods) && hac_lag_periods >= 0.0, "hac_lag_periods",
+                    hac_lag_periods, "must be >= 0 periods (0: white residuals)");
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  search.validate();
+}
+
+WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& options)
+    : first_guess_(validated(first_guess)),
+      options_(validated(options)),
+      window_(resolve_window(first_guess_, options_)),
+      bandwidth_(1),
+      beta_c_(huber_beta(options_.huber_k)),
+      searcher_(first_guess_, options_.search, 0),
+      ring_(2 * static_cast<std::size_t>(window_), kNaN),
+      search_copy_(static_cast<std::size_t>(window_)),
+      columns_(window_, 6),
+      weights_(window_, 3),
+      prefix_(window_ + 1),
+      abs_residuals_(static_cast<std::size_t>(window_)),
+      monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+               options_.consistency_window > 0 ? options_.consistency_window
+                                               : default_consistency_window(first_guess_)) {
+  const double period_samples = 2.0 * std::numbers::pi / (first_guess_.damped_rate() * first_guess_.dt);
+  bandwidth_ =
+      std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
+  monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
+  residual3_.resize(window_);
+  reset();
+}
+
+void WindowFit::reset() noexcept {
+  std::fill(ring_.begin(), ring_.end(), kNaN);
+  head_ = -1;
+  count_ = 0;
+  next_acquisition_ = 0;
+  started_ = false;
+  frozen_ = false;
+  acquisitions_ = 0;
+  theta_ = Theta::Constant(kNaN);
+  scale_ = kNaN;
+  stds_ = Eigen::Vector3d::Constant(kNaN);
+  gram_inverse_.setZero();
+  nis_ = kNaN;
+  bias_ = {1.0, 1.0, 1.0};
+  bias_columns_ = 0;
+  since_bias_ = 0;
+  inflation_ = {1.0, 1.0, 1.0};
+  inflation_count_ = 0;
+  monitor_.reset();
+}
+
+WindowFit::Theta WindowFit::shifted(const Theta& theta, double by) const noexcept {
+  // alpha_ZM(t + by + tau) in the basis at t + by: (C, S) -> e^{-xi by} [[cos, -sin], [sin, cos]] (C, S).
+  const double decay = std::exp(-theta(4) * by);
+  const double c = std::cos(theta(3) * by);
+  const double s = std::sin(theta(3) * by);
+  Theta out = theta;
+  out(1) = decay * (theta(1) * c - theta(2) * s);
+  out(2) = decay * (theta(1) * s + theta(2) * c);
+  return out;
+}
+
+bool WindowFit::in_range(const Theta& theta) const noexcept {
+  return theta.allFinite() && theta(3) > 0.0 && theta(3) < std::numbers::pi / first_guess_.dt &&
+      std::abs(theta(4)) < theta(3);
+}
+
+WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) noexcept {
+  Pass out;
+  out.columns = columns;
+  const double* y = window_data();
+  const double p0 = theta(0), c0 = theta(1), s0 = theta(2), mu = theta(3), xi = theta(4);
+  const double dt = first_guess_.dt;
+  // One step back in time: b(tau - dt) = e^{xi dt} R(-mu dt) b(tau).
+  const double growth = std::exp(xi * dt);
+  const double cd = std::cos(mu * dt);
+  const double sd = std::sin(mu * dt);
+  const double clip = std::isfinite(scale) ? options_.huber_k * scale : kInf;
+  double clipped = 0.0, objective = 0.0;
+  double n0 = 0.0, n1 = 0.0, n2 = 0.0, n3 = 0.0, n4 = 0.0;  // squared column norms, for the rank test
+  long used = 0;
+  double* col0 = columns_.col(0).data();
+  double* col1 = columns_.col(1).data();
+  double* col2 = columns_.col(2).data();
+  double* col3 = columns_.col(3).data();
+  double* col4 = columns_.col(4).data();
+  double* col5 = columns_.col(kResidualColumn).data();
+  {
+    // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
+    // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
+    // independent chains, so the loop is not bound by one multiply-add chain's latency.
+    const double growth2 = growth * growth;
+    const double cd2 = cd * cd - sd * sd;
+    const double sd2 = 2.0 * sd * cd;
+    double a_c = 0.0, a_s = 1.0;  // tau = 0
+    double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
+    int j = window_ - 1;
+    for (; j >= 1; j -= 2) {
+      col1[j] = a_c;
+      col2[j] = a_s;
+      col1[j - 1] = b_c;
+      col2[j - 1] = b_s;
+      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
+      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
+      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
+      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
+      a_c = next_ac;
+      a_s = next_as;
+      b_c = next_bc;
+      b_s = next_bs;
+    }
+    if (j == 0) {
+      col1[0] = a_c;
+      col2[0] = a_s;
+    }
+  }
+  for (int j = window_ - 1; j >= 0; --j) {
+    const double tau = -static_cast<double>(window_ - 1 - j) * dt;
+    const double value = y[j];
+    const double b_c = col1[j];
+    const double b_s = col2[j];
+    if (std::isfinite(value)) {
+      const double r = value - (p0 + c0 * b_c + s0 * b_s);
+      const double a = std::abs(r);
+      double sw = 1.0;
+      if (a <= clip) {
+        clipped += r * r;
+        objective += 0.5 * r * r;
+      } else {
+        clipped += clip * clip;
+        objective += clip * (a - 0.5 * clip);
+        sw = std::sqrt(clip / a);
+      }
+      col0[j] = sw;
+      col1[j] = sw * b_c;
+      col2[j] = sw * b_s;
+      col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
+      col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
+      col5[j] = sw * r;
+      n0 += col0[j] * col0[j];
+      n1 += col1[j] * col1[j];
+      n2 += col2[j] * col2[j];
+      n3 += col3[j] * col3[j];
+      n4 += col4[j] * col4[j];
+      ++used;
+    } else {
+      col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
+    }
+  }
+  out.clipped_ssq = clipped;
+  out.objective = objective;
+  out.used = used;
+  if (used < kMinimumUsed || !std::isfinite(objective)) return out;
+
+  // Modified Gram-Schmidt on the columns in order, then the residual column.
+  const double norms[kParameters] = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3),
+                                     std::sqrt(n4)};
+  out.rank = 0;
+  for (int i = 0; i < columns; ++i) {
+    const double norm = columns_.col(i).norm();
+    if (!(norm > kRankTolerance * norms[i])) break;
+    columns_.col(i) /= norm;
+    out.r(i, i) = norm;
+    for (int k = i + 1; k < columns; ++k) {
+      const double proj = columns_.col(i).dot(columns_.col(k));
+      out.r(i, k) = proj;
+      columns_.col(k) -= proj * columns_.col(i);
+    }
+    const double proj = columns_.col(i).dot(columns_.col(kResidualColumn));
+    out.r(i, kResidualColumn) = proj;
+    columns_.col(kResidualColumn) -= proj * columns_.col(i);
+    out.rank = i + 1;
+  }
+  out.ok = out.rank == columns;
+  if (out.ok) out.step = solve(out, columns);
+  return out;
+}
+
+WindowFit::Theta WindowFit::solve(const Pass& p, int columns) noexcept {
+  Theta x = Theta::Zero();
+  x.head(columns) = p.r.col(kResidualColumn).head(columns);
+  p.r.topLeftCorner(columns, columns).triangularView<Eigen::Upper>().solveInPlace(x.head(columns));
+  return x;
+}
+
+void WindowFit::update_scale(const Pass& p) noexcept {
+  const double dof = static_cast<double>(p.used - p.columns);
+  if (dof > 0.0) scale_ = std::sqrt(p.clipped_ssq / (dof * beta_c_));
+}
+
+Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns) noexcept {
+  Eigen::Matrix<double, 5, 5> inv = Eigen::Matrix<double, 5, 5>::Identity();
+  p.r.topLeftCorner(columns, columns)
+      .triangularView<Eigen::Upper>()
+      .solveInPlace(inv.topLeftCorner(columns, columns));
+  if (columns < kParameters) {
+    inv.bottomRows(kParameters - columns).setZero();
+    inv.rightCols(kParameters - columns).setZero();
+  }
+  return inv;
+}
+
+double WindowFit::bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
+                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  // (1/B) sum_i H_i^2, H_i the sum of g = a .* b over [i, i + B) within the window: the Bartlett-weighted
+  // sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_(n) = sum_{j<n} g_j, built as four interleaved partial
+  // prefixes (independent chains), then offset.
+  const int k = window_;
+  const int quarter = k / 4;
+  double* p = prefix_.data();
+  p[0] = 0.0;
+  {
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int j = 0; j < quarter; ++j) {
+      s0 += a(j) * b(j);
+      s1 += a(j + quarter) * b(j + quarter);
+      s2 += a(j + 2 * quarter) * b(j + 2 * quarter);
+      s3 += a(j + 3 * quarter) * b(j + 3 * quarter);
+      p[j + 1] = s0;
+      p[j + 1 + quarter] = s1;
+      p[j + 1 + 2 * quarter] = s2;
+      p[j + 1 + 3 * quarter] = s3;
+    }
+    for (int j = 4 * quarter; j < k; ++j) {
+      s3 += a(j) * b(j);
+      p[j + 1] = s3;
+    }
+    const double o1 = p[quarter], o2 = o1 + p[2 * quarter], o3 = o2 + p[3 * quarter];
+    for (int j = quarter + 1; j <= 2 * quarter; ++j) p[j] += o1;
+    for (int j = 2 * quarter + 1; j <= 3 * quarter; ++j) p[j] += o2;
+    for (int j = 3 * quarter + 1; j <= k; ++j) p[j] += o3;
+  }
+  const int width = bandwidth_;
+  double blocks = 0.0;
+  // Blocks starting before the window ([i, i + B) with i < 0: p[i + B] - p[0]), inside it, and running past
+  // its end (p[K] - p[i]).
+  for (int n = 1; n < width; ++n) blocks += p[n] * p[n];
+  for (int i = 0; i + width <= k; ++i) {
+    const double block = p[i + width] - p[i];
+    blocks += block * block;
+  }
+  for (int i = std::max(k - width + 1, 0); i < k; ++i) {
+    const double block = p[k] - p[i];
+    blocks += block * block;
+  }
+  return blocks / static_cast<double>(width);
+}
+
+double WindowFit::long_run_variance(int quantity, int columns,
+                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used,
+                                    bool refresh) noexcept {
+  const auto weights = weights_.col(quantity);  // L: the quantity's weights of the (weighted) samples
+  double white = 0.0;
+  for (int j = 0; j < window_; ++j) {
+    const double h = weights(j) * residual(j);  // the influence series h_j = L_j e_j
+    white += h * h;
+  }
+  white *= used / std::max(used - columns, 1.0);
+  if (bandwidth_ <= 1) return white;
+  if (refresh) {
+    // E[V_NW] / truth for noise whose spectrum is flat over the fitted band: tr(D K_B D M) / tr(D^2),
+    // D = diag(L), M = I - Q Q^T, K_B the Bartlett weights; = 1 - sum_c (L .* q_c)^T K_B (L .* q_c) / |L|^2.
+    double removed = 0.0;
+    for (int c = 0; c < columns; ++c) removed += bartlett(weights, columns_.col(c));
+    bias_[static_cast<std::size_t>(quantity)] = std::max(1.0 - removed / weights.squaredNorm(), kMinimumBias);
+  }
+  const double newey_west = bartlett(weights, residual) / bias_[static_cast<std::size_t>(quantity)];
+  // The inflation V_NW / V_0 is a property of the noise's correlation, which one window measures with only a
+  // few degrees of freedom: it is averaged over the last kInflationWindows windows (exponentially).
+  double& inflation = inflation_[static_cast<std::size_t>(quantity)];
+  const double ratio = white > 0.0 ? newey_west / white : 1.0;
+  const double memory = std::min(static_cast<double>(inflation_count_), kInflationWindows * window_);
+  inflation += (ratio - inflation) / memory;
+  return white * std::max(1.0, inflation);
+}
+
+void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
+                           const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept {
+  const int columns = five ? kParameters : 3;
+  const bool refresh = columns != bias_columns_ || since_bias_ >= kBiasRefresh;
+  since_bias_ = refresh ? 1 : since_bias_ + 1;
+  bias_columns_ = columns;
+  const Eigen::Matrix<double, 5, 5> inv = upper_inverse(p, columns);
+  gram_inverse_ = inv * inv.transpose();
+  // Rows of R^{-1}: the weights of Q's columns in each quantity (w0 by the delta method); absent columns 0.
+  Eigen::Matrix<double, 5, 3> m = Eigen::Matrix<double, 5, 3>::Zero();
+  m.col(0) = inv.row(0).transpose();
+  if (five) {
+    const double mu = theta(3), xi = theta(4);
+    const double w0 = std::hypot(mu, xi);
+    m.col(1) = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
+    m.col(2) = inv.row(4).transpose();
+  }
+  // L = Q m in one pass over Q (the columns beyond `columns` are finite and weigh 0).
+  const double* q[kParameters];
+  for (int c = 0; c < kParameters; ++c) q[c] = columns_.col(c).data();
+  double* l0 = weights_.col(0).data();
+  double* l1 = weights_.col(1).data();
+  double* l2 = weights_.col(2).data();
+  for (int j = 0; j < window_; ++j) {
+    double a = 0.0, b = 0.0, c = 0.0;
+    for (int k = 0; k < kParameters; ++k) {
+      const double v = q[k][j];
+      a += m(k, 0) * v;
+      b += m(k, 1) * v;
+      c += m(k, 2) * v;
+    }
+    l0[j] = a;
+    l1[j] = b;
+    l2[j] = c;
+  }
+  const double used = static_cast<double>(p.used);
+  ++inflation_count_;
+  stds_(0) = std::sqrt(long_run_variance(0, columns, residual, used, refresh));
+  if (five) {
+    stds_(1) = std::sqrt(long_run_variance(1, columns, residual, used, refresh));
+    stds_(2) = std::sqrt(long_run_variance(2, columns, residual, used, refresh));
+  }
+}
+
+bool WindowFit::identified(const Pass& p, const Theta& theta) const noexcept {
+  if (p.rank < kParameters) return false;
+  Eigen::Matrix<double, 5, 5> inv = Eigen::Matrix<double, 5, 5>::Identity();
+  p.r.topLeftCorner(kParameters, kParameters).triangularView<Eigen::Upper>().solveInPlace(inv);
+  const Eigen::Matrix<double, 5, 5> g = inv * inv.transpose();
+  const double s2 = scale_ * scale_;
+  const double mu = theta(3), xi = theta(4);
+  const double w0 = std::hypot(mu, xi);
+  const double var_w0 = s2 * (mu * mu * g(3, 3) + 2.0 * mu * xi * g(3, 4) + xi * xi * g(4, 4)) / (w0 * w0);
+  const double var_xi = s2 * g(4, 4);
+  return std::sqrt(var_w0) < kMaximumRelativeStd * w0 && std::sqrt(var_xi) < kMaximumDampingStd * w0;
+}
+
+WindowFit::Theta WindowFit::converge(const Theta& start, int max_iterations, bool commit) noexcept {
+  Theta theta = start;
+  double scale = scale_;
+  for (int it = 0; it < max_iterations; ++it) {
+    Pass p = pass(theta, scale, kParameters);
+    if (!p.ok) break;
+    const double dof = static_cast<double>(p.used - kParameters);
+    const double next_scale = std::sqrt(p.clipped_ssq / (dof * beta_c_));
+    double lambda = 1.0;
+    Theta trial = theta + p.step;
+    bool accepted = false;
+    for (int h = 0; h <= kMaximumHalvings; ++h) {
+      if (in_range(trial)) {
+        const Pass q = pass(trial, scale, 0);
+        if (q.used >= kMinimumUsed && q.objective <= p.objective * (1.0 + 1e-12)) {
+          accepted = true;
+          break;
+        }
+      }
+      lambda *= 0.5;
+      trial = theta + lambda * p.step;
+    }
+    if (!accepted) break;
+    const double change = (trial - theta).cwiseAbs().maxCoeff();
+    theta = trial;
+    scale = next_scale;
+    if (change <= 1e-12 * (theta.cwiseAbs().maxCoeff() + 1e-300)) break;
+  }
+  if (commit) {
+    theta_ = theta;
+    scale_ = scale;
+  }
+  return theta;
+}
+
+bool WindowFit::acquire() noexcept {
+  ++acquisitions_;
+  const double* y = window_data();
+  std::copy(y, y + window_, search_copy_.begin());
+  const adaptive::State x = searcher_.search(std::span<const double>(search_copy_));
+  if (!x.allFinite()) return false;
+  const double per_unit = radians_per_unit(first_guess_.units);
+  const double xi = x(adaptive::kXi);
+  const double mu = std::sqrt(std::max(x(adaptive::kOmega0) * x(adaptive::kOmega0) - xi * xi, 1e-12));
+  const double a0 = x(adaptive::kAngle) / per_unit;
+  const double a0_dot = x(adaptive::kRate) / per_unit;
+  Theta start;
+  start << x(adaptive::kOffset) / per_unit, (a0_dot + xi * a0) / mu, a0, mu, xi;
+  start = shifted(start, static_cast<double>(window_ - 1) * first_guess_.dt);
+  if (!in_range(start)) return false;
+  // Scale from the median absolute residual at the start values.
+  {
+    const double dt = first_guess_.dt;
+    long n = 0;
+    for (int j = 0; j < window_; ++j) {
+      if (!std::isfinite(y[j])) continue;
+      const double tau = -static_cast<double>(window_ - 1 - j) * dt;
+      const double envelope = std::exp(-start(4) * tau);
+      const double model =
+          start(0) + envelope * (start(1) * std::sin(start(3) * tau) + start(2) * std::cos(start(3) * tau));
+      abs_residuals_[static_cast<std::size_t>(n++)] = std::abs(y[j] - model);
+    }
+    if (n < kMinimumUsed) return false;
+    const auto middle = abs_residuals_.begin() + n / 2;
+    std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
+    scale_ = adaptive::kMadToStd * *middle;
+    if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
+  }
+  const Theta theta = converge(start, options_.acquisition_iterations, true);
+  return in_range(theta) && std::isfinite(scale_) && scale_ > 0.0;
+}
+
+double WindowFit::prediction_factor(const Theta& theta) const noexcept {
+  // h of the model at tau = dt in the frame of `theta`'s window.
+  const double dt = first_guess_.dt;
+  const double envelope = std::exp(-theta(4) * dt);
+  const double b_c = envelope * std::sin(theta(3) * dt);
+  const double b_s = envelope * std::cos(theta(3) * dt);
+  Theta h;
+  h << 1.0, b_c, b_s, dt * (theta(1) * b_s - theta(2) * b_c), -dt * (theta(1) * b_c + theta(2) * b_s);
+  // The prediction's own variance, with the correlation inflation of the std (alpha_P's, which dominates).
+  return 1.0 + h.dot(gram_inverse_ * h) * std::max(1.0, inflation_[0]);
+}
+
+Estimate WindowFit::estimate(Status status) const noexcept {
+  Estimate e;
+  e.status = status;
+  e.alpha_p = theta_(0);
+  e.alpha_c = theta_(1);
+  e.alpha_s = theta_(2);
+  e.alpha_p_std = stds_(0);
+  e.nis = nis_;
+  e.omega0 = std::hypot(theta_(3), theta_(4));
+  e.omega0_std = stds_(1);
+  e.xi = theta_(4);
+  e.xi_std = stds_(2);
+  return e;
+}
+
+Estimate WindowFit::step(double alpha) noexcept {
+  const bool gap = !std::isfinite(alpha);
+  const double value = gap ? kNaN : alpha;
+  head_ = head_ + 1 == window_ ? 0 : head_ + 1;
+  ring_[static_cast<std::size_t>(head_)] = value;
+  ring_[static_cast<std::size_t>(head_ + window_)] = value;
+  ++count_;
+  nis_ = kNaN;
+  if (count_ < window_) {
+    Estimate e;
+    e.status = Status::kWarmup;
+    return e;
+  }
+
+  if (!started_) {
+    if (count_ < next_acquisition_) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    // A failed acquisition is retried an eighth of a window later, which bounds its cost per sample.
+    next_acquisition_ = count_ + std::max(1, window_ / 8);
+    frozen_ = false;
+    if (!acquire()) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    const Pass p = pass(theta_, scale_, kParameters);
+    if (!p.ok || !identified(p, theta_)) {
+      Estimate e;
+      e.status = Status::kRankDeficient;
+      return e;
+    }
+    covariance(p, theta_, true, columns_.col(kResidualColumn));
+    started_ = true;
+    monitor_.reset();
+    return estimate(gap ? Status::kGap : Status::kOk);
+  }
+
+  // The previous fit carried to this sample, and the new sample's prediction error.
+  const double factor = prediction_factor(theta_);
+  Theta theta = shifted(theta_, first_guess_.dt);
+  Status status = gap ? Status::kGap : Status::kOk;
+  if (!gap) {
+    const double error = value - (theta(0) + theta(2));
+    nis_ = error * error / (scale_ * scale_ * factor);
+    if (!(std::sqrt(nis_) <= options_.outlier_gate)) status = Status::kOutlier;
+  }
+
+  for (int it = 0; it < options_.iterations; ++it) {
+    Pass p = pass(theta, scale_, kParameters);
+    if (p.rank < 3) {
+      theta_ = theta;
+      Estimate e = estimate(Status::kRankDeficient);
+      return e;
+    }
+    const bool five = p.ok && identified(p, theta);
+    Theta next = theta;
+    if (five) {
+      next += p.step;
+    } else {
+      // Three-parameter fit at the last identified mu, xi: the leading block of the same factorisation.
+      next.head(3) += solve(p, 3).head(3);
+    }
+    if (!in_range(next)) {
+      theta_ = theta;
+      started_ = false;
+      next_acquisition_ = count_ + 1;
+      return estimate(Status::kNumericalFailure);
+    }
+    update_scale(p);
+    theta = next;
+    frozen_ = !five;
+    if (it + 1 == options_.iterations) {
+      if (five) {
+        covariance(p, theta, true, columns_.col(kResidualColumn));
+      } else {
+        // The three-parameter residual: the final column plus its parts along q_3, q_4 of the five.
+        residual3_ = columns_.col(kResidualColumn);
+        for (int i = 3; i < p.rank; ++i) residual3_ += p.r(i, kResidualColumn) * columns_.col(i);
+        covariance(p, theta, false, residual3_);
+      }
+    }
+  }
+  theta_ = theta;
+  if (status == Status::kOk && std::isfinite(nis_)) {
+    monitor_.push(nis_);
+    status = monitor_.apply(status);
+  }
+  return estimate(status);
+}
+
+void WindowFit::extra_outputs(double t, const Estimate& /*estimate*/, std::span<double> out) const noexcept {
+  assert(out.size() == 1 && "WindowFit::extra_outputs: one output (t_ref)");
+  out[0] = t - 0.5 * static_cast<double>(window_ - 1) * first_guess_.dt;
+}
+
+}  // namespace accelid
