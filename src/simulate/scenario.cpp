@@ -21,6 +21,7 @@ constexpr NumericKey kNumericKeys[] = {
     {"duration", &Scenario::duration},
     {"amplitude_deg", &Scenario::amplitude_deg},
     {"phase", &Scenario::phase},
+    {"release_interval", &Scenario::release_interval},
     {"alpha_p", &Scenario::alpha_p},
     {"alpha_p_step", &Scenario::alpha_p_step},
     {"step_time", &Scenario::step_time},
@@ -165,6 +166,8 @@ void Scenario::validate() const {
   require_parameter(duration / dt <= 1e9, "duration", duration, "must be <= 1e9 samples (duration/dt)");
   require_parameter(std::abs(amplitude_deg) < 180.0, "amplitude_deg", amplitude_deg,
                     "must be within (-180, 180) degrees");
+  require_parameter(release_interval == 0.0 || release_interval >= dt, "release_interval", release_interval,
+                    "must be 0 (one release) or >= dt s");
   require_parameter(step_width > 0.0, "step_width", step_width, "must be > 0 s");
   require_parameter(step_count >= 1.0 && step_count <= 1000.0 && step_count == std::floor(step_count),
                     "step_count", step_count, "must be an integer in [1, 1000]");

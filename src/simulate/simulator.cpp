@@ -154,7 +154,34 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
     record.xi_true.push_back(s.xi);
     record.noise_true.push_back((measured - clean) * to_units);
   };
-  odeint::integrate_times(stepper, system, x, times.begin(), times.end(), s.dt, observe);
+  if (s.release_interval <= 0.0) {
+    odeint::integrate_times(stepper, system, x, times.begin(), times.end(), s.dt, observe);
+    return record;
+  }
+  // Repeated releases: each segment [k T_r, (k + 1) T_r) starts from the release state at its first instant.
+  std::vector<double> segment;
+  auto first = times.begin();
+  for (long k = 0; first != times.end(); ++k) {
+    const double start = static_cast<double>(k) * s.release_interval;
+    const double end = start + s.release_interval;
+    const auto last = std::find_if(first, times.end(), [end](double t) { return t >= end; });
+    if (first == last) continue;
+    const double w0 = system.omega0_at(start);
+    x = State{amplitude * std::sin(s.phase), amplitude * w0 * std::cos(s.phase)};
+    segment.assign(first, last);
+    const bool at_release = segment.front() == start;
+    if (!at_release) segment.insert(segment.begin(), start);
+    bool skip = !at_release;  // the release instant itself is not a sample
+    odeint::integrate_times(stepper, system, x, segment.begin(), segment.end(), s.dt,
+                            [&](const State& state, double t) {
+                              if (skip) {
+                                skip = false;
+                                return;
+                              }
+                              observe(state, t);
+                            });
+    first = last;
+  }
   return record;
 }
 

@@ -11,7 +11,8 @@
 //                  * sin(harmonic_ratio w0 t + harmonic_phase)
 //     f(t)       = forcing_amp sin(forcing_ratio w0 t)
 //     w0(t)      = omega0 (1 + omega0_drift t / omega0_drift_time) (1 + omega0_step [t >= omega0_step_time])
-// Initial condition: a(0) = A sin(phase), a'(0) = A w0 cos(phase), A = amplitude_deg.
+// Initial condition: a(0) = A sin(phase), a'(0) = A w0 cos(phase), A = amplitude_deg; with release_interval
+// T_r > 0 the same state is set again at t = k T_r (k >= 1, w0 = w0(t) there): repeated releases.
 //
 // Acceleration (model/acceleration.hpp; off by default, accel_model = "none"): with accel_model = "linear"
 // or "pendulum", alpha_P(t) is not built from alpha_p/alpha_p_step but from an acceleration profile a(t)
@@ -52,6 +53,9 @@ struct Scenario {
   AngleUnit units = AngleUnit::kArcsec;  ///< units of the written signal and truth columns
   double amplitude_deg = 0.5;  ///< release amplitude A, degrees
   double phase = 0.7;  ///< release phase, rad
+  /// Release again every this many s (t = k release_interval, k >= 1): the element is set to the release
+  /// state (amplitude_deg, phase) at that instant, as a hand or a clamp releases it; 0: released once, at 0
+  double release_interval = 0.0;
   // What is measured.
   double alpha_p = 100.0;  ///< alpha_P, "
   double alpha_p_step = 0.0;  ///< smooth change of alpha_P, "
