@@ -209,6 +209,45 @@ TEST(AdaptiveModel, SubstepsFollowThePhaseBound) {
     EXPECT_NE(std::string(e.what()).find("max_substep_phase"), std::string::npos);
   }
   EXPECT_THROW(OscillatorPropagator(Equilibrium::kStable, 0.1, 0), std::invalid_argument);
+  EXPECT_THROW(adaptive::substeps_for(0.1, 0.1, 0.5), std::invalid_argument);  // beyond kMaxSubstepPhase
+  EXPECT_EQ(adaptive::substeps_for(0.1, 0.1, adaptive::kMaxSubstepPhase), 1);
+}
+
+// The header's bias of the RK4 map (adaptive_model.hpp, "Accuracy"): at a = 0 the Jacobian's (a, a') block is
+// the discrete map of the linearised oscillator; its eigenvalues mu = e^{(-xi_map +- i w_map) h}. The map's
+// frequency is low by w0 theta^4 / 120 and it damps by an extra w0 theta^5 / 144, theta = w0 h, up to the
+// next order (relative theta^2 for both).
+TEST(AdaptiveModel, Rk4FrequencyAndDampingBiasMatchTheSeries) {
+  for (const double theta : {0.02, 0.05, adaptive::kMaxSubstepPhase, 0.2, 0.5}) {
+    const double w0 = 0.1, xi = 0.0, h = theta / w0;
+    const OscillatorPropagator propagator(Equilibrium::kStable, h, 1);
+    adaptive::State x;
+    x << 0.0, 0.0, 0.0, w0, xi, 0.0;
+    adaptive::Jacobian f;
+    (void)propagator.propagate(x, f);
+    const double trace = f(0, 0) + f(1, 1);
+    const double det = f(0, 0) * f(1, 1) - f(0, 1) * f(1, 0);
+    // mu = r e^{+- i phi}: r^2 = det, 2 r cos(phi) = trace.
+    const double r = std::sqrt(det);
+    const double phi = std::atan2(std::sqrt(4.0 * det - trace * trace), trace);
+    const double frequency_bias = (phi / h - w0) / w0;  // relative
+    const double extra_damping = -std::log(r) / h;  // 1/s
+    const double expected_frequency = -std::pow(theta, 4) / 120.0;
+    const double expected_damping = w0 * std::pow(theta, 5) / 144.0;
+    std::printf("theta %.3f: frequency %.4g (series %.4g), damping %.4g w0 (series %.4g w0)\n", theta,
+                frequency_bias, expected_frequency, extra_damping / w0, expected_damping / w0);
+    // Tolerances: the next order (relative theta^2, coefficient below 1/2) and the rounding of the map
+    // (~1e-16 relative in phi; ~1e-16 / theta^6 relative in the damping per step).
+    EXPECT_NEAR(frequency_bias, expected_frequency,
+                0.5 * theta * theta * std::abs(expected_frequency) + 1e-14);
+    EXPECT_NEAR(extra_damping, expected_damping,
+                (0.5 * theta * theta + 1e-15 / std::pow(theta, 6)) * expected_damping);
+  }
+  // At the bound the biases (w0 = 0.1) are below a tenth of the std after the default record (header):
+  // 8.1e-6 rad/s and 2.8e-6 1/s.
+  const double theta = adaptive::kMaxSubstepPhase, w0 = 0.1;
+  EXPECT_LT(w0 * std::pow(theta, 4) / 120.0, 0.1 * 8.1e-6);
+  EXPECT_LT(w0 * std::pow(theta, 5) / 144.0, 0.1 * 2.8e-6);
 }
 
 }  // namespace

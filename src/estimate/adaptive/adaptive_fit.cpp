@@ -121,8 +121,9 @@ void AdaptiveFitOptions::validate() const {
   require_parameter(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
   require_parameter(tolerance > 0.0 && tolerance <= 1e-3, "tolerance", tolerance, "must be in (0, 1e-3]");
   require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no refit)");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase",
-                    max_substep_phase, "must be in (0, 0.5] rad");
+  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= adaptive::kMaxSubstepPhase,
+                    "max_substep_phase", max_substep_phase,
+                    "must be in (0, 0.1] rad (its RK4 bias, adaptive_model.hpp)");
 }
 
 AdaptiveFitter::AdaptiveFitter(const OscillatorParameters& first_guess, const AdaptiveFitOptions& options,

@@ -62,8 +62,8 @@ void stage(const double base[2][kColumns], double factor, const double delta[2][
 int substeps_for(double omega0, double dt, double max_phase) {
   require_parameter(std::isfinite(omega0) && omega0 > 0.0, "omega0", omega0, "must be > 0 rad/s");
   require_parameter(std::isfinite(dt) && dt > 0.0, "dt", dt, "must be > 0 s");
-  require_parameter(max_phase > 0.0 && max_phase <= 0.5, "max_substep_phase", max_phase,
-                    "must be in (0, 0.5] rad");
+  require_parameter(max_phase > 0.0 && max_phase <= kMaxSubstepPhase, "max_substep_phase", max_phase,
+                    "must be in (0, 0.1] rad (its RK4 bias, adaptive_model.hpp)");
   const double needed = std::ceil(omega0 * dt / max_phase);
   // Capped so that a wildly wrong first guess cannot ask for an absurd amount of work per sample.
   constexpr double kMaxSubsteps = 1024.0;

@@ -63,7 +63,8 @@ struct AdaptiveFitOptions {
   int max_iterations = 60;  ///< Levenberg-Marquardt iterations per stage; >= 1
   double tolerance = 1e-10;  ///< stop when ||D step|| <= tolerance (||D theta|| + tolerance); in (0, 1e-3]
   double outlier_gate = 5.0;  ///< refit without residuals beyond this many robust stds; > 1 (inf: never)
-  double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5] (adaptive_model.hpp)
+  double max_substep_phase =
+      0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.1] (adaptive_model.hpp: its bias)
   bool estimate_drift = true;  ///< fit d = dw0/dt too (else d = 0); AdaptiveEkf sets it from its own option
 
   /// Throws std::invalid_argument naming the field and its valid range.

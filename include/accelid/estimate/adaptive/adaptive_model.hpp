@@ -23,8 +23,16 @@
 // integrated by the same RK4 stages ("internal differentiation"): F is then the exact derivative of the
 // discrete map that is actually applied, not an approximation of it, so the EKF/RTS/Gauss-Newton steps are
 // consistent with the propagation and the Jacobian test against central differences is tight.
-// Accuracy: the RK4 phase error is about (w0 h)^5 / 120 per sub-step, so w0 h <= 0.02 keeps it below
-// 3e-11 rad per sub-step (3e-6 of the amplitude after 1e5 samples; 1e-9 of the amplitude per sample).
+// Accuracy: the discrete map's bias, a function of theta = w0 h. RK4 multiplies a mode e^{z} (z = lambda h,
+// lambda = -xi +- i w_d) by R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 = e^z - z^5/120 - z^6/720 - ..., so its
+// effective eigenvalue is log R(z) / h = lambda + (-z^5/120 + z^6/144 + O(z^7)) / h. For z = i theta (the
+// undamped mode; xi << w0): the map's frequency is low by w0 theta^4 / 120 (relative theta^4 / 120) and it
+// damps by an extra w0 theta^5 / 144 (tests/adaptive_model_test.cpp checks both against the measured map).
+// The filter identifies the map's w0 and xi, so these are the biases of w0 and xi. The default
+// w0 h <= 0.02 gives 1.3e-9 (relative) and 2.2e-11 w0: nothing. The bound kMaxSubstepPhase = 0.1 keeps them
+// at 8.3e-7 and 6.9e-8 w0 (8.3e-8 rad/s and 6.9e-9 1/s at w0 = 0.1), about a hundredth of the std of w0
+// (8.1e-6 rad/s) and of xi (2.8e-6 1/s) after the default record (docs/tracking.md, "Long records"); 0.5 would
+// give 4.75e-4 and 2.1e-4 w0, tens of std.
 //
 // Real-time guarantees: everything here is fixed-size, allocation-free and noexcept; 4 * substeps
 // evaluations of sin/cos per sample.
@@ -75,8 +83,11 @@ inline MeasurementRow measurement_row() noexcept {
   return h;
 }
 
+/// The largest RK4 sub-step phase w0 h accepted (header comment, "Accuracy").
+inline constexpr double kMaxSubstepPhase = 0.1;
+
 /// Sub-steps so that w0 * (dt / substeps) <= max_phase (at least 1). Throws std::invalid_argument unless
-/// omega0 > 0, dt > 0 and 0 < max_phase <= 0.5.
+/// omega0 > 0, dt > 0 and 0 < max_phase <= kMaxSubstepPhase.
 int substeps_for(double omega0, double dt, double max_phase);
 
 /// One sampling interval of equation (1) by RK4 sub-steps, with the exact Jacobian of that discrete map.
