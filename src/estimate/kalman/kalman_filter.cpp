@@ -158,7 +158,11 @@ Vector3 recovery_prior_std(StateModel model, const OscillatorParameters& p, Kalm
   const double k2 = k2_pair(0);
   const Vector2 x_top = x.head<2>() + k_top * y;
   const double x2 = x(2) + k2 * y;
-  // Joseph form, symmetric and positive semi-definite by construction even with a rounded gain:
+  // Joseph form: P+ = A P- A^T + K L K^T is positive semi-definite in exact arithmetic for any gain, and is
+  // insensitive to first order to the gain's rounding. As evaluated here (P- - k pc^T + w k^T) it is exactly
+  // symmetric (one triangle, mirrored) but not PSD by construction: rounding can leave a smallest eigenvalue a
+  // few ulps of the largest below 0 (with Q = 0 and a decayed oscillation, where P becomes singular). That is
+  // harmless, since S = P00 + L >= L > 0 whatever P's smallest eigenvalue. With
   // P+ = A P- A^T + K L K^T with A = I - K C = I - k e0^T. A differs from I in its first column only, so
   // A P- = P- - k pc^T =: M and M A^T = M - M(:, 0) k^T; with the K L K^T term,
   //     P+(i, j) = (P-(i, j) - k_i pc_j) + w_i k_j,   w = L k - M(:, 0) = L k - (pc - k pc_0),
@@ -298,8 +302,13 @@ void KalmanFilter::reset() noexcept {
 Estimate KalmanFilter::step(double alpha) noexcept { return step_with(constants_, alpha); }
 
 Estimate KalmanFilter::step(double alpha, double dt) noexcept {
-  assert(dt > 0.0 && std::isfinite(dt) && "KalmanFilter::step: dt must be finite and > 0");
-  if (dt == params_.dt || !(dt > 0.0 && std::isfinite(dt))) return step_with(constants_, alpha);
+  if (!(dt > 0.0 && std::isfinite(dt))) [[unlikely]] {
+    // A time stamp that does not follow the previous one ("Time steps"): the sample is not used and nothing
+    // is predicted; the row is a gap (the prior's estimate before the first sample).
+    ++sample_count_;
+    return make_estimate(Status::kGap, kNaN);
+  }
+  if (dt == params_.dt) return step_with(constants_, alpha);
   // Before the first sample nothing is predicted, so the step's constants are not needed.
   if (!initialised_) return step_with(constants_, alpha);
   return step_with(timed_constants(dt), alpha);

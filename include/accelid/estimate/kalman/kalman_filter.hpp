@@ -57,7 +57,11 @@
 // or the series (13) with the same N, computed for this step) and Q(dt) = Q dt / dt_nominal (q_r and q_osc are
 // random walks, whose variance grows in proportion to time). Bounded cost (one 2x2 exponential, a few 3x3
 // products, no allocation); the nominal step(alpha) is unchanged. The model allows it because A does not depend
-// on dt: the sampled system is e^{A t} at whatever times the samples were taken.
+// on dt: the sampled system is e^{A t} at whatever times the samples were taken. Any dt is accepted: a dt that is
+// not finite or not > 0 (a time stamp that does not follow the previous one) is a gap row (kGap, nis NaN) whose
+// sample is not used and over which nothing is predicted; a very long step (3e8 s, 1e300 s) is the exact
+// Phi(dt), Q(dt): the oscillation has decayed to 0 and R's variance has grown by q_r dt; a non-finite result
+// would be kNumericalFailure (update()'s finite checks), never an abort.
 //
 // Gaps and outliers. A non-finite sample is a gap: predict only, the output is still written (status kGap,
 // nis NaN). With gate_chi2 > 0 a sample whose NIS exceeds the gate is rejected the same way (status
@@ -161,8 +165,9 @@ class KalmanFilter {
 
   /// Consumes the sample taken dt after the previous one (NaN/Inf = gap) and returns the estimate there.
   Estimate step(double alpha) noexcept;
-  /// The same for a sample taken `dt` s after the previous one (jittered time stamps; dt > 0 and finite,
-  /// asserted): Phi(dt) and Q(dt) for this step ("Time steps" above); dt == parameters().dt is step(alpha).
+  /// The same for a sample taken `dt` s after the previous one (jittered time stamps): Phi(dt) and Q(dt) for
+  /// this step ("Time steps" above); dt == parameters().dt is step(alpha). A dt that is NaN, Inf or <= 0 is a
+  /// gap row: the sample is not used, nothing is predicted.
   Estimate step(double alpha, double dt) noexcept;
   /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
   void run(std::span<const double> alpha, std::span<Estimate> out) noexcept;
