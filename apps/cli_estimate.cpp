@@ -62,6 +62,7 @@ struct EstimateFlags {
   double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
   double startup_check = AdaptiveEkf::Options{}.startup_check;
   double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
+  double hold_amplitude = AdaptiveEkf::Options{}.hold_amplitude;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -146,6 +147,7 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.damping_walk_sigma = f.damping_walk_sigma;
   o.startup_check = f.startup_check;
   o.reacquire_periods = f.reacquire_periods;
+  o.hold_amplitude = f.hold_amplitude;
   return o;
 }
 
@@ -472,6 +474,11 @@ void add_estimate_command(CLI::App& app) {
   adaptive
       ->add_option("--reacquire-periods", f->reacquire_periods,
                    "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
+      ->capture_default_str();
+  adaptive
+      ->add_option(
+          "--hold-amplitude", f->hold_amplitude,
+          "Hold w0, xi, d while the swing is below this many noise std (column params_held; 0: never)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");

@@ -218,6 +218,8 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
         : (off_grid ? estimator->step(s.alpha, h) : estimator->step(s.alpha));
     write_estimate_row(writer, *estimator, s.t, e, extra, accel, reader.line());
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
+    if (options.checks != nullptr && !extra.empty())
+      options.checks->observe_extra(s.t, estimator->extra_output_names(), extra);
     time_warnings.observe(reader, reader.line(), timed);
   };
   for (const auto& s : pending) process(s);

@@ -127,6 +127,23 @@ void RunChecks::check_noise() {
   }
 }
 
+void RunChecks::observe_extra(double t, std::span<const std::string_view> names,
+                              std::span<const double> values) {
+  for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    if (names[i] != "params_held") continue;
+    const bool held = values[i] == 1.0;
+    if (held && !held_) {
+      held_since_ = t;
+      ++holds_;
+      warn("params_held",
+           "w0 and xi held since t = " + number(t, 8) +
+               " s: the swing is below the noise (--hold-amplitude); their std grows with "
+               "their random walks, alpha_P goes on (column params_held)");
+    }
+    held_ = held;
+  }
+}
+
 void RunChecks::finish() {
   if (!noise_checked_) check_noise();
   if (worst_bias_ratio_ > 1.0) {
@@ -163,6 +180,15 @@ void RunChecks::finish() {
     s << "\n";
   } else {
     s << "accelid: summary: no estimate (every row " << (rows_ > 0 ? "without one" : "missing") << ")\n";
+  }
+  if (holds_ > 0) {
+    s << "accelid: summary: ";
+    if (held_) {
+      s << "w0 and xi held since t = " << number(held_since_, 8) << " s: the swing is below the noise";
+    } else {
+      s << "w0 and xi were held, last from t = " << number(held_since_, 8) << " s, and resumed";
+    }
+    s << " (" << holds_ << (holds_ == 1 ? " hold" : " holds") << ")\n";
   }
   s << "accelid: summary: " << warnings_.size() << " warning" << (warnings_.size() == 1 ? "" : "s")
     << (warnings_.empty() ? "" : ":") << "\n";

@@ -11,7 +11,9 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "accelid/model/parameters.hpp"
@@ -40,6 +42,9 @@ class RunChecks {
                  const std::string& window_what);
   /// One input sample and its estimate.
   void observe(double alpha, const Estimate& e);
+  /// The method-specific outputs of the row at time `t` (estimator.extra_output_names()): a `params_held`
+  /// that turns 1 is warned once, and the summary says since when the parameters are held.
+  void observe_extra(double t, std::span<const std::string_view> names, std::span<const double> values);
   /// End of the record: the remaining warnings and the summary.
   void finish();
 
@@ -63,6 +68,10 @@ class RunChecks {
   int recent_count_ = 0;
   std::vector<double> third_differences_;
   bool noise_checked_ = false;
+  // Parameter hold: whether the last row had params_held = 1, since when, and how many holds began.
+  bool held_ = false;
+  double held_since_ = kNaN;
+  std::uint64_t holds_ = 0;
   // Amplitude bias: the row where bias / std was largest.
   double worst_bias_ratio_ = 0.0, worst_bias_ = 0.0, worst_amplitude_deg_ = 0.0, worst_shift_ = 0.0;
 };

@@ -4,6 +4,7 @@ set(ACCELID_FUZZERS
   binary_signal_fuzz
   csv_reader_fuzz
   scenario_toml_fuzz
+  timed_step_fuzz
   weights_json_fuzz)
 list(TRANSFORM ACCELID_FUZZERS APPEND .cpp OUTPUT_VARIABLE ACCELID_FUZZ_SOURCES)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_fuzz.cpp" ${ACCELID_FUZZ_SOURCES})

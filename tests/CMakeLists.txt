@@ -47,6 +47,7 @@ set(ACCELID_TESTS
   kalman_oracle_test
   lsq_coefficients_test
   no_allocation_test
+  parameter_hold_test
   parameters_test
   registry_test
   scenario_test

@@ -351,6 +351,8 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("damping_walk_sigma", &Options::damping_walk_sigma)
       .def_readwrite("startup_check", &Options::startup_check)
       .def_readwrite("reacquire_periods", &Options::reacquire_periods)
+      .def_readwrite("hold_amplitude", &Options::hold_amplitude)
+      .def_readwrite("hold_drift_periods", &Options::hold_drift_periods)
       .def_readwrite("change_threshold", &Options::change_threshold)
       .def_readwrite("change_drift", &Options::change_drift)
       .def_readwrite("change_memory", &Options::change_memory)
@@ -393,7 +395,9 @@ void bind_adaptive(py::module_& m) {
                   "change_memory",
                   "damping_walk_sigma",
                   "startup_check",
-                  "reacquire_periods"});
+                  "reacquire_periods",
+                  "hold_amplitude",
+                  "hold_drift_periods"});
 
   auto ekf = py::class_<AdaptiveEkf>(
       m, "AdaptiveEkf",
@@ -423,6 +427,13 @@ void bind_adaptive(py::module_& m) {
       .def_property_readonly("changes_detected", &AdaptiveEkf::changes_detected)
       .def_property_readonly("startup_skipped", &AdaptiveEkf::startup_skipped)
       .def_property_readonly("reacquisitions", &AdaptiveEkf::reacquisitions)
+      .def_property_readonly("long_gaps", &AdaptiveEkf::long_gaps,
+                             "Timed steps longer than max_bridged_step (each restarted the start-up)")
+      .def_property_readonly("max_bridged_step", &AdaptiveEkf::max_bridged_step,
+                             "The longest timed step that is propagated, s")
+      .def_property_readonly(
+          "params_held", [](const AdaptiveEkf& e) { return e.parameter_hold().held(); },
+          "True while w0, xi, d are held: the swing is below hold_amplitude noise std (parameter_hold.hpp)")
       .def_property_readonly("memory_covariance", &AdaptiveEkf::memory_covariance)
       .def_property_readonly("first_guess", [](const AdaptiveEkf& e) { return e.first_guess(); })
       .def_property_readonly("options", [](const AdaptiveEkf& e) { return e.options(); });

@@ -157,6 +157,28 @@ def test_adaptive_filter_identifies_omega0_from_a_two_percent_wrong_guess(seed_f
     assert np.all(smoothed["alpha_p_std"][both] <= filtered["alpha_p_std"][both] * (1 + 1e-9))
 
 
+def test_timed_step_takes_any_dt_without_aborting():
+    # adaptive_ekf.hpp, "Timed steps": a time-stamp glitch of 3e8 s (which once overflowed the sub-step count
+    # inside noexcept code and aborted the interpreter) restarts the start-up; dt <= 0 or NaN is a ValueError.
+    s = accelid.Scenario.default()
+    record = accelid.simulate(s, 7)
+    guess = accelid.OscillatorParameters(omega0=0.098, xi=0.006, dt=s.dt)
+    ekf = accelid.AdaptiveEkf(guess)
+    ekf.run(record["alpha"])
+    assert ekf.started and not ekf.params_held
+    assert ekf.step(100.0, 3e8).status == accelid.Status.WARMUP
+    assert not ekf.started and ekf.long_gaps == 1 and ekf.max_bridged_step == pytest.approx(1000.0)
+    for dt in (1e5, 1e300):  # before the start: the sample joins the start-up
+        assert ekf.step(100.0, dt).status == accelid.Status.WARMUP
+    for dt in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="dt"):
+            ekf.step(100.0, dt)
+    kalman = accelid.KalmanFilter(accelid.OscillatorParameters(omega0=0.1, xi=0.005, dt=s.dt), sigma=1.0)
+    kalman.run(record["alpha"][:100])
+    for dt in (3e8, 1e300, 5e-324):
+        kalman.step(100.0, dt)  # a status, never an abort
+
+
 def test_bad_options_raise_value_error_naming_the_field():
     with pytest.raises(ValueError, match="sigma"):
         accelid.KalmanFilter(STABLE, sigma=-1.0)

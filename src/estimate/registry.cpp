@@ -81,7 +81,7 @@ MethodOutputs method_outputs(Method method) noexcept {
     case Method::kKalman:
     case Method::kAdaline: return {};
     case Method::kLsq: return {.parameters = false, .extra = SlidingLsq::kExtraOutputs};
-    case Method::kAdaptive: return {.parameters = true, .extra = {}};
+    case Method::kAdaptive: return {.parameters = true, .extra = AdaptiveEkf::kExtraOutputs};
   }
   return {};
 }

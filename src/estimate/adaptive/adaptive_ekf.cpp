@@ -130,7 +130,9 @@ void predict_covariance(const adaptive::Jacobian& transition, const adaptive::Co
 // P <- (I - K H) P (I - K H)^T + K r K^T (symmetrised) for H = e_a^T + e_R^T (z = a + R), the two products
 // evaluated through the structure of H: A = (I - K H) P = P - K (H P), then A (I - K H)^T = A - (A H^T) K^T.
 // This is the Joseph form itself (not its algebraic shortcut P - K S K^T): insensitive to first order to
-// errors in K, and positive semi-definite by construction.
+// errors in K, positive semi-definite in exact arithmetic and exactly symmetric as computed (mirrored); the
+// rounding may still leave a smallest eigenvalue a few ulps below 0 once P is nearly singular (harmless:
+// S >= sigma^2; a negative diagonal is reported by update()).
 void joseph_update(const adaptive::State& gain, double r, adaptive::Covariance& covariance) noexcept {
   double* p = covariance.data();
   const double* k = gain.data();
@@ -192,11 +194,16 @@ void AdaptiveEkf::Options::validate() const {
   require_parameter(outlier_gate > 0.0, "outlier_gate", outlier_gate, "must be > 0 (inf: no gate)");
   require_parameter(max_consecutive_outliers >= 1, "max_consecutive_outliers", max_consecutive_outliers,
                     "must be >= 1");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= 0.5, "max_substep_phase",
-                    max_substep_phase, "must be in (0, 0.5] rad");
+  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= adaptive::kMaxSubstepPhase,
+                    "max_substep_phase", max_substep_phase,
+                    "must be in (0, 0.1] rad (its RK4 bias, adaptive_model.hpp)");
   require_parameter(startup_check > 1.0, "startup_check", startup_check, "must be > 1 (inf: no check)");
   require_parameter(reacquire_periods >= 0.0 && std::isfinite(reacquire_periods), "reacquire_periods",
                     reacquire_periods, "must be >= 0 periods (0: never)");
+  require_parameter(hold_amplitude >= 0.0 && std::isfinite(hold_amplitude), "hold_amplitude", hold_amplitude,
+                    "must be >= 0 noise std (0: never hold)");
+  require_parameter(hold_drift_periods > 0.0 && std::isfinite(hold_drift_periods), "hold_drift_periods",
+                    hold_drift_periods, "must be > 0 periods");
   fit.validate();
   ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
@@ -227,7 +234,9 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       reacquire_samples_(
           options.reacquire_periods > 0.0
               ? std::max<std::size_t>(1, startup_length(first_guess, options.reacquire_periods))
-              : 0) {
+              : 0),
+      hold_(options.hold_amplitude),
+      hold_decay_rate_(first_guess.omega0 / (2.0 * std::numbers::pi * options.hold_drift_periods)) {
   reset();
 }
 
@@ -258,6 +267,8 @@ void AdaptiveEkf::reset() noexcept {
   last_innovation_ = kNaN;
   startup_skipped_ = 0;
   reacquisitions_ = 0;
+  long_gaps_ = 0;
+  hold_.reset();
 }
 
 void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p0,
@@ -285,6 +296,10 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   // The start (a fit of the start-up window, or a prior) is a level over the whole memory.
   since_change_ = std::numeric_limits<double>::infinity();
   pending_inflation_ = 0.0;
+}
+
+double AdaptiveEkf::max_bridged_step() const noexcept {
+  return first_guess_.dt * static_cast<double>(std::max(1, kMaxBridgedSubsteps / propagator_.substeps()));
 }
 
 double AdaptiveEkf::effective_memory_samples() const noexcept {
@@ -420,6 +435,7 @@ void AdaptiveEkf::predict() noexcept {
     actual.dt = step_dt;
     q_timed = process_noise_of(actual, options_, radians_per_signal_unit_);
     // Sub-steps no longer than the nominal ones (the RK4 accuracy the nominal grid was sized for).
+    // At most kMaxBridgedSubsteps (step(alpha, dt) restarts beyond max_bridged_step()).
     const int substeps = propagator_.substeps() * static_cast<int>(std::max(1.0, std::ceil(ratio)));
     x_predicted_ = adaptive::OscillatorPropagator(first_guess_.equilibrium, step_dt, substeps)
                        .propagate(x_, transition_);
@@ -451,6 +467,17 @@ void AdaptiveEkf::predict() noexcept {
     p_memory_(kOffset, kOffset) += pending_inflation_;
     pending_inflation_ = 0.0;
     since_change_ += 1.0;
+  }
+  if (hold_.held()) {
+    // Held parameters (parameter_hold.hpp): d is a Gauss-Markov process, d <- e^{-dt / tau} d, applied after
+    // the propagation (the transition becomes D F with D = diag(1, .., e^{-dt / tau}), F of the smoother too).
+    const double decay = std::exp(-step_dt * hold_decay_rate_);
+    x_predicted_(kDrift) *= decay;
+    transition_.row(kDrift) *= decay;
+    for (adaptive::Covariance* p : {&p_predicted_, &p_memory_}) {
+      p->row(kDrift) *= decay;
+      p->col(kDrift) *= decay;
+    }
   }
   x_ = x_predicted_;
   p_ = p_predicted_;
@@ -500,7 +527,12 @@ Status AdaptiveEkf::update(double z) noexcept {
   const adaptive::State x_before = x_;
   const adaptive::Covariance p_before = p_;
   // K = P- H^T / S,  x = x- + K y
-  const adaptive::State gain = p_ht / s;
+  adaptive::State gain = p_ht / s;
+  // Parameter hold: a swing below the noise carries no information about w0, xi, d; their gain rows are 0
+  // (a consider filter; the Joseph form below keeps P the error covariance for this gain).
+  const double w0 = x_(kOmega0);
+  const double amplitude = std::hypot(x_(kAngle), w0 > 0.0 ? x_(kRate) / w0 : 0.0);
+  if (hold_.update(amplitude, std::sqrt(r_))) gain(kOmega0) = gain(kXi) = gain(kDrift) = 0.0;
   x_ += gain * innovation;
   // P = (I - K H) P- (I - K H)^T + K sigma^2 K^T (Joseph form)
   joseph_update(gain, r_, p_);
@@ -644,8 +676,22 @@ bool AdaptiveEkf::try_reacquire(Status& last) noexcept {
 }
 
 Estimate AdaptiveEkf::step(double alpha, double dt) noexcept {
-  assert(std::isfinite(dt) && dt > 0.0 && "AdaptiveEkf::step(alpha, dt): dt must be finite and > 0");
+  if (!(dt > 0.0 && std::isfinite(dt))) [[unlikely]] {
+    // A time stamp that does not follow the previous one: the sample cannot be placed; it is not used and
+    // nothing is predicted (header, "Timed steps").
+    return started_ ? estimate(Status::kGap) : estimate(Status::kWarmup);
+  }
   if (std::abs(dt - first_guess_.dt) <= 1e-9 * first_guess_.dt) return step(alpha);
+  if (started_ && dt > max_bridged_step()) [[unlikely]] {
+    // A gap too long to bridge at a bounded cost: the start-up begins again at this sample.
+    started_ = false;
+    buffered_ = 0;
+    mismatch_run_ = 0;
+    mismatch_energy_ = 0.0;
+    monitor_.reset();
+    ++long_gaps_;
+    return step(alpha);
+  }
   // Before the start the sample only joins the (nominal-grid) start-up buffer.
   step_dt_ = started_ ? dt : first_guess_.dt;
   const Estimate e = step(alpha);

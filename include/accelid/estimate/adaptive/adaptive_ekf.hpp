@@ -107,9 +107,16 @@
 // Output: Estimate in signal units: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the
 // identified w0 and xi; alpha_p_std, omega0_std, xi_std from memory_covariance(); nis = y^2 / S.
 //
-// Jittered time stamps: step(alpha, dt) propagates over the actual step (RK4 with the same number of
-// sub-steps, Q recomputed for dt, the per-sample walks scaled by dt / nominal dt); the prediction is the same
-// function of time, so only the grid of the batch fits (start-up, re-acquisition) stays nominal.
+// Timed steps (jittered time stamps): step(alpha, dt) propagates over the actual step (RK4 sub-steps no
+// longer than the nominal ones, Q recomputed for dt, the per-sample walks scaled by dt / nominal dt); the
+// prediction is the same function of time, so only the grid of the batch fits (start-up, re-acquisition)
+// stays nominal. Every dt is handled, none aborts or costs more than kMaxBridgedSubsteps sub-steps:
+//  * dt NaN, Inf or <= 0 (a time stamp that does not follow the previous one): the sample cannot be placed in
+//    time; it is not used, nothing is predicted, the row is kGap (kWarmup before the start). A denormal dt is
+//    a step of ~0 s: the state is predicted over it (F ~ I) and updated, as for two samples at one time.
+//  * dt > max_bridged_step() (kMaxBridgedSubsteps nominal sub-steps; 1000 s at the defaults): a pause of the
+//    recording, or a wrong time stamp. The phase cannot be bridged at a bounded cost, so the start-up begins
+//    again at this sample (kWarmup rows until its window is full; long_gaps() counts them).
 //
 // Real-time guarantees. step() and filter() are noexcept and allocate nothing (the start-up buffer and the
 // fit's workspace are allocated by the constructor; a test proves it with Eigen's malloc guard and a
@@ -140,10 +147,12 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "accelid/estimate/adaptive/adaptive_fit.hpp"
 #include "accelid/estimate/adaptive/adaptive_model.hpp"
+#include "accelid/estimate/adaptive/parameter_hold.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
@@ -188,7 +197,8 @@ class AdaptiveEkf {
     double outlier_gate = 5.0;  ///< innovations beyond this many sqrt(S) are outliers; > 0 (inf: no gate)
     int max_consecutive_outliers =
         20;  ///< after this many rejections in a row the sample is used anyway; >= 1
-    double max_substep_phase = 0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.5]
+    double max_substep_phase =
+        0.02;  ///< RK4 sub-step bound w0 h, rad; in (0, 0.1] (adaptive_model.hpp: its bias)
     AdaptiveFitOptions fit;  ///< the start-up fit (frequency search, LM, its own outlier refit)
     /// Start-up check: a leading stretch whose fit residual is this times the window's typical one is not
     /// the model's, and the start moves past it; > 1 (inf: no check)
@@ -198,6 +208,11 @@ class AdaptiveEkf {
     double reacquire_periods = 1.0;
     double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+    /// Parameter hold (parameter_hold.hpp): w0, xi, d are held while the estimated swing is below this many
+    /// sigma_DK (resumed above twice that); >= 0 (0: never held)
+    double hold_amplitude = 3.0;
+    /// While held, d decays with this time constant (Gauss-Markov), periods of the first guess; > 0
+    double hold_drift_periods = 1.0;
 
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
@@ -210,11 +225,16 @@ class AdaptiveEkf {
 
   /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
   Estimate step(double alpha) noexcept;
-  /// One sample taken `dt` seconds after the previous one (a jittered time stamp; finite and > 0: asserted):
-  /// the prediction runs over that step, with its process noise. The
-  /// start-up fit and a re-acquisition's fit use the nominal grid. A step within 1e-9 of the nominal dt is
-  /// step(alpha), bit for bit.
+  /// One sample taken `dt` seconds after the previous one (a jittered time stamp): the prediction runs over
+  /// that step, with its process noise. The start-up fit and a re-acquisition's fit use the nominal grid. A
+  /// step within 1e-9 of the nominal dt is step(alpha), bit for bit. Any dt is accepted ("Timed steps" in
+  /// the header comment): NaN, Inf or <= 0 is a gap row (the sample not used, nothing predicted; a warmup
+  /// row before the start); a step longer than max_bridged_step() starts the start-up again at this sample.
   Estimate step(double alpha, double dt) noexcept;
+  /// Sub-steps one timed step may take; a longer step is a restart (bounded cost per call).
+  static constexpr int kMaxBridgedSubsteps = 10000;
+  /// The longest timed step that is propagated, s: kMaxBridgedSubsteps nominal sub-steps.
+  double max_bridged_step() const noexcept;
   /// Back to the state right after construction (start-up buffer empty).
   void reset() noexcept;
   /// Block form: out[i] = step(alpha[i]). Requires out.size() == alpha.size() (asserted).
@@ -271,6 +291,18 @@ class AdaptiveEkf {
   long startup_skipped() const noexcept { return startup_skipped_; }
   /// Times the start-up was re-run on the recent window after a sustained mismatch, and taken.
   long reacquisitions() const noexcept { return reacquisitions_; }
+  /// Timed steps longer than max_bridged_step() (each restarted the start-up), since the last reset.
+  long long_gaps() const noexcept { return long_gaps_; }
+  /// The parameter hold (parameter_hold.hpp): held() while the swing is below hold_amplitude sigma_DK.
+  const adaptive::ParameterHold& parameter_hold() const noexcept { return hold_; }
+
+  /// The method-specific output column: params_held (1 while w0, xi, d are held, else 0).
+  static constexpr std::string_view kExtraOutputs[1] = {"params_held"};
+  /// Writes kExtraOutputs for the current state (`t` and `estimate` unused); out.size() == 1 (asserted).
+  void extra_outputs(double /*t*/, const Estimate& /*estimate*/, std::span<double> out) const noexcept {
+    assert(out.size() == 1 && "AdaptiveEkf::extra_outputs: one output");
+    out[0] = hold_.held() ? 1.0 : 0.0;
+  }
   /// The covariance of the estimate's error if alpha_P is constant over the memory (the finite-memory
   /// covariance the Estimate reports; equal to covariance() with memory_whole).
   const adaptive::Covariance& memory_covariance() const noexcept {
@@ -353,6 +385,9 @@ class AdaptiveEkf {
   double last_innovation_ = kNaN;  // rad
   long startup_skipped_ = 0;
   long reacquisitions_ = 0;
+  long long_gaps_ = 0;
+  adaptive::ParameterHold hold_;
+  double hold_decay_rate_ = 0.0;  // 1 / tau of d while held, 1/s
 };
 
 }  // namespace accelid
