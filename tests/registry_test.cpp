@@ -102,9 +102,12 @@ TEST(Registry, HooksAgreeWithMethodOutputs) {
     EXPECT_EQ(e->startup_samples() > 0, m == Method::kAdaptive);
   }
   // The layout `accelid estimate` writes: LSQ's amplitudes at t = 0, the adaptive's w0 and xi.
-  ASSERT_EQ(method_outputs(Method::kLsq).extra.size(), 2u);
+  ASSERT_EQ(method_outputs(Method::kLsq).extra.size(), 3u);
   EXPECT_EQ(method_outputs(Method::kLsq).extra[0], "alpha_c_abs");
   EXPECT_EQ(method_outputs(Method::kLsq).extra[1], "alpha_s_abs");
+  EXPECT_EQ(method_outputs(Method::kLsq).extra[2], "t_ref");
+  ASSERT_EQ(method_outputs(Method::kAdaptive).extra.size(), 1u);
+  EXPECT_EQ(method_outputs(Method::kAdaptive).extra[0], "params_held");
   EXPECT_TRUE(method_outputs(Method::kAdaptive).parameters);
 }
 
@@ -114,7 +117,7 @@ TEST(Registry, LsqExtraOutputsAreTheAmplitudesAtTheTimeOrigin) {
   const OscillatorParameters p = scenario.assumed_parameters();
   const std::unique_ptr<Estimator> e = make_estimator(Method::kLsq, p, settings_for(p));
   const OscillationBasis basis = oscillation_basis(p);
-  std::vector<double> extra(2);
+  std::vector<double> extra(3);
   int compared = 0;
   for (std::size_t i = 0; i < record.alpha.size(); ++i) {
     const Estimate est = e->step(record.alpha[i]);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <numbers>
@@ -100,6 +101,37 @@ TEST(SlidingLsq, RecoversTheModelExactlyAtEveryFullWindow) {
       EXPECT_LE(worst, 10.0 * c.window * kEps * kappa);
     }
   }
+}
+
+// t_ref (sliding_lsq.hpp): alpha_P of a ramp c t (no oscillation, no noise) is c t_ref exactly, L H = I being
+// exact for the constant and the oscillation, so the ramp's error at t is -c (t - t_ref); also with a gap in
+// the window (the reduced window's own centroid). Rounding: the dot products and the QR (a few K eps).
+TEST(SlidingLsq, RampIsEstimatedAtTheCentroidTimeReference) {
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+  const int window = 1257;
+  SlidingLsq lsq(p, {.window = window, .sigma = 1.0});
+  const double c = 0.01;  // "/s
+  std::vector<double> extra(3);
+  int full = 0, with_gap = 0;
+  for (long long n = 0; n < 3 * window; ++n) {
+    const double t = static_cast<double>(n) * p.dt;
+    const bool missing = n == 2 * window;
+    const Estimate e = lsq.step(missing ? kNaN : c * t);
+    lsq.extra_outputs(t, e, extra);
+    if (e.status == Status::kWarmup) {
+      EXPECT_TRUE(std::isnan(extra[2]));
+      continue;
+    }
+    ASSERT_TRUE(std::isfinite(extra[2])) << n;
+    EXPECT_NEAR(e.alpha_p, c * extra[2], 100.0 * window * kEps * (1.0 + c * t)) << n;
+    (e.status == Status::kGap ? with_gap : full) += 1;
+  }
+  EXPECT_GT(full, 0);
+  EXPECT_EQ(with_gap, window);
+  // The default element's K = 1257 window: the centroid lies 61.8 s before the newest sample (docs/cli.md).
+  std::printf("t_ref - t = %.4f s\n", lsq.full_window_t_ref_offset());
+  EXPECT_LT(lsq.full_window_t_ref_offset(), 0.0);
+  EXPECT_GT(lsq.full_window_t_ref_offset(), -(window - 1) * p.dt);
 }
 
 // Monte Carlo against the Cramer-Rao bound. Windows are taken back to back (outputs every K samples), so the

@@ -89,7 +89,11 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       gap_index_(static_cast<std::size_t>(options.window)),
       masked_design_(options.window, 3),
       rotated_values_(options.window),
-      qr_(options.window, 3) {
+      qr_(options.window, 3),
+      rotated_times_(options.window) {
+  // l_P . tau: the centroid of the window's times relative to the newest sample (header, t_ref).
+  for (int j = 0; j < window_; ++j) rotated_times_(j) = static_cast<double>(j - window_ + 1) * params_.dt;
+  full_t_ref_offset_ = coefficients_.full_rank() ? coefficients_.rows.row(0).dot(rotated_times_) : kNaN;
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
   direct_c_ = std::move(direct.c);
   direct_s_ = std::move(direct.s);
@@ -152,10 +156,14 @@ void SlidingLsq::run(std::span<const double> alpha, std::span<Estimate> out) noe
 }
 
 void SlidingLsq::extra_outputs(double t, const Estimate& estimate, std::span<double> out) const noexcept {
-  assert(out.size() == 2);
+  assert(out.size() == 3);
   const Vector2 abs = amplitudes_at_absolute_origin(basis_, t, Vector2(estimate.alpha_c, estimate.alpha_s));
   out[0] = abs[0];
   out[1] = abs[1];
+  // A complete clean window (ok, model_mismatch) or the last window with gaps (gap, with an estimate).
+  const bool complete = estimate.status == Status::kOk || estimate.status == Status::kModelMismatch;
+  const bool with_gaps = estimate.status == Status::kGap && std::isfinite(estimate.alpha_p);
+  out[2] = complete ? t + full_t_ref_offset_ : (with_gaps ? t + gap_t_ref_offset_ : kNaN);
 }
 
 void SlidingLsq::reset() noexcept {
@@ -288,6 +296,22 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
   const auto& permutation = qr_.colsPermutation().indices();
   Vector3 z;
   for (int i = 0; i < 3; ++i) z(permutation(i)) = c(i) / column_scale(permutation(i));
+
+  // t_ref: the same solution for the window's times tau (0 where samples are missing), its alpha_P part.
+  for (int j = 0; j < window_; ++j) rotated_times_(j) = static_cast<double>(j - window_ + 1) * params_.dt;
+  for (const long long gap : gap_index_) {
+    if (gap >= oldest) rotated_times_(static_cast<Eigen::Index>(gap - oldest)) = 0.0;
+  }
+  for (int k = 0; k < 3; ++k) {
+    rotated_times_.tail(window_ - k)
+        .applyHouseholderOnTheLeft(qr_.matrixQR().col(k).tail(window_ - k - 1), qr_.hCoeffs().coeff(k),
+                                   &workspace);
+  }
+  Vector3 c_times = rotated_times_.head<3>();
+  r.triangularView<Eigen::Upper>().solveInPlace(c_times);
+  for (int i = 0; i < 3; ++i) {
+    if (permutation(i) == 0) gap_t_ref_offset_ = c_times(i) / column_scale(0);
+  }
 
   Estimate e;
   e.alpha_p = z(0);

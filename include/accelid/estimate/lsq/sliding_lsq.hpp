@@ -144,10 +144,18 @@ class SlidingLsq {
   void run(std::span<const double> alpha, std::span<Estimate> out) noexcept;
 
   /// The outputs beyond Estimate (estimator.hpp, ExtraOutputEstimator): (alpha_C, alpha_S) referred to the
-  /// absolute time origin t = 0 instead of the newest sample (amplitudes_at_absolute_origin, lsq_analysis.hpp).
-  static constexpr std::string_view kExtraOutputs[2] = {"alpha_c_abs", "alpha_s_abs"};
-  /// Writes kExtraOutputs of `estimate`, the estimate at time `t` (s); out.size() == 2 (asserted).
+  /// absolute time origin t = 0 instead of the newest sample (amplitudes_at_absolute_origin, lsq_analysis.hpp),
+  /// and t_ref, the time alpha_P refers to: the l_P-weighted centroid t + sum_j l_P,j tau_j of the window's
+  /// sample times (tau_j <= 0 relative to the newest; sum_j l_P,j = 1), of the samples present in a window
+  /// with gaps (NaN when there is no estimate). alpha_P is a weighted mean over the window, so a ramp
+  /// c t of alpha_P is estimated as c t_ref exactly (L H = I and l_P tau = t_ref - t): the row is off by
+  /// -c (t - t_ref) at t; its std does not include that (docs/cli.md, "--method lsq").
+  static constexpr std::string_view kExtraOutputs[3] = {"alpha_c_abs", "alpha_s_abs", "t_ref"};
+  /// Writes kExtraOutputs of `estimate`, the estimate at time `t` (s) returned by the last step();
+  /// out.size() == 3 (asserted).
   void extra_outputs(double t, const Estimate& estimate, std::span<double> out) const noexcept;
+  /// t_ref - t of a complete window without gaps, s (<= 0; NaN when the window is rank deficient).
+  double full_window_t_ref_offset() const noexcept { return full_t_ref_offset_; }
 
   const Options& options() const noexcept { return options_; }
   const OscillatorParameters& parameters() const noexcept { return params_; }
@@ -247,6 +255,9 @@ class SlidingLsq {
   Eigen::MatrixXd masked_design_;  // K x 3
   Eigen::VectorXd rotated_values_;  // K: Q^T y
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;  // (K, 3)
+  Eigen::VectorXd rotated_times_;  // K: Q^T tau (t_ref of a window with gaps)
+  double full_t_ref_offset_ = 0.0;  // l_P . tau of a complete window
+  double gap_t_ref_offset_ = kNaN;  // the same for the last window with gaps
 
   // Consistency test: the prediction of the next sample from the last complete window (NaN: none).
   ConsistencyMonitor monitor_;
