@@ -18,8 +18,10 @@
 // Estimated noise scale. When the variance that normalises the innovations was itself estimated from the
 // data (an estimator told no sigma), the values are e_i = y_i^2 / (s^2 / sigma^2 var(y_i)) with
 // s^2 ~ sigma^2 chi^2(nu) / nu, so T_n / m ~ F(m, nu) rather than chi^2(m) / m (treating s^2 as independent of
-// the window). set_scale_dof(nu) then makes c_m = m Q_{F(m, nu)}(1 - a), which keeps the per-row false-alarm
-// rate a; nu = infinity is the chi-square test above.
+// the window). set_scale_dof(nu) then makes c_m = m Q_{F(m, nu)}(1 - a), which keeps the false-alarm rate a
+// on average over records (over the scatter of s^2); within one record s^2 is common to every row, so the
+// rate of that record is P(chi^2(m) > (s^2 / sigma^2) c_m), above a when s came out low and below when high
+// (docs/consistency.md). nu = infinity is the chi-square test above.
 //
 // Numerics. The sum slides by one addition and one subtraction per value; each value is clamped to c_W first
 // (a value at or above c_W alarms every window that holds it either way, c_m <= c_W, so the decision is
