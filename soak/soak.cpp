@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -435,6 +436,61 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
   reports.push_back(std::move(report));
 }
 
+// The default element, damped (xi = 0.005: the swing is below the noise ~1,300 s after a release) and released
+// again every 2,000 s: the parameters are held while the swing is in the noise (parameter_hold.hpp) and resume
+// at each release. w0 and xi are checked against the truth just before each release (held) and one period
+// after it (resumed): at most 5 std each time (a false failure per ~1.7e6 checks), and the share beyond 3 std
+// reported against 0.27 % + 5 of its binomial std.
+void soak_adaptive_releases(const SoakSettings& settings, std::vector<RunReport>& reports) {
+  SignalShape shape{};
+  shape.xi = 0.005;
+  shape.release_every = 20'000;
+  OscillatorParameters first_guess = parameters_of(shape);
+  first_guess.omega0 = 0.098;
+  first_guess.xi = 0.006;
+  RunReport report;
+  report.estimator = "adaptive, released every 2000 s";
+  report.start = read_memory();
+  accelid::AdaptiveEkf ekf(first_guess);
+  SoakSignal signal(shape, settings.seed + 1);
+  const auto period =
+      static_cast<std::int64_t>(std::lround(2.0 * std::numbers::pi / shape.omega0 / shape.dt));
+  std::int64_t checks = 0, beyond_3 = 0, failures = 0;
+  double worst = 0.0;
+  std::int64_t held_before_release = 0;
+  Vector3 truth;
+  timed_run(report, settings.samples, [&](std::int64_t n) {
+    const Estimate e = ekf.step(signal.next(truth));
+    if (e.status == Status::kNumericalFailure) ++failures;
+    const std::int64_t k = (n + 1) % shape.release_every;  // samples since the release, after this one
+    const bool before_release = k == 0, after_release = k == period;
+    if (n < shape.release_every || !(before_release || after_release) || !ekf.started()) return;
+    if (before_release && ekf.parameter_hold().held()) ++held_before_release;
+    // The signal is the linear oscillator; the filter's sin(a) shifts its w0 by A^2 / 16 = 4.8e-6 relative at
+    // 0.5 deg, under a tenth of w0's std after a release.
+    for (const double z : {(e.omega0 - shape.omega0) / e.omega0_std, (e.xi - shape.xi) / e.xi_std}) {
+      ++checks;
+      const double a = std::isfinite(z) ? std::abs(z) : 1e300;
+      worst = std::max(worst, a);
+      if (a > 3.0) ++beyond_3;
+    }
+  });
+  const double share = checks > 0 ? static_cast<double>(beyond_3) / static_cast<double>(checks) : 0.0;
+  const double p3 = 0.0027;
+  const double share_bound =
+      p3 + 5.0 * std::sqrt(p3 * (1.0 - p3) / std::max<double>(1.0, static_cast<double>(checks)));
+  report.checks.push_back({"w0, xi vs truth before and a period after each release: " +
+                               std::to_string(checks) + " checks, worst |error| / std",
+                           format(worst), "<= 5", checks > 0 && worst <= 5.0});
+  report.checks.push_back({"share of those checks beyond 3 std", format(share), "<= " + format(share_bound),
+                           share <= share_bound});
+  report.checks.push_back({"releases with the parameters held just before them",
+                           std::to_string(held_before_release) + " of " + std::to_string(checks / 4),
+                           "(reported)", true});
+  report.checks.push_back({"numerical_failure", std::to_string(failures), "0", failures == 0});
+  reports.push_back(std::move(report));
+}
+
 void soak_adaptive(const SoakSettings& settings, std::vector<RunReport>& reports) {
   const SignalShape shape{};  // undamped, never released: w0 stays observable
   OscillatorParameters first_guess = parameters_of(shape);
@@ -470,6 +526,7 @@ void soak_adaptive(const SoakSettings& settings, std::vector<RunReport>& reports
       {"final w0 relative error (reported; std " + format(last.omega0_std / shape.omega0) + ")",
        format(last.omega0 / shape.omega0 - 1.0), "(reported)", true});
   reports.push_back(std::move(report));
+  soak_adaptive_releases(settings, reports);
 }
 
 // ---- the command line -----------------------------------------------------------------------------------
