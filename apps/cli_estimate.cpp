@@ -36,6 +36,7 @@ struct EstimateFlags {
   bool follow = false;
   double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
   std::string sample_times = "actual";
+  std::string stamp = "sample";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
   // consistency test (every method)
   double alarm_rate = 1e-4;
@@ -320,6 +321,7 @@ void run_estimate(const EstimateFlags& f) {
   }
   options.time_jitter = f.time_jitter;
   options.nominal_times = f.sample_times == "nominal";
+  options.stamp_centroid = f.stamp == "centroid";
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
@@ -378,6 +380,11 @@ void add_estimate_command(CLI::App& app) {
                   "on the regular dt grid (time stamps that are noisy, sampling that is regular)")
       ->capture_default_str()
       ->check(CLI::IsMember({"actual", "nominal"}));
+  cmd->add_option("--stamp", f->stamp,
+                  "sample: the t column is the row's sample time | centroid: the time alpha_P refers to, "
+                  "t_ref (lsq; NaN where there is no estimate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sample", "centroid"}));
   cmd->add_option("--skip-lines", f->skip_lines,
                   "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
       ->capture_default_str();

@@ -52,17 +52,31 @@ class AccelColumns {
 };
 
 /// One output row; `extra` holds room for the estimator's extra outputs.
+/// `stamp_column` >= 0: the t column is that extra output (--stamp centroid).
 void write_estimate_row(EstimateSink& writer, const Estimator& estimator, double t, const Estimate& e,
-                        std::vector<double>& extra, AccelColumns& accel, std::size_t line) {
-  writer.add(t).add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
+                        std::vector<double>& extra, AccelColumns& accel, std::size_t line,
+                        int stamp_column = -1) {
+  if (!extra.empty()) estimator.extra_outputs(t, e, extra);
+  writer.add(stamp_column >= 0 ? extra[static_cast<std::size_t>(stamp_column)] : t);
+  writer.add(e.alpha_p).add(e.alpha_c).add(e.alpha_s).add(e.alpha_p_std).add(e.nis);
   if (estimator.identifies_parameters()) writer.add(e.omega0).add(e.omega0_std).add(e.xi).add(e.xi_std);
-  if (!extra.empty()) {
-    estimator.extra_outputs(t, e, extra);
-    for (double v : extra) writer.add(v);
-  }
+  for (double v : extra) writer.add(v);
   accel.add(writer, e, line);
   writer.add(e.status);
   writer.end_row();
+}
+
+/// --stamp centroid: the index of the estimator's t_ref output (-1 without the option); a usage error for a
+/// method that has none.
+int centroid_column(const PipelineOptions& options, const Estimator& estimator) {
+  if (!options.stamp_centroid) return -1;
+  const auto names = estimator.extra_output_names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == "t_ref") return static_cast<int>(i);
+  }
+  throw CliError(kExitUsage,
+                 "--stamp centroid: --method " + std::string(estimator.name()) +
+                     " has no t_ref column (a window method: lsq)");
 }
 
 std::string percent(double fraction) {
@@ -153,6 +167,7 @@ void run_batch_pipeline(const std::string& input, const std::string& output, con
     throw CliError(kExitUsage,
                    reader.source() + ": a single data row does not give the sampling interval: give --dt");
   const std::unique_ptr<Estimator> estimator = factory(*reader.dt());
+  (void)centroid_column(options, *estimator);  // --stamp centroid needs a t_ref: refused here
   const std::vector<Estimate> estimates = estimator->smooth(alpha);
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options, *estimator));
   std::vector<double> extra(estimator->extra_output_names().size());
@@ -206,6 +221,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
   EstimateSink writer(output, options.output_format, options.follow, estimate_columns(options, *estimator));
   std::vector<double> extra(estimator->extra_output_names().size());
   AccelColumns accel(options);
+  const int stamp_column = centroid_column(options, *estimator);
   auto process = [&](const SignalSample& s) {
     // The actual step, split evenly over the missing samples before this row; the nominal step when it agrees.
     const double h = timed ? timed_interval(s.step, s.missing_before, nominal_dt) : kNaN;
@@ -216,7 +232,7 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     const Estimate e = options.reference_input
         ? estimator->step_with_reference(s.alpha, Vector3(s.reference[0], s.reference[1], s.reference[2]))
         : (off_grid ? estimator->step(s.alpha, h) : estimator->step(s.alpha));
-    write_estimate_row(writer, *estimator, s.t, e, extra, accel, reader.line());
+    write_estimate_row(writer, *estimator, s.t, e, extra, accel, reader.line(), stamp_column);
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
     if (options.checks != nullptr && !extra.empty())
       options.checks->observe_extra(s.t, estimator->extra_output_names(), extra);

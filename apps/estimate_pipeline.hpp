@@ -35,6 +35,8 @@ struct PipelineOptions {
   bool reference_input = false;
   /// Sees every input row and its estimate (warnings and the summary, run_checks.hpp); may be null.
   RunChecks* checks = nullptr;
+  /// --stamp centroid: the t column is the row's t_ref (an extra output: lsq), the time alpha_P refers to.
+  bool stamp_centroid = false;
 };
 
 /// The output header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0, omega0_std, xi, xi_std when the

@@ -117,5 +117,46 @@ TEST(CliEstimate, LsqWarmupRowsHaveEmptyAlphaP) {
   EXPECT_NE(r.err.find("shorter than one period"), std::string::npos);  // 100 samples = 0.16 periods
 }
 
+// --stamp centroid: the t column is lsq's t_ref (the time alpha_P refers to: 61.8 s before the newest sample
+// for the default two-period window), empty where there is no estimate; a method without t_ref is refused.
+TEST(CliEstimate, StampCentroidWritesTheTimeReference) {
+  const auto file = simulated("centroid.csv", "--duration 200");
+  const CommandResult plain = run_accelid("estimate --method lsq" + kParams + file.string());
+  const CommandResult centroid =
+      run_accelid("estimate --method lsq --stamp centroid" + kParams + file.string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  ASSERT_EQ(centroid.exit_code, 0) << centroid.err;
+  const auto t = column(plain.out, "t"), t_ref = column(plain.out, "t_ref"),
+             stamped = column(centroid.out, "t");
+  const auto status = column(plain.out, "status");
+  ASSERT_EQ(stamped, t_ref);
+  int ok = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (status[i] != "ok") continue;
+    EXPECT_NEAR(std::stod(t[i]) - std::stod(t_ref[i]), 61.8, 0.05) << i;
+    ++ok;
+  }
+  EXPECT_GT(ok, 0);
+  EXPECT_EQ(t_ref.front(), "");  // warmup: no estimate, no time reference
+  const CommandResult refused =
+      run_accelid("estimate --method kalman --stamp centroid" + kParams + file.string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("t_ref"), std::string::npos) << refused.err;
+}
+
+// The parameter hold as the CLI shows it: a swing that is in the noise after ~320 s (xi = 0.02): the column
+// params_held turns 1, a warning once and the summary line.
+TEST(CliEstimate, AdaptiveSaysWhenTheParametersAreHeld) {
+  const auto file = simulated("decay.csv", "--duration 1000 --xi 0.02");
+  const CommandResult r =
+      run_accelid("estimate --method adaptive --omega0 0.098 --xi 0.024 --summary " + file.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto held = column(r.out, "params_held");
+  EXPECT_EQ(held.front(), "0");
+  EXPECT_EQ(held.back(), "1");
+  EXPECT_NE(r.err.find("accelid: warning: w0 and xi held since t = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("accelid: summary: w0 and xi held since t = "), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace accelid::test

@@ -248,7 +248,7 @@ def test_registry_builds_each_method_as_its_class(seed_for):
         for column in ("alpha_p", "alpha_c", "alpha_s", "alpha_p_std", "status"):
             np.testing.assert_array_equal(got[column], expected[column])
     assert accelid.make_estimator("lsq", STABLE, accelid.SlidingLsqOptions(window=629)).extra_output_names == (
-        "alpha_c_abs", "alpha_s_abs")
+        "alpha_c_abs", "alpha_s_abs", "t_ref")
     adaline = accelid.make_estimator("adaline", STABLE, accelid.AdalineOptions(window=629, sigma=1.0))
     assert adaline.learns_from_reference
     smoothed = accelid.make_estimator("adaptive", STABLE, accelid.AdaptiveEkfOptions(noise_std=1.0)).smooth(z)
