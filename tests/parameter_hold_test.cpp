@@ -155,6 +155,21 @@ TEST(TimedStepEdges, AdaptiveEkfTakesAnyDt) {
     EXPECT_EQ(ekf.step(record.alpha[i++], dt).status, Status::kWarmup);
 }
 
+// Near the unstable equilibrium a long step overflows e^{nu dt}: that row is numerical_failure and the filter
+// starts again from the prior at its sample, so the next rows are estimates again (not stuck at Inf).
+TEST(TimedStepEdges, KalmanFilterRestartsAfterAStepItCannotBridge) {
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0, .equilibrium = Equilibrium::kUnstable};
+  KalmanFilterOptions options;
+  options.sigma = 1.0;
+  KalmanFilter kalman(p, options);
+  for (int i = 0; i < 50; ++i) (void)kalman.step(100.0);
+  EXPECT_EQ(kalman.step(100.0, 3e8).status, Status::kNumericalFailure);
+  const Estimate next = kalman.step(100.0, 1.0);
+  EXPECT_NE(next.status, Status::kNumericalFailure);
+  EXPECT_TRUE(std::isfinite(next.alpha_p));
+  EXPECT_EQ(kalman.sample_count(), 52);
+}
+
 TEST(TimedStepEdges, KalmanFilterTakesAnyDt) {
   const Scenario s = default_scenario();
   const SimulatedRecord record = simulate(s, 6);

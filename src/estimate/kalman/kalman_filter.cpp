@@ -311,7 +311,20 @@ Estimate KalmanFilter::step(double alpha, double dt) noexcept {
   if (dt == params_.dt) return step_with(constants_, alpha);
   // Before the first sample nothing is predicted, so the step's constants are not needed.
   if (!initialised_) return step_with(constants_, alpha);
-  return step_with(timed_constants(dt), alpha);
+  const Estimate e = step_with(timed_constants(dt), alpha);
+  if (all_finite(x_, p_)) [[likely]]
+    return e;
+  // A step the model cannot bridge (near the unstable equilibrium e^{nu dt} overflows): the filter starts
+  // again at this sample from the prior, as at the first sample; the row says the step failed.
+  x_ = x_prior_;
+  p_ = p_prior_;
+  initialised_ = false;
+  monitor_.reset();
+  consecutive_rejections_ = 0;
+  --sample_count_;  // step_with counts this sample again
+  Estimate restarted = step_with(constants_, alpha);
+  restarted.status = Status::kNumericalFailure;
+  return restarted;
 }
 
 detail::KalmanStepConstants KalmanFilter::timed_constants(double dt) const noexcept {

@@ -60,8 +60,9 @@
 // on dt: the sampled system is e^{A t} at whatever times the samples were taken. Any dt is accepted: a dt that is
 // not finite or not > 0 (a time stamp that does not follow the previous one) is a gap row (kGap, nis NaN) whose
 // sample is not used and over which nothing is predicted; a very long step (3e8 s, 1e300 s) is the exact
-// Phi(dt), Q(dt): the oscillation has decayed to 0 and R's variance has grown by q_r dt; a non-finite result
-// would be kNumericalFailure (update()'s finite checks), never an abort.
+// Phi(dt), Q(dt): the oscillation has decayed to 0 and R's variance has grown by q_r dt. Near the unstable
+// equilibrium such a step overflows (e^{nu dt}): that row is kNumericalFailure and the filter starts again at
+// its sample from the prior, as at the first sample.
 //
 // Gaps and outliers. A non-finite sample is a gap: predict only, the output is still written (status kGap,
 // nis NaN). With gate_chi2 > 0 a sample whose NIS exceeds the gate is rejected the same way (status
