@@ -42,6 +42,7 @@ struct EstimateFlags {
   bool follow = false;
   double time_jitter = kDefaultTimeJitter;  // time stamps (sample_clock.hpp, docs/time-stamps.md)
   std::string sample_times = "actual";
+  std::string stamp = "sample";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
   // consistency test (every method)
   double alarm_rate = 1e-4;
@@ -74,6 +75,7 @@ struct EstimateFlags {
   int acquisition_iterations = WindowFit::Options{}.acquisition_iterations;
   double huber_k = WindowFit::Options{}.huber_k;
   double hac_lag_periods = WindowFit::Options{}.hac_lag_periods;
+  double hold_amplitude = AdaptiveEkf::Options{}.hold_amplitude;
   // adaline
   std::string weights;
   bool adapt = false;
@@ -158,6 +160,7 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.damping_walk_sigma = f.damping_walk_sigma;
   o.startup_check = f.startup_check;
   o.reacquire_periods = f.reacquire_periods;
+  o.hold_amplitude = f.hold_amplitude;
   return o;
 }
 
@@ -487,6 +490,7 @@ void run_estimate(const EstimateFlags& f) {
   }
   options.time_jitter = f.time_jitter;
   options.nominal_times = f.sample_times == "nominal";
+  options.stamp_centroid = f.stamp == "centroid";
   options.follow = f.follow;
   options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
   options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
@@ -562,6 +566,11 @@ void add_estimate_command(CLI::App& app) {
                   "on the regular dt grid (time stamps that are noisy, sampling that is regular)")
       ->capture_default_str()
       ->check(CLI::IsMember({"actual", "nominal"}));
+  cmd->add_option("--stamp", f->stamp,
+                  "sample: the t column is the row's sample time | centroid: the time alpha_P refers to, "
+                  "t_ref (lsq; NaN where there is no estimate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sample", "centroid"}));
   cmd->add_option("--skip-lines", f->skip_lines,
                   "CSV: skip this many leading lines, whatever they hold (a logger's preamble)")
       ->capture_default_str();
@@ -686,6 +695,11 @@ void add_estimate_command(CLI::App& app) {
   window_fit
       ->add_option("--hac-lag-periods", f->hac_lag_periods,
                    "Newey-West bandwidth of the std, damped periods (0: white residuals)")
+      ->capture_default_str();
+  adaptive
+      ->add_option(
+          "--hold-amplitude", f->hold_amplitude,
+          "Hold w0, xi, d while the swing is below this many noise std (column params_held; 0: never)")
       ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");
