@@ -50,6 +50,7 @@ set(ACCELID_SOURCES
   evaluate/monte_carlo.cpp
   evaluate/report.cpp
   evaluate/response.cpp
+  evaluate/survey.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
   formats/calibration_json.cpp

@@ -1,5 +1,7 @@
 // accelid evaluate: Monte Carlo of a scenario through the estimators; Markdown on stdout, files in --output.
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -11,6 +13,7 @@
 #include "accelid/evaluate/checkpoint.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
+#include "accelid/evaluate/survey.hpp"
 #include "accelid/evaluate/sweep.hpp"
 
 namespace accelid::cli {
@@ -29,6 +32,7 @@ struct EvaluateFlags {
   std::optional<double> settling_threshold;
   std::string checkpoint;
   bool progress = false;
+  std::string nav_lag = "0";
 };
 
 /// The checkpoint of this campaign, opened on the root (the only rank that writes it).
@@ -81,7 +85,53 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
                     const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
                     const CampaignContext& context, bool root);
 
+/// --scenario survey: the anomaly error of each method along the simulated line against that of the same
+/// filter on the true specific force (evaluate/survey.hpp); Markdown on stdout.
+void run_survey_evaluation(const EvaluateFlags& f) {
+  if (!f.sweep.empty() || !f.checkpoint.empty() || !f.output.empty() || f.span_begin || f.span_end ||
+      f.settling_threshold) {
+    throw CliError(kExitUsage,
+                   "--scenario survey reports the anomaly error only: --sweep, --checkpoint, --output, "
+                   "--span-begin/--span-end and --settling-threshold do not apply");
+  }
+  EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
+  for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
+  setup.scenario.validate();
+  const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
+  refuse_keys_of_other_methods(f.set, methods);
+  SurveyEvaluationOptions options;
+  options.runs = f.runs;
+  options.base_seed = f.seed;
+  if (f.nav_lag == "auto") {
+    options.nav_lag = kNaN;
+  } else {
+    const auto [end, error] =
+        std::from_chars(f.nav_lag.data(), f.nav_lag.data() + f.nav_lag.size(), options.nav_lag);
+    if (error != std::errc() || end != f.nav_lag.data() + f.nav_lag.size() ||
+        !std::isfinite(options.nav_lag)) {
+      throw CliError(kExitUsage, "--nav-lag '" + f.nav_lag + "': give auto or a number of seconds");
+    }
+  }
+  const MethodFactory factory(setup.scenario, methods, setup.methods);
+  const SurveyEvaluation r = evaluate_survey(factory, options);
+  std::cout
+      << "## accelid evaluate: scenario `survey`, " << f.runs << " runs, seed " << f.seed << "\n\n"
+      << "Filtered free-air anomaly against the truth along the line; filter " << to_string(options.filter)
+      << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
+      << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"
+      << "| method | anomaly RMSE (mGal) | reference RMSE (mGal) | ratio | ratio std over runs | nav lag (s) "
+         "| rows |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const SurveyMethodResult& m : r.methods) {
+    std::cout << "| " << to_string(m.method) << " | " << format_metric(m.rmse) << " | "
+              << format_metric(m.reference_rmse) << " | " << format_metric(m.ratio) << " | "
+              << format_metric(m.ratio_std) << " | " << format_metric(m.mean_lag) << " | " << m.rows
+              << " |\n";
+  }
+  flush_standard_output();
+}
+
 void run_evaluate(const EvaluateFlags& f) {
+  if (f.scenario == "survey") return run_survey_evaluation(f);
   if (!f.checkpoint.empty() && std::filesystem::is_directory(f.checkpoint)) {
     throw CliError(kExitIo, "--checkpoint '" + f.checkpoint + "': it is a directory, not a file");
   }
@@ -190,7 +240,8 @@ void add_evaluate_command(CLI::App& app) {
   auto f = std::make_shared<EvaluateFlags>();
   CLI::App* cmd =
       app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
-  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
+  cmd->add_option("--scenario", f->scenario,
+                  "Built-in scenario (default, hard, steps, survey) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(at_least(1));
   cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")
@@ -219,6 +270,9 @@ void add_evaluate_command(CLI::App& app) {
       "--progress", f->progress,
       "Draw the progress line on stderr even when it is not a terminal (under mpirun: the ranks' stderr "
       "is a pipe)");
+  cmd->add_option("--nav-lag", f->nav_lag,
+                  "--scenario survey: the estimate's navigation lag, s, or auto (as accelid gravity)")
+      ->capture_default_str();
   cmd->callback([f] { run_evaluate(*f); });
 }
 

@@ -4,6 +4,8 @@
 #include "cli_common.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/formats/record_csv.hpp"
+#include "accelid/evaluate/survey.hpp"
+#include "accelid/gravity/normal_gravity.hpp"
 #include "accelid/simulate/simulator.hpp"
 
 namespace accelid::cli {
@@ -16,6 +18,7 @@ struct SimulateFlags {
   std::string units, equilibrium;
   std::vector<std::string> set;
   std::string output = "-";
+  std::string nav_out;
 };
 
 void apply_overrides(Scenario& s, const SimulateFlags& f) {
@@ -41,11 +44,39 @@ void apply_overrides(Scenario& s, const SimulateFlags& f) {
   }
 }
 
+/// The survey's navigation and truth: t, lat, lon, h (what `accelid gravity --nav` reads) and the truth
+/// columns anomaly_true (mGal), vert_accel_true, eotvos_true, specific_force_true (mGal).
+void write_survey_nav(const std::string& path, const SurveySimulation& sim) {
+  OutputFile out = open_output(path);
+  CsvWriter writer(out.get());
+  writer.write_header(
+      {"t", "lat", "lon", "h", "anomaly_true", "vert_accel_true", "eotvos_true", "specific_force_true"});
+  for (std::size_t i = 0; i < sim.nav.t.size(); ++i) {
+    writer.add(sim.nav.t[i]).add(sim.nav.lat[i]).add(sim.nav.lon[i]).add(sim.nav.h[i]);
+    writer.add(sim.anomaly_true[i]).add(sim.vert_accel_true[i] / kMgal).add(sim.eotvos_true[i] / kMgal);
+    writer.add(sim.specific_force[i] / kMgal);
+    writer.end_row();
+  }
+  writer.flush();
+  out.commit();
+}
+
 void run_simulate(const SimulateFlags& flags) {
   refuse_output_over_input(flags.output, {flags.scenario});
   Scenario scenario = load_scenario(flags.scenario);
   apply_overrides(scenario, flags);
-  const SimulatedRecord record = simulate(scenario, flags.seed);
+  const bool survey = flags.scenario == "survey";
+  if (!flags.nav_out.empty() && !survey) {
+    throw CliError(kExitUsage, "--nav-out is written by --scenario survey only");
+  }
+  if (!flags.nav_out.empty()) {
+    refuse_output_over_input(flags.nav_out, {flags.scenario}, "--nav-out");
+    if (flags.nav_out == flags.output) throw CliError(kExitUsage, "--nav-out is the same file as --output");
+  }
+  SurveySimulation sim;
+  if (survey) sim = simulate_survey(scenario, flags.seed);
+  const SimulatedRecord record = survey ? sim.record : simulate(scenario, flags.seed);
+  if (survey && !flags.nav_out.empty()) write_survey_nav(flags.nav_out, sim);
   OutputFile out = open_output(flags.output);
   CsvWriter writer(out.get());
   write_record_csv(writer, record);
@@ -59,8 +90,11 @@ void add_simulate_command(CLI::App& app) {
   auto flags = std::make_shared<SimulateFlags>();
   CLI::App* cmd =
       app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
-  cmd->add_option("--scenario", flags->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
+  cmd->add_option("--scenario", flags->scenario,
+                  "Built-in scenario (default, hard, steps, survey) or a TOML file")
       ->capture_default_str();
+  cmd->add_option("--nav-out", flags->nav_out,
+                  "--scenario survey: write the navigation (t, lat, lon, h) and the anomaly truth to FILE");
   cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")
       ->capture_default_str()
       ->check(seed_check());

@@ -282,4 +282,15 @@ Scenario steps_scenario() {
   return s;
 }
 
+Scenario survey_scenario() {
+  Scenario s;
+  s.name = "survey";
+  s.duration = 3600.0;
+  s.accel_model = "linear";
+  s.accel_units = "mGal";
+  s.accel_scale = 0.1;
+  s.accel_bias = -98000.0;
+  return s;
+}
+
 }  // namespace accelid

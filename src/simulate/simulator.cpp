@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 #include "accelid/model/oscillation.hpp"
 
@@ -72,7 +73,15 @@ void reserve_all(SimulatedRecord& r, std::size_t n) {
 }  // namespace
 
 SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
+  return simulate(scenario, seed, {});
+}
+
+SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed,
+                         const std::function<double(double)>& acceleration) {
   scenario.validate();
+  if (acceleration && !scenario.has_acceleration()) {
+    throw std::invalid_argument("an acceleration profile needs accel_model = linear or pendulum");
+  }
   const Scenario& s = scenario;
   SimulatedRecord record;
   record.scenario = s;
@@ -117,8 +126,9 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
   // alpha_P(t) in arcsec: from a(t) through the acceleration model's exact forward map, or the default profile.
   const bool accelerated = s.has_acceleration();
   const AccelerationModel accel_model = accelerated ? s.acceleration_model() : AccelerationModel{};
+  auto accel_at = [&](double t) { return acceleration ? acceleration(t) : s.acceleration_at(t); };
   auto alpha_p_now = [&](double t) {
-    return accelerated ? accel_model.angle(s.acceleration_at(t)) : alpha_p_at(s, t);
+    return accelerated ? accel_model.angle(accel_at(t)) : alpha_p_at(s, t);
   };
   if (accelerated) record.accel_true.reserve(n);
   const double rad_to_units = 1.0 / radians_per_unit(s.units);
@@ -146,7 +156,7 @@ SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed) {
     record.alpha.push_back(dropped ? kNaN : measured * to_units);
     record.alpha_p_true.push_back((alpha_p_arcsec + thermal_at(s, t)) * to_units);
     record.alpha_p_accel_true.push_back(alpha_p_arcsec * to_units);
-    if (accelerated) record.accel_true.push_back(s.acceleration_at(t));
+    if (accelerated) record.accel_true.push_back(accel_at(t));
     record.alpha_zm_true.push_back(a * rad_to_units);
     record.alpha_c_true.push_back(amplitudes[0] * rad_to_units);
     record.alpha_s_true.push_back(amplitudes[1] * rad_to_units);

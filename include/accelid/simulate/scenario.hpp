@@ -144,4 +144,7 @@ Scenario hard_scenario();
 /// The default scenario with four +5" steps of alpha_P, 120 s apart from t = 150 s, each within ~1 s
 /// (step_width 0.3 s): a record on which an estimator must follow several changes (docs/tracking.md).
 Scenario steps_scenario();
+/// A one-hour survey line (evaluate/survey.hpp builds its track, anomaly and swell): the default element with
+/// the linear acceleration model in mGal, K = 0.1"/mGal, bias -98000" (alpha_P near 60" at 1 g).
+Scenario survey_scenario();
 }  // namespace accelid

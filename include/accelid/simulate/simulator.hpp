@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "accelid/simulate/scenario.hpp"
@@ -33,5 +34,11 @@ struct SimulatedRecord {
 
 /// Simulates `scenario` (validated first; throws std::invalid_argument on a bad key).
 SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed);
+
+/// As above, with the acceleration profile a(t) (accel_units) given instead of accel/accel_step/
+/// accel_positions: e.g. the specific force along a simulated survey line (evaluate/survey.hpp). The scenario
+/// must have an accel_model (std::invalid_argument otherwise).
+SimulatedRecord simulate(const Scenario& scenario, std::uint64_t seed,
+                         const std::function<double(double)>& acceleration);
 
 }  // namespace accelid

@@ -1,0 +1,96 @@
+// accelid/evaluate/survey.hpp: a simulated survey line and the anomaly error of an estimator along it.
+//
+// The line (SurveyLine, all defaults documented in docs/gravity.md "Simulated survey"): a ship starts at
+// (lat0, lon0) on the ellipsoid, heading `heading` degrees from north at `speed` m/s; at `speed_change_time`
+// its speed changes smoothly by `speed_change` and at `heading_change_time` its heading by `heading_change`
+// (tanh of width `change_width`). lat' = v_N / (M + h), lon' = v_E / ((N + h) cos lat), integrated by the
+// midpoint rule on the record's grid. The height is the swell, h(t) = sum_k A_k sin(2 pi t / T_k + p_k), so
+// h'' = -sum_k A_k (2 pi / T_k)^2 sin(...). The anomaly is a sum of Gaussian bumps of the distance s along
+// the line, dg(s) = sum_j a_j exp(-(s - c_j L)^2 / (2 w_j^2)), L the line's length.
+// The element's specific force along its up-pointing axis (docs/gravity.md, reduction.hpp):
+//     f = gamma(lat, h) + dg + h'' - E(lat, h, v_N, v_E)
+// and the record is the scenario's element driven through its acceleration model by f (in accel_units).
+//
+// The evaluation (evaluate_survey): each run's record goes through the estimator; its alpha_P through the
+// scenario's acceleration model gives `accel`, which reduce_gravity() turns into the filtered anomaly with the
+// simulated navigation (lag found by estimate_nav_lag, as `accelid gravity --nav-lag auto`: it takes up the
+// estimator's delay). The reference is reduce_gravity() of the true f with the same filter and lag 0. Both are
+// compared with the true anomaly at each row's navigation time, over the rows ok in both.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "accelid/evaluate/methods.hpp"
+#include "accelid/gravity/reduction.hpp"
+#include "accelid/simulate/simulator.hpp"
+
+namespace accelid {
+
+struct SurveyLine {
+  double lat0 = 45.0, lon0 = 10.0;  ///< start, degrees
+  double speed = 5.0;  ///< m/s; > 0
+  double speed_change = 1.0;  ///< m/s (speed + speed_change > 0)
+  double speed_change_time = 1200.0;  ///< s
+  double heading = 90.0;  ///< degrees from north
+  double heading_change = -30.0;  ///< degrees
+  double heading_change_time = 2400.0;  ///< s
+  double change_width = 60.0;  ///< s; > 0
+  struct Swell {
+    double amplitude, period, phase;  ///< m, s (> 0), rad
+  };
+  std::vector<Swell> swell{{2e-5, 8.0, 0.3}, {2e-5, 12.0, 1.9}};
+  struct Bump {
+    double amplitude, centre, width;  ///< mGal, fraction of the line's length, km (> 0)
+  };
+  std::vector<Bump> bumps{{30.0, 0.25, 2.0}, {-20.0, 0.5, 1.5}, {15.0, 0.78, 3.0}};
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+struct SurveySimulation {
+  SimulatedRecord record;  ///< the element's record (accel_true = f in accel_units)
+  NavTrack nav;  ///< t, lat, lon, h on the record's times (no velocities: as a GNSS file)
+  std::vector<double> anomaly_true;  ///< dg, mGal
+  std::vector<double> vert_accel_true;  ///< h'', m/s2
+  std::vector<double> eotvos_true;  ///< E, m/s2
+  std::vector<double> specific_force;  ///< f, m/s2
+};
+
+/// Simulates the line for `scenario` (which must have an accel_model; its time jitter and drift must be 0).
+SurveySimulation simulate_survey(const Scenario& scenario, std::uint64_t seed, const SurveyLine& line = {});
+
+struct SurveyEvaluationOptions {
+  int runs = 20;  ///< >= 1
+  std::uint64_t base_seed = 1;  ///< run r uses base_seed + r
+  SurveyFilter filter{};  ///< blackman:240, as `accelid gravity`
+  double nav_lag_max = 60.0;  ///< s, the range of the lag search
+  /// The estimate's navigation lag, s; NaN: found by estimate_nav_lag (as `accelid gravity --nav-lag auto`).
+  double nav_lag = 0.0;
+  void validate() const;
+};
+
+struct SurveyMethodResult {
+  Method method{};
+  double rmse = 0.0;  ///< mGal, the estimator's filtered anomaly against the truth (all runs' rows pooled)
+  double reference_rmse = 0.0;  ///< mGal, the same filter on the true specific force
+  double ratio = 0.0;  ///< rmse / reference_rmse
+  double ratio_std = 0.0;  ///< the std of the per-run ratio over the runs
+  double mean_lag = 0.0;  ///< s, the lag estimate_nav_lag found (mean over the runs)
+  std::size_t rows = 0;  ///< rows compared, all runs
+  std::vector<double> run_ratio;  ///< per run
+};
+
+struct SurveyEvaluation {
+  Scenario scenario;
+  SurveyLine line;
+  SurveyEvaluationOptions options;
+  double half_wavelength = 0.0;  ///< m, the filter's resolution at the median speed (reduce_gravity)
+  double median_speed = 0.0;  ///< m/s
+  std::vector<SurveyMethodResult> methods;
+};
+
+/// The evaluation above for each method of `factory` (its scenario is the line's element).
+SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
+                                 const SurveyLine& line = {});
+
+}  // namespace accelid

@@ -1,0 +1,191 @@
+#include "accelid/evaluate/survey.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "accelid/gravity/eotvos.hpp"
+#include "accelid/gravity/normal_gravity.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+double smooth_step(double t, double centre, double width) {
+  return 0.5 * (1.0 + std::tanh((t - centre) / width));
+}
+
+/// Linear interpolation of y(x) at xq, x increasing; clamped at the ends.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
+  if (xq <= x.front()) return y.front();
+  if (xq >= x.back()) return y.back();
+  const auto it = std::upper_bound(x.begin(), x.end(), xq);
+  const std::size_t i = static_cast<std::size_t>(it - x.begin()) - 1;
+  const double u = (xq - x[i]) / (x[i + 1] - x[i]);
+  return y[i] + u * (y[i + 1] - y[i]);
+}
+
+}  // namespace
+
+void SurveyLine::validate() const {
+  require_parameter(std::isfinite(lat0) && std::abs(lat0) < 89.0, "lat0", lat0,
+                    "must be in (-89, 89) degrees");
+  require_parameter(std::isfinite(lon0), "lon0", lon0, "must be finite");
+  require_parameter(speed > 0.0, "speed", speed, "must be > 0 m/s");
+  require_parameter(speed + speed_change > 0.0, "speed_change", speed_change, "must keep the speed > 0");
+  require_parameter(change_width > 0.0, "change_width", change_width, "must be > 0 s");
+  for (const Swell& s : swell) require_parameter(s.period > 0.0, "swell.period", s.period, "must be > 0 s");
+  for (const Bump& b : bumps) require_parameter(b.width > 0.0, "bumps.width", b.width, "must be > 0 km");
+}
+
+void SurveyEvaluationOptions::validate() const {
+  require_parameter(runs >= 1, "runs", runs, "must be >= 1");
+  require_parameter(!std::isinf(nav_lag), "nav_lag", nav_lag, "must be finite (NaN: found from the data)");
+  require_parameter(nav_lag_max >= 0.0, "nav_lag_max", nav_lag_max, "must be >= 0 s");
+  filter.validate();
+}
+
+SurveySimulation simulate_survey(const Scenario& scenario, std::uint64_t seed, const SurveyLine& line) {
+  scenario.validate();
+  line.validate();
+  if (!scenario.has_acceleration()) {
+    throw std::invalid_argument("the survey needs accel_model = linear or pendulum (the element's response)");
+  }
+  if (scenario.time_jitter != 0.0 || scenario.dt_drift != 0.0) {
+    throw std::invalid_argument(
+        "the survey is simulated on a regular grid: time_jitter and dt_drift must be 0");
+  }
+  const std::size_t n = scenario.sample_count();
+  SurveySimulation out;
+  NavTrack& nav = out.nav;
+  nav.t.resize(n), nav.lat.resize(n), nav.lon.resize(n), nav.h.resize(n);
+  std::vector<double> distance(n), v_north(n), v_east(n);
+  out.vert_accel_true.resize(n);
+  const auto velocity = [&](double t) {
+    const double v =
+        line.speed + line.speed_change * smooth_step(t, line.speed_change_time, line.change_width);
+    const double heading =
+        (line.heading + line.heading_change * smooth_step(t, line.heading_change_time, line.change_width)) *
+        kDeg;
+    return std::pair{v * std::cos(heading), v * std::sin(heading)};
+  };
+  double lat = line.lat0, lon = line.lon0, s = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * scenario.dt;
+    double h = 0.0, h2 = 0.0;
+    for (const auto& w : line.swell) {
+      const double omega = 2.0 * std::numbers::pi / w.period;
+      h += w.amplitude * std::sin(omega * t + w.phase);
+      h2 -= w.amplitude * omega * omega * std::sin(omega * t + w.phase);
+    }
+    nav.t[i] = t, nav.lat[i] = lat, nav.lon[i] = lon, nav.h[i] = h, distance[i] = s;
+    out.vert_accel_true[i] = h2;
+    std::tie(v_north[i], v_east[i]) = velocity(t);
+    if (i + 1 < n) {  // midpoint rule to the next sample
+      const auto [vn, ve] = velocity(t + 0.5 * scenario.dt);
+      const EllipsoidRadii r = ellipsoid_radii(lat);
+      const double lat_mid = lat + 0.5 * scenario.dt * vn / (r.meridian + h) / kDeg;
+      const EllipsoidRadii rm = ellipsoid_radii(lat_mid);
+      lat += scenario.dt * vn / (rm.meridian + h) / kDeg;
+      lon += scenario.dt * ve / ((rm.prime_vertical + h) * std::cos(lat_mid * kDeg)) / kDeg;
+      s += scenario.dt * std::hypot(vn, ve);
+    }
+  }
+  const double length = distance.back();
+  out.anomaly_true.resize(n), out.eotvos_true.resize(n), out.specific_force.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double dg = 0.0;
+    for (const auto& b : line.bumps) {
+      const double d = (distance[i] - b.centre * length) / (1000.0 * b.width);
+      dg += b.amplitude * std::exp(-0.5 * d * d);
+    }
+    out.anomaly_true[i] = dg;
+    out.eotvos_true[i] = eotvos(nav.lat[i], nav.h[i], v_north[i], v_east[i]);
+    out.specific_force[i] = normal_gravity_at_height(nav.lat[i], nav.h[i]) + dg * kMgal +
+        out.vert_accel_true[i] - out.eotvos_true[i];
+  }
+  const double unit = metres_per_second2_per_unit(parse_accel_unit(scenario.accel_units, "accel_units"));
+  const std::vector<double>& times = nav.t;
+  const std::vector<double>& force = out.specific_force;
+  out.record = simulate(scenario, seed, [&](double t) { return interpolate(times, force, t) / unit; });
+  return out;
+}
+
+SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
+                                 const SurveyLine& line) {
+  options.validate();
+  const Scenario& scenario = factory.scenario();
+  const AccelerationModel model = scenario.acceleration_model();
+  const double unit = metres_per_second2_per_unit(model.units);
+  const double to_arcsec = radians_per_unit(scenario.units) / radians_per_unit(AngleUnit::kArcsec);
+  SurveyEvaluation result;
+  result.scenario = scenario;
+  result.line = line;
+  result.options = options;
+  GravityOptions gravity;
+  gravity.filter = options.filter;
+  struct Sums {
+    double est = 0.0, ref = 0.0, lag = 0.0;
+    std::size_t rows = 0;
+  };
+  std::vector<Sums> sums(factory.methods().size());
+  result.methods.resize(factory.methods().size());
+  for (int r = 0; r < options.runs; ++r) {
+    const SurveySimulation sim =
+        simulate_survey(scenario, options.base_seed + static_cast<std::uint64_t>(r), line);
+    const std::vector<double>& t = sim.record.t;
+    const std::size_t n = t.size();
+    const std::vector<char> all_ok(n, 1);
+    gravity.nav_lag = 0.0;
+    const GravityResult reference = reduce_gravity(t, sim.specific_force, {}, all_ok, sim.nav, gravity);
+    result.half_wavelength = reference.half_wavelength;
+    result.median_speed = reference.median_speed;
+    const NavKinematics kin = nav_kinematics(sim.nav, gravity.differentiator);
+    for (std::size_t m = 0; m < factory.methods().size(); ++m) {
+      const std::unique_ptr<Estimator> estimator = factory.make(factory.methods()[m]);
+      std::vector<double> accel(n), accel_std(n);
+      std::vector<char> ok(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Estimate e = estimator->step(sim.record.alpha[i]);
+        const AccelEstimate a = model.convert(e.alpha_p * to_arcsec, e.alpha_p_std * to_arcsec);
+        accel[i] = a.accel * unit, accel_std[i] = a.accel_std * unit;
+        ok[i] = e.status == Status::kOk && std::isfinite(accel[i]) ? 1 : 0;
+      }
+      GravityOptions g = gravity;
+      g.nav_lag = std::isnan(options.nav_lag)
+          ? estimate_nav_lag(sim.nav, kin, t, accel, ok, options.nav_lag_max)
+          : options.nav_lag;
+      const GravityResult est = reduce_gravity(t, accel, accel_std, ok, sim.nav, g);
+      double se = 0.0, sr = 0.0;
+      std::size_t rows = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (est.status[i] != GravityStatus::kOk || reference.status[i] != GravityStatus::kOk) continue;
+        const double truth_est = interpolate(t, sim.anomaly_true, t[i] + g.nav_lag);
+        const double de = est.anomaly[i] / kMgal - truth_est;
+        const double dr = reference.anomaly[i] / kMgal - sim.anomaly_true[i];
+        se += de * de, sr += dr * dr, ++rows;
+      }
+      sums[m].est += se, sums[m].ref += sr, sums[m].rows += rows, sums[m].lag += g.nav_lag;
+      result.methods[m].run_ratio.push_back(rows > 0 && sr > 0.0 ? std::sqrt(se / sr) : kNaN);
+    }
+  }
+  for (std::size_t m = 0; m < result.methods.size(); ++m) {
+    SurveyMethodResult& out = result.methods[m];
+    out.method = factory.methods()[m];
+    out.rows = sums[m].rows;
+    const double rows = static_cast<double>(std::max<std::size_t>(sums[m].rows, 1));
+    out.rmse = sums[m].rows > 0 ? std::sqrt(sums[m].est / rows) : kNaN;
+    out.reference_rmse = sums[m].rows > 0 ? std::sqrt(sums[m].ref / rows) : kNaN;
+    out.ratio = out.rmse / out.reference_rmse;
+    out.mean_lag = sums[m].lag / options.runs;
+    double mean = 0.0, var = 0.0;
+    for (const double x : out.run_ratio) mean += x / options.runs;
+    for (const double x : out.run_ratio) var += (x - mean) * (x - mean);
+    out.ratio_std = options.runs > 1 ? std::sqrt(var / (options.runs - 1)) : kNaN;
+  }
+  return result;
+}
+
+}  // namespace accelid
