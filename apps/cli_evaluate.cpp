@@ -33,6 +33,7 @@ struct EvaluateFlags {
   std::string checkpoint;
   bool progress = false;
   std::string nav_lag = "0";
+  std::string filter = "blackman:240";
 };
 
 /// The checkpoint of this campaign, opened on the root (the only rank that writes it).
@@ -102,6 +103,7 @@ void run_survey_evaluation(const EvaluateFlags& f) {
   SurveyEvaluationOptions options;
   options.runs = f.runs;
   options.base_seed = f.seed;
+  options.filter = parse_survey_filter(f.filter, "--filter");
   if (f.nav_lag == "auto") {
     options.nav_lag = kNaN;
   } else {
@@ -132,6 +134,9 @@ void run_survey_evaluation(const EvaluateFlags& f) {
 
 void run_evaluate(const EvaluateFlags& f) {
   if (f.scenario == "survey") return run_survey_evaluation(f);
+  if (f.nav_lag != "0" || f.filter != "blackman:240") {
+    throw CliError(kExitUsage, "--nav-lag and --filter apply to --scenario survey only");
+  }
   if (!f.checkpoint.empty() && std::filesystem::is_directory(f.checkpoint)) {
     throw CliError(kExitIo, "--checkpoint '" + f.checkpoint + "': it is a directory, not a file");
   }
@@ -272,6 +277,9 @@ void add_evaluate_command(CLI::App& app) {
       "is a pipe)");
   cmd->add_option("--nav-lag", f->nav_lag,
                   "--scenario survey: the estimate's navigation lag, s, or auto (as accelid gravity)")
+      ->capture_default_str();
+  cmd->add_option("--filter", f->filter,
+                  "--scenario survey: the survey filter, blackman:S|gaussian:S|none (as accelid gravity)")
       ->capture_default_str();
   cmd->callback([f] { run_evaluate(*f); });
 }

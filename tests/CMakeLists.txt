@@ -48,6 +48,7 @@ set(ACCELID_TESTS
   gravity_reduction_test
   gravity_reference_test
   gravity_signal_test
+  gravity_survey_test
   kalman_filter_test
   kalman_oracle_test
   lsq_coefficients_test
