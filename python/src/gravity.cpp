@@ -8,6 +8,7 @@
 
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/response.hpp"
+#include "accelid/evaluate/survey.hpp"
 #include "accelid/gravity/differentiator.hpp"
 #include "accelid/gravity/eotvos.hpp"
 #include "accelid/gravity/normal_gravity.hpp"
@@ -57,6 +58,35 @@ NavTrack nav_from(const py::dict& nav) {
 }  // namespace
 
 void bind_gravity(py::module_& m) {
+  m.def(
+      "simulate_survey",
+      [](const Scenario& s, std::uint64_t seed) {
+        SurveySimulation r;
+        {
+          py::gil_scoped_release release;
+          r = simulate_survey(s, seed);
+        }
+        py::dict out;
+        out["t"] = take_vector(std::move(r.record.t));
+        out["alpha"] = take_vector(std::move(r.record.alpha));
+        out["accel_true"] = take_vector(std::move(r.record.accel_true));
+        out["lat"] = take_vector(std::move(r.nav.lat));
+        out["lon"] = take_vector(std::move(r.nav.lon));
+        out["h"] = take_vector(std::move(r.nav.h));
+        for (double& x : r.vert_accel_true) x /= kMgal;
+        for (double& x : r.eotvos_true) x /= kMgal;
+        for (double& x : r.specific_force) x /= kMgal;
+        out["anomaly_true"] = take_vector(std::move(r.anomaly_true));
+        out["vert_accel_true"] = take_vector(std::move(r.vert_accel_true));
+        out["eotvos_true"] = take_vector(std::move(r.eotvos_true));
+        out["specific_force_true"] = take_vector(std::move(r.specific_force));
+        return out;
+      },
+      py::arg("scenario"), py::arg("seed") = 1,
+      "The simulated survey line of `accelid simulate --scenario survey --nav-out` (docs/gravity.md): a dict "
+      "of "
+      "numpy arrays t, alpha, accel_true, lat, lon, h, anomaly_true, vert_accel_true, eotvos_true, "
+      "specific_force_true (mGal).");
   m.attr("MGAL") = kMgal;
   m.def("normal_gravity", py::vectorize(&normal_gravity), py::arg("lat"),
         "WGS84 normal gravity on the ellipsoid, m/s2 (GeographicLib, Somigliana); lat in degrees.");

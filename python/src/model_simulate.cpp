@@ -150,6 +150,8 @@ void bind_model_and_simulator(py::module_& m) {
       .def_static("hard", &hard_scenario, "docs/theory.md 5.4, the hard, non-stationary scenario.")
       .def_static("steps", &steps_scenario,
                   "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
+      .def_static("survey", &survey_scenario,
+                  "The element of the simulated survey line (docs/gravity.md, simulate_survey).")
       .def_static(
           "load", [](const std::string& name_or_path) { return load_scenario(name_or_path); },
           py::arg("name_or_path"),

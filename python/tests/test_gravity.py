@@ -67,3 +67,16 @@ def test_measure_response_lsq_settles_within_its_window():
     assert abs(r["final_value"] - 1.0) <= 1e-8
     assert 0.0 < r["step_delay"] < 125.7
     assert r["f_3db"] < r["f_6db"]
+
+
+def test_simulate_survey_matches_the_cli_and_gives_back_the_filtered_anomaly(tmp_path):
+    s = accelid.Scenario.survey()
+    s.duration = 600.0
+    r = accelid.simulate_survey(s, seed=3)
+    assert set(r) >= {"t", "alpha", "accel_true", "lat", "lon", "h", "anomaly_true", "specific_force_true"}
+    # the record's truth is the specific force of the navigation's truth (both mGal), both ways
+    assert np.max(np.abs(r["accel_true"] - r["specific_force_true"])) <= 1e-9 * np.max(r["accel_true"])
+    # f = gamma(lat, h) + anomaly + h'' - E
+    gamma = accelid.normal_gravity_at_height(r["lat"], r["h"]) / 1e-5
+    back = r["specific_force_true"] - gamma - r["vert_accel_true"] + r["eotvos_true"]
+    assert np.max(np.abs(back - r["anomaly_true"])) <= 1e-6
