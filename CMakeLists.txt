@@ -37,6 +37,7 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
   estimate/registry.cpp
+  estimate/whiteness_test.cpp
   evaluate/campaign.cpp
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp

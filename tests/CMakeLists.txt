@@ -54,7 +54,8 @@ set(ACCELID_TESTS
   sliding_lsq_test
   time_jitter_test
   transition_test
-  weights_json_test)
+  weights_json_test
+  whiteness_test)
 list(TRANSFORM ACCELID_TESTS APPEND .cpp OUTPUT_VARIABLE ACCELID_TEST_SOURCES)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_test.cpp" ${ACCELID_TEST_SOURCES})
 foreach(name ${ACCELID_TESTS})

@@ -21,11 +21,22 @@ int default_consistency_window(const OscillatorParameters& p) noexcept {
   return samples > kMaxDefaultWindow ? kMaxDefaultWindow : static_cast<int>(std::lround(samples));
 }
 
-ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int window) {
+int whiteness_period(const OscillatorParameters& p) noexcept {
+  const double samples = 2.0 * std::numbers::pi / (p.damped_rate() * p.dt);
+  if (!(samples >= 1.0)) return 1;  // NaN too
+  return samples > WhitenessTest::kMaxLag ? WhitenessTest::kMaxLag : static_cast<int>(std::lround(samples));
+}
+
+ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int window, int whiteness_period) {
   options.validate();
   require_parameter(window >= 1, "consistency_window", window, "must be >= 1 (tested samples summed)");
   if (!options.enabled()) return;
   alarm_rate_ = options.alarm_rate;
+  if (whiteness_period > 0) {
+    // Two tests at half the rate each: their union flags at most alarm_rate of clean rows.
+    alarm_rate_ = 0.5 * options.alarm_rate;
+    whiteness_ = WhitenessTest(alarm_rate_, whiteness_period);
+  }
   thresholds_.resize(static_cast<std::size_t>(window));
   compute_thresholds();
   values_.assign(static_cast<std::size_t>(window), 0.0);
@@ -63,6 +74,8 @@ void ConsistencyMonitor::reset() noexcept {
   since_recompute_ = 0;
   sum_ = 0.0;
   alarm_ = false;
+  variance_alarm_ = false;
+  whiteness_.reset();
 }
 
 bool ConsistencyMonitor::push(double nis) noexcept {
@@ -83,8 +96,15 @@ bool ConsistencyMonitor::push(double nis) noexcept {
   } else {
     sum_ += v - leaving;
   }
-  alarm_ = sum_ > thresholds_[static_cast<std::size_t>(count_ - 1)];
+  variance_alarm_ = sum_ > thresholds_[static_cast<std::size_t>(count_ - 1)];
+  alarm_ = variance_alarm_ || whiteness_.alarm();
   return alarm_;
+}
+
+bool ConsistencyMonitor::push(double nis, double error) noexcept {
+  if (thresholds_.empty() || std::isnan(nis)) return alarm_;
+  if (whiteness_.enabled()) whiteness_.push(std::copysign(std::sqrt(nis), error));
+  return push(nis);
 }
 
 }  // namespace accelid

@@ -27,6 +27,12 @@
 // so that it cannot accumulate. push() is O(1), noexcept and allocation-free; the buffer and the W thresholds
 // are allocated at construction.
 //
+// Whiteness (whiteness_test.hpp). Constructed with the element's period in samples, the monitor also runs a
+// Ljung-Box test on the signed normalised innovations u_i = sign(y_i) sqrt(e_i) (push(nis, error)): correlation
+// that the estimator's std does not account for (coloured sensor noise, a disturbance) alarms too. The two
+// tests then run at alarm_rate / 2 each, so that the union keeps an expected share of at most alarm_rate
+// flagged clean rows (Bonferroni). push(nis) alone feeds the NIS test only.
+//
 // Reference: Y. Bar-Shalom, X. R. Li, T. Kirubarajan, "Estimation with Applications to Tracking and
 // Navigation", Wiley 2001, sec. 5.4 (the time-average NIS test); theory in docs/consistency.md.
 #pragma once
@@ -34,6 +40,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "accelid/estimate/whiteness_test.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 
@@ -62,16 +69,28 @@ int default_consistency_window(const OscillatorParameters& p) noexcept;
 inline constexpr int kMinDefaultWindow = 20;
 inline constexpr int kMaxDefaultWindow = 100;
 
+/// One damped period in samples (stable) or 2 pi / nu (unstable), at least 1: the whiteness test's longest lag.
+int whiteness_period(const OscillatorParameters& p) noexcept;
+
 class ConsistencyMonitor {
  public:
   /// A monitor that is off (never alarms).
   ConsistencyMonitor() = default;
   /// Validates `options`; `window` is the resolved W (>= 1). Computes the W thresholds (Boost.Math).
-  ConsistencyMonitor(const ConsistencyOptions& options, int window);
+  /// whiteness_period > 0 adds the whiteness test with lags up to that many samples (see "Whiteness").
+  ConsistencyMonitor(const ConsistencyOptions& options, int window, int whiteness_period = 0);
 
   /// Feeds one normalised squared innovation (chi^2(1) under the model). A NaN value is not a test (skipped).
   /// Returns alarm().
   bool push(double nis) noexcept;
+  /// The same, and `error` (the innovation or prediction error whose square over its variance is `nis`; only
+  /// its sign is used) feeds the whiteness test with sign(error) sqrt(nis). Returns alarm().
+  bool push(double nis, double error) noexcept;
+  /// The NIS test alone alarms / the whiteness test alone alarms.
+  bool variance_alarm() const noexcept { return variance_alarm_; }
+  bool whiteness_alarm() const noexcept { return whiteness_.alarm(); }
+  /// The whiteness test (off unless constructed with a period).
+  const WhitenessTest& whiteness() const noexcept { return whiteness_; }
   /// True while the current window's statistic exceeds its threshold.
   bool alarm() const noexcept { return alarm_; }
   /// kOk becomes kModelMismatch while alarm(); every other status is kept.
@@ -110,6 +129,8 @@ class ConsistencyMonitor {
   double alarm_rate_ = 0.0;
   double scale_dof_ = 0.0;  // 0: known scale (chi-square thresholds)
   bool alarm_ = false;
+  bool variance_alarm_ = false;
+  WhitenessTest whiteness_;
 };
 
 }  // namespace accelid

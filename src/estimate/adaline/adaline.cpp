@@ -86,7 +86,8 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
     const int w = options_.consistency_window > 0 ? options_.consistency_window
                                                   : default_consistency_window(options_.nominal);
     monitor_ =
-        ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w);
+        ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w,
+                           whiteness_period(options_.nominal));
   }
   reset();
 }
@@ -109,7 +110,7 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
   if (!monitor_.enabled()) return out;
   const double error = alpha - predicted;  // NaN without a prediction: not a test
   out.nis = error * error / (options_.sigma * options_.sigma * prediction_factor_);
-  monitor_.push(out.nis);
+  monitor_.push(out.nis, error);
   // Only a window of measured samples has the white noise the variance assumes.
   predicted_next_ = measured_run_ >= options_.window ? predicted_next_sample() : kNaN;
   out.status = monitor_.apply(out.status);

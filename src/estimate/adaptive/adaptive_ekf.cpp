@@ -218,7 +218,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       scratch_(startup_buffer_.size(), 0.0),
       monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
                options.consistency_window > 0 ? options.consistency_window
-                                              : default_consistency_window(first_guess)),
+                                              : default_consistency_window(first_guess),
+               whiteness_period(first_guess)),
       memory_samples_(memory_length(first_guess, options)),
       // xi's variance per sample for damping_walk_sigma w0 per period of the first guess.
       damping_walk_unit_(std::pow(options.damping_walk_sigma * first_guess.omega0, 2) * first_guess.dt *

@@ -265,7 +265,8 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   const int window =
       options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
   monitor_ =
-      ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window);
+      ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window,
+                         whiteness_period(params_));
   reset();
 }
 
@@ -319,7 +320,8 @@ detail::KalmanStepConstants KalmanFilter::timed_constants(double dt) const noexc
 Status KalmanFilter::checked(Status status, double nis, double alpha) noexcept {
   if (status == Status::kOk) [[likely]] {
     consecutive_rejections_ = 0;
-    monitor_.push(nis);
+    // The posterior residual alpha - x+(0) = y L / S has the innovation's sign (whiteness test).
+    monitor_.push(nis, alpha - x_(0));
     return monitor_.apply(status);
   }
   if (status == Status::kOutlier && ++consecutive_rejections_ >= options_.gate_recovery) [[unlikely]] {

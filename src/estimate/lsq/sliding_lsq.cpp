@@ -104,7 +104,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
     monitor_ =
-        ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w);
+        ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w,
+                           whiteness_period(params));
   }
   reset();
 }
@@ -119,7 +120,7 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   }
   const double error = alpha - predicted;  // NaN when there was no prediction: not a test
   e.nis = error * error * inverse_prediction_variance_;
-  monitor_.push(e.nis);
+  monitor_.push(e.nis, error);
   predicted_next_ = e.alpha_p + next_basis_(0) * e.alpha_c + next_basis_(1) * e.alpha_s;
   e.status = monitor_.apply(e.status);
   return e;

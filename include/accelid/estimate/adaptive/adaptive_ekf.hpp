@@ -281,7 +281,7 @@ class AdaptiveEkf {
   // The consistency test of step()'s output (consistency_monitor.hpp).
   Estimate checked(Estimate e) noexcept {
     if (e.status != Status::kOk) return e;
-    monitor_.push(nis_);
+    monitor_.push(nis_, last_innovation_);
     e.status = monitor_.apply(e.status);
     return e;
   }

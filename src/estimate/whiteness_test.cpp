@@ -1,0 +1,118 @@
+#include "accelid/estimate/whiteness_test.hpp"
+
+#include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cassert>
+#include <cmath>
+
+namespace accelid {
+
+WhitenessTest::WhitenessTest(double alarm_rate, int period_samples) {
+  assert(alarm_rate > 0.0 && alarm_rate < 0.5 && period_samples >= 1);
+  const int longest = std::clamp(period_samples, 1, kMaxLag);
+  for (int k = 1; k <= longest; k *= 2) lags_.push_back(k);
+  if (lags_.back() != longest) lags_.push_back(longest);
+  window_ = std::clamp(2 * longest, kMinWindow, kMaxWindow);
+  int ring = 1;
+  while (ring < window_) ring *= 2;
+  ring_.assign(static_cast<std::size_t>(ring), 0.0);
+  mask_ = ring - 1;
+  sums_.assign(lags_.size(), 0.0);
+  thresholds_.resize(lags_.size());
+  for (std::size_t h = 1; h <= lags_.size(); ++h) {
+    const boost::math::chi_squared chi2(static_cast<double>(h));
+    thresholds_[h - 1] = boost::math::quantile(boost::math::complement(chi2, alarm_rate));
+  }
+}
+
+void WhitenessTest::reset() noexcept {
+  std::fill(ring_.begin(), ring_.end(), 0.0);
+  std::fill(sums_.begin(), sums_.end(), 0.0);
+  head_ = 0;
+  count_ = 0;
+  since_recompute_ = 0;
+  c0_ = 0.0;
+  statistic_ = 0.0;
+  peak_ratio_ = 0.0;
+  peak_lag1_ = 0.0;
+  alarm_ = false;
+}
+
+int WhitenessTest::lags_in_use() const noexcept {
+  if (count_ < kMinCount) return 0;
+  int h = 0;
+  for (const int k : lags_) h += 4 * k <= count_ ? 1 : 0;
+  return h;
+}
+
+double WhitenessTest::autocorrelation(int j) const noexcept {
+  return c0_ > 0.0 ? sums_[static_cast<std::size_t>(j)] / c0_ : std::nan("");
+}
+
+bool WhitenessTest::push(double u) noexcept {
+  if (lags_.empty() || std::isnan(u)) return alarm_;
+  const double v = std::clamp(u, -kClamp, kClamp);  // +-Inf too
+  const std::size_t n_lags = lags_.size();
+  if (count_ == window_) {
+    // The oldest value leaves, with every pair it is the earlier element of.
+    const double old = at(count_ - 1);
+    c0_ -= old * old;
+    for (std::size_t j = 0; j < n_lags; ++j) {
+      const int k = lags_[j];
+      if (k < count_) sums_[j] -= at(count_ - 1 - k) * old;
+    }
+    --count_;
+  }
+  // The new value enters, paired with u_{n-k} = at(k - 1).
+  c0_ += v * v;
+  for (std::size_t j = 0; j < n_lags; ++j) {
+    const int k = lags_[j];
+    if (k <= count_) sums_[j] += v * at(k - 1);
+  }
+  ring_[static_cast<std::size_t>(head_)] = v;
+  head_ = (head_ + 1) & mask_;
+  ++count_;
+  if (++since_recompute_ >= window_) {
+    since_recompute_ = 0;
+    recompute();
+  }
+  evaluate();
+  return alarm_;
+}
+
+void WhitenessTest::recompute() noexcept {
+  double c0 = 0.0;
+  for (int b = 0; b < count_; ++b) c0 += at(b) * at(b);
+  c0_ = c0;
+  for (std::size_t j = 0; j < lags_.size(); ++j) {
+    const int k = lags_[j];
+    double s = 0.0;
+    for (int b = 0; b + k < count_; ++b) s += at(b) * at(b + k);
+    sums_[j] = s;
+  }
+}
+
+void WhitenessTest::evaluate() noexcept {
+  statistic_ = 0.0;
+  alarm_ = false;
+  if (count_ < kMinCount || !(c0_ > 0.0)) return;
+  const double n = count_;
+  double q = 0.0;
+  int h = 0;
+  for (std::size_t j = 0; j < lags_.size(); ++j) {
+    const int k = lags_[j];
+    if (4 * k > count_) break;  // the lags ascend
+    const double r = sums_[j] / c0_;
+    q += r * r / (n - k);
+    ++h;
+  }
+  statistic_ = n * (n + 2.0) * q;
+  const double ratio = statistic_ / thresholds_[static_cast<std::size_t>(h - 1)];
+  alarm_ = ratio > 1.0;
+  if (ratio > peak_ratio_) {
+    peak_ratio_ = ratio;
+    peak_lag1_ = sums_[0] / c0_;
+  }
+}
+
+}  // namespace accelid
