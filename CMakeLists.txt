@@ -31,6 +31,7 @@ set(ACCELID_SOURCES
   estimate/adaptive/adaptive_fit.cpp
   estimate/adaptive/adaptive_model.cpp
   estimate/adaptive/adaptive_smoother.cpp
+  estimate/adaptive/change_detector.cpp
   estimate/consistency_monitor.cpp
   estimate/kalman/kalman_filter.cpp
   estimate/lsq/lsq_analysis.cpp

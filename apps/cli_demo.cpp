@@ -128,6 +128,7 @@ void run_demo(const DemoFlags& f) {
   }
   std::cout << "## accelid demo: " << f.runs << " runs per scenario, seed " << f.seed << "\n\n"
             << markdown_comparison(report.evaluations) << '\n'
+            << markdown_honesty_comparison(report.evaluations) << '\n'
             << verdict(report.evaluations) << "\n\n"
             << acceleration_table(report.evaluations) << "\n"
             << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n";

@@ -176,7 +176,8 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
             << "-period window): " << format_metric(result.crlb.known) << ' '
             << angle_unit_label(result.scenario.units) << " with w0, xi known; "
             << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
-            << markdown_table(result);
+            << markdown_table(result) << '\n'
+            << markdown_honesty_table(result);
   if (report.sweep)
     std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
   flush_standard_output();
@@ -190,7 +191,8 @@ void add_evaluate_command(CLI::App& app) {
   auto f = std::make_shared<EvaluateFlags>();
   CLI::App* cmd =
       app.add_subcommand("evaluate", "Monte Carlo evaluation of the estimators on a simulated scenario");
-  cmd->add_option("--scenario", f->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
+  cmd->add_option("--scenario", f->scenario,
+                  "Built-in scenario (default, hard, steps, adverse) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--runs", f->runs, "Number of seeded runs")->capture_default_str()->check(at_least(1));
   cmd->add_option("--seed", f->seed, "Base seed: run r uses seed + r")

@@ -59,7 +59,8 @@ void add_simulate_command(CLI::App& app) {
   auto flags = std::make_shared<SimulateFlags>();
   CLI::App* cmd =
       app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
-  cmd->add_option("--scenario", flags->scenario, "Built-in scenario (default, hard, steps) or a TOML file")
+  cmd->add_option("--scenario", flags->scenario,
+                  "Built-in scenario (default, hard, steps, adverse) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--seed", flags->seed, "Random seed (same seed, same record)")
       ->capture_default_str()

@@ -218,6 +218,9 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
         : (off_grid ? estimator->step(s.alpha, h) : estimator->step(s.alpha));
     write_estimate_row(writer, *estimator, s.t, e, extra, accel, reader.line());
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
+    if (const ConsistencyMonitor* monitor = estimator->consistency_monitor(); options.checks != nullptr &&
+        monitor != nullptr && e.status == Status::kModelMismatch && monitor->whiteness_alarm())
+      options.checks->observe_correlated(monitor->whiteness().autocorrelation(0));
     time_warnings.observe(reader, reader.line(), timed);
   };
   for (const auto& s : pending) process(s);

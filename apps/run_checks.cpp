@@ -127,8 +127,22 @@ void RunChecks::check_noise() {
   }
 }
 
+void RunChecks::observe_correlated(double lag1) {
+  ++correlated_rows_;
+  if (std::abs(lag1) > std::abs(correlated_lag1_)) correlated_lag1_ = lag1;
+}
+
 void RunChecks::finish() {
   if (!noise_checked_) check_noise();
+  if (correlated_rows_ > 0) {
+    warn("whiteness",
+         std::to_string(correlated_rows_) +
+             " rows are model_mismatch because the innovations are correlated (lag-1 "
+             "autocorrelation up to " +
+             number(correlated_lag1_, 3) +
+             "), which the white-noise alpha_p_std does not account for: coloured sensor noise or a "
+             "disturbance (docs/consistency.md)");
+  }
   if (worst_bias_ratio_ > 1.0) {
     warn("amplitude",
          "the amplitude " + number(worst_amplitude_deg_) + " deg shifts the frequency by about A^2/16 = " +

@@ -40,6 +40,9 @@ class RunChecks {
                  const std::string& window_what);
   /// One input sample and its estimate.
   void observe(double alpha, const Estimate& e);
+  /// A row the whiteness test flagged (model_mismatch for correlated innovations), with the window's lag-1
+  /// autocorrelation; finish() warns once about them.
+  void observe_correlated(double lag1);
   /// End of the record: the remaining warnings and the summary.
   void finish();
 
@@ -50,6 +53,8 @@ class RunChecks {
   std::vector<std::string> keys_, warnings_;
   std::array<std::uint64_t, kStatusCount> counts_{};
   std::uint64_t rows_ = 0;
+  std::uint64_t correlated_rows_ = 0;
+  double correlated_lag1_ = 0.0;  // the largest |lag-1 autocorrelation| of a flagged row
   Estimate last_{};
   bool have_last_ = false;
   OscillatorParameters params_{};

@@ -17,6 +17,7 @@ set(ACCELID_TESTS
   adaptive_tracking_test
   binary_signal_test
   calibration_test
+  change_detector_test
   cli_bad_input_test
   cli_binary_test
   cli_calibrate_test

@@ -62,7 +62,8 @@ TEST(WhitenessTest, SlidingSumsEqualTheDirectSums) {
       }
     }
     EXPECT_EQ(test.lags_in_use(), count >= WhitenessTest::kMinCount ? h : 0);
-    if (count >= WhitenessTest::kMinCount) EXPECT_NEAR(test.statistic(), count * (count + 2.0) * q, 1e-9 * (1 + q));
+    if (count >= WhitenessTest::kMinCount)
+      EXPECT_NEAR(test.statistic(), count * (count + 2.0) * q, 1e-9 * (1 + q));
   }
 }
 
@@ -83,8 +84,8 @@ void expect_rate(int period, double rate, int trials, std::uint64_t fallback) {
   }
   const double share = static_cast<double>(alarms) / trials;
   const double sd = std::sqrt(rate * (1.0 - rate) / trials);
-  std::printf("period %d, a = %g: %d of %d trials alarmed (share %.5f, binomial sd %.5f)\n", period, rate, alarms,
-              trials, share, sd);
+  std::printf("period %d, a = %g: %d of %d trials alarmed (share %.5f, binomial sd %.5f)\n", period, rate,
+              alarms, trials, share, sd);
   EXPECT_LE(share, rate + 5.0 * sd);
   EXPECT_GE(share, std::max(0.0, rate - 5.0 * sd));
 }

@@ -151,6 +151,9 @@ void bind_model_and_simulator(py::module_& m) {
       .def_static("steps", &steps_scenario,
                   "The default scenario with four +5\" steps of alpha_P (docs/tracking.md).")
       .def_static(
+          "adverse", &adverse_scenario,
+          "The hard scenario with a 40\" harmonic at w0 and AR(1) noise, 1200 s (docs/consistency.md).")
+      .def_static(
           "load", [](const std::string& name_or_path) { return load_scenario(name_or_path); },
           py::arg("name_or_path"),
           "'default', 'hard' or a TOML file (`base = \"hard\"` starts from a built-in).")

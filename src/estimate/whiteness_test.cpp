@@ -35,6 +35,7 @@ void WhitenessTest::reset() noexcept {
   statistic_ = 0.0;
   peak_ratio_ = 0.0;
   peak_lag1_ = 0.0;
+  variance_ratio_ = 1.0;
   alarm_ = false;
 }
 
@@ -109,6 +110,19 @@ void WhitenessTest::evaluate() noexcept {
   statistic_ = n * (n + 2.0) * q;
   const double ratio = statistic_ / thresholds_[static_cast<std::size_t>(h - 1)];
   alarm_ = ratio > 1.0;
+  if (alarm_) {
+    // 1 + 2 sum r_k: r_1, then the trapezoid between consecutive lags, up to the first r_k <= 0.
+    double previous = sums_[0] / c0_;
+    double sum = previous > 0.0 ? previous : 0.0;
+    for (int j = 1; j < h && previous > 0.0; ++j) {
+      const double r = sums_[static_cast<std::size_t>(j)] / c0_;
+      if (!(r > 0.0)) break;
+      sum += 0.5 * (previous + r) *
+          (lags_[static_cast<std::size_t>(j)] - lags_[static_cast<std::size_t>(j - 1)]);
+      previous = r;
+    }
+    variance_ratio_ = 1.0 + 2.0 * sum;
+  }
   if (ratio > peak_ratio_) {
     peak_ratio_ = ratio;
     peak_lag1_ = sums_[0] / c0_;

@@ -194,6 +194,9 @@ std::string encode_run_binary(const RunResult& run) {
     w.put(m.step_ns);
     w.put_vector(m.alpha_p_error);
     w.put_vector(m.alpha_p_estimate);
+    put_stats(w, m.z_ok);
+    w.put(m.ok_beyond3);
+    w.put(m.span_rows);
   }
   return w.take();
 }
@@ -213,6 +216,9 @@ RunResult decode_run_binary(std::string_view bytes) {
     m.step_ns = r.get<double>();
     m.alpha_p_error = r.get_vector();
     m.alpha_p_estimate = r.get_vector();
+    m.z_ok = get_stats(r);
+    m.ok_beyond3 = r.get<std::int64_t>();
+    m.span_rows = r.get<std::int64_t>();
   }
   if (!r.done()) throw std::runtime_error("run result: trailing bytes in binary encoding");
   return run;
@@ -234,6 +240,9 @@ std::string encode_run_text(const RunResult& run) {
     put_text(out, m.step_ns);
     put_text(out, m.alpha_p_error);
     put_text(out, m.alpha_p_estimate);
+    put_text(out, m.z_ok);
+    put_text(out, m.ok_beyond3);
+    put_text(out, m.span_rows);
   }
   return out;
 }
@@ -253,6 +262,9 @@ RunResult decode_run_text(std::string_view text) {
     m.step_ns = r.number("step ns");
     m.alpha_p_error = r.vector("alpha_p error");
     m.alpha_p_estimate = r.vector("alpha_p estimate");
+    m.z_ok = r.stats();
+    m.ok_beyond3 = r.integer("ok beyond 3 std");
+    m.span_rows = r.integer("span rows");
   }
   if (!r.done()) throw std::runtime_error("unexpected text after the last method");
   return run;

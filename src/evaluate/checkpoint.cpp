@@ -15,7 +15,7 @@ namespace accelid {
 namespace {
 
 constexpr std::string_view kMagic = "accelid-checkpoint";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
 constexpr std::string_view kEndOfHeader = "end-of-header";
 constexpr std::string_view kRunEnd = " end";
 

@@ -61,6 +61,13 @@ void add_estimates(MethodRun& run, const SimulatedRecord& record, const SpanIndi
       run.nis_sum += e.nis;
       ++run.nis_count;
     }
+    if (!std::isfinite(e.alpha_p)) continue;
+    ++run.span_rows;
+    if (e.status == Status::kOk && e.alpha_p_std > 0.0 && std::isfinite(e.alpha_p_std)) {
+      const double z = (e.alpha_p - record.alpha_p_true[i]) / e.alpha_p_std;
+      run.z_ok.add_error(z);
+      run.ok_beyond3 += std::abs(z) > 3.0 ? 1 : 0;
+    }
   }
 }
 
@@ -91,7 +98,7 @@ MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const 
 /// Accumulates the runs in run order.
 class Reducer {
  public:
-  Reducer(std::size_t methods, std::size_t samples) : totals_(methods), ensemble_(methods) {
+  Reducer(std::size_t methods, std::size_t samples) : totals_(methods), ensemble_(methods), z_runs_(methods) {
     for (auto& curve : ensemble_) curve.assign(samples, ErrorStats{});
   }
 
@@ -107,6 +114,14 @@ class Reducer {
       total.nis_sum += r.nis_sum;
       total.nis_count += r.nis_count;
       total.step_ns += r.step_ns;
+      total.z_ok.merge(r.z_ok);
+      total.ok_beyond3 += r.ok_beyond3;
+      total.span_rows += r.span_rows;
+      if (r.z_ok.count > 0) {
+        // Per-run mean z^2, for the Monte Carlo bound of var(z).
+        const double v = r.z_ok.sum_squares / static_cast<double>(r.z_ok.count);
+        z_runs_[m].add_error(v);
+      }
       std::vector<ErrorStats>& curve = ensemble_[m];
       for (std::size_t i = 0; i < curve.size(); ++i) curve[i].add_error(r.alpha_p_error[i]);
     }
@@ -115,11 +130,14 @@ class Reducer {
 
   const MethodRun& total(std::size_t m) const { return totals_[m]; }
   const std::vector<ErrorStats>& ensemble(std::size_t m) const { return ensemble_[m]; }
+  /// The runs' mean z^2 of method m (one value per run with ok rows).
+  const ErrorStats& z_runs(std::size_t m) const { return z_runs_[m]; }
   int runs() const { return runs_; }
 
  private:
   std::vector<MethodRun> totals_;
   std::vector<std::vector<ErrorStats>> ensemble_;  // per method, per sample: over runs
+  std::vector<ErrorStats> z_runs_;  // per method: the runs' mean z^2
   int runs_ = 0;
 };
 
@@ -192,6 +210,19 @@ MethodMetrics finish_method(Method method, const Reducer& reducer, std::size_t m
   metrics.nis_count = total.nis_count;
   metrics.mean_nis = total.nis_count > 0 ? total.nis_sum / static_cast<double>(total.nis_count) : kNaN;
   metrics.cost_ns_per_sample = total.step_ns / (static_cast<double>(t.size()) * options.runs);
+  if (total.span_rows > 0)
+    metrics.ok_share = static_cast<double>(total.z_ok.count) / static_cast<double>(total.span_rows);
+  if (total.z_ok.count > 0) {
+    metrics.ok_beyond3 = static_cast<double>(total.ok_beyond3) / static_cast<double>(total.z_ok.count);
+    metrics.z_var = total.z_ok.sum_squares / static_cast<double>(total.z_ok.count);
+  }
+  const ErrorStats& runs_z = reducer.z_runs(m);
+  if (runs_z.count >= 2) {
+    const double n = static_cast<double>(runs_z.count);
+    const double mean = runs_z.sum / n;
+    const double var = std::max(0.0, (runs_z.sum_squares - n * mean * mean) / (n - 1.0));
+    metrics.z_var_bound = 2.0 * std::sqrt(var / n);
+  }
   // Ensemble curves: a sample counts only if every run has an estimate there.
   const std::vector<ErrorStats>& ensemble = reducer.ensemble(m);
   std::vector<double> rmse(t.size()), bias(t.size());

@@ -94,7 +94,11 @@ Json metrics_json(const MethodMetrics& m) {
               {"settled_after_steps", numbers(m.settled_after_steps)},
               {"mean_nis", number(m.mean_nis)},
               {"nis_count", m.nis_count},
-              {"cost_ns_per_sample", number(m.cost_ns_per_sample)}};
+              {"cost_ns_per_sample", number(m.cost_ns_per_sample)},
+              {"ok_share", number(m.ok_share)},
+              {"ok_beyond_3_std", number(m.ok_beyond3)},
+              {"z_var", number(m.z_var)},
+              {"z_var_bound", number(m.z_var_bound)}};
 }
 
 Json evaluation_json(const MonteCarloResult& r) {
@@ -300,6 +304,55 @@ std::string markdown_comparison(const std::vector<MonteCarloResult>& evaluations
   return out.str();
 }
 
+namespace {
+std::string percent_cell(double share) {
+  return std::isfinite(share) ? format_metric(100.0 * share) + " %" : std::string("-");
+}
+std::string z_var_cell(const MethodMetrics& m) {
+  if (!std::isfinite(m.z_var)) return "-";
+  return format_metric(m.z_var) + (std::isfinite(m.z_var_bound) ? " +- " + format_metric(m.z_var_bound) : "");
+}
+}  // namespace
+
+std::string markdown_honesty_table(const MonteCarloResult& r) {
+  std::ostringstream out;
+  out << "| method | ok rows | ok beyond 3 std | var(z) +- MC bound |\n|---|---:|---:|---:|\n";
+  for (const auto& m : r.methods) {
+    out << "| " << method_name(m.method) << " | " << percent_cell(m.ok_share) << " | "
+        << percent_cell(m.ok_beyond3) << " | " << z_var_cell(m) << " |\n";
+  }
+  return out.str();
+}
+
+std::string markdown_honesty_comparison(const std::vector<MonteCarloResult>& evaluations) {
+  std::ostringstream out;
+  out << "| method |";
+  for (const auto& r : evaluations)
+    out << ' ' << r.scenario.name << " ok beyond 3 std | " << r.scenario.name << " var(z) +- MC bound |";
+  out << "\n|---|";
+  for (std::size_t k = 0; k < evaluations.size(); ++k) out << "---:|---:|";
+  out << '\n';
+  std::vector<Method> methods;
+  for (const auto& r : evaluations) {
+    for (const auto& m : r.methods) {
+      if (std::find(methods.begin(), methods.end(), m.method) == methods.end()) methods.push_back(m.method);
+    }
+  }
+  for (const Method method : methods) {
+    out << "| " << method_name(method) << " |";
+    for (const auto& r : evaluations) {
+      const MethodMetrics* m = r.find(method);
+      if (m == nullptr) {
+        out << " - | - |";
+        continue;
+      }
+      out << ' ' << percent_cell(m->ok_beyond3) << " | " << z_var_cell(*m) << " |";
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
 std::string verdict(const std::vector<MonteCarloResult>& evaluations) {
   std::ostringstream out;
   out << "Verdict:";
@@ -350,6 +403,10 @@ std::string markdown_report(const EvaluationReport& report) {
         << " s (samples with an estimate); settling threshold " << format_metric(r.settling_threshold) << ' '
         << u << " on the ensemble RMSE.\n\n";
     out << markdown_table(r) << '\n';
+    out << "Honesty of the `ok` rows, z = (alpha_P - truth) / alpha_p_std over the span (an honest std: 0.27 "
+           "% "
+           "beyond 3 std, var(z) = mean z^2 = 1):\n\n"
+        << markdown_honesty_table(r) << '\n';
     if (r.adaline) {
       out << "ADALINE trained on " << r.adaline->records << " simulated records (seeds from "
           << r.adaline->first_seed << "), " << r.adaline->training_windows << " windows, "
@@ -359,6 +416,7 @@ std::string markdown_report(const EvaluationReport& report) {
   if (report.evaluations.size() > 1) {
     out << "## Comparison\n\n"
         << markdown_comparison(report.evaluations) << '\n'
+        << markdown_honesty_comparison(report.evaluations) << '\n'
         << verdict(report.evaluations) << "\n\n";
   }
   if (report.sweep) {

@@ -54,9 +54,11 @@ Scenario parse_scenario_toml(std::string_view text, std::string_view source) {
       s = hard_scenario();
     else if (*base == "steps")
       s = steps_scenario();
+    else if (*base == "adverse")
+      s = adverse_scenario();
     else if (*base != "default")
       throw std::invalid_argument(std::string(source) + ": base = '" + *base +
-                                  "': use \"default\", \"hard\" or \"steps\"");
+                                  "': use \"default\", \"hard\", \"steps\" or \"adverse\"");
   }
   s.name = std::string(source);
   for (const auto& entry : table) {
@@ -105,6 +107,7 @@ Scenario load_scenario(std::string_view name_or_path) {
   if (name_or_path == "default") return default_scenario();
   if (name_or_path == "hard") return hard_scenario();
   if (name_or_path == "steps") return steps_scenario();
+  if (name_or_path == "adverse") return adverse_scenario();
   const std::filesystem::path path{std::string(name_or_path)};
   // A directory opens like a file and reads as empty text, which would be the default scenario: refuse it.
   std::error_code ec;
@@ -113,9 +116,9 @@ Scenario load_scenario(std::string_view name_or_path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ScenarioFileError(
-        "scenario '" + std::string(name_or_path) +
-        "' is neither a built-in (default, hard, steps) nor a readable file: " + std::strerror(errno));
+    throw ScenarioFileError("scenario '" + std::string(name_or_path) +
+                            "' is neither a built-in (default, hard, steps, adverse) nor a readable file: " +
+                            std::strerror(errno));
   }
   std::ostringstream text;
   text << in.rdbuf();

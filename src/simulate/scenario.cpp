@@ -271,6 +271,16 @@ Scenario hard_scenario() {
   return s;
 }
 
+Scenario adverse_scenario() {
+  Scenario s = hard_scenario();
+  s.name = "adverse";
+  s.duration = 1200.0;
+  s.harmonic_amp = 40.0;
+  s.harmonic_ratio = 1.0;
+  s.ar1_tau = 20.0;
+  return s;
+}
+
 Scenario steps_scenario() {
   Scenario s;
   s.name = "steps";

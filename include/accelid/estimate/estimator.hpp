@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "accelid/estimate/consistency_monitor.hpp"
 #include "accelid/types.hpp"
 
 namespace accelid {
@@ -116,6 +117,8 @@ class Estimator {
   }
   /// Samples of the start-up batch a method collects before its first estimate; 0 when it has none.
   virtual long long startup_samples() const noexcept { return 0; }
+  /// The estimator's consistency test (consistency_monitor.hpp), nullptr if it has none.
+  virtual const ConsistencyMonitor* consistency_monitor() const noexcept { return nullptr; }
 };
 
 /// Wraps a concrete estimator `T`. Not final: a registry adapter may add hooks T itself does not have.
@@ -149,6 +152,15 @@ class EstimatorAdapter : public Estimator {
   }
   void extra_outputs(double t, const Estimate& estimate, std::span<double> out) const noexcept final {
     if constexpr (ExtraOutputEstimator<T>) estimator_.extra_outputs(t, estimate, out);
+  }
+  const ConsistencyMonitor* consistency_monitor() const noexcept override {
+    if constexpr (requires(const T& t) {
+                    { t.monitor() } -> std::convertible_to<const ConsistencyMonitor&>;
+                  }) {
+      return &estimator_.monitor();
+    } else {
+      return nullptr;
+    }
   }
   bool learns_from_reference() const noexcept final { return ReferenceLearningEstimator<T>; }
   Estimate step_with_reference(double alpha, const Vector3& reference) noexcept final {

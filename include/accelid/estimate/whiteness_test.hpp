@@ -77,6 +77,12 @@ class WhitenessTest {
   double peak_ratio() const noexcept { return peak_ratio_; }
   /// r_1 of the window at the peak above (the lag-1 autocorrelation that alarmed most).
   double peak_lag1() const noexcept { return peak_lag1_; }
+  /// While the test alarms: f = 1 + 2 sum_{k >= 1} r_k, the long-run variance of the values relative to their
+  /// variance (a sum of m consecutive values has variance ~ f m var(u)), from the lags in use: the sum is
+  /// integrated over the lag set by the trapezoid rule and truncated at the first r_k <= 0 (Geyer's initial
+  /// positive sequence), floored at 1. 1 while the test does not alarm (the values are white as far as it can
+  /// tell): a detector fed by it keeps its white-noise behaviour on white data.
+  double variance_ratio() const noexcept { return alarm_ ? variance_ratio_ : 1.0; }
 
  private:
   double at(int back) const noexcept {  // u_{n - back}, back < count_
@@ -98,6 +104,7 @@ class WhitenessTest {
   double statistic_ = 0.0;
   double peak_ratio_ = 0.0;
   double peak_lag1_ = 0.0;
+  double variance_ratio_ = 1.0;
   bool alarm_ = false;
 };
 

@@ -30,6 +30,11 @@ struct MethodRunResult {
   double nis_sum = 0.0;
   std::int64_t nis_count = 0;
   double step_ns = 0.0;  ///< measured time in step(), ns (a timing, not a result)
+  /// Honesty over the span: z = (alpha_p - truth) / alpha_p_std of the `ok` rows (finite std > 0), how many
+  /// of them have |z| > 3, and the span's rows with an alpha_P estimate.
+  ErrorStats z_ok;
+  std::int64_t ok_beyond3 = 0;
+  std::int64_t span_rows = 0;
   std::vector<double> alpha_p_error;  ///< per sample (NaN: no estimate), for the ensemble curves
   std::vector<double> alpha_p_estimate;  ///< run 0 with curves kept only; else empty
 };

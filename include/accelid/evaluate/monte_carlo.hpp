@@ -29,6 +29,10 @@
 //     a single run's |e|, is not dominated by one noise excursion. The start interval ends 3 step widths
 //     before step_time when there is a step (so the step does not count as "not settled yet");
 //   * mean NIS over the span (filters; 1 for a consistent filter: NIS ~ chi^2(1));
+//   * honesty of the `ok` rows: z = (alpha_p - truth) / alpha_p_std over the span's kOk rows, the share of
+//     them with |z| > 3 (0.27 % for an honest Gaussian std) and var(z) = mean z^2 (1 for an honest std; about
+//     the truth, so a bias counts). Its Monte Carlo bound: the rows of one run are strongly correlated, so the
+//     spread comes from the runs, var(z) +- 2 sd_r / sqrt(R) with sd_r the spread of the per-run mean z^2;
 //   * cost per sample: wall-clock ns of the estimator's step loop (std::chrono::steady_clock) divided by the
 //     samples. A measurement, not a property: it varies with the machine and the load.
 //
@@ -82,6 +86,10 @@ struct MethodMetrics {
   double mean_nis = kNaN;  ///< mean NIS over the span (NaN: the method reports none)
   std::int64_t nis_count = 0;
   double cost_ns_per_sample = kNaN;  ///< measured wall-clock cost of step(), ns (not deterministic)
+  double ok_share = kNaN;  ///< share of the span's rows with an estimate that are kOk
+  double ok_beyond3 = kNaN;  ///< share of the kOk rows with |alpha_p - truth| > 3 alpha_p_std
+  double z_var = kNaN;  ///< mean z^2 over the kOk rows (1: an honest std)
+  double z_var_bound = kNaN;  ///< its Monte Carlo half-width, 2 sd_r / sqrt(R) over the runs' mean z^2
   // Curves (keep_curves only), one entry per sample of the record:
   std::vector<double> run0_alpha_p;  ///< run 0's alpha_P estimate
   std::vector<double> ensemble_rmse;  ///< RMS over runs of the alpha_P error (NaN where a run has none)

@@ -67,6 +67,11 @@ std::string markdown_table(const MonteCarloResult& result);
 std::string markdown_sweep_table(const SweepResult& sweep);
 /// Method x scenario: RMSE, bias, RMSE / CRLB and cost per sample of each scenario.
 std::string markdown_comparison(const std::vector<MonteCarloResult>& evaluations);
+/// Honesty of each method's `ok` rows: their share of the span, the share beyond 3 std, var(z) with its Monte
+/// Carlo bound (monte_carlo.hpp).
+std::string markdown_honesty_table(const MonteCarloResult& result);
+/// Method x scenario: the share of `ok` rows beyond 3 std and var(z) +- its bound.
+std::string markdown_honesty_comparison(const std::vector<MonteCarloResult>& evaluations);
 /// One line: the best method per scenario and what separates the methods.
 std::string verdict(const std::vector<MonteCarloResult>& evaluations);
 /// The whole report: settings, tables, verdict, the figures embedded by relative path, the files.

@@ -144,4 +144,8 @@ Scenario hard_scenario();
 /// The default scenario with four +5" steps of alpha_P, 120 s apart from t = 150 s, each within ~1 s
 /// (step_width 0.3 s): a record on which an estimator must follow several changes (docs/tracking.md).
 Scenario steps_scenario();
+/// The hard scenario under adverse conditions: a near-resonant harmonic disturbance of 40" at w0 (modulated by
+/// 50 %) and AR(1) noise of 1" with a 20 s correlation time, over 1200 s, so that the element's own oscillation
+/// (5 deg, xi 0.0075: 2" at the end) decays below the disturbance's level after about 800 s.
+Scenario adverse_scenario();
 }  // namespace accelid

@@ -248,7 +248,7 @@ void AdaptiveEkf::reset() noexcept {
   transition_.setIdentity();
   monitor_.reset();
   p_memory_.setConstant(kNaN);
-  cusum_up_ = cusum_down_ = 0.0;
+  change_detector_.reset();
   innovation_scale_ = 1.0;
   since_change_ = std::numeric_limits<double>::infinity();
   pending_inflation_ = 0.0;
@@ -281,7 +281,7 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   p_predicted_ = p_;
   transition_.setIdentity();
   p_memory_ = p_;
-  cusum_up_ = cusum_down_ = 0.0;
+  change_detector_.reset();
   innovation_scale_ = 1.0;
   // The start (a fit of the start-up window, or a prior) is a level over the whole memory.
   since_change_ = std::numeric_limits<double>::infinity();
@@ -303,29 +303,19 @@ double AdaptiveEkf::offset_variance() const noexcept {
 }
 
 void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
-  // Two-sided CUSUM (Page 1954; Gustafsson 2000, ch. 3) on the normalised innovation, scaled by its own
-  // running mean square so that model error the filter absorbs (NIS above 1) does not raise alarms.
-  const double gate = std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0;
+  // The CUSUM (change_detector.hpp) on the innovation normalised by sqrt(S) and by its own running mean square,
+  // so that model error the filter absorbs (NIS above 1) does not raise alarms. White noise model (f = 1): the
+  // whiteness test's window estimate of f also rises with the burst of a real change's own innovations, which
+  // would hide the change (docs/consistency.md).
   const double scale = std::sqrt(s * innovation_scale_);
-  const double v = std::clamp(innovation / scale, -gate, gate);
-  const auto accumulate = [&](double& sum, double& run, double& run_sum, double signed_v) {
-    if (sum == 0.0) run = run_sum = 0.0;
-    sum = std::max(0.0, sum + signed_v - options_.change_drift);
-    run += 1.0;
-    run_sum += signed_v;
-  };
-  accumulate(cusum_up_, run_up_, run_sum_up_, v);
-  accumulate(cusum_down_, run_down_, run_sum_down_, -v);
-  const bool up = cusum_up_ > options_.change_threshold;
-  if (up || cusum_down_ > options_.change_threshold) {
+  if (change_detector_.push(innovation / scale, 1.0)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
     // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
     // at once, and the memory restarts short (offset_variance()).
-    const double shift = (up ? run_sum_up_ / run_up_ : run_sum_down_ / run_down_) * scale;
+    const double shift = change_detector_.shift() * scale;
     pending_inflation_ = shift * shift;
     ++changes_detected_;
     since_change_ = 0.0;
-    cusum_up_ = cusum_down_ = 0.0;
   }
 }
 

@@ -142,6 +142,7 @@
 #include <span>
 #include <vector>
 
+#include "accelid/estimate/adaptive/change_detector.hpp"
 #include "accelid/estimate/adaptive/adaptive_fit.hpp"
 #include "accelid/estimate/adaptive/adaptive_model.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
@@ -335,11 +336,12 @@ class AdaptiveEkf {
   double model_walk_unit_ = 0.0;  // rad^2 per sample
   double damping_walk_unit_ = 0.0;  // (1/s)^2 per sample
   adaptive::Covariance p_memory_ = adaptive::Covariance::Constant(kNaN);
-  double cusum_up_ = 0.0;
-  double cusum_down_ = 0.0;
+  // The CUSUM (change_detector.hpp), clipped at the outlier gate.
+  adaptive::ChangeDetector change_detector_{
+      options_.change_threshold, options_.change_drift,
+      std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0};
   double innovation_scale_ = 1.0;
   double since_change_ = 0.0;
-  double run_up_ = 0.0, run_sum_up_ = 0.0, run_down_ = 0.0, run_sum_down_ = 0.0;  // since each sum left 0
   double pending_inflation_ = 0.0;  // added to the variance of R at the next prediction, rad^2
   long changes_detected_ = 0;
 
