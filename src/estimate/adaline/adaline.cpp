@@ -85,9 +85,8 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
   if (!std::isnan(options_.sigma)) {
     const int w = options_.consistency_window > 0 ? options_.consistency_window
                                                   : default_consistency_window(options_.nominal);
-    monitor_ =
-        ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, w,
-                           whiteness_period(options_.nominal));
+    monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+                                  w, whiteness_period(options_.nominal));
   }
   reset();
 }

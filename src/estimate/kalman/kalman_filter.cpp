@@ -264,9 +264,8 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   p_recovery_ = to_internal * p_recovery * to_internal.transpose();
   const int window =
       options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
-  monitor_ =
-      ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window}, window,
-                         whiteness_period(params_));
+  monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+                                window, whiteness_period(params_));
   reset();
 }
 

@@ -103,9 +103,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
-    monitor_ =
-        ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w,
-                           whiteness_period(params));
+    monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w,
+                                  whiteness_period(params));
   }
   reset();
 }
