@@ -78,6 +78,10 @@ py::dict method_dict(const MethodMetrics& m) {
   d["mean_nis"] = m.mean_nis;
   d["nis_count"] = m.nis_count;
   d["cost_ns_per_sample"] = m.cost_ns_per_sample;
+  d["ok_share"] = m.ok_share;
+  d["ok_beyond_3_std"] = m.ok_beyond3;
+  d["z_var"] = m.z_var;
+  d["z_var_bound"] = m.z_var_bound;
   d["run0_alpha_p"] = copy_array(m.run0_alpha_p);
   d["ensemble_rmse"] = copy_array(m.ensemble_rmse);
   d["ensemble_bias"] = copy_array(m.ensemble_bias);

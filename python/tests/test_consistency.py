@@ -56,3 +56,25 @@ def test_alarm_rate_is_validated_naming_the_field():
     opts = accelid.AdaptiveEkfOptions(alarm_rate=1e-3, consistency_window=50)
     assert opts.alarm_rate == 1e-3 and opts.consistency_window == 50
     assert accelid.KalmanFilterOptions().gate_recovery == 10
+
+
+def test_correlated_noise_is_model_mismatch_and_white_noise_is_not(seed_for):
+    # The whiteness test: AR(1) noise of 1" (tau 5 s) on 1" white makes the innovations correlated, which the
+    # white-noise std does not account for; a white record stays ok.
+    for ar1, expect_ok in ((0.0, True), (1.0, False)):
+        s = accelid.Scenario.default()
+        s.ar1_sigma = ar1
+        record = accelid.simulate(s, seed_for(2703))
+        status = accelid.KalmanFilter(STABLE, sigma=1.0).run(record["alpha"])["status"]
+        ok = np.mean(status == int(accelid.Status.OK))
+        assert (ok > 0.75) if expect_ok else (ok < 0.1), (ar1, ok)
+
+
+def test_evaluate_reports_the_honesty_of_ok_rows(seed_for):
+    s = accelid.Scenario.default()
+    s.duration = 200.0
+    r = accelid.evaluate(s, "kalman", runs=3, base_seed=seed_for(11))
+    m = r["methods"]["kalman"] if isinstance(r["methods"], dict) else r["methods"][0]
+    assert 0.9 < m["ok_share"] <= 1.0
+    assert 0.0 <= m["ok_beyond_3_std"] < 0.05
+    assert m["z_var"] > 0 and m["z_var_bound"] >= 0
