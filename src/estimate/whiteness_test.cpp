@@ -53,27 +53,35 @@ double WhitenessTest::autocorrelation(int j) const noexcept {
 bool WhitenessTest::push(double u) noexcept {
   if (lags_.empty() || std::isnan(u)) return alarm_;
   const double v = std::clamp(u, -kClamp, kClamp);  // +-Inf too
-  const std::size_t n_lags = lags_.size();
+  // Raw pointers: the stores to the sums cannot alias the lags or the ring, so nothing is reloaded per lag.
+  const int* const lags = lags_.data();
+  double* const sums = sums_.data();
+  const double* const ring = ring_.data();
+  const int n_lags = static_cast<int>(lags_.size());
+  const int mask = mask_;
+  const int newest = head_ - 1;  // slot of u_{n-1}
   if (count_ == window_) {
-    // The oldest value leaves, with every pair it is the earlier element of.
-    const double old = at(count_ - 1);
-    c0_ -= old * old;
-    for (std::size_t j = 0; j < n_lags; ++j) {
-      const int k = lags_[j];
-      if (k < count_) sums_[j] -= at(count_ - 1 - k) * old;
+    // Steady state: the oldest value u_{n-N} leaves with every pair it is the earlier element of, and the new
+    // value enters paired with u_{n-k}; every lag is below N, so both pairs exist.
+    const double old = ring[(newest - (count_ - 1)) & mask];
+    c0_ += v * v - old * old;
+    for (int j = 0; j < n_lags; ++j) {
+      const int k = lags[j];
+      sums[j] += v * ring[(newest - (k - 1)) & mask] - ring[(newest - (count_ - 1 - k)) & mask] * old;
     }
-    --count_;
-  }
-  // The new value enters, paired with u_{n-k} = at(k - 1).
-  c0_ += v * v;
-  for (std::size_t j = 0; j < n_lags; ++j) {
-    const int k = lags_[j];
-    if (k <= count_) sums_[j] += v * at(k - 1);
+  } else {
+    c0_ += v * v;
+    for (int j = 0; j < n_lags; ++j) {
+      const int k = lags[j];
+      if (k <= count_) sums[j] += v * ring[(newest - (k - 1)) & mask];
+    }
+    ++count_;
   }
   ring_[static_cast<std::size_t>(head_)] = v;
   head_ = (head_ + 1) & mask_;
-  ++count_;
-  if (++since_recompute_ >= window_) {
+  // The exact recompute costs N |K|; every 16 N values it is ~|K| / 16 per value, and 16 N sliding updates of
+  // clamped values leave a rounding error of ~sqrt(16 N) eps kClamp^2, far below any threshold.
+  if (++since_recompute_ >= 16 * window_) {
     since_recompute_ = 0;
     recompute();
   }
@@ -98,34 +106,30 @@ void WhitenessTest::evaluate() noexcept {
   alarm_ = false;
   if (count_ < kMinCount || !(c0_ > 0.0)) return;
   const double n = count_;
+  const int* const lags = lags_.data();
+  const double* const sums = sums_.data();
+  const int n_lags = static_cast<int>(lags_.size());
   double q = 0.0;
   int h = 0;
-  for (std::size_t j = 0; j < lags_.size(); ++j) {
-    const int k = lags_[j];
-    if (4 * k > count_) break;  // the lags ascend
-    const double r = sums_[j] / c0_;
-    q += r * r / (n - k);
-    ++h;
-  }
-  statistic_ = n * (n + 2.0) * q;
+  for (; h < n_lags && 4 * lags[h] <= count_; ++h) q += sums[h] * sums[h] / (n - lags[h]);  // lags ascend
+  statistic_ = n * (n + 2.0) * q / (c0_ * c0_);
   const double ratio = statistic_ / thresholds_[static_cast<std::size_t>(h - 1)];
   alarm_ = ratio > 1.0;
   if (alarm_) {
     // 1 + 2 sum r_k: r_1, then the trapezoid between consecutive lags, up to the first r_k <= 0.
-    double previous = sums_[0] / c0_;
+    double previous = sums[0] / c0_;
     double sum = previous > 0.0 ? previous : 0.0;
     for (int j = 1; j < h && previous > 0.0; ++j) {
-      const double r = sums_[static_cast<std::size_t>(j)] / c0_;
+      const double r = sums[j] / c0_;
       if (!(r > 0.0)) break;
-      sum += 0.5 * (previous + r) *
-          (lags_[static_cast<std::size_t>(j)] - lags_[static_cast<std::size_t>(j - 1)]);
+      sum += 0.5 * (previous + r) * (lags[j] - lags[j - 1]);
       previous = r;
     }
     variance_ratio_ = 1.0 + 2.0 * sum;
   }
   if (ratio > peak_ratio_) {
     peak_ratio_ = ratio;
-    peak_lag1_ = sums_[0] / c0_;
+    peak_lag1_ = sums[0] / c0_;
   }
 }
 

@@ -26,9 +26,9 @@
 //
 // Cost. push() is O(|K|) (about 12 lags: two multiply-adds each, one entering and one leaving pair), noexcept
 // and allocation-free; the ring (a power of two >= N), the lags and the thresholds are allocated at
-// construction. Every N values the sums are recomputed from the ring (O(N |K|), O(|K|) amortised), so rounding
-// cannot accumulate; each value is clamped to |u| <= kClamp first, which bounds what one wild value can do to the
-// sums.
+// construction. Every 16 N values the sums are recomputed from the ring (O(N |K|), |K| / 16 amortised), so
+// rounding cannot accumulate; each value is clamped to |u| <= kClamp first, which bounds what one wild value can do
+// to the sums.
 #pragma once
 
 #include <cstdint>
