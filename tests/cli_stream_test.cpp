@@ -155,7 +155,11 @@ std::string row(int i) {
   char text[64];
   char* end = std::to_chars(text, text + 30, t).ptr;
   *end++ = ',';
-  end = std::to_chars(end, text + 62, 100.0 + 1800.0 * std::sin(0.1 * t + 0.7)).ptr;
+  // The free motion of the element the estimators are told (w0 0.1, xi 0.005), so that its rows are consistent.
+  end = std::to_chars(
+            end, text + 62,
+            100.0 + 1800.0 * std::exp(-0.005 * t) * std::sin(std::sqrt(0.01 - 0.005 * 0.005) * t + 0.7))
+            .ptr;
   *end++ = '\n';
   return std::string(text, end);
 }

@@ -68,8 +68,9 @@ TEST(WhitenessTest, SlidingSumsEqualTheDirectSums) {
 }
 
 // Per-row false-alarm rate on white values: independent trials, each a full window of N(0, 1) values, tested at
-// its last row; the share alarmed is binomial(trials, a) under the test's chi-square law, and must be within 5
-// binomial sigma of a (a slightly conservative test passes too: the bound below a is 0).
+// its last row. Q alone alarms a binomial(trials, a) share under its chi-square law; the alarm also needs the
+// long-run variance above 1 (whiteness_test.hpp), which only removes alarms (about half of them: those with
+// r_1 <= 0 and C_0 / n <= 1). So the share is at most a + 5 binomial sigma, and at least a / 4.
 void expect_rate(int period, double rate, int trials, std::uint64_t fallback) {
   const std::uint64_t seed = test::test_seed(fallback);
   ACCELID_SEED_TRACE(seed);
@@ -87,7 +88,7 @@ void expect_rate(int period, double rate, int trials, std::uint64_t fallback) {
   std::printf("period %d, a = %g: %d of %d trials alarmed (share %.5f, binomial sd %.5f)\n", period, rate,
               alarms, trials, share, sd);
   EXPECT_LE(share, rate + 5.0 * sd);
-  EXPECT_GE(share, std::max(0.0, rate - 5.0 * sd));
+  EXPECT_GE(share, 0.25 * rate);
 }
 
 TEST(WhitenessTest, FalseAlarmRateOnWhiteValuesIsTheAlarmRate) {

@@ -114,8 +114,7 @@ void WhitenessTest::evaluate() noexcept {
   for (; h < n_lags && 4 * lags[h] <= count_; ++h) q += sums[h] * sums[h] / (n - lags[h]);  // lags ascend
   statistic_ = n * (n + 2.0) * q / (c0_ * c0_);
   const double ratio = statistic_ / thresholds_[static_cast<std::size_t>(h - 1)];
-  alarm_ = ratio > 1.0;
-  if (alarm_) {
+  if (ratio > 1.0) {
     // 1 + 2 sum r_k: r_1, then the trapezoid between consecutive lags, up to the first r_k <= 0.
     double previous = sums[0] / c0_;
     double sum = previous > 0.0 ? previous : 0.0;
@@ -126,6 +125,10 @@ void WhitenessTest::evaluate() noexcept {
       previous = r;
     }
     variance_ratio_ = 1.0 + 2.0 * sum;
+    // Correlation the std accounts for is no mismatch: the long-run variance of the values, mean u^2 times f,
+    // is what a std that counts them as white must cover (noise-free data: rounding errors, correlated but
+    // far below the model's noise).
+    alarm_ = c0_ / n * variance_ratio_ > 1.0;
   }
   if (ratio > peak_ratio_) {
     peak_ratio_ = ratio;

@@ -14,7 +14,10 @@
 //     Q = n (n + 2) sum_{k in K, 4 k <= n} r_k^2 / (n - k)   ~  chi^2(h),  h = the number of lags summed,
 // under the null of white innovations (G. M. Ljung, G. E. P. Box, "On a measure of lack of fit in time series
 // models", Biometrika 65 (1978); the chi-square law is asymptotic in n), and the row alarms when Q exceeds the
-// upper alarm_rate quantile of chi^2(h). A lag enters once the window holds 4 k values, so the test is live
+// upper alarm_rate quantile of chi^2(h) and the correlation is one the std does not cover: the values'
+// long-run variance (C_0 / n) f, f = 1 + 2 sum r_k (variance_ratio()), exceeds the 1 a white N(0, 1) sequence
+// has (so correlated innovations far smaller than the model's noise, e.g. rounding on noise-free data, do not
+// alarm). A lag enters once the window holds 4 k values, so the test is live
 // after kMinCount values with the short lags and gains the long ones as the window fills. Normalising by C_0
 // makes the test blind to the innovations' scale (that is the NIS test's job), and a fixed lag set of powers
 // of two keeps the cost bounded: an AR(1) or any low-frequency colouring shows at lag 1 already, a residual
