@@ -48,6 +48,7 @@ set(ACCELID_SOURCES
   estimate/adaptive/adaptive_fit.cpp
   estimate/adaptive/adaptive_model.cpp
   estimate/adaptive/adaptive_smoother.cpp
+  estimate/adaptive/change_detector.cpp
   estimate/consistency_monitor.cpp
   estimate/kernels/spectral_guess.cpp
   estimate/kalman/kalman_filter.cpp
@@ -56,6 +57,7 @@ set(ACCELID_SOURCES
   estimate/lsq/sliding_lsq.cpp
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
+  estimate/whiteness_test.cpp
   evaluate/campaign.cpp
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp

@@ -91,7 +91,7 @@ void add_simulate_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("simulate", "Simulate the sensitive element and write CSV (t, alpha, truth)");
   cmd->add_option("--scenario", flags->scenario,
-                  "Built-in scenario (default, hard, steps, survey) or a TOML file")
+                  "Built-in scenario (default, hard, steps, survey, adverse) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--nav-out", flags->nav_out,
                   "--scenario survey: write the navigation (t, lat, lon, h) and the anomaly truth to FILE");

@@ -258,6 +258,9 @@ void run_pipeline(const std::string& input, const std::string& output, const Est
     if (options.checks != nullptr) options.checks->observe(s.alpha, e);
     if (options.checks != nullptr && !extra.empty())
       options.checks->observe_extra(s.t, estimator->extra_output_names(), extra);
+    if (const ConsistencyMonitor* monitor = estimator->consistency_monitor(); options.checks != nullptr &&
+        monitor != nullptr && e.status == Status::kModelMismatch && monitor->whiteness_alarm())
+      options.checks->observe_correlated(monitor->whiteness().autocorrelation(0));
     time_warnings.observe(reader, reader.line(), timed);
   };
   for (const auto& s : pending) process(s);

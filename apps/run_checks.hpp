@@ -53,6 +53,9 @@ class RunChecks {
   /// The method-specific outputs of the row at time `t` (estimator.extra_output_names()): a `params_held`
   /// that turns 1 is warned once, and the summary says since when the parameters are held.
   void observe_extra(double t, std::span<const std::string_view> names, std::span<const double> values);
+  /// A row the whiteness test flagged (model_mismatch for correlated innovations), with the window's lag-1
+  /// autocorrelation; finish() warns once about them.
+  void observe_correlated(double lag1);
   /// End of the record: the remaining warnings and the summary.
   void finish();
 
@@ -65,6 +68,8 @@ class RunChecks {
   double signal_scale_ = 0.0;  // 0: the units are an angle
   std::array<std::uint64_t, kStatusCount> counts_{};
   std::uint64_t rows_ = 0;
+  std::uint64_t correlated_rows_ = 0;
+  double correlated_lag1_ = 0.0;  // the largest |lag-1 autocorrelation| of a flagged row
   Estimate last_{};
   bool have_last_ = false;
   OscillatorParameters params_{};

@@ -28,6 +28,7 @@ set(ACCELID_TESTS
   adaptive_tracking_test
   binary_signal_test
   calibration_test
+  change_detector_test
   cli_bad_input_test
   cli_binary_test
   cli_calibrate_test
@@ -75,6 +76,7 @@ set(ACCELID_TESTS
   time_jitter_test
   transition_test
   weights_json_test
+  whiteness_test
   window_fit_test)
 list(TRANSFORM ACCELID_TESTS APPEND .cpp OUTPUT_VARIABLE ACCELID_TEST_SOURCES)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_test.cpp" ${ACCELID_TEST_SOURCES})

@@ -151,4 +151,8 @@ Scenario steps_scenario();
 /// A one-hour survey line (evaluate/survey.hpp builds its track, anomaly and swell): the default element with
 /// the linear acceleration model in mGal, K = 0.1"/mGal, bias -98000" (alpha_P near 60" at 1 g).
 Scenario survey_scenario();
+/// The hard scenario under adverse conditions: a near-resonant harmonic disturbance of 40" at w0 (modulated by
+/// 50 %) and AR(1) noise of 1" with a 20 s correlation time, over 1200 s, so that the element's own oscillation
+/// (5 deg, xi 0.0075: 2" at the end) decays below the disturbance's level after about 800 s.
+Scenario adverse_scenario();
 }  // namespace accelid
