@@ -423,13 +423,13 @@ void run_estimate(const EstimateFlags& f) {
                        "followed; to follow a growing file use `tail -f " +
                        f.input + " | accelid estimate --follow ... -`");
   }
-  auto checks =
-      std::make_shared<RunChecks>(RunCheckSettings{.quiet = f.quiet,
-                                                   .summary = f.summary,
-                                                   .method = f.method,
-                                                   .units = f.units == "linear" ? "(input units)" : f.units,
-                                                   .linear_model = f.method != "adaptive",
-                                                   .adaptive = f.method == "adaptive" || f.method == "window-fit"});
+  auto checks = std::make_shared<RunChecks>(
+      RunCheckSettings{.quiet = f.quiet,
+                       .summary = f.summary,
+                       .method = f.method,
+                       .units = f.units == "linear" ? "(input units)" : f.units,
+                       .linear_model = f.method != "adaptive",
+                       .adaptive = f.method == "adaptive" || f.method == "window-fit"});
   // The adaptive start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
   const auto startup =
       f.method == "adaptive" ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s) : nullptr;

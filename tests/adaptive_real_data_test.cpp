@@ -36,7 +36,7 @@ using test::run_accelid;
 std::filesystem::path data_folder() {
   const char* dir = std::getenv("ACCELID_DATA_DIR");
   return std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : ACCELID_SHARED_DATA_DIR) /
-         "pendulum-free-swing";
+      "pendulum-free-swing";
 }
 const std::filesystem::path kFolder = data_folder();
 const std::string kUserOptions =
