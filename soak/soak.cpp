@@ -332,10 +332,11 @@ void soak_lsq(const SoakSettings& settings, std::vector<RunReport>& reports) {
   double worst = 0.0, squared_error = 0.0;
   std::int64_t compared = 0, not_ok = 0, error_count = 0;
   FlaggedRows flagged;
-  // The model holds for the test once the monitor's W prediction errors all come from windows within one
-  // release (each error is predicted from the window before it); a window across a release is a model break
-  // that the test should flag.
-  const std::int64_t clean_after = kWindow + lsq.monitor().window();
+  // The model holds for the test once the monitor's prediction errors all come from windows within one
+  // release (each error is predicted from the window before it): the last W of the variance test and the last
+  // N of the whiteness test. A window across a release is a model break that the test should flag.
+  const std::int64_t clean_after =
+      kWindow + std::max<std::int64_t>(lsq.monitor().window(), lsq.monitor().whiteness().window());
   Vector3 truth;
   timed_run(report, settings.samples, [&](std::int64_t n) {
     const bool in_one_release = signal.since_release() >= kWindow - 1;
@@ -394,7 +395,8 @@ void soak_adaline(const SoakSettings& settings, std::vector<RunReport>& reports)
   double worst = 0.0;
   std::int64_t compared = 0, not_ok = 0;
   FlaggedRows flagged;
-  const std::int64_t clean_after = kWindow + adaline.monitor().window();  // as for the LSQ
+  const std::int64_t clean_after =  // as for the LSQ
+      kWindow + std::max<std::int64_t>(adaline.monitor().window(), adaline.monitor().whiteness().window());
   long updates_when_training_ended = 0;
   Vector3 truth;
   timed_run(report, settings.samples, [&](std::int64_t n) {

@@ -1,9 +1,17 @@
 #include "accelid/estimate/whiteness_test.hpp"
 
 #include <algorithm>
-#include <boost/math/distributions/chi_squared.hpp>
 #include <cassert>
 #include <cmath>
+#include <istream>
+#include <ostream>
+
+// Boost.Math includes <iostream> for its optional instrumentation; the core has none (ctest core.symbols), as in
+// consistency_monitor.cpp: <iostream>'s include guard keeps it out.
+#if defined(__GLIBCXX__) && !defined(_GLIBCXX_IOSTREAM)
+#define _GLIBCXX_IOSTREAM 1
+#endif
+#include <boost/math/distributions/chi_squared.hpp>
 
 namespace accelid {
 
