@@ -271,6 +271,19 @@ std::string markdown_sweep_table(const SweepResult& s) {
   return out.str();
 }
 
+namespace {
+// The methods of the evaluations in order of first appearance (a column set per scenario, a row per method).
+std::vector<Method> methods_in(const std::vector<MonteCarloResult>& evaluations) {
+  std::vector<Method> methods;
+  for (const auto& r : evaluations) {
+    for (const auto& m : r.methods) {
+      if (std::find(methods.begin(), methods.end(), m.method) == methods.end()) methods.push_back(m.method);
+    }
+  }
+  return methods;
+}
+}  // namespace
+
 std::string markdown_comparison(const std::vector<MonteCarloResult>& evaluations) {
   std::ostringstream out;
   out << "| method |";
@@ -282,13 +295,7 @@ std::string markdown_comparison(const std::vector<MonteCarloResult>& evaluations
   out << "\n|---|";
   for (std::size_t k = 0; k < evaluations.size(); ++k) out << "---:|---:|---:|---:|";
   out << '\n';
-  std::vector<Method> methods;
-  for (const auto& r : evaluations) {
-    for (const auto& m : r.methods) {
-      if (std::find(methods.begin(), methods.end(), m.method) == methods.end()) methods.push_back(m.method);
-    }
-  }
-  for (const Method method : methods) {
+  for (const Method method : methods_in(evaluations)) {
     out << "| " << method_name(method) << " |";
     for (const auto& r : evaluations) {
       const MethodMetrics* m = r.find(method);
@@ -332,13 +339,7 @@ std::string markdown_honesty_comparison(const std::vector<MonteCarloResult>& eva
   out << "\n|---|";
   for (std::size_t k = 0; k < evaluations.size(); ++k) out << "---:|---:|";
   out << '\n';
-  std::vector<Method> methods;
-  for (const auto& r : evaluations) {
-    for (const auto& m : r.methods) {
-      if (std::find(methods.begin(), methods.end(), m.method) == methods.end()) methods.push_back(m.method);
-    }
-  }
-  for (const Method method : methods) {
+  for (const Method method : methods_in(evaluations)) {
     out << "| " << method_name(method) << " |";
     for (const auto& r : evaluations) {
       const MethodMetrics* m = r.find(method);
