@@ -58,8 +58,6 @@ class SignalReader {
   SampleClock& clock() noexcept { return clock_; }
   const SampleClock& clock() const noexcept { return clock_; }
   bool has_reference(std::size_t i) const noexcept { return reference_slot_[i] >= 0; }
-  /// False for a headerless one-column input: t is k dt on the given grid.
-  bool has_time() const noexcept { return signal_slot_ > 0; }
   const std::string& source() const noexcept { return csv_.source(); }
   /// The CSV reader's delimiter and whether it read decimal commas (csv_reader.hpp).
   char delimiter() const noexcept { return csv_.delimiter(); }

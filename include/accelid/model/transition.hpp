@@ -63,9 +63,6 @@ enum class StateModel {
   kPrecessionAzimuth  ///< approach 1, the paper-literal damping in azimuth: anti-damped near S
 };
 
-/// True for both realisations of approach 1.
-constexpr bool is_precession(StateModel model) noexcept { return model != StateModel::kOde; }
-
 /// How Phi = e^{A dt} is computed.
 enum class PhiMethod {
   kClosedForm,  ///< Cayley-Hamilton closed form, exact to rounding
@@ -87,8 +84,6 @@ inline constexpr int kMaxSeriesTerms = 30;
 
 /// Index of R in the state vector (2 for kOde, 1 for kPrecession).
 constexpr int r_index(StateModel model) noexcept { return model == StateModel::kOde ? 2 : 1; }
-/// Index of the second oscillation coordinate (alpha' for kOde, beta~ for kPrecession).
-constexpr int oscillation_rate_index(StateModel model) noexcept { return model == StateModel::kOde ? 1 : 2; }
 
 /// Parses "ode", "precession" or "precession-azimuth"; throws std::invalid_argument naming `what` and the
 /// accepted words.

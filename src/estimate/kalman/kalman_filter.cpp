@@ -280,7 +280,6 @@ void KalmanFilter::reset() noexcept {
   sample_count_ = 0;
   monitor_.reset();
   consecutive_rejections_ = 0;
-  recoveries_ = 0;
 }
 
 // One step on the given constants (always_inline: step(alpha) keeps the one-pass code it had).
@@ -352,7 +351,6 @@ Status KalmanFilter::checked(Status status, double nis, double alpha) noexcept {
     x_(0) = alpha;
     monitor_.reset();
     consecutive_rejections_ = 0;
-    ++recoveries_;
     double first_nis = kNaN;
     // The prior's S is far above any gate for a sample inside a_max; a rejection here keeps kOutlier.
     const Status again = update(constants_, gate_, alpha, x_, p_, first_nis);

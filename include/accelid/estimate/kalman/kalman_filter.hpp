@@ -200,8 +200,6 @@ class KalmanFilter {
   std::int64_t sample_count() const noexcept { return sample_count_; }
   /// The consistency test (its window and current statistic).
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
-  /// Times the gate recovery re-initialised the filter since construction or reset().
-  std::int64_t recoveries() const noexcept { return recoveries_; }
 
  private:
   /// One step on the given per-step constants (constants_ for the nominal dt).
@@ -256,7 +254,6 @@ class KalmanFilter {
   std::int64_t sample_count_ = 0;
   ConsistencyMonitor monitor_;
   int consecutive_rejections_ = 0;
-  std::int64_t recoveries_ = 0;
 };
 
 }  // namespace accelid
