@@ -18,17 +18,9 @@ namespace {
 /// ill-determined has no useful bound anyway (it is reported as NaN, "not identifiable").
 constexpr double kJacobianRankTolerance = 1e-10;
 
-/// The same rounding as the estimators' windows (lsq_window_from_periods): K = round(periods T / dt).
+/// The estimators' window rule (window_from_periods), with 5 unknowns to determine.
 int reference_window(const OscillatorParameters& truth, double periods) {
-  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods,
-                    "must be > 0 periods");
-  const double period =
-      truth.equilibrium == Equilibrium::kStable ? truth.period() : 2.0 * std::numbers::pi / truth.omega0;
-  const double samples = std::round(periods * period / truth.dt);
-  require_parameter(samples >= 5.0, "window_periods", periods,
-                    "must give a window of >= 5 samples (5 unknowns)");
-  const int window = static_cast<int>(samples);
-  return truth.equilibrium == Equilibrium::kStable ? lsq_window_from_periods(truth, periods) : window;
+  return window_from_periods(truth, periods, 5);
 }
 
 }  // namespace

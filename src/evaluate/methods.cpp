@@ -11,19 +11,7 @@
 #include "accelid/evaluate/simulated_training.hpp"
 
 namespace accelid {
-namespace {
-
-/// K for `periods` periods of `p`: damped periods near the stable equilibrium, 2 pi / w0 near the unstable one.
-int window_for(const OscillatorParameters& p, double periods) {
-  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods,
-                    "must be > 0 periods");
-  if (p.equilibrium == Equilibrium::kStable) return lsq_window_from_periods(p, periods);
-  const double samples = std::round(periods * 2.0 * std::numbers::pi / (p.omega0 * p.dt));
-  require_parameter(samples >= 3.0, "window_periods", periods, "must give a window of >= 3 samples");
-  return static_cast<int>(samples);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void MethodOptions::validate() const {
   require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
@@ -51,7 +39,7 @@ MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> metho
   if (methods_.empty()) throw std::invalid_argument("methods: the list is empty; give at least one method");
   const double sigma_arcsec = scenario_.sigma > 0.0 ? scenario_.sigma : kNoiseFreeSigmaArcsec;
   sigma_ = arcsec_to_units(sigma_arcsec, scenario_.units);
-  window_ = window_for(scenario_.assumed_parameters(), options_.window_periods);
+  window_ = window_from_periods(scenario_.assumed_parameters(), options_.window_periods);
   if (std::find(methods_.begin(), methods_.end(), Method::kAdaline) != methods_.end()) train_adaline();
 }
 

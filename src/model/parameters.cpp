@@ -79,4 +79,20 @@ double OscillatorParameters::period() const noexcept {
 
 double OscillatorParameters::samples_per_period() const noexcept { return period() / dt; }
 
+double OscillatorParameters::window_period() const noexcept {
+  return equilibrium == Equilibrium::kStable ? period() : 2.0 * std::numbers::pi / omega0;
+}
+
+int window_from_periods(const OscillatorParameters& params, double periods, int min_samples,
+                        std::string_view name) {
+  require_parameter(std::isfinite(periods) && periods > 0.0, name, periods, "must be > 0 periods");
+  const double samples = periods * (params.window_period() / params.dt);
+  // Range check before the cast: a huge or NaN double must not become an int.
+  const std::string requirement =
+      "must give a window of >= " + std::to_string(min_samples) + " samples (and < 2e9)";
+  require_parameter(std::isfinite(samples) && samples >= min_samples - 0.5 && samples < 2.0e9, name, periods,
+                    requirement);
+  return static_cast<int>(std::lround(samples));
+}
+
 }  // namespace accelid

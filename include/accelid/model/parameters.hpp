@@ -44,7 +44,15 @@ struct OscillatorParameters {
   double period() const noexcept;
   /// Samples per damped period, 2 pi / (w dt).
   double samples_per_period() const noexcept;
+  /// The time a window "in periods" counts in: the damped period near the stable equilibrium, 2 pi / w0 near
+  /// the unstable one (which has no period, but w0 sets its time scale), s.
+  double window_period() const noexcept;
 };
+
+/// The one rule for a window given in periods: K = round(periods * window_period() / dt). Throws
+/// std::invalid_argument naming `name` unless periods > 0 and min_samples <= K < 2e9.
+int window_from_periods(const OscillatorParameters& params, double periods, int min_samples = 3,
+                        std::string_view name = "window_periods");
 
 /// Throws std::invalid_argument "<name> = <value> is out of range: <requirement>" unless `ok`.
 void require_parameter(bool ok, std::string_view name, double value, std::string_view requirement);

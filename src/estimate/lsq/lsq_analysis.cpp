@@ -58,8 +58,7 @@ int lsq_window_from_periods(const OscillatorParameters& params, double periods) 
   params.validate();
   require_parameter(params.equilibrium == Equilibrium::kStable, "window_periods", periods,
                     "needs the stable equilibrium (no period near the unstable one)");
-  require_parameter(std::isfinite(periods) && periods > 0.0, "window_periods", periods, "must be > 0");
-  return checked_window(periods * params.samples_per_period(), "window_periods", periods);
+  return window_from_periods(params, periods);
 }
 
 Matrix2 basis_shift(const OscillationBasis& basis, double d) noexcept {

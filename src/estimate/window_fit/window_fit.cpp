@@ -100,7 +100,7 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
                options_.consistency_window > 0 ? options_.consistency_window
                                                : default_consistency_window(first_guess_)) {
-  const double period_samples = 2.0 * std::numbers::pi / (first_guess_.damped_rate() * first_guess_.dt);
+  const double period_samples = first_guess_.samples_per_period();
   bandwidth_ =
       std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
   monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
