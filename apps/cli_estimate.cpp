@@ -221,7 +221,7 @@ WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorPa
 /// usage error here, a window shorter than a period a warning (the coefficients are those SlidingLsq uses).
 void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& o, RunChecks& checks) {
   const LsqCoefficients coefficients = lsq_coefficients(p, o.window, o.rank_tolerance);
-  if (coefficients.rank < 3) {
+  if (!coefficients.separable()) {
     throw CliError(kExitUsage,
                    "--window " + std::to_string(o.window) +
                        " cannot separate alpha_P from the oscillation (rank " +

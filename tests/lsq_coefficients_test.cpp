@@ -364,12 +364,37 @@ TEST(LsqAnalysis, AmplitudeOriginShiftDescribesTheSameOscillation) {
   EXPECT_EQ(amplitudes_at_absolute_origin(basis, 600.0, local), shift_amplitude_origin(basis, local, -600.0));
 }
 
-TEST(LsqCoefficients, RankDeficiencyIsReportedNotThrown) {
-  // w dt = pi: the sine column vanishes at every sample (two samples per period alias w onto Nyquist).
-  const OscillatorParameters nyquist{.omega0 = 0.1, .xi = 0.0, .dt = kPi / 0.1};
-  const LsqCoefficients aliased = lsq_coefficients(nyquist, 10);
+TEST(LsqCoefficients, AtNyquistTheSilentSineIsDroppedAndAlphaPIsSeparable) {
+  // w dt = pi: the sine column vanishes at every sample, so alpha_C does not enter the samples; alpha_P and
+  // alpha_S remain identifiable (y_j = alpha_P + alpha_S e^{lambda tau_j} (-1)^j). A second formulation: the
+  // QR least squares of the two-column H = [1, b_S] must give the same rows.
+  for (const double xi : {0.0, 0.01}) {
+    const OscillatorParameters nyquist{.omega0 = 0.1, .xi = xi, .dt = kPi / std::sqrt(0.01 - xi * xi)};
+    const int window = 11;
+    const LsqCoefficients lsq = lsq_coefficients(nyquist, window);
+    EXPECT_EQ(lsq.rank, 2);
+    EXPECT_EQ(lsq.silent_column, 1);
+    EXPECT_TRUE(lsq.separable());
+    EXPECT_FALSE(lsq.full_rank());
+    EXPECT_EQ(lsq.rows.row(1).cwiseAbs().maxCoeff(), 0.0);
+    Eigen::MatrixXd h2(window, 2);
+    const OscillationBasis basis = oscillation_basis(nyquist);
+    for (int j = 0; j < window; ++j) {
+      h2(j, 0) = 1.0;
+      h2(j, 1) = basis.at(static_cast<double>(j - window + 1) * nyquist.dt)(1);
+    }
+    const Eigen::MatrixXd reference =
+        h2.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(window, window));
+    EXPECT_LE((lsq.rows.row(0) - reference.row(0)).cwiseAbs().maxCoeff(), 64.0 * kEps);
+    EXPECT_LE((lsq.rows.row(2) - reference.row(1)).cwiseAbs().maxCoeff(), 64.0 * kEps);
+    // L H = I on the identifiable columns, and the DC gain is 1.
+    EXPECT_NEAR(lsq.rows.row(0).sum(), 1.0, 64.0 * kEps);
+  }
+  // w dt = 2 pi (one sample per period): the cosine is the constant at every sample; alpha_P is lost.
+  const OscillatorParameters once{.omega0 = 0.1, .xi = 0.0, .dt = 2.0 * kPi / 0.1};
+  const LsqCoefficients aliased = lsq_coefficients(once, 10);
   EXPECT_LT(aliased.rank, 3);
-  EXPECT_FALSE(aliased.full_rank());
+  EXPECT_FALSE(aliased.separable());
   EXPECT_EQ(aliased.rows.cwiseAbs().maxCoeff(), 0.0);
   // A tiny window: 3 samples spanning 2e-6 rad of phase cannot tell the cosine from the offset
   // (rcond ~ (w dt)^2 / 10 ~ 1e-13, far below kDefaultRankTolerance).

@@ -512,6 +512,39 @@ TEST(SlidingLsq, GapsAreSolvedFromThePresentSamples) {
   }
 }
 
+TEST(SlidingLsq, TracksAlphaPAtNyquistInEveryForm) {
+  // w dt = pi: two samples per period. alpha_C is silent at the samples (lsq_coefficients.hpp), alpha_P and
+  // alpha_S are not: a noise-free record gives alpha_P exactly and alpha_C = 0, in both forms and with a gap.
+  const double xi = 0.005;
+  const OscillatorParameters p{.omega0 = 0.1, .xi = xi, .dt = std::numbers::pi / std::sqrt(0.01 - xi * xi)};
+  const double alpha_p = 250.0, amplitude = 800.0;
+  const auto sample = [&](int n) {
+    const double t = n * p.dt;
+    return alpha_p + amplitude * std::exp(-xi * t) * std::cos(p.damped_rate() * t + 0.4);
+  };
+  for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
+    SlidingLsq lsq(p, {.window = 21, .form = form, .sigma = 1.0});
+    EXPECT_EQ(lsq.rank(), 2);
+    int ok = 0, gap = 0;
+    for (int n = 0; n < 80; ++n) {
+      const Estimate e = lsq.step(n == 40 ? std::numeric_limits<double>::quiet_NaN() : sample(n));
+      if (n < 20) {
+        EXPECT_EQ(e.status, Status::kWarmup);
+        continue;
+      }
+      ASSERT_TRUE(e.status == Status::kOk || e.status == Status::kGap) << "n = " << n;
+      (e.status == Status::kOk ? ok : gap) += 1;
+      EXPECT_NEAR(e.alpha_p, alpha_p, 1e-9 * amplitude) << "n = " << n;
+      EXPECT_EQ(e.alpha_c, 0.0) << "n = " << n;
+      // sigma ||l_P||: the std of the two-parameter fit, larger while the gap is in the window.
+      EXPECT_GT(e.alpha_p_std, 0.0);
+      EXPECT_LT(e.alpha_p_std, 1.0);
+    }
+    EXPECT_EQ(gap, 21);
+    EXPECT_EQ(ok, 60 - 21);
+  }
+}
+
 TEST(SlidingLsq, TooFewSamplesAreRankDeficient) {
   const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 1.0};
   // K = 3 with one gap leaves two samples for three unknowns.

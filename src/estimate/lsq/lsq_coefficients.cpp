@@ -64,11 +64,17 @@ LsqCoefficients lsq_coefficients(const OscillationBasis& basis, double dt, int w
   const auto& r = qr.matrixR();
   out.condition = std::abs(r(0, 0) / r(2, 2));
   out.rows = CoefficientMatrix::Zero(3, window);
-  if (out.rank < 3) return out;
-  // Thin Q^T (3 x K), then R^{-1} Q^T by a triangular solve, then undo the permutation and the scaling.
-  const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
-  const Eigen::MatrixXd r_inv_qt =
-      r.topLeftCorner(3, 3).triangularView<Eigen::Upper>().solve(q_thin.transpose());
+  // The equilibration set a column that vanishes at every sample to exactly 0; pivoting puts it last.
+  const int last = qr.colsPermutation().indices()(2);
+  if (out.rank == 2 && last > 0 && h.col(last).isZero(0.0)) out.silent_column = last;
+  if (!out.separable()) return out;
+  // Thin Q^T (rank x K), then R^{-1} Q^T by a triangular solve, then undo the permutation and the scaling; a
+  // silent column's row stays 0.
+  const int solved = out.rank;
+  const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, solved);
+  Eigen::MatrixXd r_inv_qt = Eigen::MatrixXd::Zero(3, window);
+  r_inv_qt.topRows(solved) =
+      r.topLeftCorner(solved, solved).triangularView<Eigen::Upper>().solve(q_thin.transpose());
   out.rows = column_scale.cwiseInverse().asDiagonal() * (qr.colsPermutation() * r_inv_qt);
   return out;
 }

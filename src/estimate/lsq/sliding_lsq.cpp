@@ -48,7 +48,7 @@ DirectFactorisation direct_factorisation(const Eigen::MatrixXd& design, const Ls
   const Eigen::Index window = design.rows();
   DirectFactorisation out{Eigen::VectorXd::Zero(window), Eigen::VectorXd::Zero(window), Matrix3::Zero(),
                           Vector3::Zero()};
-  if (!coefficients.full_rank()) return out;
+  if (!coefficients.separable()) return out;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(design);
   const Eigen::MatrixXd q_thin = qr.householderQ() * Eigen::MatrixXd::Identity(window, 3);
   out.c.tail(window - 1) = q_thin.col(1).head(window - 1);
@@ -92,8 +92,10 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
       qr_(options.window, 3),
       rotated_times_(options.window) {
   // l_P . tau: the centroid of the window's times relative to the newest sample (header, t_ref).
+  // A silent column (lsq_coefficients.hpp) is rounding noise in H: exactly 0 keeps it out of every form.
+  if (coefficients_.silent_column > 0) design_.col(coefficients_.silent_column).setZero();
   for (int j = 0; j < window_; ++j) rotated_times_(j) = static_cast<double>(j - window_ + 1) * params_.dt;
-  full_t_ref_offset_ = coefficients_.full_rank() ? coefficients_.rows.row(0).dot(rotated_times_) : kNaN;
+  full_t_ref_offset_ = coefficients_.separable() ? coefficients_.rows.row(0).dot(rotated_times_) : kNaN;
   DirectFactorisation direct = direct_factorisation(design_, coefficients_);
   direct_c_ = std::move(direct.c);
   direct_s_ = std::move(direct.s);
@@ -103,7 +105,7 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   next_basis_ = basis_.at(params.dt);
   const Vector3 h(1.0, next_basis_(0), next_basis_(1));
   prediction_factor_ = 1.0 + h.dot(gram_inverse_ * h);
-  if (!std::isnan(options.sigma) && coefficients_.full_rank()) {
+  if (!std::isnan(options.sigma) && coefficients_.separable()) {
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
@@ -172,7 +174,7 @@ void SlidingLsq::reset() noexcept {
   std::fill(gap_index_.begin(), gap_index_.end(), kNoGap);
   head_ = window_ - 1;
   newest_ = -1;
-  first_clean_index_ = coefficients_.full_rank() ? window_ - 1 : std::numeric_limits<long long>::max();
+  first_clean_index_ = coefficients_.separable() ? window_ - 1 : std::numeric_limits<long long>::max();
   sums_.setZero();
   since_reanchor_ = 0;
   window_sum_.clear();
@@ -260,7 +262,7 @@ void SlidingLsq::reanchor() noexcept {
 
 Estimate SlidingLsq::incomplete_window_estimate() noexcept {
   if (newest_ < window_ - 1) return empty_estimate(Status::kWarmup);
-  if (!coefficients_.full_rank()) return empty_estimate(Status::kRankDeficient);
+  if (!coefficients_.separable()) return empty_estimate(Status::kRankDeficient);
   return estimate_with_gaps();
 }
 
@@ -277,7 +279,12 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
   // Equilibrate the columns so the rank threshold compares shapes, not magnitudes.
   const Vector3 column_scale = equilibrate_lsq_columns(masked_design_, options_.rank_tolerance);
   qr_.compute(masked_design_);
-  if (qr_.rank() < 3) return empty_estimate(Status::kRankDeficient);
+  const auto& permutation = qr_.colsPermutation().indices();
+  // Rank 2 suffices when the missing direction is a silent oscillation column (lsq_coefficients.hpp): pivoted
+  // last, with R's third column 0, R(2, 2) = 1 and a zero right-hand side give it 0 and leave the rest exact.
+  const bool silent_last =
+      qr_.rank() == 2 && permutation(2) > 0 && masked_design_.col(permutation(2)).isZero(0.0);
+  if (qr_.rank() < 3 && !silent_last) return empty_estimate(Status::kRankDeficient);
 
   // Q^T y, reflector by reflector, in place (no temporaries).
   rotated_values_ = window_values();
@@ -287,13 +294,14 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
         .applyHouseholderOnTheLeft(qr_.matrixQR().col(k).tail(window_ - k - 1), qr_.hCoeffs().coeff(k),
                                    &workspace);
   }
-  const Matrix3 r = qr_.matrixQR().topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
+  Matrix3 r = qr_.matrixQR().topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
+  if (silent_last) r(2, 2) = 1.0;
   // R c = (Q^T y)_{0..2}.
   Vector3 c = rotated_values_.head<3>();
+  if (silent_last) c(2) = 0.0;
   r.triangularView<Eigen::Upper>().solveInPlace(c);
   // Z = D^{-1} P c, with P applied by its indices ((P c)(indices(i)) = c(i)): a permutation times a vector
   // would build a dynamic-size temporary.
-  const auto& permutation = qr_.colsPermutation().indices();
   Vector3 z;
   for (int i = 0; i < 3; ++i) z(permutation(i)) = c(i) / column_scale(permutation(i));
 
@@ -308,6 +316,7 @@ Estimate SlidingLsq::estimate_with_gaps() noexcept {
                                    &workspace);
   }
   Vector3 c_times = rotated_times_.head<3>();
+  if (silent_last) c_times(2) = 0.0;
   r.triangularView<Eigen::Upper>().solveInPlace(c_times);
   for (int i = 0; i < 3; ++i) {
     if (permutation(i) == 0) gap_t_ref_offset_ = c_times(i) / column_scale(0);

@@ -34,11 +34,18 @@ using CoefficientMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 inline constexpr double kDefaultRankTolerance = 1e-8;
 
 struct LsqCoefficients {
-  CoefficientMatrix rows;  ///< 3 x K: l_P, l_C, l_S (zero where rank-deficient)
-  int rank = 0;  ///< numerical rank of H (3 when alpha_P is separable)
+  CoefficientMatrix rows;  ///< 3 x K: l_P, l_C, l_S (zero where alpha_P is not separable, or silent_column's)
+  int rank = 0;  ///< numerical rank of H
   double condition = 0.0;  ///< |R_11 / R_33| of the pivoted QR of the column-equilibrated H (cheap estimate)
+  /// An oscillation column that is zero at every sample (1: b_C, 2: b_S), or -1. At w dt an odd multiple of pi,
+  /// sin(w tau_j) = 0 at every sample: alpha_C does not enter the samples, so it is not identifiable but not
+  /// needed either. It is reported as 0 and alpha_P and alpha_S are fitted without it (rank 2, separable).
+  /// Even multiples of pi alias the cosine onto the offset instead: rank 2 with no silent column.
+  int silent_column = -1;
 
   bool full_rank() const noexcept { return rank == 3; }
+  /// alpha_P can be told from the oscillation: rank 3, or rank 2 with a silent column.
+  bool separable() const noexcept { return rank == 3 || (rank == 2 && silent_column > 0); }
   /// Number of samples K in the window.
   int window() const noexcept { return static_cast<int>(rows.cols()); }
   /// ||l_P||: the noise gain; times sigma it is the CRLB of alpha_P for the window.

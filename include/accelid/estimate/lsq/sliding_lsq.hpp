@@ -47,7 +47,8 @@
 // preallocated at construction; Z = D^{-1} P R^{-1} Q^T y and alpha_p_std = sigma sqrt([(H^T H)^{-1}]_11) of
 // that reduced window. Such outputs carry status kGap; this costs one O(K) QR per output while a gap is in
 // the window (about 20 direct steps; bench/lsq_bench.cpp BM_LsqGapWindow), in either form. If the present
-// samples cannot separate alpha_P (rank < 3 at `rank_tolerance`) the status is kRankDeficient and every
+// samples cannot separate alpha_P (rank < 3 at `rank_tolerance`, unless the missing direction is an oscillation
+// column zero at every sample, lsq_coefficients.hpp's silent_column) the status is kRankDeficient and every
 // estimate field is NaN. With LsqGapPolicy::kFlag the estimate is not recomputed: status kGap and NaN fields.
 // Either way a gap never yields a silently wrong number. The sums of both forms treat a gap as 0 (the direct
 // form's sum is recomputed from the buffer at the gap sample) and need no repair once it leaves the window.
