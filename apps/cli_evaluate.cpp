@@ -33,7 +33,9 @@ struct EvaluateFlags {
   std::string checkpoint;
   bool progress = false;
   std::string nav_lag = "0";
-  std::string filter = "blackman:240";
+  std::string filter;  // survey: empty = from --resolution
+  double resolution = 1440.0;
+  std::string estimator_delay = "auto";
 };
 
 /// The checkpoint of this campaign, opened on the root (the only rank that writes it).
@@ -96,14 +98,36 @@ void run_survey_evaluation(const EvaluateFlags& f) {
                    "--span-begin/--span-end and --settling-threshold do not apply");
   }
   EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
-  for (const auto& assignment : f.set) apply_assignment(setup, assignment, "--set");
+  for (const auto& assignment : f.set) {
+    if (assignment.rfind("window_periods=", 0) != 0) apply_assignment(setup, assignment, "--set");
+  }
   setup.scenario.validate();
+  SurveyEvaluationOptions options;
+  if (f.filter.empty()) {
+    options.resolution = f.resolution;
+    options.filter = filter_for_resolution(f.resolution, survey_line_median_speed(setup.scenario));
+  } else {
+    options.filter = parse_survey_filter(f.filter, "--filter");
+  }
+  // The estimator's window from the filter (survey_window_periods), unless --set window_periods= gives it.
+  setup.methods.window_periods =
+      survey_window_periods(options.filter.length_s, setup.scenario.assumed_parameters().period());
+  for (const auto& assignment : f.set) {
+    if (assignment.rfind("window_periods=", 0) == 0) apply_assignment(setup, assignment, "--set");
+  }
   const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
   refuse_keys_of_other_methods(f.set, methods);
-  SurveyEvaluationOptions options;
   options.runs = f.runs;
   options.base_seed = f.seed;
-  options.filter = parse_survey_filter(f.filter, "--filter");
+  if (f.estimator_delay != "auto") {
+    const auto [end, error] =
+        std::from_chars(f.estimator_delay.data(), f.estimator_delay.data() + f.estimator_delay.size(),
+                        options.estimator_delay);
+    if (error != std::errc() || end != f.estimator_delay.data() + f.estimator_delay.size() ||
+        !std::isfinite(options.estimator_delay)) {
+      throw CliError(kExitUsage, "--estimator-delay '" + f.estimator_delay + "': give auto or seconds");
+    }
+  }
   if (f.nav_lag == "auto") {
     options.nav_lag = kNaN;
   } else {
@@ -118,24 +142,27 @@ void run_survey_evaluation(const EvaluateFlags& f) {
   const SurveyEvaluation r = evaluate_survey(factory, options);
   std::cout
       << "## accelid evaluate: scenario `survey`, " << f.runs << " runs, seed " << f.seed << "\n\n"
-      << "Filtered free-air anomaly against the truth along the line; filter " << to_string(options.filter)
+      << "Filtered free-air anomaly against the truth along the line; filter " << to_string(r.options.filter)
+      << (f.filter.empty() ? " (from --resolution " + format_metric(f.resolution) + " m)" : std::string())
+      << ", lsq/adaline window " << format_metric(setup.methods.window_periods) << " periods"
       << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
       << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"
       << "| method | anomaly RMSE (mGal) | reference RMSE (mGal) | ratio | ratio std over runs | nav lag (s) "
-         "| rows |\n|---|---:|---:|---:|---:|---:|---:|\n";
+         "| estimator delay (s) | rows |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const SurveyMethodResult& m : r.methods) {
     std::cout << "| " << to_string(m.method) << " | " << format_metric(m.rmse) << " | "
               << format_metric(m.reference_rmse) << " | " << format_metric(m.ratio) << " | "
-              << format_metric(m.ratio_std) << " | " << format_metric(m.mean_lag) << " | " << m.rows
-              << " |\n";
+              << format_metric(m.ratio_std) << " | " << format_metric(m.mean_lag) << " | "
+              << format_metric(m.estimator_delay) << " | " << m.rows << " |\n";
   }
   flush_standard_output();
 }
 
 void run_evaluate(const EvaluateFlags& f) {
   if (f.scenario == "survey") return run_survey_evaluation(f);
-  if (f.nav_lag != "0" || f.filter != "blackman:240") {
-    throw CliError(kExitUsage, "--nav-lag and --filter apply to --scenario survey only");
+  if (f.nav_lag != "0" || !f.filter.empty() || f.resolution != 1440.0 || f.estimator_delay != "auto") {
+    throw CliError(kExitUsage,
+                   "--nav-lag, --filter, --resolution and --estimator-delay apply to --scenario survey only");
   }
   if (!f.checkpoint.empty() && std::filesystem::is_directory(f.checkpoint)) {
     throw CliError(kExitIo, "--checkpoint '" + f.checkpoint + "': it is a directory, not a file");
@@ -284,7 +311,15 @@ void add_evaluate_command(CLI::App& app) {
                   "--scenario survey: the estimate's navigation lag, s, or auto (as accelid gravity)")
       ->capture_default_str();
   cmd->add_option("--filter", f->filter,
-                  "--scenario survey: the survey filter, blackman:S|gaussian:S|none (as accelid gravity)")
+                  "--scenario survey: the survey filter, blackman:S|gaussian:S|none (as accelid gravity; "
+                  "default: from --resolution)");
+  cmd->add_option("--resolution", f->resolution,
+                  "--scenario survey: half-wavelength resolution, m: a Blackman filter of 2 x this / the "
+                  "line's median speed, and the lsq/adaline window from it (unless --filter)")
+      ->capture_default_str();
+  cmd->add_option("--estimator-delay", f->estimator_delay,
+                  "--scenario survey: auto (t - t_ref, or the measured step delay) | S: the row at t is "
+                  "reduced at t - S")
       ->capture_default_str();
   cmd->callback([f] { run_evaluate(*f); });
 }

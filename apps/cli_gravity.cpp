@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <limits>
+#include <algorithm>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -20,12 +23,17 @@
 namespace accelid::cli {
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 struct GravityFlags {
   std::string input, nav, output = "-";
   std::string nav_lag = "0";
   double nav_lag_max = 60.0;
   std::string accel_units = "m/s2";
   std::string filter = "blackman:240";
+  std::optional<double> resolution;
+  std::string estimator_delay = "auto";
+  bool follow = false;
   std::string tide = "none";
   std::string t0;
   int diff_degree = DifferentiatorOptions{}.degree;
@@ -81,7 +89,7 @@ NavTrack read_nav(const std::string& path) {
 }
 
 struct EstimateRows {
-  std::vector<double> t, accel, accel_std;
+  std::vector<double> t, accel, accel_std, t_ref;
   std::vector<char> ok;
   std::vector<std::string> status;  // the estimate's own word per row ("ok" when it has no status column)
 };
@@ -97,8 +105,10 @@ EstimateRows read_estimate(const std::string& path, double unit) {
         "--accel-scale K ...)");
   }
   const int std_col = reader.find_column("accel_std"), status = reader.find_column("status");
+  const int t_ref = reader.find_column("t_ref");
   std::vector<int> columns{time, accel};
   if (std_col >= 0) columns.push_back(std_col);
+  if (t_ref >= 0) columns.push_back(t_ref);
   reader.select(columns);
   reader.select_text(status);
   EstimateRows rows;
@@ -113,6 +123,7 @@ EstimateRows read_estimate(const std::string& path, double unit) {
     rows.t.push_back(t);
     rows.accel.push_back(reader.value(1) * unit);
     if (std_col >= 0) rows.accel_std.push_back(reader.value(2) * unit);
+    if (t_ref >= 0) rows.t_ref.push_back(reader.value(std_col >= 0 ? 3 : 2));
     rows.status.push_back(status >= 0 ? reader.text() : std::string("ok"));
     rows.ok.push_back(rows.status.back() == "ok" && std::isfinite(rows.accel.back()) ? 1 : 0);
   }
@@ -152,21 +163,96 @@ std::string status_word(GravityStatus s, const std::string& estimate_status) {
   return "ok";
 }
 
-std::string resolution_text(const GravityResult& r, const SurveyFilter& filter, double lag) {
+struct ResolutionFacts {
+  std::size_t taps = 1;
+  double dt = 0.0, median_speed = 0.0, filter_length = 0.0, cutoff_hz = 0.0;
+  std::string mode = "zero-phase";
+};
+
+std::string resolution_text(const ResolutionFacts& r, const SurveyFilter& filter, const GravityOptions& o,
+                            const std::string& delay_source) {
   std::ostringstream s;
   s.precision(4);
-  s << "filter " << to_string(filter) << " (" << r.taps << " taps at " << r.dt << " s, zero-phase)";
+  s << "filter " << to_string(filter) << " (" << r.taps << " taps at " << r.dt << " s, " << r.mode << ")";
   if (filter.kind != SurveyFilter::Kind::kNone) {
-    s << ", median speed " << r.median_speed << " m/s, half-wavelength resolution " << r.half_wavelength
+    s << ", median speed " << r.median_speed << " m/s, half-wavelength resolution "
+      << r.filter_length * r.median_speed / 2.0
       << " m (filter length x median speed / 2; the filter is -6 dB at " << r.cutoff_hz << " Hz, "
       << r.median_speed / (2.0 * r.cutoff_hz) << " m)";
   }
-  s << ", nav lag " << lag << " s";
+  s << ", nav lag " << o.nav_lag << " s, estimator delay " << o.estimator_delay << " s (" << delay_source
+    << "; t is the time the row refers to: the estimate's t - delay)";
   return s.str();
 }
 
-void run_gravity(const GravityFlags& f) {
-  refuse_output_over_input(f.output, {f.input, f.nav});
+/// --estimator-delay auto: the median of t - t_ref over the ok rows when the estimate has a t_ref column.
+std::pair<double, std::string> estimator_delay(const std::string& text, const EstimateRows& est) {
+  if (text != "auto") {
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+      throw CliError(kExitUsage, "--estimator-delay '" + text + "': give auto or a number of seconds");
+    }
+    return {value, "--estimator-delay"};
+  }
+  std::vector<double> d;
+  for (std::size_t i = 0; i < est.t_ref.size(); ++i) {
+    if (est.ok[i] && std::isfinite(est.t_ref[i])) d.push_back(est.t[i] - est.t_ref[i]);
+  }
+  if (d.empty()) {
+    return {0.0,
+            est.t_ref.empty() ? "the estimate has no t_ref column: give --estimator-delay S, e.g. the "
+                                "step delay of accelid response"
+                              : "no ok row has a t_ref"};
+  }
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return {*mid, "the median of t - t_ref"};
+}
+
+/// The navigation lag: a number, or auto (on the rows' reference times t - delay).
+double nav_lag(const GravityFlags& f, const NavTrack& nav, const GravityOptions& o, const EstimateRows& est) {
+  if (f.nav_lag == "auto") {
+    const NavKinematics kin = nav_kinematics(nav, o.differentiator);
+    std::vector<double> t(est.t);
+    for (double& x : t) x -= o.estimator_delay;
+    return estimate_nav_lag(nav, kin, t, est.accel, est.ok, f.nav_lag_max);
+  }
+  double lag = 0.0;
+  const auto [end, error] = std::from_chars(f.nav_lag.data(), f.nav_lag.data() + f.nav_lag.size(), lag);
+  if (error != std::errc() || end != f.nav_lag.data() + f.nav_lag.size() || !std::isfinite(lag)) {
+    throw CliError(kExitUsage, "--nav-lag '" + f.nav_lag + "': give auto or a number of seconds");
+  }
+  return lag;
+}
+
+const std::vector<std::string>& output_columns() {
+  static const std::vector<std::string> columns{
+      "t",        "lat",  "lon",     "h",       "accel",       "vert_accel", "eotvos", "normal_gravity",
+      "free_air", "tide", "gravity", "anomaly", "anomaly_std", "status"};
+  return columns;
+}
+
+void write_row(CsvWriter& w, const GravityRow& row, const std::string& word) {
+  const double mgal = 1.0 / kMgal;
+  w.add(row.time).add(row.lat).add(row.lon).add(row.h).add(row.accel * mgal).add(row.vert_accel * mgal);
+  w.add(row.eotvos * mgal).add(row.normal_gravity * mgal).add(row.free_air * mgal).add(row.tide * mgal);
+  w.add(row.gravity * mgal).add(row.anomaly * mgal).add(row.anomaly_std * mgal).add(word).end_row();
+}
+
+std::string summary_text(const std::map<std::string, std::size_t>& counts, std::size_t rows,
+                         const std::string& resolution) {
+  std::ostringstream summary;
+  summary << "accelid: gravity: " << rows << " rows (";
+  bool first = true;
+  for (const auto& [word, count] : counts)
+    summary << (first ? "" : ", ") << word << " " << count, first = false;
+  summary << "); " << resolution << "\n";
+  return summary.str();
+}
+
+/// The options every mode shares.
+GravityOptions gravity_options(const GravityFlags& f) {
   GravityOptions o;
   o.filter = parse_survey_filter(f.filter, "--filter");
   o.differentiator = {.degree = f.diff_degree, .half_width = f.diff_half_width};
@@ -182,8 +268,11 @@ void run_gravity(const GravityFlags& f) {
   } catch (const std::invalid_argument& e) {
     throw CliError(kExitUsage, std::string("--diff-degree/--diff-half-width: ") + e.what());
   }
-  const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
-  const NavTrack nav = read_nav(f.nav);
+  return o;
+}
+
+NavTrack read_checked_nav(const GravityFlags& f, const GravityOptions& o) {
+  NavTrack nav = read_nav(f.nav);
   const std::size_t needed = 2 * static_cast<std::size_t>(o.differentiator.half_width) + 1;
   if (nav.t.size() < needed) {
     throw CliError(kExitBadInput,
@@ -191,48 +280,166 @@ void run_gravity(const GravityFlags& f) {
                        " rows; the differentiator (--diff-half-width) needs at least " +
                        std::to_string(needed));
   }
-  const EstimateRows est = read_estimate(f.input, unit);
+  return nav;
+}
+
+void apply_resolution(const GravityFlags& f, const NavTrack& nav, GravityOptions& o) {
+  if (!f.resolution) return;
+  o.filter = filter_for_resolution(*f.resolution, track_median_speed(nav_kinematics(nav, o.differentiator)));
+}
+
+/// --follow: the estimate is read row by row and each output row written (and flushed) as soon as the
+/// filter's window after it has arrived: the zero-phase filter run causally, delay (n-1)/2 steps.
+void run_follow(const GravityFlags& f) {
   if (f.nav_lag == "auto") {
-    const NavKinematics kin = nav_kinematics(nav, o.differentiator);
-    o.nav_lag = estimate_nav_lag(nav, kin, est.t, est.accel, est.ok, f.nav_lag_max);
-  } else {
-    const auto [end, error] =
-        std::from_chars(f.nav_lag.data(), f.nav_lag.data() + f.nav_lag.size(), o.nav_lag);
-    if (error != std::errc() || end != f.nav_lag.data() + f.nav_lag.size() || !std::isfinite(o.nav_lag)) {
-      throw CliError(kExitUsage, "--nav-lag '" + f.nav_lag + "': give auto or a number of seconds");
-    }
+    throw CliError(kExitUsage, "--follow: --nav-lag auto needs the whole record; give --nav-lag S");
   }
+  GravityOptions o = gravity_options(f);
+  const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
+  const NavTrack nav = read_checked_nav(f, o);
+  apply_resolution(f, nav, o);
+  o.nav_lag = nav_lag(f, nav, o, EstimateRows{});
+  InputFile file(f.input);
+  CsvReader reader(file.stream(), file.name());
+  const int time = reader.require_column("t"), accel = reader.find_column("accel");
+  if (accel < 0) throw CsvError(file.name(), 1, "no column 'accel': estimate with an acceleration model");
+  const int std_col = reader.find_column("accel_std"), status = reader.find_column("status");
+  const int t_ref = reader.find_column("t_ref");
+  std::vector<int> columns{time, accel};
+  const std::size_t std_index = columns.size();
+  if (std_col >= 0) columns.push_back(std_col);
+  const std::size_t t_ref_index = columns.size();
+  if (t_ref >= 0) columns.push_back(t_ref);
+  reader.select(columns);
+  reader.select_text(status);
+  // The first two rows give the step (the taps) and, with t_ref, the delay (auto: the first ok row's).
+  struct Row {
+    double t, accel, accel_std;
+    std::string status;
+    bool ok;
+    double t_ref;
+  };
+  std::vector<Row> held;
+  std::unique_ptr<GravityFollower> follower;
+  std::map<std::string, std::size_t> counts;
+  std::map<std::size_t, std::string> words;  // the estimate's status of rows not yet written
+  OutputFile out = open_output(f.output, /*in_place=*/true);  // rows visible as they are written
+  std::optional<CsvWriter> w;
+  std::string resolution, delay_source = "--estimator-delay";
+  std::size_t rows = 0;
+  const auto write = [&](const GravityRow& row) {
+    const auto it = words.find(row.index);
+    const std::string word = status_word(row.status, it->second);
+    words.erase(it);
+    ++counts[word];
+    write_row(*w, row, word);
+    w->flush();
+  };
+  const auto start = [&] {
+    if (f.estimator_delay == "auto") {
+      o.estimator_delay = 0.0;
+      delay_source =
+          t_ref < 0 ? "the estimate has no t_ref column: give --estimator-delay S" : "no t_ref yet";
+      for (const Row& r : held) {
+        if (r.ok && std::isfinite(r.t_ref)) {
+          o.estimator_delay = r.t - r.t_ref, delay_source = "t - t_ref of the first ok row";
+          break;
+        }
+      }
+    } else {
+      o.estimator_delay = estimator_delay(f.estimator_delay, EstimateRows{}).first;
+    }
+    const double dt = held.size() > 1 ? held[1].t - held[0].t : 1.0;
+    try {
+      follower = std::make_unique<GravityFollower>(nav, o, dt);
+    } catch (const std::invalid_argument& e) { throw CliError(kExitBadInput, f.input + ": " + e.what()); }
+    ResolutionFacts facts{follower->taps(),
+                          dt,
+                          follower->median_speed(),
+                          follower->filter_length(),
+                          follower->cutoff_hz(),
+                          "causal: each row written " + format_number(follower->delay()) +
+                              " s after its time, the filter's delay"};
+    resolution = resolution_text(facts, o.filter, o, delay_source);
+    std::fputs(("# accelid gravity --follow: values in mGal; " + resolution + "\n").c_str(), out.get());
+    w.emplace(out.get());
+    w->write_header(output_columns());
+    w->flush();
+  };
+  const auto push = [&](const Row& r) {
+    words[rows++] = r.status;
+    try {
+      if (const auto row = follower->push(r.t, r.accel, r.accel_std, r.ok)) write(*row);
+    } catch (const std::invalid_argument& e) { throw CsvError(file.name(), reader.line(), e.what()); }
+  };
+  while (reader.read_row()) {
+    Row r{reader.value(0),
+          reader.value(1) * unit,
+          std_col >= 0 ? reader.value(std_index) * unit : kNaN,
+          status >= 0 ? reader.text() : std::string("ok"),
+          false,
+          t_ref >= 0 ? reader.value(t_ref_index) : kNaN};
+    if (!std::isfinite(r.t)) throw CsvError(file.name(), reader.line(), "t is empty or not finite");
+    r.ok = r.status == "ok" && std::isfinite(r.accel);
+    if (!follower) {
+      held.push_back(r);
+      const bool delay_known = f.estimator_delay != "auto" || t_ref < 0 ||
+          std::any_of(held.begin(), held.end(), [](const Row& h) { return h.ok && std::isfinite(h.t_ref); });
+      if (held.size() < 2 || !delay_known) continue;
+      start();
+      for (const Row& h : held) push(h);
+      held.clear();
+      continue;
+    }
+    push(r);
+  }
+  warn_unterminated(reader);
+  if (!follower) {
+    if (held.size() < 2) throw CsvError(file.name(), reader.line(), "fewer than 2 data rows");
+    start();
+    for (const Row& h : held) push(h);
+  }
+  for (const GravityRow& row : follower->finish()) write(row);
+  w->flush();
+  w.reset();  // before the file closes
+  out.commit();
+  std::cerr << summary_text(counts, rows, resolution);
+}
+
+void run_gravity(const GravityFlags& f) {
+  refuse_output_over_input(f.output, {f.input, f.nav});
+  if (f.follow) return run_follow(f);
+  GravityOptions o = gravity_options(f);
+  const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
+  const NavTrack nav = read_checked_nav(f, o);
+  apply_resolution(f, nav, o);
+  const EstimateRows est = read_estimate(f.input, unit);
+  std::string delay_source;
+  std::tie(o.estimator_delay, delay_source) = estimator_delay(f.estimator_delay, est);
+  o.nav_lag = nav_lag(f, nav, o, est);
   const GravityResult r = reduce_gravity(est.t, est.accel, est.accel_std, est.ok, nav, o);
-  const std::string resolution = resolution_text(r, o.filter, o.nav_lag);
+  const std::string resolution = resolution_text(
+      {r.taps, r.dt, r.median_speed, r.filter_length, r.cutoff_hz, "zero-phase"}, o.filter, o, delay_source);
 
   OutputFile out = open_output(f.output);
   std::fputs(("# accelid gravity: values in mGal; " + resolution + "\n").c_str(), out.get());
   CsvWriter w(out.get());
-  w.write_header({"t", "lat", "lon", "h", "accel", "vert_accel", "eotvos", "normal_gravity", "free_air",
-                  "tide", "gravity", "anomaly", "anomaly_std", "status"});
+  w.write_header(output_columns());
   std::map<std::string, std::size_t> counts;
-  const double mgal = 1.0 / kMgal;
+  GravityRow row;
   for (std::size_t i = 0; i < est.t.size(); ++i) {
     const std::string word = status_word(r.status[i], est.status[i]);
     ++counts[word];
-    w.add(est.t[i])
-        .add(r.lat[i])
-        .add(r.lon[i])
-        .add(r.h[i])
-        .add(r.accel[i] * mgal)
-        .add(r.vert_accel[i] * mgal);
-    w.add(r.eotvos[i] * mgal).add(r.normal_gravity[i] * mgal).add(r.free_air[i] * mgal).add(r.tide[i] * mgal);
-    w.add(r.gravity[i] * mgal).add(r.anomaly[i] * mgal).add(r.anomaly_std[i] * mgal).add(word).end_row();
+    row.time = r.time[i], row.lat = r.lat[i], row.lon = r.lon[i], row.h = r.h[i], row.accel = r.accel[i];
+    row.vert_accel = r.vert_accel[i], row.eotvos = r.eotvos[i], row.normal_gravity = r.normal_gravity[i];
+    row.free_air = r.free_air[i], row.tide = r.tide[i], row.gravity = r.gravity[i],
+    row.anomaly = r.anomaly[i];
+    row.anomaly_std = r.anomaly_std[i];
+    write_row(w, row, word);
   }
   w.flush();
   out.commit();
-  std::ostringstream summary;
-  summary << "accelid: gravity: " << est.t.size() << " rows (";
-  bool first = true;
-  for (const auto& [word, count] : counts)
-    summary << (first ? "" : ", ") << word << " " << count, first = false;
-  summary << "); " << resolution << "\n";
-  std::cerr << summary.str();
+  std::cerr << summary_text(counts, est.t.size(), resolution);
 }
 
 }  // namespace
@@ -254,8 +461,22 @@ void add_gravity_command(CLI::App& app) {
   cmd->add_option("--accel-units", f->accel_units, "Units of the estimate's accel and accel_std")
       ->capture_default_str()
       ->check(CLI::IsMember({"m/s2", "m/s^2", "mGal", "ug", "micro-g", "g"}));
-  cmd->add_option("--filter", f->filter, "blackman:S | gaussian:S | none (S = length, s; zero-phase)")
+  auto* filter = cmd->add_option("--filter", f->filter,
+                                 "blackman:S | gaussian:S | none (S = length, s; zero-phase, causal with "
+                                 "--follow)")
+                     ->capture_default_str();
+  cmd->add_option(
+         "--resolution", f->resolution,
+         "Half-wavelength resolution, m: the Blackman filter of length 2 x this / the track's median "
+         "speed (instead of --filter)")
+      ->excludes(filter);
+  cmd->add_option("--estimator-delay", f->estimator_delay,
+                  "auto | S: the estimate's row at t is reduced at t - S (auto: t - t_ref when the estimate "
+                  "has t_ref, as lsq writes; else 0)")
       ->capture_default_str();
+  cmd->add_flag("--follow", f->follow,
+                "Live data: read the estimate row by row (e.g. a pipe) and write each row once the filter's "
+                "window after it is in (the filter's delay, stated in the header); needs --nav-lag S");
   cmd->add_option("--tide", f->tide, "none | longman (Longman 1959; needs --t0)")
       ->capture_default_str()
       ->check(CLI::IsMember({"none", "longman"}));

@@ -4,6 +4,7 @@
 #include <optional>
 #include <sstream>
 
+#include "accelid/evaluate/figures.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/response.hpp"
 #include "accelid/formats/scenario_toml.hpp"
@@ -25,6 +26,7 @@ struct ResponseFlags {
   double after = ResponseOptions{}.after;
   std::string baseline = "paired";
   std::string output = "-";
+  std::string plot;  // directory for the figure; empty: none
   // the methods' options
   double window_periods = MethodOptions{}.window_periods;
   double q_r = 0.0;
@@ -44,6 +46,10 @@ std::string summary_text(const EstimatorResponse& r) {
 
 void run_response(const ResponseFlags& f) {
   refuse_output_over_input(f.output, {f.scenario});
+  if (!f.plot.empty()) {
+    for (const auto& name : response_figure_files(f.method + "_"))
+      refuse_output_over_input(f.plot + "/" + name, {f.scenario, f.output});
+  }
   const Method method = parse_method(f.method, "--method");
   Scenario scenario = load_scenario(f.scenario);
   for (const auto& assignment : f.set) {
@@ -106,6 +112,20 @@ void run_response(const ResponseFlags& f) {
   out.commit();
   std::cerr << "accelid: response: " << f.method << " on " << f.scenario << " (" << f.runs << " runs, step "
             << f.step << "): " << summary_text(r) << "\n";
+  if (!f.plot.empty()) {
+    const std::string prefix = f.method + "_";
+    std::ostringstream title;
+    title.precision(4);
+    title << "accelid response --method " << f.method << ": step delay " << r.step_delay << " s, rise "
+          << r.rise << " s, -3 dB at " << r.f_3db << " Hz, -6 dB at " << r.f_6db << " Hz";
+    const FigureResult fig = write_response_figures(f.plot, prefix, r, title.str());
+    for (const auto& name : fig.figures)
+      std::cerr << "accelid: response: wrote " << f.plot << "/" << name << "\n";
+    if (!fig.rendered) {
+      std::cerr << "accelid: warning: response figure: " << fig.message << " (the data and the script are in "
+                << f.plot << ")\n";
+    }
+  }
 }
 
 }  // namespace
@@ -134,6 +154,9 @@ void add_response_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"frequency", "step"}));
   cmd->add_option("-o,--output", f->output, "Output CSV ('-' = stdout)")->capture_default_str();
+  cmd->add_option("--plot", f->plot,
+                  "Directory for the figure METHOD_response.png/.svg (magnitude, phase and group delay "
+                  "against frequency, gnuplot) with its data and script");
   cmd->add_option("--after", f->after,
                   "Seconds simulated after the step (the scenario's duration is step_time + this)")
       ->capture_default_str();

@@ -145,6 +145,102 @@ TEST_F(CliGravity, BadInputNamesTheFileAndLine) {
   EXPECT_NE(r.err.find("--filter"), std::string::npos) << r.err;
 }
 
+TEST_F(CliGravity, FollowWritesTheFilesRowsCausallyWithItsDelayStated) {
+  const std::string args =
+      "gravity --nav " + path("nav.csv") + " " + path("est.csv") + " --accel-units mGal --filter blackman:60";
+  const auto file = run_accelid(args);
+  const auto live = run_accelid(args + " --follow");
+  ASSERT_EQ(file.exit_code, 0) << file.err;
+  ASSERT_EQ(live.exit_code, 0) << live.err;
+  // The delay: (n - 1) / 2 steps of 0.5 s = 30 s, in the header and the summary.
+  EXPECT_EQ(live.out.rfind("# accelid gravity --follow:", 0), 0u) << live.out.substr(0, 200);
+  EXPECT_NE(live.out.find("causal: each row written 30 s after its time"), std::string::npos)
+      << live.out.substr(0, 400);
+  EXPECT_NE(live.err.find("causal: each row written 30 s after its time"), std::string::npos) << live.err;
+  // Row for row the zero-phase output (the library's GravityFollower test checks causality itself).
+  const Output a = parse(file.out), b = parse(live.out);
+  ASSERT_EQ(a.status, b.status);
+  for (std::size_t c = 0; c < a.columns.size(); ++c) {
+    for (std::size_t i = 0; i < a.status.size(); ++i) {
+      if (std::isnan(a.columns[c][i])) {
+        EXPECT_TRUE(std::isnan(b.columns[c][i])) << c << " " << i;
+      } else {
+        EXPECT_NEAR(b.columns[c][i], a.columns[c][i], 1e-9 * std::max(1.0, std::abs(a.columns[c][i])))
+            << a.header[c] << " row " << i;
+      }
+    }
+  }
+  EXPECT_EQ(run_accelid(args + " --follow --nav-lag auto").exit_code, 2);
+}
+
+TEST_F(CliGravity, ATRefColumnSetsTheEstimatorDelay) {
+  // The same estimate stamped 40 s late, with t_ref = t - 40 (as an LSQ estimate writes it): the rows are
+  // reduced at t_ref, so the output is the original's, t included.
+  std::istringstream in(test::read_file(dir_ / "est.csv"));
+  std::string line, out = "t,alpha_p,accel,accel_std,status,t_ref\n";
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto comma = line.find(',');
+    const double t = std::stod(line.substr(0, comma));
+    std::ostringstream row;
+    row.precision(15);
+    row << t + 40.0 << line.substr(comma) << "," << t << "\n";
+    out += row.str();
+  }
+  test::write_file(dir_ / "est_late.csv", out);
+  const std::string tail = " --accel-units mGal --filter blackman:60";
+  const auto base = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") + tail);
+  const auto late = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est_late.csv") + tail);
+  ASSERT_EQ(late.exit_code, 0) << late.err;
+  EXPECT_NE(late.err.find("estimator delay 40 s (the median of t - t_ref"), std::string::npos) << late.err;
+  const Output a = parse(base.out), b = parse(late.out);
+  ASSERT_EQ(a.status, b.status);
+  for (std::size_t i = 0; i < a.status.size(); ++i) {
+    EXPECT_NEAR(b.columns[0][i], a.columns[0][i], 1e-9);
+    if (a.status[i] == "ok") EXPECT_NEAR(b.columns[11][i], a.columns[11][i], 1e-9) << i;
+  }
+  // Given by hand it overrides the column; 0 reads the navigation at the late stamps.
+  const auto zero = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est_late.csv") + tail +
+                                " --estimator-delay 0");
+  ASSERT_EQ(zero.exit_code, 0) << zero.err;
+  EXPECT_NE(zero.err.find("estimator delay 0 s (--estimator-delay"), std::string::npos) << zero.err;
+  EXPECT_EQ(run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") + " --estimator-delay x")
+                .exit_code,
+            2);
+}
+
+TEST_F(CliGravity, ResolutionChoosesTheFilterLength) {
+  // 4 m/s: 480 m of half-wavelength resolution is a 240 s filter.
+  const auto r = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
+                             " --accel-units mGal --resolution 480");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("half-wavelength resolution 480 m"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("481 taps at 0.5 s"), std::string::npos) << r.err;
+  EXPECT_EQ(run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
+                        " --resolution 480 --filter blackman:100")
+                .exit_code,
+            2);
+}
+
+TEST(CliResponse, PlotWritesTheFigureItsDataAndScript) {
+  const auto dir = test::temp_dir() / "response_plot";
+  std::filesystem::remove_all(dir);
+  const auto r =
+      run_accelid("response --method lsq --runs 1 --after 300 --frequencies 20 --plot " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string script = test::read_file(dir / "lsq_response.gp");
+  for (const char* column : {"magnitude_db", "phase_deg", "group_delay"})
+    EXPECT_NE(script.find(column), std::string::npos) << column;
+  EXPECT_EQ(test::count_lines(test::read_file(dir / "lsq_response.csv")), 1u + 20u);
+  // Drawn when gnuplot runs; otherwise the warning says so and the script stays for later.
+  if (std::filesystem::exists(dir / "lsq_response.png")) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "lsq_response.svg"));
+    EXPECT_NE(r.err.find("wrote"), std::string::npos) << r.err;
+  } else {
+    EXPECT_NE(r.err.find("warning: response figure"), std::string::npos) << r.err;
+  }
+}
+
 TEST(CliResponse, WritesTheFrequencyAndStepTablesAndRefusesOtherMethodsFlags) {
   auto r = run_accelid("response --method lsq --runs 1 --after 300 --frequencies 20");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -146,5 +146,116 @@ TEST(GravityReduction, BadNavigationIsRejectedNamingTheSample) {
   }
 }
 
+/// A ship at constant latitude and height sailing east at 5 m/s, over an anomaly that is a ramp in time,
+/// c s (1 mGal per minute). The estimator's output at t is the specific force at t - D (D = 40 s late).
+struct Ramp {
+  NavTrack nav;
+  std::vector<double> t, accel;
+  std::vector<char> ok;
+  double c = kMgal / 60.0, delay = 40.0;
+};
+
+Ramp make_ramp() {
+  Ramp r;
+  const double lat = 30.0, v = 5.0;
+  const EllipsoidRadii radii = ellipsoid_radii(lat);
+  const auto lon = [&](double t) {
+    return 20.0 + v * t / (radii.prime_vertical * std::cos(lat * kPi / 180.0)) * 180.0 / kPi;
+  };
+  for (int i = 0; i <= 1800; ++i) {
+    const double t = i;
+    r.nav.t.push_back(t), r.nav.lat.push_back(lat), r.nav.lon.push_back(lon(t)), r.nav.h.push_back(0.0);
+  }
+  const double f0 = normal_gravity(lat) - eotvos(lat, 0.0, 0.0, v);
+  for (int i = 0; i <= 3600; ++i) {
+    const double t = 0.5 * i;
+    r.t.push_back(t);
+    r.accel.push_back(f0 + r.c * (t - r.delay));  // what the meter sensed D seconds ago
+    r.ok.push_back(1);
+  }
+  return r;
+}
+
+TEST(GravityReduction, ADelayedRampIsReducedAtTheTimeTheEstimateRefersTo) {
+  // A symmetric filter passes a ramp unchanged (sum w_k = 1, sum k w_k = 0), so the anomaly of an ok row is
+  // exactly c x (its time): c (t - D) at row.time = t - D with the delay stated; with none, the row is read
+  // at t and is c D (0.67 mGal) behind the truth there. Both within 1e-4 mGal: what is left of E and gamma,
+  // constant along the line, after the interpolation of lon and the differentiated v_E.
+  const Ramp r = make_ramp();
+  for (double delay : {r.delay, 0.0}) {
+    GravityOptions o;
+    o.filter = parse_survey_filter("blackman:120");
+    o.estimator_delay = delay;
+    const GravityResult g = reduce_gravity(r.t, r.accel, {}, r.ok, r.nav, o);
+    std::size_t ok = 0;
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+      if (g.status[i] != GravityStatus::kOk) continue;
+      ++ok;
+      EXPECT_DOUBLE_EQ(g.time[i], r.t[i] - delay);
+      const double error = g.anomaly[i] - r.c * g.time[i];
+      EXPECT_NEAR(error, -r.c * (r.delay - delay), 1e-4 * kMgal) << "delay " << delay << ", row " << i;
+    }
+    EXPECT_GT(ok, 2000u);
+  }
+}
+
+TEST(GravityFollower, RowForRowTheFilesReductionAndCausal) {
+  Synthetic s = make_track(0.0, false);
+  s.ok[7000] = 0;  // a gap inside the record
+  GravityOptions o;
+  o.filter = parse_survey_filter("blackman:60");
+  o.estimator_delay = 2.5;
+  const GravityResult file = reduce_gravity(s.t, s.accel, s.sigma, s.ok, s.nav, o);
+  const double dt = s.t[1] - s.t[0];
+  GravityFollower live(s.nav, o, dt);
+  const std::size_t half = (live.taps() - 1) / 2;
+  EXPECT_EQ(live.taps(), file.taps);
+  EXPECT_NEAR(live.delay(), 30.0, 1e-9);  // (n - 1) / 2 steps = L / 2
+  std::vector<GravityRow> rows;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    const auto row = live.push(s.t[i], s.accel[i], s.sigma[i], s.ok[i] != 0);
+    // Row i - (n-1)/2 comes out when row i goes in: the delay, exactly.
+    ASSERT_EQ(row.has_value(), i >= half) << i;
+    if (row) {
+      EXPECT_EQ(row->index, i - half);
+      rows.push_back(*row);
+    }
+  }
+  for (const GravityRow& row : live.finish()) rows.push_back(row);
+  ASSERT_EQ(rows.size(), s.t.size());
+  const auto same = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; };
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].index, i);
+    EXPECT_EQ(rows[i].status, file.status[i]) << i;
+    EXPECT_TRUE(same(rows[i].anomaly, file.anomaly[i]))
+        << i << ": " << rows[i].anomaly << " " << file.anomaly[i];
+    EXPECT_TRUE(same(rows[i].gravity, file.gravity[i])) << i;
+    EXPECT_TRUE(same(rows[i].anomaly_std, file.anomaly_std[i])) << i;
+    EXPECT_TRUE(same(rows[i].lat, file.lat[i]) && same(rows[i].eotvos, file.eotvos[i])) << i;
+    EXPECT_DOUBLE_EQ(rows[i].time, file.time[i]);
+  }
+  // Causal: what was written by the time row J went in does not depend on the rows after J.
+  const std::size_t cut = 20000;
+  GravityFollower a(s.nav, o, dt), b(s.nav, o, dt);
+  std::size_t written = 0;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    const double other = i > cut ? s.accel[i] + 1000.0 * kMgal : s.accel[i];
+    const auto ra = a.push(s.t[i], s.accel[i], s.sigma[i], true);
+    const auto rb = b.push(s.t[i], other, s.sigma[i], true);
+    if (i == cut + 2) {
+      // The change reaches the output only now (the Blackman window's end taps are 0: row cut + 1 enters
+      // with weight 0, row cut + 2 with the next tap).
+      EXPECT_NE(ra->anomaly, rb->anomaly);
+      break;
+    }
+    if (ra && i <= cut) {
+      ++written;
+      EXPECT_TRUE(same(ra->anomaly, rb->anomaly) && same(ra->anomaly_std, rb->anomaly_std)) << i;
+    }
+  }
+  EXPECT_EQ(written, cut + 1 - half);
+  EXPECT_THROW((void)a.push(0.0, 0.0, 0.0, true), std::invalid_argument);  // t does not increase
+}
+
 }  // namespace
 }  // namespace accelid

@@ -159,6 +159,49 @@ TEST(SurveyFilter, LengthAndCutoff) {
   EXPECT_TRUE(std::isnan(filter_cutoff_hz(std::vector<double>{1.0}, 1.0, 0.5)));
 }
 
+/// The Blackman FIR's response in closed form: its taps are a0 + a1 cos(k b) + a2 cos(2 k b), b = 2 pi / (n-1),
+/// k = -M..M, so sum_k w_k cos(k theta) is a sum of Dirichlet kernels D(x) = sin((M + 1/2) x) / sin(x / 2)
+/// at theta, theta +- b, theta +- 2b (cos(k b) cos(k theta) = (cos(k(theta + b)) + cos(k(theta - b))) / 2).
+double blackman_closed_form(std::size_t n, double dt, double f) {
+  const double m = 0.5 * static_cast<double>(n - 1), b = 2.0 * std::numbers::pi / static_cast<double>(n - 1);
+  const auto dirichlet = [m](double x) {
+    const double s = std::sin(0.5 * x);
+    return std::abs(s) < 1e-300 ? 2.0 * m + 1.0 : std::sin((m + 0.5) * x) / s;
+  };
+  const auto h = [&](double theta) {
+    return 0.42 * dirichlet(theta) + 0.25 * (dirichlet(theta + b) + dirichlet(theta - b)) +
+        0.04 * (dirichlet(theta + 2.0 * b) + dirichlet(theta - 2.0 * b));
+  };
+  return h(2.0 * std::numbers::pi * f * dt) / h(0.0);
+}
+
+TEST(SurveyFilter, BlackmanResponseAndCutoffMatchTheClosedForm) {
+  for (const auto& [spec, dt] :
+       {std::pair{"blackman:240", 0.1}, std::pair{"blackman:480", 0.1}, std::pair{"blackman:120", 1.0}}) {
+    const std::vector<double> w = filter_taps(parse_survey_filter(spec), dt);
+    // Its -6 dB point: bisection on the closed form (one crossing: the main lobe falls monotonically and the
+    // side lobes are below -58 dB), against filter_cutoff_hz's on the taps.
+    double lo = 0.0, hi = 0.5 / dt;
+    for (int j = 0; j < 80; ++j) {
+      const double mid = 0.5 * (lo + hi);
+      (blackman_closed_form(w.size(), dt, mid) > 0.5 ? lo : hi) = mid;
+    }
+    const double closed = 0.5 * (lo + hi), length = static_cast<double>(w.size() - 1) * dt;
+    EXPECT_NEAR(filter_cutoff_hz(w, dt, 0.5), closed, 1e-9 * closed) << spec;
+    // docs/gravity.md's 1.15 / L: the continuous window's -6 dB point, 1.1494 / L (the closed form as n grows);
+    // at n >= 121 taps the discrete one is within 1e-6 of it.
+    EXPECT_NEAR(closed * length, 1.1494, 1e-4) << spec;
+    // The zero-phase filter applied to a sinusoid multiplies it by the closed-form response.
+    for (double f : {0.3 * closed, closed, 2.0 * closed}) {
+      std::vector<double> x(3 * w.size());
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::cos(2.0 * std::numbers::pi * f * dt * i);
+      const FilteredSeries y = filter_zero_phase(w, x);
+      const std::size_t i = x.size() / 2;
+      EXPECT_NEAR(y.value[i], blackman_closed_form(w.size(), dt, f) * x[i], 1e-12) << spec << " at " << f;
+    }
+  }
+}
+
 TEST(SurveyFilter, CausalFormIsTheZeroPhaseOutputDelayedByHalfTheLength) {
   const std::vector<double> w = filter_taps(parse_survey_filter("gaussian:30"), 1.0);
   CausalFir fir(w);

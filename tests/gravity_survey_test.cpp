@@ -16,7 +16,7 @@ namespace {
 
 using test::run_accelid;
 
-/// A half-hour line; the LSQ of one period, read with the navigation at its own delay (K - 1)/2 dt.
+/// A half-hour line.
 Scenario short_survey() {
   Scenario s = survey_scenario();
   s.duration = 1800.0;
@@ -24,17 +24,25 @@ Scenario short_survey() {
 }
 
 TEST(GravitySurvey, TheEstimatorAddsAtMostTwentyPercentToTheFiltersOwnError) {
+  // As `accelid evaluate --scenario survey` configures it: the filter from the default resolution (1440 m),
+  // the LSQ window from the filter, each row reduced at its t_ref (no navigation lag given).
   const Scenario s = short_survey();
-  MethodOptions mo;
-  mo.window_periods = 1.0;
-  const MethodFactory factory(s, {Method::kLsq}, mo);
   SurveyEvaluationOptions o;
   o.runs = 4;
   o.base_seed = 11;
-  o.filter = parse_survey_filter("blackman:480");
-  o.nav_lag = -0.5 * (factory.window() - 1) * s.dt;
+  o.resolution = 1440.0;
+  const double speed = survey_line_median_speed(s);
+  MethodOptions mo;
+  mo.window_periods = survey_window_periods(filter_for_resolution(o.resolution, speed).length_s,
+                                            s.assumed_parameters().period());
+  EXPECT_EQ(mo.window_periods, 1.0);
+  const MethodFactory factory(s, {Method::kLsq}, mo);
   const SurveyEvaluation r = evaluate_survey(factory, o);
   const SurveyMethodResult& m = r.methods.front();
+  // The delay found from t_ref is the window's centroid, (K - 1) dt / 2 for the LSQ's near-uniform l_P.
+  EXPECT_NEAR(m.estimator_delay, 0.5 * static_cast<double>(factory.window() - 1) * s.dt,
+              0.05 * 0.5 * factory.window() * s.dt);
+  EXPECT_NEAR(r.half_wavelength, o.resolution, 0.01 * o.resolution);
   // The per-run ratio scatters; the pooled ratio's uncertainty is about its std over sqrt(runs).
   const double se = m.ratio_std / std::sqrt(static_cast<double>(o.runs));
   std::cout << "seeds " << o.base_seed << ".." << o.base_seed + o.runs - 1 << ": rmse " << m.rmse
@@ -77,6 +85,14 @@ std::vector<std::vector<double>> columns_of(const std::string& text, const std::
     for (std::size_t c = 0; c < names.size(); ++c) out[c].push_back(reader.value(c));
   }
   return out;
+}
+
+TEST(GravitySurvey, WindowFromTheFilterLength) {
+  // The largest whole number of periods <= L / 8, at least 1.
+  EXPECT_EQ(survey_window_periods(480.0, 62.9), 1.0);
+  EXPECT_EQ(survey_window_periods(1100.0, 62.9), 2.0);
+  EXPECT_EQ(survey_window_periods(60.0, 62.9), 1.0);
+  EXPECT_THROW((void)survey_window_periods(480.0, 0.0), std::invalid_argument);
 }
 
 TEST(GravitySurvey, NavigationAndTruthRoundTripThroughAccelidGravity) {

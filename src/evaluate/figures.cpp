@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
@@ -432,6 +433,65 @@ FigureResult write_sweep_figures(const std::filesystem::path& directory, const s
   write_text_file(directory / script, sweep_gnuplot_script(sweep, csv, p, options));
   out.data_files = {csv, script};
   render(directory, script, p + "sweep_gnuplot.log", expected_files(options, {p + "sweep"}), options, out);
+  return out;
+}
+
+std::string response_gnuplot_script(const EstimatorResponse& r, const std::string& frequency_csv,
+                                    const std::string& title, const std::string& prefix,
+                                    const FigureOptions& o) {
+  const std::string d = gp_string(frequency_csv), f = gp_column("frequency");
+  std::ostringstream s;
+  s << "set multiplot layout 3,1 title " << gp_string(title) << "\nset logscale x\nset format x '%g'\n"
+    << "set key inside top right box opaque\nset xlabel 'frequency (Hz)'\n";
+  s << "set ylabel 'magnitude (dB)'\nset yrange [-40:6]\n";
+  s << "plot " << d << " using " << f << ":" << gp_column("magnitude_db")
+    << " with lines lw 2 lc rgb '#0060ad' title '|H|', \\\n     -3.0103 with lines dt 2 lc rgb '#808080' "
+       "title '-3 dB', \\\n     -6.0206 with lines dt 3 lc rgb '#808080' title '-6 dB'\n";
+  s << "set ylabel 'phase (deg)'\nset yrange [*:*]\n";
+  s << "plot " << d << " using " << f << ":" << gp_column("phase_deg")
+    << " with lines lw 2 lc rgb '#dd181f' title 'phase'\n";
+  s << "set ylabel 'group delay (s)'\n";
+  if (std::isfinite(r.step_delay) && r.step_delay > 0.0)
+    s << "set yrange [" << format_number(-0.5 * r.step_delay) << ":" << format_number(3.0 * r.step_delay)
+      << "]\n";
+  s << "plot " << d << " using " << f << ":" << gp_column("group_delay")
+    << " with lines lw 2 lc rgb '#00a000' title 'group delay'";
+  if (std::isfinite(r.step_delay))
+    s << ", \\\n     " << format_number(r.step_delay)
+      << " with lines dt 2 lc rgb '#000000' title 'step delay'";
+  s << "\nunset multiplot\n";
+  return assemble(o, {{prefix + "response", s.str()}}, {1.6});
+}
+
+std::vector<std::string> response_figure_files(const std::string& prefix, const FigureOptions& options) {
+  const std::string p = safe_prefix(prefix);
+  std::vector<std::string> out{p + "response.csv", p + "response.gp", p + "response_gnuplot.log"};
+  for (auto& f : expected_files(options, {p + "response"})) out.push_back(std::move(f));
+  return out;
+}
+
+FigureResult write_response_figures(const std::filesystem::path& directory, const std::string& prefix,
+                                    const EstimatorResponse& response, const std::string& title,
+                                    const FigureOptions& options) {
+  options.validate();
+  std::filesystem::create_directories(directory);
+  const std::string p = safe_prefix(prefix);
+  FigureResult out;
+  const std::string csv = p + "response.csv", script = p + "response.gp";
+  {
+    std::ostringstream data;
+    data.precision(10);
+    data << "frequency,magnitude,magnitude_db,phase_deg,group_delay\n";
+    for (const FrequencyPoint& q : response.frequency) {
+      data << q.frequency << "," << q.magnitude << "," << 20.0 * std::log10(q.magnitude) << ","
+           << q.phase * 180.0 / std::numbers::pi << "," << q.group_delay << "\n";
+    }
+    write_text_file(directory / csv, data.str());
+  }
+  write_text_file(directory / script, response_gnuplot_script(response, csv, title, p, options));
+  out.data_files = {csv, script};
+  render(directory, script, p + "response_gnuplot.log", expected_files(options, {p + "response"}), options,
+         out);
   return out;
 }
 

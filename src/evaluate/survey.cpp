@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "accelid/evaluate/response.hpp"
 #include "accelid/gravity/eotvos.hpp"
 #include "accelid/gravity/normal_gravity.hpp"
 
@@ -44,6 +45,10 @@ void SurveyEvaluationOptions::validate() const {
   require_parameter(runs >= 1, "runs", runs, "must be >= 1");
   require_parameter(!std::isinf(nav_lag), "nav_lag", nav_lag, "must be finite (NaN: found from the data)");
   require_parameter(nav_lag_max >= 0.0, "nav_lag_max", nav_lag_max, "must be >= 0 s");
+  require_parameter(!std::isinf(estimator_delay), "estimator_delay", estimator_delay,
+                    "must be finite (NaN: found per method)");
+  require_parameter(resolution >= 0.0 && std::isfinite(resolution), "resolution", resolution,
+                    "must be >= 0 m (0: the filter as given)");
   filter.validate();
 }
 
@@ -113,6 +118,33 @@ SurveySimulation simulate_survey(const Scenario& scenario, std::uint64_t seed, c
   return out;
 }
 
+double survey_line_median_speed(const Scenario& scenario, const SurveyLine& line) {
+  // The navigation does not depend on the seed.
+  const SurveySimulation sim = simulate_survey(scenario, 1, line);
+  return track_median_speed(nav_kinematics(sim.nav));
+}
+
+double survey_window_periods(double filter_length, double period) {
+  require_parameter(filter_length >= 0.0 && std::isfinite(filter_length), "filter_length", filter_length,
+                    "must be >= 0 s");
+  require_parameter(period > 0.0 && std::isfinite(period), "period", period, "must be > 0 s");
+  return std::max(1.0, std::floor(filter_length / 8.0 / period));
+}
+
+namespace {
+
+/// D for `method`: the median of t - t_ref over ok rows when the estimator has a t_ref output, else NaN.
+double t_ref_delay(const Estimator& estimator, const std::vector<double>& delays) {
+  const auto names = estimator.extra_output_names();
+  if (std::find(names.begin(), names.end(), "t_ref") == names.end() || delays.empty()) return kNaN;
+  std::vector<double> d = delays;
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid;
+}
+
+}  // namespace
+
 SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
                                  const SurveyLine& line) {
   options.validate();
@@ -126,8 +158,29 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
   result.options = options;
   GravityOptions gravity;
   gravity.filter = options.filter;
+  if (options.resolution > 0.0)
+    gravity.filter = filter_for_resolution(options.resolution, survey_line_median_speed(scenario, line));
+  result.options.filter = gravity.filter;
+  // The step delay of the methods without a t_ref (measured once, on the scenario's element).
+  std::vector<double> step_delay(factory.methods().size(), kNaN);
+  if (std::isnan(options.estimator_delay)) {
+    for (std::size_t m = 0; m < factory.methods().size(); ++m) {
+      const Method method = factory.methods()[m];
+      const auto names = factory.make(method)->extra_output_names();
+      if (std::find(names.begin(), names.end(), "t_ref") != names.end()) continue;
+      ResponseOptions ro;
+      ro.runs = 4;
+      ro.step = arcsec_to_units(1.0, scenario.units);
+      // The response from alpha_P to the output, on the element's angles (the acceleration model only sets
+      // alpha_P's level).
+      Scenario element = scenario;
+      element.accel_model = "none";
+      const auto make = [&factory, method] { return factory.make(method); };
+      step_delay[m] = measure_response(element, make, ro).step_delay;
+    }
+  }
   struct Sums {
-    double est = 0.0, ref = 0.0, lag = 0.0;
+    double est = 0.0, ref = 0.0, lag = 0.0, delay = 0.0;
     std::size_t rows = 0;
   };
   std::vector<Sums> sums(factory.methods().size());
@@ -147,27 +200,46 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
       const std::unique_ptr<Estimator> estimator = factory.make(factory.methods()[m]);
       std::vector<double> accel(n), accel_std(n);
       std::vector<char> ok(n);
+      std::vector<double> extra(estimator->extra_output_names().size()), delays;
+      const auto names = estimator->extra_output_names();
+      const auto t_ref_at = std::find(names.begin(), names.end(), "t_ref");
       for (std::size_t i = 0; i < n; ++i) {
         const Estimate e = estimator->step(sim.record.alpha[i]);
+        if (t_ref_at != names.end() && e.status == Status::kOk) {
+          estimator->extra_outputs(t[i], e, extra);
+          const double d = t[i] - extra[static_cast<std::size_t>(t_ref_at - names.begin())];
+          if (std::isfinite(d)) delays.push_back(d);
+        }
         const AccelEstimate a = model.convert(e.alpha_p * to_arcsec, e.alpha_p_std * to_arcsec);
         accel[i] = a.accel * unit, accel_std[i] = a.accel_std * unit;
         ok[i] = e.status == Status::kOk && std::isfinite(accel[i]) ? 1 : 0;
       }
       GravityOptions g = gravity;
-      g.nav_lag = std::isnan(options.nav_lag)
-          ? estimate_nav_lag(sim.nav, kin, t, accel, ok, options.nav_lag_max)
-          : options.nav_lag;
+      g.estimator_delay = options.estimator_delay;
+      if (std::isnan(g.estimator_delay)) {
+        g.estimator_delay = t_ref_delay(*estimator, delays);
+        if (std::isnan(g.estimator_delay)) g.estimator_delay = step_delay[m];
+        if (std::isnan(g.estimator_delay)) g.estimator_delay = 0.0;
+      }
+      if (std::isnan(options.nav_lag)) {
+        std::vector<double> shifted(t);
+        for (double& x : shifted) x -= g.estimator_delay;
+        g.nav_lag = estimate_nav_lag(sim.nav, kin, shifted, accel, ok, options.nav_lag_max);
+      } else {
+        g.nav_lag = options.nav_lag;
+      }
       const GravityResult est = reduce_gravity(t, accel, accel_std, ok, sim.nav, g);
       double se = 0.0, sr = 0.0;
       std::size_t rows = 0;
       for (std::size_t i = 0; i < n; ++i) {
         if (est.status[i] != GravityStatus::kOk || reference.status[i] != GravityStatus::kOk) continue;
-        const double truth_est = interpolate(t, sim.anomaly_true, t[i] + g.nav_lag);
+        const double truth_est = interpolate(t, sim.anomaly_true, est.time[i] + g.nav_lag);
         const double de = est.anomaly[i] / kMgal - truth_est;
         const double dr = reference.anomaly[i] / kMgal - sim.anomaly_true[i];
         se += de * de, sr += dr * dr, ++rows;
       }
       sums[m].est += se, sums[m].ref += sr, sums[m].rows += rows, sums[m].lag += g.nav_lag;
+      sums[m].delay += g.estimator_delay;
       result.methods[m].run_ratio.push_back(rows > 0 && sr > 0.0 ? std::sqrt(se / sr) : kNaN);
     }
   }
@@ -180,6 +252,7 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
     out.reference_rmse = sums[m].rows > 0 ? std::sqrt(sums[m].ref / rows) : kNaN;
     out.ratio = out.rmse / out.reference_rmse;
     out.mean_lag = sums[m].lag / options.runs;
+    out.estimator_delay = sums[m].delay / options.runs;
     double mean = 0.0, var = 0.0;
     for (const double x : out.run_ratio) mean += x / options.runs;
     for (const double x : out.run_ratio) var += (x - mean) * (x - mean);

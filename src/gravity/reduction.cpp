@@ -30,7 +30,8 @@ double median(std::vector<double> v) {
 /// Linear interpolation of y(x) at `q` on strictly increasing x; NaN outside [x.front(), x.back()].
 class Interpolator {
  public:
-  explicit Interpolator(std::span<const double> x) : x_(x) {}
+  explicit Interpolator(std::span<const double> x, std::size_t j = 0) : x_(x), j_(j) {}
+  std::size_t place() const noexcept { return j_; }
   /// Locates q; false outside the range. Sequential queries in increasing order are O(1) each.
   bool locate(double q) noexcept {
     if (!(q >= x_.front() && q <= x_.back())) return false;
@@ -47,6 +48,48 @@ class Interpolator {
   std::size_t j_ = 0;
   double w_ = 0.0;
 };
+
+struct RowValues {
+  double raw = kNaN, reduced = kNaN, variance = kNaN, speed = kNaN;
+};
+
+/// One estimate row before the filter: the navigation at t - delay + lag, the corrections, and the
+/// unfiltered gravity (raw) and anomaly (reduced) when the row is ok and inside the track.
+RowValues reduce_row(const NavTrack& nav, const NavKinematics& kin, const GravityOptions& options,
+                     Interpolator& at, double t, double accel, double accel_std, bool ok, GravityRow& row) {
+  RowValues v;
+  row.time = t - options.estimator_delay;
+  row.lat = row.lon = row.h = row.vert_accel = row.eotvos = row.normal_gravity = row.free_air = row.tide =
+      row.gravity = row.anomaly = row.anomaly_std = kNaN;
+  row.accel = accel;
+  row.status = GravityStatus::kOk;
+  const double q = row.time + options.nav_lag;
+  const double first_centred = nav.t[kin.first_centred], last_centred = nav.t[kin.last_centred];
+  if (!(q >= first_centred && q <= last_centred) || !at.locate(q)) {
+    row.status = GravityStatus::kNoNav;
+    return v;
+  }
+  const double lat = at.at(nav.lat), h = at.at(nav.h);
+  double lon = at.at(kin.lon_unwrapped);
+  lon -= 360.0 * std::floor((lon + 180.0) / 360.0);
+  const double vn = at.at(kin.v_north), ve = at.at(kin.v_east);
+  row.lat = lat, row.lon = lon, row.h = h;
+  row.vert_accel = at.at(kin.vert_accel);
+  row.eotvos = eotvos(lat, h, vn, ve);
+  row.normal_gravity = normal_gravity(lat);
+  row.free_air = free_air_correction(lat, h);
+  row.tide =
+      options.tide == TideModel::kLongman ? longman_tide(options.t0_unix + row.time, lat, lon, h) : 0.0;
+  v.speed = std::hypot(vn, ve);
+  if (!ok) {
+    row.status = GravityStatus::kEstimate;
+    return v;
+  }
+  v.raw = accel - row.vert_accel + row.eotvos + row.tide;
+  v.reduced = v.raw - row.normal_gravity + row.free_air;
+  if (std::isfinite(accel_std)) v.variance = accel_std * accel_std;
+  return v;
+}
 
 }  // namespace
 
@@ -117,6 +160,7 @@ void GravityOptions::validate() const {
   differentiator.validate();
   if (!std::isfinite(nav_lag)) throw std::invalid_argument("nav_lag: must be finite");
   if (!std::isfinite(t0_unix)) throw std::invalid_argument("t0: must be finite");
+  if (!std::isfinite(estimator_delay)) throw std::invalid_argument("estimator_delay: must be finite");
 }
 
 double estimate_nav_lag(const NavTrack& nav, const NavKinematics& kin, std::span<const double> t,
@@ -194,33 +238,18 @@ GravityResult reduce_gravity(std::span<const double> t, std::span<const double> 
     steps.push_back(t[i] - t[i - 1]);
   }
   r.dt = median(steps);
+  r.time = column();
   Interpolator at(nav.t);
-  const double first_centred = nav.t[kin.first_centred], last_centred = nav.t[kin.last_centred];
+  GravityRow row;
   for (std::size_t i = 0; i < n; ++i) {
-    r.accel[i] = accel[i];
-    const double q = t[i] + options.nav_lag;
-    if (!(q >= first_centred && q <= last_centred) || !at.locate(q)) {
-      r.status[i] = GravityStatus::kNoNav;
-      continue;
-    }
-    const double lat = at.at(nav.lat), h = at.at(nav.h);
-    double lon = at.at(kin.lon_unwrapped);
-    lon -= 360.0 * std::floor((lon + 180.0) / 360.0);
-    const double vn = at.at(kin.v_north), ve = at.at(kin.v_east);
-    r.lat[i] = lat, r.lon[i] = lon, r.h[i] = h;
-    r.vert_accel[i] = at.at(kin.vert_accel);
-    r.eotvos[i] = eotvos(lat, h, vn, ve);
-    r.normal_gravity[i] = normal_gravity(lat);
-    r.free_air[i] = free_air_correction(lat, h);
-    r.tide[i] = options.tide == TideModel::kLongman ? longman_tide(options.t0_unix + t[i], lat, lon, h) : 0.0;
-    speeds.push_back(std::hypot(vn, ve));
-    if (!ok[i]) {
-      r.status[i] = GravityStatus::kEstimate;
-      continue;
-    }
-    raw[i] = accel[i] - r.vert_accel[i] + r.eotvos[i] + r.tide[i];
-    reduced[i] = raw[i] - r.normal_gravity[i] + r.free_air[i];
-    if (!accel_std.empty()) variance[i] = accel_std[i] * accel_std[i];
+    const RowValues v = reduce_row(nav, kin, options, at, t[i], accel[i],
+                                   accel_std.empty() ? kNaN : accel_std[i], ok[i] != 0, row);
+    r.time[i] = row.time, r.accel[i] = row.accel, r.status[i] = row.status;
+    r.lat[i] = row.lat, r.lon[i] = row.lon, r.h[i] = row.h, r.vert_accel[i] = row.vert_accel;
+    r.eotvos[i] = row.eotvos, r.normal_gravity[i] = row.normal_gravity, r.free_air[i] = row.free_air;
+    r.tide[i] = row.tide;
+    if (std::isfinite(v.speed)) speeds.push_back(v.speed);
+    raw[i] = v.raw, reduced[i] = v.reduced, variance[i] = v.variance;
   }
   const std::vector<double> taps = filter_taps(options.filter, r.dt);
   r.taps = taps.size();
@@ -244,6 +273,92 @@ GravityResult reduce_gravity(std::span<const double> t, std::span<const double> 
   r.half_wavelength = r.filter_length * r.median_speed / 2.0;
   r.cutoff_hz = taps.size() > 1 ? filter_cutoff_hz(taps, r.dt, 0.5) : kNaN;
   return r;
+}
+
+double track_median_speed(const NavKinematics& kin) {
+  std::vector<double> speeds;
+  for (std::size_t i = kin.first_centred; i <= kin.last_centred && i < kin.v_north.size(); ++i)
+    speeds.push_back(std::hypot(kin.v_north[i], kin.v_east[i]));
+  return median(std::move(speeds));
+}
+
+SurveyFilter filter_for_resolution(double resolution_m, double speed) {
+  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
+    throw std::invalid_argument("resolution: must be a finite number of metres > 0 (got " +
+                                format_number(resolution_m) + ")");
+  }
+  if (!(speed > 0.0) || !std::isfinite(speed)) {
+    throw std::invalid_argument("resolution: the track's median speed is " + format_number(speed) +
+                                " m/s; a resolution in metres needs a moving platform (give --filter)");
+  }
+  return {.kind = SurveyFilter::Kind::kBlackman, .length_s = 2.0 * resolution_m / speed};
+}
+
+GravityFollower::GravityFollower(const NavTrack& nav, const GravityOptions& options, double dt)
+    : nav_(nav), options_(options), dt_(dt) {
+  options_.validate();
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("gravity follow: the step dt must be > 0");
+  kin_ = nav_kinematics(nav_, options_.differentiator);
+  taps_ = filter_taps(options_.filter, dt_);
+  squared_.resize(taps_.size());
+  for (std::size_t k = 0; k < taps_.size(); ++k)
+    squared_[k] = taps_[k] * taps_[k], sum_squared_ += squared_[k];
+  for (double& w : squared_) w /= sum_squared_;
+  half_ = (taps_.size() - 1) / 2;
+  ring_.resize(taps_.size());
+  cutoff_hz_ = taps_.size() > 1 ? filter_cutoff_hz(taps_, dt_, 0.5) : kNaN;
+  median_speed_ = track_median_speed(kin_);
+}
+
+GravityRow GravityFollower::emit(std::size_t e) const {
+  // The zero-phase window of row e over the rows pushed so far (filter_zero_phase's sums, in its order).
+  const std::size_t n = ring_.size();
+  GravityRow row = ring_[e % n].row;
+  double g = 0.0, a = 0.0, weight = 0.0, var = 0.0, var_weight = 0.0;
+  bool complete = true;
+  for (std::size_t k = 0; k < n; ++k) {
+    const long j = static_cast<long>(e) + static_cast<long>(k) - static_cast<long>(half_);
+    if (j < 0 || j >= static_cast<long>(count_)) {
+      if (taps_[k] > 0.0) complete = false;
+      continue;
+    }
+    const Pending& p = ring_[static_cast<std::size_t>(j) % n];
+    if (std::isnan(p.reduced)) {
+      if (taps_[k] > 0.0) complete = false;
+    } else {
+      g += taps_[k] * p.raw, a += taps_[k] * p.reduced, weight += taps_[k];
+    }
+    if (!std::isnan(p.variance)) var += squared_[k] * p.variance, var_weight += squared_[k];
+  }
+  if (weight >= 0.5) row.gravity = g / weight, row.anomaly = a / weight;
+  if (var_weight >= 0.5) row.anomaly_std = std::sqrt(var / var_weight * sum_squared_);
+  if (row.status == GravityStatus::kOk && !complete) row.status = GravityStatus::kEdge;
+  return row;
+}
+
+std::optional<GravityRow> GravityFollower::push(double t, double accel, double accel_std, bool ok) {
+  if (!std::isfinite(t) || (count_ > 0 && !(t > last_t_))) {
+    throw std::invalid_argument("estimate row " + std::to_string(count_) + ": t " + format_number(t) +
+                                " does not increase");
+  }
+  last_t_ = t;
+  Pending& p = ring_[count_ % ring_.size()];
+  Interpolator at(nav_.t, nav_j_);
+  const RowValues v = reduce_row(nav_, kin_, options_, at, t, accel, accel_std, ok, p.row);
+  nav_j_ = at.place();
+  p.row.index = count_;
+  p.raw = v.raw, p.reduced = v.reduced, p.variance = v.variance;
+  ++count_;
+  if (count_ <= half_) return std::nullopt;
+  return emit(count_ - 1 - half_);
+}
+
+std::vector<GravityRow> GravityFollower::finish() {
+  std::vector<GravityRow> rows;
+  const std::size_t first = count_ > half_ ? count_ - half_ : 0;
+  for (std::size_t e = first; e < count_; ++e) rows.push_back(emit(e));
+  return rows;
 }
 
 }  // namespace accelid

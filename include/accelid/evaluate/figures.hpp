@@ -10,6 +10,9 @@
 //   <prefix>rmse     the ensemble RMSE of alpha_P over all runs against time, log scale, with both CRLBs
 //   <prefix>sweep    alpha_P RMSE against the swept value (assumed-w0 error in %, ...), one line per method,
 //                    log scale, with the known-parameter CRLB
+//   <prefix>response an estimator's frequency response (evaluate/response.hpp) against frequency, log scale:
+//                    magnitude in dB with the -3 and -6 dB levels (top), phase in degrees (middle), group
+//                    delay in s with the step delay (bottom)
 // When gnuplot cannot be run (not installed, or it fails) the data and the script are still written and
 // FigureResult::message says what happened, so the user can draw them later with `gnuplot SCRIPT`.
 // The library does not print: the caller decides where the message goes.
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "accelid/evaluate/monte_carlo.hpp"
+#include "accelid/evaluate/response.hpp"
 #include "accelid/evaluate/sweep.hpp"
 
 namespace accelid {
@@ -72,5 +76,17 @@ FigureResult write_evaluation_figures(const std::filesystem::path& directory, co
 /// Writes <prefix>sweep.csv and <prefix>sweep.gp and renders the sweep figure (as above).
 FigureResult write_sweep_figures(const std::filesystem::path& directory, const std::string& prefix,
                                  const SweepResult& sweep, const FigureOptions& options = {});
+
+/// The script for the response figure, reading `frequency_csv` (relative name; the columns of `accelid
+/// response`: frequency, magnitude_db, phase_deg, group_delay); `title` names the method.
+std::string response_gnuplot_script(const EstimatorResponse& response, const std::string& frequency_csv,
+                                    const std::string& title, const std::string& prefix,
+                                    const FigureOptions& options = {});
+/// Every file write_response_figures() may write for `prefix`.
+std::vector<std::string> response_figure_files(const std::string& prefix, const FigureOptions& options = {});
+/// Writes <prefix>response.csv and <prefix>response.gp and renders the response figure (as above).
+FigureResult write_response_figures(const std::filesystem::path& directory, const std::string& prefix,
+                                    const EstimatorResponse& response, const std::string& title,
+                                    const FigureOptions& options = {});
 
 }  // namespace accelid

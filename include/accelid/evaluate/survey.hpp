@@ -13,12 +13,18 @@
 //
 // The evaluation (evaluate_survey): each run's record goes through the estimator; its alpha_P through the
 // scenario's acceleration model gives `accel`, which reduce_gravity() turns into the filtered anomaly with the
-// simulated navigation (lag found by estimate_nav_lag, as `accelid gravity --nav-lag auto`: it takes up the
-// estimator's delay). The reference is reduce_gravity() of the true f with the same filter and lag 0. Both are
+// simulated navigation, each row reduced at the time its alpha_P refers to, t - D (D: the estimator's delay,
+// GravityOptions::estimator_delay): for an estimator with a t_ref output (the LSQ, the window fit) the median
+// of t - t_ref over its ok rows, else the 50 % step delay measure_response() finds for it on the scenario
+// (4 paired runs). The reference is reduce_gravity() of the true f with the same filter, delay 0. Both are
 // compared with the true anomaly at each row's navigation time, over the rows ok in both.
+// The filter: `filter`, or (resolution > 0) the Blackman filter of that half-wavelength resolution at the
+// line's median speed (filter_for_resolution). survey_window_periods() is the estimator window the CLI
+// chooses for a filter length: short beside the filter, so that its smoothing adds little to the filter's.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "accelid/evaluate/methods.hpp"
@@ -66,6 +72,10 @@ struct SurveyEvaluationOptions {
   double nav_lag_max = 60.0;  ///< s, the range of the lag search
   /// The estimate's navigation lag, s; NaN: found by estimate_nav_lag (as `accelid gravity --nav-lag auto`).
   double nav_lag = 0.0;
+  /// The estimator's delay D, s (the row at t is reduced at t - D); NaN: found per method (above).
+  double estimator_delay = std::numeric_limits<double>::quiet_NaN();
+  /// Half-wavelength resolution, m; > 0: the filter is filter_for_resolution(resolution, median speed).
+  double resolution = 0.0;
   void validate() const;
 };
 
@@ -75,7 +85,8 @@ struct SurveyMethodResult {
   double reference_rmse = 0.0;  ///< mGal, the same filter on the true specific force
   double ratio = 0.0;  ///< rmse / reference_rmse
   double ratio_std = 0.0;  ///< the std of the per-run ratio over the runs
-  double mean_lag = 0.0;  ///< s, the lag estimate_nav_lag found (mean over the runs)
+  double mean_lag = 0.0;  ///< s, the navigation lag used (found by estimate_nav_lag: mean over the runs)
+  double estimator_delay = 0.0;  ///< s, D (mean over the runs)
   std::size_t rows = 0;  ///< rows compared, all runs
   std::vector<double> run_ratio;  ///< per run
 };
@@ -88,6 +99,15 @@ struct SurveyEvaluation {
   double median_speed = 0.0;  ///< m/s
   std::vector<SurveyMethodResult> methods;
 };
+
+/// The median speed of the simulated line, m/s (its navigation only).
+double survey_line_median_speed(const Scenario& scenario, const SurveyLine& line = {});
+
+/// The LSQ/ADALINE window, in damped periods of `period` (s), for a survey filter of `filter_length` s: the
+/// largest whole number of periods <= filter_length / 8, at least 1. A window W is a boxcar of second moment
+/// W^2 / 12 in series with the filter; at W = L / 8 it adds 5 % to a Blackman filter's (0.0254 L^2), which
+/// is what the filter's own error on a smooth anomaly scales with.
+double survey_window_periods(double filter_length, double period);
 
 /// The evaluation above for each method of `factory` (its scenario is the line's element).
 SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
