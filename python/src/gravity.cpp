@@ -140,7 +140,7 @@ void bind_gravity(py::module_& m) {
       "reduce_gravity",
       [](const InputArray& t, const InputArray& accel, const py::object& accel_std, const py::object& ok,
          const py::dict& nav, const std::string& filter, const py::object& nav_lag, double nav_lag_max,
-         const std::string& tide, double t0, int diff_degree, int diff_half_width) {
+         const std::string& tide, double t0, int diff_degree, int diff_half_width, double estimator_delay) {
         const std::vector<double> tv = to_vector(t, "t"), av = to_vector(accel, "accel");
         std::vector<double> sv;
         if (!accel_std.is_none()) sv = to_vector(accel_std.cast<InputArray>(), "accel_std");
@@ -157,17 +157,21 @@ void bind_gravity(py::module_& m) {
         o.differentiator = {.degree = diff_degree, .half_width = diff_half_width};
         o.tide = tide == "longman" ? TideModel::kLongman : TideModel::kNone;
         o.t0_unix = t0;
+        o.estimator_delay = estimator_delay;
         const NavTrack track = nav_from(nav);
         if (py::isinstance<py::str>(nav_lag)) {
           if (nav_lag.cast<std::string>() != "auto")
             throw py::value_error("nav_lag: 'auto' or a number of seconds");
+          std::vector<double> shifted(tv);
+          for (double& x : shifted) x -= estimator_delay;
           o.nav_lag =
-              estimate_nav_lag(track, nav_kinematics(track, o.differentiator), tv, av, okv, nav_lag_max);
+              estimate_nav_lag(track, nav_kinematics(track, o.differentiator), shifted, av, okv, nav_lag_max);
         } else {
           o.nav_lag = nav_lag.cast<double>();
         }
         GravityResult r = reduce_gravity(tv, av, sv, okv, track, o);
         py::dict out;
+        out["time"] = take_vector(std::move(r.time));
         out["lat"] = take_vector(std::move(r.lat));
         out["lon"] = take_vector(std::move(r.lon));
         out["h"] = take_vector(std::move(r.h));
@@ -195,9 +199,10 @@ void bind_gravity(py::module_& m) {
       py::arg("nav"), py::arg("filter") = "blackman:240", py::arg("nav_lag") = 0.0,
       py::arg("nav_lag_max") = 60.0, py::arg("tide") = "none", py::arg("t0") = 0.0,
       py::arg("diff_degree") = DifferentiatorOptions{}.degree,
-      py::arg("diff_half_width") = DifferentiatorOptions{}.half_width,
+      py::arg("diff_half_width") = DifferentiatorOptions{}.half_width, py::arg("estimator_delay") = 0.0,
       "`accelid gravity` on arrays (SI units): accel in m/s2, nav a dict with t, lat, lon, h [, v_north, "
-      "v_east]; returns the columns (m/s2), status words and the resolution.");
+      "v_east]; each row reduced at t - estimator_delay (s; returned as `time`); returns the columns (m/s2), "
+      "status words and the resolution.");
   m.def(
       "measure_response",
       [](const Scenario& scenario, const std::string& method, double step, int runs, std::uint64_t seed,

@@ -61,6 +61,22 @@ def test_reduce_gravity_recovers_a_constant_anomaly():
     assert abs(r["half_wavelength"]) <= 1e-6  # at rest
 
 
+def test_reduce_gravity_reads_each_row_at_its_time_reference():
+    # The same swell record stamped 40 s late: with estimator_delay=40 the rows are reduced at t - 40 and the
+    # anomaly comes back as from the punctual record, row for row.
+    t = np.arange(0.0, 900.0, 0.5)
+    w = 2 * math.pi / 9.0
+    h = np.sin(w * t)
+    f = accelid.normal_gravity_at_height(45.0, h) + 10.0 * accelid.MGAL - w * w * np.sin(w * t)
+    nav = {"t": t[::2], "lat": np.full(t[::2].shape, 45.0), "lon": np.full(t[::2].shape, 10.0), "h": h[::2]}
+    base = accelid.reduce_gravity(t, f, nav=nav, filter="blackman:60")
+    late = accelid.reduce_gravity(t + 40.0, f, nav=nav, filter="blackman:60", estimator_delay=40.0)
+    assert np.allclose(late["time"], t)
+    ok = np.array([s == "ok" for s in base["status"]])
+    assert ok.sum() > 1000
+    assert np.max(np.abs(late["anomaly"][ok] - base["anomaly"][ok])) <= 1e-9 * accelid.MGAL
+
+
 def test_measure_response_lsq_settles_within_its_window():
     s = accelid.Scenario.default()
     r = accelid.measure_response(s, "lsq", runs=1, after=300.0)
