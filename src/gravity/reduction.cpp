@@ -291,7 +291,8 @@ SurveyFilter filter_for_resolution(double resolution_m, double speed) {
     throw std::invalid_argument("resolution: the track's median speed is " + format_number(speed) +
                                 " m/s; a resolution in metres needs a moving platform (give --filter)");
   }
-  return {.kind = SurveyFilter::Kind::kBlackman, .length_s = 2.0 * resolution_m / speed};
+  // To the millisecond: the taps depend on round(L / (2 dt)) only, and the name stays readable.
+  return {.kind = SurveyFilter::Kind::kBlackman, .length_s = std::round(2e3 * resolution_m / speed) / 1e3};
 }
 
 GravityFollower::GravityFollower(const NavTrack& nav, const GravityOptions& options, double dt)

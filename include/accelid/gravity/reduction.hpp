@@ -96,7 +96,7 @@ GravityResult reduce_gravity(std::span<const double> t, std::span<const double> 
 double track_median_speed(const NavKinematics& kin);
 
 /// The Blackman filter whose half-wavelength resolution at `speed` (m/s) is `resolution_m`:
-/// length = 2 resolution / speed (the survey convention, filter length x speed / 2).
+/// length = 2 resolution / speed, to 1 ms (the survey convention, filter length x speed / 2).
 SurveyFilter filter_for_resolution(double resolution_m, double speed);
 
 /// One row of the reduction (GravityResult's columns at one estimate row), for streaming.
