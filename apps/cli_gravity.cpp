@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <limits>
@@ -34,6 +35,7 @@ struct GravityFlags {
   std::optional<double> resolution;
   std::string estimator_delay = "auto";
   bool follow = false;
+  std::string response;  // an `accelid response` CSV: the estimator's part of the resolution
   std::string tide = "none";
   std::string t0;
   int diff_degree = DifferentiatorOptions{}.degree;
@@ -167,7 +169,49 @@ struct ResolutionFacts {
   std::size_t taps = 1;
   double dt = 0.0, median_speed = 0.0, filter_length = 0.0, cutoff_hz = 0.0;
   std::string mode = "zero-phase";
+  double combined_hz = kNaN;  // with the estimator's response (--response)
 };
+
+/// --response FILE: the table `accelid response` writes (frequency, magnitude) and the step delay its first
+/// line states.
+struct EstimatorResponseTable {
+  std::string path;
+  std::vector<double> frequency, magnitude;
+  double step_delay = kNaN;
+};
+
+EstimatorResponseTable read_response(const std::string& path) {
+  EstimatorResponseTable r{path, {}, {}, kNaN};
+  if (path.empty()) return r;
+  {
+    InputFile file(path);
+    std::string first;
+    std::getline(file.stream(), first);
+    const std::string key = "step delay (50 %) ";
+    const auto at = first.find(key);
+    if (first.rfind("# accelid response", 0) != 0 || at == std::string::npos) {
+      throw CsvError(path, 1, "not an `accelid response` table (its first line states the step delay)");
+    }
+    r.step_delay = std::strtod(first.c_str() + at + key.size(), nullptr);
+  }
+  InputFile file(path);
+  CsvReader reader(file.stream(), file.name());
+  reader.select({reader.require_column("frequency"), reader.require_column("magnitude")});
+  while (reader.read_row()) {
+    if (!std::isfinite(reader.value(0)) || !std::isfinite(reader.value(1)))
+      throw CsvError(file.name(), reader.line(), "frequency and magnitude must be numbers");
+    r.frequency.push_back(reader.value(0)), r.magnitude.push_back(reader.value(1));
+  }
+  if (r.frequency.empty()) throw CsvError(file.name(), reader.line(), "no rows (give --table frequency)");
+  return r;
+}
+
+double combined_cutoff(const EstimatorResponseTable& response, const SurveyFilter& filter, double dt) {
+  if (response.frequency.empty() || !(dt > 0.0)) return kNaN;
+  try {
+    return filter_cutoff_hz(filter_taps(filter, dt), dt, 0.5, response.frequency, response.magnitude);
+  } catch (const std::invalid_argument& e) { throw CliError(kExitBadInput, response.path + ": " + e.what()); }
+}
 
 std::string resolution_text(const ResolutionFacts& r, const SurveyFilter& filter, const GravityOptions& o,
                             const std::string& delay_source) {
@@ -180,13 +224,18 @@ std::string resolution_text(const ResolutionFacts& r, const SurveyFilter& filter
       << " m (filter length x median speed / 2; the filter is -6 dB at " << r.cutoff_hz << " Hz, "
       << r.median_speed / (2.0 * r.cutoff_hz) << " m)";
   }
+  if (std::isfinite(r.combined_hz)) {
+    s << ", with the estimator's response (--response) -6 dB at " << r.combined_hz << " Hz, "
+      << r.median_speed / (2.0 * r.combined_hz) << " m";
+  }
   s << ", nav lag " << o.nav_lag << " s, estimator delay " << o.estimator_delay << " s (" << delay_source
     << "; t is the time the row refers to: the estimate's t - delay)";
   return s.str();
 }
 
 /// --estimator-delay auto: the median of t - t_ref over the ok rows when the estimate has a t_ref column.
-std::pair<double, std::string> estimator_delay(const std::string& text, const EstimateRows& est) {
+std::pair<double, std::string> estimator_delay(const std::string& text, const EstimateRows& est,
+                                               const EstimatorResponseTable& response) {
   if (text != "auto") {
     double value = 0.0;
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -199,11 +248,15 @@ std::pair<double, std::string> estimator_delay(const std::string& text, const Es
   for (std::size_t i = 0; i < est.t_ref.size(); ++i) {
     if (est.ok[i] && std::isfinite(est.t_ref[i])) d.push_back(est.t[i] - est.t_ref[i]);
   }
+  if (d.empty() && std::isfinite(response.step_delay)) {
+    return {response.step_delay, "the step delay of " + response.path};
+  }
   if (d.empty()) {
     return {0.0,
-            est.t_ref.empty() ? "the estimate has no t_ref column: give --estimator-delay S, e.g. the "
-                                "step delay of accelid response"
-                              : "no ok row has a t_ref"};
+            est.t_ref.empty()
+                ? "the estimate has no t_ref column: give --estimator-delay S or --response, e.g. "
+                  "the step delay of accelid response"
+                : "no ok row has a t_ref"};
   }
   const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
   std::nth_element(d.begin(), mid, d.end());
@@ -299,6 +352,7 @@ void run_follow(const GravityFlags& f) {
   const NavTrack nav = read_checked_nav(f, o);
   apply_resolution(f, nav, o);
   o.nav_lag = nav_lag(f, nav, o, EstimateRows{});
+  const EstimatorResponseTable response = read_response(f.response);
   InputFile file(f.input);
   CsvReader reader(file.stream(), file.name());
   const int time = reader.require_column("t"), accel = reader.find_column("accel");
@@ -347,7 +401,7 @@ void run_follow(const GravityFlags& f) {
         }
       }
     } else {
-      o.estimator_delay = estimator_delay(f.estimator_delay, EstimateRows{}).first;
+      o.estimator_delay = estimator_delay(f.estimator_delay, EstimateRows{}, {}).first;
     }
     const double dt = held.size() > 1 ? held[1].t - held[0].t : 1.0;
     try {
@@ -359,7 +413,8 @@ void run_follow(const GravityFlags& f) {
                           follower->filter_length(),
                           follower->cutoff_hz(),
                           "causal: each row written " + format_number(follower->delay()) +
-                              " s after its time, the filter's delay"};
+                              " s after its time, the filter's delay",
+                          combined_cutoff(response, o.filter, dt)};
     resolution = resolution_text(facts, o.filter, o, delay_source);
     std::fputs(("# accelid gravity --follow: values in mGal; " + resolution + "\n").c_str(), out.get());
     w.emplace(out.get());
@@ -407,19 +462,21 @@ void run_follow(const GravityFlags& f) {
 }
 
 void run_gravity(const GravityFlags& f) {
-  refuse_output_over_input(f.output, {f.input, f.nav});
+  refuse_output_over_input(f.output, {f.input, f.nav, f.response});
   if (f.follow) return run_follow(f);
   GravityOptions o = gravity_options(f);
   const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
   const NavTrack nav = read_checked_nav(f, o);
   apply_resolution(f, nav, o);
   const EstimateRows est = read_estimate(f.input, unit);
+  const EstimatorResponseTable response = read_response(f.response);
   std::string delay_source;
-  std::tie(o.estimator_delay, delay_source) = estimator_delay(f.estimator_delay, est);
+  std::tie(o.estimator_delay, delay_source) = estimator_delay(f.estimator_delay, est, response);
   o.nav_lag = nav_lag(f, nav, o, est);
   const GravityResult r = reduce_gravity(est.t, est.accel, est.accel_std, est.ok, nav, o);
-  const std::string resolution = resolution_text(
-      {r.taps, r.dt, r.median_speed, r.filter_length, r.cutoff_hz, "zero-phase"}, o.filter, o, delay_source);
+  const std::string resolution = resolution_text({r.taps, r.dt, r.median_speed, r.filter_length, r.cutoff_hz,
+                                                  "zero-phase", combined_cutoff(response, o.filter, r.dt)},
+                                                 o.filter, o, delay_source);
 
   OutputFile out = open_output(f.output);
   std::fputs(("# accelid gravity: values in mGal; " + resolution + "\n").c_str(), out.get());
@@ -474,6 +531,10 @@ void add_gravity_command(CLI::App& app) {
                   "auto | S: the estimate's row at t is reduced at t - S (auto: t - t_ref when the estimate "
                   "has t_ref, as lsq writes; else 0)")
       ->capture_default_str();
+  cmd->add_option(
+      "--response", f->response,
+      "An `accelid response` CSV of the estimator: the header adds the -6 dB point of estimator and "
+      "filter together; --estimator-delay auto takes its step delay when the estimate has no t_ref");
   cmd->add_flag("--follow", f->follow,
                 "Live data: read the estimate row by row (e.g. a pipe) and write each row once the filter's "
                 "window after it is in (the filter's delay, stated in the header); needs --nav-lag S");

@@ -209,6 +209,28 @@ TEST_F(CliGravity, ATRefColumnSetsTheEstimatorDelay) {
             2);
 }
 
+TEST_F(CliGravity, AResponseTableGivesTheDelayAndTheResolutionTogether) {
+  // A flat response: the -6 dB point of filter and estimator together is the filter's; the estimate has no
+  // t_ref, so the delay is the table's step delay.
+  test::write_file(dir_ / "flat.csv",
+                   "# accelid response --method lsq: step delay (50 %) 12.5 s, rise (10-90 %) 20 s\n"
+                   "frequency,magnitude,magnitude_db,phase_deg,group_delay\n0.001,1,0,0,0\n1,1,0,0,0\n");
+  const auto r = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
+                             " --accel-units mGal --response " + path("flat.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("estimator delay 12.5 s (the step delay of"), std::string::npos) << r.err;
+  const auto own = r.err.find("the filter is -6 dB at "), together = r.err.find("(--response) -6 dB at ");
+  ASSERT_NE(own, std::string::npos);
+  ASSERT_NE(together, std::string::npos) << r.err;
+  const double f_own = std::stod(r.err.substr(own + 23)), f_together = std::stod(r.err.substr(together + 22));
+  EXPECT_NEAR(f_together, f_own, 1e-6 * f_own);
+  test::write_file(dir_ / "not_response.csv", "frequency,magnitude\n0.001,1\n");
+  EXPECT_EQ(run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") + " --response " +
+                        path("not_response.csv"))
+                .exit_code,
+            1);
+}
+
 TEST_F(CliGravity, ResolutionChoosesTheFilterLength) {
   // 4 m/s: 480 m of half-wavelength resolution is a 240 s filter.
   const auto r = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +

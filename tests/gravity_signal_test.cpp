@@ -202,6 +202,32 @@ TEST(SurveyFilter, BlackmanResponseAndCutoffMatchTheClosedForm) {
   }
 }
 
+TEST(SurveyFilter, CutoffInSeriesWithATabulatedResponseIsThatOfTheConvolution) {
+  // Two filters in series: |H_a H_b| is the response of the convolved taps (both symmetric, real H), so the
+  // cutoff of a with b's |H| tabulated equals the cutoff of a * b, up to the table's linear interpolation
+  // (error ~ df^2 max|H''| / 8, below 1e-7 of |H| on 20001 points).
+  const double dt = 1.0;
+  const std::vector<double> a = filter_taps(parse_survey_filter("blackman:240"), dt);
+  const std::vector<double> b = filter_taps(parse_survey_filter("blackman:100"), dt);
+  std::vector<double> ab(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j) ab[i + j] += a[i] * b[j];
+  std::vector<double> f, mag;
+  for (int k = 0; k <= 20000; ++k) {
+    f.push_back(0.5 / dt * k / 20000.0);
+    double im = 0.0;
+    mag.push_back(std::abs(response(b, dt, f.back(), im)));
+  }
+  const double series = filter_cutoff_hz(a, dt, 0.5, f, mag), direct = filter_cutoff_hz(ab, dt, 0.5);
+  EXPECT_NEAR(series, direct, 1e-6 * direct);
+  EXPECT_LT(series, filter_cutoff_hz(a, dt, 0.5));  // the estimator narrows the pass band
+  // A flat response leaves the filter's own cutoff.
+  const std::vector<double> flat_f{0.001, 0.5}, flat_m{1.0, 1.0};
+  EXPECT_DOUBLE_EQ(filter_cutoff_hz(a, dt, 0.5, flat_f, flat_m), filter_cutoff_hz(a, dt, 0.5));
+  const std::vector<double> back{0.5, 0.001};
+  EXPECT_THROW((void)filter_cutoff_hz(a, dt, 0.5, back, flat_m), std::invalid_argument);
+}
+
 TEST(SurveyFilter, CausalFormIsTheZeroPhaseOutputDelayedByHalfTheLength) {
   const std::vector<double> w = filter_taps(parse_survey_filter("gaussian:30"), 1.0);
   CausalFir fir(w);

@@ -1,11 +1,13 @@
 #include "accelid/gravity/survey_filter.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "accelid/io/csv_writer.hpp"
 
@@ -95,23 +97,55 @@ double magnitude(std::span<const double> taps, double dt, double f) {
 
 }  // namespace
 
-double filter_cutoff_hz(std::span<const double> taps, double dt, double level) {
-  const double nyquist = 0.5 / dt;
+namespace {
+
+/// The lowest f in (0, Nyquist] where gain(f) <= level: a grid of 4000 steps, then bisection.
+template <class Gain>
+double first_crossing(double nyquist, double level, const Gain& gain) {
   const int steps = 4000;
   double previous = 0.0;
   for (int i = 1; i <= steps; ++i) {
     const double f = nyquist * i / steps;
-    if (magnitude(taps, dt, f) <= level) {
+    if (gain(f) <= level) {
       double lo = previous, hi = f;
       for (int j = 0; j < 60; ++j) {
         const double mid = 0.5 * (lo + hi);
-        (magnitude(taps, dt, mid) > level ? lo : hi) = mid;
+        (gain(mid) > level ? lo : hi) = mid;
       }
       return 0.5 * (lo + hi);
     }
     previous = f;
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+double filter_cutoff_hz(std::span<const double> taps, double dt, double level) {
+  return first_crossing(0.5 / dt, level, [&](double f) { return magnitude(taps, dt, f); });
+}
+
+double filter_cutoff_hz(std::span<const double> taps, double dt, double level,
+                        std::span<const double> frequency, std::span<const double> magnitude_table) {
+  if (frequency.empty() || frequency.size() != magnitude_table.size()) {
+    throw std::invalid_argument("response table: frequency and magnitude must have the same length (>= 1)");
+  }
+  for (std::size_t i = 0; i < frequency.size(); ++i) {
+    if (!std::isfinite(frequency[i]) || !(magnitude_table[i] >= 0.0) || !std::isfinite(magnitude_table[i]) ||
+        (i > 0 && !(frequency[i] > frequency[i - 1]))) {
+      throw std::invalid_argument("response table row " + std::to_string(i) +
+                                  ": frequency must increase and magnitude be finite and >= 0");
+    }
+  }
+  const auto other = [&](double f) {
+    if (f <= frequency.front()) return magnitude_table.front();
+    if (f >= frequency.back()) return magnitude_table.back();
+    const auto it = std::upper_bound(frequency.begin(), frequency.end(), f);
+    const std::size_t j = static_cast<std::size_t>(it - frequency.begin()) - 1;
+    const double w = (f - frequency[j]) / (frequency[j + 1] - frequency[j]);
+    return magnitude_table[j] + w * (magnitude_table[j + 1] - magnitude_table[j]);
+  };
+  return first_crossing(0.5 / dt, level, [&](double f) { return magnitude(taps, dt, f) * other(f); });
 }
 
 FilteredSeries filter_zero_phase(std::span<const double> taps, std::span<const double> x) {

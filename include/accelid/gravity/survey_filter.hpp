@@ -40,6 +40,13 @@ std::vector<double> filter_taps(const SurveyFilter& filter, double dt);
 /// found on a fine grid and refined by bisection; NaN if it never does below the Nyquist frequency.
 double filter_cutoff_hz(std::span<const double> taps, double dt, double level);
 
+/// The same for the filter in series with another system whose |H| is tabulated (`frequency` increasing, Hz,
+/// `magnitude` >= 0; e.g. an estimator's response from `accelid response`): the lowest frequency where
+/// |H_filter(f)| x |H_other(f)| falls to `level`, |H_other| interpolated linearly between the table's points
+/// (its first value below the table, its last above). Throws std::invalid_argument on a bad table.
+double filter_cutoff_hz(std::span<const double> taps, double dt, double level,
+                        std::span<const double> frequency, std::span<const double> magnitude);
+
 struct FilteredSeries {
   std::vector<double> value;  ///< NaN where less than half of the window's weight had data
   std::vector<char> complete;  ///< 1 where the whole window had data
