@@ -49,6 +49,9 @@ set(ACCELID_SOURCES
   estimate/adaptive/adaptive_model.cpp
   estimate/adaptive/adaptive_smoother.cpp
   estimate/adaptive/change_detector.cpp
+  estimate/adaptive/covariance_kernels.cpp
+  estimate/adaptive/finite_memory.cpp
+  estimate/adaptive/startup_controller.cpp
   estimate/consistency_monitor.cpp
   estimate/kernels/spectral_guess.cpp
   estimate/kalman/kalman_filter.cpp

@@ -47,6 +47,7 @@ set(ACCELID_TESTS
   consistency_monitor_test
   csv_layout_test
   csv_test
+  finite_memory_test
   cli_lab_records_test
   estimate_plot_test
   evaluate_campaign_test
@@ -73,6 +74,7 @@ set(ACCELID_TESTS
   simulator_test
   sliding_lsq_test
   spectral_guess_test
+  startup_controller_test
   time_jitter_test
   transition_test
   weights_json_test
@@ -91,6 +93,7 @@ set(ACCELID_CORE_TESTS
   consistency_monitor_test
   csv_layout_test
   csv_test
+  finite_memory_test
   kalman_filter_test
   kalman_oracle_test
   lsq_coefficients_test
