@@ -28,7 +28,8 @@ set(ACCELID_BENCH_SOURCES
   lsq_bench.cpp
   opencv_peer_bench.cpp
   simulate_bench.cpp
-  window_fit_bench.cpp)
+  window_fit_bench.cpp
+  worst_step_bench.cpp)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR} "*_bench.cpp" ${ACCELID_BENCH_SOURCES})
 list(TRANSFORM ACCELID_BENCH_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 if(NOT OpenCV_FOUND)

@@ -17,6 +17,7 @@ set(ACCELID_TESTS
   acceleration_test
   adaline_test
   adaline_training_test
+  adaptive_bounded_step_test
   adaptive_ekf_test
   adaptive_fit_test
   adaptive_model_test

@@ -25,6 +25,14 @@
 // ---- a counting global allocator, to prove that step() allocates nothing at all (Eigen's guard only sees
 // Eigen's own allocations; this one sees std::vector and everything else too).
 namespace {
+
+// The first row the filter estimates: after its start-up window and the deferred re-reading of it
+// (adaptive_ekf.hpp, "Bounded step").
+std::size_t first_estimate(const std::vector<accelid::Estimate>& rows) {
+  std::size_t k = 0;
+  while (k < rows.size() && rows[k].status == accelid::Status::kWarmup) ++k;
+  return k;
+}
 std::atomic<bool> g_count_allocations{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
@@ -190,7 +198,7 @@ TEST(AdaptiveEkf, GapsArePredictedThrough) {
   AdaptiveEkf ekf(s.assumed_parameters());
   const std::vector<Estimate> estimates = run(ekf, gappy);
   double previous_std = kNaN;
-  for (std::size_t i = ekf.startup_samples(); i < gappy.size(); ++i) {
+  for (std::size_t i = first_estimate(estimates); i < gappy.size(); ++i) {
     const Estimate& e = estimates[i];
     ASSERT_TRUE(std::isfinite(e.alpha_p)) << "sample " << i;
     if (std::isnan(gappy[i])) {
@@ -235,7 +243,7 @@ TEST(AdaptiveEkf, OutliersAreGatedOut) {
   AdaptiveEkf ekf(s.assumed_parameters());
   const std::vector<Estimate> estimates = run(ekf, spiky);
   long flagged = 0;
-  for (std::size_t i = ekf.startup_samples(); i < spiky.size(); ++i) {
+  for (std::size_t i = first_estimate(estimates); i < spiky.size(); ++i) {
     EXPECT_EQ(estimates[i].status == Status::kOutlier, is_outlier[i]) << "sample " << i;
     flagged += estimates[i].status == Status::kOutlier ? 1 : 0;
   }

@@ -139,13 +139,15 @@ TEST(TimedStepEdges, AdaptiveEkfTakesAnyDt) {
   EXPECT_FALSE(ekf.started());
   EXPECT_EQ(ekf.long_gaps(), 1);
   // The start-up again: a whole window on the nominal grid, then 1e300 s and 1e5 s restart it too.
+  // (The window, then the deferred start-up work and the re-reading of the window: adaptive_ekf.hpp,
+  // "Bounded step".)
   const std::size_t window = ekf.startup_samples();
-  for (std::size_t k = 0; k < window; ++k) (void)ekf.step(record.alpha[i++]);
+  for (std::size_t k = 0; k < window || !ekf.started(); ++k) (void)ekf.step(record.alpha[i++]);
   ASSERT_TRUE(ekf.started());
   for (const double dt : {1e300, 1e5}) {
     EXPECT_EQ(ekf.step(record.alpha[i++], dt).status, Status::kWarmup) << dt;
     EXPECT_FALSE(ekf.started());
-    for (std::size_t k = 0; k < window; ++k) (void)ekf.step(record.alpha[i++]);
+    for (std::size_t k = 0; k < window || !ekf.started(); ++k) (void)ekf.step(record.alpha[i++]);
   }
   EXPECT_EQ(ekf.long_gaps(), 3);
   // Before the start, any dt joins the start-up (the nominal grid) or is not used (absurd dt).

@@ -141,6 +141,9 @@ void AdaptiveEkf::Options::validate() const {
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options)
+    : AdaptiveEkf(first_guess, options, kUnlimitedBudget) {}
+
+AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options, long step_budget)
     : first_guess_(validated(first_guess)),
       options_(validated(options)),
       radians_per_signal_unit_(radians_per_unit(first_guess.units)),
@@ -156,7 +159,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
                     : 0,
                 .startup_check = options.startup_check,
                 .max_substep_phase = options.max_substep_phase,
-                .fit = fit_options_of(options)}),
+                .fit = fit_options_of(options),
+                .budget = step_budget}),
       scratch_(startup_.window_samples(), 0.0),
       monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
                options.consistency_window > 0 ? options.consistency_window
@@ -167,13 +171,29 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       damping_walk_unit_(std::pow(options.damping_walk_sigma * first_guess.omega0, 2) * first_guess.dt *
                          first_guess.omega0 / (2.0 * std::numbers::pi)),
       hold_(options.hold_amplitude),
-      hold_decay_rate_(first_guess.omega0 / (2.0 * std::numbers::pi * options.hold_drift_periods)) {
+      hold_decay_rate_(first_guess.omega0 / (2.0 * std::numbers::pi * options.hold_drift_periods)),
+      step_budget_(step_budget) {
+  require_parameter(step_budget >= kFilterWork, "step_budget", static_cast<double>(step_budget),
+                    "must be >= one filter step of work");
   reset();
+  // The consistency thresholds for a start-up window without gaps, computed here rather than in the step that
+  // starts the filter: noise_for() finds them in place (a window with gaps computes its own, a one-off).
+  if (options_.noise_std == 0.0) {
+    monitor_.set_scale_dof(
+        kMadEfficiency *
+        std::max<double>(static_cast<double>(startup_.window_samples()) - adaptive::kStateSize, 1.0));
+  }
 }
 
 void AdaptiveEkf::reset() noexcept {
   startup_.reset();
   started_ = false;
+  replaying_ = false;
+  replayed_ = 0;
+  samples_seen_ = 0;
+  start_sample_ = 0;
+  step_work_ = 0;
+  max_step_work_ = 0;
   at_sample_time_ = false;
   consecutive_outliers_ = 0;
   r_ = kNaN;
@@ -469,10 +489,11 @@ Estimate AdaptiveEkf::step(double alpha, double dt) noexcept {
   if (!(dt > 0.0 && std::isfinite(dt))) [[unlikely]] {
     // A time stamp that does not follow the previous one: the sample cannot be placed; it is not used and
     // nothing is predicted (header, "Timed steps").
-    return started_ ? estimate(Status::kGap) : estimate(Status::kWarmup);
+    step_work_ = 0;
+    return started() ? estimate(Status::kGap) : warmup();
   }
   if (std::abs(dt - first_guess_.dt) <= 1e-9 * first_guess_.dt) return step(alpha);
-  if (started_ && dt > max_bridged_step()) [[unlikely]] {
+  if (started() && dt > max_bridged_step()) [[unlikely]] {
     // A gap too long to bridge at a bounded cost: the start-up begins again at this sample.
     started_ = false;
     startup_.restart();
@@ -480,36 +501,84 @@ Estimate AdaptiveEkf::step(double alpha, double dt) noexcept {
     ++long_gaps_;
     return step(alpha);
   }
-  // Before the start the sample only joins the (nominal-grid) start-up window.
-  return step_over(alpha, started_ ? dt : first_guess_.dt);
+  if (!started() && startup_.phase() != adaptive::StartupController::Phase::kCollect &&
+      dt > max_bridged_step()) [[unlikely]] {
+    // The same while the start-up's work is deferred (its later samples are re-read on their own grid).
+    startup_.restart();
+    ++long_gaps_;
+    replaying_ = false;
+    started_ = false;
+    return step(alpha);
+  }
+  // A sample of the window joins it on the nominal grid; later ones keep their dt for the re-reading.
+  return step_over(alpha, dt);
 }
 
 Estimate AdaptiveEkf::step(double alpha) noexcept { return step_over(alpha, first_guess_.dt); }
 
 Estimate AdaptiveEkf::step_over(double alpha, double dt) noexcept {
-  startup_.remember(alpha);
-  if (started_) {
+  using Outcome = adaptive::StartupController::Outcome;
+  using Phase = adaptive::StartupController::Phase;
+  ++samples_seen_;
+  startup_.push(alpha, dt);
+  long budget = step_budget_;
+  if (started()) {
     const Status status = filter(alpha, dt);
     Estimate e = checked(estimate(status));
-    if (!startup_.observe(e.status, last_innovation_)) return e;
-    if (!startup_.reacquire()) return e;
-    // The start-up runs again on the samples since the mismatch began; warmup rows until its window is full.
+    startup_.observe(e.status, last_innovation_);
+    const bool restart = startup_.phase() == Phase::kRefit && startup_.advance(budget) == Outcome::kRestart;
+    note_work(kFilterWork + (step_budget_ - budget));
+    if (!restart) return e;
+    // The start-up runs again on the samples since the mismatch began; warmup rows until it has started.
     monitor_.reset();
     started_ = false;
-    return estimate(Status::kWarmup);
+    return warmup();
   }
-  if (!startup_.collect(alpha)) return estimate(Status::kWarmup);
-  switch (startup_.check_window()) {
-    case adaptive::StartupController::Outcome::kRefill: [[fallthrough]];
-    case adaptive::StartupController::Outcome::kDropped: started_ = false; return estimate(Status::kWarmup);
-    case adaptive::StartupController::Outcome::kStart: break;
+  if (!replaying_ && startup_.advance(budget) == Outcome::kStart) {
+    start_from_fit(startup_.window(), startup_.fit());
+    replaying_ = true;
+    replayed_ = 0;
   }
-  const std::span<const double> window = startup_.window();
-  start_from_fit(window, startup_.fit());
-  Status last = Status::kOk;
-  for (const double value : window) last = filter(value);
-  startup_.restart();
-  return checked(estimate(last));
+  Status last = Status::kWarmup;
+  if (replaying_) {
+    // The filter re-reads the window and the samples that arrived while the start-up's work was deferred,
+    // budget permitting; its rows stay warmup until it has caught up with this sample.
+    const std::span<const double> samples = startup_.samples();
+    const std::span<const double> steps = startup_.sample_steps();
+    const std::size_t window = startup_.window_samples();
+    while (replayed_ < samples.size() && budget >= kFilterWork) {
+      // A sample after the window on its own time step (NaN: the window's nominal grid), at the cost of
+      // its sub-steps.
+      const double step_dt = std::isnan(steps[replayed_]) ? first_guess_.dt : steps[replayed_];
+      const std::size_t r = replayed_++;
+      last = filter(samples[r], step_dt);
+      budget -= kFilterWork * static_cast<long>(std::max(1.0, std::ceil(step_dt / first_guess_.dt)));
+      if (replayed_ == samples.size()) break;
+      // The rows from the window's last on were the filter's own rows (warmup rows only because the work was
+      // deferred): the consistency test and the mismatch run see them, as they would have at once.
+      if (r + 1 >= window) {
+        const Estimate row = checked(estimate(last));
+        if (r >= window) startup_.observe(row.status, last_innovation_);
+      }
+    }
+    if (replayed_ == samples.size()) {
+      start_sample_ = samples_seen_ - samples.size();
+      startup_.started();
+      replaying_ = false;
+      const bool own_row = samples.size() > window;  // a row after the window: also the mismatch run's
+      const Estimate e = checked(estimate(last));
+      if (own_row) startup_.observe(e.status, last_innovation_);
+      note_work(step_budget_ - budget);
+      return e;
+    }
+  }
+  note_work(step_budget_ - budget);
+  return warmup();
+}
+
+long AdaptiveEkf::step_work_bound() const noexcept {
+  if (step_budget_ == kUnlimitedBudget) return kUnlimitedBudget;
+  return kFilterWork + step_budget_ + AdaptiveFitter::max_chunk(startup_.window_samples()) - 1;
 }
 
 }  // namespace accelid

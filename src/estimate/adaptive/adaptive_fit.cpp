@@ -1,6 +1,7 @@
 #include "accelid/estimate/adaptive/adaptive_fit.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -83,30 +84,47 @@ struct SinusoidFit {
   Vector3 coefficients = Vector3::Constant(kNaN);
 };
 
-SinusoidFit fit_damped_sinusoid(std::span<const double> alpha, std::size_t stride, double to_radians,
-                                double dt, double lambda, double rate, bool hyperbolic) noexcept {
+void sinusoid_begin(adaptive::SinusoidRows& rows, std::size_t stride, double dt, double lambda, double rate,
+                    bool hyperbolic) noexcept {
   // Every stride-th sample (t = k stride dt).
   const double step = dt * static_cast<double>(stride);
-  const double decay = std::exp(lambda * step);
-  const double turn_s = hyperbolic ? std::sinh(rate * step) : std::sin(rate * step);
-  const double turn_c = hyperbolic ? std::cosh(rate * step) : std::cos(rate * step);
-  const double cross = hyperbolic ? 1.0 : -1.0;  // sign of s*s in the "cos" update
-  double basis_s = 0.0;  // e^{lambda t} sin(rate t)  (sinh)
-  double basis_c = 1.0;  // e^{lambda t} cos(rate t)  (cosh)
-  RowQr<3> qr;
-  for (std::size_t k = 0; k < alpha.size(); k += stride) {
-    const double value = alpha[k];
-    if (std::isfinite(value)) qr.add_row(RowQr<3>::Row(1.0, basis_s, basis_c), value * to_radians);
-    const double next_s = decay * (basis_s * turn_c + basis_c * turn_s);
-    const double next_c = decay * (basis_c * turn_c + cross * basis_s * turn_s);
-    basis_s = next_s;
-    basis_c = next_c;
-  }
+  rows.decay = std::exp(lambda * step);
+  rows.turn_s = hyperbolic ? std::sinh(rate * step) : std::sin(rate * step);
+  rows.turn_c = hyperbolic ? std::cosh(rate * step) : std::cos(rate * step);
+  rows.cross = hyperbolic ? 1.0 : -1.0;  // sign of s*s in the "cos" update
+  rows.basis_s = 0.0;  // e^{lambda t} sin(rate t)  (sinh)
+  rows.basis_c = 1.0;  // e^{lambda t} cos(rate t)  (cosh)
+  rows.qr = RowQr<3>();
+  rows.stride = stride;
+  rows.next = 0;
+}
+
+// The row of alpha[rows.next]; rows.next advances by the stride.
+void sinusoid_row(adaptive::SinusoidRows& rows, std::span<const double> alpha, double to_radians) noexcept {
+  const double value = alpha[rows.next];
+  if (std::isfinite(value))
+    rows.qr.add_row(RowQr<3>::Row(1.0, rows.basis_s, rows.basis_c), value * to_radians);
+  const double next_s = rows.decay * (rows.basis_s * rows.turn_c + rows.basis_c * rows.turn_s);
+  const double next_c = rows.decay * (rows.basis_c * rows.turn_c + rows.cross * rows.basis_s * rows.turn_s);
+  rows.basis_s = next_s;
+  rows.basis_c = next_c;
+  rows.next += rows.stride;
+}
+
+SinusoidFit sinusoid_result(const adaptive::SinusoidRows& rows) noexcept {
   SinusoidFit out;
-  if (qr.rows() < 3 || !qr.full_rank()) return out;
-  out.ssq = qr.residual_ssq();
-  out.coefficients = qr.solve();
+  if (rows.qr.rows() < 3 || !rows.qr.full_rank()) return out;
+  out.ssq = rows.qr.residual_ssq();
+  out.coefficients = rows.qr.solve();
   return out;
+}
+
+SinusoidFit fit_damped_sinusoid(std::span<const double> alpha, std::size_t stride, double to_radians,
+                                double dt, double lambda, double rate, bool hyperbolic) noexcept {
+  adaptive::SinusoidRows rows;
+  sinusoid_begin(rows, stride, dt, lambda, rate, hyperbolic);
+  while (rows.next < alpha.size()) sinusoid_row(rows, alpha, to_radians);
+  return sinusoid_result(rows);
 }
 
 }  // namespace
@@ -148,54 +166,95 @@ void AdaptiveFitter::ensure_capacity(std::size_t samples) {
   }
 }
 
-adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noexcept {
-  const std::span<const double> window =
-      alpha.first(std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_)));
-  const auto finite = std::count_if(window.begin(), window.end(), [](double v) { return std::isfinite(v); });
-  if (finite < kMinimumSamples) return adaptive::State::Constant(kNaN);
+AdaptiveFitter::SearchJob AdaptiveFitter::search_begin(std::span<const double> alpha) const noexcept {
+  SearchJob job;
+  job.window = alpha.first(std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_)));
+  // The grid only has to find the main lobe of the residual: kSearchSamplesPerPeriod samples per period of
+  // the fastest trial rate resolve it (Nyquist needs 2) at a fraction of the cost of every sample.
+  const double samples_per_period =
+      2.0 * std::numbers::pi / (first_guess_.damped_rate() * options_.search_max_ratio * first_guess_.dt);
+  job.stride =
+      static_cast<std::size_t>(std::max(1.0, std::floor(samples_per_period / kSearchSamplesPerPeriod)));
+  // Geometric grid in the rate: the residual's main lobe has a constant relative width (about 1 / periods).
+  job.spacing = std::log1p(options_.search_step);
+  job.low = std::log(options_.search_min_ratio);
+  const double high = std::log(options_.search_max_ratio);
+  job.points = static_cast<int>(std::floor((high - job.low) / job.spacing)) + 1;
+  return job;
+}
 
+double AdaptiveFitter::search_ssq(const SearchJob& job, double log_ratio) const noexcept {
+  return fit_damped_sinusoid(job.window, job.stride, radians_per_signal_unit_, first_guess_.dt,
+                             -first_guess_.xi, first_guess_.damped_rate() * std::exp(log_ratio),
+                             first_guess_.equilibrium == Equilibrium::kUnstable)
+      .ssq;
+}
+
+long AdaptiveFitter::search_step(SearchJob& job) const noexcept {
+  const long rows = static_cast<long>((job.window.size() + job.stride - 1) / job.stride);
+  switch (job.phase) {
+    case SearchJob::Phase::kCount: {
+      const auto finite =
+          std::count_if(job.window.begin(), job.window.end(), [](double v) { return std::isfinite(v); });
+      job.phase = finite < kMinimumSamples ? SearchJob::Phase::kDone : SearchJob::Phase::kGrid;
+      return static_cast<long>(job.window.size());
+    }
+    case SearchJob::Phase::kGrid: {
+      const double ssq = search_ssq(job, job.low + job.spacing * job.next);
+      if (ssq < job.best_ssq) {
+        job.best_ssq = ssq;
+        job.best = job.next;
+      }
+      if (++job.next < job.points) return rows;
+      if (job.best < 0) {
+        job.phase = SearchJob::Phase::kDone;
+      } else {
+        job.log_ratio = job.low + job.spacing * job.best;
+        job.phase = job.best > 0 && job.best < job.points - 1 ? SearchJob::Phase::kBelow
+                                                              : SearchJob::Phase::kStartValues;
+      }
+      return rows;
+    }
+    case SearchJob::Phase::kBelow:
+      job.below = search_ssq(job, job.log_ratio - job.spacing);
+      job.phase = SearchJob::Phase::kAbove;
+      return rows;
+    case SearchJob::Phase::kAbove: {
+      // Vertex of the parabola through the best point and its two neighbours.
+      const double above = search_ssq(job, job.log_ratio + job.spacing);
+      const double curvature = job.below - 2.0 * job.best_ssq + above;
+      if (curvature > 0.0)
+        job.log_ratio +=
+            std::clamp(0.5 * job.spacing * (job.below - above) / curvature, -job.spacing, job.spacing);
+      job.phase = SearchJob::Phase::kStartValues;
+      return rows;
+    }
+    case SearchJob::Phase::kStartValues:
+      // The start values from every sample, one row per unit.
+      job.rate = first_guess_.damped_rate() * std::exp(job.log_ratio);
+      sinusoid_begin(job.rows, 1, first_guess_.dt, -first_guess_.xi, job.rate,
+                     first_guess_.equilibrium == Equilibrium::kUnstable);
+      job.phase = SearchJob::Phase::kStartRows;
+      return 1;
+    case SearchJob::Phase::kStartRows:
+      if (job.rows.next < job.window.size()) {
+        sinusoid_row(job.rows, job.window, radians_per_signal_unit_);
+        return 1;
+      }
+      job.start = start_values(job.window, job.rate, job.rows);
+      job.phase = SearchJob::Phase::kDone;
+      return 1;
+    case SearchJob::Phase::kDone: return 0;
+  }
+  return 0;
+}
+
+adaptive::State AdaptiveFitter::start_values(std::span<const double> window, double rate,
+                                             const adaptive::SinusoidRows& rows) const noexcept {
   const double dt = first_guess_.dt;
   const double xi = first_guess_.xi;
   const bool hyperbolic = first_guess_.equilibrium == Equilibrium::kUnstable;
-  const double guess_rate = first_guess_.damped_rate();
-  // The grid only has to find the main lobe of the residual: kSearchSamplesPerPeriod samples per period of
-  // the fastest trial rate resolve it (Nyquist needs 2) at a fraction of the cost of every sample.
-  const double samples_per_period = 2.0 * std::numbers::pi / (guess_rate * options_.search_max_ratio * dt);
-  const auto stride =
-      static_cast<std::size_t>(std::max(1.0, std::floor(samples_per_period / kSearchSamplesPerPeriod)));
-  const auto ssq_at = [&](double log_ratio) {
-    return fit_damped_sinusoid(window, stride, radians_per_signal_unit_, dt, -xi,
-                               guess_rate * std::exp(log_ratio), hyperbolic)
-        .ssq;
-  };
-  // Geometric grid in the rate: the residual's main lobe has a constant relative width (about 1 / periods).
-  const double spacing = std::log1p(options_.search_step);
-  const double low = std::log(options_.search_min_ratio);
-  const double high = std::log(options_.search_max_ratio);
-  const int points = static_cast<int>(std::floor((high - low) / spacing)) + 1;
-  int best = -1;
-  double best_ssq = kInf;
-  for (int i = 0; i < points; ++i) {
-    const double ssq = ssq_at(low + spacing * i);
-    if (ssq < best_ssq) {
-      best_ssq = ssq;
-      best = i;
-    }
-  }
-  if (best < 0) return adaptive::State::Constant(kNaN);
-  double log_ratio = low + spacing * best;
-  if (best > 0 && best < points - 1) {
-    // Vertex of the parabola through the best point and its two neighbours.
-    const double below = ssq_at(log_ratio - spacing);
-    const double above = ssq_at(log_ratio + spacing);
-    const double curvature = below - 2.0 * best_ssq + above;
-    if (curvature > 0.0)
-      log_ratio += std::clamp(0.5 * spacing * (below - above) / curvature, -spacing, spacing);
-  }
-  const double rate = guess_rate * std::exp(log_ratio);
-  // The start values from every sample.
-  const SinusoidFit sinusoid =
-      fit_damped_sinusoid(window, 1, radians_per_signal_unit_, dt, -xi, rate, hyperbolic);
+  const SinusoidFit sinusoid = sinusoid_result(rows);
   if (!std::isfinite(sinusoid.ssq)) return adaptive::State::Constant(kNaN);
   const double offset = sinusoid.coefficients(0);
   const double amp_c = sinusoid.coefficients(1);
@@ -220,173 +279,339 @@ adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noex
   return x;
 }
 
-double AdaptiveFitter::march(std::span<const double> alpha, const adaptive::State& x0, bool use_mask,
-                             RowQr<kStateSize>* qr) const noexcept {
-  adaptive::State x = x0;
-  adaptive::Jacobian sensitivity = adaptive::Jacobian::Identity();  // d x_k / d x_0
-  adaptive::Jacobian transition;
-  double cost = 0.0;
-  for (std::size_t k = 0; k < alpha.size(); ++k) {
-    if (k > 0) {
-      if (qr != nullptr) {
-        x = propagator_.propagate(x, transition);
-        advance_sensitivity(transition, sensitivity);
-      } else {
-        x = propagator_.propagate(x);
-      }
-    }
-    if (!std::isfinite(x(kAngle)) || !std::isfinite(x(kRate))) return kInf;
-    const double z = alpha[k];
-    if (!std::isfinite(z) || (use_mask && mask_[k] == 0)) continue;
-    const double residual = z * radians_per_signal_unit_ - (x(kAngle) + x(kOffset));
-    cost += residual * residual;
-    if (qr != nullptr) {
-      RowQr<kStateSize>::Row row = sensitivity.row(kAngle) + sensitivity.row(kOffset);
-      if (!options_.estimate_drift) row(kDrift) = 0.0;  // held fixed: its column stays out of the fit
-      qr->add_row(row, residual);
+adaptive::State AdaptiveFitter::search(std::span<const double> alpha) const noexcept {
+  SearchJob job = search_begin(alpha);
+  while (job.phase != SearchJob::Phase::kDone) search_step(job);
+  return job.start;
+}
+
+void AdaptiveFitter::march_begin(March& m, const adaptive::State& x0, std::size_t length, bool use_mask,
+                                 bool jacobian) const noexcept {
+  m.x = x0;
+  m.sensitivity.setIdentity();  // d x_k / d x_0
+  m.qr = RowQr<kStateSize>();
+  m.cost = 0.0;
+  m.k = 0;
+  m.length = length;
+  m.use_mask = use_mask;
+  m.jacobian = jacobian;
+  m.failed = false;
+}
+
+bool AdaptiveFitter::march_step(March& m, std::span<const double> alpha) const noexcept {
+  if (m.failed || m.k >= m.length) return true;
+  const std::size_t k = m.k++;
+  if (k > 0) {
+    if (m.jacobian) {
+      adaptive::Jacobian transition;
+      m.x = propagator_.propagate(m.x, transition);
+      advance_sensitivity(transition, m.sensitivity);
+    } else {
+      m.x = propagator_.propagate(m.x);
     }
   }
-  return cost;
+  if (!std::isfinite(m.x(kAngle)) || !std::isfinite(m.x(kRate))) {
+    m.failed = true;
+    return true;
+  }
+  const double z = alpha[k];
+  if (std::isfinite(z) && !(m.use_mask && mask_[k] == 0)) {
+    const double residual = z * radians_per_signal_unit_ - (m.x(kAngle) + m.x(kOffset));
+    m.cost += residual * residual;
+    if (m.jacobian) {
+      RowQr<kStateSize>::Row row = m.sensitivity.row(kAngle) + m.sensitivity.row(kOffset);
+      if (!options_.estimate_drift) row(kDrift) = 0.0;  // held fixed: its column stays out of the fit
+      m.qr.add_row(row, residual);
+    }
+  }
+  return m.k >= m.length;
+}
+
+double AdaptiveFitter::march(std::span<const double> alpha, const adaptive::State& x0, bool use_mask,
+                             RowQr<kStateSize>* qr) const noexcept {
+  March m;
+  march_begin(m, x0, alpha.size(), use_mask, qr != nullptr);
+  while (!march_step(m, alpha)) {}
+  if (qr != nullptr) *qr = m.qr;
+  return m.failed ? kInf : m.cost;
+}
+
+void AdaptiveFitter::lm_begin(Lm& lm, const adaptive::State& theta, std::size_t length,
+                              bool use_mask) const noexcept {
+  lm.theta = theta;
+  lm.iteration = 0;
+  lm.trial_phase = false;
+  lm.done = false;
+  march_begin(lm.march, theta, length, use_mask, true);
+}
+
+long AdaptiveFitter::lm_step(Lm& lm, std::span<const double> alpha) const noexcept {
+  using Qr = RowQr<kStateSize>;
+  if (lm.done) return 0;
+  if (!(lm.march.failed || lm.march.k >= lm.march.length)) {
+    march_step(lm.march, alpha);
+    return 1;
+  }
+  const double march_cost = lm.march.failed ? kInf : lm.march.cost;
+  if (!lm.trial_phase) {
+    lm.cost = march_cost;
+    if (!std::isfinite(lm.cost) || lm.march.qr.rows() < kMinimumSamples) {
+      lm.done = true;
+      return 1;
+    }
+    lm.qr = lm.march.qr;
+    // D: running maximum of the column norms, so the trust region does not shrink when a column fades.
+    lm.scale = lm.qr.column_norms().cwiseMax(1e-300);
+    lm.damping = kInitialDamping;
+    lm.growth = 2.0;
+  } else {
+    if (std::isfinite(march_cost) && march_cost < lm.cost && lm.predicted > 0.0) {
+      const double ratio = (lm.cost - march_cost) / lm.predicted;
+      lm.theta = lm.trial;
+      lm.cost = march_cost;
+      lm.qr = lm.march.qr;
+      lm.scale = lm.scale.cwiseMax(lm.qr.column_norms());
+      // Nielsen's update: shrink the damping smoothly when the model predicts well.
+      lm.damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
+      lm.growth = 2.0;
+    } else {
+      lm.damping *= lm.growth;
+      lm.growth *= 2.0;
+      if (lm.damping > kMaximumDamping) {
+        lm.done = true;
+        return 1;
+      }
+    }
+    if (lm.scaled_step <= options_.tolerance * (lm.scaled_theta + options_.tolerance)) {
+      lm.done = true;
+      return 1;
+    }
+  }
+  if (lm.iteration >= options_.max_iterations) {
+    lm.done = true;
+    return 1;
+  }
+  ++lm.iteration;
+  const int m = parameters();
+  Qr damped = lm.qr;
+  for (int i = 0; i < m; ++i) {
+    Qr::Row row = Qr::Row::Zero();
+    row(i) = std::sqrt(lm.damping) * lm.scale(i);
+    damped.add_row(row, 0.0);
+  }
+  const adaptive::State step = damped.solve(m);
+  // Decrease predicted by the linear model: ||d||^2 - ||U step - d||^2.
+  lm.predicted = lm.qr.rhs().squaredNorm() -
+      (lm.qr.u().triangularView<Eigen::Upper>() * step - lm.qr.rhs()).squaredNorm();
+  lm.trial = lm.theta + step;
+  lm.scaled_step = lm.scale.cwiseProduct(step).norm();
+  lm.scaled_theta = lm.scale.cwiseProduct(lm.theta).norm();
+  lm.trial_phase = true;
+  march_begin(lm.march, lm.trial, lm.march.length, lm.march.use_mask, true);
+  return 1;
 }
 
 int AdaptiveFitter::levenberg_marquardt(std::span<const double> alpha, adaptive::State& theta,
                                         bool use_mask) const noexcept {
-  using Qr = RowQr<kStateSize>;
-  const int m = parameters();
-  Qr qr;
-  double cost = march(alpha, theta, use_mask, &qr);
-  if (!std::isfinite(cost) || qr.rows() < kMinimumSamples) return 0;
-  // D: running maximum of the column norms, so the trust region does not shrink when a column fades.
-  adaptive::State scale = qr.column_norms().cwiseMax(1e-300);
-  double damping = kInitialDamping;
-  double growth = 2.0;
-  int iteration = 0;
-  while (iteration < options_.max_iterations) {
-    ++iteration;
-    Qr damped = qr;
-    for (int i = 0; i < m; ++i) {
-      Qr::Row row = Qr::Row::Zero();
-      row(i) = std::sqrt(damping) * scale(i);
-      damped.add_row(row, 0.0);
-    }
-    const adaptive::State step = damped.solve(m);
-    // Decrease predicted by the linear model: ||d||^2 - ||U step - d||^2.
-    const double predicted =
-        qr.rhs().squaredNorm() - (qr.u().triangularView<Eigen::Upper>() * step - qr.rhs()).squaredNorm();
-    const adaptive::State trial = theta + step;
-    Qr trial_qr;
-    const double trial_cost = march(alpha, trial, use_mask, &trial_qr);
-    const double scaled_step = scale.cwiseProduct(step).norm();
-    const double scaled_theta = scale.cwiseProduct(theta).norm();
-    if (std::isfinite(trial_cost) && trial_cost < cost && predicted > 0.0) {
-      const double ratio = (cost - trial_cost) / predicted;
-      theta = trial;
-      cost = trial_cost;
-      qr = trial_qr;
-      scale = scale.cwiseMax(qr.column_norms());
-      // Nielsen's update: shrink the damping smoothly when the model predicts well.
-      damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
-      growth = 2.0;
-    } else {
-      damping *= growth;
-      growth *= 2.0;
-      if (damping > kMaximumDamping) break;
-    }
-    if (scaled_step <= options_.tolerance * (scaled_theta + options_.tolerance)) break;
-  }
-  return iteration;
+  Lm lm;
+  lm_begin(lm, theta, alpha.size(), use_mask);
+  while (!lm.done) lm_step(lm, alpha);
+  theta = lm.theta;
+  return lm.iteration;
 }
 
-AdaptiveFit AdaptiveFitter::finish(std::span<const double> alpha, adaptive::State theta, int iterations) {
-  AdaptiveFit out;
-  out.iterations = iterations;
-  // Residuals of every finite sample at the solution, for the robust scale and the gate.
-  {
-    adaptive::State x = theta;
-    long finite = 0;
-    for (std::size_t k = 0; k < alpha.size(); ++k) {
-      if (k > 0) x = propagator_.propagate(x);
-      if (!std::isfinite(x(kAngle))) return out;  // kNumericalFailure
-      const double residual = alpha[k] * radians_per_signal_unit_ - (x(kAngle) + x(kOffset));
-      mask_[k] = std::isfinite(residual) ? 1 : 0;
-      if (mask_[k] != 0) residual_workspace_[static_cast<std::size_t>(finite++)] = std::abs(residual);
-    }
-    if (finite < kMinimumSamples) {
-      out.status = Status::kWarmup;
-      return out;
-    }
-    const auto middle = residual_workspace_.begin() + finite / 2;
-    std::nth_element(residual_workspace_.begin(), middle, residual_workspace_.begin() + finite);
-    out.robust_std = kMadToStd * *middle;
-  }
-  // The gate: a zero robust scale (noise-free or quantised-flat data) disables it rather than rejecting all.
-  const double limit = out.robust_std > 0.0 ? options_.outlier_gate * out.robust_std : kInf;
-  long rejected = 0;
-  {
-    adaptive::State x = theta;
-    for (std::size_t k = 0; k < alpha.size(); ++k) {
-      if (k > 0) x = propagator_.propagate(x);
-      if (mask_[k] == 0) continue;
-      const double residual = alpha[k] * radians_per_signal_unit_ - (x(kAngle) + x(kOffset));
-      if (!(std::abs(residual) <= limit)) {
-        mask_[k] = 0;
-        ++rejected;
-      }
-    }
-  }
-  if (rejected > 0) out.iterations += levenberg_marquardt(alpha, theta, true);
+void AdaptiveFitter::begin(std::span<const double> alpha) noexcept {
+  assert(alpha.size() <= residual_workspace_.size() && "AdaptiveFitter::begin: span beyond the capacity");
+  job_ = Job{};
+  job_.alpha = alpha;
+  job_.search = search_begin(alpha);
+  job_.phase = Job::Phase::kSearch;
+}
 
-  RowQr<kStateSize> qr;
-  out.cost = march(alpha, theta, true, &qr);
+void AdaptiveFitter::begin_refine(std::span<const double> alpha, const adaptive::State& start) noexcept {
+  assert(alpha.size() <= residual_workspace_.size() &&
+         "AdaptiveFitter::begin_refine: span beyond the capacity");
+  job_ = Job{};
+  job_.alpha = alpha;
+  job_.length = alpha.size();
+  lm_begin(job_.lm, start, alpha.size(), false);
+  job_.phase = Job::Phase::kStages;
+}
+
+bool AdaptiveFitter::advance(long& budget) noexcept {
+  while (budget > 0 && job_.phase != Job::Phase::kDone) budget -= job_step();
+  return job_.phase == Job::Phase::kDone;
+}
+
+long AdaptiveFitter::job_step() noexcept {
+  Job& j = job_;
+  const std::span<const double> alpha = j.alpha;
+  switch (j.phase) {
+    case Job::Phase::kIdle:
+    case Job::Phase::kDone: return 0;
+    case Job::Phase::kSearch: {
+      const long cost = search_step(j.search);
+      if (j.search.phase != SearchJob::Phase::kDone) return cost;
+      if (!j.search.start.allFinite()) {
+        j.result = AdaptiveFit{};
+        j.result.status = Status::kWarmup;
+        j.phase = Job::Phase::kDone;
+        return cost;
+      }
+      // Doubling lengths: the phase extrapolated from a fit of L samples to 2L stays inside the basin.
+      j.length = std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_));
+      lm_begin(j.lm, j.search.start, j.length, false);
+      j.phase = Job::Phase::kStages;
+      return cost;
+    }
+    case Job::Phase::kStages: {
+      if (!j.lm.done) return lm_step(j.lm, alpha.first(j.length));
+      j.iterations += j.lm.iteration;
+      if (j.length == alpha.size()) {
+        j.theta = j.lm.theta;
+        j.result = AdaptiveFit{};
+        j.result.iterations = j.iterations;
+        march_begin(j.march, j.theta, alpha.size(), false, false);
+        j.finite = 0;
+        j.phase = Job::Phase::kResiduals;
+      } else {
+        j.length = std::min(alpha.size(), 2 * j.length);
+        lm_begin(j.lm, j.lm.theta, j.length, false);
+      }
+      return 1;
+    }
+    case Job::Phase::kResiduals: {
+      // Residuals of every finite sample at the solution, for the robust scale and the gate.
+      if (j.march.k >= alpha.size()) {
+        if (j.finite < kMinimumSamples) {
+          j.result.status = Status::kWarmup;
+          j.phase = Job::Phase::kDone;
+          return 1;
+        }
+        j.phase = Job::Phase::kMedian;
+        return 1;
+      }
+      const std::size_t k = j.march.k++;
+      if (k > 0) j.march.x = propagator_.propagate(j.march.x);
+      if (!std::isfinite(j.march.x(kAngle))) {  // kNumericalFailure
+        j.phase = Job::Phase::kDone;
+        return 1;
+      }
+      const double residual = alpha[k] * radians_per_signal_unit_ - (j.march.x(kAngle) + j.march.x(kOffset));
+      mask_[k] = std::isfinite(residual) ? 1 : 0;
+      if (mask_[k] != 0) residual_workspace_[static_cast<std::size_t>(j.finite++)] = std::abs(residual);
+      return 1;
+    }
+    case Job::Phase::kMedian: {
+      const auto middle = residual_workspace_.begin() + j.finite / 2;
+      std::nth_element(residual_workspace_.begin(), middle, residual_workspace_.begin() + j.finite);
+      j.result.robust_std = kMadToStd * *middle;
+      // The gate: a zero robust scale (noise-free or quantised-flat data) disables it rather than rejecting all.
+      j.limit = j.result.robust_std > 0.0 ? options_.outlier_gate * j.result.robust_std : kInf;
+      j.rejected = 0;
+      march_begin(j.march, j.theta, alpha.size(), false, false);
+      j.phase = Job::Phase::kGate;
+      return j.finite;
+    }
+    case Job::Phase::kGate: {
+      if (j.march.k >= alpha.size()) {
+        if (j.rejected > 0) {
+          lm_begin(j.lm, j.theta, alpha.size(), true);
+          j.phase = Job::Phase::kRefit;
+        } else {
+          march_begin(j.march, j.theta, alpha.size(), true, true);
+          j.phase = Job::Phase::kFinal;
+        }
+        return 1;
+      }
+      const std::size_t k = j.march.k++;
+      if (k > 0) j.march.x = propagator_.propagate(j.march.x);
+      if (mask_[k] == 0) return 1;
+      const double residual = alpha[k] * radians_per_signal_unit_ - (j.march.x(kAngle) + j.march.x(kOffset));
+      if (!(std::abs(residual) <= j.limit)) {
+        mask_[k] = 0;
+        ++j.rejected;
+      }
+      return 1;
+    }
+    case Job::Phase::kRefit:
+      if (!j.lm.done) return lm_step(j.lm, alpha);
+      j.result.iterations += j.lm.iteration;
+      j.theta = j.lm.theta;
+      march_begin(j.march, j.theta, alpha.size(), true, true);
+      j.phase = Job::Phase::kFinal;
+      return 1;
+    case Job::Phase::kFinal:
+      if (!march_step(j.march, alpha)) return 1;
+      conclude();
+      j.phase = Job::Phase::kDone;
+      return 1;
+  }
+  return 0;
+}
+
+void AdaptiveFitter::conclude() noexcept {
+  Job& j = job_;
+  AdaptiveFit& out = j.result;
+  const RowQr<kStateSize>& qr = j.march.qr;
+  out.cost = j.march.failed ? kInf : j.march.cost;
   out.used_samples = qr.rows();
-  out.rejected_samples = rejected;
-  out.x0 = theta;
-  if (!std::isfinite(out.cost)) return out;  // kNumericalFailure
+  out.rejected_samples = j.rejected;
+  out.x0 = j.theta;
+  if (!std::isfinite(out.cost)) return;  // kNumericalFailure
   if (out.used_samples < kMinimumSamples) {
     out.status = Status::kWarmup;
-    return out;
+    return;
   }
   const int m = parameters();
   out.noise_std = std::sqrt(out.cost / static_cast<double>(out.used_samples - m));
   if (!qr.full_rank(m)) {
     out.status = Status::kRankDeficient;
-    return out;
+    return;
   }
   out.covariance = out.noise_std * out.noise_std * qr.inverse_gram(m);
   // Full rank is necessary, not sufficient: an "oscillation" fitted to noise leaves the columns of w0 and
   // xi independent but weak. The fit counts as identifying the oscillation when it knows w0 better than
   // the few-percent uncertainty it starts from and the damping ratio xi/w0 to better than 0.1.
-  const double omega0 = std::abs(theta(kOmega0));
+  const double omega0 = std::abs(j.theta(kOmega0));
   const bool identified = std::sqrt(out.covariance(kOmega0, kOmega0)) < kMaximumRelativeStd * omega0 &&
       std::sqrt(out.covariance(kXi, kXi)) < 0.1 * omega0;
   out.status = identified ? Status::kOk : Status::kRankDeficient;
-  return out;
+}
+
+long AdaptiveFitter::max_work(std::size_t samples) const noexcept {
+  const auto n = static_cast<long>(samples);
+  const long search = std::min<long>(n, search_samples_);
+  const SearchJob job = search_begin({});
+  const long rows = (search + static_cast<long>(job.stride) - 1) / static_cast<long>(job.stride);
+  // The finite count, the grid and the parabola's neighbours, the start values.
+  long work = search + static_cast<long>(job.points + 2) * rows + search + 2;
+  // One LM: the first march and max_iterations trial marches, a unit of bookkeeping each.
+  const auto lm = [&](long length) {
+    return static_cast<long>(options_.max_iterations + 1) * (length + 1) + 1;
+  };
+  for (long length = search;; length = std::min(n, 2 * length)) {
+    work += lm(length) + 1;
+    if (length >= n) break;
+  }
+  // The residual pass, the median, the gate, the refit, the final march.
+  return work + (n + 1) + n + (n + 1) + lm(n) + 1 + (n + 1) + 1;
 }
 
 AdaptiveFit AdaptiveFitter::fit(std::span<const double> alpha) {
   ensure_capacity(alpha.size());
-  adaptive::State theta = search(alpha);
-  if (!theta.allFinite()) {
-    AdaptiveFit out;
-    out.status = Status::kWarmup;
-    return out;
-  }
-  // Doubling lengths: the phase extrapolated from a fit of L samples to 2L stays inside the basin.
-  int iterations = 0;
-  std::size_t length = std::min<std::size_t>(alpha.size(), static_cast<std::size_t>(search_samples_));
-  while (true) {
-    iterations += levenberg_marquardt(alpha.first(length), theta, false);
-    if (length == alpha.size()) break;
-    length = std::min(alpha.size(), 2 * length);
-  }
-  return finish(alpha, theta, iterations);
+  begin(alpha);
+  long budget = std::numeric_limits<long>::max();
+  advance(budget);
+  return job_.result;
 }
 
 AdaptiveFit AdaptiveFitter::refine(std::span<const double> alpha, const adaptive::State& start) {
   ensure_capacity(alpha.size());
-  adaptive::State theta = start;
-  const int iterations = levenberg_marquardt(alpha, theta, false);
-  return finish(alpha, theta, iterations);
+  begin_refine(alpha, start);
+  long budget = std::numeric_limits<long>::max();
+  advance(budget);
+  return job_.result;
 }
 
 double AdaptiveFitter::cost(std::span<const double> alpha, const adaptive::State& x0) const noexcept {

@@ -58,7 +58,7 @@ AdaptiveSmootherResult AdaptiveSmoother::run(std::span<const double> record) con
     bool was_started = false;
     for (std::size_t k = 0; k < record.size(); ++k) {
       probe.step(record[k]);
-      if (probe.started() && !was_started) start = k + 1 - probe.startup_samples();
+      if (probe.started() && !was_started) start = probe.start_sample();
       was_started = probe.started();
     }
   }

@@ -17,10 +17,11 @@
 // Start-up (startup_controller.hpp). The first startup_periods periods are fitted by batch nonlinear least
 // squares (adaptive_fit.hpp); the start-up check drops a leading stretch the model does not explain; the
 // filter starts at the window's first sample from the fit, its covariance times startup_inflation (the
-// window's information then counts 1 + 1/inflation times), and re-reads the window. Rows until then are
-// kWarmup with NaN values. After reacquire_periods periods of kModelMismatch/kOutlier rows in a row, a refit
-// of the recent window that explains it twice as well (rms) restarts the start-up on the samples since the
-// run began. sigma_DK: noise_std, or the robust std (1.4826 MAD) of the start-up fit's residuals.
+// window's information then counts 1 + 1/inflation times), and re-reads the window (and the samples that
+// arrived while the fit was deferred, "Bounded step"). Rows until then are kWarmup with NaN values. After
+// reacquire_periods periods of kModelMismatch/kOutlier rows in a row, a refit of the recent window that
+// explains it twice as well (rms) restarts the start-up on the samples since the run began. sigma_DK:
+// noise_std, or the robust std (1.4826 MAD) of the start-up fit's residuals.
 //
 // Finite memory for alpha_P (finite_memory.hpp; the default, memory_whole = true gives the growing memory).
 // R gets the walk q_R = 4 sigma_DK^2 / N^2 per sample, N = memory_periods damped periods of the first guess
@@ -50,11 +51,27 @@
 // Output: alpha_p = R; alpha_C, alpha_S at the current time (types.hpp) with the identified w0 and xi; the
 // stds from memory_covariance(); nis = y^2 / S; the extra column params_held.
 //
-// Real-time. step() and filter() are noexcept and allocate nothing (the start-up window and the fit's
+// Real-time. step() and filter() are noexcept and allocate nothing (the start-up buffer and the fit's
 // workspace are allocated by the constructor; tests/no_allocation_test.cpp). A running step costs one RK4
-// propagation with sensitivities and ~700 flops of covariance algebra (twice with the finite memory). The
-// step that completes the start-up window also runs its fit and check and re-reads the window, and the step
-// that triggers a re-acquisition runs a fit of the recent window (BM_WorstStep/adaptive).
+// propagation with sensitivities and ~700 flops of covariance algebra (twice with the finite memory).
+//
+// Bounded step (AdaptiveEkf(first_guess, options, kStepBudget); the two-argument constructor, the registry and
+// the CLI keep kUnlimitedBudget, every job done in the step that starts it). The start-up's deferred work (the window's fit, the start-up check and its tail fit, a
+// re-acquisition's refit: startup_controller.hpp) runs kStepBudget work units per step, a unit being one
+// sample of a model propagation or fit march (adaptive_fit.hpp); the filter's replay of the buffered samples
+// (the window and the samples that arrived meanwhile) runs in the same budget at kFilterWork units per
+// sample until it has caught up. Meanwhile the rows are kWarmup (start-up) or the running filter's flagged
+// rows (re-acquisition), as without deferral. Worst case per step, in samples' worth of work:
+//     step_work() <= kFilterWork + kStepBudget + startup_samples()  (step_work_bound())
+// (the last term: the fit's indivisible pieces, the full-window sinusoid fit and the median of its
+// residuals, each a few flops per sample). A timed step of dt costs ceil(dt / nominal dt) propagations, in
+// the running filter and in the replay alike; a start-up window with gaps computes its own consistency
+// thresholds, a one-off of about a millisecond.. BM_WorstStep/<method> measures the time; the work counter
+// step_work() is checked against the bound in tests/adaptive_bounded_step_test.cpp. A started filter's rows
+// equal those of an estimator without the budget (kUnlimitedBudget) bit for bit; the deferral costs extra
+// warmup rows: the fit's work / kStepBudget samples, then the replay (kStepBudget / kFilterWork samples per
+// step). A re-acquisition's new start begins at the same sample unless the refit took longer than the
+// window minus the mismatch run.
 //
 // Observability: w0 and xi need a visible swing (amplitude >> sigma); R separates from a after about half a
 // period (docs/theory.md 3.3). Near the unstable equilibrium (s = -1) the filter is valid while |a| << pi.
@@ -72,7 +89,9 @@
 
 #include <cassert>
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -152,6 +171,17 @@ class AdaptiveEkf {
   /// Throws std::invalid_argument for invalid parameters or options.
   explicit AdaptiveEkf(const OscillatorParameters& first_guess);
   AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options);
+  /// With `step_budget` work units per step for the deferred start-up work (kUnlimitedBudget, the default of
+  /// the other constructors: every job completes in the step that starts it). Throws
+  /// std::invalid_argument for step_budget < kFilterWork.
+  AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options, long step_budget);
+
+  /// Work units per step for the deferred work (header comment, "Bounded step"): a unit is one sample of a
+  /// model propagation or fit march.
+  static constexpr long kStepBudget = 64;
+  static constexpr long kUnlimitedBudget = std::numeric_limits<long>::max();
+  /// The work of one filter step (a propagation with sensitivities and the covariance kernels), units.
+  static constexpr long kFilterWork = 4;
 
   /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
   Estimate step(double alpha) noexcept;
@@ -186,7 +216,16 @@ class AdaptiveEkf {
   /// The Estimate of the current state, in signal units, with `status`.
   Estimate estimate(Status status) const noexcept;
 
-  bool started() const noexcept { return started_; }
+  /// The filter runs (its start-up fit done and its window re-read): rows are its estimates.
+  bool started() const noexcept { return started_ && !replaying_; }
+  /// The sample (counted from the last reset, 0-based) the running filter started at: the first of its
+  /// start-up window.
+  std::size_t start_sample() const noexcept { return start_sample_; }
+  /// Work units of the last step() (the filter's own step, the deferred work, the replay), and the largest
+  /// since the last reset; step_work_bound(): the documented bound of both (kUnlimitedBudget if unlimited).
+  long step_work() const noexcept { return step_work_; }
+  long max_step_work() const noexcept { return max_step_work_; }
+  long step_work_bound() const noexcept;
   /// Samples buffered before the filter starts (startup_periods periods of the first guess).
   std::size_t startup_samples() const noexcept { return startup_.window_samples(); }
   const adaptive::State& state() const noexcept { return x_; }
@@ -247,6 +286,15 @@ class AdaptiveEkf {
     e.status = monitor_.apply(e.status);
     return e;
   }
+  static Estimate warmup() noexcept {
+    Estimate e;
+    e.status = Status::kWarmup;
+    return e;
+  }
+  void note_work(long units) noexcept {
+    step_work_ = units;
+    max_step_work_ = std::max(max_step_work_, units);
+  }
   // One sample `dt` after the previous one (the nominal dt but for a timed step).
   Estimate step_over(double alpha, double dt) noexcept;
   Status filter(double alpha, double dt) noexcept;
@@ -293,6 +341,11 @@ class AdaptiveEkf {
   long long_gaps_ = 0;
   adaptive::ParameterHold hold_;
   double hold_decay_rate_ = 0.0;  // 1 / tau of d while held, 1/s
+  long step_budget_;
+  bool replaying_ = false;  // the filter re-reads the start-up's samples (rows warmup)
+  std::size_t replayed_ = 0;
+  std::size_t samples_seen_ = 0, start_sample_ = 0;
+  long step_work_ = 0, max_step_work_ = 0;
 };
 
 }  // namespace accelid

@@ -45,6 +45,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -90,6 +91,16 @@ struct AdaptiveFit {
   bool ok() const noexcept { return status == Status::kOk; }
 };
 
+namespace adaptive {
+/// The frequency search's damped-sinusoid least squares P + b_C(t) C + b_S(t) S, one row per add (the basis
+/// by a rotation recurrence), so that a fit over every sample can be spread over calls (adaptive_fit.cpp).
+struct SinusoidRows {
+  RowQr<3> qr;
+  double decay = 1.0, turn_s = 0.0, turn_c = 1.0, cross = -1.0, basis_s = 0.0, basis_c = 1.0;
+  std::size_t stride = 1, next = 0;
+};
+}  // namespace adaptive
+
 class AdaptiveFitter {
  public:
   /// `first_guess`: w0, xi (only as starting points), dt, equilibrium, units of the signal. `capacity`: the
@@ -113,12 +124,89 @@ class AdaptiveFitter {
   adaptive::Covariance cramer_rao_bound(const adaptive::State& x0, long samples, double noise_std,
                                         bool with_drift) const noexcept;
 
+  /// The fit as a resumable job, for a caller with a time budget per call (the adaptive filter's start-up):
+  /// begin() a full fit of `alpha` (or begin_refine() from `start`), which must stay valid and no longer than
+  /// the capacity (asserted) until the job is done; advance(budget) runs the job's work units until `budget`
+  /// (decremented by the work done) is spent or the fit is done (then true, and result() holds it). A unit is
+  /// one sample of a model march (a propagation, with sensitivities and a QR row in the LM stages) or one row
+  /// of the frequency search; the indivisible pieces cost at most max_chunk() units (the search's full-sample
+  /// sinusoid fit, the median of the residuals), so one call does at most budget + max_chunk() - 1 units.
+  /// fit() and refine() are begin + advance without a limit: the same result, bit for bit.
+  void begin(std::span<const double> alpha) noexcept;
+  void begin_refine(std::span<const double> alpha, const adaptive::State& start) noexcept;
+  bool advance(long& budget) noexcept;
+  const AdaptiveFit& result() const noexcept { return job_.result; }
+  /// An upper bound of the work units of a fit of `samples` samples (every LM stage at max_iterations).
+  long max_work(std::size_t samples) const noexcept;
+  /// The largest indivisible piece of a job on a span of `samples`, units.
+  static long max_chunk(std::size_t samples) noexcept { return static_cast<long>(samples) + 1; }
+
   /// Number of samples in the search window (search_periods periods of the first guess, >= 6).
   long search_samples() const noexcept { return search_samples_; }
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const AdaptiveFitOptions& options() const noexcept { return options_; }
 
  private:
+  // The frequency search (steps 1-2) in pieces: the finite count, one trial rate per piece, the parabola's
+  // two neighbours, the start values.
+  struct SearchJob {
+    enum class Phase { kCount, kGrid, kBelow, kAbove, kStartValues, kStartRows, kDone };
+    Phase phase = Phase::kCount;
+    std::span<const double> window;
+    std::size_t stride = 1;
+    double spacing = 0.0, low = 0.0;
+    int points = 0, next = 0, best = -1;
+    double best_ssq = std::numeric_limits<double>::infinity(), below = 0.0, log_ratio = 0.0;
+    adaptive::State start = adaptive::State::Constant(kNaN);
+    adaptive::SinusoidRows rows;  // the start values' fit over every sample
+    double rate = 0.0;
+  };
+  // A march of the model from x over alpha[0, length), one sample per march_step().
+  struct March {
+    adaptive::State x;
+    adaptive::Jacobian sensitivity;
+    RowQr<adaptive::kStateSize> qr;
+    double cost = 0.0;
+    std::size_t k = 0, length = 0;
+    bool use_mask = false, jacobian = false, failed = false;
+  };
+  // Levenberg-Marquardt in pieces: one march sample, or the solve of one iteration, per lm_step().
+  struct Lm {
+    adaptive::State theta, trial, scale;
+    RowQr<adaptive::kStateSize> qr;
+    March march;
+    double cost = 0.0, damping = 0.0, growth = 2.0, predicted = 0.0, scaled_step = 0.0, scaled_theta = 0.0;
+    int iteration = 0;
+    bool trial_phase = false, done = true;
+  };
+  // The whole fit: search, LM stages, the residual pass, the median, the gate, the refit, the final march.
+  struct Job {
+    enum class Phase { kIdle, kSearch, kStages, kResiduals, kMedian, kGate, kRefit, kFinal, kDone };
+    Phase phase = Phase::kIdle;
+    std::span<const double> alpha;
+    SearchJob search;
+    Lm lm;
+    March march;
+    adaptive::State theta;
+    std::size_t length = 0;
+    int iterations = 0;
+    long finite = 0, rejected = 0;
+    double limit = 0.0;
+    AdaptiveFit result;
+  };
+  SearchJob search_begin(std::span<const double> alpha) const noexcept;
+  double search_ssq(const SearchJob& job, double log_ratio) const noexcept;
+  long search_step(SearchJob& job) const noexcept;
+  adaptive::State start_values(std::span<const double> window, double rate,
+                               const adaptive::SinusoidRows& rows) const noexcept;
+  void march_begin(March& m, const adaptive::State& x0, std::size_t length, bool use_mask,
+                   bool jacobian) const noexcept;
+  bool march_step(March& m, std::span<const double> alpha) const noexcept;
+  void lm_begin(Lm& lm, const adaptive::State& theta, std::size_t length, bool use_mask) const noexcept;
+  long lm_step(Lm& lm, std::span<const double> alpha) const noexcept;
+  long job_step() noexcept;
+  void conclude() noexcept;
+
   // Integrates from x0 over alpha[0, count): cost of the samples with mask 1 (all finite ones if the mask is
   // not used), and, if qr != nullptr, the rows of the residual Jacobian. Returns +inf if the model blows up.
   double march(std::span<const double> alpha, const adaptive::State& x0, bool use_mask,
@@ -126,8 +214,6 @@ class AdaptiveFitter {
   // Levenberg-Marquardt from `theta` over `alpha`; returns the iterations used (theta updated in place).
   int levenberg_marquardt(std::span<const double> alpha, adaptive::State& theta,
                           bool use_mask) const noexcept;
-  // Gating, the covariance and the bookkeeping of the result, given the LM solution.
-  AdaptiveFit finish(std::span<const double> alpha, adaptive::State theta, int iterations);
   void ensure_capacity(std::size_t samples);
   // Number of fitted parameters (leading columns): 6 with the drift, 5 without.
   int parameters() const noexcept {
@@ -141,6 +227,7 @@ class AdaptiveFitter {
   long search_samples_;
   std::vector<double> residual_workspace_;
   std::vector<std::uint8_t> mask_;
+  Job job_;
 };
 
 }  // namespace accelid

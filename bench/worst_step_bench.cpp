@@ -1,0 +1,112 @@
+// The worst step of every method: the per-call time of step() over a record that triggers the start-up,
+// re-acquisition, a detected change, gate recovery and LSQ's direct recomputation (the default element at
+// 10 Hz, window 1257 samples, first guesses 10 % / 50 % off; an alpha_P step of 10"; w0 +8 % at 400 s; a
+// burst of 30 samples 600" off at 700 s; 1000 s). Each benchmark iteration runs a fresh estimator over the
+// whole record and times every call; a sample's time is the fastest of the iterations (so that preemption
+// by the machine does not count, as for a real-time loop on a dedicated core). Counters, microseconds:
+// worst_us (max over samples), p9999_us (99.99th percentile), median_us, worst_over_median; raw_max_us is
+// the slowest single call of any iteration (preemption included). Run with --benchmark_repetitions=1.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "accelid/estimate/registry.hpp"
+#include "accelid/simulate/simulator.hpp"
+
+namespace {
+
+struct WorstStepRecord {
+  accelid::Scenario scenario;
+  std::vector<double> alpha;
+};
+
+const WorstStepRecord& worst_step_record() {
+  static const WorstStepRecord record = [] {
+    WorstStepRecord r;
+    accelid::Scenario& s = r.scenario;
+    s = accelid::default_scenario();
+    s.assumed_omega0 = 1.1 * s.omega0;
+    s.assumed_xi = 0.5 * s.xi;
+    s.duration = 1000.0;
+    s.alpha_p_step = 10.0;
+    s.omega0_step = 0.08;
+    s.omega0_step_time = 400.0;
+    r.alpha = accelid::simulate(s, 20260712).alpha;
+    const auto burst = static_cast<std::size_t>(700.0 / s.dt);
+    for (std::size_t k = burst; k < burst + 30; ++k) r.alpha[k] += 600.0;
+    return r;
+  }();
+  return record;
+}
+
+// Times every call of `make()`'s estimator over the record, iteration after iteration, and sets the counters.
+template <typename Make>
+void time_every_step(benchmark::State& state, Make make) {
+  const WorstStepRecord& record = worst_step_record();
+  const std::size_t n = record.alpha.size();
+  std::vector<double> fastest(n, std::numeric_limits<double>::infinity());
+  double raw_max = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto estimator = make(record);
+    state.ResumeTiming();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto begin = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(estimator->step(record.alpha[k]));
+      const auto end = std::chrono::steady_clock::now();
+      const double us = std::chrono::duration<double, std::micro>(end - begin).count();
+      fastest[k] = std::min(fastest[k], us);
+      raw_max = std::max(raw_max, us);
+    }
+  }
+  std::vector<double> sorted = fastest;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[n / 2];
+  const double worst = sorted.back();
+  state.counters["worst_us"] = worst;
+  state.counters["p9999_us"] =
+      sorted[std::min(n - 1, static_cast<std::size_t>(0.9999 * static_cast<double>(n)))];
+  state.counters["median_us"] = median;
+  state.counters["worst_over_median"] = worst / median;
+  state.counters["raw_max_us"] = raw_max;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(n));
+}
+
+void BM_WorstStep(benchmark::State& state, accelid::Method method) {
+  time_every_step(state, [method](const WorstStepRecord& record) {
+    return accelid::make_estimator(method, record.scenario.assumed_parameters(),
+                                   accelid::EstimatorSettings{});
+  });
+}
+
+// The adaptive estimator without the per-step budget (every deferred job done in the step that starts it):
+// the worst step as it was before the budget.
+void BM_WorstStepAdaptiveUnbudgeted(benchmark::State& state) {
+  time_every_step(state, [](const WorstStepRecord& record) {
+    return std::make_unique<accelid::AdaptiveEkf>(record.scenario.assumed_parameters(),
+                                                  accelid::AdaptiveEkf::Options{},
+                                                  accelid::AdaptiveEkf::kUnlimitedBudget);
+  });
+}
+
+// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-unbudgeted.
+[[maybe_unused]] const bool kRegistered = [] {
+  for (const accelid::Method method : accelid::all_methods()) {
+    const std::string name = "BM_WorstStep/" + std::string(accelid::to_string(method));
+    benchmark::RegisterBenchmark(name.c_str(), BM_WorstStep, method)
+        ->Iterations(3)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("BM_WorstStep/adaptive-unbudgeted", BM_WorstStepAdaptiveUnbudgeted)
+      ->Iterations(3)
+      ->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace

@@ -1,0 +1,101 @@
+// The adaptive estimator's bounded step (adaptive_ekf.hpp, "Bounded step"): over a record that triggers the
+// start-up, a re-acquisition, a detected change and gate recovery, stepped sample by sample,
+//  * no step does more work (propagations and fit rows, the estimator's work counter) than the documented
+//    bound, while the same estimator without a budget does the start-up in one step of many times that;
+//  * the rows of the budgeted estimator equal those of the unbudgeted one bit for bit wherever both are
+//    estimates (the deferred start replays the same samples from the same fit), and the extra warmup rows
+//    per start are fewer than the deferral bound (the rows the delayed replay costs; printed).
+// Seeds fixed and printed.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/simulate/simulator.hpp"
+#include "adaptive_test_util.hpp"
+
+namespace accelid {
+namespace {
+
+constexpr unsigned kSeed = 20260712;
+
+std::vector<double> every_job_record(Scenario& s) {
+  s = test::wrong_guesses(default_scenario());
+  s.duration = 1000.0;
+  s.alpha_p_step = 10.0;
+  s.omega0_step = 0.08;
+  s.omega0_step_time = 400.0;
+  std::vector<double> alpha = simulate(s, kSeed).alpha;
+  // A burst of 30 samples 600" off: past max_consecutive_outliers, the gate's recovery.
+  const auto burst = static_cast<std::size_t>(700.0 / s.dt);
+  for (std::size_t k = burst; k < burst + 30; ++k) alpha[k] += 600.0;
+  return alpha;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(AdaptiveBoundedStep, NoStepExceedsTheDocumentedWorkBound) {
+  Scenario s;
+  const std::vector<double> alpha = every_job_record(s);
+  std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
+  AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kStepBudget);
+  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kUnlimitedBudget);
+  long changes = 0;
+  for (const double value : alpha) {
+    bounded.step(value);
+    unbounded.step(value);
+    ASSERT_LE(bounded.step_work(), bounded.step_work_bound());
+  }
+  changes = bounded.changes_detected();
+  std::printf(
+      "bound %ld units (budget %ld + window %zu + one filter step); max step %ld units; without a "
+      "budget %ld units; %ld re-acquisitions, %ld changes detected\n",
+      bounded.step_work_bound(), AdaptiveEkf::kStepBudget, bounded.startup_samples(), bounded.max_step_work(),
+      unbounded.max_step_work(), bounded.reacquisitions(), changes);
+  EXPECT_LE(bounded.max_step_work(), bounded.step_work_bound());
+  EXPECT_EQ(
+      bounded.step_work_bound(),
+      AdaptiveEkf::kFilterWork + AdaptiveEkf::kStepBudget + static_cast<long>(bounded.startup_samples()));
+  // The record exercised the deferred jobs, and the counter sees what deferral saves.
+  EXPECT_GE(bounded.reacquisitions(), 1);
+  EXPECT_GE(changes, 1);
+  EXPECT_GT(unbounded.max_step_work(), 10 * bounded.step_work_bound());
+}
+
+TEST(AdaptiveBoundedStep, RowsEqualTheUnbudgetedEstimatorsWhereBothEstimate) {
+  Scenario s;
+  const std::vector<double> alpha = every_job_record(s);
+  AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kStepBudget);
+  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kUnlimitedBudget);
+  long both = 0, differ = 0, extra_warmup = 0, status_differ = 0;
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    const Estimate b = bounded.step(alpha[k]);
+    const Estimate u = unbounded.step(alpha[k]);
+    const bool b_warm = b.status == Status::kWarmup, u_warm = u.status == Status::kWarmup;
+    if (b_warm && !u_warm) ++extra_warmup;
+    if (b_warm || u_warm) continue;
+    ++both;
+    if (!same_bits(b.alpha_p, u.alpha_p) || !same_bits(b.alpha_p_std, u.alpha_p_std) ||
+        !same_bits(b.omega0, u.omega0))
+      ++differ;
+    if (b.status != u.status) ++status_differ;
+  }
+  const long starts = 1 + bounded.reacquisitions();
+  std::printf(
+      "%ld rows estimated by both, %ld of them differ in value, %ld in status; %ld extra warmup rows "
+      "over %ld starts (the deferred work and the replay); changes detected %ld and %ld\n",
+      both, differ, status_differ, extra_warmup, starts, bounded.changes_detected(),
+      unbounded.changes_detected());
+  EXPECT_EQ(bounded.reacquisitions(), unbounded.reacquisitions());
+  EXPECT_GT(both, static_cast<long>(alpha.size() / 2));
+  EXPECT_EQ(differ, 0);
+  // The deferral per start: the fit's work at the budget, then the replay of the window and the deferred
+  // samples at kStepBudget / kFilterWork per step; a re-acquisition's refit runs as filter rows, not warmup.
+  const long per_start = 2 * static_cast<long>(bounded.startup_samples());
+  EXPECT_LE(extra_warmup, starts * per_start);
+}
+
+}  // namespace
+}  // namespace accelid
