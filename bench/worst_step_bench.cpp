@@ -85,17 +85,17 @@ void BM_WorstStep(benchmark::State& state, accelid::Method method) {
   });
 }
 
-// The adaptive estimator without the per-step budget (every deferred job done in the step that starts it):
-// the worst step as it was before the budget.
-void BM_WorstStepAdaptiveUnbudgeted(benchmark::State& state) {
+// The adaptive estimator with the per-step budget (AdaptiveEkf::kStepBudget): the bounded step. The registry's
+// (BM_WorstStep/adaptive) has none: every deferred job in the step that starts it.
+void BM_WorstStepAdaptiveBounded(benchmark::State& state) {
   time_every_step(state, [](const WorstStepRecord& record) {
     return std::make_unique<accelid::AdaptiveEkf>(record.scenario.assumed_parameters(),
                                                   accelid::AdaptiveEkf::Options{},
-                                                  accelid::AdaptiveEkf::kUnlimitedBudget);
+                                                  accelid::AdaptiveEkf::kStepBudget);
   });
 }
 
-// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-unbudgeted.
+// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-bounded.
 [[maybe_unused]] const bool kRegistered = [] {
   for (const accelid::Method method : accelid::all_methods()) {
     const std::string name = "BM_WorstStep/" + std::string(accelid::to_string(method));
@@ -103,7 +103,7 @@ void BM_WorstStepAdaptiveUnbudgeted(benchmark::State& state) {
         ->Iterations(3)
         ->Unit(benchmark::kMillisecond);
   }
-  benchmark::RegisterBenchmark("BM_WorstStep/adaptive-unbudgeted", BM_WorstStepAdaptiveUnbudgeted)
+  benchmark::RegisterBenchmark("BM_WorstStep/adaptive-bounded", BM_WorstStepAdaptiveBounded)
       ->Iterations(3)
       ->Unit(benchmark::kMillisecond);
   return true;
