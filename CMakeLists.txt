@@ -58,6 +58,7 @@ set(ACCELID_SOURCES
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
   estimate/whiteness_test.cpp
+  estimate/noise_model.cpp
   evaluate/campaign.cpp
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp

@@ -47,6 +47,7 @@ struct EstimateFlags {
   // consistency test (every method)
   double alarm_rate = 1e-4;
   int consistency_window = 0;
+  std::string noise_model = "auto";  // noise_model.hpp
   bool summary = false, quiet = false;
   // kalman
   std::string model = "ode", phi = "closed";
@@ -131,6 +132,7 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   o.outlier_gate = f.outlier_gate;
   o.alarm_rate = f.alarm_rate;
   o.consistency_window = f.consistency_window;
+  o.noise_model = parse_noise_model(f.noise_model);
   if (f.memory_periods && f.memory_s)
     throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
   o.memory_whole = f.memory == "whole";
@@ -186,6 +188,7 @@ KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorPar
   o.gate_recovery = f.gate_recovery;
   o.alarm_rate = f.alarm_rate;
   o.consistency_window = f.consistency_window;
+  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
@@ -201,6 +204,7 @@ SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParamete
   o.sigma = sigma_in_units(f, p);
   o.alarm_rate = f.alarm_rate;
   o.consistency_window = f.consistency_window;
+  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
@@ -214,6 +218,7 @@ WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorPa
   o.outlier_gate = f.outlier_gate;
   o.alarm_rate = f.alarm_rate;
   o.consistency_window = f.consistency_window;
+  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
@@ -308,6 +313,7 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
         o.alarm_rate = f.alarm_rate;
         o.consistency_window = f.consistency_window;
+        o.noise_model = parse_noise_model(f.noise_model);
         if (f.units != to_string(file.nominal.units)) {
           throw CliError(kExitUsage,
                          "--units " + f.units + " differs from the weights file's units (" +
@@ -601,6 +607,12 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--consistency-window", f->consistency_window,
                   "Consistency test window, tested samples; 0 = one period, at most 100")
       ->capture_default_str();
+  cmd->add_option("--noise-model", f->noise_model,
+                  "white | ar1 (white plus AR(1) identified from the innovations: the std scaled by its "
+                  "long-run variance, the tests on the prewhitened innovations) | auto (ar1 while the "
+                  "innovations' correlation is significant)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"white", "ar1", "auto"}));
   cmd->add_flag(
       "--summary", f->summary,
       "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "

@@ -66,6 +66,8 @@ set(ACCELID_TESTS
   kalman_oracle_test
   lsq_coefficients_test
   no_allocation_test
+  noise_honesty_test
+  noise_model_test
   parameter_hold_test
   parameters_test
   registry_test

@@ -171,9 +171,12 @@ TEST(WhitenessTest, EstimatorsFlagAr1RecordsAndPassWhiteOnes) {
     ACCELID_SEED_TRACE(seed);
     const SimulatedRecord record = simulate(sc, seed);
     const OscillatorParameters p = sc.assumed_parameters();
-    KalmanFilter kalman(p, {.sigma = sc.sigma});
-    SlidingLsq lsq(p, {.window = 1257, .sigma = sc.sigma});
-    AdaptiveEkf adaptive(p);
+    // The white noise model: the whiteness test alone (noise_honesty_test has the default, auto).
+    KalmanFilter kalman(p, {.sigma = sc.sigma, .noise_model = NoiseModelKind::kWhite});
+    SlidingLsq lsq(p, {.window = 1257, .sigma = sc.sigma, .noise_model = NoiseModelKind::kWhite});
+    AdaptiveEkf::Options adaptive_options;
+    adaptive_options.noise_model = NoiseModelKind::kWhite;
+    AdaptiveEkf adaptive(p, adaptive_options);
     const Shares k = shares(record, [&](double a) { return kalman.step(a).status; });
     const Shares l = shares(record, [&](double a) { return lsq.step(a).status; });
     const Shares d = shares(record, [&](double a) { return adaptive.step(a).status; });

@@ -140,10 +140,14 @@ void bind_kalman(py::module_& m) {
       .def_readwrite("gate_recovery", &KalmanFilterOptions::gate_recovery)
       .def_readwrite("alarm_rate", &KalmanFilterOptions::alarm_rate)
       .def_readwrite("consistency_window", &KalmanFilterOptions::consistency_window)
+      .def_property(
+          "noise_model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.noise_model)); },
+          [](KalmanFilterOptions& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
+          "'white', 'ar1' or 'auto' (noise_model.hpp)")
       .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
   declare_fields(options,
                  {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse",
-                  "gate_recovery", "alarm_rate", "consistency_window"});
+                  "gate_recovery", "alarm_rate", "consistency_window", "noise_model"});
 
   auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
   kalman.attr("Options") = options;
@@ -203,10 +207,14 @@ void bind_sliding_lsq(py::module_& m) {
       .def_readwrite("sigma", &SlidingLsqOptions::sigma)
       .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance)
       .def_readwrite("alarm_rate", &SlidingLsqOptions::alarm_rate)
-      .def_readwrite("consistency_window", &SlidingLsqOptions::consistency_window);
+      .def_readwrite("consistency_window", &SlidingLsqOptions::consistency_window)
+      .def_property(
+          "noise_model", [](const SlidingLsqOptions& o) { return std::string(to_string(o.noise_model)); },
+          [](SlidingLsqOptions& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
+          "'white', 'ar1' or 'auto' (noise_model.hpp)");
   declare_fields(options,
                  {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance", "alarm_rate",
-                  "consistency_window"});
+                  "consistency_window", "noise_model"});
 
   auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq",
                                     "Least squares with constant coefficients over a sliding window.");
@@ -242,9 +250,14 @@ void bind_adaline(py::module_& m) {
       .def_readwrite("sigma", &Adaline::Options::sigma)
       .def_readwrite("alarm_rate", &Adaline::Options::alarm_rate)
       .def_readwrite("consistency_window", &Adaline::Options::consistency_window)
+      .def_property(
+          "noise_model", [](const Adaline::Options& o) { return std::string(to_string(o.noise_model)); },
+          [](Adaline::Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
+          "'white', 'ar1' or 'auto' (noise_model.hpp)")
       .def("validate", &Adaline::Options::validate);
   declare_fields(options,
-                 {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window"});
+                 {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window",
+                  "noise_model"});
 
   auto adaline = py::class_<Adaline>(m, "Adaline",
                                      "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
@@ -367,6 +380,10 @@ void bind_adaptive(py::module_& m) {
       .def_readwrite("fit", &Options::fit)
       .def_readwrite("alarm_rate", &Options::alarm_rate)
       .def_readwrite("consistency_window", &Options::consistency_window)
+      .def_property(
+          "noise_model", [](const Options& o) { return std::string(to_string(o.noise_model)); },
+          [](Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
+          "'white', 'ar1' or 'auto' (noise_model.hpp)")
       .def("validate", &Options::validate);
   declare_fields(options,
                  {"noise_std",
@@ -387,6 +404,7 @@ void bind_adaptive(py::module_& m) {
                   "fit",
                   "alarm_rate",
                   "consistency_window",
+                  "noise_model",
                   "memory_periods",
                   "memory_s",
                   "memory_whole",
@@ -491,11 +509,16 @@ void bind_window_fit(py::module_& m) {
       .def_readwrite("hac_lag_periods", &Options::hac_lag_periods)
       .def_readwrite("alarm_rate", &Options::alarm_rate)
       .def_readwrite("consistency_window", &Options::consistency_window)
+      .def_property(
+          "noise_model", [](const Options& o) { return std::string(to_string(o.noise_model)); },
+          [](Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
+          "'white', 'ar1' or 'auto' (noise_model.hpp)")
       .def_readwrite("search", &Options::search)
       .def("validate", &Options::validate);
-  declare_fields(options,
-                 {"window", "window_periods", "iterations", "acquisition_iterations", "huber_k",
-                  "outlier_gate", "hac_lag_periods", "alarm_rate", "consistency_window", "search"});
+  declare_fields(
+      options,
+      {"window", "window_periods", "iterations", "acquisition_iterations", "huber_k", "outlier_gate",
+       "hac_lag_periods", "alarm_rate", "consistency_window", "noise_model", "search"});
 
   auto fit = py::class_<WindowFit>(
       m, "WindowFit",

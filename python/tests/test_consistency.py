@@ -60,12 +60,12 @@ def test_alarm_rate_is_validated_naming_the_field():
 
 def test_correlated_noise_is_model_mismatch_and_white_noise_is_not(seed_for):
     # The whiteness test: AR(1) noise of 1" (tau 5 s) on 1" white makes the innovations correlated, which the
-    # white-noise std does not account for; a white record stays ok.
+    # white-noise std does not account for (noise_model="white"); a white record stays ok.
     for ar1, expect_ok in ((0.0, True), (1.0, False)):
         s = accelid.Scenario.default()
         s.ar1_sigma = ar1
         record = accelid.simulate(s, seed_for(2703))
-        status = accelid.KalmanFilter(STABLE, sigma=1.0).run(record["alpha"])["status"]
+        status = accelid.KalmanFilter(STABLE, sigma=1.0, noise_model="white").run(record["alpha"])["status"]
         ok = np.mean(status == int(accelid.Status.OK))
         assert (ok > 0.75) if expect_ok else (ok < 0.1), (ar1, ok)
 

@@ -23,6 +23,9 @@ void ConsistencyOptions::validate() const {
                     "must be 0 (test off) or in (0, 0.5) (the share of rows of a clean record flagged)");
   require_parameter(window >= 0, "consistency_window", window,
                     "must be 0 (automatic: one period) or >= 1 (tested samples summed)");
+  require_parameter(noise_model == NoiseModelKind::kWhite || noise_model == NoiseModelKind::kAr1 ||
+                        noise_model == NoiseModelKind::kAuto,
+                    "noise_model", static_cast<double>(noise_model), "must be white, ar1 or auto");
 }
 
 int default_consistency_window(const OscillatorParameters& p) noexcept {
@@ -46,6 +49,7 @@ ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int wi
     // Two tests at half the rate each: their union flags at most alarm_rate of clean rows.
     alarm_rate_ = 0.5 * options.alarm_rate;
     whiteness_ = WhitenessTest(alarm_rate_, whiteness_period);
+    noise_ = NoiseModel(options.noise_model, alarm_rate_, whiteness_period);
   }
   thresholds_.resize(static_cast<std::size_t>(window));
   compute_thresholds();
@@ -86,6 +90,7 @@ void ConsistencyMonitor::reset() noexcept {
   alarm_ = false;
   variance_alarm_ = false;
   whiteness_.reset();
+  noise_.reset();
 }
 
 bool ConsistencyMonitor::push(double nis) noexcept {
@@ -113,8 +118,10 @@ bool ConsistencyMonitor::push(double nis) noexcept {
 
 bool ConsistencyMonitor::push(double nis, double error) noexcept {
   if (thresholds_.empty() || std::isnan(nis)) return alarm_;
-  if (whiteness_.enabled()) whiteness_.push(std::copysign(std::sqrt(nis), error));
-  return push(nis);
+  if (!whiteness_.enabled()) return push(nis);
+  const double v = noise_.push(std::copysign(std::sqrt(nis), error));
+  whiteness_.push(v);
+  return push(noise_.active() ? v * v : nis);
 }
 
 }  // namespace accelid

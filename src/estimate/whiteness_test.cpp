@@ -109,6 +109,26 @@ void WhitenessTest::recompute() noexcept {
   }
 }
 
+double WhitenessTest::integrated_ratio(int h) const noexcept {
+  // 1 + 2 sum r_k: r_1, then the trapezoid between consecutive lags, up to the first r_k <= 0.
+  const int* const lags = lags_.data();
+  const double* const sums = sums_.data();
+  double previous = sums[0] / c0_;
+  double sum = previous > 0.0 ? previous : 0.0;
+  for (int j = 1; j < h && previous > 0.0; ++j) {
+    const double r = sums[j] / c0_;
+    if (!(r > 0.0)) break;
+    sum += 0.5 * (previous + r) * (lags[j] - lags[j - 1]);
+    previous = r;
+  }
+  return 1.0 + 2.0 * sum;
+}
+
+double WhitenessTest::long_run_ratio() const noexcept {
+  const int h = lags_in_use();
+  return h > 0 && c0_ > 0.0 ? integrated_ratio(h) : 1.0;
+}
+
 void WhitenessTest::evaluate() noexcept {
   statistic_ = 0.0;
   alarm_ = false;
@@ -123,16 +143,7 @@ void WhitenessTest::evaluate() noexcept {
   statistic_ = n * (n + 2.0) * q / (c0_ * c0_);
   const double ratio = statistic_ / thresholds_[static_cast<std::size_t>(h - 1)];
   if (ratio > 1.0) {
-    // 1 + 2 sum r_k: r_1, then the trapezoid between consecutive lags, up to the first r_k <= 0.
-    double previous = sums[0] / c0_;
-    double sum = previous > 0.0 ? previous : 0.0;
-    for (int j = 1; j < h && previous > 0.0; ++j) {
-      const double r = sums[j] / c0_;
-      if (!(r > 0.0)) break;
-      sum += 0.5 * (previous + r) * (lags[j] - lags[j - 1]);
-      previous = r;
-    }
-    variance_ratio_ = 1.0 + 2.0 * sum;
+    variance_ratio_ = integrated_ratio(h);
     // Correlation the std accounts for is no mismatch: the long-run variance of the values, mean u^2 times f,
     // is what a std that counts them as white must cover (noise-free data: rounding errors, correlated but
     // far below the model's noise).

@@ -35,6 +35,12 @@
 // tests then run at alarm_rate / 2 each, so that the union keeps an expected share of at most alarm_rate
 // flagged clean rows (Bonferroni). push(nis) alone feeds the NIS test only.
 //
+// The noise model (noise_model.hpp). With the whiteness test, the raw u_i also feed the noise model
+// (ConsistencyOptions::noise_model); while it is in use both tests run on its whitened values v_i (the NIS test
+// on v_i^2), and std_factor() = sqrt(s^2 f) is the factor by which the estimator scales the std of the rows it
+// tests. While it is not (white, or auto on white innovations) v_i = u_i and the NIS test gets nis itself, so
+// the monitor is as without a model.
+//
 // Reference: Y. Bar-Shalom, X. R. Li, T. Kirubarajan, "Estimation with Applications to Tracking and
 // Navigation", Wiley 2001, sec. 5.4 (the time-average NIS test); theory in docs/consistency.md.
 #pragma once
@@ -42,6 +48,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "accelid/estimate/noise_model.hpp"
 #include "accelid/estimate/whiteness_test.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
@@ -55,6 +62,9 @@ struct ConsistencyOptions {
   double alarm_rate = 1e-4;
   /// W, the number of tested samples summed; 0 = automatic (default_consistency_window), else >= 1.
   int window = 0;
+  /// The noise model (noise_model.hpp): white, ar1 (white plus AR(1), identified from the innovations) or auto
+  /// (AR(1) while the innovations' correlation is significant). Needs the whiteness test (push(nis, error)).
+  NoiseModelKind noise_model = NoiseModelKind::kAuto;
 
   /// Throws std::invalid_argument naming the field (alarm_rate, consistency_window) and its range.
   void validate() const;
@@ -93,6 +103,10 @@ class ConsistencyMonitor {
   bool whiteness_alarm() const noexcept { return whiteness_.alarm(); }
   /// The whiteness test (off unless constructed with a period).
   const WhitenessTest& whiteness() const noexcept { return whiteness_; }
+  /// The noise model (white unless constructed with a period and a noise_model other than white).
+  const NoiseModel& noise() const noexcept { return noise_; }
+  /// The factor on alpha_p_std of the latest tested row: sqrt(s^2 f) while the AR(1) model is in use, else 1.
+  double std_factor() const noexcept { return noise_.std_factor(); }
   /// True while the current window's statistic exceeds its threshold.
   bool alarm() const noexcept { return alarm_; }
   /// kOk becomes kModelMismatch while alarm(); every other status is kept.
@@ -133,6 +147,7 @@ class ConsistencyMonitor {
   bool alarm_ = false;
   bool variance_alarm_ = false;
   WhitenessTest whiteness_;
+  NoiseModel noise_;
 };
 
 }  // namespace accelid

@@ -86,6 +86,12 @@ class WhitenessTest {
   /// positive sequence), floored at 1. 1 while the test does not alarm (the values are white as far as it can
   /// tell): a detector fed by it keeps its white-noise behaviour on white data.
   double variance_ratio() const noexcept { return alarm_ ? variance_ratio_ : 1.0; }
+  /// f as above from the lags in use whether the test alarms or not (1 before kMinCount values).
+  double long_run_ratio() const noexcept;
+  /// r_1 of the current window (0 before kMinCount values).
+  double lag1() const noexcept { return count_ >= kMinCount && c0_ > 0.0 ? sums_[0] / c0_ : 0.0; }
+  /// C_0 / n, the mean square of the (clamped) values in the window (1 before kMinCount values).
+  double mean_square() const noexcept { return count_ >= kMinCount && c0_ > 0.0 ? c0_ / count_ : 1.0; }
 
  private:
   double at(int back) const noexcept {  // u_{n - back}, back < count_
@@ -93,6 +99,7 @@ class WhitenessTest {
   }
   void recompute() noexcept;
   void evaluate() noexcept;
+  double integrated_ratio(int h) const noexcept;
 
   std::vector<int> lags_;
   std::vector<double> thresholds_;  // for h = 1 .. |K|

@@ -64,7 +64,8 @@ void Adaline::Options::validate() const {
   require_parameter(std::isfinite(eps) && eps > 0.0, "eps", eps, "must be > 0 (signal units^2)");
   require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
                     "must be > 0 (signal units), or NaN for no alpha_p_std");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
+      .validate();
 }
 
 Adaline::Adaline(const Options& options)
@@ -85,7 +86,9 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
   if (!std::isnan(options_.sigma)) {
     const int w = options_.consistency_window > 0 ? options_.consistency_window
                                                   : default_consistency_window(options_.nominal);
-    monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+    monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate,
+                                   .window = options_.consistency_window,
+                                   .noise_model = options_.noise_model},
                                   w, whiteness_period(options_.nominal));
   }
   reset();
@@ -110,6 +113,7 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
   const double error = alpha - predicted;  // NaN without a prediction: not a test
   out.nis = error * error / (options_.sigma * options_.sigma * prediction_factor_);
   monitor_.push(out.nis, error);
+  out.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
   // Only a window of measured samples has the white noise the variance assumes.
   predicted_next_ = measured_run_ >= options_.window ? predicted_next_sample() : kNaN;
   out.status = monitor_.apply(out.status);

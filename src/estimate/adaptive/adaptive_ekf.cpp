@@ -205,7 +205,8 @@ void AdaptiveEkf::Options::validate() const {
   require_parameter(hold_drift_periods > 0.0 && std::isfinite(hold_drift_periods), "hold_drift_periods",
                     hold_drift_periods, "must be > 0 periods");
   fit.validate();
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
+      .validate();
 }
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}
@@ -223,7 +224,9 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       step_dt_(first_guess.dt),
       startup_buffer_(startup_length(first_guess, options.startup_periods), kNaN),
       scratch_(startup_buffer_.size(), 0.0),
-      monitor_({.alarm_rate = options.alarm_rate, .window = options.consistency_window},
+      monitor_({.alarm_rate = options.alarm_rate,
+                .window = options.consistency_window,
+                .noise_model = options.noise_model},
                options.consistency_window > 0 ? options.consistency_window
                                               : default_consistency_window(first_guess),
                whiteness_period(first_guess)),

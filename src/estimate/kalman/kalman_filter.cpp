@@ -219,7 +219,8 @@ void KalmanFilterOptions::validate() const {
                     "must be > 0 (prior std of R, signal units), or NaN for a_max");
   require_parameter(gate_recovery >= 1, "gate_recovery", gate_recovery,
                     "must be >= 1 (consecutive gate rejections that re-initialise the filter)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
+      .validate();
   phi.validate();
 }
 
@@ -268,7 +269,9 @@ KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options
   p_recovery_ = to_internal * p_recovery * to_internal.transpose();
   const int window =
       options_.consistency_window > 0 ? options_.consistency_window : default_consistency_window(params_);
-  monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+  monitor_ = ConsistencyMonitor({.alarm_rate = options_.alarm_rate,
+                                 .window = options_.consistency_window,
+                                 .noise_model = options_.noise_model},
                                 window, whiteness_period(params_));
   reset();
 }

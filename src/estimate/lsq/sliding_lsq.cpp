@@ -107,8 +107,10 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
-    monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate, .window = options.consistency_window}, w,
-                                  whiteness_period(params));
+    monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate,
+                                   .window = options.consistency_window,
+                                   .noise_model = options.noise_model},
+                                  w, whiteness_period(params));
   }
   reset();
 }
@@ -124,6 +126,7 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   const double error = alpha - predicted;  // NaN when there was no prediction: not a test
   e.nis = error * error * inverse_prediction_variance_;
   monitor_.push(e.nis, error);
+  e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
   predicted_next_ = e.alpha_p + next_basis_(0) * e.alpha_c + next_basis_(1) * e.alpha_s;
   e.status = monitor_.apply(e.status);
   return e;
@@ -147,7 +150,8 @@ void SlidingLsqOptions::validate() const {
                     "must be > 0 (or NaN: no alpha_p_std)");
   require_parameter(rank_tolerance > 0.0 && rank_tolerance < 1.0, "rank_tolerance", rank_tolerance,
                     "must be in (0, 1)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
+      .validate();
 }
 
 void SlidingLsq::run(std::span<const double> alpha, std::span<Estimate> out) noexcept {

@@ -80,7 +80,8 @@ void WindowFitOptions::validate() const {
   require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no gate)");
   require_parameter(std::isfinite(hac_lag_periods) && hac_lag_periods >= 0.0, "hac_lag_periods",
                     hac_lag_periods, "must be >= 0 periods (0: white residuals)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
+      .validate();
   search.validate();
 }
 
@@ -97,12 +98,15 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       weights_(window_, 3),
       prefix_(window_ + 1),
       abs_residuals_(static_cast<std::size_t>(window_)),
-      monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate, .window = options_.consistency_window},
+      monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate,
+                                  .window = options_.consistency_window,
+                                  .noise_model = options_.noise_model},
                options_.consistency_window > 0 ? options_.consistency_window
                                                : default_consistency_window(first_guess_)) {
   const double period_samples = 2.0 * std::numbers::pi / (first_guess_.damped_rate() * first_guess_.dt);
-  bandwidth_ =
-      std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
+  // The HAC covariance is this method's coloured-noise model; noise_model white is the white sandwich (b = 1).
+  const double hac_periods = options_.noise_model == NoiseModelKind::kWhite ? 0.0 : options_.hac_lag_periods;
+  bandwidth_ = std::clamp(static_cast<int>(std::lround(hac_periods * period_samples)), 1, window_);
   monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
   residual3_.resize(window_);
   reset();

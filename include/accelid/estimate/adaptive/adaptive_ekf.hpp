@@ -209,6 +209,9 @@ class AdaptiveEkf {
     double reacquire_periods = 1.0;
     double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+    /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
+    /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+    NoiseModelKind noise_model = NoiseModelKind::kAuto;
     /// Parameter hold (parameter_hold.hpp): w0, xi, d are held while the estimated swing is below this many
     /// sigma_DK (resumed above twice that); >= 0 (0: never held)
     double hold_amplitude = 3.0;
@@ -315,6 +318,7 @@ class AdaptiveEkf {
   Estimate checked(Estimate e) noexcept {
     if (e.status != Status::kOk) return e;
     monitor_.push(nis_, last_innovation_);
+    e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
     e.status = monitor_.apply(e.status);
     return e;
   }

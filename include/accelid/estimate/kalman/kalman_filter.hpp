@@ -149,6 +149,9 @@ struct KalmanFilterOptions {
   int gate_recovery = 10;  ///< consecutive rejections that re-initialise the filter; >= 1
   double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
   int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
+  /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
+  /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+  NoiseModelKind noise_model = NoiseModelKind::kAuto;
 
   /// Throws std::invalid_argument naming the field and its valid range (a NaN default is valid).
   void validate() const;
@@ -223,6 +226,7 @@ class KalmanFilter {
     // can see needs no errno path.
     const double variance = p_(kR, kR);
     e.alpha_p_std = variance > 0.0 ? std::sqrt(variance) : (variance <= 0.0 ? 0.0 : variance);
+    e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
     e.nis = nis;
     e.status = status;
     return e;
