@@ -34,9 +34,11 @@
 // fed its own whitened innovations (Whitener). With phi = theta = 0 (white), v_i = u_i exactly.
 //
 // When the model is in use. kWhite: never (the estimators as without a model). kAr1: as soon as the engine
-// tests (64 values). kAuto: while the engine's Ljung-Box test on the raw u finds correlation that raises their
-// long-run variance (exactly the condition under which the whiteness test alone would flag the row), so a
-// white record keeps its outputs bit for bit except on the rows a white model would have flagged anyway.
+// tests (64 values). kAuto: while the engine's Ljung-Box test on the raw u (lags up to two periods, a window of
+// up to four, at the whiteness test's rate) finds correlation that raises their long-run variance, and the
+// correlation is one an AR(1) can have (noise_model.cpp: no significantly negative r_k, a correlation time
+// within a quarter of the window; a model error's periodic or level residual is not taken for noise). A white
+// record thus keeps its outputs bit for bit except on the rare rows where that test alarms.
 //
 // push() is O(|K|) (the engine, about 12 lags), noexcept, allocation-free.
 #pragma once
