@@ -58,9 +58,11 @@ set(ACCELID_SOURCES
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
   estimate/whiteness_test.cpp
+  evaluate/calibration_training.cpp
   evaluate/campaign.cpp
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp
+  evaluate/decimation.cpp
   evaluate/estimate_plot.cpp
   evaluate/figures.cpp
   evaluate/methods.cpp
@@ -72,7 +74,9 @@ set(ACCELID_SOURCES
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
   formats/calibration_json.cpp
+  formats/estimate_table.cpp
   formats/record_csv.cpp
+  formats/sample_source.cpp
   formats/scenario_toml.cpp
   formats/weights_json.cpp
   gravity/differentiator.cpp
@@ -90,6 +94,10 @@ set(ACCELID_SOURCES
   model/acceleration.cpp
   model/parameters.cpp
   model/transition.cpp
+  pipeline/checked_estimator.cpp
+  pipeline/estimate_pipeline.cpp
+  pipeline/run_checks.cpp
+  pipeline/startup_guess.cpp
   simulate/scenario.cpp
   simulate/simulator.cpp)
 accelid_check_listed(${PROJECT_SOURCE_DIR}/src "*.cpp" ${ACCELID_SOURCES})
@@ -138,16 +146,13 @@ if(ACCELID_BUILD_APPS)
     cli_response.cpp
     cli_simulate.cpp
     cli_train.cpp
-    estimate_io.cpp
     estimate_pipeline.cpp
     input_stream.cpp
     main.cpp
     mpi_campaign.cpp
     option_owners.cpp
     output_file.cpp
-    run_checks.cpp
     signals.cpp
-    startup_guess.cpp
     temporaries.cpp)
   accelid_check_listed(${PROJECT_SOURCE_DIR}/apps "*.cpp" ${ACCELID_APP_SOURCES})
   list(TRANSFORM ACCELID_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/apps/)

@@ -14,12 +14,13 @@
 #include "cli_common.hpp"
 #include "estimate_pipeline.hpp"
 #include "option_owners.hpp"
-#include "run_checks.hpp"
-#include "scaled_estimator.hpp"
-#include "startup_guess.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/registry.hpp"
 #include "accelid/formats/weights_json.hpp"
+#include "accelid/pipeline/checked_estimator.hpp"
+#include "accelid/pipeline/run_checks.hpp"
+#include "accelid/pipeline/scaled_estimator.hpp"
+#include "accelid/pipeline/startup_guess.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -217,25 +218,6 @@ WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorPa
   return o;
 }
 
-/// The LSQ window's problems the library reports as statuses or not at all: a rank-deficient window is a
-/// usage error here, a window shorter than a period a warning (the coefficients are those SlidingLsq uses).
-void check_lsq_window(const OscillatorParameters& p, const SlidingLsq::Options& o, RunChecks& checks) {
-  const LsqCoefficients coefficients = lsq_coefficients(p, o.window, o.rank_tolerance);
-  if (coefficients.rank < 3) {
-    throw CliError(kExitUsage,
-                   "--window " + std::to_string(o.window) +
-                       " cannot separate alpha_P from the oscillation (rank " +
-                       std::to_string(coefficients.rank) + " < 3): use a longer window");
-  }
-  if (lsq_window_shorter_than_period(p, o.window)) {
-    std::ostringstream text;
-    text << "the window (" << o.window << " samples, " << lsq_window_periods(p, o.window)
-         << " periods) is shorter than one period; the noise gain is " << lsq_inflation(coefficients)
-         << "x that of a whole-period window";
-    checks.warn("short-window", text.str());
-  }
-}
-
 /// Builds the estimator through the registry (estimate/registry.hpp) from the flags, once dt is known, and
 /// tells the run checks the parameters, sigma and the method's memory.
 EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunChecks>& checks,
@@ -245,57 +227,32 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
     throw CliError(kExitUsage, "--method adaline needs --weights FILE (made by `accelid train`)");
   return [f, checks, method, startup](double dt) -> std::unique_ptr<Estimator> {
     EstimatorSettings settings;
+    EstimateFlags guessed = f;  // --omega0/--xi, or the data's (startup_guess.hpp)
+    if (startup) {
+      std::tie(guessed.omega0, guessed.xi) = startup->first_guess(
+          *checks, f.input_scale * radians_per_unit(parse_angle_unit(f.units, "--units")));
+    }
     switch (method) {
       case Method::kKalman: {
         const OscillatorParameters p = parameters_from(f, dt);
         settings.kalman = kalman_options(f, p, *checks);
-        const KalmanFilter::Options& o = settings.kalman;
-        // With q_r > 0 the memory for alpha_P is about sqrt(L / q_r) samples (kalman_filter.hpp).
-        const long long memory = o.q_r > 0.0 ? std::llround(std::sqrt(o.sigma * o.sigma / o.q_r)) : 0;
-        checks->configure(p, o.sigma, memory, "filter's memory for alpha_P, sqrt(sigma^2 / q_r),");
-        return make_estimator(method, p, settings);
+        return make_checked_estimator(method, p, settings, *checks);
       }
       case Method::kLsq: {
         const OscillatorParameters p = parameters_from(f, dt);
         settings.lsq = lsq_options(f, p);
-        checks->configure(p, settings.lsq.sigma, settings.lsq.window, "LSQ window");
-        auto estimator = make_estimator(method, p, settings);  // validates the options first
-        check_lsq_window(p, settings.lsq, *checks);
-        return estimator;
+        return make_checked_estimator(method, p, settings, *checks);
       }
       case Method::kAdaptive: {
-        EstimateFlags guessed = f;  // --omega0/--xi, or the data's (startup_guess.hpp)
-        if (startup) {
-          std::tie(guessed.omega0, guessed.xi) = startup->first_guess(
-              *checks, f.input_scale * radians_per_unit(parse_angle_unit(f.units, "--units")));
-        }
         const OscillatorParameters p = parameters_from(guessed, dt);
         settings.adaptive = adaptive_options(f);
-        if (f.startup_s) {
-          if (!(*f.startup_s > 0.0 && std::isfinite(*f.startup_s)))
-            throw CliError(kExitUsage, "--startup-s must be > 0 s");
-          settings.adaptive.startup_periods = *f.startup_s / p.period();
-          if (settings.adaptive.startup_periods < 0.5) {
-            throw CliError(kExitUsage,
-                           "--startup-s " + format_number(*f.startup_s) +
-                               " is shorter than half a period of the first guess (" +
-                               format_number(p.period()) + " s)");
-          }
-        }
-        const double sigma = f.sigma ? *f.sigma : kNaN;
-        if (f.smooth) {
-          checks->configure(p, sigma, 0, "");
-          return make_estimator(method, p, settings);
-        }
-        auto estimator = make_estimator(method, p, settings);
-        checks->configure(p, sigma, estimator->startup_samples(), "start-up window");
-        return estimator;
+        if (f.startup_s) settings.adaptive.startup_periods = startup_periods_from_seconds(*f.startup_s, p);
+        return make_checked_estimator(method, p, settings, *checks, f.smooth);
       }
       case Method::kWindowFit: {
-        const OscillatorParameters p = parameters_from(f, dt);
+        const OscillatorParameters p = parameters_from(guessed, dt);
         settings.window_fit = window_fit_options(f, p);
-        checks->configure(p, kNaN, settings.window_fit.window, "window");
-        return make_estimator(method, p, settings);
+        return make_checked_estimator(method, p, settings, *checks);
       }
       case Method::kAdaline: {
         require_readable_file(f.weights);
@@ -313,9 +270,8 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
                          "--units " + f.units + " differs from the weights file's units (" +
                              std::string(to_string(file.nominal.units)) + ")");
         }
-        checks->configure(file.nominal, o.sigma, o.window, "ADALINE delay line");
         settings.adaline_weights = file.weights;
-        return make_estimator(method, file.nominal, settings);
+        return make_checked_estimator(method, file.nominal, settings, *checks);
       }
     }
     throw CliError(kExitUsage,
@@ -424,15 +380,16 @@ void run_estimate(const EstimateFlags& f) {
                        f.input + " | accelid estimate --follow ... -`");
   }
   auto checks = std::make_shared<RunChecks>(
-      RunCheckSettings{.quiet = f.quiet,
-                       .summary = f.summary,
-                       .method = f.method,
+      RunCheckSettings{.method = f.method,
                        .units = f.units == "linear" ? "(input units)" : f.units,
                        .linear_model = f.method != "adaptive",
-                       .adaptive = f.method == "adaptive" || f.method == "window-fit"});
-  // The adaptive start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
+                       .adaptive = f.method == "adaptive" || f.method == "window-fit"},
+      stderr_warnings(f.quiet));
+  // The start-up's first guess from the data (startup_guess.hpp): the first rows are held for it.
+  // window-fit takes it when --omega0 or --xi is not given (with both, its first guess is theirs).
+  const bool guessed = f.method == "adaptive" || (f.method == "window-fit" && !(f.omega0 && f.xi));
   const auto startup =
-      f.method == "adaptive" ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s) : nullptr;
+      guessed ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s, f.method) : nullptr;
   check_signal_units(f);
   const bool scaled = !is_angle_unit(f.units);
   EstimatorFactory factory;
@@ -467,6 +424,11 @@ void run_estimate(const EstimateFlags& f) {
     };
   }
   PipelineOptions options;
+  EstimateFiles files;
+  files.input = f.input;
+  files.output = f.output;
+  files.follow = f.follow;
+  files.smooth = f.smooth;
   options.checks = checks.get();
   // A live stream with a first guess is not held back (its rows are estimated as they arrive).
   if ((startup && !(f.follow && f.omega0)) || f.units == "linear") {
@@ -477,12 +439,12 @@ void run_estimate(const EstimateFlags& f) {
       return done;
     };
   }
-  options.columns.time = f.time_col;
-  options.columns.signal = f.signal_col;
-  options.columns.layout = {.skip_lines = f.skip_lines,
-                            .no_header = f.no_header,
-                            .delimiter = parse_delimiter(f.delimiter, "--delimiter")};
-  options.dt = f.dt;
+  files.columns.time = f.time_col;
+  files.columns.signal = f.signal_col;
+  files.columns.layout = {.skip_lines = f.skip_lines,
+                          .no_header = f.no_header,
+                          .delimiter = parse_delimiter(f.delimiter, "--delimiter")};
+  files.dt = f.dt;
   if (!(f.time_jitter >= 0.0 && f.time_jitter < 0.5)) {
     throw CliError(kExitUsage,
                    "--time-jitter " + format_number(f.time_jitter) +
@@ -491,18 +453,16 @@ void run_estimate(const EstimateFlags& f) {
   options.time_jitter = f.time_jitter;
   options.nominal_times = f.sample_times == "nominal";
   options.stamp_centroid = f.stamp == "centroid";
-  options.follow = f.follow;
-  options.input_format = parse_table_format(f.input_format, f.input, "--input-format");
-  options.output_format = parse_table_format(f.output_format, f.output, "--output-format");
-  if ((f.skip_lines > 0 || f.no_header || f.delimiter != "auto") &&
-      options.input_format != TableFormat::kCsv) {
+  files.input_format = parse_table_format(f.input_format, f.input, "--input-format");
+  files.output_format = parse_table_format(f.output_format, f.output, "--output-format");
+  if ((f.skip_lines > 0 || f.no_header || f.delimiter != "auto") && files.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage,
                    std::string(f.no_header            ? "--no-header"
                                    : f.skip_lines > 0 ? "--skip-lines"
                                                       : "--delimiter") +
                        " is for a CSV (text) input, not a binary one");
   }
-  if (f.adapt && options.input_format != TableFormat::kCsv) {
+  if (f.adapt && files.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
   options.accel = accel_model_from(f.accel, parse_angle_unit(scaled ? "rad" : f.units, "--units"));
@@ -514,16 +474,13 @@ void run_estimate(const EstimateFlags& f) {
   }
   if (f.smooth) {
     if (f.method != "adaptive") throw CliError(kExitUsage, "--smooth is for --method adaptive");
-    run_batch_pipeline(f.input, f.output, factory, options);
-    checks->finish();
-    return;
-  }
-  if (f.method == "adaline" && f.adapt) {
-    options.columns.reference = split_reference_columns(f.reference_cols);
+  } else if (f.method == "adaline" && f.adapt) {
+    files.columns.reference = split_reference_columns(f.reference_cols);
     options.reference_input = true;
   }
-  run_pipeline(f.input, f.output, factory, options);
+  run_estimate_files(files, factory, options);
   checks->finish();
+  print_summary(*checks, f.summary, f.quiet);
 }
 
 }  // namespace

@@ -11,8 +11,7 @@
 #include "accelid/evaluate/estimate_plot.hpp"
 #include "accelid/io/number_parse.hpp"
 #include "cli_common.hpp"
-#include "estimate_io.hpp"
-#include "estimate_pipeline.hpp"
+#include "accelid/formats/estimate_table.hpp"
 #include "input_stream.hpp"
 
 namespace accelid::cli {
@@ -34,9 +33,9 @@ struct PlotFlags {
   bool time_col_given = false, signal_col_given = false;  // not their defaults: given on the command line
 };
 
-/// The column layouts `accelid estimate --method M` writes (estimate_pipeline.hpp's estimate_columns).
+/// The column layouts `accelid estimate --method M` writes (formats/estimate_table.hpp).
 std::vector<std::string> method_layout(const std::string& method) {
-  return estimate_columns(PipelineOptions{}, method_outputs(parse_method(method)));
+  return estimate_columns(method_outputs(parse_method(method)), /*accel=*/false);
 }
 
 constexpr const char* kMethods[] = {"kalman", "lsq", "adaline", "adaptive"};

@@ -12,6 +12,7 @@
 #include "option_owners.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/evaluate/calibration_training.hpp"
 #include "accelid/evaluate/simulated_training.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/signal_reader.hpp"
@@ -38,66 +39,12 @@ struct TrainFlags {
   std::string output;
 };
 
-// Column storage for a calibration record on the regular time grid (RecordColumns holds spans into it).
-struct RecordColumnsStore {
-  std::vector<double> alpha, p, c, s;
-  bool has_c = false, has_s = false;
-};
-
-/// Reads the calibration CSV; missing rows (a time step of m dt) become NaN samples.
-RecordColumnsStore read_calibration(const TrainFlags& f, double& dt) {
+/// Reads the calibration CSV (evaluate/calibration_training.hpp).
+CalibrationRecord read_calibration(const TrainFlags& f) {
   require_readable_file(f.calibration);
   std::ifstream in(f.calibration, std::ios::binary);
   if (!in) throw CliError(kExitIo, "cannot read '" + f.calibration + "'");
-  SignalColumns columns;
-  columns.time = f.time_col;
-  columns.signal = f.signal_col;
-  columns.reference = {"alpha_p_true", "alpha_c_true", "alpha_s_true"};
-  SignalReader reader(in, f.calibration, columns, f.dt);
-  // alpha_p_true is required: without a reference there is nothing to learn from.
-  RecordColumnsStore store;
-  SignalSample sample;
-  bool first = true;
-  while (reader.next(sample)) {
-    if (first && !reader.has_reference(0)) {
-      throw CsvError(f.calibration, 1,
-                     "no column named 'alpha_p_true': a calibration record needs the reference");
-    }
-    first = false;
-    for (std::size_t m = 0; m < sample.missing_before; ++m) {
-      for (auto* v : {&store.alpha, &store.p, &store.c, &store.s}) v->push_back(kNaN);
-    }
-    store.alpha.push_back(sample.alpha);
-    store.p.push_back(sample.reference[0]);
-    store.c.push_back(sample.reference[1]);
-    store.s.push_back(sample.reference[2]);
-  }
-  if (!reader.dt()) throw CsvError(f.calibration, 2, "a calibration record needs at least two rows");
-  store.has_c = reader.has_reference(1);
-  store.has_s = reader.has_reference(2);
-  dt = *reader.dt();
-  return store;
-}
-
-// A constant-coefficient estimator cannot fit a window over which alpha_P itself changes (a calibration
-// record whose reference steps): such windows would teach it the step. Marks the reference of each such
-// window's newest sample as missing, so that TrainingSet skips the window; returns how many. A change is any
-// difference between neighbouring reference values beyond rounding.
-std::size_t drop_windows_with_reference_change(std::vector<double>& p, int window, std::size_t stride) {
-  const auto k = static_cast<std::size_t>(window);
-  std::size_t last_change = 0, dropped = 0;  // index of the latest sample that differs from the one before
-  std::vector<std::size_t> marked;
-  for (std::size_t e = 0; e < p.size(); ++e) {
-    if (e > 0 && std::isfinite(p[e]) && std::isfinite(p[e - 1]) &&
-        std::abs(p[e] - p[e - 1]) > 1e-12 * std::max({1.0, std::abs(p[e]), std::abs(p[e - 1])})) {
-      last_change = e;
-    }
-    if (e + 1 < k || (e + 1 - k) % stride != 0) continue;
-    if (last_change > e + 1 - k && std::isfinite(p[e])) marked.push_back(e);
-  }
-  for (std::size_t e : marked) p[e] = kNaN;
-  dropped = marked.size();
-  return dropped;
+  return read_calibration_record(in, f.calibration, f.time_col, f.signal_col, f.dt);
 }
 
 void print_progress(const TrainingProgress& p) {
@@ -143,8 +90,11 @@ void train(TrainFlags f) {
         parse_equilibrium(f.equilibrium.empty() ? "stable" : f.equilibrium, "--equilibrium");
     nominal.units = parse_angle_unit(f.units.empty() ? "arcsec" : f.units, "--units");
   }
-  RecordColumnsStore store;
-  if (!scenario) store = read_calibration(f, nominal.dt);
+  CalibrationRecord store;
+  if (!scenario) {
+    store = read_calibration(f);
+    nominal.dt = store.dt;
+  }
   nominal.validate();
   if (!f.window && !f.window_periods && nominal.equilibrium == Equilibrium::kUnstable) {
     throw CliError(
@@ -168,17 +118,15 @@ void train(TrainFlags f) {
     sim.stride = f.stride;
     all = simulated_training_set(*scenario, window, f.seed, sim);
   } else {
-    reference_changes = drop_windows_with_reference_change(store.p, window, f.stride);
+    CalibrationTrainingSet set = calibration_training_set(store, window, f.stride);
+    reference_changes = set.reference_changes;
     if (reference_changes > 0) {
       std::fprintf(stderr,
                    "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
                    "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
                    reference_changes);
     }
-    RecordColumns columns{store.alpha, store.p,
-                          store.has_c ? std::span<const double>(store.c) : std::span<const double>{},
-                          store.has_s ? std::span<const double>(store.s) : std::span<const double>{}};
-    all.add_record(columns, f.stride);
+    all = std::move(set.set);
   }
   if (all.size() < 2) {
     throw CliError(kExitBadInput,

@@ -187,6 +187,39 @@ TEST(CliLabRecords, AdaptiveStartUpFindsTheSwingFromFarGuessesOrNone) {
   }
 }
 
+// --method window-fit without --omega0/--xi: the start-up's spectral guess decides, as for adaptive, and a
+// given --omega0 without --xi far from the data's is replaced with the same warning.
+TEST(CliLabRecords, WindowFitWithoutFirstGuessesTakesTheData) {
+  const fs::path input = test::simulated("lab-default.csv", "--seed 5");
+  const auto final_w0 = [&](const std::string& flags, std::string* err) {
+    const auto r = run_accelid("estimate --method window-fit --summary " + flags + " " + input.string() +
+                               " -o " + (test::temp_dir() / "lab-window-fit.csv").string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    *err = r.err;
+    const auto at = r.err.find(", w0 = ");
+    return at == std::string::npos ? std::nan("") : std::stod(r.err.substr(at + 7));
+  };
+  std::string err;
+  const double from_truth = final_w0("--omega0 0.1 --xi 0.005", &err);
+  EXPECT_FALSE(contains(err, "start-up: first guess")) << err;  // both given: their guess, as before
+  const double from_data = final_w0("", &err);
+  std::printf("window-fit: final w0 %.8f from the data, %.8f from the truth\n", from_data, from_truth);
+  EXPECT_LT(std::abs(from_data / from_truth - 1.0), 1e-3) << err;
+  EXPECT_TRUE(contains(err, "start-up: first guess from the data")) << err;
+  const double from_far = final_w0("--omega0 0.2", &err);
+  EXPECT_LT(std::abs(from_far / from_truth - 1.0), 1e-3) << err;
+  EXPECT_TRUE(contains(err, "times the first guess --omega0")) << err;
+  // No oscillation in the data and no --omega0: refused, naming the flags.
+  std::string flat = "t,alpha\n";
+  for (int i = 0; i < 400; ++i) flat += std::to_string(i) + ",1.5\n";
+  const fs::path flat_path = test::temp_dir() / "lab-flat.csv";
+  test::write_file(flat_path, flat);
+  const auto r = run_accelid("estimate --method window-fit " + flat_path.string() + " -o " +
+                             (test::temp_dir() / "lab-flat-out.csv").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--method window-fit without --omega0")) << r.err;
+}
+
 // The summary's final alpha_P.
 double final_alpha_p(const std::string& err) {
   const auto at = err.find("final alpha_P = ");

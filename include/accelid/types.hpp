@@ -54,6 +54,19 @@ constexpr std::string_view to_string(Status status) noexcept {
   return "unknown";
 }
 
+/// Status codes 0..6 as written in binary tables (code 6 is model_mismatch).
+inline constexpr int kStatusCodeCount = kStatusCount;
+/// The CSV word of a status code; "" when the code is not one of 0..6.
+constexpr std::string_view status_word(int code) noexcept {
+  return code >= 0 && code < kStatusCount ? to_string(static_cast<Status>(code)) : std::string_view();
+}
+/// The code of a status word; -1 when it is none.
+constexpr int status_code(std::string_view word) noexcept {
+  for (int c = 0; c < kStatusCount; ++c)
+    if (to_string(static_cast<Status>(c)) == word) return c;
+  return -1;
+}
+
 /// One estimator output for one input sample. Fields an estimator does not produce stay NaN and are
 /// written as empty CSV cells. All angles are in the signal's units.
 struct Estimate {

@@ -1,5 +1,7 @@
 #include "accelid/formats/record_csv.hpp"
 
+#include "accelid/io/csv_reader.hpp"
+
 namespace accelid {
 
 const std::vector<std::string>& record_csv_columns() {
@@ -21,6 +23,23 @@ void write_record_csv(CsvWriter& writer, const SimulatedRecord& r) {
     if (accel) writer.add(r.accel_true[i]);
     writer.end_row();
   }
+}
+
+PlotRecord read_plot_record(std::istream& in, const std::string& source, const std::string& time_column,
+                            const std::string& signal_column) {
+  CsvReader reader(in, source);
+  std::vector<int> columns{reader.require_column(time_column), reader.require_column(signal_column)};
+  const int truth = reader.find_column("alpha_p_true");
+  if (truth >= 0) columns.push_back(truth);
+  reader.select(columns);
+  PlotRecord record;
+  while (reader.read_row()) {
+    record.t.push_back(reader.value(0));
+    record.alpha.push_back(reader.value(1));
+    if (truth >= 0) record.alpha_p_true.push_back(reader.value(2));
+  }
+  if (record.t.empty()) throw CsvError(source, reader.line(), "no data rows after the header");
+  return record;
 }
 
 }  // namespace accelid

@@ -1,4 +1,5 @@
 #include "accelid/io/csv_writer.hpp"
+
 #include "write_error.hpp"
 
 #include <bit>
@@ -6,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
 namespace accelid {
 namespace {
@@ -25,6 +27,13 @@ std::string format_number(double value) {
   char text[kMaxNumberChars];
   const auto result = std::to_chars(text, text + sizeof text, value);
   return std::string(text, result.ptr);
+}
+
+std::string format_significant(double value, int digits) {
+  std::ostringstream text;
+  text.precision(digits);
+  text << value;
+  return text.str();
 }
 
 CsvWriter::CsvWriter(std::FILE* out, bool flush_each_row)

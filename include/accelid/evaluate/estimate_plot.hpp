@@ -13,7 +13,8 @@
 // bucket whose rows are all NaN keeps one NaN, which breaks the line (a gap stays visible). The status strip
 // keeps every row's status: intervals of one status closer than one pixel column are merged and every
 // interval is drawn at least one pixel column wide, so a single outlier row is visible in a 1e7-row record.
-// The library does not print; gnuplot is run as for the evaluation figures (figures.hpp).
+// The library does not print; gnuplot is run as for the evaluation figures (figures.hpp). The estimate table is
+// read by formats/estimate_table.hpp, the record by formats/record_csv.hpp, the decimation is decimation.hpp.
 #pragma once
 
 #include <array>
@@ -25,78 +26,14 @@
 #include <string_view>
 #include <vector>
 
+#include "accelid/evaluate/decimation.hpp"
 #include "accelid/evaluate/figures.hpp"
-#include "accelid/io/binary_signal.hpp"
+#include "accelid/formats/estimate_table.hpp"
+#include "accelid/formats/record_csv.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 
 namespace accelid {
-
-/// Status codes 0..6 as written by `estimate` (types.hpp; code 6 is model_mismatch).
-inline constexpr int kStatusCodeCount = kStatusCount;  // the words are types.hpp's to_string(Status)
-/// The CSV word of a status code; "" when the code is not one of 0..6.
-std::string_view status_word(int code) noexcept;
-/// The code of a status word; -1 when it is none.
-int status_code(std::string_view word) noexcept;
-
-/// A table of named float64 columns held in memory, column by column (status as its code).
-struct EstimateTable {
-  std::string source;
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> columns;
-
-  /// The column called `name`, or nullptr.
-  const std::vector<double>* find(std::string_view name) const noexcept;
-  std::size_t rows() const noexcept { return columns.empty() ? 0 : columns.front().size(); }
-};
-
-/// Reads the CSV output of `accelid estimate`. `t`, `alpha_p` and `status` are required (CsvError naming the
-/// missing column and listing those present); every other numeric column is kept; an unknown status word is a
-/// CsvError naming the line.
-EstimateTable read_estimate_csv(std::istream& in, const std::string& source);
-/// Reads a binary output of `estimate` (.npy or raw float64) whose columns are `names` (their count must be the
-/// .npy's, and for raw data gives the row length); then the same requirements as the CSV, and every status
-/// value must be an integer code 0..6 (BinaryFormatError naming the row otherwise: a wrong layout shows here).
-EstimateTable read_estimate_binary(std::istream& in, const std::string& source, BinaryLayout layout,
-                                   const std::vector<std::string>& names);
-
-/// The measured record an estimate was made from: its time and signal columns, and alpha_p_true when present.
-struct PlotRecord {
-  std::vector<double> t, alpha, alpha_p_true;  ///< alpha_p_true empty when the column is absent
-};
-/// Reads a CSV record (`accelid simulate` output or any CSV with the two columns); CsvError names a missing one.
-PlotRecord read_plot_record(std::istream& in, const std::string& source, const std::string& time_column = "t",
-                            const std::string& signal_column = "alpha");
-
-/// A line as drawn: points in time order (NaN y breaks the line).
-struct DecimatedSeries {
-  std::vector<double> x, y;
-};
-/// A band as drawn: per point, the lower and upper edge.
-struct DecimatedBand {
-  std::vector<double> x, lo, hi;
-};
-
-/// Min/max decimation of (x, y) over [x_begin, x_end] split into `buckets` equal time buckets: each bucket
-/// with finite values keeps its smallest and its largest (both, in time order; one when they are the same
-/// point), a bucket whose values are all NaN keeps one NaN point. Points outside [x_begin, x_end] fall into the
-/// end buckets. With at most 2 * buckets points the series is returned unchanged. x must not decrease.
-DecimatedSeries decimate_min_max(std::span<const double> x, std::span<const double> y, double x_begin,
-                                 double x_end, std::size_t buckets);
-/// The same for a band: per bucket the smallest lower edge and the largest upper edge at the bucket's mean x
-/// (rows where either edge is NaN are skipped; a bucket without a finite pair keeps one NaN point).
-DecimatedBand decimate_band(std::span<const double> x, std::span<const double> lo, std::span<const double> hi,
-                            double x_begin, double x_end, std::size_t buckets);
-
-/// Rows of one status from `begin` to `end` (the times of the first and the last row).
-struct StatusInterval {
-  double begin = 0.0, end = 0.0;
-  int code = 0;
-};
-/// The intervals of each status code (0..6), sorted by code then time; rows of one code less than
-/// `merge_gap` apart (one pixel column) join one interval. `codes` are the status codes of rows at times `t`.
-std::vector<StatusInterval> status_intervals(std::span<const double> t, std::span<const double> codes,
-                                             double merge_gap);
 
 struct EstimatePlotOptions {
   AngleUnit units = AngleUnit::kArcsec;  ///< units of the angle columns (axis labels only)

@@ -8,6 +8,7 @@
 // (the acceleration a(t), accel_units) as the last column.
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -20,5 +21,13 @@ namespace accelid {
 const std::vector<std::string>& record_csv_columns();
 /// Writes the header and one row per sample.
 void write_record_csv(CsvWriter& writer, const SimulatedRecord& record);
+
+/// The measured record an estimate was made from: its time and signal columns, and alpha_p_true when present.
+struct PlotRecord {
+  std::vector<double> t, alpha, alpha_p_true;  ///< alpha_p_true empty when the column is absent
+};
+/// Reads a CSV record (`accelid simulate` output or any CSV with the two columns); CsvError names a missing one.
+PlotRecord read_plot_record(std::istream& in, const std::string& source, const std::string& time_column = "t",
+                            const std::string& signal_column = "alpha");
 
 }  // namespace accelid

@@ -76,5 +76,7 @@ class CsvWriter {
 
 /// Formats `value` with the shortest representation that reads back exactly (std::to_chars).
 std::string format_number(double value);
+/// Formats `value` with `digits` significant digits (std::ostream's default notation), for messages.
+std::string format_significant(double value, int digits);
 
 }  // namespace accelid

@@ -1,4 +1,4 @@
-// apps/scaled_estimator.hpp: a signal in units that are not an angle (--units NAME --signal-scale S, or
+// accelid/pipeline/scaled_estimator.hpp: a signal in units that are not an angle (--units NAME --signal-scale S, or
 // --units linear): the estimator runs on alpha S (radians, for equation (1)'s sin), and its alpha_P,
 // alpha_C, alpha_S and alpha_p_std are divided by S again, so every output stays in the input's units.
 // w0, xi and the NIS do not depend on the scale.
@@ -9,7 +9,7 @@
 
 #include "accelid/estimate/estimator.hpp"
 
-namespace accelid::cli {
+namespace accelid {
 
 class ScaledEstimator final : public Estimator {
  public:
@@ -40,6 +40,10 @@ class ScaledEstimator final : public Estimator {
     return out;
   }
   long long startup_samples() const noexcept override { return inner_->startup_samples(); }
+  /// The innovations are scale-free: the whiteness and NIS tests of the inner estimator apply as they are.
+  const ConsistencyMonitor* consistency_monitor() const noexcept override {
+    return inner_->consistency_monitor();
+  }
 
  private:
   Estimate back(Estimate e) const noexcept {
@@ -53,4 +57,4 @@ class ScaledEstimator final : public Estimator {
   double scale_;
 };
 
-}  // namespace accelid::cli
+}  // namespace accelid

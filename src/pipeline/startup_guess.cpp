@@ -1,28 +1,23 @@
-#include "startup_guess.hpp"
+#include "accelid/pipeline/startup_guess.hpp"
 
 #include <cmath>
 #include <numbers>
-#include <sstream>
+#include <stdexcept>
 
-#include "cli_common.hpp"
+#include "accelid/io/csv_writer.hpp"
 
-namespace accelid::cli {
+namespace accelid {
 namespace {
 
 constexpr std::size_t kFirstPrefix = 256;
 
-std::string number(double v, int digits = 4) {
-  std::ostringstream s;
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+std::string number(double v, int digits = 4) { return format_significant(v, digits); }
 
 }  // namespace
 
 StartupGuess::StartupGuess(std::optional<double> omega0, std::optional<double> xi,
-                           std::optional<double> startup_s)
-    : omega0_(omega0), xi_(xi), startup_s_(startup_s) {}
+                           std::optional<double> startup_s, std::string method)
+    : omega0_(omega0), xi_(xi), startup_s_(startup_s), method_(std::move(method)) {}
 
 bool StartupGuess::observe(std::span<const double> alpha, double dt, bool at_end) {
   observed_ = true;
@@ -96,13 +91,12 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
           number(g.periods, 3) + " periods of " + number(g.rate) +
           " rad/s): too short for the start-up; give --startup-s shorter, or a longer record";
   if (!omega0_) {
-    throw CliError(
-        kExitUsage,
-        "--method adaptive without --omega0: " + reason + "; give --omega0 and --xi (first guesses)");
+    throw std::invalid_argument("--method " + method_ + " without --omega0: " + reason +
+                                "; give --omega0 and --xi (first guesses)");
   }
   if (report) checks.explain(reason);
   // The damping is not known from the data: 1 % of w0, which the start-up fit searches from.
   return {*omega0_, xi_ ? *xi_ : 0.01 * *omega0_};
 }
 
-}  // namespace accelid::cli
+}  // namespace accelid

@@ -1,16 +1,19 @@
-// apps/run_checks.hpp: the warnings and the end-of-run summary of `accelid estimate` (docs/consistency.md).
+// accelid/pipeline/run_checks.hpp: the warnings and the end-of-run summary of the estimate pipeline
+// (`accelid estimate`, Python's run_pipeline; docs/consistency.md).
 //
-// Warnings go to stderr once each, as they are found (the amplitude warning at the end, with the row where the
+// Warnings are kept once each, as they are found, and handed to the listener (the CLI prints them to stderr) (the amplitude warning at the end, with the row where the
 // bias was largest against the std): w0 dt > pi (aliasing); an amplitude whose frequency shift (about A^2/16 of
 // w0 for equation (1)'s sin, near the stable equilibrium) biases a linear model's alpha_P by more than its std; a
 // window or memory longer than the record; a --sigma far from the noise std the data show (from third
 // differences, which remove the oscillation to (w dt)^3 of its amplitude). The summary (rows per status, the final
-// alpha_P +- std, w0 and xi for the adaptive estimator, the warnings) is printed when stderr is a terminal
-// or --summary is given; --quiet silences both.
+// alpha_P +- std, w0 and xi for the adaptive estimator, the warnings) is summary_lines(); the CLI prints it when
+// stderr is a terminal or --summary is given, and --quiet silences both. Notices (a last line without a line
+// end, accel cells left empty) go to the listener too but are not counted among the warnings.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -19,11 +22,9 @@
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
 
-namespace accelid::cli {
+namespace accelid {
 
 struct RunCheckSettings {
-  bool quiet = false;
-  bool summary = false;  ///< --summary (the summary is also printed when stderr is a terminal)
   std::string method;
   std::string units = "arcsec";
   bool linear_model = true;  ///< kalman, lsq, adaline: the amplitude bias warning applies
@@ -32,10 +33,15 @@ struct RunCheckSettings {
 
 class RunChecks {
  public:
-  explicit RunChecks(RunCheckSettings settings);
+  /// Sees each warning's text as it is found; `counted`: a warning of the summary, false for a notice.
+  using Listener = std::function<void(const std::string& text, bool counted)>;
 
-  /// Prints "accelid: warning: <text>" (unless quiet) the first time `key` is warned, and keeps it for the summary.
+  explicit RunChecks(RunCheckSettings settings, Listener listener = {});
+
+  /// Keeps `text` for the summary and hands it to the listener, the first time `key` is warned.
   void warn(const std::string& key, const std::string& text);
+  /// A message that is not one of the summary's warnings (handed to the listener, kept in notices()).
+  void notice(const std::string& text);
   /// Once the parameters are known: the aliasing warning; `sigma` (signal units, NaN: not given) for the
   /// noise check; `window` (samples, 0: none) for the record-length check, named by `window_what`.
   void configure(const OscillatorParameters& p, double sigma, long long window,
@@ -56,14 +62,22 @@ class RunChecks {
   /// A row the whiteness test flagged (model_mismatch for correlated innovations), with the window's lag-1
   /// autocorrelation; finish() warns once about them.
   void observe_correlated(double lag1);
-  /// End of the record: the remaining warnings and the summary.
+  /// End of the record: the remaining warnings.
   void finish();
+  /// The summary, one line each (the CLI prefixes "accelid: summary: "): rows per status, the notes, the
+  /// final estimate, the holds, the warnings.
+  std::vector<std::string> summary_lines() const;
+  const std::vector<std::string>& warnings() const noexcept { return warnings_; }
+  const std::vector<std::string>& notices() const noexcept { return notices_; }
+  /// The keys of warnings(), in the same order ("aliasing", "sigma", "no-estimate", ...).
+  const std::vector<std::string>& warning_keys() const noexcept { return keys_; }
 
  private:
   void check_noise();
 
   RunCheckSettings settings_;
-  std::vector<std::string> keys_, warnings_;
+  Listener listener_;
+  std::vector<std::string> keys_, warnings_, notices_;
   std::vector<std::string> notes_, reasons_;
   double signal_scale_ = 0.0;  // 0: the units are an angle
   std::array<std::uint64_t, kStatusCount> counts_{};
@@ -91,7 +105,4 @@ class RunChecks {
   double worst_bias_ratio_ = 0.0, worst_bias_ = 0.0, worst_amplitude_deg_ = 0.0, worst_shift_ = 0.0;
 };
 
-/// True when the summary should be printed: --summary, or stderr is a terminal; never with --quiet.
-bool summary_wanted(bool summary_flag, bool quiet);
-
-}  // namespace accelid::cli
+}  // namespace accelid

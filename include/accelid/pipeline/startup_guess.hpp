@@ -1,4 +1,5 @@
-// apps/startup_guess.hpp: the data's own first guess for `accelid estimate --method adaptive`.
+// accelid/pipeline/startup_guess.hpp: the data's own first guess for the methods that identify w0 and xi
+// (`accelid estimate --method adaptive` and `--method window-fit`).
 //
 // Before the estimator is built (PipelineOptions::prefix), the first rows are held and their periodogram is
 // taken (estimate/kernels/spectral_guess.hpp) on a prefix that doubles from --startup-s (or 256 samples)
@@ -19,9 +20,9 @@
 #include <string>
 
 #include "accelid/estimate/kernels/spectral_guess.hpp"
-#include "run_checks.hpp"
+#include "accelid/pipeline/run_checks.hpp"
 
-namespace accelid::cli {
+namespace accelid {
 
 class StartupGuess {
  public:
@@ -30,20 +31,23 @@ class StartupGuess {
   /// A given --omega0 within this ratio of the data's (either way) is kept.
   static constexpr double kFarRatio = 1.25;
 
-  StartupGuess(std::optional<double> omega0, std::optional<double> xi, std::optional<double> startup_s);
+  /// `method` names the method in the error without a guess ("adaptive", "window-fit").
+  StartupGuess(std::optional<double> omega0, std::optional<double> xi, std::optional<double> startup_s,
+               std::string method = "adaptive");
   /// The PipelineOptions::prefix hook: true once the guess is decided.
   bool observe(std::span<const double> alpha, double dt, bool at_end);
-  /// The first guess (w0, xi) to build the estimator with; throws CliError when there is none (no --omega0
-  /// and no oscillation in the data). Reports to `checks` once (note, warning, reasons).
+  /// The first guess (w0, xi) to build the estimator with; throws std::invalid_argument when there is none
+  /// (no --omega0 and no oscillation in the data). Reports to `checks` once (note, warning, reasons).
   /// `radians_per_unit`: the signal's scale, for the amplitude correction of the pendulum's frequency.
   std::pair<double, double> first_guess(RunChecks& checks, double radians_per_unit);
   const SpectralGuess& found() const noexcept { return found_; }
 
  private:
   std::optional<double> omega0_, xi_, startup_s_;
+  std::string method_;
   std::size_t next_ = 0;
   bool decided_ = false, reported_ = false, observed_ = false;
   SpectralGuess found_;
 };
 
-}  // namespace accelid::cli
+}  // namespace accelid

@@ -1,15 +1,13 @@
-#include "run_checks.hpp"
-
-#include <unistd.h>
+#include "accelid/pipeline/run_checks.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <iostream>
 #include <numbers>
 #include <sstream>
 
-namespace accelid::cli {
+#include "accelid/io/csv_writer.hpp"
+
+namespace accelid {
 namespace {
 
 // Third differences of white noise have variance (1 + 9 + 9 + 1) sigma^2 = 20 sigma^2.
@@ -20,21 +18,12 @@ constexpr std::size_t kNoiseSamples = 20000;
 constexpr double kNoiseRatio = 2.0;
 constexpr double kNoiseFloor = 1e-3;
 
-std::string number(double v, int digits = 3) {
-  std::ostringstream s;
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+std::string number(double v, int digits = 3) { return format_significant(v, digits); }
 
 }  // namespace
 
-bool summary_wanted(bool summary_flag, bool quiet) {
-  if (quiet) return false;
-  return summary_flag || ::isatty(STDERR_FILENO) == 1;
-}
-
-RunChecks::RunChecks(RunCheckSettings settings) : settings_(std::move(settings)) {
+RunChecks::RunChecks(RunCheckSettings settings, Listener listener)
+    : settings_(std::move(settings)), listener_(std::move(listener)) {
   third_differences_.reserve(kNoiseSamples);
 }
 
@@ -42,7 +31,12 @@ void RunChecks::warn(const std::string& key, const std::string& text) {
   if (std::find(keys_.begin(), keys_.end(), key) != keys_.end()) return;
   keys_.push_back(key);
   warnings_.push_back(text);
-  if (!settings_.quiet) std::cerr << "accelid: warning: " << text << "\n";
+  if (listener_) listener_(text, true);
+}
+
+void RunChecks::notice(const std::string& text) {
+  notices_.push_back(text);
+  if (listener_) listener_(text, false);
 }
 
 void RunChecks::configure(const OscillatorParameters& p, double sigma, long long window,
@@ -196,9 +190,12 @@ void RunChecks::finish() {
     if (why.empty()) why = "every input row was a gap or an outlier";
     warn("no-estimate", "no row has an estimate: " + why);
   }
-  if (!summary_wanted(settings_.summary, settings_.quiet)) return;
+}
+
+std::vector<std::string> RunChecks::summary_lines() const {
+  std::vector<std::string> lines;
   std::ostringstream s;
-  s << "accelid: summary: " << rows_ << " rows (" << settings_.method << "):";
+  s << rows_ << " rows (" << settings_.method << "):";
   bool first = true;
   for (int code = 0; code < kStatusCount; ++code) {
     if (counts_[static_cast<std::size_t>(code)] == 0) continue;
@@ -206,33 +203,35 @@ void RunChecks::finish() {
       << counts_[static_cast<std::size_t>(code)];
     first = false;
   }
-  s << "\n";
-  for (const auto& n : notes_) s << "accelid: summary: " << n << "\n";
+  lines.push_back(s.str());
+  lines.insert(lines.end(), notes_.begin(), notes_.end());
+  s.str("");
   if (have_last_) {
-    s << "accelid: summary: final alpha_P = " << number(last_.alpha_p, 10);
+    s << "final alpha_P = " << number(last_.alpha_p, 10);
     if (std::isfinite(last_.alpha_p_std)) s << " +- " << number(last_.alpha_p_std, 3);
     s << " " << settings_.units << " (status " << to_string(last_.status) << ")";
     if (settings_.adaptive) {
       s << ", w0 = " << number(last_.omega0, 8) << " +- " << number(last_.omega0_std, 3)
         << " rad/s, xi = " << number(last_.xi, 6) << " +- " << number(last_.xi_std, 3) << " 1/s";
     }
-    s << "\n";
   } else {
-    s << "accelid: summary: no estimate (every row " << (rows_ > 0 ? "without one" : "missing") << ")\n";
+    s << "no estimate (every row " << (rows_ > 0 ? "without one" : "missing") << ")";
   }
+  lines.push_back(s.str());
   if (holds_ > 0) {
-    s << "accelid: summary: ";
+    s.str("");
     if (held_) {
       s << "w0 and xi held since t = " << number(held_since_, 8) << " s: the swing is below the noise";
     } else {
       s << "w0 and xi were held, last from t = " << number(held_since_, 8) << " s, and resumed";
     }
-    s << " (" << holds_ << (holds_ == 1 ? " hold" : " holds") << ")\n";
+    s << " (" << holds_ << (holds_ == 1 ? " hold" : " holds") << ")";
+    lines.push_back(s.str());
   }
-  s << "accelid: summary: " << warnings_.size() << " warning" << (warnings_.size() == 1 ? "" : "s")
-    << (warnings_.empty() ? "" : ":") << "\n";
-  for (const auto& w : warnings_) s << "accelid: summary:   " << w << "\n";
-  std::cerr << s.str();
+  lines.push_back(std::to_string(warnings_.size()) + " warning" + (warnings_.size() == 1 ? "" : "s") +
+                  (warnings_.empty() ? "" : ":"));
+  for (const auto& w : warnings_) lines.push_back("  " + w);
+  return lines;
 }
 
-}  // namespace accelid::cli
+}  // namespace accelid
