@@ -43,6 +43,7 @@ set(ACCELID_PYTHON_SOURCES
   gravity.cpp
   model_simulate.cpp
   module.cpp
+  pipeline.cpp
   training_and_io.cpp)
 accelid_check_listed(${CMAKE_CURRENT_SOURCE_DIR}/src "*.cpp" ${ACCELID_PYTHON_SOURCES})
 list(TRANSFORM ACCELID_PYTHON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)

@@ -127,6 +127,7 @@ void bind_io(py::module_& m);
 void bind_evaluation(py::module_& m);
 void bind_acceleration(py::module_& m);
 void bind_gravity(py::module_& m);
+void bind_pipeline(py::module_& m);
 
 }  // namespace accelid::python
 

@@ -114,4 +114,5 @@ PYBIND11_MODULE(_core, m) {
   bind_evaluation(m);
   bind_acceleration(m);
   bind_gravity(m);
+  bind_pipeline(m);
 }

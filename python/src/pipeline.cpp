@@ -1,0 +1,204 @@
+// python/src/pipeline.cpp: accelid.run_pipeline, the estimate pipeline of `accelid estimate`
+// (accelid/pipeline/estimate_pipeline.hpp) on a file or on arrays, with the same run checks: the same rows,
+// warnings, notices and summary lines as the CLI.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "accelid/estimate/registry.hpp"
+#include "accelid/formats/weights_json.hpp"
+#include "accelid/io/csv_writer.hpp"
+#include "accelid/pipeline/checked_estimator.hpp"
+#include "accelid/pipeline/estimate_pipeline.hpp"
+#include "accelid/pipeline/startup_guess.hpp"
+#include "bindings.hpp"
+
+namespace accelid::python {
+namespace {
+
+/// The rows in memory, column by column (status as its code).
+struct Table {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+};
+
+class TableRows final : public EstimateRowSink {
+ public:
+  TableRows(Table& table, const std::vector<std::string>& names) : table_(table) {
+    table_.names = names;
+    table_.columns.assign(names.size(), {});
+  }
+  void add(double value) override { table_.columns[cell_++].push_back(value); }
+  void add(Status status) override {
+    table_.columns[cell_++].push_back(static_cast<double>(static_cast<int>(status)));
+  }
+  void end_row() override { cell_ = 0; }
+  void finish() override {}
+
+ private:
+  Table& table_;
+  std::size_t cell_ = 0;
+};
+
+py::dict to_dict(Table& table) {
+  py::dict out;
+  for (std::size_t i = 0; i < table.names.size(); ++i) {
+    if (table.names[i] == "status") {
+      std::vector<std::uint8_t> codes(table.columns[i].begin(), table.columns[i].end());
+      out[py::str(table.names[i])] = take_vector(std::move(codes));
+    } else {
+      out[py::str(table.names[i])] = take_vector(std::move(table.columns[i]));
+    }
+  }
+  return out;
+}
+
+EstimatorSettings settings_from(Method method, const py::object& options) {
+  EstimatorSettings settings;
+  if (options.is_none()) return settings;
+  switch (method) {
+    case Method::kKalman: settings.kalman = options.cast<KalmanFilterOptions>(); break;
+    case Method::kLsq: settings.lsq = options.cast<SlidingLsqOptions>(); break;
+    case Method::kAdaline: settings.adaline = options.cast<Adaline::Options>(); break;
+    case Method::kAdaptive: settings.adaptive = options.cast<AdaptiveEkf::Options>(); break;
+    case Method::kWindowFit: settings.window_fit = options.cast<WindowFit::Options>(); break;
+  }
+  return settings;
+}
+
+/// An array record as the bytes of the binary formats, which the pipeline reads back exactly: raw float64
+/// samples (with dt), or an (N, 2) .npy of (t, alpha) rows (with the time stamps).
+std::string binary_record(std::span<const double> alpha, std::span<const double> t) {
+  std::string bytes = t.empty() ? std::string() : npy_header(alpha.size(), 2);
+  const auto append = [&bytes](double v) {
+    char raw[sizeof v];
+    std::memcpy(raw, &v, sizeof v);  // the formats are little-endian, as every platform accelid builds on
+    bytes.append(raw, sizeof raw);
+  };
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
+    if (!t.empty()) append(t[i]);
+    append(alpha[i]);
+  }
+  return bytes;
+}
+
+py::dict run(const py::object& record, const std::string& method_name, std::optional<double> dt,
+             const py::object& t, std::optional<double> omega0, std::optional<double> xi,
+             const std::string& equilibrium, const std::string& units, const py::object& options,
+             std::optional<double> startup_s, const std::string& time_col, const std::string& signal_col,
+             const std::string& weights, bool smooth, const std::string& input_format) {
+  const Method method = parse_method(method_name, "method");
+  if (smooth && method != Method::kAdaptive) throw py::value_error("smooth: only for method 'adaptive'");
+  if (method == Method::kAdaline && weights.empty())
+    throw py::value_error("method 'adaline' needs weights (a file made by `accelid train`)");
+  const AngleUnit unit = parse_angle_unit(units, "units");
+  const Equilibrium eq = parse_equilibrium(equilibrium, "equilibrium");
+  const EstimatorSettings base = settings_from(method, options);
+
+  RunChecks checks(run_check_settings(method, units));
+  const bool guessed = method == Method::kAdaptive || (method == Method::kWindowFit && !(omega0 && xi));
+  auto startup = guessed ? std::make_shared<StartupGuess>(omega0, xi, startup_s, method_name) : nullptr;
+  const EstimatorFactory factory = [&](double step) -> std::unique_ptr<Estimator> {
+    EstimatorSettings settings = base;
+    std::optional<double> w0 = omega0, damping = xi;
+    if (startup) std::tie(w0, damping) = startup->first_guess(checks, radians_per_unit(unit));
+    if (method == Method::kAdaline) {
+      const AdalineWeightsFile file = load_weights_json(weights, WeightsExpectation{.window = 0, .dt = step});
+      settings.adaline.window = file.window();
+      settings.adaline_weights = file.weights;
+      return make_checked_estimator(method, file.nominal, settings, checks);
+    }
+    if (!w0 || !damping) {
+      throw py::value_error("method '" + method_name +
+                            "' needs omega0 and xi (the element's w0, rad/s, and xi, 1/s)");
+    }
+    OscillatorParameters p{.omega0 = *w0, .xi = *damping, .dt = step, .equilibrium = eq, .units = unit};
+    p.validate();
+    if (method == Method::kAdaptive && startup_s)
+      settings.adaptive.startup_periods = startup_periods_from_seconds(*startup_s, p);
+    return make_checked_estimator(method, p, settings, checks, smooth);
+  };
+  PipelineOptions pipeline;
+  pipeline.checks = &checks;
+  if (startup) {
+    pipeline.prefix = [startup](std::span<const double> alpha, double step, bool at_end) {
+      return startup->observe(alpha, step, at_end);
+    };
+  }
+  Table table;
+  const RowSinkFactory output = [&table](const std::vector<std::string>& names) {
+    return std::make_unique<TableRows>(table, names);
+  };
+  SignalColumns columns;
+  columns.time = time_col;
+  columns.signal = signal_col;
+  std::unique_ptr<std::istream> in;
+  std::string source;
+  TableFormat format = TableFormat::kCsv;
+  if (py::isinstance<py::str>(record) || py::hasattr(record, "__fspath__")) {
+    source = py::str(py::module_::import("os").attr("fspath")(record)).cast<std::string>();
+    auto file = std::make_unique<std::ifstream>(source, std::ios::binary);
+    if (!*file) throw py::value_error("cannot read '" + source + "'");
+    in = std::move(file);
+    format = parse_table_format(input_format, source, "input_format");
+  } else {
+    const InputArray alpha_array = record.cast<InputArray>();
+    const std::span<const double> alpha = samples_of(alpha_array, "record");
+    std::span<const double> times;
+    InputArray t_array;
+    if (!t.is_none()) {
+      t_array = t.cast<InputArray>();
+      times = samples_of(t_array, "t");
+      if (times.size() != alpha.size()) throw py::value_error("t and the record differ in length");
+    } else if (!dt) {
+      throw py::value_error("an array record without t needs dt");
+    }
+    source = "<array>";
+    in = std::make_unique<std::istringstream>(binary_record(alpha, times));
+    format = times.empty() ? TableFormat::kF64 : TableFormat::kNpy;
+  }
+  {
+    SampleSource reader(*in, source, format, columns, dt);
+    if (smooth) {
+      run_batch_pipeline(reader, factory, output, pipeline);
+    } else {
+      run_pipeline(reader, factory, output, pipeline);
+    }
+  }
+  checks.finish();
+  py::dict result;
+  result["rows"] = to_dict(table);
+  result["warnings"] = checks.warnings();
+  result["warning_keys"] = checks.warning_keys();
+  result["notices"] = checks.notices();
+  result["summary"] = checks.summary_lines();
+  return result;
+}
+
+}  // namespace
+
+void bind_pipeline(py::module_& m) {
+  m.def(
+      "run_pipeline", &run, py::arg("record"), py::arg("method") = "kalman", py::kw_only(),
+      py::arg("dt") = py::none(), py::arg("t") = py::none(), py::arg("omega0") = py::none(),
+      py::arg("xi") = py::none(), py::arg("equilibrium") = "stable", py::arg("units") = "arcsec",
+      py::arg("options") = py::none(), py::arg("startup_s") = py::none(), py::arg("time_col") = "t",
+      py::arg("signal_col") = "alpha", py::arg("weights") = "", py::arg("smooth") = false,
+      py::arg("input_format") = "auto",
+      "The estimate pipeline of `accelid estimate` (docs/python.md, \"run_pipeline\"): `record` is a file "
+      "(CSV, .npy or .f64, as the CLI reads them) or an array of samples (with `dt`, or time stamps `t`). "
+      "Returns {'rows': {column: array} as the CLI's columns (status as uint8 codes), 'warnings': [...], "
+      "'warning_keys': [...], 'notices': [...], 'summary': [...]}: the CLI's warnings and summary lines "
+      "without their 'accelid: warning: ' / 'accelid: summary: ' prefixes. `options` is the method's Options "
+      "object (None: its defaults); adaptive and window-fit without omega0/xi take the data's first guess.");
+}
+
+}  // namespace accelid::python
