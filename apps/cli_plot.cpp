@@ -33,13 +33,6 @@ struct PlotFlags {
   bool time_col_given = false, signal_col_given = false;  // not their defaults: given on the command line
 };
 
-/// The column layouts `accelid estimate --method M` writes (formats/estimate_table.hpp).
-std::vector<std::string> method_layout(const std::string& method) {
-  return estimate_columns(method_outputs(parse_method(method)), /*accel=*/false);
-}
-
-constexpr const char* kMethods[] = {"kalman", "lsq", "adaline", "adaptive"};
-
 std::vector<std::string> split_names(const std::string& text) {
   std::vector<std::string> out;
   std::size_t start = 0;
@@ -57,9 +50,8 @@ std::vector<std::string> split_names(const std::string& text) {
 /// column count is the file's, when exactly one has it.
 std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) {
   if (!f.columns.empty()) {
-    for (const char* m : kMethods)
-      if (f.columns == m) return method_layout(m);
-    return split_names(f.columns);
+    auto layout = named_estimate_layout(f.columns);  // the layouts are formats/estimate_table.hpp's
+    return layout.empty() ? split_names(f.columns) : layout;
   }
   if (format == TableFormat::kF64) {
     throw CliError(kExitUsage,
@@ -69,18 +61,8 @@ std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) 
   }
   InputFile file(f.estimate);
   const std::size_t count = read_npy_header(file.stream(), file.name()).columns;
-  std::vector<std::string> match;
   std::string known;
-  for (const char* m : kMethods) {
-    const auto layout = method_layout(m);
-    known += std::string(known.empty() ? "" : ", ") + m + " " + std::to_string(layout.size());
-    if (layout.size() == count && (match.empty() || match == layout)) {
-      match = layout;
-    } else if (layout.size() == count) {
-      match = {};
-      break;
-    }
-  }
+  std::vector<std::string> match = estimate_layout_with(count, &known);
   if (match.empty()) {
     throw CliError(kExitUsage,
                    f.estimate + ": " + std::to_string(count) +

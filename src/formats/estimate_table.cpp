@@ -51,6 +51,32 @@ std::vector<std::string> estimate_columns(const MethodOutputs& outputs, bool acc
   return columns;
 }
 
+namespace {
+constexpr std::string_view kLayoutMethods[] = {"kalman", "lsq", "adaline", "adaptive"};
+}  // namespace
+
+std::vector<std::string> named_estimate_layout(std::string_view method) {
+  for (const std::string_view m : kLayoutMethods)
+    if (method == m) return estimate_columns(method_outputs(parse_method(m)), /*accel=*/false);
+  return {};
+}
+
+std::vector<std::string> estimate_layout_with(std::size_t count, std::string* known) {
+  std::vector<std::string> match;
+  for (const std::string_view m : kLayoutMethods) {
+    const auto layout = named_estimate_layout(m);
+    if (known != nullptr)
+      *known +=
+          std::string(known->empty() ? "" : ", ") + std::string(m) + " " + std::to_string(layout.size());
+    if (layout.size() == count && (match.empty() || match == layout)) {
+      match = layout;
+    } else if (layout.size() == count) {
+      return {};  // two layouts of this width: the names cannot be told
+    }
+  }
+  return match;
+}
+
 EstimateTableWriter::EstimateTableWriter(std::FILE* out, TableFormat format, bool follow,
                                          const std::vector<std::string>& columns) {
   if (format == TableFormat::kCsv) {

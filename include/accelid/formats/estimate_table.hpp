@@ -4,9 +4,10 @@
 // Formats: csv, or f64 / npy holding the CSV header's columns in the same order as a row-major (N, columns)
 // float64 table, status as its numeric code (types.hpp: 0 ok, 1 warmup, 2 gap, 3 outlier, 4 rank_deficient,
 // 5 numerical_failure, 6 model_mismatch). "auto" picks by the file name: .npy is npy, .f64 is f64, anything
-// else (and '-') is csv. Read back by read_estimate_csv / read_estimate_binary. The same formats are read as input (sample_source.hpp): csv (SignalReader: named
-// columns, comments, CRLF); f64 (raw little-endian float64, one sample per value, t = i dt, dt required); npy
-// (shape (N,): samples as f64; shape (N, 2): rows (t, alpha) with the CSV time rules).
+// else (and '-') is csv. Read back by read_estimate_csv / read_estimate_binary. The same formats are read as
+// input (sample_source.hpp): csv (SignalReader: named columns, comments, CRLF); f64 (raw little-endian
+// float64, one sample per value, t = i dt, dt required); npy (shape (N,): samples as f64; shape (N, 2): rows
+// (t, alpha) with the CSV time rules).
 #pragma once
 
 #include <cstdio>
@@ -32,6 +33,14 @@ BinaryLayout binary_layout(TableFormat format) noexcept;
 /// The estimate table's header: t, alpha_p, alpha_c, alpha_s, alpha_p_std, nis, [omega0, omega0_std, xi, xi_std
 /// when the estimator identifies them], [its extra outputs...], [accel, accel_std when `accel`], status.
 std::vector<std::string> estimate_columns(const MethodOutputs& outputs, bool accel);
+
+/// The layout (estimate_columns without accel) of `--method NAME` for the names a binary table's reader takes
+/// for its columns (kalman, lsq, adaline, adaptive); empty for any other text.
+std::vector<std::string> named_estimate_layout(std::string_view method);
+/// The layout of those methods that has `count` columns when exactly one has it, else empty; `known` (may be
+/// null) gets the column counts looked at, in that order, up to the second layout of that width
+/// ("kalman 7, lsq 9, ...") for the message.
+std::vector<std::string> estimate_layout_with(std::size_t count, std::string* known = nullptr);
 
 /// Where the pipeline puts its rows: a file (EstimateTableWriter) or memory (Python).
 class EstimateRowSink {
