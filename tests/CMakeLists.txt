@@ -69,6 +69,7 @@ set(ACCELID_TESTS
   parameter_hold_test
   parameters_test
   registry_test
+  run_checks_test
   scenario_test
   simulator_test
   sliding_lsq_test
