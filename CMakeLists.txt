@@ -55,6 +55,7 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
+  estimate/option_table.cpp
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
   estimate/whiteness_test.cpp

@@ -6,7 +6,10 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <optional>
+#include <set>
+#include <type_traits>
 #include <sstream>
 #include <tuple>
 
@@ -18,6 +21,7 @@
 #include "scaled_estimator.hpp"
 #include "startup_guess.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/estimate/option_tables.hpp"
 #include "accelid/estimate/registry.hpp"
 #include "accelid/formats/weights_json.hpp"
 
@@ -44,45 +48,47 @@ struct EstimateFlags {
   std::string sample_times = "actual";
   std::string stamp = "sample";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
-  // consistency test (every method)
-  double alarm_rate = 1e-4;
-  int consistency_window = 0;
   bool summary = false, quiet = false;
+  // The options of each method: every field of a table (estimate/option_tables.hpp) is a flag, set here by
+  // the generated options (add_table_options); the flags below have a meaning of their own on the command
+  // line and are applied by the *_options() builders.
+  KalmanFilter::Options kalman;
+  SlidingLsq::Options lsq;
+  Adaline::Options adaline;
+  AdaptiveEkf::Options adaptive;
+  WindowFit::Options window_fit;
   // kalman
   std::string model = "ode", phi = "closed";
-  double q_r = 0.0, q_osc = 0.0, gate = 0.0, r0 = 0.0;
-  int gate_recovery = 10;
-  std::optional<double> a_max, sigma_r0;
-  bool diffuse = false;
-  // lsq
+  // lsq, window-fit, adaline: the window in samples, seconds or periods (one of them)
   std::optional<int> window;
   std::optional<double> window_s, window_periods;
   std::string form = "direct", gaps = "recompute";
   // adaptive
   bool smooth = false;
-  double alpha_p_walk = 0.0, outlier_gate = 5.0;
   std::optional<double> memory_periods, memory_s;
   std::string memory = "finite";
-  double change_threshold = AdaptiveEkf::Options{}.change_threshold;
-  double change_memory = AdaptiveEkf::Options{}.change_memory;
-  double amplitude_walk_sigma = AdaptiveEkf::Options{}.amplitude_walk_sigma;
-  double damping_walk_sigma = AdaptiveEkf::Options{}.damping_walk_sigma;
-  double startup_check = AdaptiveEkf::Options{}.startup_check;
-  double reacquire_periods = AdaptiveEkf::Options{}.reacquire_periods;
   std::optional<double> startup_s;  // start-up window, s (default: startup_periods of the first guess)
-  // window-fit (--window, --window-s, --window-periods and --outlier-gate shared with lsq, adaptive)
-  int iterations = WindowFit::Options{}.iterations;
-  int acquisition_iterations = WindowFit::Options{}.acquisition_iterations;
-  double huber_k = WindowFit::Options{}.huber_k;
-  double hac_lag_periods = WindowFit::Options{}.hac_lag_periods;
-  double hold_amplitude = AdaptiveEkf::Options{}.hold_amplitude;
   // adaline
   std::string weights;
   bool adapt = false;
-  double gamma = 0.01;
   std::string reference_cols = "alpha_p_true,alpha_c_true,alpha_s_true";
   AccelFlags accel;  // every method: accel, accel_std columns (accel_options.hpp)
 };
+
+/// The member of `f` that holds the options of the table `rows`.
+template <typename Options>
+Options& options_of(EstimateFlags& f, std::span<const OptionRow<Options>>) {
+  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) return f.kalman;
+  if constexpr (std::is_same_v<Options, SlidingLsqOptions>) return f.lsq;
+  if constexpr (std::is_same_v<Options, Adaline::Options>) return f.adaline;
+  if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) return f.adaptive;
+  if constexpr (std::is_same_v<Options, WindowFitOptions>) return f.window_fit;
+}
+
+/// Flags of the tables declared by hand: their value is not the member's (--sigma's "not given" per
+/// method, the window in samples, seconds or periods, the adaptive memory's exclusive forms).
+const std::set<std::string> kFlagsByHand{"--sigma", "--window", "--window-periods", "--memory-periods",
+                                         "--memory-s"};
 
 std::array<std::string, 3> split_reference_columns(const std::string& text) {
   std::array<std::string, 3> out{};
@@ -125,15 +131,11 @@ int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {
 }
 
 AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
-  AdaptiveEkf::Options o;
-  o.noise_std = f.sigma ? *f.sigma : 0.0;  // 0: the robust std of the start-up fit's residuals
-  o.alpha_p_walk = f.alpha_p_walk;
-  o.outlier_gate = f.outlier_gate;
-  o.alarm_rate = f.alarm_rate;
-  o.consistency_window = f.consistency_window;
+  AdaptiveEkf::Options o = f.adaptive;
+  o.noise_std = f.sigma ? *f.sigma : 0.0;  // not given: the robust std of the start-up fit's residuals
   if (f.memory_periods && f.memory_s)
     throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
-  o.memory_whole = f.memory == "whole";
+  o.memory_whole = o.memory_whole || f.memory == "whole";
   if (o.memory_whole && (f.memory_periods || f.memory_s)) {
     throw CliError(kExitUsage, "--memory whole has no length: drop --memory-periods / --memory-s");
   }
@@ -147,26 +149,13 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
       throw CliError(kExitUsage, "--memory-s must be > 0 s");
     o.memory_s = *f.memory_s;
   }
-  if (!(f.change_threshold > 0.0))
-    throw CliError(kExitUsage, "--change-threshold must be > 0 (inf: no detector)");
-  o.change_threshold = f.change_threshold;
-  if (!(f.change_memory > 0.0 && f.change_memory <= 1.0))
-    throw CliError(kExitUsage, "--change-memory must be in (0, 1]");
-  o.change_memory = f.change_memory;
-  if (!(f.amplitude_walk_sigma >= 0.0 && std::isfinite(f.amplitude_walk_sigma)))
-    throw CliError(kExitUsage, "--amplitude-walk-sigma must be >= 0");
-  o.amplitude_walk_sigma = f.amplitude_walk_sigma;
-  // Range errors name the flag through kEstimateFieldFlags (validate() names the field).
-  o.damping_walk_sigma = f.damping_walk_sigma;
-  o.startup_check = f.startup_check;
-  o.reacquire_periods = f.reacquire_periods;
-  o.hold_amplitude = f.hold_amplitude;
+  // Range errors name the flag through estimate_field_flags() (validate() names the field).
   return o;
 }
 
 KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorParameters& p,
                                      RunChecks& checks) {
-  KalmanFilter::Options o;
+  KalmanFilter::Options o = f.kalman;
   o.model = parse_state_model(f.model, "--model");
   if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
     checks.warn("model",
@@ -176,21 +165,11 @@ KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorPar
   }
   o.phi = parse_phi_choice(f.phi, "--phi");
   o.sigma = sigma_in_units(f, p);
-  o.q_r = f.q_r;
-  o.q_osc = f.q_osc;
-  o.gate_chi2 = f.gate;
-  o.r0 = f.r0;
-  if (f.a_max) o.a_max = *f.a_max;
-  if (f.sigma_r0) o.sigma_r0 = *f.sigma_r0;
-  o.diffuse = f.diffuse;
-  o.gate_recovery = f.gate_recovery;
-  o.alarm_rate = f.alarm_rate;
-  o.consistency_window = f.consistency_window;
   return o;
 }
 
 SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParameters& p) {
-  SlidingLsq::Options o;
+  SlidingLsq::Options o = f.lsq;
   o.window = lsq_window(f, p);
   if (f.form != "direct" && f.form != "recursive")
     throw CliError(kExitUsage, "--form '" + f.form + "': use direct or recursive");
@@ -199,21 +178,12 @@ SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParamete
     throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
   o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
   o.sigma = sigma_in_units(f, p);
-  o.alarm_rate = f.alarm_rate;
-  o.consistency_window = f.consistency_window;
   return o;
 }
 
 WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorParameters& p) {
-  WindowFit::Options o;
+  WindowFit::Options o = f.window_fit;
   o.window = lsq_window(f, p);  // the LSQ's flags and default: 2 damped periods of the first guess
-  o.iterations = f.iterations;
-  o.acquisition_iterations = f.acquisition_iterations;
-  o.huber_k = f.huber_k;
-  o.hac_lag_periods = f.hac_lag_periods;
-  o.outlier_gate = f.outlier_gate;
-  o.alarm_rate = f.alarm_rate;
-  o.consistency_window = f.consistency_window;
   return o;
 }
 
@@ -303,11 +273,9 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         const AdalineWeightsFile file =
             load_weights_json(f.weights, WeightsExpectation{.window = f.window.value_or(0), .dt = dt});
         Adaline::Options& o = settings.adaline;
+        o = f.adaline;
         o.window = file.window();
-        o.gamma = f.gamma;
         o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
-        o.alarm_rate = f.alarm_rate;
-        o.consistency_window = f.consistency_window;
         if (f.units != to_string(file.nominal.units)) {
           throw CliError(kExitUsage,
                          "--units " + f.units + " differs from the weights file's units (" +
@@ -326,7 +294,7 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
 // The library names its fields (q_r = -1 ...); the user typed flags (--q-r). A window given in seconds or
 // periods is named by the flag that gave it.
 [[noreturn]] void rethrow_with_flag_names(const EstimateFlags& f, const std::invalid_argument& e) {
-  std::string message = with_flag_names(e.what(), kEstimateFieldFlags);
+  std::string message = with_flag_names(e.what(), estimate_field_flags());
   if (message.rfind("--window = ", 0) == 0 && (f.window_s || f.window_periods)) {
     message = (f.window_s ? "--window-s " + format_number(*f.window_s)
                           : "--window-periods " + format_number(*f.window_periods)) +
@@ -354,12 +322,14 @@ EstimateFlags in_radians(const EstimateFlags& f, double radians_per_unit) {
   g.units = "rad";
   g.input_scale = s;
   if (g.sigma) *g.sigma *= s;
-  g.alpha_p_walk *= s;
-  g.q_r *= s * s;
-  g.q_osc *= s * s;
-  g.r0 *= s;
-  if (g.a_max) *g.a_max *= s;
-  if (g.sigma_r0) *g.sigma_r0 *= s;
+  // Every option in signal units (unit_power of its row): value s^power.
+  visit_option_tables([&](Method, auto rows) {
+    for (const auto& row : rows) {
+      if (row.unit_power == 0 || row.real == nullptr) continue;
+      auto& o = options_of(g, rows);
+      o.*row.real *= row.unit_power == 1 ? s : s * s;
+    }
+  });
   return g;
 }
 
@@ -594,13 +564,6 @@ void add_estimate_command(CLI::App& app) {
                   "csv | f64 | npy (the CSV columns as float64, status as its code) | auto (by extension)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
-  cmd->add_option("--alarm-rate", f->alarm_rate,
-                  "Consistency test: expected share of rows of a record that fits the model flagged "
-                  "model_mismatch; 0 = off")
-      ->capture_default_str();
-  cmd->add_option("--consistency-window", f->consistency_window,
-                  "Consistency test window, tested samples; 0 = one period, at most 100")
-      ->capture_default_str();
   cmd->add_flag(
       "--summary", f->summary,
       "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "
@@ -614,20 +577,6 @@ void add_estimate_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"ode", "precession", "precession-azimuth"}));
   kalman->add_option("--phi", f->phi, "Transition matrix: closed | series:N")->capture_default_str();
-  kalman->add_option("--q-r", f->q_r, "Random-walk variance of alpha_P per step, signal units^2")
-      ->capture_default_str();
-  kalman->add_option("--q-osc", f->q_osc, "Random-walk variance of the oscillation per step, signal units^2")
-      ->capture_default_str();
-  kalman->add_option("--gate", f->gate, "Innovation gate on NIS (chi-square, 1 dof); 0 = off")
-      ->capture_default_str();
-  kalman
-      ->add_option("--gate-recovery", f->gate_recovery,
-                   "Consecutive gate rejections after which the filter restarts from the current sample")
-      ->capture_default_str();
-  kalman->add_option("--r0", f->r0, "Prior alpha_P, signal units")->capture_default_str();
-  kalman->add_option("--a-max", f->a_max, "Largest expected amplitude, signal units (default 0.5 deg)");
-  kalman->add_option("--sigma-r0", f->sigma_r0, "Prior std of alpha_P, signal units (default: a_max)");
-  kalman->add_flag("--diffuse", f->diffuse, "Diffuse prior (the filter equals batch least squares)");
   auto* lsq = cmd->add_option_group("lsq", "--method lsq");
   lsq->add_option("--window", f->window, "Window K, samples (default: 2 periods)");
   lsq->add_option("--window-s", f->window_s, "Window, seconds");
@@ -640,43 +589,12 @@ void add_estimate_command(CLI::App& app) {
       "--method adaptive (--omega0/--xi are optional first guesses: without them the data decide)");
   adaptive->add_flag("--smooth", f->smooth, "Fixed-interval (RTS) smoothing of the whole record");
   adaptive
-      ->add_option("--alpha-p-walk", f->alpha_p_walk,
-                   "Random walk of alpha_P, signal units/sqrt(s); 0 = constant")
-      ->capture_default_str();
-  adaptive->add_option("--outlier-gate", f->outlier_gate, "Reject innovations beyond this many sqrt(S)")
-      ->capture_default_str();
-  adaptive
       ->add_option("--memory", f->memory,
                    "alpha_P memory: finite (follows changes) | whole (growing, stationary records)")
       ->capture_default_str()
       ->check(CLI::IsMember({"finite", "whole"}));
   adaptive->add_option("--memory-periods", f->memory_periods, "alpha_P memory, damped periods (default 2)");
   adaptive->add_option("--memory-s", f->memory_s, "alpha_P memory, seconds");
-  adaptive
-      ->add_option("--change-threshold", f->change_threshold,
-                   "CUSUM threshold of the change detector, normalised innovations (inf: off)")
-      ->capture_default_str();
-  adaptive
-      ->add_option("--change-memory", f->change_memory,
-                   "Memory right after a detected change, fraction of the memory")
-      ->capture_default_str();
-  adaptive
-      ->add_option("--amplitude-walk-sigma", f->amplitude_walk_sigma,
-                   "Finite memory: torque walk, sigma per period (absorbs unmodelled sinusoids near w0)")
-      ->capture_default_str();
-  adaptive
-      ->add_option("--damping-walk-sigma", f->damping_walk_sigma,
-                   "Finite memory: walk of xi while the model misses, w0 per period (dry friction)")
-      ->capture_default_str();
-  adaptive
-      ->add_option("--startup-check", f->startup_check,
-                   "Start-up: skip a leading stretch whose fit residual exceeds this times the window's "
-                   "typical one (inf: off)")
-      ->capture_default_str();
-  adaptive
-      ->add_option("--reacquire-periods", f->reacquire_periods,
-                   "Re-run the start-up on the recent window after this many periods of mismatch (0: never)")
-      ->capture_default_str();
   adaptive->add_option("--startup-s", f->startup_s,
                        "Start-up window, s (default: 2 periods of the first guess, which without --omega0 "
                        "is the data's dominant frequency)");
@@ -684,32 +602,34 @@ void add_estimate_command(CLI::App& app) {
       "window-fit",
       "--method window-fit (--omega0/--xi are first guesses; --window, --window-s, --window-periods, "
       "--outlier-gate as above)");
-  window_fit->add_option("--iterations", f->iterations, "Gauss-Newton (IRLS) steps per sample on the window")
-      ->capture_default_str();
-  window_fit
-      ->add_option("--acquisition-iterations", f->acquisition_iterations,
-                   "Gauss-Newton steps of the fit when the window first fills")
-      ->capture_default_str();
-  window_fit->add_option("--huber-k", f->huber_k, "Huber threshold, robust stds (inf: least squares)")
-      ->capture_default_str();
-  window_fit
-      ->add_option("--hac-lag-periods", f->hac_lag_periods,
-                   "Newey-West bandwidth of the std, damped periods (0: white residuals)")
-      ->capture_default_str();
-  adaptive
-      ->add_option(
-          "--hold-amplitude", f->hold_amplitude,
-          "Hold w0, xi, d while the swing is below this many noise std (column params_held; 0: never)")
-      ->capture_default_str();
   auto* adaline = cmd->add_option_group("adaline", "--method adaline");
   adaline->add_option("--weights", f->weights, "Weights JSON from `accelid train`");
   adaline->add_flag("--adapt", f->adapt,
                     "Adapt the weights online from reference columns where they are present");
-  adaline->add_option("--gamma", f->gamma, "Online adaptation gain (0 < 2 gamma < 2)")->capture_default_str();
   adaline
       ->add_option("--reference-cols", f->reference_cols,
                    "Reference columns for --adapt (alpha_P,alpha_C,alpha_S)")
       ->capture_default_str();
+  // Every other field of every method's Options: one flag each, from the option tables.
+  TableOptions table_options;
+  const std::map<std::string, CLI::App*> groups{{"kalman", kalman},
+                                                {"lsq", lsq},
+                                                {"adaline", adaline},
+                                                {"adaptive", adaptive},
+                                                {"window-fit", window_fit}};
+  std::map<std::string, int> users;  // flag -> number of methods whose table has it
+  visit_option_tables([&](Method, auto rows) {
+    for (const auto& row : rows) ++users[std::string(row.flag)];
+  });
+  visit_option_tables([&](Method m, auto rows) {
+    // A flag of every method is a general option; else it goes to the group of its first method.
+    for (const auto& row : rows) {
+      const bool general = users[std::string(row.flag)] == static_cast<int>(all_methods().size());
+      table_options.add(rows.subspan(static_cast<std::size_t>(&row - rows.data()), 1), options_of(*f, rows),
+                        kFlagsByHand, general ? "" : to_string(m));
+    }
+  });
+  table_options.declare(*cmd, groups, {"--diffuse"});
   add_accel_options(*cmd, f->accel);
   cmd->callback([f, cmd] {
     refuse_foreign_options(*cmd, f->method, kEstimateOptionOwners);

@@ -1,8 +1,12 @@
 #include "option_owners.hpp"
 
+#include <algorithm>
+#include <map>
+#include <set>
 #include <stdexcept>
 
 #include "cli_common.hpp"
+#include "accelid/estimate/option_tables.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -31,7 +35,74 @@ std::string spaced(std::string_view methods) {
   return out;
 }
 
+/// Each flag of a comma-separated CLI11 name list ("--gate,--gate-chi2").
+std::vector<std::string> flags_of(std::string_view names) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < names.size()) {
+    const std::size_t comma = std::min(names.find(',', start), names.size());
+    out.emplace_back(names.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
 }  // namespace
+
+const std::vector<OptionOwner>& estimate_option_owners() {
+  static const std::vector<std::string> methods_text = [] {
+    std::map<std::string, std::set<Method>> owners;  // primary flag -> methods
+    std::vector<std::string> order;
+    const auto note = [&](const std::string& flag, Method m) {
+      if (owners.find(flag) == owners.end()) order.push_back(flag);
+      owners[flag].insert(m);
+    };
+    for (const OptionOwner& row : kHandEstimateOptionOwners) {
+      for (const std::string& m : flags_of(row.methods)) note(std::string(row.flag), parse_method(m));
+    }
+    visit_option_tables([&](Method m, auto rows) {
+      for (const auto& row : rows) {
+        if (!row.flag.empty()) note(std::string(row.primary_flag()), m);
+      }
+    });
+    std::vector<std::string> out;
+    for (const std::string& flag : order) {
+      const std::set<Method>& used = owners[flag];
+      if (used.size() == all_methods().size()) continue;  // every method: not an owner row
+      std::string text;
+      for (const Method m : all_methods()) {
+        if (used.count(m) != 0) text += (text.empty() ? "" : ",") + std::string(to_string(m));
+      }
+      out.push_back(flag);
+      out.push_back(text);
+    }
+    return out;
+  }();
+  static const std::vector<OptionOwner> rows = [] {
+    std::vector<OptionOwner> out;
+    for (std::size_t i = 0; i + 1 < methods_text.size(); i += 2)
+      out.push_back({methods_text[i], methods_text[i + 1]});
+    return out;
+  }();
+  return rows;
+}
+
+const std::vector<FieldFlag>& estimate_field_flags() {
+  static const std::vector<FieldFlag> fields = [] {
+    std::vector<FieldFlag> out{
+        {"omega0", "--omega0"}, {"xi", "--xi"}, {"dt", "--dt"}, {"window_s", "--window-s"}};
+    visit_option_tables([&](Method, auto rows) {
+      for (const auto& row : rows) {
+        if (row.flag.empty()) continue;
+        const bool known =
+            std::any_of(out.begin(), out.end(), [&](const FieldFlag& f) { return f.field == row.name; });
+        if (!known) out.push_back({row.name, row.primary_flag()});
+      }
+    });
+    return out;
+  }();
+  return fields;
+}
 
 void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners,
                             std::string_view selector) {
@@ -43,6 +114,34 @@ void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::s
     throw CliError(kExitUsage,
                    std::string(row.flag) + " is an option of " + std::string(selector) + spaced(row.methods) +
                        "; " + std::string(selector) + std::string(method) + " does not use it (remove it)");
+  }
+}
+
+void TableOptions::declare(CLI::App& cmd, const std::map<std::string, CLI::App*>& groups,
+                           const std::set<std::string>& switches) const {
+  for (const Flag& flag : flags_) {
+    CLI::App* where = flag.group.empty() ? &cmd : groups.at(flag.group);
+    const auto setters = flag.setters;
+    const auto apply = [setters](double v) {
+      for (const auto& set : setters) set(v);
+    };
+    const std::string help = flag.doc + " (range " + flag.range + ")";
+    const std::string primary = flag.names.substr(0, flag.names.find(','));
+    CLI::Option* option = nullptr;
+    if (switches.count(primary) != 0) {
+      option = where->add_flag_function(
+          flag.names, [apply](std::int64_t count) { apply(count > 0 ? 1.0 : 0.0); }, flag.doc);
+    } else if (flag.kind == OptionKind::kReal) {
+      option = where->add_option_function<double>(
+          flag.names, [apply](const double& v) { apply(v); }, help);
+    } else if (flag.kind == OptionKind::kBool) {
+      option = where->add_option_function<bool>(
+          flag.names, [apply](const bool& v) { apply(v ? 1.0 : 0.0); }, help);
+    } else {
+      option = where->add_option_function<int>(
+          flag.names, [apply](const int& v) { apply(static_cast<double>(v)); }, help);
+    }
+    if (switches.count(primary) == 0) option->default_str(flag.default_text);
   }
 }
 

@@ -2,16 +2,24 @@
 // chosen method does not use is refused (exit 2) instead of silently ignored, and so that messages from the
 // library, which name its fields (q_r, gate_chi2), name the command-line flag instead.
 //
-// To add a flag that only some methods use, add one row to kEstimateOptionOwners; a flag not listed is
-// used by every method. A listed flag that the command does not define is a programming error (asserted by
-// the CLI tests, which run every row).
+// The owners of an option-table flag are the methods whose tables have its row; a flag declared by hand
+// that only some methods use is a row of kHandEstimateOptionOwners. A flag in no list is used by every
+// method. A listed flag that the command does not define is a programming error (asserted by the CLI
+// tests, which run every row).
 #pragma once
 
 #include <span>
+#include <vector>
 #include <string>
 #include <string_view>
 
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "accelid/estimate/option_table.hpp"
+#include "accelid/estimate/registry.hpp"
 
 namespace accelid::cli {
 
@@ -20,49 +28,32 @@ struct OptionOwner {
   std::string_view methods;  ///< comma-separated --method values that use it
 };
 
-inline constexpr OptionOwner kEstimateOptionOwners[] = {
+/// The options of `accelid estimate` that only some methods use: every flag of the option tables
+/// (estimate/option_tables.hpp) whose rows are not in every method's table, with the methods whose tables
+/// have it, and the flags declared by hand (kHandEstimateOptionOwners). Built once, at start-up.
+const std::vector<OptionOwner>& estimate_option_owners();
+
+/// Flags of `accelid estimate` declared by hand (not numbers or booleans of an Options struct, or with a
+/// meaning of their own on the command line), and the methods that use them beyond those of the tables.
+inline constexpr OptionOwner kHandEstimateOptionOwners[] = {
     {"--omega0", "kalman,lsq,adaptive,window-fit"},  // adaline: w0, xi, equilibrium come from --weights
     {"--xi", "kalman,lsq,adaptive,window-fit"},
     {"--equilibrium", "kalman,lsq,adaptive,window-fit"},
     {"--model", "kalman"},
     {"--phi", "kalman"},
-    {"--q-r", "kalman"},
-    {"--q-osc", "kalman"},
-    {"--gate", "kalman"},
-    {"--r0", "kalman"},
-    {"--a-max", "kalman"},
-    {"--sigma-r0", "kalman"},
-    {"--diffuse", "kalman"},
-    {"--window", "lsq,adaline,window-fit"},  // adaline: checked against the weights file's K
     {"--window-s", "lsq,window-fit"},
-    {"--window-periods", "lsq,window-fit"},
+    {"--window-periods", "lsq"},  // window-fit: its table's window_periods
     {"--form", "lsq"},
     {"--gaps", "lsq"},
     {"--smooth", "adaptive"},
-    {"--alpha-p-walk", "adaptive"},
-    {"--outlier-gate", "adaptive,window-fit"},
     {"--memory", "adaptive"},
-    {"--memory-periods", "adaptive"},
-    {"--memory-s", "adaptive"},
-    {"--change-threshold", "adaptive"},
-    {"--change-memory", "adaptive"},
-    {"--amplitude-walk-sigma", "adaptive"},
-    {"--damping-walk-sigma", "adaptive"},
-    {"--startup-check", "adaptive"},
-    {"--reacquire-periods", "adaptive"},
     {"--startup-s", "adaptive"},
-    {"--hold-amplitude", "adaptive"},
-    {"--gate-recovery", "kalman"},
     {"--weights", "adaline"},
     {"--adapt", "adaline"},
-    {"--gamma", "adaline"},
     {"--reference-cols", "adaline"},
-    {"--sigma", "kalman,lsq,adaline,adaptive"},  // window-fit: the robust scale of its residuals
-    {"--iterations", "window-fit"},
-    {"--acquisition-iterations", "window-fit"},
-    {"--huber-k", "window-fit"},
-    {"--hac-lag-periods", "window-fit"},
 };
+
+inline const std::vector<OptionOwner>& kEstimateOptionOwners = estimate_option_owners();
 
 /// `accelid train`: options of one source of training data ("--scenario" or "--calibration").
 inline constexpr OptionOwner kTrainOptionOwners[] = {
@@ -76,34 +67,9 @@ struct FieldFlag {
   std::string_view flag;
 };
 
-inline constexpr FieldFlag kEstimateFieldFlags[] = {
-    {"omega0", "--omega0"},
-    {"xi", "--xi"},
-    {"dt", "--dt"},
-    {"sigma", "--sigma"},
-    {"noise_std", "--sigma"},
-    {"q_r", "--q-r"},
-    {"q_osc", "--q-osc"},
-    {"gate_chi2", "--gate"},
-    {"r0", "--r0"},
-    {"a_max", "--a-max"},
-    {"sigma_r0", "--sigma-r0"},
-    {"alpha_p_walk", "--alpha-p-walk"},
-    {"outlier_gate", "--outlier-gate"},
-    {"damping_walk_sigma", "--damping-walk-sigma"},
-    {"startup_check", "--startup-check"},
-    {"reacquire_periods", "--reacquire-periods"},
-    {"hold_amplitude", "--hold-amplitude"},
-    {"gamma", "--gamma"},
-    {"online gamma", "--gamma"},
-    {"window", "--window"},
-    {"window_s", "--window-s"},
-    {"window_periods", "--window-periods"},
-    {"iterations", "--iterations"},
-    {"acquisition_iterations", "--acquisition-iterations"},
-    {"huber_k", "--huber-k"},
-    {"hac_lag_periods", "--hac-lag-periods"},
-};
+/// Library field names and their `accelid estimate` flags: every row of the option tables (its first flag),
+/// and omega0, xi, dt (OscillatorParameters).
+const std::vector<FieldFlag>& estimate_field_flags();
 
 inline constexpr FieldFlag kTrainFieldFlags[] = {
     {"omega0", "--omega0"},
@@ -119,6 +85,51 @@ inline constexpr FieldFlag kTrainFieldFlags[] = {
     {"window", "--window"},
     {"validation fraction", "--validation-fraction"},
     {"window_periods", "--window-periods"},
+};
+
+/// The CLI11 options made from option-table rows: one option per flag, which sets the member of every row
+/// (of every method's Options) that has that flag. Its help line is the first row's doc, range and default.
+class TableOptions {
+ public:
+  /// Adds the rows of `rows` that have a flag not in `by_hand`, setting the members of `target` (which must
+  /// outlive the parse).
+  template <typename Options>
+  void add(std::span<const OptionRow<Options>> rows, Options& target, const std::set<std::string>& by_hand,
+           std::string_view group = "") {
+    for (const auto& row : rows) {
+      if (row.flag.empty() || by_hand.count(std::string(row.primary_flag())) != 0) continue;
+      Flag& flag = flag_named(row, group);
+      flag.setters.push_back([&target, row](double v) { row.set(target, v); });
+    }
+  }
+  /// Declares the options on `cmd`, each in the option group its first row was added with ("" = `cmd`),
+  /// `groups` by name. Flags in `switches` take no value (present = true).
+  void declare(CLI::App& cmd, const std::map<std::string, CLI::App*>& groups,
+               const std::set<std::string>& switches) const;
+
+ private:
+  struct Flag {
+    std::string names, doc, range, default_text, group;
+    OptionKind kind = OptionKind::kReal;
+    std::vector<std::function<void(double)>> setters;
+  };
+  template <typename Options>
+  Flag& flag_named(const OptionRow<Options>& row, std::string_view group) {
+    for (Flag& f : flags_) {
+      if (f.names == row.flag) return f;
+    }
+    Flag f;
+    f.names = std::string(row.flag);
+    f.doc = std::string(row.doc);
+    f.kind = row.kind();
+    f.range = row.kind() == OptionKind::kBool ? "true | false" : row.range.text();
+    const double d = row.default_value();
+    f.default_text = row.kind() == OptionKind::kBool ? (d != 0.0 ? "true" : "false") : option_number_text(d);
+    f.group = std::string(group);
+    flags_.push_back(std::move(f));
+    return flags_.back();
+  }
+  std::vector<Flag> flags_;
 };
 
 /// CliError(kExitUsage) for the first option given on `cmd` whose row in `owners` does not list `method`:

@@ -213,7 +213,7 @@ TEST(CliConsistency, AlarmRateIsValidatedAndZeroTurnsTheTestOff) {
   const auto file = simulated("rate.csv", "--seed 9 --duration 100 --amplitude-deg 10");
   const CommandResult bad = run_accelid("estimate --method lsq --alarm-rate 0.7" + kParams + file.string());
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("alarm_rate"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--alarm-rate = 0.7"), std::string::npos) << bad.err;
   const CommandResult off = run_accelid("estimate --method kalman --alarm-rate 0" + kParams + file.string());
   ASSERT_EQ(off.exit_code, 0) << off.err;
   EXPECT_EQ(count(parse(off.out)).mismatch, 0u);

@@ -16,6 +16,7 @@
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive/adaptive_smoother.hpp"
 #include "accelid/estimate/estimator.hpp"
+#include "accelid/estimate/option_tables.hpp"
 #include "accelid/estimate/window_fit/window_fit.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
@@ -56,6 +57,30 @@ template <typename Options, typename Class>
 void def_kwargs_init(Class& cls) {
   cls.def(py::init([](const py::kwargs& fields) { return with_fields(Options{}, fields); }),
           "Defaults of the C++ Options, with any field given as a keyword.");
+}
+
+/// One read-write property per row of an option table (option_table.hpp), and `_fields`: the names of
+/// `before`, the rows, then `after` (fields set by hand: enums, nested structs).
+template <typename Options, typename Class>
+void def_option_rows(Class& cls, std::span<const OptionRow<Options>> rows,
+                     std::initializer_list<const char*> before = {},
+                     std::initializer_list<const char*> after = {}) {
+  for (const auto& row : rows) {
+    // The names and docs are string literals (static storage, NUL-terminated).
+    switch (row.kind()) {
+      case OptionKind::kReal: cls.def_readwrite(row.name.data(), row.real, row.doc.data()); break;
+      case OptionKind::kInteger: cls.def_readwrite(row.name.data(), row.integer, row.doc.data()); break;
+      case OptionKind::kBool: cls.def_readwrite(row.name.data(), row.boolean, row.doc.data()); break;
+      case OptionKind::kCount: cls.def_readwrite(row.name.data(), row.count, row.doc.data()); break;
+      case OptionKind::kSeed: cls.def_readwrite(row.name.data(), row.seed, row.doc.data()); break;
+    }
+  }
+  py::tuple names(before.size() + rows.size() + after.size());
+  std::size_t i = 0;
+  for (const char* name : before) names[i++] = py::str(name);
+  for (const auto& row : rows) names[i++] = py::str(std::string(row.name));
+  for (const char* name : after) names[i++] = py::str(name);
+  cls.attr("_fields") = names;
 }
 
 std::string phi_text(const PhiChoice& phi) {
@@ -129,21 +154,8 @@ void bind_kalman(py::module_& m) {
           "phi", [](const KalmanFilterOptions& o) { return phi_text(o.phi); },
           [](KalmanFilterOptions& o, const std::string& v) { o.phi = parse_phi_choice(v, "phi"); },
           "'closed' or 'series:N'")
-      .def_readwrite("sigma", &KalmanFilterOptions::sigma)
-      .def_readwrite("q_r", &KalmanFilterOptions::q_r)
-      .def_readwrite("q_osc", &KalmanFilterOptions::q_osc)
-      .def_readwrite("gate_chi2", &KalmanFilterOptions::gate_chi2)
-      .def_readwrite("r0", &KalmanFilterOptions::r0)
-      .def_readwrite("a_max", &KalmanFilterOptions::a_max)
-      .def_readwrite("sigma_r0", &KalmanFilterOptions::sigma_r0)
-      .def_readwrite("diffuse", &KalmanFilterOptions::diffuse)
-      .def_readwrite("gate_recovery", &KalmanFilterOptions::gate_recovery)
-      .def_readwrite("alarm_rate", &KalmanFilterOptions::alarm_rate)
-      .def_readwrite("consistency_window", &KalmanFilterOptions::consistency_window)
       .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
-  declare_fields(options,
-                 {"model", "phi", "sigma", "q_r", "q_osc", "gate_chi2", "r0", "a_max", "sigma_r0", "diffuse",
-                  "gate_recovery", "alarm_rate", "consistency_window"});
+  def_option_rows<KalmanFilterOptions>(options, kKalmanOptionRows, {"model", "phi"});
 
   auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
   kalman.attr("Options") = options;
@@ -178,7 +190,7 @@ void bind_sliding_lsq(py::module_& m) {
   auto options =
       py::class_<SlidingLsqOptions>(m, "SlidingLsqOptions", "SlidingLsq::Options (sliding_lsq.hpp).");
   def_kwargs_init<SlidingLsqOptions>(options);
-  options.def_readwrite("window", &SlidingLsqOptions::window)
+  options
       .def_property(
           "form",
           [](const SlidingLsqOptions& o) { return o.form == LsqForm::kDirect ? "direct" : "recursive"; },
@@ -188,7 +200,6 @@ void bind_sliding_lsq(py::module_& m) {
             o.form = v == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
           },
           "'direct' or 'recursive'")
-      .def_readwrite("reanchor_period", &SlidingLsqOptions::reanchor_period)
       .def_property(
           "gaps",
           [](const SlidingLsqOptions& o) {
@@ -199,14 +210,8 @@ void bind_sliding_lsq(py::module_& m) {
               throw py::value_error("gaps = '" + v + "': use recompute or flag");
             o.gaps = v == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
           },
-          "'recompute' or 'flag'")
-      .def_readwrite("sigma", &SlidingLsqOptions::sigma)
-      .def_readwrite("rank_tolerance", &SlidingLsqOptions::rank_tolerance)
-      .def_readwrite("alarm_rate", &SlidingLsqOptions::alarm_rate)
-      .def_readwrite("consistency_window", &SlidingLsqOptions::consistency_window);
-  declare_fields(options,
-                 {"window", "form", "reanchor_period", "gaps", "sigma", "rank_tolerance", "alarm_rate",
-                  "consistency_window"});
+          "'recompute' or 'flag'");
+  def_option_rows<SlidingLsqOptions>(options, kSlidingLsqOptionRows, {"form", "gaps"});
 
   auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq",
                                     "Least squares with constant coefficients over a sliding window.");
@@ -232,19 +237,12 @@ void bind_adaline(py::module_& m) {
   auto options = py::class_<Adaline::Options>(m, "AdalineOptions", "Adaline::Options (adaline.hpp).");
   def_kwargs_init<Adaline::Options>(options);
   options.def_readwrite("nominal", &Adaline::Options::nominal)
-      .def_readwrite("window", &Adaline::Options::window)
       .def_property(
           "init", [](const Adaline::Options& o) { return std::string(to_string(o.init)); },
           [](Adaline::Options& o, const std::string& v) { o.init = parse_weight_init(v, "init"); },
           "'lsq' or 'zero'")
-      .def_readwrite("gamma", &Adaline::Options::gamma)
-      .def_readwrite("eps", &Adaline::Options::eps)
-      .def_readwrite("sigma", &Adaline::Options::sigma)
-      .def_readwrite("alarm_rate", &Adaline::Options::alarm_rate)
-      .def_readwrite("consistency_window", &Adaline::Options::consistency_window)
       .def("validate", &Adaline::Options::validate);
-  declare_fields(options,
-                 {"nominal", "window", "init", "gamma", "eps", "sigma", "alarm_rate", "consistency_window"});
+  def_option_rows<Adaline::Options>(options, kAdalineOptionRows, {"nominal", "init"});
 
   auto adaline = py::class_<Adaline>(m, "Adaline",
                                      "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
@@ -320,85 +318,17 @@ void bind_adaline(py::module_& m) {
 void bind_adaptive(py::module_& m) {
   auto fit = py::class_<AdaptiveFitOptions>(m, "AdaptiveFitOptions", "The start-up fit (adaptive_fit.hpp).");
   def_kwargs_init<AdaptiveFitOptions>(fit);
-  fit.def_readwrite("search_periods", &AdaptiveFitOptions::search_periods)
-      .def_readwrite("search_min_ratio", &AdaptiveFitOptions::search_min_ratio)
-      .def_readwrite("search_max_ratio", &AdaptiveFitOptions::search_max_ratio)
-      .def_readwrite("search_step", &AdaptiveFitOptions::search_step)
-      .def_readwrite("max_iterations", &AdaptiveFitOptions::max_iterations)
-      .def_readwrite("tolerance", &AdaptiveFitOptions::tolerance)
-      .def_readwrite("outlier_gate", &AdaptiveFitOptions::outlier_gate)
-      .def_readwrite("max_substep_phase", &AdaptiveFitOptions::max_substep_phase)
-      .def_readwrite("estimate_drift", &AdaptiveFitOptions::estimate_drift)
-      .def("validate", &AdaptiveFitOptions::validate);
-  declare_fields(fit,
-                 {"search_periods", "search_min_ratio", "search_max_ratio", "search_step", "max_iterations",
-                  "tolerance", "outlier_gate", "max_substep_phase", "estimate_drift"});
+  fit.def("validate", &AdaptiveFitOptions::validate);
+  def_option_rows<AdaptiveFitOptions>(fit, kAdaptiveFitOptionRows);
 
   using Options = AdaptiveEkf::Options;
   auto options = py::class_<Options>(m, "AdaptiveEkfOptions", "AdaptiveEkf::Options (adaptive_ekf.hpp).");
   def_kwargs_init<Options>(options);
-  options.def_readwrite("noise_std", &Options::noise_std)
-      .def_readwrite("startup_periods", &Options::startup_periods)
-      .def_readwrite("alpha_p_walk", &Options::alpha_p_walk)
-      .def_readwrite("omega0_walk", &Options::omega0_walk)
-      .def_readwrite("xi_walk", &Options::xi_walk)
-      .def_readwrite("drift_walk", &Options::drift_walk)
-      .def_readwrite("estimate_drift", &Options::estimate_drift)
-      .def_readwrite("amplitude_walk", &Options::amplitude_walk)
-      .def_readwrite("memory_periods", &Options::memory_periods)
-      .def_readwrite("memory_s", &Options::memory_s)
-      .def_readwrite("memory_whole", &Options::memory_whole)
-      .def_readwrite("amplitude_walk_sigma", &Options::amplitude_walk_sigma)
-      .def_readwrite("damping_walk_sigma", &Options::damping_walk_sigma)
-      .def_readwrite("startup_check", &Options::startup_check)
-      .def_readwrite("reacquire_periods", &Options::reacquire_periods)
-      .def_readwrite("hold_amplitude", &Options::hold_amplitude)
-      .def_readwrite("hold_drift_periods", &Options::hold_drift_periods)
-      .def_readwrite("change_threshold", &Options::change_threshold)
-      .def_readwrite("change_drift", &Options::change_drift)
-      .def_readwrite("change_memory", &Options::change_memory)
-      .def_readwrite("omega0_initial_std", &Options::omega0_initial_std)
-      .def_readwrite("xi_initial_std", &Options::xi_initial_std)
-      .def_readwrite("drift_initial_std", &Options::drift_initial_std)
-      .def_readwrite("startup_inflation", &Options::startup_inflation)
-      .def_readwrite("outlier_gate", &Options::outlier_gate)
-      .def_readwrite("max_consecutive_outliers", &Options::max_consecutive_outliers)
-      .def_readwrite("max_substep_phase", &Options::max_substep_phase)
-      .def_readwrite("fit", &Options::fit)
-      .def_readwrite("alarm_rate", &Options::alarm_rate)
-      .def_readwrite("consistency_window", &Options::consistency_window)
+  options.def_readwrite("fit", &Options::fit)
+      .def_readwrite("sigma", &Options::noise_std,
+                     "noise_std under the name every other estimator uses (NaN or 0, not given: estimated)")
       .def("validate", &Options::validate);
-  declare_fields(options,
-                 {"noise_std",
-                  "startup_periods",
-                  "alpha_p_walk",
-                  "omega0_walk",
-                  "xi_walk",
-                  "drift_walk",
-                  "estimate_drift",
-                  "amplitude_walk",
-                  "omega0_initial_std",
-                  "xi_initial_std",
-                  "drift_initial_std",
-                  "startup_inflation",
-                  "outlier_gate",
-                  "max_consecutive_outliers",
-                  "max_substep_phase",
-                  "fit",
-                  "alarm_rate",
-                  "consistency_window",
-                  "memory_periods",
-                  "memory_s",
-                  "memory_whole",
-                  "amplitude_walk_sigma",
-                  "change_threshold",
-                  "change_drift",
-                  "change_memory",
-                  "damping_walk_sigma",
-                  "startup_check",
-                  "reacquire_periods",
-                  "hold_amplitude",
-                  "hold_drift_periods"});
+  def_option_rows<Options>(options, kAdaptiveOptionRows, {}, {"fit"});
 
   auto ekf = py::class_<AdaptiveEkf>(
       m, "AdaptiveEkf",
@@ -482,20 +412,8 @@ void bind_window_fit(py::module_& m) {
   using Options = WindowFit::Options;
   auto options = py::class_<Options>(m, "WindowFitOptions", "WindowFit::Options (window_fit.hpp).");
   def_kwargs_init<Options>(options);
-  options.def_readwrite("window", &Options::window)
-      .def_readwrite("window_periods", &Options::window_periods)
-      .def_readwrite("iterations", &Options::iterations)
-      .def_readwrite("acquisition_iterations", &Options::acquisition_iterations)
-      .def_readwrite("huber_k", &Options::huber_k)
-      .def_readwrite("outlier_gate", &Options::outlier_gate)
-      .def_readwrite("hac_lag_periods", &Options::hac_lag_periods)
-      .def_readwrite("alarm_rate", &Options::alarm_rate)
-      .def_readwrite("consistency_window", &Options::consistency_window)
-      .def_readwrite("search", &Options::search)
-      .def("validate", &Options::validate);
-  declare_fields(options,
-                 {"window", "window_periods", "iterations", "acquisition_iterations", "huber_k",
-                  "outlier_gate", "hac_lag_periods", "alarm_rate", "consistency_window", "search"});
+  options.def_readwrite("search", &Options::search).def("validate", &Options::validate);
+  def_option_rows<Options>(options, kWindowFitOptionRows, {}, {"search"});
 
   auto fit = py::class_<WindowFit>(
       m, "WindowFit",

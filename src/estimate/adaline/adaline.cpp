@@ -1,4 +1,5 @@
 #include "accelid/estimate/adaline/adaline.hpp"
+#include "accelid/estimate/adaline/adaline_options_table.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -59,12 +60,7 @@ void widrow_hoff_update(AdalineWeights& weights, const Eigen::Ref<const Eigen::V
 
 void Adaline::Options::validate() const {
   nominal.validate();
-  require_parameter(window >= 3, "window", window, "must be >= 3 samples (three unknowns)");
-  require_widrow_hoff_gain(gamma);
-  require_parameter(std::isfinite(eps) && eps > 0.0, "eps", eps, "must be > 0 (signal units^2)");
-  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
-                    "must be > 0 (signal units), or NaN for no alpha_p_std");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  validate_rows<Adaline::Options>(*this, kAdalineOptionRows);
 }
 
 Adaline::Adaline(const Options& options)

@@ -1,4 +1,5 @@
 #include "accelid/estimate/adaline/adaline_training.hpp"
+#include "accelid/estimate/adaline/adaline_options_table.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -227,17 +228,7 @@ double oscillation_leakage(const Eigen::Ref<const Eigen::RowVectorXd>& row, cons
 // ---- training --------------------------------------------------------------------------------------
 
 void TrainingOptions::validate() const {
-  require_widrow_hoff_gain(gamma);
-  require_parameter(std::isfinite(eps) && eps > 0.0, "eps", eps, "must be > 0 (signal units^2)");
-  require_parameter(max_epochs >= 1, "max_epochs", max_epochs, "must be >= 1");
-  require_parameter(std::isfinite(sigma_dk) && sigma_dk > 0.0, "sigma_dk", sigma_dk,
-                    "must be > 0 (signal units)");
-  require_parameter(std::isfinite(reference_variance) && reference_variance >= 0.0, "reference_variance",
-                    reference_variance, "must be >= 0 (signal units^2)");
-  require_parameter(patience >= 1, "patience", patience, "must be >= 1 epoch");
-  require_parameter(std::isfinite(min_relative_improvement) && min_relative_improvement >= 0.0 &&
-                        min_relative_improvement < 1.0,
-                    "min_relative_improvement", min_relative_improvement, "must be in [0, 1)");
+  validate_rows<TrainingOptions>(*this, kTrainingOptionRows);
   require_parameter(neurons != 0u && (neurons & ~kAllNeurons) == 0u, "neurons", neurons,
                     "must be a non-empty combination of kNeuronP (1), kNeuronC (2), kNeuronS (4)");
   if (stopping != StoppingRule::kValidation && stopping != StoppingRule::kPaper) {

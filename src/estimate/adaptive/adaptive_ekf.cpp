@@ -1,4 +1,5 @@
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
+#include "accelid/estimate/adaptive/adaptive_options_table.hpp"
 
 #include <algorithm>
 #include <array>
@@ -157,55 +158,8 @@ void joseph_update(const adaptive::State& gain, double r, adaptive::Covariance& 
 }  // namespace
 
 void AdaptiveEkf::Options::validate() const {
-  require_parameter(std::isfinite(noise_std) && noise_std >= 0.0, "noise_std", noise_std,
-                    "must be >= 0 (0: estimated)");
-  require_parameter(startup_periods >= 0.5 && std::isfinite(startup_periods), "startup_periods",
-                    startup_periods, "must be >= 0.5 periods");
-  require_parameter(std::isfinite(alpha_p_walk) && alpha_p_walk >= 0.0, "alpha_p_walk", alpha_p_walk,
-                    "must be >= 0");
-  require_parameter(memory_periods > 0.0 && std::isfinite(memory_periods), "memory_periods", memory_periods,
-                    "must be > 0 periods");
-  require_parameter(memory_s >= 0.0 && std::isfinite(memory_s), "memory_s", memory_s,
-                    "must be >= 0 s (0: memory_periods)");
-  require_parameter(amplitude_walk_sigma >= 0.0 && std::isfinite(amplitude_walk_sigma),
-                    "amplitude_walk_sigma", amplitude_walk_sigma, "must be >= 0");
-  require_parameter(damping_walk_sigma >= 0.0 && std::isfinite(damping_walk_sigma), "damping_walk_sigma",
-                    damping_walk_sigma, "must be >= 0");
-  require_parameter(change_threshold > 0.0, "change_threshold", change_threshold,
-                    "must be > 0 (inf: no detector)");
-  require_parameter(change_drift > 0.0 && std::isfinite(change_drift), "change_drift", change_drift,
-                    "must be > 0");
-  require_parameter(change_memory > 0.0 && change_memory <= 1.0, "change_memory", change_memory,
-                    "must be in (0, 1]");
-  require_parameter(std::isfinite(omega0_walk) && omega0_walk >= 0.0, "omega0_walk", omega0_walk,
-                    "must be >= 0");
-  require_parameter(std::isfinite(xi_walk) && xi_walk >= 0.0, "xi_walk", xi_walk, "must be >= 0");
-  require_parameter(std::isfinite(drift_walk) && drift_walk >= 0.0, "drift_walk", drift_walk, "must be >= 0");
-  require_parameter(std::isfinite(drift_initial_std) && drift_initial_std > 0.0, "drift_initial_std",
-                    drift_initial_std, "must be > 0");
-  require_parameter(std::isfinite(amplitude_walk) && amplitude_walk >= 0.0, "amplitude_walk", amplitude_walk,
-                    "must be >= 0");
-  require_parameter(std::isfinite(omega0_initial_std) && omega0_initial_std > 0.0, "omega0_initial_std",
-                    omega0_initial_std, "must be > 0");
-  require_parameter(std::isfinite(xi_initial_std) && xi_initial_std > 0.0, "xi_initial_std", xi_initial_std,
-                    "must be > 0");
-  require_parameter(std::isfinite(startup_inflation) && startup_inflation >= 1.0, "startup_inflation",
-                    startup_inflation, "must be >= 1");
-  require_parameter(outlier_gate > 0.0, "outlier_gate", outlier_gate, "must be > 0 (inf: no gate)");
-  require_parameter(max_consecutive_outliers >= 1, "max_consecutive_outliers", max_consecutive_outliers,
-                    "must be >= 1");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= adaptive::kMaxSubstepPhase,
-                    "max_substep_phase", max_substep_phase,
-                    "must be in (0, 0.1] rad (its RK4 bias, adaptive_model.hpp)");
-  require_parameter(startup_check > 1.0, "startup_check", startup_check, "must be > 1 (inf: no check)");
-  require_parameter(reacquire_periods >= 0.0 && std::isfinite(reacquire_periods), "reacquire_periods",
-                    reacquire_periods, "must be >= 0 periods (0: never)");
-  require_parameter(hold_amplitude >= 0.0 && std::isfinite(hold_amplitude), "hold_amplitude", hold_amplitude,
-                    "must be >= 0 noise std (0: never hold)");
-  require_parameter(hold_drift_periods > 0.0 && std::isfinite(hold_drift_periods), "hold_drift_periods",
-                    hold_drift_periods, "must be > 0 periods");
+  validate_rows<AdaptiveEkfOptions>(*this, kAdaptiveOptionRows);
   fit.validate();
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
 }
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}

@@ -1,4 +1,5 @@
 #include "accelid/estimate/adaptive/adaptive_fit.hpp"
+#include "accelid/estimate/adaptive/adaptive_options_table.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -112,18 +113,9 @@ SinusoidFit fit_damped_sinusoid(std::span<const double> alpha, std::size_t strid
 }  // namespace
 
 void AdaptiveFitOptions::validate() const {
-  require_parameter(search_periods >= 0.5, "search_periods", search_periods, "must be >= 0.5 periods");
-  require_parameter(search_min_ratio > 0.0 && search_min_ratio < search_max_ratio, "search_min_ratio",
-                    search_min_ratio, "must be in (0, search_max_ratio)");
-  require_parameter(std::isfinite(search_max_ratio), "search_max_ratio", search_max_ratio, "must be finite");
-  require_parameter(search_step > 0.0 && search_step <= 0.1, "search_step", search_step,
-                    "must be in (0, 0.1]");
-  require_parameter(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
-  require_parameter(tolerance > 0.0 && tolerance <= 1e-3, "tolerance", tolerance, "must be in (0, 1e-3]");
-  require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no refit)");
-  require_parameter(max_substep_phase > 0.0 && max_substep_phase <= adaptive::kMaxSubstepPhase,
-                    "max_substep_phase", max_substep_phase,
-                    "must be in (0, 0.1] rad (its RK4 bias, adaptive_model.hpp)");
+  validate_rows<AdaptiveFitOptions>(*this, kAdaptiveFitOptionRows);
+  require_parameter(search_min_ratio < search_max_ratio, "search_min_ratio", search_min_ratio,
+                    "must be in (0, search_max_ratio)");
 }
 
 AdaptiveFitter::AdaptiveFitter(const OscillatorParameters& first_guess, const AdaptiveFitOptions& options,

@@ -1,4 +1,5 @@
 #include "accelid/estimate/kalman/kalman_filter.hpp"
+#include "accelid/estimate/kalman/kalman_options_table.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -203,23 +204,8 @@ KalmanFilterOptions KalmanFilterOptions::resolved(const OscillatorParameters& p)
 }
 
 void KalmanFilterOptions::validate() const {
-  // NaN is the documented "default" of sigma, a_max and sigma_r0 (resolved() replaces it).
-  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
-                    "must be > 0 (measurement std, signal units), or NaN for 1 arcsec");
-  require_parameter(std::isfinite(q_r) && q_r >= 0.0, "q_r", q_r,
-                    "must be >= 0 (random-walk variance of R per step, signal units^2)");
-  require_parameter(std::isfinite(q_osc) && q_osc >= 0.0, "q_osc", q_osc,
-                    "must be >= 0 (random-walk variance of a'/w0 per step, signal units^2)");
-  require_parameter(std::isfinite(gate_chi2) && gate_chi2 >= 0.0, "gate_chi2", gate_chi2,
-                    "must be 0 (gate off) or > 0 (NIS threshold)");
-  require_parameter(std::isfinite(r0), "r0", r0, "must be finite (prior mean of R, signal units)");
-  require_parameter(std::isnan(a_max) || (std::isfinite(a_max) && a_max > 0.0), "a_max", a_max,
-                    "must be > 0 (largest release amplitude, signal units), or NaN for 0.5 deg");
-  require_parameter(std::isnan(sigma_r0) || (std::isfinite(sigma_r0) && sigma_r0 > 0.0), "sigma_r0", sigma_r0,
-                    "must be > 0 (prior std of R, signal units), or NaN for a_max");
-  require_parameter(gate_recovery >= 1, "gate_recovery", gate_recovery,
-                    "must be >= 1 (consecutive gate rejections that re-initialise the filter)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  // NaN is the documented "not given" of sigma, a_max and sigma_r0 (resolved() replaces it).
+  validate_rows<KalmanFilterOptions>(*this, kKalmanOptionRows);
   phi.validate();
 }
 

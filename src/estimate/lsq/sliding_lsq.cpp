@@ -1,4 +1,5 @@
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/lsq/sliding_lsq_options_table.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -130,24 +131,9 @@ Estimate SlidingLsq::step(double alpha) noexcept {
 }
 
 void SlidingLsqOptions::validate() const {
-  if (window < 3) {
-    throw std::invalid_argument("window = " + std::to_string(window) +
-                                " is out of range: must be >= 3 samples (3 unknowns)");
-  }
+  validate_rows<SlidingLsqOptions>(*this, kSlidingLsqOptionRows);
   // 2K doubles must stay addressable by int indices.
-  if (window > (1 << 28)) {
-    throw std::invalid_argument("window = " + std::to_string(window) +
-                                " is out of range: must be <= 2^28 samples");
-  }
-  if (reanchor_period < 0) {
-    throw std::invalid_argument("reanchor_period = " + std::to_string(reanchor_period) +
-                                " is out of range: must be >= 0 (0 = automatic)");
-  }
-  require_parameter(std::isnan(sigma) || (std::isfinite(sigma) && sigma > 0.0), "sigma", sigma,
-                    "must be > 0 (or NaN: no alpha_p_std)");
-  require_parameter(rank_tolerance > 0.0 && rank_tolerance < 1.0, "rank_tolerance", rank_tolerance,
-                    "must be in (0, 1)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  require_parameter(window <= (1 << 28), "window", window, "must be <= 2^28 samples");
 }
 
 void SlidingLsq::run(std::span<const double> alpha, std::span<Estimate> out) noexcept {

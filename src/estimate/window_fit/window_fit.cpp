@@ -1,4 +1,5 @@
 #include "accelid/estimate/window_fit/window_fit.hpp"
+#include "accelid/estimate/window_fit/window_fit_options_table.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -69,18 +70,7 @@ double huber_beta(double c) noexcept {
 }  // namespace
 
 void WindowFitOptions::validate() const {
-  require_parameter(window == 0 || window >= kMinimumWindow, "window", window,
-                    "must be 0 (periods) or >= 16");
-  require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
-                    "must be > 0 periods");
-  require_parameter(iterations >= 1 && iterations <= 10, "iterations", iterations, "must be in [1, 10]");
-  require_parameter(acquisition_iterations >= 1 && acquisition_iterations <= 500, "acquisition_iterations",
-                    acquisition_iterations, "must be in [1, 500]");
-  require_parameter(huber_k > 0.0, "huber_k", huber_k, "must be > 0 (inf: least squares)");
-  require_parameter(outlier_gate > 1.0, "outlier_gate", outlier_gate, "must be > 1 (inf: no gate)");
-  require_parameter(std::isfinite(hac_lag_periods) && hac_lag_periods >= 0.0, "hac_lag_periods",
-                    hac_lag_periods, "must be >= 0 periods (0: white residuals)");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window}.validate();
+  validate_rows<WindowFitOptions>(*this, kWindowFitOptionRows);
   search.validate();
 }
 

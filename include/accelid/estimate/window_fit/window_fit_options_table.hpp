@@ -1,0 +1,69 @@
+// accelid/estimate/window_fit/window_fit_options_table.hpp: the descriptor rows of WindowFitOptions
+// (option_table.hpp). The nested search (AdaptiveFitOptions) has its own table (adaptive_options_table.hpp).
+#pragma once
+
+#include <array>
+
+#include "accelid/estimate/option_table.hpp"
+#include "accelid/estimate/window_fit/window_fit.hpp"
+
+namespace accelid {
+
+inline constexpr std::array<OptionRow<WindowFitOptions>, 9> kWindowFitOptionRows{{
+    {.name = "window",
+     .integer = &WindowFitOptions::window,
+     .range = {.min = 16.0, .min_open = false, .zero_ok = true},
+     .requirement = "must be 0 (periods) or >= 16",
+     .doc = "Window K, samples; 0 = window_periods (CLI not given: 2 periods)",
+     .flag = "--window"},
+    {.name = "window_periods",
+     .real = &WindowFitOptions::window_periods,
+     .range = range::above(0.0),
+     .requirement = "must be > 0 periods",
+     .doc = "Window, damped periods of the first guess",
+     .flag = "--window-periods"},
+    {.name = "iterations",
+     .integer = &WindowFitOptions::iterations,
+     .range = range::interval(1.0, false, 10.0, false),
+     .requirement = "must be in [1, 10]",
+     .doc = "Gauss-Newton (IRLS) steps per sample on the window",
+     .flag = "--iterations"},
+    {.name = "acquisition_iterations",
+     .integer = &WindowFitOptions::acquisition_iterations,
+     .range = range::interval(1.0, false, 500.0, false),
+     .requirement = "must be in [1, 500]",
+     .doc = "Gauss-Newton steps of the fit when the window first fills",
+     .flag = "--acquisition-iterations"},
+    {.name = "huber_k",
+     .real = &WindowFitOptions::huber_k,
+     .range = range::above_or_inf(0.0),
+     .requirement = "must be > 0 (inf: least squares)",
+     .doc = "Huber threshold, robust stds (inf: least squares)",
+     .flag = "--huber-k"},
+    {.name = "outlier_gate",
+     .real = &WindowFitOptions::outlier_gate,
+     .range = range::above_or_inf(1.0),
+     .requirement = "must be > 1 (inf: no gate)",
+     .doc = "Newest sample beyond this many robust stds of its prediction: outlier",
+     .flag = "--outlier-gate"},
+    {.name = "hac_lag_periods",
+     .real = &WindowFitOptions::hac_lag_periods,
+     .range = range::at_least(0.0),
+     .requirement = "must be >= 0 periods (0: white residuals)",
+     .doc = "Newey-West bandwidth of the std, damped periods (0: white residuals)",
+     .flag = "--hac-lag-periods"},
+    {.name = "alarm_rate",
+     .real = &WindowFitOptions::alarm_rate,
+     .range = range::interval(0.0, false, 0.5, true),
+     .requirement = kAlarmRateRequirement,
+     .doc = kAlarmRateDoc,
+     .flag = "--alarm-rate"},
+    {.name = "consistency_window",
+     .integer = &WindowFitOptions::consistency_window,
+     .range = range::at_least(0.0),
+     .requirement = kConsistencyWindowRequirement,
+     .doc = kConsistencyWindowDoc,
+     .flag = "--consistency-window"},
+}};
+
+}  // namespace accelid
