@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "cli_common.hpp"
+#include "accelid/io/number_parse.hpp"
 #include "cli_report.hpp"
 #include "mpi_campaign.hpp"
 #include "accelid/formats/scenario_toml.hpp"
@@ -69,15 +70,17 @@ int exit_code_of(const std::exception& e) {
 void refuse_keys_of_other_methods(const std::vector<std::string>& assignments,
                                   const std::vector<Method>& methods) {
   for (const std::string& assignment : assignments) {
-    const std::string key = assignment.substr(0, assignment.find('='));
-    for (const Method m : all_methods()) {
-      const std::string name(to_string(m));
-      if (key.rfind(name + "_", 0) != 0 || std::find(methods.begin(), methods.end(), m) != methods.end())
-        continue;
-      throw CliError(kExitUsage,
-                     "--set " + key + " is a key of --methods " + name +
-                         ", which this evaluation does not run (add it to --methods, or remove the key)");
-    }
+    const std::string key(trim(assignment.substr(0, assignment.find('='))));
+    const std::vector<Method> owners = evaluation_key_methods(key);
+    if (owners.empty()) continue;  // a scenario or derived key
+    if (std::any_of(owners.begin(), owners.end(),
+                    [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); }))
+      continue;
+    std::string names;
+    for (const Method m : owners) names += (names.empty() ? "" : ", ") + std::string(to_string(m));
+    throw CliError(kExitUsage,
+                   "--set " + key + " is a key of --methods " + names +
+                       ", which this evaluation does not run (add it to --methods, or remove the key)");
   }
 }
 

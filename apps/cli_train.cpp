@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "cli_common.hpp"
+#include "accelid/estimate/adaline/adaline_options_table.hpp"
 #include "option_owners.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
@@ -248,16 +249,14 @@ void add_train_command(CLI::App& app) {
       ->check(seed_check());
   cmd->add_option("--validation-fraction", f->validation_fraction, "Share of windows held out")
       ->capture_default_str();
-  cmd->add_option("--gamma", f->training.gamma, "Gain gamma of eq. (21); 0 < 2 gamma < 2")
-      ->capture_default_str();
-  cmd->add_option("--eps", f->training.eps, "Regularisation of x^T x")->capture_default_str();
-  cmd->add_option("--max-epochs", f->training.max_epochs, "Maximum passes over the training set")
-      ->capture_default_str();
   cmd->add_option("--stopping", f->stopping, "validation (default, sound) | paper (eq. 22)")
       ->capture_default_str()
       ->check(CLI::IsMember({"validation", "paper"}));
-  cmd->add_option("--patience", f->training.patience, "Epochs without validation improvement")
-      ->capture_default_str();
+  // gamma (the training gain, --training-gamma), eps, max_epochs, patience, ...: from the option table
+  // (adaline_options_table.hpp); --sigma by hand (not given: the scenario's).
+  TableOptions training_options;
+  training_options.add<TrainingOptions>(kTrainingOptionRows, f->training, {"--sigma"});
+  training_options.declare(*cmd, {}, {});
   cmd->add_option("--sigma", f->sigma, "Sensor noise std sigma_DK, signal units (default: the scenario's)");
   cmd->add_option("-o,--output", f->output, "Weights JSON file to write")->required();
   cmd->callback([f, cmd] {

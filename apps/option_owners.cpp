@@ -35,57 +35,7 @@ std::string spaced(std::string_view methods) {
   return out;
 }
 
-/// Each flag of a comma-separated CLI11 name list ("--gate,--gate-chi2").
-std::vector<std::string> flags_of(std::string_view names) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start < names.size()) {
-    const std::size_t comma = std::min(names.find(',', start), names.size());
-    out.emplace_back(names.substr(start, comma - start));
-    start = comma + 1;
-  }
-  return out;
-}
-
 }  // namespace
-
-const std::vector<OptionOwner>& estimate_option_owners() {
-  static const std::vector<std::string> methods_text = [] {
-    std::map<std::string, std::set<Method>> owners;  // primary flag -> methods
-    std::vector<std::string> order;
-    const auto note = [&](const std::string& flag, Method m) {
-      if (owners.find(flag) == owners.end()) order.push_back(flag);
-      owners[flag].insert(m);
-    };
-    for (const OptionOwner& row : kHandEstimateOptionOwners) {
-      for (const std::string& m : flags_of(row.methods)) note(std::string(row.flag), parse_method(m));
-    }
-    visit_option_tables([&](Method m, auto rows) {
-      for (const auto& row : rows) {
-        if (!row.flag.empty()) note(std::string(row.primary_flag()), m);
-      }
-    });
-    std::vector<std::string> out;
-    for (const std::string& flag : order) {
-      const std::set<Method>& used = owners[flag];
-      if (used.size() == all_methods().size()) continue;  // every method: not an owner row
-      std::string text;
-      for (const Method m : all_methods()) {
-        if (used.count(m) != 0) text += (text.empty() ? "" : ",") + std::string(to_string(m));
-      }
-      out.push_back(flag);
-      out.push_back(text);
-    }
-    return out;
-  }();
-  static const std::vector<OptionOwner> rows = [] {
-    std::vector<OptionOwner> out;
-    for (std::size_t i = 0; i + 1 < methods_text.size(); i += 2)
-      out.push_back({methods_text[i], methods_text[i + 1]});
-    return out;
-  }();
-  return rows;
-}
 
 const std::vector<FieldFlag>& estimate_field_flags() {
   static const std::vector<FieldFlag> fields = [] {

@@ -14,11 +14,13 @@
 #include <string_view>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <set>
 
 #include "accelid/estimate/option_table.hpp"
+#include "accelid/estimate/option_tables.hpp"
 #include "accelid/estimate/registry.hpp"
 
 namespace accelid::cli {
@@ -27,11 +29,6 @@ struct OptionOwner {
   std::string_view flag;
   std::string_view methods;  ///< comma-separated --method values that use it
 };
-
-/// The options of `accelid estimate` that only some methods use: every flag of the option tables
-/// (estimate/option_tables.hpp) whose rows are not in every method's table, with the methods whose tables
-/// have it, and the flags declared by hand (kHandEstimateOptionOwners). Built once, at start-up.
-const std::vector<OptionOwner>& estimate_option_owners();
 
 /// Flags of `accelid estimate` declared by hand (not numbers or booleans of an Options struct, or with a
 /// meaning of their own on the command line), and the methods that use them beyond those of the tables.
@@ -52,6 +49,62 @@ inline constexpr OptionOwner kHandEstimateOptionOwners[] = {
     {"--adapt", "adaline"},
     {"--reference-cols", "adaline"},
 };
+
+namespace detail {
+/// Each flag of a comma-separated CLI11 name list ("--gate,--gate-chi2").
+inline std::vector<std::string> flags_of(std::string_view names) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < names.size()) {
+    const std::size_t comma = std::min(names.find(',', start), names.size());
+    out.emplace_back(names.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace detail
+
+/// The options of `accelid estimate` that only some methods use: every flag of the option tables
+/// (estimate/option_tables.hpp) whose rows are not in every method's table, with the methods whose tables
+/// have it, and the flags declared by hand (kHandEstimateOptionOwners). Built once, at start-up.
+inline const std::vector<OptionOwner>& estimate_option_owners() {
+  static const std::vector<std::string> methods_text = [] {
+    std::map<std::string, std::set<Method>> owners;  // primary flag -> methods
+    std::vector<std::string> order;
+    const auto note = [&](const std::string& flag, Method m) {
+      if (owners.find(flag) == owners.end()) order.push_back(flag);
+      owners[flag].insert(m);
+    };
+    for (const OptionOwner& row : kHandEstimateOptionOwners) {
+      for (const std::string& m : detail::flags_of(row.methods)) note(std::string(row.flag), parse_method(m));
+    }
+    visit_option_tables([&](Method m, auto rows) {
+      for (const auto& row : rows) {
+        if (!row.flag.empty()) note(std::string(row.primary_flag()), m);
+      }
+    });
+    std::vector<std::string> out;
+    for (const std::string& flag : order) {
+      const std::set<Method>& used = owners[flag];
+      if (used.size() == all_methods().size()) continue;  // every method: not an owner row
+      std::string text;
+      for (const Method m : all_methods()) {
+        if (used.count(m) != 0) text += (text.empty() ? "" : ",") + std::string(to_string(m));
+      }
+      out.push_back(flag);
+      out.push_back(text);
+    }
+    return out;
+  }();
+  static const std::vector<OptionOwner> rows = [] {
+    std::vector<OptionOwner> out;
+    for (std::size_t i = 0; i + 1 < methods_text.size(); i += 2)
+      out.push_back({methods_text[i], methods_text[i + 1]});
+    return out;
+  }();
+  return rows;
+}
 
 inline const std::vector<OptionOwner>& kEstimateOptionOwners = estimate_option_owners();
 
@@ -80,6 +133,8 @@ inline constexpr FieldFlag kTrainFieldFlags[] = {
     {"max_epochs", "--max-epochs"},
     {"sigma_dk", "--sigma"},
     {"patience", "--patience"},
+    {"reference_variance", "--reference-variance"},
+    {"min_relative_improvement", "--min-relative-improvement"},
     {"records", "--records"},
     {"stride", "--stride"},
     {"window", "--window"},

@@ -57,6 +57,7 @@ set(ACCELID_TESTS
   evaluate_report_test
   evaluate_response_test
   evaluate_sweep_test
+  option_table_test
   gravity_cli_test
   gravity_reduction_test
   gravity_reference_test

@@ -517,8 +517,41 @@ void bind_estimator_interface(py::module_& m) {
 
 }  // namespace
 
+/// option_table(method): the rows of a method's option table (option_table.hpp), as the CLI, Python and
+/// evaluate see them.
+void bind_option_tables(py::module_& m) {
+  m.def(
+      "option_table",
+      [](const std::string& method_name) {
+        const Method method = parse_method(method_name, "method");
+        py::list out;
+        visit_option_tables([&](Method m2, auto rows) {
+          if (m2 != method) return;
+          for (const auto& row : rows) {
+            py::dict d;
+            d["name"] = std::string(row.name);
+            d["flags"] = std::string(row.flag);
+            d["kind"] = row.kind() == OptionKind::kReal ? "real"
+                : row.kind() == OptionKind::kBool       ? "bool"
+                                                        : "integer";
+            d["default"] = row.default_value();
+            d["range"] = row.kind() == OptionKind::kBool ? std::string("true | false") : row.range.text();
+            d["doc"] = std::string(row.doc);
+            d["evaluate_key"] = option_key_prefix(method) + "." + std::string(row.name);
+            out.append(d);
+          }
+        });
+        return out;
+      },
+      py::arg("method"),
+      "The option table of a method ('kalman', 'lsq', 'adaline', 'adaptive', 'window-fit'): one dict per "
+      "field (name = the Options keyword, flags = its `accelid estimate` flags, default, range, doc, "
+      "evaluate_key).");
+}
+
 void bind_estimators(py::module_& m) {
   bind_estimator_interface(m);
+  bind_option_tables(m);
   bind_kalman(m);
   bind_sliding_lsq(m);
   bind_adaline(m);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
+#include "accelid/evaluate/method_options_table.hpp"
 #include "accelid/evaluate/simulated_training.hpp"
 
 namespace accelid {
@@ -26,21 +27,12 @@ int window_for(const OscillatorParameters& p, double periods) {
 }  // namespace
 
 void MethodOptions::validate() const {
-  require_parameter(std::isfinite(window_periods) && window_periods > 0.0, "window_periods", window_periods,
-                    "must be > 0 periods");
-  require_parameter(std::isfinite(kalman_q_r) && kalman_q_r >= 0.0, "kalman_q_r", kalman_q_r,
-                    "must be >= 0 (signal units^2 per step)");
-  require_parameter(std::isfinite(adaptive_alpha_p_walk) && adaptive_alpha_p_walk >= 0.0,
-                    "adaptive_alpha_p_walk", adaptive_alpha_p_walk, "must be >= 0 (signal units / sqrt(s))");
-  require_parameter(adaline_records >= 1, "adaline_records", static_cast<double>(adaline_records),
-                    "must be >= 1");
-  require_parameter(adaline_stride >= 1, "adaline_stride", static_cast<double>(adaline_stride),
-                    "must be >= 1 sample");
-  require_parameter(adaline_epochs >= 1, "adaline_epochs", adaline_epochs, "must be >= 1");
-  require_parameter(std::isfinite(adaline_gamma) && adaline_gamma > 0.0 && adaline_gamma < 1.0,
-                    "adaline_gamma", adaline_gamma, "must be in (0, 1) (0 < 2 gamma < 2)");
-  require_parameter(std::isfinite(adaline_validation) && adaline_validation > 0.0 && adaline_validation < 1.0,
-                    "adaline_validation", adaline_validation, "must be in (0, 1)");
+  validate_rows<MethodOptions>(*this, kMethodOptionRows);
+  kalman.validate();
+  lsq.validate();
+  adaline.validate();
+  adaptive.validate();
+  window_fit.validate();
 }
 
 MethodFactory::MethodFactory(const Scenario& scenario, std::vector<Method> methods,
@@ -90,6 +82,11 @@ std::unique_ptr<Estimator> MethodFactory::make(Method method) const {
                                 "' is not in this factory's list");
   }
   EstimatorSettings settings;
+  settings.kalman = options_.kalman;
+  settings.lsq = options_.lsq;
+  settings.adaline = options_.adaline;
+  settings.adaptive = options_.adaptive;
+  settings.window_fit = options_.window_fit;
   settings.kalman.sigma = sigma_;
   settings.kalman.q_r = options_.kalman_q_r;
   const double amplitude = arcsec_to_units(std::abs(scenario_.amplitude_deg) * 3600.0, scenario_.units);

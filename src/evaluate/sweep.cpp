@@ -7,19 +7,43 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <optional>
+#include <functional>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "accelid/io/csv_writer.hpp"
 #include "accelid/io/number_parse.hpp"
+#include "accelid/estimate/option_tables.hpp"
+#include "accelid/evaluate/method_options_table.hpp"
 
 namespace accelid {
 namespace {
 
 constexpr std::string_view kDerivedKeys[] = {"omega0_error", "xi_error"};
-constexpr std::string_view kMethodKeys[] = {"window_periods", "adaline_records",      "adaline_stride",
-                                            "adaline_epochs", "adaline_gamma",        "adaline_seed",
-                                            "kalman_q_r",     "adaptive_alpha_p_walk"};
 constexpr int kMaxSweepSteps = 10000;
+
+/// Keys that name another key's setting: the canonical METHOD.NAME form of a flat key, or a clearer name.
+constexpr std::pair<std::string_view, std::string_view> kKeyAliases[] = {
+    {"kalman.q_r", "kalman_q_r"},
+    {"adaptive.alpha_p_walk", "adaptive_alpha_p_walk"},
+    {"adaline.training_gamma", "adaline_gamma"},
+};
+
+/// Option-table keys the evaluation sets itself (methods.hpp), refused naming what sets them.
+constexpr std::pair<std::string_view, std::string_view> kSetByEvaluation[] = {
+    {"kalman.sigma", "the scenario's sigma"},
+    {"kalman.a_max", "the scenario's amplitude_deg"},
+    {"lsq.window", "window_periods"},
+    {"lsq.sigma", "the scenario's sigma"},
+    {"adaline.window", "window_periods"},
+    {"adaline.sigma", "the scenario's sigma"},
+    {"adaline.gamma", "nothing: the ADALINE does not adapt online while evaluated (adaline_gamma trains it)"},
+    {"adaline.eps", "nothing: the ADALINE does not adapt online while evaluated"},
+    {"adaptive.noise_std", "the scenario's sigma"},
+    {"window_fit.window", "window_periods"},
+    {"window_fit.window_periods", "window_periods"},
+};
 
 bool is_numeric_scenario_key(std::string_view key) { return Scenario{}.number(key).has_value(); }
 
@@ -29,33 +53,74 @@ std::string known_keys_text() {
   return text;
 }
 
-/// A non-negative whole number for a count or a seed field.
-double whole_number(std::string_view key, double value, double minimum) {
-  require_parameter(std::isfinite(value) && value == std::floor(value) && value >= minimum && value < 1.8e19,
-                    key, value, "must be a whole number >= " + format_number(minimum));
-  return value;
+std::string_view resolved_alias(std::string_view key) {
+  for (const auto& [alias, target] : kKeyAliases) {
+    if (key == alias) return target;
+  }
+  return key;
 }
 
-void set_method_key(MethodOptions& o, std::string_view key, double value) {
-  if (key == "window_periods")
-    o.window_periods = value;
-  else if (key == "kalman_q_r")
-    o.kalman_q_r = value;
-  else if (key == "adaptive_alpha_p_walk")
-    o.adaptive_alpha_p_walk = value;
-  else if (key == "adaline_gamma")
-    o.adaline_gamma = value;
-  else if (key == "adaline_records")
-    o.adaline_records = static_cast<std::size_t>(whole_number(key, value, 1));
-  else if (key == "adaline_stride")
-    o.adaline_stride = static_cast<std::size_t>(whole_number(key, value, 1));
-  else if (key == "adaline_epochs") {
-    require_parameter(value <= 1e6, key, value, "must be <= 1e6");
-    o.adaline_epochs = static_cast<int>(whole_number(key, value, 1));
-  } else if (key == "adaline_seed") {
-    o.adaline_seed = static_cast<std::uint64_t>(whole_number(key, value, 0));
+/// The member of `o` (MethodOptions or const MethodOptions) that holds the options of the table `rows`.
+template <typename Methods, typename Options>
+auto& options_of(Methods& o, std::span<const OptionRow<Options>>) {
+  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) return o.kalman;
+  if constexpr (std::is_same_v<Options, SlidingLsqOptions>) return o.lsq;
+  if constexpr (std::is_same_v<Options, Adaline::Options>) return o.adaline;
+  if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) return o.adaptive;
+  if constexpr (std::is_same_v<Options, WindowFitOptions>) return o.window_fit;
+}
+
+/// A table key's member in a MethodOptions.
+struct TableKey {
+  std::function<void(MethodOptions&, double)> set;
+  std::function<double(const MethodOptions&)> get;
+  void operator()(MethodOptions& o, double v) const { set(o, v); }
+};
+
+/// Calls visit(key, method, key) for every METHOD.NAME key of the option tables (nested fits as
+/// adaptive.fit.NAME, window_fit.search.NAME).
+template <typename Visitor>
+void visit_table_keys(Visitor&& visit) {
+  visit_option_tables([&](Method m, auto rows) {
+    const std::string prefix = option_key_prefix(m) + ".";
+    for (const auto& row : rows) {
+      visit(prefix + std::string(row.name), m,
+            TableKey{[row, rows](MethodOptions& o, double v) { row.set(options_of(o, rows), v); },
+                     [row, rows](const MethodOptions& o) { return row.get(options_of(o, rows)); }});
+    }
+  });
+  for (const auto& row : kAdaptiveFitOptionRows) {
+    visit("adaptive.fit." + std::string(row.name), Method::kAdaptive,
+          TableKey{[row](MethodOptions& o, double v) { row.set(o.adaptive.fit, v); },
+                   [row](const MethodOptions& o) { return row.get(o.adaptive.fit); }});
+    visit("window_fit.search." + std::string(row.name), Method::kWindowFit,
+          TableKey{[row](MethodOptions& o, double v) { row.set(o.window_fit.search, v); },
+                   [row](const MethodOptions& o) { return row.get(o.window_fit.search); }});
   }
-  o.validate();
+}
+
+/// Sets a method key (a flat MethodOptions row or a table key), validated; false if `key` is neither.
+bool set_method_key(MethodOptions& o, std::string_view key, double value) {
+  for (const auto& [table_key, by] : kSetByEvaluation) {
+    if (key == table_key) {
+      throw std::invalid_argument(std::string(key) + " is set by " + std::string(by) +
+                                  ", not by a key of its own");
+    }
+  }
+  key = resolved_alias(key);
+  if (const auto* row = find_row<MethodOptions>(kMethodOptionRows, key)) {
+    row->set(o, value);
+    o.validate();
+    return true;
+  }
+  bool found = false;
+  visit_table_keys([&](const std::string& name, Method, const auto& set) {
+    if (found || name != key) return;
+    set(o, value);
+    found = true;
+  });
+  if (found) o.validate();
+  return found;
 }
 
 /// The part of `text` between `begin` and the next ':' (or the end).
@@ -75,15 +140,56 @@ const std::vector<std::string>& numeric_evaluation_keys() {
       if (is_numeric_scenario_key(k)) out.push_back(k);
     }
     for (const auto k : kDerivedKeys) out.emplace_back(k);
-    for (const auto k : kMethodKeys) out.emplace_back(k);
+    for (const auto& row : kMethodOptionRows) out.emplace_back(row.name);
+    for (const auto& [alias, target] : kKeyAliases) out.emplace_back(alias);
+    visit_table_keys([&](const std::string& name, Method, const auto&) {
+      const bool set_by_evaluation = std::any_of(std::begin(kSetByEvaluation), std::end(kSetByEvaluation),
+                                                 [&](const auto& entry) { return entry.first == name; });
+      const bool aliased = std::any_of(std::begin(kKeyAliases), std::end(kKeyAliases),
+                                       [&](const auto& entry) { return entry.first == name; });
+      if (!set_by_evaluation && !aliased) out.push_back(name);
+    });
     return out;
   }();
   return keys;
 }
 
+std::vector<std::pair<std::string, double>> changed_table_keys(const MethodOptions& o) {
+  static const MethodOptions defaults{};
+  std::vector<std::pair<std::string, double>> out;
+  visit_table_keys([&](const std::string& name, Method, const TableKey& key) {
+    const double value = key.get(o), standard = key.get(defaults);
+    if (!(value == standard || (std::isnan(value) && std::isnan(standard)))) out.emplace_back(name, value);
+  });
+  return out;
+}
+
+std::vector<Method> evaluation_key_methods(std::string_view key) {
+  key = resolved_alias(key);
+  std::vector<Method> out;
+  if (const auto* row = find_row<MethodOptions>(kMethodOptionRows, key)) {
+    for (const Method m : all_methods()) {
+      const std::string name(to_string(m));
+      std::string_view methods = row->methods;
+      while (!methods.empty()) {
+        const std::size_t comma = std::min(methods.find(','), methods.size());
+        if (methods.substr(0, comma) == name) out.push_back(m);
+        methods = methods.substr(std::min(comma + 1, methods.size()));
+      }
+    }
+    return out;
+  }
+  visit_table_keys([&](const std::string& name, Method m, const auto&) {
+    if (name == key && out.empty()) out.push_back(m);
+  });
+  return out;
+}
+
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double value) {
   const auto& keys = numeric_evaluation_keys();
-  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+  if (std::find(keys.begin(), keys.end(), key) == keys.end() &&
+      !std::any_of(std::begin(kSetByEvaluation), std::end(kSetByEvaluation),
+                   [&](const auto& entry) { return entry.first == key; })) {
     throw std::invalid_argument("unknown or non-numeric key '" + std::string(key) +
                                 "'; numeric keys: " + known_keys_text());
   }
@@ -105,7 +211,7 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double val
 
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::string_view value) {
   const auto& keys = numeric_evaluation_keys();
-  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+  if (std::find(keys.begin(), keys.end(), key) == keys.end() && evaluation_key_methods(key).empty()) {
     const auto& scenario_keys = Scenario::keys();
     if (std::find(scenario_keys.begin(), scenario_keys.end(), key) != scenario_keys.end()) {
       set_scenario_key(setup.scenario, key, value);  // name, units, equilibrium

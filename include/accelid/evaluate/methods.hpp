@@ -69,6 +69,14 @@ struct MethodOptions {
   double adaline_validation = 0.25;
   /// Seed of the first training record (records use adaline_seed, adaline_seed + 1, ...).
   std::uint64_t adaline_seed = kDefaultTrainingSeed;
+  /// Every option of each method (evaluate keys METHOD.NAME, sweep.hpp): the base of the Options the factory
+  /// builds, over which it sets what the evaluation decides (sigma, the window, a_max, and q_r and
+  /// alpha_p_walk from kalman_q_r and adaptive_alpha_p_walk above).
+  KalmanFilterOptions kalman{};
+  SlidingLsqOptions lsq{};
+  Adaline::Options adaline{};
+  AdaptiveEkf::Options adaptive{};
+  WindowFitOptions window_fit{};
 
   /// Throws std::invalid_argument naming the field and its valid range.
   void validate() const;
