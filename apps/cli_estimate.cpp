@@ -49,7 +49,7 @@ struct EstimateFlags {
   std::string sample_times = "actual";
   std::string stamp = "sample";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
-  std::string noise_model = "auto";  // --noise-model (noise_model.hpp), every method
+  std::string noise_model = "white";  // --noise-model (noise_model.hpp), every method
   bool summary = false, quiet = false;
   // The options of each method: every field of a table (estimate/option_tables.hpp) is a flag, set here by
   // the generated options (add_table_options); the flags below have a meaning of their own on the command

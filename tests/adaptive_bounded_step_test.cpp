@@ -40,8 +40,11 @@ TEST(AdaptiveBoundedStep, NoStepExceedsTheDocumentedWorkBound) {
   Scenario s;
   const std::vector<double> alpha = every_job_record(s);
   std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
-  AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kStepBudget);
-  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kUnlimitedBudget);
+  // The budget through its option (--step-budget), and the default (0: unlimited).
+  AdaptiveEkf::Options budgeted;
+  budgeted.step_budget = static_cast<int>(AdaptiveEkf::kStepBudget);
+  AdaptiveEkf bounded(s.assumed_parameters(), budgeted);
+  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{});
   long changes = 0;
   for (const double value : alpha) {
     bounded.step(value);

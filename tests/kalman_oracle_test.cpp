@@ -128,6 +128,8 @@ TEST(KalmanOracle, HandTunedStepEqualsTheDenseTextbookFilter) {
     o.q_r = cs.q_r;
     o.q_osc = cs.q_osc;
     o.gate_chi2 = cs.gate;
+    o.noise_model =
+        NoiseModelKind::kWhite;  // the textbook filter has white noise; the model has its own tests
     o.r0 = 90.0;
     KalmanFilter filter(p, o);
     DenseKalman oracle(filter);

@@ -83,7 +83,7 @@ TEST_P(NoiseHonesty, Kalman) {
   const std::uint64_t seed = test::test_seed(3100);
   ACCELID_SEED_TRACE(seed);
   expect_honest(honesty("kalman", GetParam(), kRuns, seed, [](const Scenario& sc) {
-    return KalmanFilter(sc.assumed_parameters(), {.sigma = sc.sigma});
+    return KalmanFilter(sc.assumed_parameters(), {.sigma = sc.sigma, .noise_model = NoiseModelKind::kAuto});
   }));
 }
 
@@ -91,22 +91,28 @@ TEST_P(NoiseHonesty, Lsq) {
   const std::uint64_t seed = test::test_seed(3200);
   ACCELID_SEED_TRACE(seed);
   expect_honest(honesty("lsq", GetParam(), kRuns, seed, [](const Scenario& sc) {
-    return SlidingLsq(sc.assumed_parameters(), {.window = 1257, .sigma = sc.sigma});
+    return SlidingLsq(sc.assumed_parameters(),
+                      {.window = 1257, .sigma = sc.sigma, .noise_model = NoiseModelKind::kAuto});
   }));
 }
 
 TEST_P(NoiseHonesty, Adaptive) {
   const std::uint64_t seed = test::test_seed(3300);
   ACCELID_SEED_TRACE(seed);
-  expect_honest(honesty("adaptive", GetParam(), kRuns, seed,
-                        [](const Scenario& sc) { return AdaptiveEkf(sc.assumed_parameters()); }));
+  expect_honest(honesty("adaptive", GetParam(), kRuns, seed, [](const Scenario& sc) {
+    AdaptiveEkf::Options o;
+    o.noise_model = NoiseModelKind::kAuto;
+    return AdaptiveEkf(sc.assumed_parameters(), o);
+  }));
 }
 
 TEST_P(NoiseHonesty, WindowFit) {
   const std::uint64_t seed = test::test_seed(3400);
   ACCELID_SEED_TRACE(seed);
   expect_honest(honesty("window-fit", GetParam(), kRuns, seed, [](const Scenario& sc) {
-    return WindowFit(sc.assumed_parameters(), WindowFit::Options{});
+    WindowFit::Options o;
+    o.noise_model = NoiseModelKind::kAuto;
+    return WindowFit(sc.assumed_parameters(), o);
   }));
 }
 

@@ -264,10 +264,15 @@ TEST(SlidingLsq, RecursiveFormAgreesWithDirectFormSampleBySample) {
     const double growth_rate = -basis.lambda + (basis.hyperbolic ? basis.rate : 0.0);
     for (const int reanchor : c.reanchor_periods) {
       SCOPED_TRACE(std::string(c.name) + ", reanchor_period = " + std::to_string(reanchor));
-      SlidingLsq direct(c.params, {.window = c.window, .sigma = 1.0});
-      SlidingLsq recursive(
-          c.params,
-          {.window = c.window, .form = LsqForm::kRecursive, .reanchor_period = reanchor, .sigma = 1.0});
+      // White: the forms' innovations differ by rounding, which an identified noise model would scale into
+      // the std; the noise model has its own tests (noise_model_test.cpp).
+      SlidingLsq direct(c.params, {.window = c.window, .sigma = 1.0, .noise_model = NoiseModelKind::kWhite});
+      SlidingLsq recursive(c.params,
+                           {.window = c.window,
+                            .form = LsqForm::kRecursive,
+                            .reanchor_period = reanchor,
+                            .sigma = 1.0,
+                            .noise_model = NoiseModelKind::kWhite});
       const int n_steps = recursive.reanchor_period();
       const double derived =
           10.0 * n_steps * kEps * kappa * kappa * std::exp(growth_rate * n_steps * c.params.dt);

@@ -64,7 +64,7 @@ struct ConsistencyOptions {
   int window = 0;
   /// The noise model (noise_model.hpp): white, ar1 (white plus AR(1), identified from the innovations) or auto
   /// (AR(1) while the innovations' correlation is significant). Needs the whiteness test (push(nis, error)).
-  NoiseModelKind noise_model = NoiseModelKind::kAuto;
+  NoiseModelKind noise_model = NoiseModelKind::kWhite;
 
   /// Throws std::invalid_argument naming the field (alarm_rate, consistency_window) and its range.
   void validate() const;

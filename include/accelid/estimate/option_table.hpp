@@ -148,6 +148,7 @@ struct OptionRow {
     }
   }
   void require_whole(double value, double limit) const {
+    if (range.zero_ok && value == 0.0) return;  // "0: off" below a range's least value
     const double low = kind() == OptionKind::kInteger ? -limit : 0.0;
     const double least = std::isfinite(range.min) && range.min >= low ? range.min : low;
     const bool bounded = kind() != OptionKind::kInteger || std::isfinite(range.min);

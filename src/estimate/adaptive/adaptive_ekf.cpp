@@ -97,7 +97,7 @@ void AdaptiveEkf::Options::validate() const {
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options)
-    : AdaptiveEkf(first_guess, options, kUnlimitedBudget) {}
+    : AdaptiveEkf(first_guess, options, options.step_budget == 0 ? kUnlimitedBudget : options.step_budget) {}
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options, long step_budget)
     : first_guess_(validated(first_guess)),

@@ -95,9 +95,10 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
                options_.consistency_window > 0 ? options_.consistency_window
                                                : default_consistency_window(first_guess_)) {
   const double period_samples = first_guess_.samples_per_period();
-  // The HAC covariance is this method's coloured-noise model; noise_model white is the white sandwich (b = 1).
-  const double hac_periods = options_.noise_model == NoiseModelKind::kWhite ? 0.0 : options_.hac_lag_periods;
-  bandwidth_ = std::clamp(static_cast<int>(std::lround(hac_periods * period_samples)), 1, window_);
+  // The HAC covariance is this method's own allowance for correlated residuals (hac_lag_periods 0: the white
+  // sandwich); the noise model acts on the monitor and the std scaling as in every method.
+  bandwidth_ =
+      std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
   monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
   residual3_.resize(window_);
   reset();

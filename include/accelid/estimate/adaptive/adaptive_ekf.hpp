@@ -159,12 +159,15 @@ class AdaptiveEkf {
     int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
     /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
     /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
-    NoiseModelKind noise_model = NoiseModelKind::kAuto;
+    NoiseModelKind noise_model = NoiseModelKind::kWhite;
     /// Parameter hold (parameter_hold.hpp): w0, xi, d are held while the estimated swing is below this many
     /// sigma_DK (resumed above twice that); >= 0 (0: never held)
     double hold_amplitude = 3.0;
     /// While held, d decays with this time constant (Gauss-Markov), periods of the first guess; > 0
     double hold_drift_periods = 1.0;
+    /// Deferred start-up work per step, work units ("Bounded step" above); 0: unlimited (every job completes
+    /// in the step that starts it), else >= kFilterWork. kStepBudget bounds the worst step.
+    int step_budget = 0;
 
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
@@ -173,9 +176,10 @@ class AdaptiveEkf {
   /// `first_guess`: w0 and xi only as starting points; dt, equilibrium and units are taken as they are.
   /// Throws std::invalid_argument for invalid parameters or options.
   explicit AdaptiveEkf(const OscillatorParameters& first_guess);
+  /// With options.step_budget work units per step for the deferred work (0: kUnlimitedBudget).
   AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options);
-  /// With `step_budget` work units per step for the deferred start-up work (kUnlimitedBudget, the default of
-  /// the other constructors: every job completes in the step that starts it). Throws
+  /// With `step_budget` work units per step for the deferred start-up work, whatever options.step_budget
+  /// says (kUnlimitedBudget: every job completes in the step that starts it). Throws
   /// std::invalid_argument for step_budget < kFilterWork.
   AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options, long step_budget);
 

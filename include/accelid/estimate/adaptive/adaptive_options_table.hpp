@@ -59,7 +59,7 @@ inline constexpr std::array<OptionRow<AdaptiveFitOptions>, 9> kAdaptiveFitOption
 
 using AdaptiveEkfOptions = AdaptiveEkf::Options;
 
-inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 29> kAdaptiveOptionRows{{
+inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 30> kAdaptiveOptionRows{{
     {.name = "noise_std",
      .real = &AdaptiveEkfOptions::noise_std,
      .range = {.min = 0.0, .min_open = false, .nan_ok = true},
@@ -219,6 +219,12 @@ inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 29> kAdaptiveOptionRo
      .requirement = "must be > 0 periods",
      .doc = "While held, d decays with this time constant, periods of the first guess",
      .flag = "--hold-drift-periods"},
+    {.name = "step_budget",
+     .integer = &AdaptiveEkfOptions::step_budget,
+     .range = {.min = 4.0, .min_open = false, .zero_ok = true},
+     .requirement = "must be 0 (unlimited) or >= 4 work units (one filter step)",
+     .doc = "Deferred start-up work per step, work units (0: unlimited; 64 bounds the worst step)",
+     .flag = "--step-budget"},
     {.name = "estimate_drift",
      .boolean = &AdaptiveEkfOptions::estimate_drift,
      .doc = "d in the state (else held at 0: w0 follows its random walk only)",
