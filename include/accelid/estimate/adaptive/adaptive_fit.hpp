@@ -141,8 +141,6 @@ class AdaptiveFitter {
   /// The largest indivisible piece of a job on a span of `samples`, units.
   static long max_chunk(std::size_t samples) noexcept { return static_cast<long>(samples) + 1; }
 
-  /// Number of samples in the search window (search_periods periods of the first guess, >= 6).
-  long search_samples() const noexcept { return search_samples_; }
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const AdaptiveFitOptions& options() const noexcept { return options_; }
 
