@@ -10,6 +10,7 @@
 #include "accelid/gravity/normal_gravity.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "cli_test_util.hpp"
+#include "test_util.hpp"
 
 namespace accelid {
 namespace {
@@ -28,7 +29,7 @@ TEST(GravitySurvey, TheEstimatorAddsAtMostTwentyPercentToTheFiltersOwnError) {
   // the LSQ window from the filter, each row reduced at its t_ref (no navigation lag given).
   const Scenario s = short_survey();
   SurveyEvaluationOptions o;
-  o.runs = 4;
+  o.runs = test::monte_carlo_runs(4, 2);
   o.base_seed = 11;
   o.resolution = 1440.0;
   const double speed = survey_line_median_speed(s);

@@ -75,7 +75,7 @@ void expect_honest(const Honesty& h) {
   EXPECT_GE(h.z_var + h.z_var_bound, 0.5);
 }
 
-constexpr int kRuns = 8;
+constexpr int kRuns = test::monte_carlo_runs(8, 3);
 
 class NoiseHonesty : public ::testing::TestWithParam<double> {};
 

@@ -33,6 +33,17 @@ inline double chi_square_quantile(double k, double z) {
 /// Two-sided 99.9 % bounds: z = +/- 3.29.
 inline constexpr double kZ = 3.29;
 
+/// True in the sanitizer build (the `asan` preset: Debug, ASan + UBSan, many times slower than Release).
+#if defined(__SANITIZE_ADDRESS__) || defined(ACCELID_TEST_REDUCED_RUNS)
+inline constexpr bool kSanitizerBuild = true;
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+
+/// The run count of a Monte Carlo test: `runs`, or `reduced` in the sanitizer build, which is there for the
+/// memory and UB checks of the same code paths. Bounds derived from the run count stay valid either way.
+constexpr int monte_carlo_runs(int runs, int reduced) { return kSanitizerBuild ? reduced : runs; }
+
 }  // namespace accelid::test
 
 #define ACCELID_SEED_TRACE(seed) SCOPED_TRACE("seed = " + std::to_string(seed) + " (override: ACCELID_SEED)")
