@@ -56,12 +56,16 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
                      number(g.amplitude / g.noise_std, 2) + " times the noise std " + number(g.noise_std) +
                      ": too weak to identify w0 and xi (with w0 and xi known, use --method kalman or lsq)");
     }
+    // The data decide the start whenever they have an estimate: the start-up window (startup_periods periods
+    // of the first guess) and the fit's search are then the same whatever --omega0 was, so the final w0 is
+    // too. On a record with model error, starts a few samples apart end up apart by more than their std.
+    const double xi_start = xi_ ? *xi_ : xi_found;
     if (!omega0_) {
       if (report) {
         checks.note("start-up: first guess from the data: w0 = " + number(omega0, 6) +
-                    " rad/s, xi = " + number(xi_ ? *xi_ : xi_found, 4) + " 1/s (" + describe(g) + ")");
+                    " rad/s, xi = " + number(xi_start, 4) + " 1/s (" + describe(g) + ")");
       }
-      return {omega0, xi_ ? *xi_ : xi_found};
+      return {omega0, xi_start};
     }
     const double ratio = omega0 / *omega0_;
     if (ratio > kFarRatio || ratio < 1.0 / kFarRatio) {
@@ -74,14 +78,14 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
         checks.explain("the data's dominant frequency (w0 ~ " + number(omega0, 5) + " rad/s) is " +
                        number(ratio, 3) + " times the first guess --omega0 " + number(*omega0_, 5));
       }
-      return {omega0, xi_ ? *xi_ : xi_found};
+      return {omega0, xi_start};
     }
     if (report) {
-      checks.note("start-up: first guess --omega0 " + number(*omega0_, 6) + " rad/s; the data's dominant " +
-                  "frequency agrees (w0 ~ " + number(omega0, 5) + " rad/s, " + number(ratio, 4) +
-                  " times it)");
+      checks.note("start-up: first guess from the data: w0 = " + number(omega0, 6) +
+                  " rad/s, xi = " + number(xi_start, 4) + " 1/s; the first guess --omega0 " +
+                  number(*omega0_, 6) + " rad/s agrees (the data's is " + number(ratio, 4) + " times it)");
     }
-    return {*omega0_, xi_ ? *xi_ : xi_found};
+    return {omega0, xi_start};
   }
   const std::string reason = g.status == Status::kRankDeficient ? "no oscillation found " + where +
           " (the largest spectral peak is " + number(g.peak_ratio, 3) + " times the noise power, noise std " +

@@ -3,12 +3,13 @@
 //
 // Before the estimator is built (PipelineOptions::prefix), the first rows are held and their periodogram is
 // taken (estimate/kernels/spectral_guess.hpp) on a prefix that doubles from --startup-s (or 256 samples)
-// until it holds at least 4 periods of a significant peak, at most kMaxPrefix samples. The first guess is
-// then:
-//  - without --omega0: the data's w0 (and xi, unless --xi is given);
-//  - with --omega0 within kFarRatio of the data's: the given guess, unchanged (the start-up fit's own search
-//    covers that range);
-//  - with --omega0 farther off: the data's w0, with a warning giving both numbers.
+// until it holds at least 4 periods of a significant peak, at most kMaxPrefix samples. Once the data show
+// an oscillation, the start is theirs: the first guess is the data's w0 (and xi, unless --xi is given),
+// whatever --omega0 says, so that the start-up window (startup_periods periods of the first guess), the
+// fit's frequency search and hence the final w0 do not depend on --omega0. --omega0 is checked against it:
+//  - without --omega0, or within kFarRatio of the data's: a note in the summary;
+//  - farther off: a warning giving both numbers.
+// Only when the data show no oscillation (or too few periods of it) is --omega0 the first guess.
 // A live stream (--follow) with --omega0 is not held: its rows are estimated as they arrive, from the given
 // guess. What was found goes into the summary; when nothing was (no oscillation, a record too short, the noise), the
 // reason goes to RunChecks::explain, so a run without estimates says why and which flag helps.
@@ -28,7 +29,7 @@ class StartupGuess {
  public:
   /// Prefix lengths double up to this many samples.
   static constexpr std::size_t kMaxPrefix = std::size_t{1} << 16;
-  /// A given --omega0 within this ratio of the data's (either way) is kept.
+  /// A given --omega0 farther than this ratio from the data's (either way) is warned about.
   static constexpr double kFarRatio = 1.25;
 
   /// `method` names the method in the error without a guess ("adaptive", "window-fit").
