@@ -22,6 +22,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "accelid/estimate/adaptive/adaptive_fit.hpp"
@@ -198,6 +199,50 @@ TEST(AdaptiveRealData, RawRecordsThroughTheCliSmoother) {
                 100.0 * worst, fit.x0(adaptive::kOmega0));
     EXPECT_GT(ok, static_cast<long>(rows.size() / 2)) << name;
     EXPECT_EQ(off, 0) << name;
+  }
+}
+
+// The summary's final "w0 = X +- S" of an adaptive run.
+std::pair<double, double> summary_omega0(const std::string& err) {
+  const auto at = err.find(", w0 = ");
+  if (at == std::string::npos) return {std::nan(""), std::nan("")};
+  const auto pm = err.find(" +- ", at);
+  return {std::stod(err.substr(at + 7)),
+          pm == std::string::npos ? std::nan("") : std::stod(err.substr(pm + 4))};
+}
+
+// The start-up from first guesses of w0 0.5x and 2x the records' w0 (10.96 rad/s, the batch fits'), or
+// none, ends at the w0 a start from 10.96 ends at: within 0.1 % (the target), and within a tenth of the
+// final w0's own std, so that the first guess adds at most 0.5 % to its rms error (sqrt(1 + 0.1^2)). Starts a
+// few samples apart end 0.2 % apart on record 02 (the first start on its 135 deg swings loses the oscillation,
+// and whether and where it is re-acquired depends on the window): the start must be the data's.
+TEST(AdaptiveRealData, FinalOmega0DoesNotDependOnTheFirstGuess) {
+  if (!std::filesystem::exists(kFolder)) {
+    GTEST_SKIP() << "real data not found: " << kFolder
+                 << " (set ACCELID_DATA_DIR to the folder that holds pendulum-free-swing/)";
+  }
+  const std::string options =
+      "estimate --method adaptive --sigma 0.05 --units deg --skip-lines 2 --no-header --dt 0.001 --summary ";
+  const double truth = 10.96;
+  for (const char* name : {"pendulum_free_swing_data_01.txt", "pendulum_free_swing_data_02.txt",
+                           "pendulum_free_swing_data_03.txt"}) {
+    const auto file = kFolder / name;
+    const auto final_w0 = [&](const std::string& guess) {
+      const test::CommandResult r = run_accelid(options + guess + " " + file.string() + " -o " +
+                                                (test::temp_dir() / "real-guess.csv").string());
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+      return summary_omega0(r.err);
+    };
+    const auto [reference, reference_std] = final_w0("--omega0 " + std::to_string(truth) + " --xi 0.2");
+    ASSERT_TRUE(std::isfinite(reference) && reference_std > 0.0) << name;
+    for (const std::string guess : {"--omega0 " + std::to_string(0.5 * truth) + " --xi 0.2",
+                                    "--omega0 " + std::to_string(2.0 * truth) + " --xi 0.2", std::string()}) {
+      const auto [w0, w0_std] = final_w0(guess);
+      std::printf("%s: %s: final w0 %.6f +- %.6f, from %.2f: %.6f +- %.6f\n", name,
+                  guess.empty() ? "no guess" : guess.c_str(), w0, w0_std, truth, reference, reference_std);
+      EXPECT_LE(std::abs(w0 / reference - 1.0), 1e-3) << name << " " << guess;
+      EXPECT_LE(std::abs(w0 - reference), 0.1 * reference_std) << name << " " << guess;
+    }
   }
 }
 

@@ -150,8 +150,9 @@ TEST(CliLabRecords, ColumnsThatCannotBeToldAreRefusedNamingTheFlags) {
   EXPECT_TRUE(contains(r.err, "decimal comma")) << r.err;
 }
 
-// Final w0 of an adaptive run through the CLI with defaults (the summary's "w0 = ...").
-double final_omega0(const std::string& flags, const fs::path& input, std::string* err = nullptr) {
+// Final w0 of an adaptive run through the CLI with defaults (the summary's "w0 = X +- S"; S in *std).
+double final_omega0(const std::string& flags, const fs::path& input, std::string* err = nullptr,
+                    double* std = nullptr) {
   const auto r = run_accelid("estimate --method adaptive --summary " + flags + " " + input.string() + " -o " +
                              (test::temp_dir() / "lab-adaptive.csv").string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -161,28 +162,42 @@ double final_omega0(const std::string& flags, const fs::path& input, std::string
     ADD_FAILURE() << "no final w0: " << r.err;
     return std::nan("");
   }
+  if (std != nullptr) {
+    const auto pm = r.err.find(" +- ", at);
+    *std = pm == std::string::npos ? std::nan("") : std::stod(r.err.substr(pm + 4));
+  }
   return std::stod(r.err.substr(at + 7));
 }
 
+// From the truth, 0.5x and 2x, or no guess: the same final w0 within 0.1 % (the target) and within a tenth
+// of its own std (the guess then adds at most 0.5 % to its rms error, sqrt(1 + 0.1^2)): once the data show
+// the swing, the start is theirs, whatever --omega0 says.
 TEST(CliLabRecords, AdaptiveStartUpFindsTheSwingFromFarGuessesOrNone) {
   // The default element (w0 0.1 rad/s) and the hard scenario's (w0 0.1 with a 3 % drift, xi 0.0075).
   for (const auto& [name, flags, truth] :
        {std::tuple<std::string, std::string, double>{"lab-default.csv", "--seed 5", 0.1},
         std::tuple<std::string, std::string, double>{"lab-hard.csv", "--scenario hard --seed 7", 0.1}}) {
     const fs::path input = test::simulated(name, flags);
-    const double from_truth = final_omega0("--omega0 " + std::to_string(truth) + " --xi 0.005", input);
+    std::string err;
+    double truth_std = 0.0;
+    const double from_truth =
+        final_omega0("--omega0 " + std::to_string(truth) + " --xi 0.005", input, &err, &truth_std);
+    EXPECT_TRUE(contains(err, "start-up: first guess from the data")) << err;
+    EXPECT_TRUE(contains(err, "agrees")) << err;
+    ASSERT_GT(truth_std, 0.0) << err;
     for (const double factor : {0.5, 2.0}) {
-      std::string err;
       const double w0 =
           final_omega0("--omega0 " + std::to_string(factor * truth) + " --xi 0.005", input, &err);
-      std::printf("%s: guess %.2fx: final w0 %.8f, from the truth %.8f\n", name.c_str(), factor, w0,
-                  from_truth);
+      std::printf("%s: guess %.2fx: final w0 %.8f, from the truth %.8f +- %.2g\n", name.c_str(), factor, w0,
+                  from_truth, truth_std);
       EXPECT_LT(std::abs(w0 / from_truth - 1.0), 1e-3) << err;
+      EXPECT_LE(std::abs(w0 - from_truth), 0.1 * truth_std) << err;
       EXPECT_TRUE(contains(err, "times the first guess --omega0")) << err;
     }
-    std::string err;
     const double w0 = final_omega0("", input, &err);
+    std::printf("%s: no guess: final w0 %.8f\n", name.c_str(), w0);
     EXPECT_LT(std::abs(w0 / from_truth - 1.0), 1e-3) << err;
+    EXPECT_LE(std::abs(w0 - from_truth), 0.1 * truth_std) << err;
     EXPECT_TRUE(contains(err, "start-up: first guess from the data")) << err;
   }
 }
