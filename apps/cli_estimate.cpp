@@ -221,6 +221,8 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
       case Method::kAdaptive: {
         const OscillatorParameters p = parameters_from(guessed, dt);
         settings.adaptive = adaptive_options(f);
+        if (startup)
+          settings.adaptive.startup_periods = startup->window_periods(settings.adaptive.startup_periods);
         if (f.startup_s) settings.adaptive.startup_periods = startup_periods_from_seconds(*f.startup_s, p);
         return make_checked_estimator(method, p, settings, *checks, f.smooth);
       }

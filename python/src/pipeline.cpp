@@ -122,6 +122,8 @@ py::dict run(const py::object& record, const std::string& method_name, std::opti
     }
     OscillatorParameters p{.omega0 = *w0, .xi = *damping, .dt = step, .equilibrium = eq, .units = unit};
     p.validate();
+    if (method == Method::kAdaptive && startup)
+      settings.adaptive.startup_periods = startup->window_periods(settings.adaptive.startup_periods);
     if (method == Method::kAdaptive && startup_s)
       settings.adaptive.startup_periods = startup_periods_from_seconds(*startup_s, p);
     return make_checked_estimator(method, p, settings, checks, smooth);

@@ -60,6 +60,7 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
     // of the first guess) and the fit's search are then the same whatever --omega0 was, so the final w0 is
     // too. On a record with model error, starts a few samples apart end up apart by more than their std.
     const double xi_start = xi_ ? *xi_ : xi_found;
+    start_omega0_ = omega0;
     if (!omega0_) {
       if (report) {
         checks.note("start-up: first guess from the data: w0 = " + number(omega0, 6) +
@@ -101,6 +102,11 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
   if (report) checks.explain(reason);
   // The damping is not known from the data: 1 % of w0, which the start-up fit searches from.
   return {*omega0_, xi_ ? *xi_ : 0.01 * *omega0_};
+}
+
+double StartupGuess::window_periods(double periods) const noexcept {
+  if (!(start_omega0_ > 0.0 && found_.ok() && found_.rate > 0.0)) return periods;
+  return periods * start_omega0_ / found_.rate;
 }
 
 }  // namespace accelid

@@ -6,7 +6,9 @@
 // until it holds at least 4 periods of a significant peak, at most kMaxPrefix samples. Once the data show
 // an oscillation, the start is theirs: the first guess is the data's w0 (and xi, unless --xi is given),
 // whatever --omega0 says, so that the start-up window (startup_periods periods of the first guess), the
-// fit's frequency search and hence the final w0 do not depend on --omega0. --omega0 is checked against it:
+// fit's frequency search and hence the final w0 do not depend on --omega0; the window holds startup_periods
+// periods of the swing the data show (window_periods()), which at large amplitudes is slower than w0.
+// --omega0 is checked against it:
 //  - without --omega0, or within kFarRatio of the data's: a note in the summary;
 //  - farther off: a warning giving both numbers.
 // Only when the data show no oscillation (or too few periods of it) is --omega0 the first guess.
@@ -41,6 +43,10 @@ class StartupGuess {
   /// (no --omega0 and no oscillation in the data). Reports to `checks` once (note, warning, reasons).
   /// `radians_per_unit`: the signal's scale, for the amplitude correction of the pendulum's frequency.
   std::pair<double, double> first_guess(RunChecks& checks, double radians_per_unit);
+  /// The start-up window in periods of the first guess's w0 that holds `periods` periods of the swing the data
+  /// show (after first_guess()): a large swing is slower than w0 (equation (1)'s period 4 K / w0), and a window
+  /// of 2 periods of w0 then holds too little of it. `periods` itself without a start from the data.
+  double window_periods(double periods) const noexcept;
   const SpectralGuess& found() const noexcept { return found_; }
 
  private:
@@ -49,6 +55,7 @@ class StartupGuess {
   std::size_t next_ = 0;
   bool decided_ = false, reported_ = false, observed_ = false;
   SpectralGuess found_;
+  double start_omega0_ = 0.0;  // the data's w0 first_guess() gave (0: none)
 };
 
 }  // namespace accelid
