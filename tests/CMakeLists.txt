@@ -80,6 +80,7 @@ set(ACCELID_TESTS
   sliding_lsq_test
   spectral_guess_test
   startup_controller_test
+  startup_guess_test
   time_jitter_test
   transition_test
   weights_json_test
