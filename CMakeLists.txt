@@ -69,26 +69,32 @@ set(ACCELID_SOURCES
   evaluate/crlb.cpp
   evaluate/decimation.cpp
   evaluate/estimate_plot.cpp
+  evaluate/evaluation_run.cpp
   evaluate/figures.cpp
   evaluate/methods.cpp
   evaluate/metrics.cpp
   evaluate/monte_carlo.cpp
   evaluate/report.cpp
+  evaluate/report_directory.cpp
   evaluate/response.cpp
   evaluate/survey.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
   formats/calibration_json.cpp
   formats/estimate_table.cpp
+  formats/input_stream.cpp
+  formats/output_file.cpp
   formats/record_csv.cpp
   formats/sample_source.cpp
   formats/scenario_toml.cpp
+  formats/temporaries.cpp
   formats/weights_json.cpp
   gravity/differentiator.cpp
   gravity/eotvos.cpp
   gravity/normal_gravity.cpp
   gravity/reduction.cpp
   gravity/survey_filter.cpp
+  gravity/survey_table.cpp
   gravity/tide.cpp
   io/binary_signal.cpp
   io/csv_reader.cpp
@@ -102,6 +108,7 @@ set(ACCELID_SOURCES
   pipeline/checked_estimator.cpp
   pipeline/estimate_pipeline.cpp
   pipeline/run_checks.cpp
+  pipeline/signal_units.cpp
   pipeline/startup_guess.cpp
   simulate/scenario.cpp
   simulate/simulator.cpp)
@@ -152,13 +159,10 @@ if(ACCELID_BUILD_APPS)
     cli_simulate.cpp
     cli_train.cpp
     estimate_pipeline.cpp
-    input_stream.cpp
     main.cpp
     mpi_campaign.cpp
     option_owners.cpp
-    output_file.cpp
-    signals.cpp
-    temporaries.cpp)
+    signals.cpp)
   accelid_check_listed(${PROJECT_SOURCE_DIR}/apps "*.cpp" ${ACCELID_APP_SOURCES})
   list(TRANSFORM ACCELID_APP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/apps/)
   add_executable(accelid_cli ${ACCELID_APP_SOURCES})

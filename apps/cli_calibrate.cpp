@@ -14,7 +14,6 @@
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "cli_common.hpp"
-#include "input_stream.hpp"
 
 namespace accelid::cli {
 namespace {

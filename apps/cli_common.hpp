@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "output_file.hpp"
+#include "accelid/formats/output_file.hpp"
 #include "signals.hpp"
 
 namespace accelid::cli {
@@ -31,9 +31,6 @@ class CliError : public std::runtime_error {
 inline OutputFile open_output(const std::string& path, bool in_place = false) {
   return OutputFile::open(path, in_place);
 }
-
-/// Refuses (CliError kExitIo naming `path`) a path that is a directory or cannot be opened for reading.
-void require_readable_file(const std::string& path);
 
 /// A random seed: a whole number 0 .. 2^64 - 1 written in digits ("-1" would wrap to 2^64 - 1 and "1e23"
 /// round, aliasing other seeds). For CLI::Option::check.

@@ -136,8 +136,8 @@ void run_demo(const DemoFlags& f) {
             << "Report: " << (std::filesystem::path(f.output) / "report.md").string() << "\n";
   flush_standard_output();
   // The report gets the acceleration view of the comparison too.
-  write_report_directory(f.output, report, kPrefixes, "default_", "demo.json",
-                         "\n" + acceleration_table(report.evaluations));
+  write_report(f.output, report, kPrefixes, "default_", "demo.json",
+               "\n" + acceleration_table(report.evaluations));
 }
 
 }  // namespace

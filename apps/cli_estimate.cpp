@@ -10,7 +10,6 @@
 #include <optional>
 #include <set>
 #include <type_traits>
-#include <sstream>
 #include <tuple>
 
 #include "accel_options.hpp"
@@ -23,7 +22,7 @@
 #include "accelid/formats/weights_json.hpp"
 #include "accelid/pipeline/checked_estimator.hpp"
 #include "accelid/pipeline/run_checks.hpp"
-#include "accelid/pipeline/scaled_estimator.hpp"
+#include "accelid/pipeline/signal_units.hpp"
 #include "accelid/pipeline/startup_guess.hpp"
 
 namespace accelid::cli {
@@ -275,73 +274,14 @@ char parse_delimiter(const std::string& text, std::string_view flag) {
                  std::string(flag) + " '" + text + "': use auto, comma, semicolon, tab or spaces");
 }
 
-bool is_angle_unit(const std::string& units) { return units == "rad" || units == "deg" || units == "arcsec"; }
-
 /// The flags in signal units, in radians for a signal `radians_per_unit` times them (scaled_estimator.hpp).
 EstimateFlags in_radians(const EstimateFlags& f, double radians_per_unit) {
   EstimateFlags g = f;
-  const double s = radians_per_unit;
   g.units = "rad";
-  g.input_scale = s;
-  if (g.sigma) *g.sigma *= s;
-  // Every option in signal units (unit_power of its row): value s^power.
-  visit_option_tables([&](Method, auto rows) {
-    for (const auto& row : rows) {
-      if (row.unit_power == 0 || row.real == nullptr) continue;
-      auto& o = options_of(g, rows);
-      o.*row.real *= row.unit_power == 1 ? s : s * s;
-    }
-  });
+  g.input_scale = radians_per_unit;
+  if (g.sigma) *g.sigma *= radians_per_unit;
+  scale_signal_options(g.kalman, g.lsq, g.adaline, g.adaptive, g.window_fit, radians_per_unit);
   return g;
-}
-
-/// --units NAME --signal-scale S, --units linear: refused combinations (CliError naming the flags).
-void check_signal_units(const EstimateFlags& f) {
-  if (is_angle_unit(f.units)) {
-    if (f.signal_scale) {
-      throw CliError(kExitUsage,
-                     "--signal-scale is for a signal that is not an angle (--units NAME); the scale "
-                     "of --units " +
-                         f.units + " is known");
-    }
-    return;
-  }
-  if (f.units == "linear" && f.signal_scale)
-    throw CliError(kExitUsage, "--units linear is a signal of unknown scale: drop --signal-scale");
-  if (f.units != "linear" && !f.signal_scale) {
-    throw CliError(kExitUsage,
-                   "--units " + f.units +
-                       " is not an angle: give --signal-scale RAD_PER_UNIT "
-                       "(radians per " +
-                       f.units + "), or --units linear when the scale is unknown");
-  }
-  if (f.signal_scale && !(*f.signal_scale > 0.0 && std::isfinite(*f.signal_scale)))
-    throw CliError(kExitUsage, "--signal-scale must be > 0 (radians per " + f.units + ")");
-  if (!f.sigma && f.method != "adaptive") {
-    throw CliError(kExitUsage,
-                   "--units " + f.units + ": give --sigma, the sensor noise std in " + f.units +
-                       " (the default, 1 arcsec, is an angle)");
-  }
-  if (f.method == "adaline")
-    throw CliError(kExitUsage,
-                   "--units " + f.units + ": the ADALINE's weights are trained for an angle unit");
-}
-
-/// --units linear: a scale that makes the record's swing 1e-3 rad, where sin(a) = a to 2e-7: the RMS of the
-/// first samples about their mean, times sqrt(2) (a sinusoid's amplitude).
-double linear_scale(std::span<const double> alpha) {
-  double sum = 0.0, sum2 = 0.0;
-  long n = 0;
-  for (double a : alpha) {
-    if (!std::isfinite(a)) continue;
-    sum += a;
-    sum2 += a * a;
-    ++n;
-  }
-  if (n < 2) return 1.0;
-  const double mean = sum / static_cast<double>(n);
-  const double spread = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean) * 2.0);
-  return spread > 0.0 && std::isfinite(1e-3 / spread) ? 1e-3 / spread : 1.0;
 }
 
 void run_estimate(const EstimateFlags& f) {
@@ -366,39 +306,22 @@ void run_estimate(const EstimateFlags& f) {
   const bool guessed = f.method == "adaptive" || (f.method == "window-fit" && !(f.omega0 && f.xi));
   const auto startup =
       guessed ? std::make_shared<StartupGuess>(f.omega0, f.xi, f.startup_s, f.method) : nullptr;
-  check_signal_units(f);
+  try {
+    check_signal_units(f.units, f.signal_scale, f.sigma.has_value(), f.method);
+  } catch (const std::invalid_argument& e) { throw CliError(kExitUsage, e.what()); }
   const bool scaled = !is_angle_unit(f.units);
-  EstimatorFactory factory;
   // A signal that is not an angle: the estimator runs in radians, the rows stay in the input's units
-  // (scaled_estimator.hpp); --units linear takes its scale from the first rows (linear_scale).
-  auto scale = std::make_shared<double>(f.signal_scale.value_or(0.0));
-  if (scaled) {
-    factory = [&f, checks, startup, scale](double dt) -> std::unique_ptr<Estimator> {
-      try {
-        if (!(*scale > 0.0)) *scale = 1.0;  // no rows seen (cannot be estimated anyway)
-        checks->set_signal_scale(*scale);
-        const EstimateFlags g = in_radians(f, *scale);
-        auto inner = make_factory(g, checks, startup)(dt);
-        std::ostringstream text;
-        if (f.units == "linear") {
-          text << "units: linear, a sensor of unknown scale: read as " << *scale
-               << " rad per unit, which makes the swing 1e-3 rad (sin(a) = a); alpha_P, alpha_C, alpha_S and "
-                  "their std are in the input's units";
-        } else {
-          text << "units: the signal is in " << f.units << ", " << *scale << " rad per " << f.units
-               << " (--signal-scale); alpha_P, alpha_C, alpha_S and their std are in " << f.units;
-        }
-        checks->note(text.str());
-        return std::make_unique<ScaledEstimator>(std::move(inner), *scale);
-      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
-    };
-  } else {
-    factory = [&f, inner = make_factory(f, checks, startup)](double dt) {
-      try {
-        return inner(dt);
-      } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
-    };
-  }
+  // (signal_units.hpp); --units linear takes its scale from the first rows.
+  const auto scale = scaled ? std::make_shared<SignalScale>(f.units, f.signal_scale) : nullptr;
+  const EstimatorFactory angle = scaled ? EstimatorFactory{} : make_factory(f, checks, startup);
+  const EstimatorFactory factory = [&f, checks, startup, scale,
+                                    angle](double dt) -> std::unique_ptr<Estimator> {
+    try {
+      if (!scale) return angle(dt);
+      const EstimateFlags g = in_radians(f, scale->settle(*checks));
+      return scale->wrap(make_factory(g, checks, startup)(dt), *checks);
+    } catch (const std::invalid_argument& e) { rethrow_with_flag_names(f, e); }
+  };
   PipelineOptions options;
   EstimateFiles files;
   files.input = f.input;
@@ -407,14 +330,7 @@ void run_estimate(const EstimateFlags& f) {
   files.smooth = f.smooth;
   options.checks = checks.get();
   // A live stream with a first guess is not held back (its rows are estimated as they arrive).
-  if ((startup && !(f.follow && f.omega0)) || f.units == "linear") {
-    options.prefix = [startup, scale, linear = f.units == "linear"](std::span<const double> alpha, double dt,
-                                                                    bool at_end) {
-      const bool done = startup ? startup->observe(alpha, dt, at_end) : alpha.size() >= 1024 || at_end;
-      if (done && linear) *scale = linear_scale(alpha);
-      return done;
-    };
-  }
+  options.prefix = held_rows_prefix(startup, !(f.follow && f.omega0), scale);
   files.columns.time = f.time_col;
   files.columns.signal = f.signal_col;
   files.columns.layout = {.skip_lines = f.skip_lines,

@@ -12,6 +12,7 @@
 #include "mpi_campaign.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/evaluate/checkpoint.hpp"
+#include "accelid/evaluate/evaluation_run.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/survey.hpp"
@@ -62,34 +63,27 @@ std::unique_ptr<Checkpoint> open_checkpoint(const std::string& path,
 int exit_code_of(const std::exception& e) {
   if (const auto* cli = dynamic_cast<const CliError*>(&e)) return cli->code();
   if (dynamic_cast<const ScenarioFileError*>(&e) != nullptr) return kExitIo;
+  if (dynamic_cast<const FileAccessError*>(&e) != nullptr) return kExitIo;
+  if (dynamic_cast<const OutputOverInputError*>(&e) != nullptr) return kExitUsage;
   if (dynamic_cast<const CheckpointFileError*>(&e) != nullptr) return kExitIo;
   if (dynamic_cast<const std::invalid_argument*>(&e) != nullptr) return kExitUsage;
   return kExitBadInput;
-}
-
-/// A method key (kalman_q_r, adaline_epochs, ...) of a method that --methods does not run would change
-/// nothing: refused like estimate's options of another method (exit 2).
-void refuse_keys_of_other_methods(const std::vector<std::string>& assignments,
-                                  const std::vector<Method>& methods) {
-  for (const std::string& assignment : assignments) {
-    const std::string key(trim(assignment.substr(0, assignment.find('='))));
-    const std::vector<Method> owners = evaluation_key_methods(key);
-    if (owners.empty()) continue;  // a scenario or derived key
-    if (std::any_of(owners.begin(), owners.end(),
-                    [&](Method m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); }))
-      continue;
-    std::string names;
-    for (const Method m : owners) names += (names.empty() ? "" : ", ") + std::string(to_string(m));
-    throw CliError(kExitUsage,
-                   "--set " + key + " is a key of --methods " + names +
-                       ", which this evaluation does not run (add it to --methods, or remove the key)");
-  }
 }
 
 void run_campaign(const EvaluateFlags& f, MpiSession& mpi);
 void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const std::vector<Method>& methods,
                     const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
                     const CampaignContext& context, bool root);
+
+/// "auto" (NaN) or a number of seconds.
+double seconds_or_auto(const std::string& text, const std::string& flag, const std::string& seconds) {
+  if (text == "auto") return kNaN;
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
+    throw CliError(kExitUsage, flag + " '" + text + "': give auto or " + seconds);
+  return value;
+}
 
 /// --scenario survey: the anomaly error of each method along the simulated line against that of the same
 /// filter on the true specific force (evaluate/survey.hpp); Markdown on stdout.
@@ -100,64 +94,17 @@ void run_survey_evaluation(const EvaluateFlags& f) {
                    "--scenario survey reports the anomaly error only: --sweep, --checkpoint, --output, "
                    "--span-begin/--span-end and --settling-threshold do not apply");
   }
-  EvaluationSetup setup{load_scenario(f.scenario), MethodOptions{}};
-  for (const auto& assignment : f.set) {
-    if (assignment.rfind("window_periods=", 0) != 0) apply_assignment(setup, assignment, "--set");
-  }
-  setup.scenario.validate();
-  SurveyEvaluationOptions options;
-  if (f.filter.empty()) {
-    options.resolution = f.resolution;
-    options.filter = filter_for_resolution(f.resolution, survey_line_median_speed(setup.scenario));
-  } else {
-    options.filter = parse_survey_filter(f.filter, "--filter");
-  }
-  // The estimator's window from the filter (survey_window_periods), unless --set window_periods= gives it.
-  setup.methods.window_periods =
-      survey_window_periods(options.filter.length_s, setup.scenario.assumed_parameters().period());
-  for (const auto& assignment : f.set) {
-    if (assignment.rfind("window_periods=", 0) == 0) apply_assignment(setup, assignment, "--set");
-  }
-  const std::vector<Method> methods = parse_method_list(f.methods, "--methods");
-  refuse_keys_of_other_methods(f.set, methods);
-  options.runs = f.runs;
-  options.base_seed = f.seed;
-  if (f.estimator_delay != "auto") {
-    const auto [end, error] =
-        std::from_chars(f.estimator_delay.data(), f.estimator_delay.data() + f.estimator_delay.size(),
-                        options.estimator_delay);
-    if (error != std::errc() || end != f.estimator_delay.data() + f.estimator_delay.size() ||
-        !std::isfinite(options.estimator_delay)) {
-      throw CliError(kExitUsage, "--estimator-delay '" + f.estimator_delay + "': give auto or seconds");
-    }
-  }
-  if (f.nav_lag == "auto") {
-    options.nav_lag = kNaN;
-  } else {
-    const auto [end, error] =
-        std::from_chars(f.nav_lag.data(), f.nav_lag.data() + f.nav_lag.size(), options.nav_lag);
-    if (error != std::errc() || end != f.nav_lag.data() + f.nav_lag.size() ||
-        !std::isfinite(options.nav_lag)) {
-      throw CliError(kExitUsage, "--nav-lag '" + f.nav_lag + "': give auto or a number of seconds");
-    }
-  }
-  const MethodFactory factory(setup.scenario, methods, setup.methods);
-  const SurveyEvaluation r = evaluate_survey(factory, options);
-  std::cout
-      << "## accelid evaluate: scenario `survey`, " << f.runs << " runs, seed " << f.seed << "\n\n"
-      << "Filtered free-air anomaly against the truth along the line; filter " << to_string(r.options.filter)
-      << (f.filter.empty() ? " (from --resolution " + format_metric(f.resolution) + " m)" : std::string())
-      << ", lsq/adaline window " << format_metric(setup.methods.window_periods) << " periods"
-      << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
-      << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"
-      << "| method | anomaly RMSE (mGal) | reference RMSE (mGal) | ratio | ratio std over runs | nav lag (s) "
-         "| estimator delay (s) | rows |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const SurveyMethodResult& m : r.methods) {
-    std::cout << "| " << to_string(m.method) << " | " << format_metric(m.rmse) << " | "
-              << format_metric(m.reference_rmse) << " | " << format_metric(m.ratio) << " | "
-              << format_metric(m.ratio_std) << " | " << format_metric(m.mean_lag) << " | "
-              << format_metric(m.estimator_delay) << " | " << m.rows << " |\n";
-  }
+  const SurveyRequest request{
+      .scenario = f.scenario,
+      .assignments = f.set,
+      .methods = f.methods,
+      .runs = f.runs,
+      .seed = f.seed,
+      .filter = f.filter,
+      .resolution = f.resolution,
+      .nav_lag = seconds_or_auto(f.nav_lag, "--nav-lag", "a number of seconds"),
+      .estimator_delay = seconds_or_auto(f.estimator_delay, "--estimator-delay", "seconds")};
+  std::cout << survey_evaluation_markdown(request);
   flush_standard_output();
 }
 
@@ -258,20 +205,10 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
     report.sweep = run_sweep(setup, methods, *sweep, mc, progress("sweep " + sweep->key), sweep_context);
   }
   if (!root) return;
-  const MonteCarloResult& result = report.evaluations.front();
-  std::cout << "## accelid evaluate: scenario `" << result.scenario.name << "`, " << f.runs << " runs, seed "
-            << f.seed << "\n\n"
-            << "CRLB (alpha_P, " << format_metric(result.crlb.periods)
-            << "-period window): " << format_metric(result.crlb.known) << ' '
-            << angle_unit_label(result.scenario.units) << " with w0, xi known; "
-            << format_metric(result.crlb.unknown) << " with w0, xi unknown.\n\n"
-            << markdown_table(result) << '\n'
-            << markdown_honesty_table(result);
-  if (report.sweep)
-    std::cout << "\n### Sweep of `" << sweep->key << "`\n\n" << markdown_sweep_table(*report.sweep);
+  std::cout << evaluation_markdown(report, f.runs, f.seed, sweep ? sweep->key : std::string());
   flush_standard_output();
   const std::string prefixes[] = {""};
-  if (!f.output.empty()) write_report_directory(f.output, report, prefixes, "", "evaluation.json");
+  if (!f.output.empty()) write_report(f.output, report, prefixes, "", "evaluation.json");
 }
 
 }  // namespace

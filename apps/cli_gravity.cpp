@@ -3,23 +3,18 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <ctime>
 #include <iostream>
 #include <limits>
-#include <algorithm>
 #include <map>
-#include <memory>
 #include <optional>
-#include <sstream>
 
 #include "accelid/gravity/normal_gravity.hpp"
 #include "accelid/gravity/reduction.hpp"
+#include "accelid/gravity/survey_table.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "accelid/model/acceleration.hpp"
 #include "cli_common.hpp"
-#include "input_stream.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -42,143 +37,26 @@ struct GravityFlags {
   int diff_half_width = DifferentiatorOptions{}.half_width;
 };
 
-void warn_unterminated(const CsvReader& reader) {
-  if (reader.last_line_unterminated()) {
-    std::cerr << "accelid: warning: " << reader.source() << ":" << reader.line()
-              << ": the last line has no line end; it was read as a complete row\n";
-  }
-}
+void warn(const std::string& text) { std::cerr << "accelid: warning: " << text << "\n"; }
 
-/// The navigation, each row checked where it is read so that an error names its line.
 NavTrack read_nav(const std::string& path) {
   InputFile file(path);
   CsvReader reader(file.stream(), file.name());
-  const int vn = reader.find_column("v_north"), ve = reader.find_column("v_east");
-  if ((vn < 0) != (ve < 0)) {
-    throw CsvError(file.name(), 1,
-                   "give both v_north and v_east (m/s), or neither (they are then differentiated)");
-  }
-  std::vector<int> columns{reader.require_column("t"), reader.require_column("lat"),
-                           reader.require_column("lon"), reader.require_column("h")};
-  if (vn >= 0) columns.push_back(vn), columns.push_back(ve);
-  reader.select(columns);
-  NavTrack nav;
-  const char* names[] = {"t", "lat", "lon", "h", "v_north", "v_east"};
-  while (reader.read_row()) {
-    for (std::size_t c = 0; c < columns.size(); ++c) {
-      if (!std::isfinite(reader.value(c))) {
-        throw CsvError(file.name(), reader.line(),
-                       std::string(names[c]) +
-                           " is empty or not finite (the navigation must be complete: remove "
-                           "the row to interpolate across it)");
-      }
-    }
-    const double t = reader.value(0), lat = reader.value(1);
-    if (std::abs(lat) > 90.0)
-      throw CsvError(file.name(), reader.line(), "lat " + format_number(lat) + " is not in [-90, 90]");
-    if (!nav.t.empty() && !(t > nav.t.back())) {
-      throw CsvError(
-          file.name(), reader.line(),
-          "t " + format_number(t) + " does not increase (previous " + format_number(nav.t.back()) + ")");
-    }
-    nav.t.push_back(t), nav.lat.push_back(lat), nav.lon.push_back(reader.value(2)),
-        nav.h.push_back(reader.value(3));
-    if (vn >= 0) nav.v_north.push_back(reader.value(4)), nav.v_east.push_back(reader.value(5));
-  }
-  warn_unterminated(reader);
-  if (nav.t.empty()) throw CsvError(file.name(), reader.line(), "no data rows after the header");
-  return nav;
+  return read_nav_table(reader, warn);
 }
-
-struct EstimateRows {
-  std::vector<double> t, accel, accel_std, t_ref;
-  std::vector<char> ok;
-  std::vector<std::string> status;  // the estimate's own word per row ("ok" when it has no status column)
-};
 
 EstimateRows read_estimate(const std::string& path, double unit) {
   InputFile file(path);
   CsvReader reader(file.stream(), file.name());
-  const int time = reader.require_column("t"), accel = reader.find_column("accel");
-  if (accel < 0) {
-    throw CsvError(
-        file.name(), 1,
-        "no column 'accel': estimate with an acceleration model (accelid estimate --accel cal.json or "
-        "--accel-scale K ...)");
-  }
-  const int std_col = reader.find_column("accel_std"), status = reader.find_column("status");
-  const int t_ref = reader.find_column("t_ref");
-  std::vector<int> columns{time, accel};
-  if (std_col >= 0) columns.push_back(std_col);
-  if (t_ref >= 0) columns.push_back(t_ref);
-  reader.select(columns);
-  reader.select_text(status);
-  EstimateRows rows;
-  while (reader.read_row()) {
-    const double t = reader.value(0);
-    if (!std::isfinite(t)) throw CsvError(file.name(), reader.line(), "t is empty or not finite");
-    if (!rows.t.empty() && !(t > rows.t.back())) {
-      throw CsvError(
-          file.name(), reader.line(),
-          "t " + format_number(t) + " does not increase (previous " + format_number(rows.t.back()) + ")");
-    }
-    rows.t.push_back(t);
-    rows.accel.push_back(reader.value(1) * unit);
-    if (std_col >= 0) rows.accel_std.push_back(reader.value(2) * unit);
-    if (t_ref >= 0) rows.t_ref.push_back(reader.value(std_col >= 0 ? 3 : 2));
-    rows.status.push_back(status >= 0 ? reader.text() : std::string("ok"));
-    rows.ok.push_back(rows.status.back() == "ok" && std::isfinite(rows.accel.back()) ? 1 : 0);
-  }
-  warn_unterminated(reader);
-  if (rows.t.size() < 2) throw CsvError(file.name(), reader.line(), "fewer than 2 data rows");
-  return rows;
+  return read_estimate_rows(reader, unit, warn);
 }
 
-/// Unix seconds, or an ISO 8601 UTC time "YYYY-MM-DDTHH:MM:SS[.fff][Z]".
 double parse_t0(const std::string& text) {
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error == std::errc() && end == text.data() + text.size() && std::isfinite(value)) return value;
-  std::tm tm{};
-  int year = 0, month = 0, day = 0, hour = 0, minute = 0;
-  double second = 0.0;
-  char tail[8] = {0};
-  const int got = std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%7s", &year, &month, &day, &hour, &minute,
-                              &second, tail);
-  if (got < 6 || (got == 7 && std::string(tail) != "Z") || month < 1 || month > 12 || day < 1 || day > 31 ||
-      hour > 23 || minute > 59 || second < 0.0 || second >= 61.0) {
-    throw CliError(
-        kExitUsage,
-        "--t0 '" + text + "': give the UTC time of t = 0 as Unix seconds or YYYY-MM-DDTHH:MM:SS[.fff][Z]");
-  }
-  tm.tm_year = year - 1900, tm.tm_mon = month - 1, tm.tm_mday = day, tm.tm_hour = hour, tm.tm_min = minute;
-  return static_cast<double>(timegm(&tm)) + second;
+  if (const auto t = parse_utc_time(text)) return *t;
+  throw CliError(
+      kExitUsage,
+      "--t0 '" + text + "': give the UTC time of t = 0 as Unix seconds or YYYY-MM-DDTHH:MM:SS[.fff][Z]");
 }
-
-std::string status_word(GravityStatus s, const std::string& estimate_status) {
-  switch (s) {
-    case GravityStatus::kOk: return "ok";
-    case GravityStatus::kEstimate: return estimate_status == "ok" ? "no_accel" : estimate_status;
-    case GravityStatus::kNoNav: return "no_nav";
-    case GravityStatus::kEdge: return "edge";
-  }
-  return "ok";
-}
-
-struct ResolutionFacts {
-  std::size_t taps = 1;
-  double dt = 0.0, median_speed = 0.0, filter_length = 0.0, cutoff_hz = 0.0;
-  std::string mode = "zero-phase";
-  double combined_hz = kNaN;  // with the estimator's response (--response)
-};
-
-/// --response FILE: the table `accelid response` writes (frequency, magnitude) and the step delay its first
-/// line states.
-struct EstimatorResponseTable {
-  std::string path;
-  std::vector<double> frequency, magnitude;
-  double step_delay = kNaN;
-};
 
 EstimatorResponseTable read_response(const std::string& path) {
   EstimatorResponseTable r{path, {}, {}, kNaN};
@@ -187,121 +65,29 @@ EstimatorResponseTable read_response(const std::string& path) {
     InputFile file(path);
     std::string first;
     std::getline(file.stream(), first);
-    const std::string key = "step delay (50 %) ";
-    const auto at = first.find(key);
-    if (first.rfind("# accelid response", 0) != 0 || at == std::string::npos) {
-      throw CsvError(path, 1, "not an `accelid response` table (its first line states the step delay)");
-    }
-    r.step_delay = std::strtod(first.c_str() + at + key.size(), nullptr);
+    r.step_delay = response_step_delay(first, path);
   }
   InputFile file(path);
   CsvReader reader(file.stream(), file.name());
-  reader.select({reader.require_column("frequency"), reader.require_column("magnitude")});
-  while (reader.read_row()) {
-    if (!std::isfinite(reader.value(0)) || !std::isfinite(reader.value(1)))
-      throw CsvError(file.name(), reader.line(), "frequency and magnitude must be numbers");
-    r.frequency.push_back(reader.value(0)), r.magnitude.push_back(reader.value(1));
-  }
-  if (r.frequency.empty()) throw CsvError(file.name(), reader.line(), "no rows (give --table frequency)");
+  read_response_rows(reader, r);
   return r;
 }
 
-double combined_cutoff(const EstimatorResponseTable& response, const SurveyFilter& filter, double dt) {
-  if (response.frequency.empty() || !(dt > 0.0)) return kNaN;
-  try {
-    return filter_cutoff_hz(filter_taps(filter, dt), dt, 0.5, response.frequency, response.magnitude);
-  } catch (const std::invalid_argument& e) { throw CliError(kExitBadInput, response.path + ": " + e.what()); }
-}
-
-std::string resolution_text(const ResolutionFacts& r, const SurveyFilter& filter, const GravityOptions& o,
-                            const std::string& delay_source) {
-  std::ostringstream s;
-  s.precision(4);
-  s << "filter " << to_string(filter) << " (" << r.taps << " taps at " << r.dt << " s, " << r.mode << ")";
-  if (filter.kind != SurveyFilter::Kind::kNone) {
-    s << ", median speed " << r.median_speed << " m/s, half-wavelength resolution "
-      << r.filter_length * r.median_speed / 2.0
-      << " m (filter length x median speed / 2; the filter is -6 dB at " << r.cutoff_hz << " Hz, "
-      << r.median_speed / (2.0 * r.cutoff_hz) << " m)";
+/// A number of seconds, or nullopt for "auto".
+std::optional<double> seconds_or_auto(const std::string& text, const std::string& flag) {
+  if (text == "auto") return std::nullopt;
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    throw CliError(kExitUsage, flag + " '" + text + "': give auto or a number of seconds");
   }
-  if (std::isfinite(r.combined_hz)) {
-    s << ", with the estimator's response (--response) -6 dB at " << r.combined_hz << " Hz, "
-      << r.median_speed / (2.0 * r.combined_hz) << " m";
-  }
-  s << ", nav lag " << o.nav_lag << " s, estimator delay " << o.estimator_delay << " s (" << delay_source
-    << "; t is the time the row refers to: the estimate's t - delay)";
-  return s.str();
-}
-
-/// --estimator-delay auto: the median of t - t_ref over the ok rows when the estimate has a t_ref column.
-std::pair<double, std::string> estimator_delay(const std::string& text, const EstimateRows& est,
-                                               const EstimatorResponseTable& response) {
-  if (text != "auto") {
-    double value = 0.0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-      throw CliError(kExitUsage, "--estimator-delay '" + text + "': give auto or a number of seconds");
-    }
-    return {value, "--estimator-delay"};
-  }
-  std::vector<double> d;
-  for (std::size_t i = 0; i < est.t_ref.size(); ++i) {
-    if (est.ok[i] && std::isfinite(est.t_ref[i])) d.push_back(est.t[i] - est.t_ref[i]);
-  }
-  if (d.empty() && std::isfinite(response.step_delay)) {
-    return {response.step_delay, "the step delay of " + response.path};
-  }
-  if (d.empty()) {
-    return {0.0,
-            est.t_ref.empty()
-                ? "the estimate has no t_ref column: give --estimator-delay S or --response, e.g. "
-                  "the step delay of accelid response"
-                : "no ok row has a t_ref"};
-  }
-  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
-  std::nth_element(d.begin(), mid, d.end());
-  return {*mid, "the median of t - t_ref"};
+  return value;
 }
 
 /// The navigation lag: a number, or auto (on the rows' reference times t - delay).
 double nav_lag(const GravityFlags& f, const NavTrack& nav, const GravityOptions& o, const EstimateRows& est) {
-  if (f.nav_lag == "auto") {
-    const NavKinematics kin = nav_kinematics(nav, o.differentiator);
-    std::vector<double> t(est.t);
-    for (double& x : t) x -= o.estimator_delay;
-    return estimate_nav_lag(nav, kin, t, est.accel, est.ok, f.nav_lag_max);
-  }
-  double lag = 0.0;
-  const auto [end, error] = std::from_chars(f.nav_lag.data(), f.nav_lag.data() + f.nav_lag.size(), lag);
-  if (error != std::errc() || end != f.nav_lag.data() + f.nav_lag.size() || !std::isfinite(lag)) {
-    throw CliError(kExitUsage, "--nav-lag '" + f.nav_lag + "': give auto or a number of seconds");
-  }
-  return lag;
-}
-
-const std::vector<std::string>& output_columns() {
-  static const std::vector<std::string> columns{
-      "t",        "lat",  "lon",     "h",       "accel",       "vert_accel", "eotvos", "normal_gravity",
-      "free_air", "tide", "gravity", "anomaly", "anomaly_std", "status"};
-  return columns;
-}
-
-void write_row(CsvWriter& w, const GravityRow& row, const std::string& word) {
-  const double mgal = 1.0 / kMgal;
-  w.add(row.time).add(row.lat).add(row.lon).add(row.h).add(row.accel * mgal).add(row.vert_accel * mgal);
-  w.add(row.eotvos * mgal).add(row.normal_gravity * mgal).add(row.free_air * mgal).add(row.tide * mgal);
-  w.add(row.gravity * mgal).add(row.anomaly * mgal).add(row.anomaly_std * mgal).add(word).end_row();
-}
-
-std::string summary_text(const std::map<std::string, std::size_t>& counts, std::size_t rows,
-                         const std::string& resolution) {
-  std::ostringstream summary;
-  summary << "accelid: gravity: " << rows << " rows (";
-  bool first = true;
-  for (const auto& [word, count] : counts)
-    summary << (first ? "" : ", ") << word << " " << count, first = false;
-  summary << "); " << resolution << "\n";
-  return summary.str();
+  const std::optional<double> lag = seconds_or_auto(f.nav_lag, "--nav-lag");
+  return lag ? *lag : nav_lag_from_data(nav, o, est, f.nav_lag_max);
 }
 
 /// The options every mode shares.
@@ -342,7 +128,7 @@ void apply_resolution(const GravityFlags& f, const NavTrack& nav, GravityOptions
 }
 
 /// --follow: the estimate is read row by row and each output row written (and flushed) as soon as the
-/// filter's window after it has arrived: the zero-phase filter run causally, delay (n-1)/2 steps.
+/// filter's window after it has arrived (FollowingReduction).
 void run_follow(const GravityFlags& f) {
   if (f.nav_lag == "auto") {
     throw CliError(kExitUsage, "--follow: --nav-lag auto needs the whole record; give --nav-lag S");
@@ -352,7 +138,7 @@ void run_follow(const GravityFlags& f) {
   const NavTrack nav = read_checked_nav(f, o);
   apply_resolution(f, nav, o);
   o.nav_lag = nav_lag(f, nav, o, EstimateRows{});
-  const EstimatorResponseTable response = read_response(f.response);
+  EstimatorResponseTable response = read_response(f.response);
   InputFile file(f.input);
   CsvReader reader(file.stream(), file.name());
   const int time = reader.require_column("t"), accel = reader.find_column("accel");
@@ -366,99 +152,42 @@ void run_follow(const GravityFlags& f) {
   if (t_ref >= 0) columns.push_back(t_ref);
   reader.select(columns);
   reader.select_text(status);
-  // The first two rows give the step (the taps) and, with t_ref, the delay (auto: the first ok row's).
-  struct Row {
-    double t, accel, accel_std;
-    std::string status;
-    bool ok;
-    double t_ref;
-  };
-  std::vector<Row> held;
-  std::unique_ptr<GravityFollower> follower;
-  std::map<std::string, std::size_t> counts;
-  std::map<std::size_t, std::string> words;  // the estimate's status of rows not yet written
   OutputFile out = open_output(f.output, /*in_place=*/true);  // rows visible as they are written
+  const std::optional<double> given_delay = seconds_or_auto(f.estimator_delay, "--estimator-delay");
   std::optional<CsvWriter> w;
-  std::string resolution, delay_source = "--estimator-delay";
-  std::size_t rows = 0;
-  const auto write = [&](const GravityRow& row) {
-    const auto it = words.find(row.index);
-    const std::string word = status_word(row.status, it->second);
-    words.erase(it);
-    ++counts[word];
-    write_row(*w, row, word);
-    w->flush();
-  };
-  const auto start = [&] {
-    if (f.estimator_delay == "auto") {
-      o.estimator_delay = 0.0;
-      delay_source =
-          t_ref < 0 ? "the estimate has no t_ref column: give --estimator-delay S" : "no t_ref yet";
-      for (const Row& r : held) {
-        if (r.ok && std::isfinite(r.t_ref)) {
-          o.estimator_delay = r.t - r.t_ref, delay_source = "t - t_ref of the first ok row";
-          break;
-        }
-      }
-    } else {
-      o.estimator_delay = estimator_delay(f.estimator_delay, EstimateRows{}, {}).first;
-    }
-    const double dt = held.size() > 1 ? held[1].t - held[0].t : 1.0;
-    try {
-      follower = std::make_unique<GravityFollower>(nav, o, dt);
-    } catch (const std::invalid_argument& e) { throw CliError(kExitBadInput, f.input + ": " + e.what()); }
-    ResolutionFacts facts{follower->taps(),
-                          dt,
-                          follower->median_speed(),
-                          follower->filter_length(),
-                          follower->cutoff_hz(),
-                          "causal: each row written " + format_number(follower->delay()) +
-                              " s after its time, the filter's delay",
-                          combined_cutoff(response, o.filter, dt)};
-    resolution = resolution_text(facts, o.filter, o, delay_source);
+  const auto start = [&](const std::string& resolution) {
     std::fputs(("# accelid gravity --follow: values in mGal; " + resolution + "\n").c_str(), out.get());
     w.emplace(out.get());
-    w->write_header(output_columns());
+    w->write_header(gravity_output_columns());
     w->flush();
   };
-  const auto push = [&](const Row& r) {
-    words[rows++] = r.status;
-    try {
-      if (const auto row = follower->push(r.t, r.accel, r.accel_std, r.ok)) write(*row);
-    } catch (const std::invalid_argument& e) { throw CsvError(file.name(), reader.line(), e.what()); }
+  const auto write = [&](const GravityRow& row, const std::string& word) {
+    write_gravity_row(*w, row, word);
+    w->flush();
   };
+  FollowingReduction reduction(nav, o, given_delay, t_ref >= 0, std::move(response), f.input, start, write);
   while (reader.read_row()) {
-    Row r{reader.value(0),
-          reader.value(1) * unit,
-          std_col >= 0 ? reader.value(std_index) * unit : kNaN,
-          status >= 0 ? reader.text() : std::string("ok"),
-          false,
-          t_ref >= 0 ? reader.value(t_ref_index) : kNaN};
+    EstimateRow r{reader.value(0),
+                  reader.value(1) * unit,
+                  std_col >= 0 ? reader.value(std_index) * unit : kNaN,
+                  status >= 0 ? reader.text() : std::string("ok"),
+                  false,
+                  t_ref >= 0 ? reader.value(t_ref_index) : kNaN};
     if (!std::isfinite(r.t)) throw CsvError(file.name(), reader.line(), "t is empty or not finite");
     r.ok = r.status == "ok" && std::isfinite(r.accel);
-    if (!follower) {
-      held.push_back(r);
-      const bool delay_known = f.estimator_delay != "auto" || t_ref < 0 ||
-          std::any_of(held.begin(), held.end(), [](const Row& h) { return h.ok && std::isfinite(h.t_ref); });
-      if (held.size() < 2 || !delay_known) continue;
-      start();
-      for (const Row& h : held) push(h);
-      held.clear();
-      continue;
-    }
-    push(r);
+    try {
+      reduction.push(r);
+    } catch (const std::invalid_argument& e) { throw CsvError(file.name(), reader.line(), e.what()); }
   }
-  warn_unterminated(reader);
-  if (!follower) {
-    if (held.size() < 2) throw CsvError(file.name(), reader.line(), "fewer than 2 data rows");
-    start();
-    for (const Row& h : held) push(h);
-  }
-  for (const GravityRow& row : follower->finish()) write(row);
+  warn_if_unterminated(reader, warn);
+  try {
+    if (!reduction.finish()) throw CsvError(file.name(), reader.line(), "fewer than 2 data rows");
+  } catch (const std::invalid_argument& e) { throw CsvError(file.name(), reader.line(), e.what()); }
   w->flush();
   w.reset();  // before the file closes
   out.commit();
-  std::cerr << summary_text(counts, rows, resolution);
+  std::cerr << "accelid: gravity: "
+            << gravity_summary(reduction.counts(), reduction.rows(), reduction.resolution()) << "\n";
 }
 
 void run_gravity(const GravityFlags& f) {
@@ -471,32 +200,22 @@ void run_gravity(const GravityFlags& f) {
   const EstimateRows est = read_estimate(f.input, unit);
   const EstimatorResponseTable response = read_response(f.response);
   std::string delay_source;
-  std::tie(o.estimator_delay, delay_source) = estimator_delay(f.estimator_delay, est, response);
+  std::tie(o.estimator_delay, delay_source) =
+      estimator_delay(seconds_or_auto(f.estimator_delay, "--estimator-delay"), est, response);
   o.nav_lag = nav_lag(f, nav, o, est);
   const GravityResult r = reduce_gravity(est.t, est.accel, est.accel_std, est.ok, nav, o);
   const std::string resolution = resolution_text({r.taps, r.dt, r.median_speed, r.filter_length, r.cutoff_hz,
                                                   "zero-phase", combined_cutoff(response, o.filter, r.dt)},
                                                  o.filter, o, delay_source);
-
   OutputFile out = open_output(f.output);
   std::fputs(("# accelid gravity: values in mGal; " + resolution + "\n").c_str(), out.get());
   CsvWriter w(out.get());
-  w.write_header(output_columns());
+  w.write_header(gravity_output_columns());
   std::map<std::string, std::size_t> counts;
-  GravityRow row;
-  for (std::size_t i = 0; i < est.t.size(); ++i) {
-    const std::string word = status_word(r.status[i], est.status[i]);
-    ++counts[word];
-    row.time = r.time[i], row.lat = r.lat[i], row.lon = r.lon[i], row.h = r.h[i], row.accel = r.accel[i];
-    row.vert_accel = r.vert_accel[i], row.eotvos = r.eotvos[i], row.normal_gravity = r.normal_gravity[i];
-    row.free_air = r.free_air[i], row.tide = r.tide[i], row.gravity = r.gravity[i],
-    row.anomaly = r.anomaly[i];
-    row.anomaly_std = r.anomaly_std[i];
-    write_row(w, row, word);
-  }
+  write_gravity_rows(w, r, est, counts);
   w.flush();
   out.commit();
-  std::cerr << summary_text(counts, est.t.size(), resolution);
+  std::cerr << "accelid: gravity: " << gravity_summary(counts, est.t.size(), resolution) << "\n";
 }
 
 }  // namespace

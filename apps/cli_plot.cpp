@@ -12,7 +12,6 @@
 #include "accelid/io/number_parse.hpp"
 #include "cli_common.hpp"
 #include "accelid/formats/estimate_table.hpp"
-#include "input_stream.hpp"
 
 namespace accelid::cli {
 namespace {

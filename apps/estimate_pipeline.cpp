@@ -5,7 +5,6 @@
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "input_stream.hpp"
 
 namespace accelid::cli {
 namespace {

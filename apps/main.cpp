@@ -46,17 +46,16 @@ namespace {
 
 int report(const std::string& message, int code) {
   std::cerr << "accelid: " << message << "\n";
-  for (const std::string& note : accelid::cli::take_output_notes())
-    std::cerr << "accelid: note: " << note << "\n";
+  for (const std::string& note : accelid::take_output_notes()) std::cerr << "accelid: note: " << note << "\n";
   return code;
 }
 
 /// --help and --version are output too: a failed write is exit 3, not a silent 0.
 int help_written(int code) {
   try {
-    accelid::cli::flush_standard_output();
-  } catch (const accelid::BrokenPipe&) { return code; } catch (const accelid::cli::CliError& e) {
-    return report(e.what(), e.code());
+    accelid::flush_standard_output();
+  } catch (const accelid::BrokenPipe&) { return code; } catch (const accelid::FileAccessError& e) {
+    return report(e.what(), accelid::cli::kExitIo);
   }
   return code;
 }
@@ -96,13 +95,18 @@ int run(int argc, char** argv) {
   } catch (const accelid::BrokenPipe&) {
     return kExitOk;  // the reader went away (e.g. `| head`): end quietly
   } catch (const accelid::WriteError& e) {
-    return report("cannot write " + output_name(e.stream()) + ": " + std::strerror(e.error()), kExitIo);
+    return report("cannot write " + accelid::output_name(e.stream()) + ": " + std::strerror(e.error()),
+                  kExitIo);
   } catch (const accelid::CsvError& e) {
     // Stopped by SIGINT before a complete header or row arrived: the user asked to stop, not for a message.
     if (interrupted()) return kExitInterrupted;
     return report(e.what(), kExitBadInput);
   } catch (const CliError& e) {
     return report(e.what(), e.code());
+  } catch (const accelid::FileAccessError& e) {
+    return report(e.what(), kExitIo);
+  } catch (const accelid::OutputOverInputError& e) {
+    return report(e.what(), kExitUsage);
   } catch (const accelid::ScenarioFileError& e) {
     return report(e.what(), kExitIo);
   } catch (const std::invalid_argument& e) {

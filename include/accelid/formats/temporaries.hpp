@@ -1,18 +1,16 @@
-// apps/temporaries.hpp: the temporary files and folders of the outputs being written, removed when SIGINT,
-// SIGTERM or SIGHUP ends the program (docs/errors.md, "What a signal leaves behind").
+// accelid/formats/temporaries.hpp: the temporary files and folders of the outputs being written, kept where a
+// signal handler can remove them when SIGINT, SIGTERM or SIGHUP ends the program (docs/errors.md, "What a
+// signal leaves behind").
 //
 // A signal handler may only call async-signal-safe functions, so the paths are kept in a fixed table of
-// fixed-size slots (no allocation, no lock): the handler ends a running gnuplot (running_figure_process(),
-// which would otherwise go on writing into a folder being removed), unlinks every registered file, empties
-// and removes every registered folder (flat: open, getdents64, unlinkat, rmdir), and ends the process with
-// the signal's default action, so the shell sees the signal (130 for SIGINT).
-// `estimate` replaces the SIGINT action with its own (stop_on_sigint(): it ends cleanly and commits its
-// output); SIGTERM and SIGHUP still remove its temporary file.
+// fixed-size slots (no allocation, no lock). remove_temporaries_now() unlinks every registered file and
+// empties and removes every registered folder (flat: open, getdents64, unlinkat, rmdir); the command line's
+// handler (apps/signals.cpp) calls it and then ends the process with the signal's default action.
 #pragma once
 
 #include <string>
 
-namespace accelid::cli {
+namespace accelid {
 
 /// One registered temporary path; unregistered (not removed) by the destructor or release().
 class Temporary {
@@ -40,7 +38,7 @@ class Temporary {
   int slot_ = -1;
 };
 
-/// Installs the SIGINT, SIGTERM and SIGHUP handler described above (main, before any command runs).
-void remove_temporaries_on_signals();
+/// Removes every registered file and folder now. Async-signal-safe: for a signal handler.
+void remove_temporaries_now() noexcept;
 
-}  // namespace accelid::cli
+}  // namespace accelid

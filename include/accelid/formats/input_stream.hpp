@@ -1,4 +1,4 @@
-// apps/input_stream.hpp: the input of `accelid estimate` (a file or stdin), read with ::read() on the descriptor.
+// accelid/formats/input_stream.hpp: an input file or stdin, read with ::read() on the descriptor.
 //
 // Why not std::cin / std::ifstream: (1) libstdc++ retries a read() that a signal interrupted (EINTR), so a
 // SIGINT while the program waits on a live stream would only take effect once more input arrives; here an
@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-namespace accelid::cli {
+namespace accelid {
 
 class FdInputBuffer : public std::streambuf {
  public:
-  /// Reads `fd`, closed at destruction if `owned`. `name` is used in I/O error messages (CliError kExitIo).
+  /// Reads `fd`, closed at destruction if `owned`. `name` is used in I/O error messages (FileAccessError, output_file.hpp).
   FdInputBuffer(int fd, bool owned, std::string name, std::function<bool()> stop);
   ~FdInputBuffer() override;
   FdInputBuffer(const FdInputBuffer&) = delete;
@@ -35,11 +35,11 @@ class FdInputBuffer : public std::streambuf {
   std::vector<char> buffer_;
 };
 
-/// A file ('-' = stdin) opened for reading as a std::istream over FdInputBuffer, ending early once
-/// interrupted() (SIGINT). Throws CliError kExitIo naming the path if it cannot be opened.
+/// A file ('-' = stdin) opened for reading as a std::istream over FdInputBuffer, ending early once `stop()`
+/// says so (the command line: SIGINT). Throws FileAccessError naming the path if it cannot be opened.
 class InputFile {
  public:
-  explicit InputFile(const std::string& path);
+  explicit InputFile(const std::string& path, std::function<bool()> stop = {});
   std::istream& stream() noexcept { return stream_; }
   /// "<stdin>" or the path, as error messages name the source.
   const std::string& name() const noexcept { return name_; }
@@ -50,4 +50,4 @@ class InputFile {
   std::istream stream_;
 };
 
-}  // namespace accelid::cli
+}  // namespace accelid

@@ -1,4 +1,4 @@
-#include "output_file.hpp"
+#include "accelid/formats/output_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,9 +11,8 @@
 #include <utility>
 
 #include "accelid/io/csv_writer.hpp"
-#include "cli_common.hpp"
 
-namespace accelid::cli {
+namespace accelid {
 namespace {
 
 namespace fs = std::filesystem;
@@ -41,7 +40,7 @@ mode_t new_file_mode() {
 }
 
 [[noreturn]] void fail_write(const std::string& name, int error, const char* what) {
-  throw CliError(kExitIo, "cannot write " + name + ": " + what + std::strerror(error));
+  throw FileAccessError("cannot write " + name + ": " + what + std::strerror(error));
 }
 
 }  // namespace
@@ -65,12 +64,12 @@ OutputFile OutputFile::open(const std::string& path, bool in_place) {
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (exists && S_ISDIR(st.st_mode))
-    throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": it is a directory");
+    throw FileAccessError("cannot write " + in_quotes(path) + ": it is a directory");
   if (in_place || (exists && !S_ISREG(st.st_mode))) {
     // A live consumer (FIFO, device, --follow): it needs the data as it comes, so there is nothing to rename.
     out.file_ = std::fopen(path.c_str(), "wb");
     if (out.file_ == nullptr)
-      throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(errno));
+      throw FileAccessError("cannot write " + in_quotes(path) + ": " + std::strerror(errno));
     register_name(out.file_, path);
     return out;
   }
@@ -82,7 +81,7 @@ OutputFile OutputFile::open(const std::string& path, bool in_place) {
   std::string temp = (folder / ("." + target.filename().string() + ".accelid-XXXXXX")).string();
   int fd = -1;
   out.registration_ = Temporary::make_file(temp, fd);
-  if (fd < 0) throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(errno));
+  if (fd < 0) throw FileAccessError("cannot write " + in_quotes(path) + ": " + std::strerror(errno));
   // mkstemp makes the file 0600; the output gets the mode of the file it replaces, or the usual one.
   (void)::fchmod(fd, exists ? (st.st_mode & 07777) : new_file_mode());
   out.file_ = ::fdopen(fd, "wb");
@@ -90,7 +89,7 @@ OutputFile OutputFile::open(const std::string& path, bool in_place) {
     const int error = errno;
     ::close(fd);
     ::unlink(temp.c_str());
-    throw CliError(kExitIo, "cannot write " + in_quotes(path) + ": " + std::strerror(error));
+    throw FileAccessError("cannot write " + in_quotes(path) + ": " + std::strerror(error));
   }
   out.temp_ = std::move(temp);
   register_name(out.file_, path);
@@ -173,9 +172,8 @@ void OutputFile::commit() {
     if (!temp_.empty()) {
       ::unlink(temp_.c_str());
       registration_.release();
-      throw CliError(kExitIo,
-                     "cannot write " + in_quotes(name_) + ": " + what + std::strerror(error) +
-                         " (nothing was written under that name; an earlier file is untouched)");
+      throw FileAccessError("cannot write " + in_quotes(name_) + ": " + what + std::strerror(error) +
+                            " (nothing was written under that name; an earlier file is untouched)");
     }
     fail_write(in_quotes(name_), error, what);
   }
@@ -202,9 +200,8 @@ StagingFolder::StagingFolder(const fs::path& parent, const std::string& label, s
   bool made = false;
   registration_ = Temporary::make_folder(pattern, made);
   if (!made) {
-    throw CliError(kExitIo,
-                   "cannot write " + what_ + ": cannot create a temporary folder in " +
-                       in_quotes(parent.empty() ? "." : parent.string()) + ": " + std::strerror(errno));
+    throw FileAccessError("cannot write " + what_ + ": cannot create a temporary folder in " +
+                          in_quotes(parent.empty() ? "." : parent.string()) + ": " + std::strerror(errno));
   }
   path_ = pattern;
 }
@@ -231,12 +228,12 @@ void StagingFolder::publish(const std::string& name, const fs::path& target_path
   const fs::path from = path_ / name;
   const fs::path target = rename_target(target_path);
   const auto fail = [&](int error) {
-    throw CliError(kExitIo, "cannot write " + in_quotes(target_path.string()) + ": " + std::strerror(error));
+    throw FileAccessError("cannot write " + in_quotes(target_path.string()) + ": " + std::strerror(error));
   };
   struct stat st {};
   if (::stat(target.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode))
-      throw CliError(kExitIo, "cannot write " + in_quotes(target_path.string()) + ": it is a directory");
+      throw FileAccessError("cannot write " + in_quotes(target_path.string()) + ": it is a directory");
     if (S_ISREG(st.st_mode)) (void)::chmod(from.c_str(), st.st_mode & 07777);
   }
   const int fd = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
@@ -270,10 +267,10 @@ void refuse_output_over_input(const std::string& output, const std::vector<std::
       same = !ec1 && !ec2 && a == b;
     }
     if (same) {
-      throw CliError(kExitUsage,
-                     flag + " " + in_quotes(output) + " is the input " +
-                         (is_stdin ? std::string("(the file standard input reads)") : in_quotes(input)) +
-                         ": writing it would destroy the input; choose another output file");
+      throw OutputOverInputError(
+          flag + " " + in_quotes(output) + " is the input " +
+          (is_stdin ? std::string("(the file standard input reads)") : in_quotes(input)) +
+          ": writing it would destroy the input; choose another output file");
     }
   }
 }
@@ -281,11 +278,11 @@ void refuse_output_over_input(const std::string& output, const std::vector<std::
 void require_readable_file(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
-    throw CliError(kExitIo, "cannot read " + in_quotes(path) + ": it is a directory, not a file");
+    throw FileAccessError("cannot read " + in_quotes(path) + ": it is a directory, not a file");
   }
   const int fd =
       ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // O_NONBLOCK: a FIFO does not hang here
-  if (fd < 0) throw CliError(kExitIo, "cannot read " + in_quotes(path) + ": " + std::strerror(errno));
+  if (fd < 0) throw FileAccessError("cannot read " + in_quotes(path) + ": " + std::strerror(errno));
   ::close(fd);
 }
 
@@ -309,4 +306,4 @@ void flush_standard_output() {
   }
 }
 
-}  // namespace accelid::cli
+}  // namespace accelid

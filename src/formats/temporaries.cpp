@@ -1,21 +1,17 @@
-#include "temporaries.hpp"
+#include "accelid/formats/temporaries.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>
 #include <sys/types.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstddef>
 #include <cstring>
 #include <utility>
 
-#include "accelid/evaluate/figures.hpp"
-
-namespace accelid::cli {
+namespace accelid {
 namespace {
 
 constexpr int kSlots = 64;  // a command has a handful of outputs at a time
@@ -58,25 +54,6 @@ void remove_folder_now(const char* path) noexcept {
     ::close(fd);
   }
   ::rmdir(path);
-}
-
-extern "C" void remove_temporaries_and_end(int signal_number) {
-  const int saved_errno = errno;
-  const int child = running_figure_process();
-  if (child > 0) {
-    ::kill(child, SIGKILL);
-    ::waitpid(child, nullptr, 0);
-  }
-  for (Slot& slot : g_slots) {
-    const int state = slot.state.load();
-    if (state == kFile) ::unlink(slot.path);
-    if (state == kFolder) remove_folder_now(slot.path);
-  }
-  // The default action once the handler returns (the signal is blocked until then): the process ends by
-  // the signal, as it would have without this handler.
-  ::signal(signal_number, SIG_DFL);
-  ::raise(signal_number);
-  errno = saved_errno;
 }
 
 }  // namespace
@@ -151,18 +128,12 @@ void Temporary::release() noexcept {
   slot_ = -1;
 }
 
-void remove_temporaries_on_signals() {
-  struct sigaction action {};
-  action.sa_handler = remove_temporaries_and_end;
-  sigemptyset(&action.sa_mask);
-  for (const int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&action.sa_mask, s);
-  action.sa_flags = 0;
-  for (const int s : {SIGINT, SIGTERM, SIGHUP}) {
-    struct sigaction previous {};
-    // A signal the caller ignores (nohup, a background job's SIGINT) stays ignored.
-    if (sigaction(s, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN) continue;
-    sigaction(s, &action, nullptr);
+void remove_temporaries_now() noexcept {
+  for (Slot& slot : g_slots) {
+    const int state = slot.state.load();
+    if (state == kFile) ::unlink(slot.path);
+    if (state == kFolder) remove_folder_now(slot.path);
   }
 }
 
-}  // namespace accelid::cli
+}  // namespace accelid
