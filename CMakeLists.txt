@@ -68,6 +68,8 @@ set(ACCELID_SOURCES
   evaluate/checkpoint.cpp
   evaluate/crlb.cpp
   evaluate/decimation.cpp
+  evaluate/demo.cpp
+  evaluate/estimate_figure.cpp
   evaluate/estimate_plot.cpp
   evaluate/evaluation_run.cpp
   evaluate/figures.cpp
@@ -77,10 +79,13 @@ set(ACCELID_SOURCES
   evaluate/report.cpp
   evaluate/report_directory.cpp
   evaluate/response.cpp
+  evaluate/response_table.cpp
   evaluate/survey.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
+  evaluate/training_windows.cpp
   formats/calibration_json.cpp
+  formats/calibration_report.cpp
   formats/estimate_table.cpp
   formats/input_stream.cpp
   formats/output_file.cpp
@@ -105,7 +110,9 @@ set(ACCELID_SOURCES
   model/acceleration.cpp
   model/parameters.cpp
   model/transition.cpp
+  pipeline/acceleration_spec.cpp
   pipeline/checked_estimator.cpp
+  pipeline/estimate_files.cpp
   pipeline/estimate_pipeline.cpp
   pipeline/run_checks.cpp
   pipeline/signal_units.cpp

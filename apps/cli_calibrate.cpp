@@ -11,6 +11,7 @@
 
 #include "accelid/calibrate/calibration.hpp"
 #include "accelid/formats/calibration_json.hpp"
+#include "accelid/formats/calibration_report.hpp"
 #include "accelid/io/csv_reader.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "cli_common.hpp"
@@ -78,31 +79,6 @@ CalibrationOptions options_from(const CalibrateFlags& f) {
   return o;
 }
 
-/// The summary on stderr: the parameters and the positions table.
-void print_summary(const CalibrationResult& r, const CalibrationOptions& o) {
-  const AccelerationModel& m = r.model;
-  const std::string su(to_string(m.signal_units)), au(to_string(m.units));
-  std::ostringstream out;
-  out.precision(6);
-  out << "accelid calibrate: " << to_string(m.kind) << " model, " << r.positions.size()
-      << " positions, method " << to_string(o.method) << "\n";
-  out << "  scale_factor = " << m.scale_factor << " +- " << std::sqrt(m.covariance(1, 1)) << " " << su
-      << " per " << (m.kind == AccelModelKind::kLinear ? au : std::string("rad")) << "\n";
-  out << "  bias         = " << m.bias << " +- " << std::sqrt(m.covariance(0, 0)) << " " << su << "\n";
-  if (o.second_order) out << "  k2           = " << m.k2 << " +- " << std::sqrt(m.covariance(2, 2)) << "\n";
-  out << "  chi2 = " << r.chi2 << " (dof " << r.dof << ", p = " << r.p_value << ", threshold "
-      << r.chi2_threshold << "); flag threshold |w| > " << r.flag_threshold << "\n";
-  out << "  position  lines          known (" << au << ")  alpha_p (" << su
-      << ")  std  residual  w  flagged\n";
-  for (const auto& p : r.positions) {
-    out << "  " << p.index + 1 << "  " << p.first_line << "-" << p.last_line << "  " << p.known << "  "
-        << p.alpha_p << "  " << p.alpha_p_std << "  " << p.residual << "  " << p.normalised_residual << "  "
-        << (p.flagged ? "FLAGGED" : "") << "\n";
-  }
-  out << "  status: " << r.status << "\n";
-  std::cerr << out.str();
-}
-
 void run_calibrate(const CalibrateFlags& f) {
   refuse_output_over_input(f.output, {f.input});
   const CalibrationOptions o = options_from(f);
@@ -111,27 +87,10 @@ void run_calibrate(const CalibrateFlags& f) {
   try {
     result = calibrate(rows, o);
   } catch (const CalibrationError& e) { throw CliError(kExitBadInput, f.input + ": " + e.what()); }
-  print_summary(result, o);
+  std::cerr << calibration_summary(result, o);
   const std::string text = calibration_to_json(result, o, f.input);
   write_file_atomically(f.output, text);
-  if (result.status != "ok") {
-    std::string flagged;
-    for (const auto& p : result.positions) {
-      if (p.flagged) {
-        flagged += (flagged.empty() ? "" : ", ") + std::to_string(p.index + 1) + " (lines " +
-            std::to_string(p.first_line) + "-" + std::to_string(p.last_line) + ")";
-      }
-    }
-    throw CliError(kExitBadInput,
-                   f.input + ": the calibration fails its goodness-of-fit test (status " + result.status +
-                       ")" +
-                       (flagged.empty() ? ": chi2 " + format_number(result.chi2) + " > " +
-                                format_number(result.chi2_threshold) + " (are --sigma and the model right?)"
-                                        : ": position(s) " + flagged +
-                                " have residuals too large for their std "
-                                "(mislabelled known input?)") +
-                       "; the file was written with this status and `estimate --accel` refuses it");
-  }
+  if (result.status != "ok") throw CliError(kExitBadInput, calibration_failure(result, f.input));
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ struct EstimateFlags {
   std::string weights;
   bool adapt = false;
   std::string reference_cols = "alpha_p_true,alpha_c_true,alpha_s_true";
-  AccelFlags accel;  // every method: accel, accel_std columns (accel_options.hpp)
+  AccelerationSpec accel;  // every method: accel, accel_std columns (accel_options.hpp)
 };
 
 /// The member of `f` that holds the options of the table `rows`.
@@ -357,7 +357,7 @@ void run_estimate(const EstimateFlags& f) {
   if (f.adapt && files.input_format != TableFormat::kCsv) {
     throw CliError(kExitUsage, "--adapt reads reference columns, which only a CSV input has");
   }
-  options.accel = accel_model_from(f.accel, parse_angle_unit(scaled ? "rad" : f.units, "--units"));
+  options.accel = acceleration_model_from(f.accel, parse_angle_unit(scaled ? "rad" : f.units, "--units"));
   if (options.accel && scaled) {
     throw CliError(kExitUsage,
                    "--units " + f.units +
@@ -370,7 +370,7 @@ void run_estimate(const EstimateFlags& f) {
     files.columns.reference = split_reference_columns(f.reference_cols);
     options.reference_input = true;
   }
-  run_estimate_files(files, factory, options);
+  run_estimate_until_sigint(files, factory, options);
   checks->finish();
   print_summary(*checks, f.summary, f.quiet);
 }

@@ -2,11 +2,10 @@
 // (evaluate/response.hpp): magnitude, phase and group delay against frequency, -3/-6 dB, step delay, rise.
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include "accelid/evaluate/figures.hpp"
 #include "accelid/evaluate/methods.hpp"
-#include "accelid/evaluate/response.hpp"
+#include "accelid/evaluate/response_table.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "cli_common.hpp"
@@ -34,15 +33,6 @@ struct ResponseFlags {
   std::string memory = "finite";
   double alpha_p_walk = 0.0;
 };
-
-std::string summary_text(const EstimatorResponse& r) {
-  std::ostringstream s;
-  s.precision(4);
-  s << "step delay (50 %) " << r.step_delay << " s, rise (10-90 %) " << r.rise << " s (10 % at " << r.t10
-    << " s, 90 % at " << r.t90 << " s), final " << r.final_value << "; -3 dB at " << r.f_3db
-    << " Hz, -6 dB at " << r.f_6db << " Hz";
-  return s.str();
-}
 
 void run_response(const ResponseFlags& f) {
   refuse_output_over_input(f.output, {f.scenario});
@@ -93,32 +83,17 @@ void run_response(const ResponseFlags& f) {
                                                 .after = f.after,
                                                 .paired = f.baseline == "paired"});
   OutputFile out = open_output(f.output);
-  std::fputs(("# accelid response --method " + f.method + ": " + summary_text(r) + "\n").c_str(), out.get());
+  std::fputs(("# accelid response --method " + f.method + ": " + response_summary(r) + "\n").c_str(),
+             out.get());
   CsvWriter w(out.get());
-  if (f.table == "step") {
-    w.write_header({"t", "response"});
-    for (std::size_t k = 0; k < r.t.size(); ++k) w.add(r.t[k]).add(r.step_response[k]).end_row();
-  } else {
-    w.write_header({"frequency", "magnitude", "magnitude_db", "phase_deg", "group_delay"});
-    for (const FrequencyPoint& p : r.frequency) {
-      w.add(p.frequency)
-          .add(p.magnitude)
-          .add(20.0 * std::log10(p.magnitude))
-          .add(p.phase * 180.0 / 3.141592653589793);
-      w.add(p.group_delay).end_row();
-    }
-  }
+  write_response_table(w, r, f.table == "step");
   w.flush();
   out.commit();
   std::cerr << "accelid: response: " << f.method << " on " << f.scenario << " (" << f.runs << " runs, step "
-            << f.step << "): " << summary_text(r) << "\n";
+            << f.step << "): " << response_summary(r) << "\n";
   if (!f.plot.empty()) {
     const std::string prefix = f.method + "_";
-    std::ostringstream title;
-    title.precision(4);
-    title << "accelid response --method " << f.method << ": step delay " << r.step_delay << " s, rise "
-          << r.rise << " s, -3 dB at " << r.f_3db << " Hz, -6 dB at " << r.f_6db << " Hz";
-    const FigureResult fig = write_response_figures(f.plot, prefix, r, title.str());
+    const FigureResult fig = write_response_figures(f.plot, prefix, r, response_title(f.method, r));
     for (const auto& name : fig.figures)
       std::cerr << "accelid: response: wrote " << f.plot << "/" << name << "\n";
     if (!fig.rendered) {

@@ -14,7 +14,7 @@
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/estimate/adaline/adaline_training.hpp"
 #include "accelid/evaluate/calibration_training.hpp"
-#include "accelid/evaluate/simulated_training.hpp"
+#include "accelid/evaluate/training_windows.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/signal_reader.hpp"
 #include "accelid/formats/weights_json.hpp"
@@ -111,33 +111,15 @@ void train(TrainFlags f) {
   require_parameter(f.validation_fraction > 0.0 && f.validation_fraction < 1.0, "--validation-fraction",
                     f.validation_fraction, "must be in (0, 1)");
 
-  TrainingSet all(window);
-  std::size_t reference_changes = 0;
-  if (scenario) {
-    SimulatedTrainingOptions sim;
-    sim.records = f.records;
-    sim.stride = f.stride;
-    all = simulated_training_set(*scenario, window, f.seed, sim);
-  } else {
-    CalibrationTrainingSet set = calibration_training_set(store, window, f.stride);
-    reference_changes = set.reference_changes;
-    if (reference_changes > 0) {
-      std::fprintf(stderr,
-                   "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
-                   "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
-                   reference_changes);
-    }
-    all = std::move(set.set);
-  }
-  if (all.size() < 2) {
-    throw CliError(kExitBadInput,
-                   "only " + std::to_string(all.size()) + " complete training windows of " +
-                       std::to_string(window) + " samples (" +
-                       std::to_string(all.skipped_windows() - reference_changes) + " skipped for gaps, " +
-                       std::to_string(reference_changes) +
-                       " because alpha_p_true changes within them): "
-                       "use a longer record (with a constant reference) or a shorter --window");
-  }
+  SimulatedTrainingOptions sim;
+  sim.records = f.records;
+  sim.stride = f.stride;
+  const TrainingSet all = training_windows(scenario, store, window, f.seed, sim, [](std::size_t changes) {
+    std::fprintf(stderr,
+                 "accelid: %zu training windows skipped: the reference alpha_p_true changes within them "
+                 "(a constant-coefficient estimator cannot fit a window in which alpha_P changes)\n",
+                 changes);
+  });
   auto [training, validation] = all.split_tail(f.validation_fraction);
   AdalineWeights weights = initial_weights(nominal, window, parse_weight_init(f.init, "--init"));
   f.training.neurons &= training.neurons();

@@ -7,43 +7,11 @@
 #include "cli_common.hpp"
 
 namespace accelid::cli {
-namespace {
 
-/// The table written to an output file that is put in place when the last row is written.
-class TableFile final : public EstimateRowSink {
- public:
-  TableFile(const EstimateFiles& files, const std::vector<std::string>& columns)
-      : file_(open_output(files.output, /*in_place=*/files.follow)),
-        table_(file_.get(), files.output_format, files.follow, columns) {}
-  void add(double value) override { table_.add(value); }
-  void add(Status status) override { table_.add(status); }
-  void end_row() override { table_.end_row(); }
-  void finish() override {
-    table_.finish();
-    file_.commit();
-  }
-
- private:
-  OutputFile file_;
-  EstimateTableWriter table_;
-};
-
-}  // namespace
-
-void run_estimate_files(const EstimateFiles& files, const EstimatorFactory& factory,
-                        const PipelineOptions& options) {
+void run_estimate_until_sigint(const EstimateFiles& files, const EstimatorFactory& factory,
+                               const PipelineOptions& options) {
   stop_on_sigint();
-  InputFile file(files.input);
-  SampleSource reader(file.stream(), file.name(), files.input_format, files.columns, files.dt,
-                      [] { return interrupted(); });
-  const RowSinkFactory output = [&files](const std::vector<std::string>& columns) {
-    return std::make_unique<TableFile>(files, columns);
-  };
-  if (files.smooth) {
-    run_batch_pipeline(reader, factory, output, options);
-  } else {
-    run_pipeline(reader, factory, output, options);
-  }
+  run_estimate_files(files, factory, options, [] { return interrupted(); });
 }
 
 RunChecks::Listener stderr_warnings(bool quiet) {
