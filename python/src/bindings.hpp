@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "accelid/estimate/registry.hpp"
 #include "accelid/types.hpp"
 
 namespace accelid::python {
@@ -118,6 +119,12 @@ void declare_fields(Class& cls, std::initializer_list<const char*> names) {
   std::size_t i = 0;
   for (const char* name : names) tuple[i++] = py::str(name);
   cls.attr("_fields") = tuple;
+}
+
+/// The settings with `options` as the Options of `method` (None: every method's defaults).
+inline EstimatorSettings settings_from(Method method, const py::object& options) {
+  if (options.is_none()) return {};
+  return settings_with(method, [&](auto type) { return options.cast<typename decltype(type)::type>(); });
 }
 
 void bind_model_and_simulator(py::module_& m);

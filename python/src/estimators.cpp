@@ -513,16 +513,7 @@ void bind_estimator_interface(py::module_& m) {
       [](const std::string& method, const OscillatorParameters& params, const py::object& options,
          const std::optional<AdalineWeights>& weights) {
         const Method which = parse_method(method, "method");
-        EstimatorSettings settings;
-        if (!options.is_none()) {
-          switch (which) {
-            case Method::kKalman: settings.kalman = options.cast<KalmanFilterOptions>(); break;
-            case Method::kLsq: settings.lsq = options.cast<SlidingLsqOptions>(); break;
-            case Method::kAdaline: settings.adaline = options.cast<Adaline::Options>(); break;
-            case Method::kAdaptive: settings.adaptive = options.cast<AdaptiveEkf::Options>(); break;
-            case Method::kWindowFit: settings.window_fit = options.cast<WindowFit::Options>(); break;
-          }
-        }
+        EstimatorSettings settings = settings_from(which, options);
         if (weights) {
           if (which != Method::kAdaline) throw py::value_error("weights: only the adaline takes weights");
           settings.adaline_weights = *weights;

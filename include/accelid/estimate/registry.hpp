@@ -11,6 +11,8 @@
 // smoother (adaptive_smoother.hpp, with the estimator's own configuration).
 #pragma once
 
+#include <type_traits>
+
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -79,6 +81,22 @@ struct EstimatorSettings {
   /// Its window defaults to window_periods (2) damped periods of the parameters given to make_estimator().
   WindowFit::Options window_fit{};
 };
+
+/// The settings whose options of `method` are `get(std::type_identity<Options>{})` (that method's Options
+/// type), the other methods' at their defaults: for a caller that holds one method's options as a dynamic
+/// value (Python's options object).
+template <typename Get>
+EstimatorSettings settings_with(Method method, Get&& get) {
+  EstimatorSettings settings;
+  switch (method) {
+    case Method::kKalman: settings.kalman = get(std::type_identity<KalmanFilter::Options>{}); break;
+    case Method::kLsq: settings.lsq = get(std::type_identity<SlidingLsq::Options>{}); break;
+    case Method::kAdaline: settings.adaline = get(std::type_identity<Adaline::Options>{}); break;
+    case Method::kAdaptive: settings.adaptive = get(std::type_identity<AdaptiveEkf::Options>{}); break;
+    case Method::kWindowFit: settings.window_fit = get(std::type_identity<WindowFit::Options>{}); break;
+  }
+  return settings;
+}
 
 /// A fresh estimator of `method` for the element `params` (for the adaptive estimator: first guesses of w0 and
 /// xi). Throws std::invalid_argument naming the field on bad parameters or options.
