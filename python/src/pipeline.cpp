@@ -16,8 +16,10 @@
 #include "accelid/estimate/registry.hpp"
 #include "accelid/formats/weights_json.hpp"
 #include "accelid/io/csv_writer.hpp"
+#include "accelid/pipeline/acceleration_spec.hpp"
 #include "accelid/pipeline/checked_estimator.hpp"
 #include "accelid/pipeline/estimate_pipeline.hpp"
+#include "accelid/pipeline/signal_units.hpp"
 #include "accelid/pipeline/startup_guess.hpp"
 #include "bindings.hpp"
 
@@ -61,19 +63,6 @@ py::dict to_dict(Table& table) {
   return out;
 }
 
-EstimatorSettings settings_from(Method method, const py::object& options) {
-  EstimatorSettings settings;
-  if (options.is_none()) return settings;
-  switch (method) {
-    case Method::kKalman: settings.kalman = options.cast<KalmanFilterOptions>(); break;
-    case Method::kLsq: settings.lsq = options.cast<SlidingLsqOptions>(); break;
-    case Method::kAdaline: settings.adaline = options.cast<Adaline::Options>(); break;
-    case Method::kAdaptive: settings.adaptive = options.cast<AdaptiveEkf::Options>(); break;
-    case Method::kWindowFit: settings.window_fit = options.cast<WindowFit::Options>(); break;
-  }
-  return settings;
-}
-
 /// An array record as the bytes of the binary formats, which the pipeline reads back exactly: raw float64
 /// samples (with dt), or an (N, 2) .npy of (t, alpha) rows (with the time stamps).
 std::string binary_record(std::span<const double> alpha, std::span<const double> t) {
@@ -94,22 +83,33 @@ py::dict run(const py::object& record, const std::string& method_name, std::opti
              const py::object& t, std::optional<double> omega0, std::optional<double> xi,
              const std::string& equilibrium, const std::string& units, const py::object& options,
              std::optional<double> startup_s, const std::string& time_col, const std::string& signal_col,
-             const std::string& weights, bool smooth, const std::string& input_format) {
+             const std::string& weights, bool smooth, const std::string& input_format,
+             std::optional<double> signal_scale, bool follow, const py::object& accel,
+             const std::string& stamp) {
   const Method method = parse_method(method_name, "method");
   if (smooth && method != Method::kAdaptive) throw py::value_error("smooth: only for method 'adaptive'");
   if (method == Method::kAdaline && weights.empty())
     throw py::value_error("method 'adaline' needs weights (a file made by `accelid train`)");
-  const AngleUnit unit = parse_angle_unit(units, "units");
+  if (stamp != "sample" && stamp != "centroid") throw py::value_error("stamp: 'sample' or 'centroid'");
+  // A signal that is not an angle (signal_units.hpp): the estimator runs in radians, the rows stay in the
+  // input's units, as `accelid estimate --units NAME --signal-scale S` (or --units linear).
+  check_signal_units(units, signal_scale, !options.is_none(), method_name,
+                     {.units = "units", .signal_scale = "signal_scale", .sigma = "options' sigma"});
+  const bool scaled = !is_angle_unit(units);
+  const auto scale = scaled ? std::make_shared<SignalScale>(units, signal_scale) : nullptr;
+  const AngleUnit unit = parse_angle_unit(scaled ? "rad" : units, "units");
   const Equilibrium eq = parse_equilibrium(equilibrium, "equilibrium");
   const EstimatorSettings base = settings_from(method, options);
 
-  RunChecks checks(run_check_settings(method, units));
+  RunChecks checks(run_check_settings(method, units == "linear" ? "(input units)" : units));
   const bool guessed = method == Method::kAdaptive || (method == Method::kWindowFit && !(omega0 && xi));
   auto startup = guessed ? std::make_shared<StartupGuess>(omega0, xi, startup_s, method_name) : nullptr;
   const EstimatorFactory factory = [&](double step) -> std::unique_ptr<Estimator> {
     EstimatorSettings settings = base;
+    const double radians = scale ? scale->settle(checks) : radians_per_unit(unit);
+    if (scale) scale_signal_options(settings, radians);
     std::optional<double> w0 = omega0, damping = xi;
-    if (startup) std::tie(w0, damping) = startup->first_guess(checks, radians_per_unit(unit));
+    if (startup) std::tie(w0, damping) = startup->first_guess(checks, radians);
     if (method == Method::kAdaline) {
       const AdalineWeightsFile file = load_weights_json(weights, WeightsExpectation{.window = 0, .dt = step});
       settings.adaline.window = file.window();
@@ -124,15 +124,24 @@ py::dict run(const py::object& record, const std::string& method_name, std::opti
     p.validate();
     if (method == Method::kAdaptive && startup_s)
       settings.adaptive.startup_periods = startup_periods_from_seconds(*startup_s, p);
-    return make_checked_estimator(method, p, settings, checks, smooth);
+    std::unique_ptr<Estimator> estimator = make_checked_estimator(method, p, settings, checks, smooth);
+    return scale ? scale->wrap(std::move(estimator), checks) : std::move(estimator);
   };
   PipelineOptions pipeline;
   pipeline.checks = &checks;
-  if (startup) {
-    pipeline.prefix = [startup](std::span<const double> alpha, double step, bool at_end) {
-      return startup->observe(alpha, step, at_end);
-    };
+  // A live stream (follow) with a first guess is not held back, as `accelid estimate --follow --omega0`.
+  pipeline.prefix = held_rows_prefix(startup, !(follow && omega0), scale);
+  pipeline.stamp_centroid = stamp == "centroid";
+  if (py::isinstance<py::str>(accel) || py::hasattr(accel, "__fspath__")) {
+    const std::string path = py::str(py::module_::import("os").attr("fspath")(accel)).cast<std::string>();
+    AccelerationSpec spec;
+    spec.file = path;
+    pipeline.accel = acceleration_model_from(spec, unit);
+  } else if (!accel.is_none()) {
+    pipeline.accel = accel.cast<AccelerationModel>();
   }
+  if (pipeline.accel && scaled)
+    throw py::value_error("units " + units + ": the acceleration columns need the signal as an angle");
   Table table;
   const RowSinkFactory output = [&table](const std::vector<std::string>& names) {
     return std::make_unique<TableRows>(table, names);
@@ -192,13 +201,18 @@ void bind_pipeline(py::module_& m) {
       py::arg("xi") = py::none(), py::arg("equilibrium") = "stable", py::arg("units") = "arcsec",
       py::arg("options") = py::none(), py::arg("startup_s") = py::none(), py::arg("time_col") = "t",
       py::arg("signal_col") = "alpha", py::arg("weights") = "", py::arg("smooth") = false,
-      py::arg("input_format") = "auto",
+      py::arg("input_format") = "auto", py::arg("signal_scale") = py::none(), py::arg("follow") = false,
+      py::arg("accel") = py::none(), py::arg("stamp") = "sample",
       "The estimate pipeline of `accelid estimate` (docs/python.md, \"run_pipeline\"): `record` is a file "
       "(CSV, .npy or .f64, as the CLI reads them) or an array of samples (with `dt`, or time stamps `t`). "
       "Returns {'rows': {column: array} as the CLI's columns (status as uint8 codes), 'warnings': [...], "
       "'warning_keys': [...], 'notices': [...], 'summary': [...]}: the CLI's warnings and summary lines "
       "without their 'accelid: warning: ' / 'accelid: summary: ' prefixes. `options` is the method's Options "
-      "object (None: its defaults); adaptive and window-fit without omega0/xi take the data's first guess.");
+      "object (None: its defaults); adaptive and window-fit without omega0/xi take the data's first guess. "
+      "`units` NAME with `signal_scale` (radians per NAME) or 'linear', `follow`, `accel` (a calibration "
+      "JSON "
+      "file or an AccelerationModel: columns accel, accel_std) and `stamp` ('sample' or 'centroid') are the "
+      "CLI's --units/--signal-scale, --follow, --accel and --stamp.");
 }
 
 }  // namespace accelid::python
