@@ -76,6 +76,7 @@ set(ACCELID_TESTS
   registry_test
   run_checks_test
   scenario_test
+  signal_units_test
   simulator_test
   sliding_lsq_test
   spectral_guess_test
