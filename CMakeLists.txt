@@ -88,6 +88,7 @@ set(ACCELID_SOURCES
   formats/calibration_report.cpp
   formats/estimate_table.cpp
   formats/input_stream.cpp
+  formats/lsq_tables.cpp
   formats/output_file.cpp
   formats/record_csv.cpp
   formats/sample_source.cpp

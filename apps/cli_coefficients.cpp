@@ -1,10 +1,8 @@
 // accelid coefficients: the LSQ window's constant coefficients, its CRLB inflation and frequency response.
-#include <complex>
 #include <optional>
 
 #include "cli_common.hpp"
-#include "accelid/estimate/lsq/lsq_analysis.hpp"
-#include "accelid/io/csv_writer.hpp"
+#include "accelid/formats/lsq_tables.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -28,17 +26,6 @@ int window_of(const CoefficientFlags& f, const OscillatorParameters& p) {
   return *f.window;
 }
 
-void write_summary(CsvWriter& w, const LsqWindowSummary& s, double sigma) {
-  w.write_header({"key", "value"});
-  const std::pair<const char*, double> rows[] = {
-      {"window", s.window},       {"seconds", s.seconds},
-      {"periods", s.periods},     {"rank", s.rank},
-      {"condition", s.condition}, {"noise_gain", s.noise_gain},
-      {"inflation", s.inflation}, {"crlb", s.noise_gain * sigma},
-      {"sum_l_p", s.sum_l_p},     {"shorter_than_period", s.shorter_than_period ? 1.0 : 0.0}};
-  for (const auto& [key, value] : rows) w.add(key).add(value).end_row();
-}
-
 void run_coefficients(const CoefficientFlags& f) {
   OscillatorParameters p{.omega0 = f.omega0,
                          .xi = f.xi,
@@ -52,27 +39,14 @@ void run_coefficients(const CoefficientFlags& f) {
   OutputFile out = open_output(f.output);
   CsvWriter w(out.get());
   if (f.table == "summary") {
-    write_summary(w, summary, f.sigma);
+    write_lsq_summary(w, summary, f.sigma);
   } else if (f.table == "response") {
     require_parameter(f.steps >= 2, "--steps", f.steps, "must be >= 2");
     require_parameter(f.ratio_from >= 0.0 && f.ratio_to > f.ratio_from, "--ratio-to", f.ratio_to,
                       "must exceed --ratio-from >= 0");
-    w.write_header({"omega", "ratio", "h_p_abs", "h_p_re", "h_p_im", "h_c_abs", "h_s_abs"});
-    const double w_damped = p.damped_rate();
-    for (int i = 0; i < f.steps; ++i) {
-      const double ratio = f.ratio_from + (f.ratio_to - f.ratio_from) * i / (f.steps - 1);
-      const double omega = ratio * w_damped;
-      const std::complex<double> hp = lsq_frequency_response(c, p.dt, omega, LsqOutput::kAlphaP);
-      w.add(omega).add(ratio).add(std::abs(hp)).add(hp.real()).add(hp.imag());
-      w.add(std::abs(lsq_frequency_response(c, p.dt, omega, LsqOutput::kAlphaC)));
-      w.add(std::abs(lsq_frequency_response(c, p.dt, omega, LsqOutput::kAlphaS))).end_row();
-    }
+    write_lsq_response(w, c, p, f.ratio_from, f.ratio_to, f.steps);
   } else {
-    w.write_header({"j", "tau", "l_p", "l_c", "l_s"});
-    for (int j = 0; j < window; ++j) {
-      w.add(static_cast<double>(j)).add(static_cast<double>(j - window + 1) * p.dt);
-      w.add(c.rows(0, j)).add(c.rows(1, j)).add(c.rows(2, j)).end_row();
-    }
+    write_lsq_coefficients(w, c, p);
   }
   w.flush();
   out.commit();
