@@ -204,11 +204,10 @@ double AdaptiveEkf::effective_memory_samples() const noexcept {
 
 void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   // The CUSUM (change_detector.hpp) on the innovation normalised by sqrt(S) and by its own running mean square,
-  // so that model error the filter absorbs (NIS above 1) does not raise alarms. White noise model (f = 1): the
-  // whiteness test's window estimate of f also rises with the burst of a real change's own innovations, which
-  // would hide the change (docs/consistency.md).
+  // so that model error the filter absorbs (NIS above 1) does not raise alarms. It identifies the innovations'
+  // correlation itself, away from changes (not the noise model's window, which a change's transient raises).
   const double scale = std::sqrt(s * memory_.innovation_scale());
-  if (change_detector_.push(innovation / scale, 1.0)) {
+  if (change_detector_.push(innovation / scale)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
     // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
     // at once, and the memory restarts short.
