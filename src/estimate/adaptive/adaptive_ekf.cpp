@@ -207,7 +207,7 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   // so that model error the filter absorbs (NIS above 1) does not raise alarms. It identifies the innovations'
   // correlation itself, away from changes (not the noise model's window, which a change's transient raises).
   const double scale = std::sqrt(s * memory_.innovation_scale());
-  if (change_detector_.push(innovation / scale)) {
+  if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < 1.5)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
     // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
     // at once, and the memory restarts short.

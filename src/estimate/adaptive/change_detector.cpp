@@ -43,13 +43,13 @@ bool ChangeDetector::push(double v_in, double variance_ratio) noexcept {
   return true;
 }
 
-bool ChangeDetector::push(double v) noexcept {
+bool ChangeDetector::push_identified(double v, bool apply) noexcept {
   if (counted_ < kWarmup) {
     // The first values (the start-up fit has assumed a level there) are counted at once, the sums wait.
     if (std::isfinite(v)) count(std::clamp(v, -clip_, clip_));
     return false;
   }
-  const bool alarm = push(v, ratio_);
+  const bool alarm = push(v, apply ? ratio_ : 1.0);
   if (std::isfinite(v)) identify(std::clamp(v, -clip_, clip_), alarm);
   return alarm;
 }

@@ -63,7 +63,9 @@ class ChangeDetector {
 
   /// One normalised innovation v, with the long-run variance ratio the detector identifies itself (above).
   /// Returns true on an alarm (the sums restart at 0).
-  bool push(double v) noexcept;
+  bool push(double v) noexcept { return push_identified(v, true); }
+  /// The same, the identification updated in any case, its f applied only when `apply` (else f = 1).
+  bool push_identified(double v, bool apply) noexcept;
   /// One normalised innovation v and the long-run variance ratio f >= 1 of the innovations (1: white), from the
   /// caller (the detector's own identification is not updated).
   bool push(double v, double variance_ratio) noexcept;
