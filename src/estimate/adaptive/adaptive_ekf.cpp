@@ -205,7 +205,9 @@ double AdaptiveEkf::effective_memory_samples() const noexcept {
 void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   // The CUSUM (change_detector.hpp) on the innovation normalised by sqrt(S) and by its own running mean square,
   // so that model error the filter absorbs (NIS above 1) does not raise alarms. It identifies the innovations'
-  // correlation itself, away from changes (not the noise model's window, which a change's transient raises).
+  // correlation itself, away from changes (not the noise model's window, which a change's transient raises),
+  // and applies it only while the running mean NIS is below 1.5: above, the correlation is model error the
+  // filter absorbs (a resonant harmonic, drift), not sensor noise, and scaling by it hid real changes.
   const double scale = std::sqrt(s * memory_.innovation_scale());
   if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < 1.5)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
