@@ -5,11 +5,16 @@
 //  * the rows of the budgeted estimator equal those of the unbudgeted one bit for bit wherever both are
 //    estimates (the deferred start replays the same samples from the same fit), and the extra warmup rows
 //    per start are fewer than the deferral bound (the rows the delayed replay costs; printed).
+//  * after a lead without a swing (failed starts), the rows are within the tolerance below instead.
 // Seeds fixed and printed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <numbers>
+#include <random>
 #include <vector>
 
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
@@ -40,11 +45,12 @@ TEST(AdaptiveBoundedStep, NoStepExceedsTheDocumentedWorkBound) {
   Scenario s;
   const std::vector<double> alpha = every_job_record(s);
   std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
-  // The budget through its option (--step-budget), and the default (0: unlimited).
-  AdaptiveEkf::Options budgeted;
-  budgeted.step_budget = static_cast<int>(AdaptiveEkf::kStepBudget);
-  AdaptiveEkf bounded(s.assumed_parameters(), budgeted);
-  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{});
+  // The default (--step-budget 64), and no budget through the option (--step-budget 0).
+  AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{});
+  AdaptiveEkf::Options unlimited;
+  unlimited.step_budget = 0;
+  AdaptiveEkf unbounded(s.assumed_parameters(), unlimited);
+  ASSERT_EQ(AdaptiveEkf::Options{}.step_budget, AdaptiveEkf::kStepBudget);
   long changes = 0;
   for (const double value : alpha) {
     bounded.step(value);
@@ -98,6 +104,55 @@ TEST(AdaptiveBoundedStep, RowsEqualTheUnbudgetedEstimatorsWhereBothEstimate) {
   // samples at kStepBudget / kFilterWork per step; a re-acquisition's refit runs as filter rows, not warmup.
   const long per_start = 2 * static_cast<long>(bounded.startup_samples());
   EXPECT_LE(extra_warmup, starts * per_start);
+}
+
+// The same record after 200 s of the sensor alone (the element at rest, white noise): the windows without a
+// swing are not a start (kRankDeficient) and, with the budget, the samples that arrived during their deferred
+// fits are dropped with them, so the budgeted start may be at a later window than the unbudgeted one. Its rows
+// are then those of another start of the same filter. The tolerance (docs/tracking.md, "A bounded step"): from
+// five periods after the swing begins, rows `ok` in both differ by less than a quarter of their reported std in
+// alpha_P and in w0, fewer than 1 % of the rows both estimate differ in status, and the budgeted estimator has
+// at most two windows more warmup rows.
+TEST(AdaptiveBoundedStep, RowsAfterAQuietLeadAreWithinAQuarterStdOfTheUnbudgeted) {
+  Scenario s;
+  const std::vector<double> swing = every_job_record(s);
+  std::mt19937_64 rng(kSeed + 1);
+  std::normal_distribution<double> noise(0.0, s.sigma);
+  std::vector<double> alpha;
+  for (int k = 0; k < 2000; ++k) alpha.push_back(s.alpha_p + noise(rng));
+  const std::size_t release = alpha.size();
+  alpha.insert(alpha.end(), swing.begin(), swing.end());
+  AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kStepBudget);
+  AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kUnlimitedBudget);
+  const std::size_t from =
+      release + static_cast<std::size_t>(std::lround(5.0 * 2.0 * std::numbers::pi / s.omega0 / s.dt));
+  long both = 0, both_ok = 0, status_differ = 0, identical = 0, extra_warmup = 0;
+  double worst_alpha_p = 0.0, worst_omega0 = 0.0;
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    const Estimate b = bounded.step(alpha[k]);
+    const Estimate u = unbounded.step(alpha[k]);
+    if (b.status == Status::kWarmup && u.status != Status::kWarmup) ++extra_warmup;
+    if (k < from || b.status == Status::kWarmup || u.status == Status::kWarmup) continue;
+    ++both;
+    if (b.status != u.status) ++status_differ;
+    if (b.status != Status::kOk || u.status != Status::kOk) continue;
+    ++both_ok;
+    if (same_bits(b.alpha_p, u.alpha_p) && same_bits(b.omega0, u.omega0)) ++identical;
+    worst_alpha_p = std::max(worst_alpha_p, std::abs(b.alpha_p - u.alpha_p) / u.alpha_p_std);
+    worst_omega0 = std::max(worst_omega0, std::abs(b.omega0 - u.omega0) / u.omega0_std);
+  }
+  std::printf(
+      "seed %u: %ld rows estimated by both from five periods after the swing, %ld of them differ in status; "
+      "%ld ok in both, %ld bit for bit, largest difference %.3g std in alpha_P, %.3g std in w0; %ld extra "
+      "warmup rows; skipped %ld and %ld, re-acquisitions %ld and %ld\n",
+      kSeed, both, status_differ, both_ok, identical, worst_alpha_p, worst_omega0, extra_warmup,
+      bounded.startup_skipped(), unbounded.startup_skipped(), bounded.reacquisitions(),
+      unbounded.reacquisitions());
+  EXPECT_GT(both_ok, static_cast<long>((alpha.size() - from) / 2));
+  EXPECT_LE(status_differ, both / 100);
+  EXPECT_LT(worst_alpha_p, 0.25);
+  EXPECT_LT(worst_omega0, 0.25);
+  EXPECT_LE(extra_warmup, static_cast<long>(2 * bounded.startup_samples()));
 }
 
 }  // namespace

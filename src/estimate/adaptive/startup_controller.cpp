@@ -168,7 +168,9 @@ StartupController::Outcome StartupController::begin_check() noexcept {
   if (fit_.status == Status::kRankDeficient && std::isfinite(config_.startup_check)) {
     // No oscillation to identify w0 and xi from (a sensor that runs before the element swings, an element
     // at rest): not a start; the older half of the window is dropped and the start-up waits for a swing.
-    return decide(window_ / 2);
+    // Samples that arrived while the fit was deferred beyond half a window are dropped too: the next fit is
+    // of the newest window, so a run of failed starts does not queue one deferral after another.
+    return decide(std::max(window_ / 2, buffered_ - window_));
   }
   if (!std::isfinite(config_.startup_check) || !fit_.ok() || window_ / kSegments < 2) return decide(0);
   check_x_ = fit_.x0;

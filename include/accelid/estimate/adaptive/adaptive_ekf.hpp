@@ -55,8 +55,9 @@
 // workspace are allocated by the constructor; tests/no_allocation_test.cpp). A running step costs one RK4
 // propagation with sensitivities and ~700 flops of covariance algebra (twice with the finite memory).
 //
-// Bounded step (AdaptiveEkf(first_guess, options, kStepBudget); the two-argument constructor, the registry and
-// the CLI keep kUnlimitedBudget, every job done in the step that starts it). The start-up's deferred work (the window's fit, the start-up check and its tail fit, a
+// Bounded step (the default: Options::step_budget = kStepBudget; 0 or AdaptiveEkf(first_guess, options,
+// kUnlimitedBudget) does every job in the step that starts it). The start-up's deferred work (the window's fit,
+// the start-up check and its tail fit, a
 // re-acquisition's refit: startup_controller.hpp) runs kStepBudget work units per step, a unit being one
 // sample of a model propagation or fit march (adaptive_fit.hpp); the filter's replay of the buffered samples
 // (the window and the samples that arrived meanwhile) runs in the same budget at kFilterWork units per
@@ -71,7 +72,10 @@
 // equal those of an estimator without the budget (kUnlimitedBudget) bit for bit; the deferral costs extra
 // warmup rows: the fit's work / kStepBudget samples, then the replay (kStepBudget / kFilterWork samples per
 // step). A re-acquisition's new start begins at the same sample unless the refit took longer than the
-// window minus the mismatch run.
+// window minus the mismatch run. A window without a swing (a fit kRankDeficient) drops, besides its older
+// half, the samples that arrived while its fit was deferred: the next fit is of the newest window, so failed
+// starts do not queue up (the start may then be at a later window than without the budget, and its rows
+// differ from the unbudgeted ones by the different start: tests/adaptive_bounded_step_test.cpp).
 //
 // Observability: w0 and xi need a visible swing (amplitude >> sigma); R separates from a after about half a
 // period (docs/theory.md 3.3). Near the unstable equilibrium (s = -1) the filter is valid while |a| << pi.
@@ -166,8 +170,8 @@ class AdaptiveEkf {
     /// While held, d decays with this time constant (Gauss-Markov), periods of the first guess; > 0
     double hold_drift_periods = 1.0;
     /// Deferred start-up work per step, work units ("Bounded step" above); 0: unlimited (every job completes
-    /// in the step that starts it), else >= kFilterWork. kStepBudget bounds the worst step.
-    int step_budget = 0;
+    /// in the step that starts it), else >= kFilterWork. The default, kStepBudget, bounds the worst step.
+    int step_budget = 64;
 
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
@@ -176,7 +180,7 @@ class AdaptiveEkf {
   /// `first_guess`: w0 and xi only as starting points; dt, equilibrium and units are taken as they are.
   /// Throws std::invalid_argument for invalid parameters or options.
   explicit AdaptiveEkf(const OscillatorParameters& first_guess);
-  /// With options.step_budget work units per step for the deferred work (0: kUnlimitedBudget).
+  /// With options.step_budget work units per step for the deferred work (0: kUnlimitedBudget; default kStepBudget).
   AdaptiveEkf(const OscillatorParameters& first_guess, const Options& options);
   /// With `step_budget` work units per step for the deferred start-up work, whatever options.step_budget
   /// says (kUnlimitedBudget: every job completes in the step that starts it). Throws
