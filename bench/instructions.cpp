@@ -14,10 +14,16 @@
 #else
 #define CALLGRIND_START_INSTRUMENTATION
 #define CALLGRIND_STOP_INSTRUMENTATION
+#define CALLGRIND_DUMP_STATS_AT(label) static_cast<void>(label)
 #endif
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <charconv>
+#include <chrono>
+#include <limits>
+#include <memory>
+#include <numeric>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -31,9 +37,11 @@
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/lsq/sliding_lsq.hpp"
+#include "accelid/estimate/registry.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "bench_util.hpp"
 #include "peers.hpp"
+#include "worst_step_record.hpp"
 
 namespace {
 
@@ -166,17 +174,96 @@ const std::map<std::string, std::function<void(long)>, std::less<>>& workloads()
   return table;
 }
 
+// The worst step (scripts/callgrind-worst-step): the record of BM_WorstStep, a fresh estimator of the
+// registry's defaults. `rank`: the `count` slowest calls by time (the fastest of 3 passes, uninstrumented),
+// printed as "slowest: K ...". `count`: only the listed calls instrumented, each dumped on its own
+// (CALLGRIND_DUMP_STATS_AT "step K"), so each callgrind dump holds the instructions of one step().
+std::unique_ptr<accelid::Estimator> worst_step_estimator(accelid::Method method) {
+  return accelid::make_estimator(method, accelid::bench::worst_step_record().scenario.assumed_parameters(),
+                                 accelid::EstimatorSettings{});
+}
+
+int worst_step_rank(accelid::Method method, std::size_t count) {
+  const std::vector<double>& alpha = accelid::bench::worst_step_record().alpha;
+  std::vector<double> fastest(alpha.size(), std::numeric_limits<double>::infinity());
+  for (int pass = 0; pass < 3; ++pass) {
+    const auto estimator = worst_step_estimator(method);
+    for (std::size_t k = 0; k < alpha.size(); ++k) {
+      const auto begin = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(estimator->step(alpha[k]));
+      const auto end = std::chrono::steady_clock::now();
+      fastest[k] = std::min(fastest[k], std::chrono::duration<double>(end - begin).count());
+    }
+  }
+  std::vector<std::size_t> order(alpha.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  count = std::min(count, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(count), order.end(),
+                    [&](std::size_t a, std::size_t b) { return fastest[a] > fastest[b]; });
+  std::printf("slowest:");
+  for (std::size_t i = 0; i < count; ++i) std::printf(" %zu", order[i]);
+  std::printf("\n");
+  return 0;
+}
+
+int worst_step_count(accelid::Method method, std::vector<std::size_t> steps) {
+  const std::vector<double>& alpha = accelid::bench::worst_step_record().alpha;
+  std::sort(steps.begin(), steps.end());
+  const auto estimator = worst_step_estimator(method);
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    if (next < steps.size() && steps[next] == k) {
+      CALLGRIND_START_INSTRUMENTATION;
+      benchmark::DoNotOptimize(estimator->step(alpha[k]));
+      CALLGRIND_STOP_INSTRUMENTATION;
+      const std::string label = "step " + std::to_string(k);
+      CALLGRIND_DUMP_STATS_AT(label.c_str());
+      while (next < steps.size() && steps[next] == k) ++next;
+    } else {
+      benchmark::DoNotOptimize(estimator->step(alpha[k]));
+    }
+  }
+  return 0;
+}
+
+int worst_step_main(int argc, char** argv) {
+  if (argc != 4) return 2;
+  const accelid::Method method = accelid::parse_method(argv[2]);
+  const std::string_view mode(argv[1]);
+  std::vector<std::size_t> numbers;
+  for (std::string_view text(argv[3]); !text.empty();) {
+    const std::size_t comma = std::min(text.find(','), text.size());
+    std::size_t value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + comma, value);
+    if (error != std::errc() || end != text.data() + comma) return 2;
+    numbers.push_back(value);
+    text.remove_prefix(std::min(comma + 1, text.size()));
+  }
+  if (numbers.empty()) return 2;
+  if (mode == "worst-step-rank") return worst_step_rank(method, numbers.front());
+  return worst_step_count(method, numbers);
+}
+
 int usage() {
   std::fprintf(stderr,
                "usage: accelid_instructions WORKLOAD [SAMPLES]   (run under scripts/callgrind)\nworkloads:");
   for (const auto& [name, run] : workloads()) std::fprintf(stderr, " %s", name.c_str());
-  std::fprintf(stderr, "\n");
+  std::fprintf(
+      stderr,
+      "\n       accelid_instructions worst-step-rank METHOD N    (the N slowest steps of BM_WorstStep's "
+      "record)\n       accelid_instructions worst-step METHOD K,K,..  (those steps instrumented, one "
+      "dump each; scripts/callgrind-worst-step)\n");
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 &&
+      (std::string_view(argv[1]) == "worst-step-rank" || std::string_view(argv[1]) == "worst-step")) {
+    const int status = worst_step_main(argc, argv);
+    return status == 2 ? usage() : status;
+  }
   if (argc < 2 || argc > 3) return usage();
   const auto workload = workloads().find(std::string_view(argv[1]));
   if (workload == workloads().end()) return usage();

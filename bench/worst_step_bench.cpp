@@ -18,32 +18,12 @@
 
 #include "accelid/estimate/registry.hpp"
 #include "accelid/simulate/simulator.hpp"
+#include "worst_step_record.hpp"
 
 namespace {
 
-struct WorstStepRecord {
-  accelid::Scenario scenario;
-  std::vector<double> alpha;
-};
-
-const WorstStepRecord& worst_step_record() {
-  static const WorstStepRecord record = [] {
-    WorstStepRecord r;
-    accelid::Scenario& s = r.scenario;
-    s = accelid::default_scenario();
-    s.assumed_omega0 = 1.1 * s.omega0;
-    s.assumed_xi = 0.5 * s.xi;
-    s.duration = 1000.0;
-    s.alpha_p_step = 10.0;
-    s.omega0_step = 0.08;
-    s.omega0_step_time = 400.0;
-    r.alpha = accelid::simulate(s, 20260712).alpha;
-    const auto burst = static_cast<std::size_t>(700.0 / s.dt);
-    for (std::size_t k = burst; k < burst + 30; ++k) r.alpha[k] += 600.0;
-    return r;
-  }();
-  return record;
-}
+using accelid::bench::worst_step_record;
+using accelid::bench::WorstStepRecord;
 
 // Times every call of `make()`'s estimator over the record, iteration after iteration, and sets the counters.
 template <typename Make>
@@ -85,17 +65,17 @@ void BM_WorstStep(benchmark::State& state, accelid::Method method) {
   });
 }
 
-// The adaptive estimator with the per-step budget (AdaptiveEkf::kStepBudget): the bounded step. The registry's
-// (BM_WorstStep/adaptive) has none: every deferred job in the step that starts it.
-void BM_WorstStepAdaptiveBounded(benchmark::State& state) {
+// The adaptive estimator without the per-step budget (AdaptiveEkf::kUnlimitedBudget, `--step-budget 0`): every
+// deferred job in the step that starts it. The registry's (BM_WorstStep/adaptive) has the default budget.
+void BM_WorstStepAdaptiveUnlimited(benchmark::State& state) {
   time_every_step(state, [](const WorstStepRecord& record) {
     return std::make_unique<accelid::AdaptiveEkf>(record.scenario.assumed_parameters(),
                                                   accelid::AdaptiveEkf::Options{},
-                                                  accelid::AdaptiveEkf::kStepBudget);
+                                                  accelid::AdaptiveEkf::kUnlimitedBudget);
   });
 }
 
-// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-bounded.
+// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-unlimited.
 [[maybe_unused]] const bool kRegistered = [] {
   for (const accelid::Method method : accelid::all_methods()) {
     const std::string name = "BM_WorstStep/" + std::string(accelid::to_string(method));
@@ -103,7 +83,7 @@ void BM_WorstStepAdaptiveBounded(benchmark::State& state) {
         ->Iterations(3)
         ->Unit(benchmark::kMillisecond);
   }
-  benchmark::RegisterBenchmark("BM_WorstStep/adaptive-bounded", BM_WorstStepAdaptiveBounded)
+  benchmark::RegisterBenchmark("BM_WorstStep/adaptive-unlimited", BM_WorstStepAdaptiveUnlimited)
       ->Iterations(3)
       ->Unit(benchmark::kMillisecond);
   return true;
