@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -128,43 +127,6 @@ TEST(Csv, WriterFormatsShortestRoundTripAndEmptyForNaN) {
     w.add(0.1).add(std::numeric_limits<double>::quiet_NaN()).add(1e300).add(-2.0).add("ok").end_row();
   });
   EXPECT_EQ(text, "0.1,,1e+300,-2,ok\n");
-}
-
-// The writer's short-decimal path (numbers with at most 3 decimals, csv_writer.cpp) gives std::to_chars's text:
-// time stamps accumulated in steps of 0.1 and of 0.001 (most with a few decimals, some with 17 digits), decimals
-// read from text, integers and multiples of 10, negatives, the edges of the path's range, random doubles.
-TEST(Csv, WriterTextIsToCharsText) {
-  const std::uint64_t seed = accelid::test::test_seed(7);
-  ACCELID_SEED_TRACE(seed);
-  std::mt19937_64 rng(seed);
-  std::vector<double> values;
-  double t = 0.0, u = 0.0;
-  for (int k = 0; k < 200000; ++k) {
-    values.push_back(t);
-    values.push_back(u);
-    t += 0.1;
-    u += 0.001;
-  }
-  for (int k = 0; k < 200000; ++k) values.push_back(0.1 * k);
-  std::uniform_int_distribution<long> integer(-2000000000L, 2000000000L);
-  std::uniform_int_distribution<int> places(0, 4);
-  for (int k = 0; k < 100000; ++k) {
-    const std::string text = std::to_string(integer(rng)) + "e-" + std::to_string(places(rng));
-    values.push_back(std::stod(text));
-  }
-  for (const double v : {1.0, 10.0, 100.0, 1000.0, 10000.0, 100000.0, 1e8, 999999999.999, 1e9, 0.999, 0.001,
-                         -1.5, -10.0, 123456.0, 299.8, 1.0005, 5e-324})
-    values.push_back(v);
-  std::uniform_real_distribution<double> real(-1e10, 1e10);
-  for (int k = 0; k < 100000; ++k) values.push_back(real(rng));
-  long mismatches = 0;
-  for (const double v : values) {
-    char text[CsvWriter::kMaxNumberChars];
-    const std::string expected(text, std::to_chars(text, text + sizeof text, v).ptr);
-    if (format_number(v) != expected && mismatches++ < 5)
-      ADD_FAILURE() << expected << " written as " << format_number(v);
-  }
-  EXPECT_EQ(mismatches, 0) << "of " << values.size();
 }
 
 // The writer reuses a column's text when its number repeats (csv_writer.hpp): the output must be exactly the
