@@ -263,7 +263,8 @@ TEST(AdaptiveEkf, StepNeverAllocates) {
   const std::uint64_t seed = test::test_seed(805);
   ACCELID_SEED_TRACE(seed);
   Scenario s = wrong_guesses(default_scenario());
-  s.duration = 200.0;
+  // Long enough for the start-up's deferred work (the default step budget) to finish.
+  s.duration = 500.0;
   s.dropout_rate = 0.02;
   s.outlier_rate = 0.01;
   const SimulatedRecord record = simulate(s, seed);
@@ -332,7 +333,7 @@ TEST(AdaptiveEkf, ResetReproducesTheRun) {
 // round-off of the unit conversion, amplified by nothing: 1e-9 of a std is asserted).
 TEST(AdaptiveEkf, SignalUnitsOnlyScaleTheOutput) {
   Scenario s = wrong_guesses(default_scenario());
-  s.duration = 150.0;
+  s.duration = 500.0;  // the start-up's deferred work (the default step budget) done
   const SimulatedRecord arcsec = simulate(s, 8);
   std::vector<double> degrees = arcsec.alpha;
   for (double& value : degrees) value /= 3600.0;

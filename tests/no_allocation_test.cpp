@@ -204,7 +204,10 @@ TEST(NoAllocation, AdaptiveEkfTimedStep) {
   const Scenario s = default_scenario();
   const OscillatorParameters p = s.assumed_parameters();
   AdaptiveEkf ekf(p);
-  const std::vector<double> alpha = record();
+  // 600 s: the start-up's deferred work (the default step budget) done, then the running filter.
+  Scenario longer = s;
+  longer.duration = 600.0;
+  const std::vector<double> alpha = simulate(longer, test::test_seed(9001)).alpha;
   std::vector<Estimate> out(alpha.size());
   long allocations = 0;
   {
