@@ -201,8 +201,9 @@ TEST(CliConsistency, WarningsOnceEachAndQuietSilencesThem) {
     EXPECT_EQ(q.err, "");
   }
   {
-    // The adaptive summary names w0 and xi.
-    const CommandResult r = run_accelid("estimate --method adaptive --summary" + kParams + file.string());
+    // The adaptive summary names w0 and xi (a longer record: the default step budget defers the start-up).
+    const auto longer = simulated("warn-adaptive.csv", "--seed 8 --duration 400");
+    const CommandResult r = run_accelid("estimate --method adaptive --summary" + kParams + longer.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("w0 = "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("final alpha_P = "), std::string::npos) << r.err;
