@@ -9,8 +9,9 @@
 // startup_check m is not the model's, and the window up to its end is dropped; a front that pulls the whole
 // fit off shows instead as a fit of the last three quarters whose robust std is startup_check times smaller
 // than the whole window's, and the first quarter is dropped; a window without an oscillation to identify
-// (the fit is kRankDeficient) drops its older half. The kept samples stay and the window fills up again. The
-// check needs no noise level (the median segment is the reference). A window that passes is kStart: the
+// (the fit is kRankDeficient) drops its older half, or all but the newest window when more than half a window
+// arrived while its fit was deferred (failed starts do not queue up). The kept samples stay and the window
+// fills up again. The check needs no noise level (the median segment is the reference). A window that passes is kStart: the
 // owner starts the filter from fit() at the window's first sample and replays samples() (kReplay: the
 // window and every sample that arrived while the work was deferred), then calls started() (kRun).
 //
