@@ -11,8 +11,8 @@
 // than the whole window's, and the first quarter is dropped; a window without an oscillation to identify
 // (the fit is kRankDeficient) drops its older half, or all but the newest window when more than half a window
 // arrived while its fit was deferred (failed starts do not queue up). The kept samples stay and the window
-// fills up again. The check needs no noise level (the median segment is the reference). A window that passes is kStart: the
-// owner starts the filter from fit() at the window's first sample and replays samples() (kReplay: the
+// fills up again. The check needs no noise level (the median segment is the reference). A window that passes
+// is kStart: the owner starts the filter from fit() at the window's first sample and replays samples() (kReplay: the
 // window and every sample that arrived while the work was deferred), then calls started() (kRun).
 //
 // Re-acquisition (kRun, kRefit). The controller keeps a ring of the last window() inputs and counts the
