@@ -49,7 +49,6 @@ struct EstimateFlags {
   std::string sample_times = "actual";
   std::string stamp = "sample";
   std::string input_format = "auto", output_format = "auto";  // estimate_io.hpp
-  std::string noise_model = "white";  // --noise-model (noise_model.hpp), every method
   bool summary = false, quiet = false;
   // The options of each method: every field of a table (estimate/option_tables.hpp) is a flag, set here by
   // the generated options (add_table_options); the flags below have a meaning of their own on the command
@@ -135,7 +134,6 @@ int lsq_window(const EstimateFlags& f, const OscillatorParameters& p) {
 AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
   AdaptiveEkf::Options o = f.adaptive;
   o.noise_std = f.sigma ? *f.sigma : 0.0;  // not given: the robust std of the start-up fit's residuals
-  o.noise_model = parse_noise_model(f.noise_model);
   if (f.memory_periods && f.memory_s)
     throw CliError(kExitUsage, "give only one of --memory-periods, --memory-s");
   o.memory_whole = o.memory_whole || f.memory == "whole";
@@ -168,7 +166,6 @@ KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorPar
   }
   o.phi = parse_phi_choice(f.phi, "--phi");
   o.sigma = sigma_in_units(f, p);
-  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
@@ -182,14 +179,12 @@ SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParamete
     throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
   o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
   o.sigma = sigma_in_units(f, p);
-  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
 WindowFit::Options window_fit_options(const EstimateFlags& f, const OscillatorParameters& p) {
   WindowFit::Options o = f.window_fit;
   o.window = lsq_window(f, p);  // the LSQ's flags and default: 2 damped periods of the first guess
-  o.noise_model = parse_noise_model(f.noise_model);
   return o;
 }
 
@@ -238,7 +233,6 @@ EstimatorFactory make_factory(const EstimateFlags& f, const std::shared_ptr<RunC
         o = f.adaline;
         o.window = file.window();
         o.sigma = f.sigma ? *f.sigma : file.training.sigma_dk;
-        o.noise_model = parse_noise_model(f.noise_model);
         if (f.units != to_string(file.nominal.units)) {
           throw CliError(kExitUsage,
                          "--units " + f.units + " differs from the weights file's units (" +
@@ -527,12 +521,6 @@ void add_estimate_command(CLI::App& app) {
                   "csv | f64 | npy (the CSV columns as float64, status as its code) | auto (by extension)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "csv", "f64", "npy"}));
-  cmd->add_option("--noise-model", f->noise_model,
-                  "white | ar1 (white plus AR(1) identified from the innovations: the std scaled by its "
-                  "long-run variance, the tests on the prewhitened innovations) | auto (ar1 while the "
-                  "innovations' correlation is significant)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"white", "ar1", "auto"}));
   cmd->add_flag(
       "--summary", f->summary,
       "End-of-run summary on stderr (rows per status, final alpha_P +- std, warnings); default: when "
@@ -598,6 +586,8 @@ void add_estimate_command(CLI::App& app) {
                         kFlagsByHand, general ? "" : to_string(m));
     }
   });
+  table_options.add(kAdaptiveFitNested, f->adaptive, "adaptive");
+  table_options.add(kWindowFitSearchNested, f->window_fit, "window-fit");
   table_options.declare(*cmd, groups, {"--diffuse"});
   add_accel_options(*cmd, f->accel);
   cmd->callback([f, cmd] {

@@ -1,6 +1,7 @@
 #include "option_owners.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -49,6 +50,17 @@ const std::vector<FieldFlag>& estimate_field_flags() {
         if (!known) out.push_back({row.name, row.primary_flag()});
       }
     });
+    static std::deque<std::string> nested_names;  // the FieldFlags' text
+    visit_nested_options([&](Method, const auto& nested) {
+      for (const auto& row : nested.rows) {
+        const std::string flag = nested.flag_of(row);
+        if (flag.empty()) continue;
+        nested_names.push_back(nested.key_of(row));
+        const std::string_view field = nested_names.back();
+        nested_names.push_back(flag);
+        out.push_back({field, nested_names.back()});
+      }
+    });
     return out;
   }();
   return fields;
@@ -71,12 +83,33 @@ void TableOptions::declare(CLI::App& cmd, const std::map<std::string, CLI::App*>
                            const std::set<std::string>& switches) const {
   for (const Flag& flag : flags_) {
     CLI::App* where = flag.group.empty() ? &cmd : groups.at(flag.group);
+    const std::string primary = flag.names.substr(0, flag.names.find(','));
+    if (cmd.get_option_no_throw(primary) != nullptr) continue;  // declared by hand
+    if (flag.kind == OptionKind::kWord) {
+      const auto word_setters = flag.word_setters;
+      CLI::Option* option = where->add_option_function<std::string>(
+          flag.names,
+          [word_setters](const std::string& w) {
+            for (const auto& set : word_setters) set(w);
+          },
+          flag.doc);
+      option->default_str(flag.default_text);
+      if (flag.closed_words) {
+        std::vector<std::string> words;
+        for (std::size_t start = 0; start <= flag.words.size();) {
+          const std::size_t bar = std::min(flag.words.find(" | ", start), flag.words.size());
+          words.push_back(flag.words.substr(start, bar - start));
+          start = bar + 3;
+        }
+        option->check(CLI::IsMember(words));
+      }
+      continue;
+    }
     const auto setters = flag.setters;
     const auto apply = [setters](double v) {
       for (const auto& set : setters) set(v);
     };
     const std::string help = flag.doc + " (range " + flag.range + ")";
-    const std::string primary = flag.names.substr(0, flag.names.find(','));
     CLI::Option* option = nullptr;
     if (switches.count(primary) != 0) {
       option = where->add_flag_function(

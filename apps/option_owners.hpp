@@ -18,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "accelid/estimate/option_table.hpp"
 #include "accelid/estimate/option_tables.hpp"
@@ -30,18 +31,14 @@ struct OptionOwner {
   std::string_view methods;  ///< comma-separated --method values that use it
 };
 
-/// Flags of `accelid estimate` declared by hand (not numbers or booleans of an Options struct, or with a
-/// meaning of their own on the command line), and the methods that use them beyond those of the tables.
+/// Flags of `accelid estimate` declared by hand (not fields of an Options struct, or with a meaning of their
+/// own on the command line), and the methods that use them beyond those of the tables.
 inline constexpr OptionOwner kHandEstimateOptionOwners[] = {
     {"--omega0", "kalman,lsq,adaptive,window-fit"},  // adaline: w0, xi, equilibrium come from --weights
     {"--xi", "kalman,lsq,adaptive,window-fit"},
     {"--equilibrium", "kalman,lsq,adaptive,window-fit"},
-    {"--model", "kalman"},
-    {"--phi", "kalman"},
     {"--window-s", "lsq,window-fit"},
     {"--window-periods", "lsq"},  // window-fit: its table's window_periods
-    {"--form", "lsq"},
-    {"--gaps", "lsq"},
     {"--smooth", "adaptive"},
     {"--memory", "adaptive"},
     {"--startup-s", "adaptive"},
@@ -84,6 +81,11 @@ inline const std::vector<OptionOwner>& estimate_option_owners() {
         if (!row.flag.empty()) note(std::string(row.primary_flag()), m);
       }
     });
+    visit_nested_options([&](Method m, const auto& nested) {
+      for (const auto& row : nested.rows) {
+        if (const std::string flag = nested.flag_of(row); !flag.empty()) note(flag, m);
+      }
+    });
     std::vector<std::string> out;
     for (const std::string& flag : order) {
       const std::set<Method>& used = owners[flag];
@@ -121,7 +123,7 @@ struct FieldFlag {
 };
 
 /// Library field names and their `accelid estimate` flags: every row of the option tables (its first flag),
-/// and omega0, xi, dt (OscillatorParameters).
+/// the nested rows ("fit.search_step" and --fit-search-step), and omega0, xi, dt (OscillatorParameters).
 const std::vector<FieldFlag>& estimate_field_flags();
 
 inline constexpr FieldFlag kTrainFieldFlags[] = {
@@ -142,8 +144,13 @@ inline constexpr FieldFlag kTrainFieldFlags[] = {
     {"window_periods", "--window-periods"},
 };
 
+/// `message` with a leading "<field> = " replaced by "<flag> = " when `field` is in `fields` (and a
+/// "<field>:" prefix likewise); other messages unchanged.
+std::string with_flag_names(const std::string& message, std::span<const FieldFlag> fields);
+
 /// The CLI11 options made from option-table rows: one option per flag, which sets the member of every row
-/// (of every method's Options) that has that flag. Its help line is the first row's doc, range and default.
+/// (of every method's Options) that has that flag. Its help line is the first row's doc, range and default;
+/// a word row's (an enum's) is its doc, its words checked as CLI11's choices when they are closed.
 class TableOptions {
  public:
   /// Adds the rows of `rows` that have a flag not in `by_hand`, setting the members of `target` (which must
@@ -153,33 +160,61 @@ class TableOptions {
            std::string_view group = "") {
     for (const auto& row : rows) {
       if (row.flag.empty() || by_hand.count(std::string(row.primary_flag())) != 0) continue;
-      Flag& flag = flag_named(row, group);
-      flag.setters.push_back([&target, row](double v) { row.set(target, v); });
+      add_row(row, std::string(row.flag), target, group);
+    }
+  }
+  /// Adds the rows of a nested struct as --NESTED-NAME (NestedOptions::flag_of), setting target.*member.
+  template <typename Options, typename Inner>
+  void add(const NestedOptions<Options, Inner>& nested, Options& target, std::string_view group) {
+    for (const auto& row : nested.rows) {
+      if (const std::string flag = nested.flag_of(row); !flag.empty()) add_row(row, flag, target.*nested.member, group);
     }
   }
   /// Declares the options on `cmd`, each in the option group its first row was added with ("" = `cmd`),
-  /// `groups` by name. Flags in `switches` take no value (present = true).
+  /// `groups` by name. Flags in `switches` take no value (present = true). A flag `cmd` already declares
+  /// by hand is left to it.
   void declare(CLI::App& cmd, const std::map<std::string, CLI::App*>& groups,
                const std::set<std::string>& switches) const;
 
  private:
   struct Flag {
-    std::string names, doc, range, default_text, group;
+    std::string names, doc, range, default_text, group, words;
     OptionKind kind = OptionKind::kReal;
+    bool closed_words = false;
     std::vector<std::function<void(double)>> setters;
+    std::vector<std::function<void(const std::string&)>> word_setters;
   };
   template <typename Options>
-  Flag& flag_named(const OptionRow<Options>& row, std::string_view group) {
+  void add_row(const OptionRow<Options>& row, const std::string& names, Options& target, std::string_view group) {
+    Flag& flag = flag_named(row, names, group);
+    // A value the row refuses as it is set (not a whole number, not a word) is named by the flag typed.
+    const auto named = [field = std::string(row.name), primary = names.substr(0, names.find(','))](auto&& set) {
+      try {
+        set();
+      } catch (const std::invalid_argument& e) {
+        const FieldFlag ff{field, primary};
+        throw std::invalid_argument(with_flag_names(e.what(), std::span<const FieldFlag>(&ff, 1)));
+      }
+    };
+    if (row.kind() == OptionKind::kWord) {
+      flag.word_setters.push_back([&target, row, named](const std::string& w) { named([&] { row.set(target, std::string_view(w)); }); });
+    } else {
+      flag.setters.push_back([&target, row, named](double v) { named([&] { row.set(target, v); }); });
+    }
+  }
+  template <typename Options>
+  Flag& flag_named(const OptionRow<Options>& row, const std::string& names, std::string_view group) {
     for (Flag& f : flags_) {
-      if (f.names == row.flag) return f;
+      if (f.names == names) return f;
     }
     Flag f;
-    f.names = std::string(row.flag);
+    f.names = names;
     f.doc = std::string(row.doc);
     f.kind = row.kind();
-    f.range = row.kind() == OptionKind::kBool ? "true | false" : row.range.text();
-    const double d = row.default_value();
-    f.default_text = row.kind() == OptionKind::kBool ? (d != 0.0 ? "true" : "false") : option_number_text(d);
+    f.range = row.range_text();
+    f.default_text = row.default_text();
+    f.words = std::string(row.words);
+    f.closed_words = row.closed_words;
     f.group = std::string(group);
     flags_.push_back(std::move(f));
     return flags_.back();
@@ -192,9 +227,5 @@ class TableOptions {
 /// flag that chooses among the owners ("--method "; "" when the owners are flags themselves).
 void refuse_foreign_options(const CLI::App& cmd, std::string_view method, std::span<const OptionOwner> owners,
                             std::string_view selector = "--method ");
-
-/// `message` with a leading "<field> = " replaced by "<flag> = " when `field` is in `fields` (and a
-/// "<field>:" prefix likewise); other messages unchanged.
-std::string with_flag_names(const std::string& message, std::span<const FieldFlag> fields);
 
 }  // namespace accelid::cli

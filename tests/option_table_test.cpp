@@ -1,21 +1,49 @@
 // tests/option_table_test.cpp: the option tables (estimate/option_table.hpp) against the structs they
 // describe: every default is valid, each range end is where validate() starts refusing (naming the field),
-// and every row is an evaluate key METHOD.NAME that sets that member (or is refused as set by the
-// evaluation). The CLI and Python side of the parity: python/tests/test_option_parity.py.
+// and every row is an evaluate key METHOD.NAME (METHOD.NESTED.NAME for a nested struct's) that sets that
+// member (or is refused as set by the evaluation); a word row (an enum) reads its words back and refuses
+// others naming the field. The CLI and Python side of the parity: python/tests/test_option_parity.py.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "accelid/estimate/option_tables.hpp"
 #include "accelid/evaluate/method_options_table.hpp"
 #include "accelid/evaluate/sweep.hpp"
+#include "accelid/io/csv_writer.hpp"
 
 namespace accelid {
 namespace {
+
+/// The words of a word row ("closed | series:N": N = 6).
+template <typename Options>
+std::vector<std::string> words_of(const OptionRow<Options>& row) {
+  std::vector<std::string> out;
+  const std::string_view words = row.words;
+  for (std::size_t start = 0; start <= words.size();) {
+    const std::size_t bar = std::min(words.find(" | ", start), words.size());
+    std::string w(words.substr(start, bar - start));
+    if (w.ends_with(":N")) w = w.substr(0, w.size() - 1) + "6";
+    out.push_back(w);
+    start = bar + 3;
+  }
+  return out;
+}
+
+/// A word of a word row other than its default.
+template <typename Options>
+std::string other_word(const OptionRow<Options>& row) {
+  for (const std::string& w : words_of(row)) {
+    if (w != row.default_text()) return w;
+  }
+  return {};
+}
 
 /// A valid value other than the default (a bool flipped), or NaN if the range holds none of the candidates.
 template <typename Options>
@@ -51,6 +79,24 @@ void check_table(std::span<const OptionRow<Options>> rows) {
     EXPECT_TRUE(names.insert(row.name).second) << "duplicate row";
     EXPECT_FALSE(row.doc.empty());
     if (row.kind() == OptionKind::kBool) continue;
+    if (row.kind() == OptionKind::kWord) {
+      // Every word reads back and validates; another text is refused naming the field.
+      for (const std::string& w : words_of(row)) {
+        Options o{};
+        row.set(o, std::string_view(w));
+        EXPECT_EQ(row.text(o), w);
+        EXPECT_NO_THROW(o.validate()) << w;
+      }
+      EXPECT_FALSE(row.closed_words && words_of(row).size() < 2);
+      Options o{};
+      try {
+        row.set(o, std::string_view("no-such-word"));
+        ADD_FAILURE() << "accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(std::string(e.what()).rfind(std::string(row.name) + " = ", 0), 0u) << e.what();
+      }
+      continue;
+    }
     EXPECT_TRUE(row.range.contains(row.default_value()))
         << row.default_value() << " not in " << row.range.text();
     EXPECT_FALSE(row.requirement.empty());
@@ -87,38 +133,88 @@ TEST(OptionTable, RangeTextIsIntervalNotation) {
   EXPECT_EQ((OptionRange{.min = 16.0, .min_open = false, .zero_ok = true}).text(), "0 or [16, inf)");
 }
 
-TEST(OptionTable, EveryRowIsAnEvaluateKeyThatSetsItsMember) {
+/// Sets the key of `row` to a value other than its default and checks that it is that key's only change.
+template <typename Options>
+void check_evaluate_key(const OptionRow<Options>& row, const std::string& key, Method m) {
   const auto& keys = numeric_evaluation_keys();
+  SCOPED_TRACE(key);
+  EvaluationSetup setup;
+  const bool word = row.kind() == OptionKind::kWord;
+  const double value = word ? 0.0 : other_valid_value(row);
+  const std::string text = word ? other_word(row) : format_number(value);
+  ASSERT_FALSE(std::isnan(value));
+  ASSERT_FALSE(text.empty());
+  const bool listed = std::find(keys.begin(), keys.end(), key) != keys.end();
+  EXPECT_TRUE(!word || !listed) << "a word key is not numeric";
+  try {
+    if (word)
+      set_evaluation_key(setup, key, std::string_view(text));
+    else
+      set_evaluation_key(setup, key, value);
+  } catch (const std::invalid_argument& e) {
+    // Only a key the evaluation sets itself is refused, naming what sets it; it is not sweepable.
+    EXPECT_NE(std::string(e.what()).find(" is set by "), std::string::npos) << e.what();
+    EXPECT_FALSE(listed);
+    return;
+  }
+  EXPECT_EQ(evaluation_key_methods(key), std::vector<Method>{m});
+  const auto changed = changed_table_keys(setup.methods);
+  if (key == "kalman.q_r" || key == "adaptive.alpha_p_walk") {
+    EXPECT_TRUE(changed.empty());  // the flat member holds it
+    return;
+  }
+  EXPECT_TRUE(listed || word);
+  ASSERT_EQ(changed.size(), 1u);
+  EXPECT_EQ(changed[0].first, key);
+  EXPECT_EQ(changed[0].second, text);
+}
+
+TEST(OptionTable, EveryRowIsAnEvaluateKeyThatSetsItsMember) {
   visit_option_tables([&](Method m, auto rows) {
-    for (const auto& row : rows) {
-      const std::string key = option_key_prefix(m) + "." + std::string(row.name);
-      SCOPED_TRACE(key);
-      EvaluationSetup setup;
-      const double value = other_valid_value(row);
-      ASSERT_FALSE(std::isnan(value));
-      const bool listed = std::find(keys.begin(), keys.end(), key) != keys.end();
-      try {
-        set_evaluation_key(setup, key, value);
-      } catch (const std::invalid_argument& e) {
-        // Only a key the evaluation sets itself is refused, naming what sets it; it is not sweepable.
-        EXPECT_NE(std::string(e.what()).find(" is set by "), std::string::npos) << e.what();
-        EXPECT_FALSE(listed);
-        continue;
-      }
-      EXPECT_EQ(evaluation_key_methods(key), std::vector<Method>{m});
-      const auto changed = changed_table_keys(setup.methods);
-      const bool flat_alias = key == "kalman.q_r" || key == "adaptive.alpha_p_walk";
-      if (flat_alias) {
-        EXPECT_TRUE(changed.empty());  // the flat member holds it
-        continue;
-      }
-      EXPECT_TRUE(listed);
-      ASSERT_EQ(changed.size(), 1u);
-      EXPECT_EQ(changed[0].first, key);
-      EXPECT_EQ(changed[0].second, value);
-    }
+    for (const auto& row : rows) check_evaluate_key(row, option_key_prefix(m) + "." + std::string(row.name), m);
+  });
+  visit_nested_options([&](Method m, const auto& nested) {
+    for (const auto& row : nested.rows) check_evaluate_key(row, option_key_prefix(m) + "." + nested.key_of(row), m);
   });
   EXPECT_TRUE(changed_table_keys(MethodOptions{}).empty());
+}
+
+// A nested struct's field is named NESTED.NAME by the outer validate(), which is how the CLI finds its flag.
+TEST(OptionTable, NestedFieldsAreNamedWithTheirStruct) {
+  AdaptiveEkf::Options a;
+  a.fit.search_step = 0.0;
+  EXPECT_THROW(a.validate(), std::invalid_argument);
+  try {
+    a.validate();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("fit.search_step = 0 ", 0), 0u) << e.what();
+  }
+  WindowFit::Options w;
+  w.search.search_periods = 0.0;
+  try {
+    w.validate();
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("search.search_periods = 0 ", 0), 0u) << e.what();
+  }
+  EXPECT_EQ(kAdaptiveFitNested.flag_of(kAdaptiveFitOptionRows[0]), "--fit-search-periods");
+  EXPECT_EQ(kWindowFitSearchNested.flag_of(kAdaptiveFitOptionRows[0]), "--search-periods");
+  for (const auto& row : kAdaptiveFitOptionRows) {
+    if (row.name == "estimate_drift") EXPECT_EQ(kAdaptiveFitNested.flag_of(row), "");
+  }
+}
+
+// The consistency test's options are checked once, by the same rows in every table.
+TEST(OptionTable, ConsistencyOptionsShareTheEstimatorsRows) {
+  for (const double bad : {-1e-3, 0.5}) {
+    KalmanFilterOptions k;
+    k.alarm_rate = bad;
+    EXPECT_THROW(k.validate(), std::invalid_argument);
+    EXPECT_THROW((ConsistencyOptions{.alarm_rate = bad}.validate()), std::invalid_argument);
+  }
+  SlidingLsqOptions l;
+  l.noise_model = static_cast<NoiseModelKind>(7);
+  EXPECT_THROW(l.validate(), std::invalid_argument);
 }
 
 TEST(OptionTable, FlatKeysKeepTheirMembersAndTheirMethods) {

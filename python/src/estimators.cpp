@@ -59,15 +59,21 @@ void def_kwargs_init(Class& cls) {
           "Defaults of the C++ Options, with any field given as a keyword.");
 }
 
-/// One read-write property per row of an option table (option_table.hpp), and `_fields`: the names of
-/// `before`, the rows, then `after` (fields set by hand: enums, nested structs).
+/// One read-write property per row of an option table (option_table.hpp), a word row's (an enum's) as its
+/// string, and `_fields`: the names of `before`, the rows but the last `tail`, `after` (the nested structs,
+/// the weights file's nominal parameters), then the last `tail` rows.
 template <typename Options, typename Class>
 void def_option_rows(Class& cls, std::span<const OptionRow<Options>> rows,
                      std::initializer_list<const char*> before = {},
-                     std::initializer_list<const char*> after = {}) {
+                     std::initializer_list<const char*> after = {}, std::size_t tail = 0) {
   for (const auto& row : rows) {
     // The names and docs are string literals (static storage, NUL-terminated).
     switch (row.kind()) {
+      case OptionKind::kWord:
+        cls.def_property(
+            row.name.data(), [row](const Options& o) { return row.text(o); },
+            [row](Options& o, const std::string& w) { row.set(o, std::string_view(w)); }, row.doc.data());
+        break;
       case OptionKind::kReal: cls.def_readwrite(row.name.data(), row.real, row.doc.data()); break;
       case OptionKind::kInteger: cls.def_readwrite(row.name.data(), row.integer, row.doc.data()); break;
       case OptionKind::kBool: cls.def_readwrite(row.name.data(), row.boolean, row.doc.data()); break;
@@ -78,13 +84,10 @@ void def_option_rows(Class& cls, std::span<const OptionRow<Options>> rows,
   py::tuple names(before.size() + rows.size() + after.size());
   std::size_t i = 0;
   for (const char* name : before) names[i++] = py::str(name);
-  for (const auto& row : rows) names[i++] = py::str(std::string(row.name));
+  for (const auto& row : rows.first(rows.size() - tail)) names[i++] = py::str(std::string(row.name));
   for (const char* name : after) names[i++] = py::str(name);
+  for (const auto& row : rows.last(tail)) names[i++] = py::str(std::string(row.name));
   cls.attr("_fields") = names;
-}
-
-std::string phi_text(const PhiChoice& phi) {
-  return phi.method == PhiMethod::kClosedForm ? "closed" : "series:" + std::to_string(phi.series_terms);
 }
 
 /// The sampling intervals of a timed run: h[i] = timed_interval(t[i] - t[i-1], 0, dt) (NaN: the nominal step;
@@ -143,23 +146,8 @@ void bind_kalman(py::module_& m) {
       m, "KalmanFilterOptions",
       "KalmanFilter::Options (kalman_filter.hpp); NaN = the docs/theory.md 4.2 default.");
   def_kwargs_init<KalmanFilterOptions>(options);
-  options
-      .def_property(
-          "model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.model)); },
-          [](KalmanFilterOptions& o, const std::string& v) { o.model = parse_state_model(v, "model"); },
-          "'ode' (approach 2), 'precession' (approach 1, damping in tilt) or 'precession-azimuth' (approach "
-          "1, "
-          "the paper-literal damping in azimuth: anti-damped near the unstable equilibrium)")
-      .def_property(
-          "phi", [](const KalmanFilterOptions& o) { return phi_text(o.phi); },
-          [](KalmanFilterOptions& o, const std::string& v) { o.phi = parse_phi_choice(v, "phi"); },
-          "'closed' or 'series:N'")
-      .def_property(
-          "noise_model", [](const KalmanFilterOptions& o) { return std::string(to_string(o.noise_model)); },
-          [](KalmanFilterOptions& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
-          "'white', 'ar1' or 'auto' (noise_model.hpp)")
-      .def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
-  def_option_rows<KalmanFilterOptions>(options, kKalmanOptionRows, {"model", "phi"}, {"noise_model"});
+  options.def("resolved", &KalmanFilterOptions::resolved, py::arg("params"));
+  def_option_rows<KalmanFilterOptions>(options, kKalmanOptionRows);
 
   auto kalman = py::class_<KalmanFilter>(m, "KalmanFilter", "The paper's Kalman filter, eqs. (3)-(18).");
   kalman.attr("Options") = options;
@@ -194,32 +182,7 @@ void bind_sliding_lsq(py::module_& m) {
   auto options =
       py::class_<SlidingLsqOptions>(m, "SlidingLsqOptions", "SlidingLsq::Options (sliding_lsq.hpp).");
   def_kwargs_init<SlidingLsqOptions>(options);
-  options
-      .def_property(
-          "form",
-          [](const SlidingLsqOptions& o) { return o.form == LsqForm::kDirect ? "direct" : "recursive"; },
-          [](SlidingLsqOptions& o, const std::string& v) {
-            if (v != "direct" && v != "recursive")
-              throw py::value_error("form = '" + v + "': use direct or recursive");
-            o.form = v == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
-          },
-          "'direct' or 'recursive'")
-      .def_property(
-          "gaps",
-          [](const SlidingLsqOptions& o) {
-            return o.gaps == LsqGapPolicy::kRecompute ? "recompute" : "flag";
-          },
-          [](SlidingLsqOptions& o, const std::string& v) {
-            if (v != "recompute" && v != "flag")
-              throw py::value_error("gaps = '" + v + "': use recompute or flag");
-            o.gaps = v == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
-          },
-          "'recompute' or 'flag'")
-      .def_property(
-          "noise_model", [](const SlidingLsqOptions& o) { return std::string(to_string(o.noise_model)); },
-          [](SlidingLsqOptions& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
-          "'white', 'ar1' or 'auto' (noise_model.hpp)");
-  def_option_rows<SlidingLsqOptions>(options, kSlidingLsqOptionRows, {"form", "gaps"}, {"noise_model"});
+  def_option_rows<SlidingLsqOptions>(options, kSlidingLsqOptionRows);
 
   auto lsq = py::class_<SlidingLsq>(m, "SlidingLsq",
                                     "Least squares with constant coefficients over a sliding window.");
@@ -244,17 +207,8 @@ void bind_sliding_lsq(py::module_& m) {
 void bind_adaline(py::module_& m) {
   auto options = py::class_<Adaline::Options>(m, "AdalineOptions", "Adaline::Options (adaline.hpp).");
   def_kwargs_init<Adaline::Options>(options);
-  options.def_readwrite("nominal", &Adaline::Options::nominal)
-      .def_property(
-          "init", [](const Adaline::Options& o) { return std::string(to_string(o.init)); },
-          [](Adaline::Options& o, const std::string& v) { o.init = parse_weight_init(v, "init"); },
-          "'lsq' or 'zero'")
-      .def_property(
-          "noise_model", [](const Adaline::Options& o) { return std::string(to_string(o.noise_model)); },
-          [](Adaline::Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
-          "'white', 'ar1' or 'auto' (noise_model.hpp)")
-      .def("validate", &Adaline::Options::validate);
-  def_option_rows<Adaline::Options>(options, kAdalineOptionRows, {"nominal", "init"}, {"noise_model"});
+  options.def_readwrite("nominal", &Adaline::Options::nominal).def("validate", &Adaline::Options::validate);
+  def_option_rows<Adaline::Options>(options, kAdalineOptionRows, {"nominal"});
 
   auto adaline = py::class_<Adaline>(m, "Adaline",
                                      "The ADALINE: a delay line and three linear neurons, eqs. (19)-(21).");
@@ -339,12 +293,8 @@ void bind_adaptive(py::module_& m) {
   options.def_readwrite("fit", &Options::fit)
       .def_readwrite("sigma", &Options::noise_std,
                      "noise_std under the name every other estimator uses (NaN or 0, not given: estimated)")
-      .def_property(
-          "noise_model", [](const Options& o) { return std::string(to_string(o.noise_model)); },
-          [](Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
-          "'white', 'ar1' or 'auto' (noise_model.hpp)")
       .def("validate", &Options::validate);
-  def_option_rows<Options>(options, kAdaptiveOptionRows, {}, {"fit", "noise_model"});
+  def_option_rows<Options>(options, kAdaptiveOptionRows, {}, {"fit"}, 1);
 
   auto ekf = py::class_<AdaptiveEkf>(
       m, "AdaptiveEkf",
@@ -428,13 +378,8 @@ void bind_window_fit(py::module_& m) {
   using Options = WindowFit::Options;
   auto options = py::class_<Options>(m, "WindowFitOptions", "WindowFit::Options (window_fit.hpp).");
   def_kwargs_init<Options>(options);
-  options.def_readwrite("search", &Options::search)
-      .def_property(
-          "noise_model", [](const Options& o) { return std::string(to_string(o.noise_model)); },
-          [](Options& o, const std::string& v) { o.noise_model = parse_noise_model(v); },
-          "'white', 'ar1' or 'auto' (noise_model.hpp)")
-      .def("validate", &Options::validate);
-  def_option_rows<Options>(options, kWindowFitOptionRows, {}, {"search", "noise_model"});
+  options.def_readwrite("search", &Options::search).def("validate", &Options::validate);
+  def_option_rows<Options>(options, kWindowFitOptionRows, {}, {"search"}, 1);
 
   auto fit = py::class_<WindowFit>(
       m, "WindowFit",
@@ -546,28 +491,53 @@ void bind_option_tables(py::module_& m) {
       [](const std::string& method_name) {
         const Method method = parse_method(method_name, "method");
         py::list out;
+        const auto append = [&](const auto& row, const std::string& name, const std::string& flags,
+                                std::string_view no_flag) {
+          py::dict d;
+          d["name"] = name;
+          d["flags"] = flags;
+          d["no_flag"] = std::string(flags.empty() ? no_flag : "");
+          d["kind"] = row.kind() == OptionKind::kReal ? "real"
+              : row.kind() == OptionKind::kBool       ? "bool"
+              : row.kind() == OptionKind::kWord       ? "word"
+                                                      : "integer";
+          if (row.kind() == OptionKind::kWord)
+            d["default"] = row.default_text();
+          else
+            d["default"] = row.default_value();
+          d["range"] = row.range_text();
+          d["doc"] = std::string(row.doc);
+          d["evaluate_key"] = option_key_prefix(method) + "." + name;
+          out.append(d);
+        };
         visit_option_tables([&](Method m2, auto rows) {
           if (m2 != method) return;
-          for (const auto& row : rows) {
-            py::dict d;
-            d["name"] = std::string(row.name);
-            d["flags"] = std::string(row.flag);
-            d["kind"] = row.kind() == OptionKind::kReal ? "real"
-                : row.kind() == OptionKind::kBool       ? "bool"
-                                                        : "integer";
-            d["default"] = row.default_value();
-            d["range"] = row.kind() == OptionKind::kBool ? std::string("true | false") : row.range.text();
-            d["doc"] = std::string(row.doc);
-            d["evaluate_key"] = option_key_prefix(method) + "." + std::string(row.name);
-            out.append(d);
-          }
+          for (const auto& row : rows) append(row, std::string(row.name), std::string(row.flag), row.no_flag);
         });
+        visit_nested_options([&](Method m2, const auto& nested) {
+          if (m2 != method) return;
+          for (const auto& row : nested.rows)
+            append(row, nested.key_of(row), nested.flag_of(row), nested.why_not_flags);
+        });
+        if (method == Method::kAdaline) {
+          py::dict d;  // a struct without a row (kAdalineNominalSetBy)
+          d["name"] = "nominal";
+          d["flags"] = "";
+          d["no_flag"] = std::string(kAdalineNominalSetBy);
+          d["kind"] = "struct";
+          d["default"] = py::none();
+          d["range"] = "";
+          d["doc"] = "Nominal w0, xi, dt of the weights";
+          d["evaluate_key"] = "";
+          out.append(d);
+        }
         return out;
       },
       py::arg("method"),
       "The option table of a method ('kalman', 'lsq', 'adaline', 'adaptive', 'window-fit'): one dict per "
-      "field (name = the Options keyword, flags = its `accelid estimate` flags, default, range, doc, "
-      "evaluate_key).");
+      "field (name = the Options keyword, or NESTED.NAME for a nested struct's field (options.fit.NAME); "
+      "flags = its `accelid estimate` flags (empty: no_flag says why); kind real, integer, bool or word (an "
+      "enum, a string); default, range, doc, evaluate_key).");
 }
 
 void bind_estimators(py::module_& m) {

@@ -1,6 +1,9 @@
 #include "accelid/estimate/consistency_monitor.hpp"
+#include "accelid/estimate/option_table.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cassert>
 #include <cmath>
 #include <istream>
 #include <numbers>
@@ -18,14 +21,17 @@
 
 namespace accelid {
 
+namespace {
+// The rows every estimator's table has (option_table.hpp): one check for the monitor and the estimators.
+constexpr std::array<OptionRow<ConsistencyOptions>, 3> kConsistencyOptionRows{{
+    alarm_rate_row<ConsistencyOptions>(),
+    consistency_window_row<ConsistencyOptions>(&ConsistencyOptions::window),
+    noise_model_row<ConsistencyOptions>(),
+}};
+}  // namespace
+
 void ConsistencyOptions::validate() const {
-  require_parameter(alarm_rate == 0.0 || (alarm_rate > 0.0 && alarm_rate < 0.5), "alarm_rate", alarm_rate,
-                    "must be 0 (test off) or in (0, 0.5) (the share of rows of a clean record flagged)");
-  require_parameter(window >= 0, "consistency_window", window,
-                    "must be 0 (automatic: one period) or >= 1 (tested samples summed)");
-  require_parameter(noise_model == NoiseModelKind::kWhite || noise_model == NoiseModelKind::kAr1 ||
-                        noise_model == NoiseModelKind::kAuto,
-                    "noise_model", static_cast<double>(noise_model), "must be white, ar1 or auto");
+  validate_rows<ConsistencyOptions>(*this, kConsistencyOptionRows);
 }
 
 int default_consistency_window(const OscillatorParameters& p) noexcept {
@@ -41,7 +47,8 @@ int whiteness_period(const OscillatorParameters& p) noexcept {
 }
 
 ConsistencyMonitor::ConsistencyMonitor(const ConsistencyOptions& options, int window, int whiteness_period) {
-  options.validate();
+  // The options were validated by their owner (an estimator's Options::validate has the same rows).
+  assert(options.alarm_rate == 0.0 || (options.alarm_rate > 0.0 && options.alarm_rate < 0.5));
   require_parameter(window >= 1, "consistency_window", window, "must be >= 1 (tested samples summed)");
   if (!options.enabled()) return;
   alarm_rate_ = options.alarm_rate;

@@ -65,8 +65,7 @@ std::vector<CampaignSetting> campaign_settings(const EvaluationSetup& setup,
   out.push_back({"method.adaline_validation", format_number(m.adaline_validation)});
   out.push_back({"method.adaline_seed", std::to_string(m.adaline_seed)});
   // The options of the methods' tables only where they differ from the default (sweep.hpp).
-  for (const auto& [key, value] : changed_table_keys(m))
-    out.push_back({"method." + key, format_number(value)});
+  for (const auto& [key, value] : changed_table_keys(m)) out.push_back({"method." + key, value});
   out.push_back({"methods", join_methods(methods)});
   out.push_back({"seed", std::to_string(options.base_seed)});
   out.push_back({"runs", std::to_string(options.runs)});

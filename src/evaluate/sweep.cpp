@@ -43,6 +43,7 @@ constexpr std::pair<std::string_view, std::string_view> kSetByEvaluation[] = {
     {"adaptive.noise_std", "the scenario's sigma"},
     {"window_fit.window", "window_periods"},
     {"window_fit.window_periods", "window_periods"},
+    {"adaline.init", "the training (the evaluated ADALINE starts from its trained weights)"},
 };
 
 bool is_numeric_scenario_key(std::string_view key) { return Scenario{}.number(key).has_value(); }
@@ -52,6 +53,8 @@ std::string known_keys_text() {
   for (const auto& k : numeric_evaluation_keys()) text += (text.empty() ? "" : ", ") + k;
   return text;
 }
+
+const std::vector<std::string>& word_keys();
 
 std::string_view resolved_alias(std::string_view key) {
   for (const auto& [alias, target] : kKeyAliases) {
@@ -70,43 +73,62 @@ auto& options_of(Methods& o, std::span<const OptionRow<Options>>) {
   if constexpr (std::is_same_v<Options, WindowFitOptions>) return o.window_fit;
 }
 
-/// A table key's member in a MethodOptions.
+/// A table key's member in a MethodOptions: a number (set) or a word (set_word, an enum field).
 struct TableKey {
-  std::function<void(MethodOptions&, double)> set;
-  std::function<double(const MethodOptions&)> get;
-  void operator()(MethodOptions& o, double v) const { set(o, v); }
+  std::function<void(MethodOptions&, double)> set{};
+  std::function<void(MethodOptions&, std::string_view)> set_word{};
+  std::function<double(const MethodOptions&)> get{};
+  std::function<std::string(const MethodOptions&)> text{};
+  bool word() const { return static_cast<bool>(set_word); }
 };
 
-/// Calls visit(key, method, key) for every METHOD.NAME key of the option tables (nested fits as
-/// adaptive.fit.NAME, window_fit.search.NAME).
+/// The key of `row`, whose Options is the member `options` picks of a MethodOptions.
+template <typename Row, typename Pick>
+TableKey table_key(const Row& row, Pick options) {
+  TableKey key{.get = [row, options](const MethodOptions& o) { return row.get(options(o)); },
+               .text = [row, options](const MethodOptions& o) {
+                 return row.kind() == OptionKind::kWord ? row.text(options(o)) : format_number(row.get(options(o)));
+               }};
+  if (row.kind() == OptionKind::kWord) {
+    key.set_word = [row, options](MethodOptions& o, std::string_view w) { row.set(options(o), w); };
+  } else {
+    key.set = [row, options](MethodOptions& o, double v) { row.set(options(o), v); };
+  }
+  return key;
+}
+
+/// Calls visit(key, method, key) for every METHOD.NAME key of the option tables, and METHOD.NESTED.NAME for
+/// the rows of the nested structs (adaptive.fit.NAME, window_fit.search.NAME).
 template <typename Visitor>
 void visit_table_keys(Visitor&& visit) {
   visit_option_tables([&](Method m, auto rows) {
     const std::string prefix = option_key_prefix(m) + ".";
-    for (const auto& row : rows) {
-      visit(prefix + std::string(row.name), m,
-            TableKey{[row, rows](MethodOptions& o, double v) { row.set(options_of(o, rows), v); },
-                     [row, rows](const MethodOptions& o) { return row.get(options_of(o, rows)); }});
-    }
+    const auto pick = [rows](auto& o) -> auto& { return options_of(o, rows); };
+    for (const auto& row : rows) visit(prefix + std::string(row.name), m, table_key(row, pick));
   });
-  for (const auto& row : kAdaptiveFitOptionRows) {
-    visit("adaptive.fit." + std::string(row.name), Method::kAdaptive,
-          TableKey{[row](MethodOptions& o, double v) { row.set(o.adaptive.fit, v); },
-                   [row](const MethodOptions& o) { return row.get(o.adaptive.fit); }});
-    visit("window_fit.search." + std::string(row.name), Method::kWindowFit,
-          TableKey{[row](MethodOptions& o, double v) { row.set(o.window_fit.search, v); },
-                   [row](const MethodOptions& o) { return row.get(o.window_fit.search); }});
-  }
+  visit_nested_options([&](Method m, const auto& nested) {
+    const std::string prefix = option_key_prefix(m) + ".";
+    using Outer = typename std::remove_cvref_t<decltype(nested)>::outer_type;
+    const auto pick = [nested](auto& o) -> auto& {
+      return options_of(o, std::span<const OptionRow<Outer>>{}).*nested.member;
+    };
+    for (const auto& row : nested.rows) visit(prefix + nested.key_of(row), m, table_key(row, pick));
+  });
 }
 
 /// Sets a method key (a flat MethodOptions row or a table key), validated; false if `key` is neither.
-bool set_method_key(MethodOptions& o, std::string_view key, double value) {
+/// std::invalid_argument naming what sets `key` when the evaluation sets it itself (kSetByEvaluation).
+void refuse_set_by_evaluation(std::string_view key) {
   for (const auto& [table_key, by] : kSetByEvaluation) {
     if (key == table_key) {
       throw std::invalid_argument(std::string(key) + " is set by " + std::string(by) +
                                   ", not by a key of its own");
     }
   }
+}
+
+bool set_method_key(MethodOptions& o, std::string_view key, double value) {
+  refuse_set_by_evaluation(key);
   key = resolved_alias(key);
   if (const auto* row = find_row<MethodOptions>(kMethodOptionRows, key)) {
     row->set(o, value);
@@ -114,9 +136,36 @@ bool set_method_key(MethodOptions& o, std::string_view key, double value) {
     return true;
   }
   bool found = false;
-  visit_table_keys([&](const std::string& name, Method, const auto& set) {
-    if (found || name != key) return;
-    set(o, value);
+  visit_table_keys([&](const std::string& name, Method, const TableKey& table) {
+    if (found || name != key || table.word()) return;
+    table.set(o, value);
+    found = true;
+  });
+  if (found) o.validate();
+  return found;
+}
+
+/// The METHOD.NAME keys of the word rows (enum fields: kalman.model, lsq.noise_model, ...).
+const std::vector<std::string>& word_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> out;
+    visit_table_keys([&](const std::string& name, Method, const TableKey& key) {
+      const bool set_by_evaluation = std::any_of(std::begin(kSetByEvaluation), std::end(kSetByEvaluation),
+                                                 [&](const auto& entry) { return entry.first == name; });
+      if (key.word() && !set_by_evaluation) out.push_back(name);
+    });
+    return out;
+  }();
+  return keys;
+}
+
+/// Sets a word key (word_keys()), validated; false if `key` is none.
+bool set_word_key(MethodOptions& o, std::string_view key, std::string_view value) {
+  refuse_set_by_evaluation(key);
+  bool found = false;
+  visit_table_keys([&](const std::string& name, Method, const TableKey& table) {
+    if (found || name != key || !table.word()) return;
+    table.set_word(o, value);
     found = true;
   });
   if (found) o.validate();
@@ -142,7 +191,8 @@ const std::vector<std::string>& numeric_evaluation_keys() {
     for (const auto k : kDerivedKeys) out.emplace_back(k);
     for (const auto& row : kMethodOptionRows) out.emplace_back(row.name);
     for (const auto& [alias, target] : kKeyAliases) out.emplace_back(alias);
-    visit_table_keys([&](const std::string& name, Method, const auto&) {
+    visit_table_keys([&](const std::string& name, Method, const TableKey& key) {
+      if (key.word()) return;  // word_keys()
       const bool set_by_evaluation = std::any_of(std::begin(kSetByEvaluation), std::end(kSetByEvaluation),
                                                  [&](const auto& entry) { return entry.first == name; });
       const bool aliased = std::any_of(std::begin(kKeyAliases), std::end(kKeyAliases),
@@ -154,12 +204,16 @@ const std::vector<std::string>& numeric_evaluation_keys() {
   return keys;
 }
 
-std::vector<std::pair<std::string, double>> changed_table_keys(const MethodOptions& o) {
+std::vector<std::pair<std::string, std::string>> changed_table_keys(const MethodOptions& o) {
   static const MethodOptions defaults{};
-  std::vector<std::pair<std::string, double>> out;
+  std::vector<std::pair<std::string, std::string>> out;
   visit_table_keys([&](const std::string& name, Method, const TableKey& key) {
+    if (key.word()) {
+      if (std::string text = key.text(o); text != key.text(defaults)) out.emplace_back(name, std::move(text));
+      return;
+    }
     const double value = key.get(o), standard = key.get(defaults);
-    if (!(value == standard || (std::isnan(value) && std::isnan(standard)))) out.emplace_back(name, value);
+    if (!(value == standard || (std::isnan(value) && std::isnan(standard)))) out.emplace_back(name, key.text(o));
   });
   return out;
 }
@@ -210,6 +264,7 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, double val
 }
 
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::string_view value) {
+  if (set_word_key(setup.methods, key, value)) return;
   const auto& keys = numeric_evaluation_keys();
   if (std::find(keys.begin(), keys.end(), key) == keys.end() && evaluation_key_methods(key).empty()) {
     const auto& scenario_keys = Scenario::keys();
@@ -217,8 +272,10 @@ void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::strin
       set_scenario_key(setup.scenario, key, value);  // name, units, equilibrium
       return;
     }
+    std::string words;
+    for (const auto& k : word_keys()) words += ", " + k;
     throw std::invalid_argument("unknown key '" + std::string(key) + "'; keys: name, units, equilibrium, " +
-                                known_keys_text());
+                                known_keys_text() + words);
   }
   set_evaluation_key(setup, key, parse_number_or_throw(value, key));
 }

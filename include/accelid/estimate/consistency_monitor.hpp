@@ -88,7 +88,8 @@ class ConsistencyMonitor {
  public:
   /// A monitor that is off (never alarms).
   ConsistencyMonitor() = default;
-  /// Validates `options`; `window` is the resolved W (>= 1). Computes the W thresholds (Boost.Math).
+  /// `options` valid (validate(): an estimator's Options::validate has its rows); `window` is the resolved W
+  /// (>= 1). Computes the W thresholds (Boost.Math).
   /// whiteness_period > 0 adds the whiteness test with lags up to that many samples (see "Whiteness").
   ConsistencyMonitor(const ConsistencyOptions& options, int window, int whiteness_period = 0);
 

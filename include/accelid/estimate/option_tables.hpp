@@ -1,6 +1,7 @@
 // accelid/estimate/option_tables.hpp: every estimator's option table (option_table.hpp), by method, for the
 // code generated from them: the CLI's flags and "option of another method" refusal, the evaluate keys
-// METHOD.NAME (METHOD with '_' for '-': window_fit.huber_k), the parity test.
+// METHOD.NAME (METHOD with '_' for '-': window_fit.huber_k), the parity test. The nested structs
+// (visit_nested_options) add METHOD.NESTED.NAME keys and --NESTED-NAME flags.
 #pragma once
 
 #include <span>
@@ -24,6 +25,14 @@ void visit_option_tables(Visitor&& visit) {
   visit(Method::kAdaline, std::span<const OptionRow<Adaline::Options>>(kAdalineOptionRows));
   visit(Method::kAdaptive, std::span<const OptionRow<AdaptiveEkfOptions>>(kAdaptiveOptionRows));
   visit(Method::kWindowFit, std::span<const OptionRow<WindowFitOptions>>(kWindowFitOptionRows));
+}
+
+/// Calls visit(method, nested) for each nested Options struct of a method's Options (option_table.hpp's
+/// NestedOptions): adaptive's fit, window-fit's search.
+template <typename Visitor>
+void visit_nested_options(Visitor&& visit) {
+  visit(Method::kAdaptive, kAdaptiveFitNested);
+  visit(Method::kWindowFit, kWindowFitSearchNested);
 }
 
 /// The prefix of a method's evaluate keys: "kalman", "lsq", "adaline", "adaptive", "window_fit".

@@ -10,7 +10,8 @@
 //     adaptive_alpha_p_walk, adaline_records, adaline_stride, adaline_epochs, adaline_gamma,
 //     adaline_validation, adaline_seed), and every field of every estimator's Options as METHOD.NAME
 //     (estimate/option_tables.hpp: adaptive.memory_periods, window_fit.huber_k, adaptive.fit.search_step,
-//     ...). kalman.q_r, adaptive.alpha_p_walk and adaline.training_gamma are the flat keys kalman_q_r,
+//     ...). The enum fields are word keys, set with text (--set kalman.model=precession,
+//     --set lsq.noise_model=ar1; not swept). kalman.q_r, adaptive.alpha_p_walk and adaline.training_gamma are the flat keys kalman_q_r,
 //     adaptive_alpha_p_walk and adaline_gamma; the fields the evaluation sets itself (the sigmas, the
 //     windows, kalman.a_max, the ADALINE's online gamma and eps) are refused naming what sets them.
 // A sweep runs one Monte Carlo (monte_carlo.hpp) per value, FROM, FROM + (TO - FROM)/(STEPS - 1), ..., TO,
@@ -46,8 +47,9 @@ const std::vector<std::string>& numeric_evaluation_keys();
 /// The methods a method key configures (a flat key's, or METHOD of METHOD.NAME); empty for a scenario or
 /// derived key. `accelid evaluate` refuses a key of no method it runs.
 std::vector<Method> evaluation_key_methods(std::string_view key);
-/// The METHOD.NAME keys whose value in `o` differs from the default (for a checkpoint's settings).
-std::vector<std::pair<std::string, double>> changed_table_keys(const MethodOptions& o);
+/// The METHOD.NAME keys whose value in `o` differs from the default, with the value as text (a number as
+/// format_number writes it, a word), for a checkpoint's settings.
+std::vector<std::pair<std::string, std::string>> changed_table_keys(const MethodOptions& o);
 /// Sets `key` (any scenario key, or a derived/method key) from text; throws std::invalid_argument
 /// naming the key (and listing the known keys when it is unknown).
 void set_evaluation_key(EvaluationSetup& setup, std::string_view key, std::string_view value);

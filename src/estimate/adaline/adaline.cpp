@@ -61,8 +61,6 @@ void widrow_hoff_update(AdalineWeights& weights, const Eigen::Ref<const Eigen::V
 void Adaline::Options::validate() const {
   nominal.validate();
   validate_rows<Adaline::Options>(*this, kAdalineOptionRows);
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
-      .validate();
 }
 
 Adaline::Adaline(const Options& options)

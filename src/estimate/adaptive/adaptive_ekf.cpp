@@ -89,9 +89,7 @@ adaptive::Covariance process_noise_of(const OscillatorParameters& p, const Adapt
 
 void AdaptiveEkf::Options::validate() const {
   validate_rows<AdaptiveEkfOptions>(*this, kAdaptiveOptionRows);
-  fit.validate();
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
-      .validate();
+  kAdaptiveFitNested.validate(*this);
 }
 
 AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess) : AdaptiveEkf(first_guess, Options{}) {}

@@ -206,9 +206,6 @@ KalmanFilterOptions KalmanFilterOptions::resolved(const OscillatorParameters& p)
 void KalmanFilterOptions::validate() const {
   // NaN is the documented "not given" of sigma, a_max and sigma_r0 (resolved() replaces it).
   validate_rows<KalmanFilterOptions>(*this, kKalmanOptionRows);
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
-      .validate();
-  phi.validate();
 }
 
 KalmanFilter::KalmanFilter(const OscillatorParameters& p, const Options& options) : params_(p) {

@@ -139,8 +139,6 @@ void SlidingLsqOptions::validate() const {
   validate_rows<SlidingLsqOptions>(*this, kSlidingLsqOptionRows);
   // 2K doubles must stay addressable by int indices.
   require_parameter(window <= (1 << 28), "window", window, "must be <= 2^28 samples");
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
-      .validate();
 }
 
 void SlidingLsq::run(std::span<const double> alpha, std::span<Estimate> out) noexcept {

@@ -71,9 +71,7 @@ double huber_beta(double c) noexcept {
 
 void WindowFitOptions::validate() const {
   validate_rows<WindowFitOptions>(*this, kWindowFitOptionRows);
-  ConsistencyOptions{.alarm_rate = alarm_rate, .window = consistency_window, .noise_model = noise_model}
-      .validate();
-  search.validate();
+  kWindowFitSearchNested.validate(*this);
 }
 
 WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& options)

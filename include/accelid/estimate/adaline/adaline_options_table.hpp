@@ -1,8 +1,8 @@
 // accelid/estimate/adaline/adaline_options_table.hpp: the descriptor rows of Adaline::Options (the online
 // estimator, `accelid estimate --method adaline`) and of TrainingOptions (`accelid train`), option_table.hpp.
 // The two gains are distinct options: the online gamma (--online-gamma; --gamma of `estimate`) and the
-// training gamma (--training-gamma; --gamma of `train`). nominal, init, stopping, neurons, shuffle and seed
-// are set by hand.
+// training gamma (--training-gamma; --gamma of `train`). init is a word row; nominal (the weights file's, or
+// the evaluation's assumed parameters), stopping, neurons, shuffle and seed are set by hand.
 #pragma once
 
 #include <array>
@@ -13,10 +13,22 @@
 
 namespace accelid {
 
+/// Adaline::Options::nominal (OscillatorParameters) is no row: what sets it, for the docs and the parity test
+/// (Python sets it as options.nominal).
+inline constexpr std::string_view kAdalineNominalSetBy =
+    "the weights file's nominal parameters (accelid estimate --weights); the evaluation's assumed parameters";
+
 inline constexpr std::string_view kWidrowHoffRequirement =
     "must satisfy 0 < 2 gamma < 2 (normalised LMS stability), i.e. 0 < gamma < 1";
 
-inline constexpr std::array<OptionRow<Adaline::Options>, 6> kAdalineOptionRows{{
+inline constexpr std::array<OptionRow<Adaline::Options>, 8> kAdalineOptionRows{{
+    {.name = "init",
+     .doc = "Start weights without a weights file: lsq (the LS rows of the nominal parameters) | zero",
+     .word = [](const Adaline::Options& o) { return std::string(to_string(o.init)); },
+     .set_word = [](Adaline::Options& o, std::string_view w) { o.init = parse_weight_init(w, "init"); },
+     .words = "lsq | zero",
+     .closed_words = true,
+     .no_flag = "accelid estimate --method adaline starts from the trained weights of --weights"},
     {.name = "window",
      .integer = &Adaline::Options::window,
      .range = range::at_least(3.0),
@@ -43,18 +55,9 @@ inline constexpr std::array<OptionRow<Adaline::Options>, 6> kAdalineOptionRows{{
      .doc = "Sensor noise std, signal units (not given: no alpha_p_std; CLI: the weights file's)",
      .flag = "--sigma",
      .unit_power = 1},
-    {.name = "alarm_rate",
-     .real = &Adaline::Options::alarm_rate,
-     .range = range::interval(0.0, false, 0.5, true),
-     .requirement = kAlarmRateRequirement,
-     .doc = kAlarmRateDoc,
-     .flag = "--alarm-rate"},
-    {.name = "consistency_window",
-     .integer = &Adaline::Options::consistency_window,
-     .range = range::at_least(0.0),
-     .requirement = kConsistencyWindowRequirement,
-     .doc = kConsistencyWindowDoc,
-     .flag = "--consistency-window"},
+    alarm_rate_row<Adaline::Options>(),
+    consistency_window_row<Adaline::Options>(),
+    noise_model_row<Adaline::Options>(),
 }};
 
 /// TrainingOptions: the flags of `accelid train` (its own command, so --gamma there is the training gain).

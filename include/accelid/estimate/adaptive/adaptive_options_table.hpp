@@ -1,6 +1,6 @@
 // accelid/estimate/adaptive/adaptive_options_table.hpp: the descriptor rows of AdaptiveEkf::Options and of
-// the start-up fit's AdaptiveFitOptions (option_table.hpp). The nested `fit` has no row of its own: its rows
-// are kAdaptiveFitOptionRows (evaluate keys adaptive.fit.NAME; Python AdaptiveFitOptions).
+// the start-up fit's AdaptiveFitOptions (option_table.hpp). The nested `fit` is kAdaptiveFitNested: its rows
+// are kAdaptiveFitOptionRows (evaluate keys adaptive.fit.NAME, flags --fit-NAME, Python options.fit.NAME).
 #pragma once
 
 #include <array>
@@ -54,12 +54,12 @@ inline constexpr std::array<OptionRow<AdaptiveFitOptions>, 9> kAdaptiveFitOption
      .doc = "RK4 sub-step bound w0 h, rad"},
     {.name = "estimate_drift",
      .boolean = &AdaptiveFitOptions::estimate_drift,
-     .doc = "Fit d = dw0/dt too (AdaptiveEkf sets it from its own estimate_drift)"},
+     .doc = "Fit d = dw0/dt too (AdaptiveEkf's fit: set from its own estimate_drift)"},
 }};
 
 using AdaptiveEkfOptions = AdaptiveEkf::Options;
 
-inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 30> kAdaptiveOptionRows{{
+inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 31> kAdaptiveOptionRows{{
     {.name = "noise_std",
      .real = &AdaptiveEkfOptions::noise_std,
      .range = {.min = 0.0, .min_open = false, .nan_ok = true},
@@ -229,18 +229,17 @@ inline constexpr std::array<OptionRow<AdaptiveEkfOptions>, 30> kAdaptiveOptionRo
      .boolean = &AdaptiveEkfOptions::estimate_drift,
      .doc = "d in the state (else held at 0: w0 follows its random walk only)",
      .flag = "--estimate-drift"},
-    {.name = "alarm_rate",
-     .real = &AdaptiveEkfOptions::alarm_rate,
-     .range = range::interval(0.0, false, 0.5, true),
-     .requirement = kAlarmRateRequirement,
-     .doc = kAlarmRateDoc,
-     .flag = "--alarm-rate"},
-    {.name = "consistency_window",
-     .integer = &AdaptiveEkfOptions::consistency_window,
-     .range = range::at_least(0.0),
-     .requirement = kConsistencyWindowRequirement,
-     .doc = kConsistencyWindowDoc,
-     .flag = "--consistency-window"},
+    alarm_rate_row<AdaptiveEkfOptions>(),
+    consistency_window_row<AdaptiveEkfOptions>(),
+    noise_model_row<AdaptiveEkfOptions>(),
 }};
+
+/// AdaptiveEkf::Options::fit.
+inline constexpr NestedOptions<AdaptiveEkfOptions, AdaptiveFitOptions> kAdaptiveFitNested{
+    .name = "fit",
+    .member = &AdaptiveEkfOptions::fit,
+    .rows = kAdaptiveFitOptionRows,
+    .not_flags = "estimate_drift",
+    .why_not_flags = "the filter sets it from its own estimate_drift (--estimate-drift)"};
 
 }  // namespace accelid

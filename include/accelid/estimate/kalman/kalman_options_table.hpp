@@ -1,15 +1,36 @@
 // accelid/estimate/kalman/kalman_options_table.hpp: the descriptor rows of KalmanFilterOptions
-// (option_table.hpp). model and phi are parsed by hand (parse_state_model, parse_phi_choice).
+// (option_table.hpp). model and phi are word rows (parse_state_model, parse_phi_choice).
 #pragma once
 
 #include <array>
+#include <string>
 
 #include "accelid/estimate/kalman/kalman_filter.hpp"
 #include "accelid/estimate/option_table.hpp"
 
 namespace accelid {
 
-inline constexpr std::array<OptionRow<KalmanFilterOptions>, 11> kKalmanOptionRows{{
+/// The word of a Phi choice, as parse_phi_choice reads it: "closed" or "series:N".
+inline std::string phi_choice_text(const PhiChoice& phi) {
+  return phi.method == PhiMethod::kClosedForm ? "closed" : "series:" + std::to_string(phi.series_terms);
+}
+
+inline constexpr std::array<OptionRow<KalmanFilterOptions>, 14> kKalmanOptionRows{{
+    {.name = "model",
+     .doc = "State model: ode (approach 2) | precession (approach 1, damping in tilt: equation (1)) | "
+            "precession-azimuth (approach 1 as printed: anti-damped near the unstable equilibrium)",
+     .flag = "--model",
+     .word = [](const KalmanFilterOptions& o) { return std::string(to_string(o.model)); },
+     .set_word = [](KalmanFilterOptions& o, std::string_view w) { o.model = parse_state_model(w, "model"); },
+     .words = "ode | precession | precession-azimuth",
+     .closed_words = true},
+    {.name = "phi",
+     .doc = "Transition matrix: closed | series:N",
+     .flag = "--phi",
+     .word = [](const KalmanFilterOptions& o) { return phi_choice_text(o.phi); },
+     .set_word = [](KalmanFilterOptions& o, std::string_view w) { o.phi = parse_phi_choice(w, "phi"); },
+     .words = "closed | series:N",
+     .check = [](const KalmanFilterOptions& o) { o.phi.validate(); }},
     {.name = "sigma",
      .real = &KalmanFilterOptions::sigma,
      .range = range::nan_or_above(0.0),
@@ -68,18 +89,9 @@ inline constexpr std::array<OptionRow<KalmanFilterOptions>, 11> kKalmanOptionRow
      .requirement = "must be >= 1 (consecutive gate rejections that re-initialise the filter)",
      .doc = "Consecutive gate rejections after which the filter restarts from the current sample",
      .flag = "--gate-recovery"},
-    {.name = "alarm_rate",
-     .real = &KalmanFilterOptions::alarm_rate,
-     .range = range::interval(0.0, false, 0.5, true),
-     .requirement = kAlarmRateRequirement,
-     .doc = kAlarmRateDoc,
-     .flag = "--alarm-rate"},
-    {.name = "consistency_window",
-     .integer = &KalmanFilterOptions::consistency_window,
-     .range = range::at_least(0.0),
-     .requirement = kConsistencyWindowRequirement,
-     .doc = kConsistencyWindowDoc,
-     .flag = "--consistency-window"},
+    alarm_rate_row<KalmanFilterOptions>(),
+    consistency_window_row<KalmanFilterOptions>(),
+    noise_model_row<KalmanFilterOptions>(),
 }};
 
 }  // namespace accelid

@@ -1,15 +1,17 @@
 // accelid/estimate/window_fit/window_fit_options_table.hpp: the descriptor rows of WindowFitOptions
-// (option_table.hpp). The nested search (AdaptiveFitOptions) has its own table (adaptive_options_table.hpp).
+// (option_table.hpp). The nested search (AdaptiveFitOptions) is kWindowFitSearchNested, with the rows of
+// adaptive_options_table.hpp.
 #pragma once
 
 #include <array>
 
+#include "accelid/estimate/adaptive/adaptive_options_table.hpp"
 #include "accelid/estimate/option_table.hpp"
 #include "accelid/estimate/window_fit/window_fit.hpp"
 
 namespace accelid {
 
-inline constexpr std::array<OptionRow<WindowFitOptions>, 9> kWindowFitOptionRows{{
+inline constexpr std::array<OptionRow<WindowFitOptions>, 10> kWindowFitOptionRows{{
     {.name = "window",
      .integer = &WindowFitOptions::window,
      .range = {.min = 16.0, .min_open = false, .zero_ok = true},
@@ -52,18 +54,18 @@ inline constexpr std::array<OptionRow<WindowFitOptions>, 9> kWindowFitOptionRows
      .requirement = "must be >= 0 periods (0: white residuals)",
      .doc = "Newey-West bandwidth of the std, damped periods (0: white residuals)",
      .flag = "--hac-lag-periods"},
-    {.name = "alarm_rate",
-     .real = &WindowFitOptions::alarm_rate,
-     .range = range::interval(0.0, false, 0.5, true),
-     .requirement = kAlarmRateRequirement,
-     .doc = kAlarmRateDoc,
-     .flag = "--alarm-rate"},
-    {.name = "consistency_window",
-     .integer = &WindowFitOptions::consistency_window,
-     .range = range::at_least(0.0),
-     .requirement = kConsistencyWindowRequirement,
-     .doc = kConsistencyWindowDoc,
-     .flag = "--consistency-window"},
+    alarm_rate_row<WindowFitOptions>(),
+    consistency_window_row<WindowFitOptions>(),
+    noise_model_row<WindowFitOptions>(),
 }};
+
+/// WindowFitOptions::search.
+inline constexpr NestedOptions<WindowFitOptions, AdaptiveFitOptions> kWindowFitSearchNested{
+    .name = "search",
+    .member = &WindowFitOptions::search,
+    .rows = kAdaptiveFitOptionRows,
+    .not_flags = "max_iterations,tolerance,outlier_gate",
+    .why_not_flags = "the window fit runs only the start-up fit's frequency search; its own iterations and "
+                     "outlier_gate do the rest"};
 
 }  // namespace accelid
