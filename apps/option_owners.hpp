@@ -167,7 +167,8 @@ class TableOptions {
   template <typename Options, typename Inner>
   void add(const NestedOptions<Options, Inner>& nested, Options& target, std::string_view group) {
     for (const auto& row : nested.rows) {
-      if (const std::string flag = nested.flag_of(row); !flag.empty()) add_row(row, flag, target.*nested.member, group);
+      if (const std::string flag = nested.flag_of(row); !flag.empty())
+        add_row(row, flag, target.*nested.member, group);
     }
   }
   /// Declares the options on `cmd`, each in the option group its first row was added with ("" = `cmd`),
@@ -185,10 +186,12 @@ class TableOptions {
     std::vector<std::function<void(const std::string&)>> word_setters;
   };
   template <typename Options>
-  void add_row(const OptionRow<Options>& row, const std::string& names, Options& target, std::string_view group) {
+  void add_row(const OptionRow<Options>& row, const std::string& names, Options& target,
+               std::string_view group) {
     Flag& flag = flag_named(row, names, group);
     // A value the row refuses as it is set (not a whole number, not a word) is named by the flag typed.
-    const auto named = [field = std::string(row.name), primary = names.substr(0, names.find(','))](auto&& set) {
+    const auto named = [field = std::string(row.name),
+                        primary = names.substr(0, names.find(','))](auto&& set) {
       try {
         set();
       } catch (const std::invalid_argument& e) {
@@ -197,7 +200,9 @@ class TableOptions {
       }
     };
     if (row.kind() == OptionKind::kWord) {
-      flag.word_setters.push_back([&target, row, named](const std::string& w) { named([&] { row.set(target, std::string_view(w)); }); });
+      flag.word_setters.push_back([&target, row, named](const std::string& w) {
+        named([&] { row.set(target, std::string_view(w)); });
+      });
     } else {
       flag.setters.push_back([&target, row, named](double v) { named([&] { row.set(target, v); }); });
     }

@@ -171,10 +171,12 @@ void check_evaluate_key(const OptionRow<Options>& row, const std::string& key, M
 
 TEST(OptionTable, EveryRowIsAnEvaluateKeyThatSetsItsMember) {
   visit_option_tables([&](Method m, auto rows) {
-    for (const auto& row : rows) check_evaluate_key(row, option_key_prefix(m) + "." + std::string(row.name), m);
+    for (const auto& row : rows)
+      check_evaluate_key(row, option_key_prefix(m) + "." + std::string(row.name), m);
   });
   visit_nested_options([&](Method m, const auto& nested) {
-    for (const auto& row : nested.rows) check_evaluate_key(row, option_key_prefix(m) + "." + nested.key_of(row), m);
+    for (const auto& row : nested.rows)
+      check_evaluate_key(row, option_key_prefix(m) + "." + nested.key_of(row), m);
   });
   EXPECT_TRUE(changed_table_keys(MethodOptions{}).empty());
 }

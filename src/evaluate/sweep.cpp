@@ -86,9 +86,11 @@ struct TableKey {
 template <typename Row, typename Pick>
 TableKey table_key(const Row& row, Pick options) {
   TableKey key{.get = [row, options](const MethodOptions& o) { return row.get(options(o)); },
-               .text = [row, options](const MethodOptions& o) {
-                 return row.kind() == OptionKind::kWord ? row.text(options(o)) : format_number(row.get(options(o)));
-               }};
+               .text =
+                   [row, options](const MethodOptions& o) {
+                     return row.kind() == OptionKind::kWord ? row.text(options(o))
+                                                            : format_number(row.get(options(o)));
+                   }};
   if (row.kind() == OptionKind::kWord) {
     key.set_word = [row, options](MethodOptions& o, std::string_view w) { row.set(options(o), w); };
   } else {
@@ -213,7 +215,8 @@ std::vector<std::pair<std::string, std::string>> changed_table_keys(const Method
       return;
     }
     const double value = key.get(o), standard = key.get(defaults);
-    if (!(value == standard || (std::isnan(value) && std::isnan(standard)))) out.emplace_back(name, key.text(o));
+    if (!(value == standard || (std::isnan(value) && std::isnan(standard))))
+      out.emplace_back(name, key.text(o));
   });
   return out;
 }

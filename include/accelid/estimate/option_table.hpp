@@ -255,7 +255,9 @@ struct NestedOptions {
     return out;
   }
   /// "NAME.ROW".
-  std::string key_of(const OptionRow<Inner>& row) const { return std::string(name) + "." + std::string(row.name); }
+  std::string key_of(const OptionRow<Inner>& row) const {
+    return std::string(name) + "." + std::string(row.name);
+  }
   /// The nested struct's validate(), its messages naming the field "NAME.ROW" ("fit.search_step = 0 ...").
   void validate(const Options& o) const {
     try {
@@ -270,19 +272,21 @@ struct NestedOptions {
 template <typename Options>
 constexpr OptionRow<Options> noise_model_row() {
   return {.name = "noise_model",
-          .doc = "white | ar1 (white plus AR(1) identified from the innovations: the std scaled by its "
-                 "long-run variance, the tests on the prewhitened innovations) | auto (ar1 while the "
-                 "innovations' correlation is significant)",
+          .doc =
+              "white | ar1 (white plus AR(1) identified from the innovations: the std scaled by its "
+              "long-run variance, the tests on the prewhitened innovations) | auto (ar1 while the "
+              "innovations' correlation is significant)",
           .flag = "--noise-model",
           .word = [](const Options& o) { return std::string(to_string(o.noise_model)); },
           .set_word = [](Options& o, std::string_view w) { o.noise_model = parse_noise_model(w); },
           .words = "white | ar1 | auto",
           .closed_words = true,
           // to_string names any value: the value must be the one its word reads back as.
-          .check = [](const Options& o) {
-            require_parameter(parse_noise_model(to_string(o.noise_model)) == o.noise_model, "noise_model",
-                              static_cast<double>(o.noise_model), "must be white, ar1 or auto");
-          }};
+          .check =
+              [](const Options& o) {
+                require_parameter(parse_noise_model(to_string(o.noise_model)) == o.noise_model, "noise_model",
+                                  static_cast<double>(o.noise_model), "must be white, ar1 or auto");
+              }};
 }
 
 /// The rows every estimator's Options has for its consistency test (consistency_monitor.hpp).

@@ -15,7 +15,10 @@ inline constexpr std::array<OptionRow<SlidingLsqOptions>, 9> kSlidingLsqOptionRo
     {.name = "form",
      .doc = "direct | recursive",
      .flag = "--form",
-     .word = [](const SlidingLsqOptions& o) { return std::string(o.form == LsqForm::kDirect ? "direct" : "recursive"); },
+     .word =
+         [](const SlidingLsqOptions& o) {
+           return std::string(o.form == LsqForm::kDirect ? "direct" : "recursive");
+         },
      .set_word =
          [](SlidingLsqOptions& o, std::string_view w) {
            if (w != "direct" && w != "recursive")

@@ -65,7 +65,8 @@ inline constexpr NestedOptions<WindowFitOptions, AdaptiveFitOptions> kWindowFitS
     .member = &WindowFitOptions::search,
     .rows = kAdaptiveFitOptionRows,
     .not_flags = "max_iterations,tolerance,outlier_gate",
-    .why_not_flags = "the window fit runs only the start-up fit's frequency search; its own iterations and "
-                     "outlier_gate do the rest"};
+    .why_not_flags =
+        "the window fit runs only the start-up fit's frequency search; its own iterations and "
+        "outlier_gate do the rest"};
 
 }  // namespace accelid
