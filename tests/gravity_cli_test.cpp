@@ -215,9 +215,10 @@ TEST_F(CliGravity, AResponseTableGivesTheDelayAndTheResolutionTogether) {
   test::write_file(dir_ / "flat.csv",
                    "# accelid response --method lsq: step delay (50 %) 12.5 s, rise (10-90 %) 20 s\n"
                    "frequency,magnitude,magnitude_db,phase_deg,group_delay\n0.001,1,0,0,0\n1,1,0,0,0\n");
-  const auto r = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
-                             " --accel-units mGal --response " + path("flat.csv"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto r =
+      run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
+                  " --accel-units mGal --response " + path("flat.csv") + " -o " + path("with-response.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;  // an output file too: committed before the writer goes out of scope
   EXPECT_NE(r.err.find("estimator delay 12.5 s (the step delay of"), std::string::npos) << r.err;
   const auto own = r.err.find("the filter is -6 dB at "), together = r.err.find("(--response) -6 dB at ");
   ASSERT_NE(own, std::string::npos);

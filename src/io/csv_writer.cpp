@@ -40,6 +40,9 @@ CsvWriter::CsvWriter(std::FILE* out, bool flush_each_row)
     : out_(out), flush_each_row_(flush_each_row), buffer_(kBufferSize) {}
 
 CsvWriter::~CsvWriter() {
+  // Nothing pending: an explicit flush() wrote it all, and the FILE may be closed since (an output file
+  // committed before this writer goes out of scope).
+  if (used_ == 0) return;
   try {
     flush();
   } catch (...) {
