@@ -57,12 +57,9 @@ struct EstimateFlags {
   Adaline::Options adaline;
   AdaptiveEkf::Options adaptive;
   WindowFit::Options window_fit;
-  // kalman
-  std::string model = "ode", phi = "closed";
   // lsq, window-fit, adaline: the window in samples, seconds or periods (one of them)
   std::optional<int> window;
   std::optional<double> window_s, window_periods;
-  std::string form = "direct", gaps = "recompute";
   // adaptive
   bool smooth = false;
   std::optional<double> memory_periods, memory_s;
@@ -156,14 +153,12 @@ AdaptiveEkf::Options adaptive_options(const EstimateFlags& f) {
 KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorParameters& p,
                                      RunChecks& checks) {
   KalmanFilter::Options o = f.kalman;
-  o.model = parse_state_model(f.model, "--model");
   if (o.model == StateModel::kPrecessionAzimuth && p.equilibrium == Equilibrium::kUnstable) {
     checks.warn("model",
                 "--model precession-azimuth near the unstable equilibrium is anti-damped "
                 "(alpha'' - 2 xi alpha' - w0^2 alpha = 0), not equation (1); --model precession "
                 "(damping in tilt) or ode fit equation (1)");
   }
-  o.phi = parse_phi_choice(f.phi, "--phi");
   o.sigma = sigma_in_units(f, p);
   return o;
 }
@@ -171,12 +166,6 @@ KalmanFilter::Options kalman_options(const EstimateFlags& f, const OscillatorPar
 SlidingLsq::Options lsq_options(const EstimateFlags& f, const OscillatorParameters& p) {
   SlidingLsq::Options o = f.lsq;
   o.window = lsq_window(f, p);
-  if (f.form != "direct" && f.form != "recursive")
-    throw CliError(kExitUsage, "--form '" + f.form + "': use direct or recursive");
-  o.form = f.form == "direct" ? LsqForm::kDirect : LsqForm::kRecursive;
-  if (f.gaps != "recompute" && f.gaps != "flag")
-    throw CliError(kExitUsage, "--gaps '" + f.gaps + "': use recompute or flag");
-  o.gaps = f.gaps == "recompute" ? LsqGapPolicy::kRecompute : LsqGapPolicy::kFlag;
   o.sigma = sigma_in_units(f, p);
   return o;
 }
@@ -445,20 +434,10 @@ void add_estimate_command(CLI::App& app) {
       "stderr is a terminal");
   cmd->add_flag("--quiet", f->quiet, "No warnings and no summary on stderr");
   auto* kalman = cmd->add_option_group("kalman", "--method kalman");
-  kalman
-      ->add_option("--model", f->model,
-                   "State model: ode (approach 2) | precession (approach 1, damping in tilt: equation (1)) | "
-                   "precession-azimuth (approach 1 as printed: anti-damped near the unstable equilibrium)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"ode", "precession", "precession-azimuth"}));
-  kalman->add_option("--phi", f->phi, "Transition matrix: closed | series:N")->capture_default_str();
   auto* lsq = cmd->add_option_group("lsq", "--method lsq");
   lsq->add_option("--window", f->window, "Window K, samples (default: 2 periods)");
   lsq->add_option("--window-s", f->window_s, "Window, seconds");
   lsq->add_option("--window-periods", f->window_periods, "Window, damped periods");
-  lsq->add_option("--form", f->form, "direct | recursive")->capture_default_str();
-  lsq->add_option("--gaps", f->gaps, "Windows with gaps: recompute (from the samples present) | flag")
-      ->capture_default_str();
   auto* adaptive = cmd->add_option_group(
       "adaptive",
       "--method adaptive (--omega0/--xi are optional first guesses: without them the data decide)");
