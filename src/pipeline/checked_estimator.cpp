@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/io/csv_writer.hpp"
@@ -72,6 +73,13 @@ std::unique_ptr<Estimator> make_checked_estimator(Method method, const Oscillato
       }
       auto estimator = make_estimator(method, p, settings);
       checks.configure(p, sigma, estimator->startup_samples(), "start-up window");
+      if (settings.adaptive.step_budget > 0) {
+        // Given only if no row gets an estimate: the deferred fit may be what a short record lacked.
+        checks.explain(
+            "the bounded step (--step-budget " + std::to_string(settings.adaptive.step_budget) +
+            ") spreads the start-up fit over the samples after the start-up window, about half a "
+            "window more; for a recorded file --step-budget 0 starts as soon as the window is full");
+      }
       return estimator;
     }
     case Method::kWindowFit:
