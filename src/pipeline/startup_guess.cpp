@@ -92,9 +92,9 @@ std::pair<double, double> StartupGuess::first_guess(RunChecks& checks, double ra
           " (the largest spectral peak is " + number(g.peak_ratio, 3) + " times the noise power, noise std " +
           number(g.noise_std) + "): check the column (--signal-col) and whether the element swings"
       : g.samples < 16 ? "the record is too short (" + std::to_string(g.samples) + " samples) for a start-up"
-                       : "the record holds fewer than 4 periods of its dominant swing " + where + " (" +
-          number(g.periods, 3) + " periods of " + number(g.rate) +
-          " rad/s): too short for the start-up; give --startup-s shorter, or a longer record";
+                       : "the record holds fewer than 4 periods of its dominant swing " + where +
+          " (too few to tell its rate): too short for the start-up; give --startup-s shorter, or a longer "
+          "record";
   if (!omega0_) {
     throw std::invalid_argument("--method " + method_ + " without --omega0: " + reason +
                                 "; give --omega0 and --xi (first guesses)");
