@@ -72,16 +72,6 @@ struct EstimateFlags {
   AccelerationSpec accel;  // every method: accel, accel_std columns (accel_options.hpp)
 };
 
-/// The member of `f` that holds the options of the table `rows`.
-template <typename Options>
-Options& options_of(EstimateFlags& f, std::span<const OptionRow<Options>>) {
-  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) return f.kalman;
-  if constexpr (std::is_same_v<Options, SlidingLsqOptions>) return f.lsq;
-  if constexpr (std::is_same_v<Options, Adaline::Options>) return f.adaline;
-  if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) return f.adaptive;
-  if constexpr (std::is_same_v<Options, WindowFitOptions>) return f.window_fit;
-}
-
 /// Flags of the tables declared by hand: their value is not the member's (--sigma's "not given" per
 /// method, the window in samples, seconds or periods, the adaptive memory's exclusive forms).
 const std::set<std::string> kFlagsByHand{"--sigma", "--window", "--window-periods", "--memory-periods",

@@ -63,16 +63,6 @@ std::string_view resolved_alias(std::string_view key) {
   return key;
 }
 
-/// The member of `o` (MethodOptions or const MethodOptions) that holds the options of the table `rows`.
-template <typename Methods, typename Options>
-auto& options_of(Methods& o, std::span<const OptionRow<Options>>) {
-  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) return o.kalman;
-  if constexpr (std::is_same_v<Options, SlidingLsqOptions>) return o.lsq;
-  if constexpr (std::is_same_v<Options, Adaline::Options>) return o.adaline;
-  if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) return o.adaptive;
-  if constexpr (std::is_same_v<Options, WindowFitOptions>) return o.window_fit;
-}
-
 /// A table key's member in a MethodOptions: a number (set) or a word (set_word, an enum field).
 struct TableKey {
   std::function<void(MethodOptions&, double)> set{};

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <type_traits>
 
 #include "accelid/estimate/option_tables.hpp"
 #include "accelid/pipeline/scaled_estimator.hpp"
@@ -64,22 +63,13 @@ struct OptionRefs {
   WindowFit::Options& window_fit;
 };
 
-template <typename Options>
-Options& options_in(OptionRefs& r, std::span<const OptionRow<Options>>) {
-  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) return r.kalman;
-  if constexpr (std::is_same_v<Options, SlidingLsqOptions>) return r.lsq;
-  if constexpr (std::is_same_v<Options, Adaline::Options>) return r.adaline;
-  if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) return r.adaptive;
-  if constexpr (std::is_same_v<Options, WindowFitOptions>) return r.window_fit;
-}
-
 }  // namespace
 
 void scale_signal_options(KalmanFilter::Options& kalman, SlidingLsq::Options& lsq, Adaline::Options& adaline,
                           AdaptiveEkf::Options& adaptive, WindowFit::Options& window_fit, double s) {
   OptionRefs refs{kalman, lsq, adaline, adaptive, window_fit};
   visit_option_tables([&](Method, auto rows) {
-    auto& o = options_in(refs, rows);
+    auto& o = options_of(refs, rows);
     for (const auto& row : rows) {
       if (row.unit_power == 0 || row.real == nullptr) continue;
       o.*row.real *= row.unit_power == 1 ? s : s * s;

@@ -6,6 +6,7 @@
 
 #include <span>
 #include <string>
+#include <type_traits>
 
 #include "accelid/estimate/adaline/adaline_options_table.hpp"
 #include "accelid/estimate/adaptive/adaptive_options_table.hpp"
@@ -33,6 +34,25 @@ template <typename Visitor>
 void visit_nested_options(Visitor&& visit) {
   visit(Method::kAdaptive, kAdaptiveFitNested);
   visit(Method::kWindowFit, kWindowFitSearchNested);
+}
+
+/// The member of `holder` that holds the options of the table `rows`: `holder` is any struct with one member
+/// per method named kalman, lsq, adaline, adaptive, window_fit (EstimatorSettings, evaluate's MethodOptions);
+/// const when `holder` is.
+template <typename Holder, typename Options>
+auto& options_of(Holder& holder, std::span<const OptionRow<Options>> /*rows*/) {
+  if constexpr (std::is_same_v<Options, KalmanFilterOptions>) {
+    return holder.kalman;
+  } else if constexpr (std::is_same_v<Options, SlidingLsqOptions>) {
+    return holder.lsq;
+  } else if constexpr (std::is_same_v<Options, Adaline::Options>) {
+    return holder.adaline;
+  } else if constexpr (std::is_same_v<Options, AdaptiveEkfOptions>) {
+    return holder.adaptive;
+  } else {
+    static_assert(std::is_same_v<Options, WindowFitOptions>, "not the Options of a method");
+    return holder.window_fit;
+  }
 }
 
 /// The prefix of a method's evaluate keys: "kalman", "lsq", "adaline", "adaptive", "window_fit".
