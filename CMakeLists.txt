@@ -115,6 +115,7 @@ set(ACCELID_SOURCES
   pipeline/checked_estimator.cpp
   pipeline/estimate_files.cpp
   pipeline/estimate_pipeline.cpp
+  pipeline/estimator_recipe.cpp
   pipeline/run_checks.cpp
   pipeline/signal_units.cpp
   pipeline/startup_guess.cpp

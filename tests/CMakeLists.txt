@@ -51,6 +51,7 @@ set(ACCELID_TESTS
   finite_memory_test
   cli_lab_records_test
   estimate_plot_test
+  estimator_recipe_test
   evaluate_campaign_test
   evaluate_cli_test
   evaluate_methods_test

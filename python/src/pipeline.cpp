@@ -3,24 +3,19 @@
 // warnings, notices and summary lines as the CLI.
 #include <pybind11/stl.h>
 
-#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "accelid/estimate/registry.hpp"
-#include "accelid/formats/weights_json.hpp"
 #include "accelid/io/csv_writer.hpp"
 #include "accelid/pipeline/acceleration_spec.hpp"
-#include "accelid/pipeline/checked_estimator.hpp"
 #include "accelid/pipeline/estimate_pipeline.hpp"
-#include "accelid/pipeline/signal_units.hpp"
-#include "accelid/pipeline/startup_guess.hpp"
+#include "accelid/pipeline/estimator_recipe.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
@@ -95,54 +90,38 @@ py::dict run(const py::object& record, const std::string& method_name, std::opti
   // input's units, as `accelid estimate --units NAME --signal-scale S` (or --units linear).
   check_signal_units(units, signal_scale, !options.is_none(), method_name,
                      {.units = "units", .signal_scale = "signal_scale", .sigma = "options' sigma"});
-  const bool scaled = !is_angle_unit(units);
-  const auto scale = scaled ? std::make_shared<SignalScale>(units, signal_scale) : nullptr;
-  const AngleUnit unit = parse_angle_unit(scaled ? "rad" : units, "units");
   const Equilibrium eq = parse_equilibrium(equilibrium, "equilibrium");
-  const EstimatorSettings base = settings_from(method, options);
-
-  RunChecks checks(run_check_settings(method, units == "linear" ? "(input units)" : units));
-  const bool guessed = method == Method::kAdaptive || (method == Method::kWindowFit && !(omega0 && xi));
-  auto startup = guessed ? std::make_shared<StartupGuess>(omega0, xi, startup_s, method_name) : nullptr;
-  const EstimatorFactory factory = [&](double step) -> std::unique_ptr<Estimator> {
-    EstimatorSettings settings = base;
-    const double radians = scale ? scale->settle(checks) : radians_per_unit(unit);
-    if (scale) scale_signal_options(settings, radians);
-    std::optional<double> w0 = omega0, damping = xi;
-    if (startup) std::tie(w0, damping) = startup->first_guess(checks, radians);
-    if (method == Method::kAdaline) {
-      const AdalineWeightsFile file = load_weights_json(weights, WeightsExpectation{.window = 0, .dt = step});
-      settings.adaline.window = file.window();
-      settings.adaline_weights = file.weights;
-      return make_checked_estimator(method, file.nominal, settings, checks);
-    }
-    if (!w0 || !damping) {
-      throw py::value_error("method '" + method_name +
-                            "' needs omega0 and xi (the element's w0, rad/s, and xi, 1/s)");
-    }
-    OscillatorParameters p{.omega0 = *w0, .xi = *damping, .dt = step, .equilibrium = eq, .units = unit};
-    p.validate();
-    if (method == Method::kAdaptive && startup)
-      settings.adaptive.startup_periods = startup->window_periods(settings.adaptive.startup_periods);
-    if (method == Method::kAdaptive && startup_s)
-      settings.adaptive.startup_periods = startup_periods_from_seconds(*startup_s, p);
-    std::unique_ptr<Estimator> estimator = make_checked_estimator(method, p, settings, checks, smooth);
-    return scale ? scale->wrap(std::move(estimator), checks) : std::move(estimator);
-  };
+  // The options as given, sigma and window included (docs/python.md: not the CLI's "not given" defaults).
+  EstimatorRecipe recipe = EstimatorRecipe::from_settings(method, settings_from(method, options));
+  recipe.omega0 = omega0;
+  recipe.xi = xi;
+  recipe.equilibrium = eq;
+  recipe.units = units;
+  recipe.signal_scale = signal_scale;
+  recipe.startup_s = startup_s;
+  recipe.weights = weights;
+  recipe.smooth = smooth;
+  recipe.names.method = "method '";
+  recipe.names.method_end = "'";
+  recipe.names.omega0 = "omega0";
+  recipe.names.xi = "xi";
+  recipe.names.units = "units";
+  const RecipeRun run = prepare_estimator(recipe);
+  RunChecks& checks = *run.checks;
   PipelineOptions pipeline;
   pipeline.checks = &checks;
   // A live stream (follow) with a first guess is not held back, as `accelid estimate --follow --omega0`.
-  pipeline.prefix = held_rows_prefix(startup, !(follow && omega0), scale);
+  pipeline.prefix = run.held_rows(follow);
   pipeline.stamp_centroid = stamp == "centroid";
   if (py::isinstance<py::str>(accel) || py::hasattr(accel, "__fspath__")) {
     const std::string path = py::str(py::module_::import("os").attr("fspath")(accel)).cast<std::string>();
     AccelerationSpec spec;
     spec.file = path;
-    pipeline.accel = acceleration_model_from(spec, unit);
+    pipeline.accel = acceleration_model_from(spec, recipe.angle_units());
   } else if (!accel.is_none()) {
     pipeline.accel = accel.cast<AccelerationModel>();
   }
-  if (pipeline.accel && scaled)
+  if (pipeline.accel && run.scale)
     throw py::value_error("units " + units + ": the acceleration columns need the signal as an angle");
   Table table;
   const RowSinkFactory output = [&table](const std::vector<std::string>& names) {
@@ -179,9 +158,9 @@ py::dict run(const py::object& record, const std::string& method_name, std::opti
   {
     SampleSource reader(*in, source, format, columns, dt);
     if (smooth) {
-      run_batch_pipeline(reader, factory, output, pipeline);
+      run_batch_pipeline(reader, run.factory, output, pipeline);
     } else {
-      run_pipeline(reader, factory, output, pipeline);
+      run_pipeline(reader, run.factory, output, pipeline);
     }
   }
   checks.finish();

@@ -53,32 +53,14 @@ double linear_signal_scale(std::span<const double> alpha) {
   return spread > 0.0 && std::isfinite(1e-3 / spread) ? 1e-3 / spread : 1.0;
 }
 
-namespace {
-
-struct OptionRefs {
-  KalmanFilter::Options& kalman;
-  SlidingLsq::Options& lsq;
-  Adaline::Options& adaline;
-  AdaptiveEkf::Options& adaptive;
-  WindowFit::Options& window_fit;
-};
-
-}  // namespace
-
-void scale_signal_options(KalmanFilter::Options& kalman, SlidingLsq::Options& lsq, Adaline::Options& adaline,
-                          AdaptiveEkf::Options& adaptive, WindowFit::Options& window_fit, double s) {
-  OptionRefs refs{kalman, lsq, adaline, adaptive, window_fit};
+void scale_signal_options(EstimatorSettings& settings, double s) {
   visit_option_tables([&](Method, auto rows) {
-    auto& o = options_of(refs, rows);
+    auto& o = options_of(settings, rows);
     for (const auto& row : rows) {
       if (row.unit_power == 0 || row.real == nullptr) continue;
       o.*row.real *= row.unit_power == 1 ? s : s * s;
     }
   });
-}
-
-void scale_signal_options(EstimatorSettings& t, double s) {
-  scale_signal_options(t.kalman, t.lsq, t.adaline, t.adaptive, t.window_fit, s);
 }
 
 SignalScale::SignalScale(std::string units, std::optional<double> radians_per_unit)

@@ -39,9 +39,6 @@ double linear_signal_scale(std::span<const double> alpha);
 /// Every option of every method in signal units (unit_power of its table row, option_tables.hpp) multiplied
 /// by radians_per_unit^unit_power.
 void scale_signal_options(EstimatorSettings& settings, double radians_per_unit);
-void scale_signal_options(KalmanFilter::Options& kalman, SlidingLsq::Options& lsq, Adaline::Options& adaline,
-                          AdaptiveEkf::Options& adaptive, WindowFit::Options& window_fit,
-                          double radians_per_unit);
 
 /// The scale of a signal that is not an angle: given, or (linear) taken from the first rows.
 class SignalScale {
