@@ -58,6 +58,7 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
+  estimate/option_flags.cpp
   estimate/option_table.cpp
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
