@@ -84,6 +84,7 @@ set(ACCELID_SOURCES
   evaluate/survey.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
+  evaluate/training_run.cpp
   evaluate/training_windows.cpp
   formats/calibration_json.cpp
   formats/calibration_report.cpp
