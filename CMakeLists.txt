@@ -88,6 +88,7 @@ set(ACCELID_SOURCES
   evaluate/training_windows.cpp
   formats/calibration_json.cpp
   formats/calibration_report.cpp
+  formats/estimate_file.cpp
   formats/estimate_table.cpp
   formats/input_stream.cpp
   formats/lsq_tables.cpp

@@ -1,17 +1,10 @@
 // accelid plot: the figure of one `accelid estimate` output (evaluate/estimate_plot.hpp), drawn by gnuplot.
-#include <sys/stat.h>
-
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <optional>
-#include <system_error>
 
 #include "accelid/evaluate/estimate_figure.hpp"
-#include "accelid/io/number_parse.hpp"
 #include "cli_common.hpp"
-#include "accelid/formats/estimate_table.hpp"
+#include "accelid/formats/estimate_file.hpp"
 
 namespace accelid::cli {
 namespace {
@@ -31,46 +24,6 @@ struct PlotFlags {
   int height = 0;
   bool time_col_given = false, signal_col_given = false;  // not their defaults: given on the command line
 };
-
-std::vector<std::string> split_names(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    out.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (out.back().empty()) throw CliError(kExitUsage, "--columns '" + text + "': an empty column name");
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-/// --columns: a method name (its layout) or NAME,NAME,... For .npy without --columns, the layout whose
-/// column count is the file's, when exactly one has it.
-std::vector<std::string> binary_columns(const PlotFlags& f, TableFormat format) {
-  if (!f.columns.empty()) {
-    auto layout = named_estimate_layout(f.columns);  // the layouts are formats/estimate_table.hpp's
-    return layout.empty() ? split_names(f.columns) : layout;
-  }
-  if (format == TableFormat::kF64) {
-    throw CliError(kExitUsage,
-                   f.estimate +
-                       ": a raw float64 file does not say how many columns it has: give "
-                       "--columns (kalman, lsq, adaline, adaptive, or the names, e.g. t,alpha_p,...,status)");
-  }
-  InputFile file(f.estimate);
-  const std::size_t count = read_npy_header(file.stream(), file.name()).columns;
-  std::string known;
-  std::vector<std::string> match = estimate_layout_with(count, &known);
-  if (match.empty()) {
-    throw CliError(kExitUsage,
-                   f.estimate + ": " + std::to_string(count) +
-                       " columns match no single layout of "
-                       "`accelid estimate` (" +
-                       known + " columns): give --columns");
-  }
-  return match;
-}
 
 void run_plot(const PlotFlags& f) {
   EstimatePlotOptions options;
@@ -116,17 +69,7 @@ void run_plot(const PlotFlags& f) {
                          " is an option of --input; without --input it is not used "
                          "(remove it, or give --input RECORD)");
   }
-  EstimateTable table;
-  if (format == TableFormat::kCsv) {
-    InputFile file(f.estimate);
-    table = read_estimate_csv(file.stream(), file.name());
-  } else {
-    const std::vector<std::string> names = binary_columns(f, format);
-    InputFile file(f.estimate);
-    table =
-        read_estimate_binary(file.stream(), file.name(),
-                             format == TableFormat::kNpy ? BinaryLayout::kNpy : BinaryLayout::kRawF64, names);
-  }
+  const EstimateTable table = read_estimate_file(f.estimate, format, f.columns, [] { return interrupted(); });
   std::optional<PlotRecord> record;
   if (!f.input.empty()) {
     InputFile file(f.input);
