@@ -100,6 +100,7 @@ set(ACCELID_SOURCES
   formats/weights_json.cpp
   gravity/differentiator.cpp
   gravity/eotvos.cpp
+  gravity/gravity_settings.cpp
   gravity/normal_gravity.cpp
   gravity/reduction.cpp
   gravity/survey_filter.cpp

@@ -1,6 +1,5 @@
 // accelid evaluate: Monte Carlo of a scenario through the estimators; Markdown on stdout, files in --output.
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +15,7 @@
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/survey.hpp"
+#include "accelid/gravity/gravity_settings.hpp"
 #include "accelid/evaluate/sweep.hpp"
 
 namespace accelid::cli {
@@ -75,16 +75,6 @@ void write_campaign(const EvaluateFlags& f, const EvaluationSetup& setup, const 
                     const std::optional<SweepSpec>& sweep, const MonteCarloOptions& mc,
                     const CampaignContext& context, bool root);
 
-/// "auto" (NaN) or a number of seconds.
-double seconds_or_auto(const std::string& text, const std::string& flag, const std::string& seconds) {
-  if (text == "auto") return kNaN;
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
-    throw CliError(kExitUsage, flag + " '" + text + "': give auto or " + seconds);
-  return value;
-}
-
 /// --scenario survey: the anomaly error of each method along the simulated line against that of the same
 /// filter on the true specific force (evaluate/survey.hpp); Markdown on stdout.
 void run_survey_evaluation(const EvaluateFlags& f) {
@@ -102,8 +92,8 @@ void run_survey_evaluation(const EvaluateFlags& f) {
       .seed = f.seed,
       .filter = f.filter,
       .resolution = f.resolution,
-      .nav_lag = seconds_or_auto(f.nav_lag, "--nav-lag", "a number of seconds"),
-      .estimator_delay = seconds_or_auto(f.estimator_delay, "--estimator-delay", "seconds")};
+      .nav_lag = seconds_or_auto(f.nav_lag, "--nav-lag").value_or(kNaN),
+      .estimator_delay = seconds_or_auto(f.estimator_delay, "--estimator-delay", "seconds").value_or(kNaN)};
   std::cout << survey_evaluation_markdown(request);
   flush_standard_output();
 }

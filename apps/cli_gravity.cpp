@@ -1,13 +1,12 @@
 // accelid gravity: an estimate's `accel` joined to a navigation file and reduced to gravity and its free-air
 // anomaly along the track (gravity/reduction.hpp; docs/gravity.md has the conventions and formulas).
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <optional>
 
+#include "accelid/gravity/gravity_settings.hpp"
 #include "accelid/gravity/normal_gravity.hpp"
 #include "accelid/gravity/reduction.hpp"
 #include "accelid/gravity/survey_table.hpp"
@@ -26,15 +25,10 @@ struct GravityFlags {
   std::string nav_lag = "0";
   double nav_lag_max = 60.0;
   std::string accel_units = "m/s2";
-  std::string filter = "blackman:240";
-  std::optional<double> resolution;
+  GravitySettings settings;  // --filter, --resolution, --tide, --t0, --diff-degree, --diff-half-width
   std::string estimator_delay = "auto";
   bool follow = false;
   std::string response;  // an `accelid response` CSV: the estimator's part of the resolution
-  std::string tide = "none";
-  std::string t0;
-  int diff_degree = DifferentiatorOptions{}.degree;
-  int diff_half_width = DifferentiatorOptions{}.half_width;
 };
 
 void warn(const std::string& text) { std::cerr << "accelid: warning: " << text << "\n"; }
@@ -49,13 +43,6 @@ EstimateRows read_estimate(const std::string& path, double unit) {
   InputFile file(path);
   CsvReader reader(file.stream(), file.name());
   return read_estimate_rows(reader, unit, warn);
-}
-
-double parse_t0(const std::string& text) {
-  if (const auto t = parse_utc_time(text)) return *t;
-  throw CliError(
-      kExitUsage,
-      "--t0 '" + text + "': give the UTC time of t = 0 as Unix seconds or YYYY-MM-DDTHH:MM:SS[.fff][Z]");
 }
 
 EstimatorResponseTable read_response(const std::string& path) {
@@ -73,58 +60,10 @@ EstimatorResponseTable read_response(const std::string& path) {
   return r;
 }
 
-/// A number of seconds, or nullopt for "auto".
-std::optional<double> seconds_or_auto(const std::string& text, const std::string& flag) {
-  if (text == "auto") return std::nullopt;
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-    throw CliError(kExitUsage, flag + " '" + text + "': give auto or a number of seconds");
-  }
-  return value;
-}
-
 /// The navigation lag: a number, or auto (on the rows' reference times t - delay).
 double nav_lag(const GravityFlags& f, const NavTrack& nav, const GravityOptions& o, const EstimateRows& est) {
   const std::optional<double> lag = seconds_or_auto(f.nav_lag, "--nav-lag");
   return lag ? *lag : nav_lag_from_data(nav, o, est, f.nav_lag_max);
-}
-
-/// The options every mode shares.
-GravityOptions gravity_options(const GravityFlags& f) {
-  GravityOptions o;
-  o.filter = parse_survey_filter(f.filter, "--filter");
-  o.differentiator = {.degree = f.diff_degree, .half_width = f.diff_half_width};
-  o.tide = f.tide == "longman" ? TideModel::kLongman : TideModel::kNone;
-  if (o.tide == TideModel::kLongman) {
-    if (f.t0.empty()) throw CliError(kExitUsage, "--tide longman needs --t0 (the UTC time of t = 0)");
-    o.t0_unix = parse_t0(f.t0);
-  } else if (!f.t0.empty()) {
-    o.t0_unix = parse_t0(f.t0);
-  }
-  try {
-    o.differentiator.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CliError(kExitUsage, std::string("--diff-degree/--diff-half-width: ") + e.what());
-  }
-  return o;
-}
-
-NavTrack read_checked_nav(const GravityFlags& f, const GravityOptions& o) {
-  NavTrack nav = read_nav(f.nav);
-  const std::size_t needed = 2 * static_cast<std::size_t>(o.differentiator.half_width) + 1;
-  if (nav.t.size() < needed) {
-    throw CliError(kExitBadInput,
-                   f.nav + ": " + std::to_string(nav.t.size()) +
-                       " rows; the differentiator (--diff-half-width) needs at least " +
-                       std::to_string(needed));
-  }
-  return nav;
-}
-
-void apply_resolution(const GravityFlags& f, const NavTrack& nav, GravityOptions& o) {
-  if (!f.resolution) return;
-  o.filter = filter_for_resolution(*f.resolution, track_median_speed(nav_kinematics(nav, o.differentiator)));
 }
 
 /// --follow: the estimate is read row by row and each output row written (and flushed) as soon as the
@@ -133,25 +72,16 @@ void run_follow(const GravityFlags& f) {
   if (f.nav_lag == "auto") {
     throw CliError(kExitUsage, "--follow: --nav-lag auto needs the whole record; give --nav-lag S");
   }
-  GravityOptions o = gravity_options(f);
+  GravityOptions o = gravity_options(f.settings);
   const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
-  const NavTrack nav = read_checked_nav(f, o);
-  apply_resolution(f, nav, o);
+  const NavTrack nav = read_nav(f.nav);
+  require_nav_rows(nav, o, f.nav);
+  apply_resolution(f.settings, nav, o);
   o.nav_lag = nav_lag(f, nav, o, EstimateRows{});
   EstimatorResponseTable response = read_response(f.response);
   InputFile file(f.input);
   CsvReader reader(file.stream(), file.name());
-  const int time = reader.require_column("t"), accel = reader.find_column("accel");
-  if (accel < 0) throw CsvError(file.name(), 1, "no column 'accel': estimate with an acceleration model");
-  const int std_col = reader.find_column("accel_std"), status = reader.find_column("status");
-  const int t_ref = reader.find_column("t_ref");
-  std::vector<int> columns{time, accel};
-  const std::size_t std_index = columns.size();
-  if (std_col >= 0) columns.push_back(std_col);
-  const std::size_t t_ref_index = columns.size();
-  if (t_ref >= 0) columns.push_back(t_ref);
-  reader.select(columns);
-  reader.select_text(status);
+  EstimateRowStream rows(reader, unit);
   OutputFile out = open_output(f.output, /*in_place=*/true);  // rows visible as they are written
   const std::optional<double> given_delay = seconds_or_auto(f.estimator_delay, "--estimator-delay");
   std::optional<CsvWriter> w;
@@ -165,16 +95,10 @@ void run_follow(const GravityFlags& f) {
     write_gravity_row(*w, row, word);
     w->flush();
   };
-  FollowingReduction reduction(nav, o, given_delay, t_ref >= 0, std::move(response), f.input, start, write);
-  while (reader.read_row()) {
-    EstimateRow r{reader.value(0),
-                  reader.value(1) * unit,
-                  std_col >= 0 ? reader.value(std_index) * unit : kNaN,
-                  status >= 0 ? reader.text() : std::string("ok"),
-                  false,
-                  t_ref >= 0 ? reader.value(t_ref_index) : kNaN};
-    if (!std::isfinite(r.t)) throw CsvError(file.name(), reader.line(), "t is empty or not finite");
-    r.ok = r.status == "ok" && std::isfinite(r.accel);
+  FollowingReduction reduction(nav, o, given_delay, rows.has_t_ref(), std::move(response), f.input, start,
+                               write);
+  EstimateRow r;
+  while (rows.next(r)) {
     try {
       reduction.push(r);
     } catch (const std::invalid_argument& e) { throw CsvError(file.name(), reader.line(), e.what()); }
@@ -193,10 +117,11 @@ void run_follow(const GravityFlags& f) {
 void run_gravity(const GravityFlags& f) {
   refuse_output_over_input(f.output, {f.input, f.nav, f.response});
   if (f.follow) return run_follow(f);
-  GravityOptions o = gravity_options(f);
+  GravityOptions o = gravity_options(f.settings);
   const double unit = metres_per_second2_per_unit(parse_accel_unit(f.accel_units, "--accel-units"));
-  const NavTrack nav = read_checked_nav(f, o);
-  apply_resolution(f, nav, o);
+  const NavTrack nav = read_nav(f.nav);
+  require_nav_rows(nav, o, f.nav);
+  apply_resolution(f.settings, nav, o);
   const EstimateRows est = read_estimate(f.input, unit);
   const EstimatorResponseTable response = read_response(f.response);
   std::string delay_source;
@@ -237,12 +162,12 @@ void add_gravity_command(CLI::App& app) {
   cmd->add_option("--accel-units", f->accel_units, "Units of the estimate's accel and accel_std")
       ->capture_default_str()
       ->check(CLI::IsMember({"m/s2", "m/s^2", "mGal", "ug", "micro-g", "g"}));
-  auto* filter = cmd->add_option("--filter", f->filter,
+  auto* filter = cmd->add_option("--filter", f->settings.filter,
                                  "blackman:S | gaussian:S | none (S = length, s; zero-phase, causal with "
                                  "--follow)")
                      ->capture_default_str();
   cmd->add_option(
-         "--resolution", f->resolution,
+         "--resolution", f->settings.resolution,
          "Half-wavelength resolution, m: the Blackman filter of length 2 x this / the track's median "
          "speed (instead of --filter)")
       ->excludes(filter);
@@ -257,13 +182,14 @@ void add_gravity_command(CLI::App& app) {
   cmd->add_flag("--follow", f->follow,
                 "Live data: read the estimate row by row (e.g. a pipe) and write each row once the filter's "
                 "window after it is in (the filter's delay, stated in the header); needs --nav-lag S");
-  cmd->add_option("--tide", f->tide, "none | longman (Longman 1959; needs --t0)")
+  cmd->add_option("--tide", f->settings.tide, "none | longman (Longman 1959; needs --t0)")
       ->capture_default_str()
       ->check(CLI::IsMember({"none", "longman"}));
-  cmd->add_option("--t0", f->t0, "UTC time of t = 0: Unix seconds or YYYY-MM-DDTHH:MM:SS[.fff][Z]");
-  cmd->add_option("--diff-degree", f->diff_degree, "Differentiator's polynomial degree (exact up to it)")
+  cmd->add_option("--t0", f->settings.t0, "UTC time of t = 0: Unix seconds or YYYY-MM-DDTHH:MM:SS[.fff][Z]");
+  cmd->add_option("--diff-degree", f->settings.diff_degree,
+                  "Differentiator's polynomial degree (exact up to it)")
       ->capture_default_str();
-  cmd->add_option("--diff-half-width", f->diff_half_width,
+  cmd->add_option("--diff-half-width", f->settings.diff_half_width,
                   "Differentiator's half window m (2m+1 nav samples)")
       ->capture_default_str();
   cmd->callback([f] { run_gravity(*f); });
