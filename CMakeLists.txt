@@ -80,6 +80,7 @@ set(ACCELID_SOURCES
   evaluate/report.cpp
   evaluate/report_directory.cpp
   evaluate/response.cpp
+  evaluate/response_estimator.cpp
   evaluate/response_table.cpp
   evaluate/survey.cpp
   evaluate/simulated_training.cpp

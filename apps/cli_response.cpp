@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "accelid/evaluate/figures.hpp"
-#include "accelid/evaluate/methods.hpp"
+#include "accelid/evaluate/response_estimator.hpp"
 #include "accelid/evaluate/response_table.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/io/csv_writer.hpp"
@@ -26,12 +26,7 @@ struct ResponseFlags {
   std::string baseline = "paired";
   std::string output = "-";
   std::string plot;  // directory for the figure; empty: none
-  // the methods' options
-  double window_periods = MethodOptions{}.window_periods;
-  double q_r = 0.0;
-  std::optional<double> memory_periods, memory_s, change_threshold;
-  std::string memory = "finite";
-  double alpha_p_walk = 0.0;
+  ResponseMethodOptions methods;  // --window-periods, --q-r, --memory*, --change-threshold, --alpha-p-walk
 };
 
 void run_response(const ResponseFlags& f) {
@@ -42,39 +37,8 @@ void run_response(const ResponseFlags& f) {
   }
   const Method method = parse_method(f.method, "--method");
   Scenario scenario = load_scenario(f.scenario);
-  for (const auto& assignment : f.set) {
-    const auto eq = assignment.find('=');
-    if (eq == std::string::npos)
-      throw std::invalid_argument("--set '" + assignment + "': expected KEY=VALUE");
-    set_scenario_key(scenario, assignment.substr(0, eq), assignment.substr(eq + 1));
-  }
-  const bool adaptive_flags = f.memory_periods || f.memory_s || f.change_threshold || f.memory != "finite";
-  if (method != Method::kAdaptive && (adaptive_flags || f.alpha_p_walk != 0.0)) {
-    throw CliError(kExitUsage,
-                   "--memory, --memory-periods, --memory-s, --change-threshold and --alpha-p-walk are "
-                   "for --method adaptive");
-  }
-  if (method != Method::kKalman && f.q_r != 0.0) throw CliError(kExitUsage, "--q-r is for --method kalman");
-  MethodOptions mo;
-  mo.window_periods = f.window_periods;
-  mo.kalman_q_r = f.q_r;
-  mo.adaptive_alpha_p_walk = f.alpha_p_walk;
-  const MethodFactory factory(scenario, {method}, mo);
-  std::function<std::unique_ptr<Estimator>()> make = [&factory, method] { return factory.make(method); };
-  if (method == Method::kAdaptive && adaptive_flags) {
-    // The factory's configuration (evaluate/methods.hpp) plus the memory flags.
-    EstimatorSettings settings;
-    settings.adaptive.noise_std = factory.sigma();
-    settings.adaptive.alpha_p_walk = f.alpha_p_walk;
-    if (f.memory_periods) settings.adaptive.memory_periods = *f.memory_periods;
-    if (f.memory_s) settings.adaptive.memory_s = *f.memory_s;
-    if (f.change_threshold) settings.adaptive.change_threshold = *f.change_threshold;
-    settings.adaptive.memory_whole = f.memory == "whole";
-    const OscillatorParameters p = scenario.assumed_parameters();
-    (void)make_estimator(method, p,
-                         settings);  // validates the options (std::invalid_argument naming the field)
-    make = [settings, p, method] { return make_estimator(method, p, settings); };
-  }
+  set_scenario_keys(scenario, f.set);
+  const auto make = response_estimator(scenario, method, f.methods);
   const EstimatorResponse r = measure_response(scenario, make,
                                                {.step = f.step,
                                                 .runs = f.runs,
@@ -140,17 +104,19 @@ void add_response_command(CLI::App& app) {
          "paired: difference of two records with the same noise; truth: the estimate against the truth")
       ->capture_default_str()
       ->check(CLI::IsMember({"paired", "truth"}));
-  cmd->add_option("--window-periods", f->window_periods, "lsq, adaline: window, damped periods")
+  cmd->add_option("--window-periods", f->methods.window_periods, "lsq, adaline: window, damped periods")
       ->capture_default_str();
-  cmd->add_option("--q-r", f->q_r, "kalman: random-walk variance of alpha_P per step")->capture_default_str();
-  cmd->add_option("--memory", f->memory, "adaptive: finite | whole")
+  cmd->add_option("--q-r", f->methods.q_r, "kalman: random-walk variance of alpha_P per step")
+      ->capture_default_str();
+  cmd->add_option("--memory", f->methods.memory, "adaptive: finite | whole")
       ->capture_default_str()
       ->check(CLI::IsMember({"finite", "whole"}));
-  cmd->add_option("--memory-periods", f->memory_periods,
+  cmd->add_option("--memory-periods", f->methods.memory_periods,
                   "adaptive: alpha_P memory, damped periods (default 2)");
-  cmd->add_option("--memory-s", f->memory_s, "adaptive: alpha_P memory, s");
-  cmd->add_option("--change-threshold", f->change_threshold, "adaptive: change detector's h (inf: off)");
-  cmd->add_option("--alpha-p-walk", f->alpha_p_walk, "adaptive: extra random walk of alpha_P")
+  cmd->add_option("--memory-s", f->methods.memory_s, "adaptive: alpha_P memory, s");
+  cmd->add_option("--change-threshold", f->methods.change_threshold,
+                  "adaptive: change detector's h (inf: off)");
+  cmd->add_option("--alpha-p-walk", f->methods.alpha_p_walk, "adaptive: extra random walk of alpha_P")
       ->capture_default_str();
   cmd->callback([f] { run_response(*f); });
 }

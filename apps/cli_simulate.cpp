@@ -35,13 +35,7 @@ void apply_overrides(Scenario& s, const SimulateFlags& f) {
   put("sigma", f.sigma);
   if (!f.units.empty()) set_scenario_key(s, "units", f.units);
   if (!f.equilibrium.empty()) set_scenario_key(s, "equilibrium", f.equilibrium);
-  for (const auto& assignment : f.set) {
-    const auto eq = assignment.find('=');
-    if (eq == std::string::npos) {
-      throw std::invalid_argument("--set '" + assignment + "': expected KEY=VALUE");
-    }
-    set_scenario_key(s, assignment.substr(0, eq), assignment.substr(eq + 1));
-  }
+  set_scenario_keys(s, f.set);
 }
 
 /// The survey's navigation and truth: t, lat, lon, h (what `accelid gravity --nav` reads) and the truth

@@ -8,6 +8,7 @@
 
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/response.hpp"
+#include "accelid/evaluate/response_estimator.hpp"
 #include "accelid/evaluate/survey.hpp"
 #include "accelid/gravity/differentiator.hpp"
 #include "accelid/gravity/eotvos.hpp"
@@ -208,8 +209,7 @@ void bind_gravity(py::module_& m) {
       [](const Scenario& scenario, const std::string& method, double step, int runs, std::uint64_t seed,
          int frequencies, double after, bool paired) {
         const Method which = parse_method(method, "method");
-        const MethodFactory factory(scenario, {which});
-        EstimatorResponse r = measure_response(scenario, [&] { return factory.make(which); },
+        EstimatorResponse r = measure_response(scenario, response_estimator(scenario, which, {}),
                                                {.step = step,
                                                 .runs = runs,
                                                 .seed = seed,

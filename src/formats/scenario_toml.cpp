@@ -131,4 +131,13 @@ Scenario load_scenario(std::string_view name_or_path) {
   return parse_scenario_toml(text.str(), path.string());
 }
 
+void set_scenario_keys(Scenario& s, std::span<const std::string> assignments, std::string_view what) {
+  for (const std::string& assignment : assignments) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument(std::string(what) + " '" + assignment + "': expected KEY=VALUE");
+    set_scenario_key(s, assignment.substr(0, eq), assignment.substr(eq + 1));
+  }
+}
+
 }  // namespace accelid

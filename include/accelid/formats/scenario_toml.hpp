@@ -3,7 +3,9 @@
 // (docs/cli.md, "Scenario keys").
 #pragma once
 
+#include <span>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include "accelid/simulate/scenario.hpp"
@@ -14,6 +16,10 @@ namespace accelid {
 /// io/number_parse.hpp), "a1,a2,..." or "none" for accel_positions, the text itself for the others. Throws
 /// std::invalid_argument naming the key on failure (an unknown key lists the known ones).
 void set_scenario_key(Scenario& s, std::string_view key, std::string_view value);
+/// Sets each KEY=VALUE of `assignments` (set_scenario_key); std::invalid_argument "<what> '<text>': expected
+/// KEY=VALUE" for one without '='.
+void set_scenario_keys(Scenario& s, std::span<const std::string> assignments,
+                       std::string_view what = "--set");
 
 /// Thrown by load_scenario when the name is not a built-in and no file of that name can be opened (the CLI's
 /// exit code 3, "a file cannot be opened"); the message names it and the reason.
