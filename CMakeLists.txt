@@ -58,7 +58,6 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
-  estimate/option_flags.cpp
   estimate/option_table.cpp
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp
@@ -120,6 +119,7 @@ set(ACCELID_SOURCES
   pipeline/checked_estimator.cpp
   pipeline/estimate_files.cpp
   pipeline/estimate_pipeline.cpp
+  pipeline/option_flags.cpp
   pipeline/run_checks.cpp
   pipeline/signal_units.cpp
   pipeline/startup_guess.cpp

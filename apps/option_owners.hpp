@@ -1,4 +1,4 @@
-// apps/option_owners.hpp: the option tables on the command line (estimate/option_flags.hpp has which options
+// apps/option_owners.hpp: the option tables on the command line (pipeline/option_flags.hpp has which options
 // belong to which --method, and the field-to-flag names): the CLI11 options they make, and the refusal (exit
 // 2) of an option that the chosen method or source does not use. A listed flag that the command does not
 // define is a programming error (asserted by the CLI tests, which run every row).
@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "accelid/estimate/option_flags.hpp"
+#include "accelid/pipeline/option_flags.hpp"
 
 namespace accelid::cli {
 
@@ -48,7 +48,7 @@ inline constexpr FieldFlag kTrainFieldFlags[] = {
     {"window_periods", "--window-periods"},
 };
 
-/// The CLI11 options of OptionFlags (estimate/option_flags.hpp).
+/// The CLI11 options of OptionFlags (pipeline/option_flags.hpp).
 class TableOptions : public OptionFlags {
  public:
   /// Declares the options on `cmd`, each in the option group its first row was added with ("" = `cmd`),

@@ -5,7 +5,7 @@
 // the pattern of Scenario's kNumericKeys. Generated from the tables:
 //   * validate() (validate_rows below: "<name> = <value> is out of range: <requirement>");
 //   * the options of `accelid estimate` (flag, default, range in --help) and the "option of another method"
-//     refusal (estimate/option_flags.hpp), and the library-field-to-flag translation of its messages;
+//     refusal (pipeline/option_flags.hpp), and the library-field-to-flag translation of its messages;
 //   * the Python properties and `_fields` (python/src/estimators.cpp);
 //   * the `evaluate --set/--sweep` keys METHOD.NAME (evaluate/sweep.hpp).
 // The default of a row is read from a default-constructed struct (OptionRow::get(Options{})), so it cannot

@@ -1,5 +1,5 @@
-// accelid/estimate/option_flags.hpp: the option tables (option_tables.hpp) seen from a command line: which
-// methods use each flag, which flag sets each library field, and the flags the tables' rows make.
+// accelid/pipeline/option_flags.hpp: the option tables (estimate/option_tables.hpp) seen from a command
+// line: which methods use each flag, which flag sets each library field, and the flags the tables' rows make.
 //
 // An option that the chosen method does not use is refused instead of silently ignored, and messages of the
 // library, which name its fields (q_r, gate_chi2), name the flag instead. The owners of an option-table flag

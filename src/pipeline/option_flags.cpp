@@ -1,4 +1,4 @@
-#include "accelid/estimate/option_flags.hpp"
+#include "accelid/pipeline/option_flags.hpp"
 
 #include <algorithm>
 #include <deque>
