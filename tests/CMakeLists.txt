@@ -59,10 +59,12 @@ set(ACCELID_TESTS
   evaluate_report_test
   evaluate_response_test
   evaluate_sweep_test
+  option_flags_test
   option_table_test
   gravity_cli_test
   gravity_reduction_test
   gravity_reference_test
+  gravity_settings_test
   gravity_signal_test
   gravity_survey_test
   kalman_filter_test
