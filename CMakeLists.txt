@@ -82,6 +82,7 @@ set(ACCELID_SOURCES
   evaluate/response_estimator.cpp
   evaluate/response_table.cpp
   evaluate/survey.cpp
+  evaluate/survey_nav_table.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
   evaluate/training_run.cpp

@@ -4,8 +4,7 @@
 #include "cli_common.hpp"
 #include "accelid/formats/scenario_toml.hpp"
 #include "accelid/formats/record_csv.hpp"
-#include "accelid/evaluate/survey.hpp"
-#include "accelid/gravity/normal_gravity.hpp"
+#include "accelid/evaluate/survey_nav_table.hpp"
 #include "accelid/simulate/simulator.hpp"
 
 namespace accelid::cli {
@@ -38,19 +37,11 @@ void apply_overrides(Scenario& s, const SimulateFlags& f) {
   set_scenario_keys(s, f.set);
 }
 
-/// The survey's navigation and truth: t, lat, lon, h (what `accelid gravity --nav` reads) and the truth
-/// columns anomaly_true (mGal), vert_accel_true, eotvos_true, specific_force_true (mGal).
+/// The survey's navigation and truth (evaluate/survey_nav_table.hpp).
 void write_survey_nav(const std::string& path, const SurveySimulation& sim) {
   OutputFile out = open_output(path);
   CsvWriter writer(out.get());
-  writer.write_header(
-      {"t", "lat", "lon", "h", "anomaly_true", "vert_accel_true", "eotvos_true", "specific_force_true"});
-  for (std::size_t i = 0; i < sim.nav.t.size(); ++i) {
-    writer.add(sim.nav.t[i]).add(sim.nav.lat[i]).add(sim.nav.lon[i]).add(sim.nav.h[i]);
-    writer.add(sim.anomaly_true[i]).add(sim.vert_accel_true[i] / kMgal).add(sim.eotvos_true[i] / kMgal);
-    writer.add(sim.specific_force[i] / kMgal);
-    writer.end_row();
-  }
+  write_survey_nav_table(writer, sim);
   writer.flush();
   out.commit();
 }
