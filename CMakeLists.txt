@@ -79,13 +79,17 @@ set(ACCELID_SOURCES
   evaluate/report.cpp
   evaluate/report_directory.cpp
   evaluate/response.cpp
+  evaluate/response_estimator.cpp
   evaluate/response_table.cpp
   evaluate/survey.cpp
+  evaluate/survey_nav_table.cpp
   evaluate/simulated_training.cpp
   evaluate/sweep.cpp
+  evaluate/training_run.cpp
   evaluate/training_windows.cpp
   formats/calibration_json.cpp
   formats/calibration_report.cpp
+  formats/estimate_file.cpp
   formats/estimate_table.cpp
   formats/input_stream.cpp
   formats/lsq_tables.cpp
@@ -97,6 +101,7 @@ set(ACCELID_SOURCES
   formats/weights_json.cpp
   gravity/differentiator.cpp
   gravity/eotvos.cpp
+  gravity/gravity_settings.cpp
   gravity/normal_gravity.cpp
   gravity/reduction.cpp
   gravity/survey_filter.cpp
@@ -116,6 +121,7 @@ set(ACCELID_SOURCES
   pipeline/estimate_files.cpp
   pipeline/estimate_pipeline.cpp
   pipeline/estimator_recipe.cpp
+  pipeline/option_flags.cpp
   pipeline/run_checks.cpp
   pipeline/signal_units.cpp
   pipeline/startup_guess.cpp
