@@ -29,6 +29,11 @@ include(cmake/targets.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)              # header-only: Odeint, Math (elliptic integrals)
 find_package(FastFloat REQUIRED)
+# Dragonbox (Debian libdragonbox-dev, header-only here): the CSV writer's shortest round-trip digits. Its header
+# is looked up directly (not its CMake package, which lives in the build machine's architecture folder), so that
+# the ARM cross builds find it too.
+file(GLOB ACCELID_DRAGONBOX_HINTS LIST_DIRECTORIES true /usr/include/dragonbox-*)
+find_path(ACCELID_DRAGONBOX_INCLUDE dragonbox/dragonbox.h HINTS ${ACCELID_DRAGONBOX_HINTS} REQUIRED)
 if(NOT ACCELID_CORE_ONLY)
   find_package(tomlplusplus REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
@@ -136,6 +141,7 @@ set_target_properties(accelid_core PROPERTIES EXPORT_NAME core)
 # needs none of them (cmake/accelidConfig.cmake.in finds only what it must link).
 target_link_libraries(accelid_core PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:FastFloat::fast_float>)
+target_include_directories(accelid_core SYSTEM PRIVATE $<BUILD_INTERFACE:${ACCELID_DRAGONBOX_INCLUDE}>)
 accelid_library_properties(accelid_core)
 
 if(NOT ACCELID_CORE_ONLY)

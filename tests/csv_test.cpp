@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -127,6 +129,55 @@ TEST(Csv, WriterFormatsShortestRoundTripAndEmptyForNaN) {
     w.add(0.1).add(std::numeric_limits<double>::quiet_NaN()).add(1e300).add(-2.0).add("ok").end_row();
   });
   EXPECT_EQ(text, "0.1,,1e+300,-2,ok\n");
+}
+
+// The writer's formatter (csv_writer.hpp) must write exactly std::to_chars' text: every class of double where the
+// notation or the digits could differ (random bit patterns: subnormals, huge and tiny exponents; estimator-like
+// values; integers up to and past 2^53, where std::to_chars writes the exact value; m 10^k and its neighbours
+// at every decimal exponent, where fixed and scientific trade places; signed zeros and the special values).
+TEST(Csv, NumbersAreStdToCharsTextByteForByte) {
+  const std::uint64_t seed = test::test_seed(28);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  int compared = 0, differing = 0;
+  auto check = [&](double value) {
+    if (std::isnan(value)) return;  // written empty
+    char text[64];
+    const std::string expected(text, std::to_chars(text, text + sizeof text, value).ptr);
+    const std::string written = format_number(value);
+    ++compared;
+    if (written != expected && ++differing <= 10)
+      ADD_FAILURE() << "bits " << std::hex << std::bit_cast<std::uint64_t>(value) << std::dec
+                    << ": std::to_chars '" << expected << "', the writer '" << written << "'";
+  };
+  std::normal_distribution<double> normal(100.0, 30.0);
+  for (int i = 0; i < 100000; ++i) {
+    check(std::bit_cast<double>(rng()));
+    const double v = normal(rng);
+    check(v);
+    check(std::ldexp(v, static_cast<int>(rng() % 200) - 100));
+    check(std::round(v * 10.0) / 10.0);
+    const auto integer = static_cast<double>(static_cast<std::int64_t>(rng() >> (rng() % 64)));
+    check(integer);
+    check(-integer * std::pow(10.0, static_cast<double>(rng() % 44) - 22.0));
+  }
+  for (int k = -325; k <= 308; ++k) {
+    for (const int m : {1, 2, 5, 9, 12, 99, 123, 999, 4567, 99999}) {
+      const double v = m * std::pow(10.0, k);
+      for (const double u : {v, std::nextafter(v, 0.0), std::nextafter(v, HUGE_VAL)}) {
+        check(u);
+        check(-u);
+      }
+    }
+  }
+  for (double v = 9007199254740992.0 / 1024; v < 1e24; v *= 1.0009765625) check(v);  // across 2^53
+  for (const double v :
+       {0.0, -0.0, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::min(),
+        std::numeric_limits<double>::max(), 0.1, 0.3, 1e21, 1e22, 1e23, 9007199254740993.0})
+    check(v);
+  std::printf("compared %d numbers with std::to_chars, %d differ\n", compared, differing);
+  EXPECT_EQ(differing, 0);
 }
 
 // The writer reuses a column's text when its number repeats (csv_writer.hpp): the output must be exactly the

@@ -1,8 +1,10 @@
 // accelid/io/csv_writer.hpp: a buffered CSV writer with shortest round-trip number formatting.
 //
 // NaN is written as an empty cell (a gap, or a value that does not exist yet); +-Inf as "inf"/"-inf".
+// Numbers are written as std::to_chars writes them (the shortest text that reads back exactly, fixed unless the
+// scientific form is shorter), byte for byte, by a faster formatter (Dragonbox's digits; csv_test compares).
 // Why each of the first kCachedColumns columns remembers its last number and text: formatting a double is most
-// of the cost of a CSV row (std::to_chars, ~550 instructions per number), and estimator outputs repeat across
+// of the cost of a CSV row, and estimator outputs repeat across
 // rows (alpha_p_std of a full LSQ window is a constant, a converged Kalman filter's often is): a repeated value
 // (same bits) copies the text it had. The output is byte-for-byte what formatting every number gives.
 // With `flush_each_row` every row reaches the reader at once (live streams, `--follow`). A write to a
@@ -41,6 +43,8 @@ class CsvWriter {
  public:
   /// Longest text of one number: "-1.2345678901234567e-308" fits.
   static constexpr std::size_t kMaxNumberChars = 32;
+  /// Room the formatter needs past a number's start (it writes fixed-size blocks past the number's end).
+  static constexpr std::size_t kNumberRoom = 48;
 
   /// Writes to `out` (not owned). Throws WriteError / BrokenPipe when a write fails.
   explicit CsvWriter(std::FILE* out, bool flush_each_row = false);
@@ -59,7 +63,7 @@ class CsvWriter {
   struct CachedNumber {
     std::uint64_t bits = 0;
     std::uint8_t size = 0;  // 0 = nothing cached yet
-    std::array<char, kMaxNumberChars> text{};
+    std::array<char, kNumberRoom> text{};
   };
 
   void separator();
@@ -74,7 +78,7 @@ class CsvWriter {
   std::size_t used_ = 0;
 };
 
-/// Formats `value` with the shortest representation that reads back exactly (std::to_chars).
+/// Formats `value` with the shortest representation that reads back exactly: std::to_chars' text.
 std::string format_number(double value);
 /// Formats `value` with `digits` significant digits (std::ostream's default notation), for messages.
 std::string format_significant(double value, int digits);
