@@ -1,5 +1,7 @@
 #include "accelid/io/csv_reader.hpp"
 
+#include <fast_float/fast_float.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -15,6 +17,18 @@ constexpr std::size_t kBufferSize = 1 << 16;
 bool skippable(std::string_view line) {
   const std::string_view content = trim(line);
   return content.empty() || content.front() == '#';
+}
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// A plain numeral ("-12.5e-3": a digit or '-' first, a digit last, so no blanks, quotes, words or signs to
+// strip) that reads whole as a finite number: what the general path (unquote, parse_field) would give it, for
+// less. False sends the field to the general path, which also makes the error messages.
+bool parse_plain(std::string_view text, double& value) {
+  if (text.empty() || !(is_digit(text.front()) || text.front() == '-') || !is_digit(text.back()))
+    return false;
+  const auto result = fast_float::from_chars(text.data(), text.data() + text.size(), value);
+  return result.ec == std::errc() && result.ptr == text.data() + text.size() && std::isfinite(value);
 }
 
 bool is_nan_word(std::string_view text) {
@@ -315,6 +329,10 @@ void CsvReader::parse_row(std::string_view line) {
     }
     const int slot = slot_of_column_[field];
     if (slot >= 0) {
+      if (parse_plain(cell, values_[slot])) {
+        ++field;
+        continue;
+      }
       const std::string_view text = unquote(cell);
       if (text.empty() || is_nan_word(text)) {
         values_[slot] = std::numeric_limits<double>::quiet_NaN();

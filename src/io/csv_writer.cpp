@@ -176,21 +176,25 @@ void CsvWriter::separator() {
 }
 
 void CsvWriter::format(double value) {
-  char* const cell = buffer_.data() + used_;
+  char* const data = buffer_.data();
+  char* const cell = data + used_;
   const std::size_t column = column_ - 1;  // separator() has counted this cell
   if (column >= kCachedColumns) {
-    used_ = static_cast<std::size_t>(write_shortest(cell, value) - buffer_.data());
+    used_ = static_cast<std::size_t>(write_shortest(cell, value) - data);
     return;
   }
   CachedNumber& cached = cache_[column];
   const auto bits = std::bit_cast<std::uint64_t>(value);
-  if (cached.size == 0 || cached.bits != bits) {
-    const char* end = write_shortest(cached.text.data(), value);
-    cached.bits = bits;
-    cached.size = static_cast<std::uint8_t>(end - cached.text.data());
+  if (cached.bits == bits && cached.flushes == flushes_) {
+    // A fixed-size copy (fast; the text is at most kMaxNumberChars, reserve() left kNumberRoom), as memmove: the
+    // block may overlap this cell when the rows are short.
+    std::memmove(cell, data + cached.offset, kMaxNumberChars);
+    used_ += cached.size;
+    return;
   }
-  std::memcpy(cell, cached.text.data(), cached.size);
-  used_ += cached.size;
+  const std::size_t size = static_cast<std::size_t>(write_shortest(cell, value) - cell);
+  cached = CachedNumber{.bits = bits, .flushes = flushes_, .offset = used_, .size = size};
+  used_ += size;
 }
 
 CsvWriter& CsvWriter::add(double value) {
@@ -223,6 +227,7 @@ void CsvWriter::write_header(const std::vector<std::string>& names) {
 void CsvWriter::flush() {
   const std::size_t pending = used_;
   used_ = 0;
+  ++flushes_;
   if (pending > 0 && std::fwrite(buffer_.data(), 1, pending, out_) != pending) raise_write_error(out_);
   if (std::fflush(out_) != 0) raise_write_error(out_);
 }

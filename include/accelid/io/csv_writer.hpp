@@ -3,8 +3,8 @@
 // NaN is written as an empty cell (a gap, or a value that does not exist yet); +-Inf as "inf"/"-inf".
 // Numbers are written as std::to_chars writes them (the shortest text that reads back exactly, fixed unless the
 // scientific form is shorter), byte for byte, by a faster formatter (Dragonbox's digits; csv_test compares).
-// Why each of the first kCachedColumns columns remembers its last number and text: formatting a double is most
-// of the cost of a CSV row, and estimator outputs repeat across
+// Why each of the first kCachedColumns columns remembers its last number and where its text is: formatting a
+// double is most of the cost of a CSV row, and estimator outputs repeat across
 // rows (alpha_p_std of a full LSQ window is a constant, a converged Kalman filter's often is): a repeated value
 // (same bits) copies the text it had. The output is byte-for-byte what formatting every number gives.
 // With `flush_each_row` every row reaches the reader at once (live streams, `--follow`). A write to a
@@ -60,10 +60,13 @@ class CsvWriter {
 
  private:
   static constexpr std::size_t kCachedColumns = 16;
+  // Where a column's last number was written in the buffer: its text is copied from there while the buffer
+  // still holds it (`flushes` unchanged), so a repeated number is neither formatted nor kept twice.
   struct CachedNumber {
     std::uint64_t bits = 0;
-    std::uint8_t size = 0;  // 0 = nothing cached yet
-    std::array<char, kNumberRoom> text{};
+    std::uint64_t flushes = ~std::uint64_t{0};  // flushes_ when written; never equal before the first
+    std::size_t offset = 0;
+    std::size_t size = 0;
   };
 
   void separator();
@@ -76,6 +79,7 @@ class CsvWriter {
   std::array<CachedNumber, kCachedColumns> cache_{};
   std::vector<char> buffer_;
   std::size_t used_ = 0;
+  std::uint64_t flushes_ = 0;  // flush() calls: the buffer's earlier text is gone
 };
 
 /// Formats `value` with the shortest representation that reads back exactly: std::to_chars' text.
