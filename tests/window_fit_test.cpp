@@ -84,6 +84,14 @@ TEST(WindowFit, RejectsBadOptions) {
   EXPECT_THROW(WindowFit(unstable, {}), std::invalid_argument);
 }
 
+// The accuracy tests below read the rows from the first full window on: they run without the bounded step's
+// deferral (step_budget 0), whose rows equal these bit for bit once it has caught up
+// (tests/window_fit_bounded_step_test.cpp).
+WindowFitOptions unbudgeted(WindowFitOptions o = {}) {
+  o.step_budget = 0;
+  return o;
+}
+
 TEST(WindowFit, WarmupThenTracksTheDenseSolve) {
   const std::uint64_t seed = test::test_seed(11);
   ACCELID_SEED_TRACE(seed);
@@ -94,7 +102,7 @@ TEST(WindowFit, WarmupThenTracksTheDenseSolve) {
   OscillatorParameters guess = p;
   guess.omega0 *= 1.05;
   guess.xi *= 1.5;
-  WindowFit fit(guess, {});
+  WindowFit fit(guess, unbudgeted());
   const int k = fit.window();
   const Truth truth = truth_for(p, 1800.0);
   std::vector<double> y;
@@ -135,7 +143,7 @@ TEST(WindowFit, AlphaPAttainsTheCramerRaoBound) {
   const OscillatorParameters p = coarse();
   const Truth truth = truth_for(p, 1800.0);
   constexpr int kRuns = 200;
-  WindowFit fit(p, {});
+  WindowFit fit(p, unbudgeted());
   const int k = fit.window();
   const int n = k + 100;
   double ssq = 0.0, z2 = 0.0;
@@ -196,7 +204,7 @@ TEST(WindowFit, StdIsHonestOnWhiteAndAr1Noise) {
   int rows = 0;
   // White noise: var(z) of n rows has a std of about sqrt(2 / n) (0.15 at n = 92); bounds 1 -/+ 4 of them
   // below and the white floor's conservatism above it.
-  const double white = variance_of_z(s, {}, 4, seed, &rows);
+  const double white = variance_of_z(s, unbudgeted(), 4, seed, &rows);
   std::printf("window-fit white: var(z) = %.3f over %d rows\n", white, rows);
   const double spread = std::sqrt(2.0 / rows);
   EXPECT_GE(white, 1.0 - 4.0 * spread - 0.2);
@@ -209,8 +217,8 @@ TEST(WindowFit, StdIsHonestOnWhiteAndAr1Noise) {
   // var(z) over these rows (sqrt(2 / n) of it) and the averaging's noise, and <= 1/4 of the white sandwich's.
   s.ar1_sigma = 1.0;
   s.ar1_tau = 5.0;
-  const double ar1 = variance_of_z(s, {}, 4, seed + 100, &rows);
-  const double ar1_white = variance_of_z(s, {.hac_lag_periods = 0.0}, 4, seed + 100, &rows);
+  const double ar1 = variance_of_z(s, unbudgeted(), 4, seed + 100, &rows);
+  const double ar1_white = variance_of_z(s, unbudgeted({.hac_lag_periods = 0.0}), 4, seed + 100, &rows);
   std::printf("window-fit AR(1) tau 5 s: var(z) = %.3f (white-noise sandwich: %.3f) over %d rows\n", ar1,
               ar1_white, rows);
   EXPECT_GE(ar1_white, 10.0);

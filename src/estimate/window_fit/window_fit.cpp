@@ -37,6 +37,8 @@ constexpr double kMinimumBias = 0.05;
 constexpr double kInflationWindows = 8.0;
 // Step halvings of the acquisition before it gives up on a direction.
 constexpr int kMaximumHalvings = 12;
+// Rows of the acquisition's median residual per piece of the bounded step (each an exp, a sin and a cos).
+constexpr long kScaleRowsPerPiece = 64;
 
 const OscillatorParameters& validated(const OscillatorParameters& p) {
   p.validate();
@@ -72,6 +74,9 @@ double huber_beta(double c) noexcept {
 void WindowFitOptions::validate() const {
   validate_rows<WindowFitOptions>(*this, kWindowFitOptionRows);
   kWindowFitSearchNested.validate(*this);
+  require_parameter(step_budget == 0 || step_budget >= 2 * iterations + 2, "step_budget",
+                    static_cast<double>(step_budget),
+                    "must be 0 (unlimited) or >= 2 iterations + 2 sweeps (the most a tracking step does)");
 }
 
 WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& options)
@@ -81,7 +86,10 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       bandwidth_(1),
       beta_c_(huber_beta(options_.huber_k)),
       searcher_(first_guess_, options_.search, 0),
-      ring_(2 * static_cast<std::size_t>(window_), kNaN),
+      budget_(options_.step_budget == 0 ? kUnlimitedWork
+                                        : static_cast<long>(options_.step_budget) * (window_ + 1)),
+      max_lag_(0),
+      capacity_(window_),
       search_copy_(static_cast<std::size_t>(window_)),
       columns_(window_, 6),
       weights_(window_, 3),
@@ -99,13 +107,33 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       std::clamp(static_cast<int>(std::lround(options_.hac_lag_periods * period_samples)), 1, window_);
   monitor_.set_scale_dof(static_cast<double>(window_ - kParameters));
   residual3_.resize(window_);
+  // The lag one acquisition and its replay can reach (twice its steps at the budget) and a window of
+  // waiting samples; the ring holds the oldest window the copy may still need.
+  const long acquisition_steps = budget_ == kUnlimitedWork ? 0 : acquisition_work_bound() / budget_ + 1;
+  max_lag_ = 2 * acquisition_steps + window_;
+  capacity_ = static_cast<long long>(window_) + max_lag_ + 1;
+  ring_.assign(2 * static_cast<std::size_t>(capacity_), kNaN);
   reset();
+}
+
+long WindowFit::acquisition_work_bound() const noexcept {
+  // The search (its finite count, every trial rate and the two neighbours, the start rows), the median
+  // residual's rows and the median, every iteration with every halving, the final pass and covariance.
+  const auto job = searcher_.search_begin(std::span<const double>(search_copy_));
+  const long k = window_;
+  const long rows = static_cast<long>((job.window.size() + job.stride - 1) / job.stride);
+  const long search = static_cast<long>(job.window.size()) * 2 + static_cast<long>(job.points + 2) * rows + 2;
+  const long iteration = 2 * k + (kMaximumHalvings + 1) * k;
+  return search + 2 * k + options_.acquisition_iterations * iteration + 4 * k;
 }
 
 void WindowFit::reset() noexcept {
   std::fill(ring_.begin(), ring_.end(), kNaN);
-  head_ = -1;
   count_ = 0;
+  cursor_ = 0;
+  step_work_ = max_step_work_ = drops_ = 0;
+  row_ = Estimate{};
+  phase_ = Phase::kSample;
   next_acquisition_ = 0;
   started_ = false;
   frozen_ = false;
@@ -140,9 +168,14 @@ bool WindowFit::in_range(const Theta& theta) const noexcept {
 }
 
 WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) noexcept {
+  Pass out = build(window_data(), theta, scale, columns);
+  orthogonalise(out);
+  return out;
+}
+
+WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double scale, int columns) noexcept {
   Pass out;
   out.columns = columns;
-  const double* y = window_data();
   const double p0 = theta(0), c0 = theta(1), s0 = theta(2), mu = theta(3), xi = theta(4);
   const double dt = first_guess_.dt;
   // One step back in time: b(tau - dt) = e^{xi dt} R(-mu dt) b(tau).
@@ -224,15 +257,19 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   out.clipped_ssq = clipped;
   out.objective = objective;
   out.used = used;
-  if (used < kMinimumUsed || !std::isfinite(objective)) return out;
+  out.norms = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3), std::sqrt(n4)};
+  return out;
+}
 
+void WindowFit::orthogonalise(Pass& out) noexcept {
+  if (out.used < kMinimumUsed || !std::isfinite(out.objective)) return;
   // Modified Gram-Schmidt on the columns in order, then the residual column.
-  const double norms[kParameters] = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3),
-                                     std::sqrt(n4)};
+  const int columns = out.columns;
+  const auto& norms = out.norms;
   out.rank = 0;
   for (int i = 0; i < columns; ++i) {
     const double norm = columns_.col(i).norm();
-    if (!(norm > kRankTolerance * norms[i])) break;
+    if (!(norm > kRankTolerance * norms[static_cast<std::size_t>(i)])) break;
     columns_.col(i) /= norm;
     out.r(i, i) = norm;
     for (int k = i + 1; k < columns; ++k) {
@@ -247,7 +284,6 @@ WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) n
   }
   out.ok = out.rank == columns;
   if (out.ok) out.step = solve(out, columns);
-  return out;
 }
 
 WindowFit::Theta WindowFit::solve(const Pass& p, int columns) noexcept {
@@ -440,43 +476,6 @@ WindowFit::Theta WindowFit::converge(const Theta& start, int max_iterations, boo
   return theta;
 }
 
-bool WindowFit::acquire() noexcept {
-  ++acquisitions_;
-  const double* y = window_data();
-  std::copy(y, y + window_, search_copy_.begin());
-  const adaptive::State x = searcher_.search(std::span<const double>(search_copy_));
-  if (!x.allFinite()) return false;
-  const double per_unit = radians_per_unit(first_guess_.units);
-  const double xi = x(adaptive::kXi);
-  const double mu = std::sqrt(std::max(x(adaptive::kOmega0) * x(adaptive::kOmega0) - xi * xi, 1e-12));
-  const double a0 = x(adaptive::kAngle) / per_unit;
-  const double a0_dot = x(adaptive::kRate) / per_unit;
-  Theta start;
-  start << x(adaptive::kOffset) / per_unit, (a0_dot + xi * a0) / mu, a0, mu, xi;
-  start = shifted(start, static_cast<double>(window_ - 1) * first_guess_.dt);
-  if (!in_range(start)) return false;
-  // Scale from the median absolute residual at the start values.
-  {
-    const double dt = first_guess_.dt;
-    long n = 0;
-    for (int j = 0; j < window_; ++j) {
-      if (!std::isfinite(y[j])) continue;
-      const double tau = -static_cast<double>(window_ - 1 - j) * dt;
-      const double envelope = std::exp(-start(4) * tau);
-      const double model =
-          start(0) + envelope * (start(1) * std::sin(start(3) * tau) + start(2) * std::cos(start(3) * tau));
-      abs_residuals_[static_cast<std::size_t>(n++)] = std::abs(y[j] - model);
-    }
-    if (n < kMinimumUsed) return false;
-    const auto middle = abs_residuals_.begin() + n / 2;
-    std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
-    scale_ = adaptive::kMadToStd * *middle;
-    if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
-  }
-  const Theta theta = converge(start, options_.acquisition_iterations, true);
-  return in_range(theta) && std::isfinite(scale_) && scale_ > 0.0;
-}
-
 double WindowFit::prediction_factor(const Theta& theta) const noexcept {
   // h of the model at tau = dt in the frame of `theta`'s window.
   const double dt = first_guess_.dt;
@@ -505,96 +504,267 @@ Estimate WindowFit::estimate(Status status) const noexcept {
 }
 
 Estimate WindowFit::step(double alpha) noexcept {
-  const bool gap = !std::isfinite(alpha);
-  const double value = gap ? kNaN : alpha;
-  head_ = head_ + 1 == window_ ? 0 : head_ + 1;
-  ring_[static_cast<std::size_t>(head_)] = value;
-  ring_[static_cast<std::size_t>(head_ + window_)] = value;
+  const double value = std::isfinite(alpha) ? alpha : kNaN;
+  const auto slot = static_cast<std::size_t>(count_ % capacity_);
+  ring_[slot] = value;
+  ring_[slot + static_cast<std::size_t>(capacity_)] = value;
   ++count_;
-  nis_ = kNaN;
-  if (count_ < window_) {
+  if (count_ - cursor_ > max_lag_) {
+    // The backlog would outlive the ring: the copy drops it and acquires on the newest window.
+    ++drops_;
+    phase_ = Phase::kSample;
+    started_ = false;
+    cursor_ = count_ - 1;
+    next_acquisition_ = count_;
+  }
+  long left = budget_;
+  long work = 0;
+  while (cursor_ < count_) {
+    const long cost = next_cost();
+    if (cost > left) break;
+    run_piece();
+    left -= cost;
+    work += cost;
+  }
+  step_work_ = work;
+  max_step_work_ = std::max(max_step_work_, work);
+  if (cursor_ < count_) {
     Estimate e;
     e.status = Status::kWarmup;
     return e;
   }
+  return row_;
+}
 
-  if (!started_) {
-    if (count_ < next_acquisition_) {
-      Estimate e;
-      e.status = Status::kRankDeficient;
-      return e;
+void WindowFit::finish_sample(const Estimate& row) noexcept {
+  row_ = row;
+  ++cursor_;
+  phase_ = Phase::kSample;
+}
+
+void WindowFit::finish_sample(Status status) noexcept {
+  Estimate e;
+  e.status = status;
+  finish_sample(e);
+}
+
+long WindowFit::next_cost() const noexcept {
+  const long k = window_;
+  switch (phase_) {
+    case Phase::kSample: return 1;
+    case Phase::kSearch:
+      switch (search_job_.phase) {
+        case AdaptiveFitter::SearchJob::Phase::kCount: return static_cast<long>(search_job_.window.size());
+        case AdaptiveFitter::SearchJob::Phase::kGrid:
+        case AdaptiveFitter::SearchJob::Phase::kBelow:
+        case AdaptiveFitter::SearchJob::Phase::kAbove:
+          return static_cast<long>((search_job_.window.size() + search_job_.stride - 1) / search_job_.stride);
+        default: return 1;
+      }
+    case Phase::kScaleRows: return std::min<long>(kScaleRowsPerPiece, k - rows_done_);
+    case Phase::kMedian: return k;
+    case Phase::kTrial: return in_range(trial_) ? k : 1;
+    case Phase::kFinalCovariance:
+    case Phase::kTrackCovariance: {
+      const int columns = phase_ == Phase::kFinalCovariance || (pass_.ok && !frozen_) ? kParameters : 3;
+      const bool refresh = columns != bias_columns_ || since_bias_ >= kBiasRefresh;
+      return refresh && bandwidth_ > 1 ? 2 * k : k;
     }
-    // A failed acquisition is retried an eighth of a window later, which bounds its cost per sample.
-    next_acquisition_ = count_ + std::max(1, window_ / 8);
-    frozen_ = false;
-    if (!acquire()) {
-      Estimate e;
-      e.status = Status::kRankDeficient;
-      return e;
-    }
-    const Pass p = pass(theta_, scale_, kParameters);
-    if (!p.ok || !identified(p, theta_)) {
-      Estimate e;
-      e.status = Status::kRankDeficient;
-      return e;
-    }
-    covariance(p, theta_, true, columns_.col(kResidualColumn));
-    started_ = true;
-    monitor_.reset();
-    return estimate(gap ? Status::kGap : Status::kOk);
+    default: return k;
   }
+}
 
-  // The previous fit carried to this sample, and the new sample's prediction error.
-  const double factor = prediction_factor(theta_);
-  Theta theta = shifted(theta_, first_guess_.dt);
-  Status status = gap ? Status::kGap : Status::kOk;
-  if (!gap) {
-    const double error = value - (theta(0) + theta(2));
-    nis_ = error * error / (scale_ * scale_ * factor);
-    if (!(std::sqrt(nis_) <= options_.outlier_gate)) status = Status::kOutlier;
-  }
-
-  for (int it = 0; it < options_.iterations; ++it) {
-    Pass p = pass(theta, scale_, kParameters);
-    if (p.rank < 3) {
-      theta_ = theta;
-      Estimate e = estimate(Status::kRankDeficient);
-      return e;
+void WindowFit::run_piece() noexcept {
+  const double dt = first_guess_.dt;
+  const long long vcount = cursor_ + 1;  // the copy's count once it has this sample
+  switch (phase_) {
+    case Phase::kSample: {
+      const double value = ring_[static_cast<std::size_t>(cursor_ % capacity_)];
+      gap_ = !std::isfinite(value);
+      nis_ = kNaN;
+      if (vcount < window_) return finish_sample(Status::kWarmup);
+      if (!started_) {
+        if (vcount < next_acquisition_) return finish_sample(Status::kRankDeficient);
+        // A failed acquisition is retried an eighth of a window later, which bounds its cost per sample.
+        next_acquisition_ = vcount + std::max(1, window_ / 8);
+        frozen_ = false;
+        ++acquisitions_;
+        const double* y = window_at(vcount);
+        std::copy(y, y + window_, search_copy_.begin());
+        search_job_ = searcher_.search_begin(std::span<const double>(search_copy_));
+        phase_ = Phase::kSearch;
+        return;
+      }
+      // The previous fit carried to this sample, and the new sample's prediction error.
+      const double factor = prediction_factor(theta_);
+      job_theta_ = shifted(theta_, dt);
+      status_ = gap_ ? Status::kGap : Status::kOk;
+      if (!gap_) {
+        const double error = value - (job_theta_(0) + job_theta_(2));
+        nis_ = error * error / (scale_ * scale_ * factor);
+        if (!(std::sqrt(nis_) <= options_.outlier_gate)) status_ = Status::kOutlier;
+      }
+      iteration_ = 0;
+      phase_ = Phase::kTrackBuild;
+      return;
     }
-    const bool five = p.ok && identified(p, theta);
-    Theta next = theta;
-    if (five) {
-      next += p.step;
-    } else {
-      // Three-parameter fit at the last identified mu, xi: the leading block of the same factorisation.
-      next.head(3) += solve(p, 3).head(3);
+    case Phase::kSearch: {
+      searcher_.search_step(search_job_);
+      if (search_job_.phase != AdaptiveFitter::SearchJob::Phase::kDone) return;
+      const adaptive::State x = search_job_.start;
+      if (!x.allFinite()) return finish_sample(Status::kRankDeficient);
+      const double per_unit = radians_per_unit(first_guess_.units);
+      const double xi = x(adaptive::kXi);
+      const double mu = std::sqrt(std::max(x(adaptive::kOmega0) * x(adaptive::kOmega0) - xi * xi, 1e-12));
+      const double a0 = x(adaptive::kAngle) / per_unit;
+      const double a0_dot = x(adaptive::kRate) / per_unit;
+      Theta start;
+      start << x(adaptive::kOffset) / per_unit, (a0_dot + xi * a0) / mu, a0, mu, xi;
+      job_theta_ = shifted(start, static_cast<double>(window_ - 1) * dt);
+      if (!in_range(job_theta_)) return finish_sample(Status::kRankDeficient);
+      rows_done_ = 0;
+      rows_used_ = 0;
+      phase_ = Phase::kScaleRows;
+      return;
     }
-    if (!in_range(next)) {
-      theta_ = theta;
-      started_ = false;
-      next_acquisition_ = count_ + 1;
-      return estimate(Status::kNumericalFailure);
+    case Phase::kScaleRows: {
+      // Scale from the median absolute residual at the start values.
+      const double* y = window_at(vcount);
+      const Theta& start = job_theta_;
+      const long end = std::min<long>(rows_done_ + kScaleRowsPerPiece, window_);
+      for (long j = rows_done_; j < end; ++j) {
+        if (!std::isfinite(y[j])) continue;
+        const double tau = -static_cast<double>(window_ - 1 - j) * dt;
+        const double envelope = std::exp(-start(4) * tau);
+        const double model =
+            start(0) + envelope * (start(1) * std::sin(start(3) * tau) + start(2) * std::cos(start(3) * tau));
+        abs_residuals_[static_cast<std::size_t>(rows_used_++)] = std::abs(y[j] - model);
+      }
+      rows_done_ = end;
+      if (rows_done_ == window_) phase_ = Phase::kMedian;
+      return;
     }
-    update_scale(p);
-    theta = next;
-    frozen_ = !five;
-    if (it + 1 == options_.iterations) {
+    case Phase::kMedian: {
+      const long n = rows_used_;
+      if (n < kMinimumUsed) return finish_sample(Status::kRankDeficient);
+      const auto middle = abs_residuals_.begin() + n / 2;
+      std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
+      scale_ = adaptive::kMadToStd * *middle;
+      if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
+      // converge(start, acquisition_iterations, commit) in pieces.
+      job_scale_ = scale_;
+      iteration_ = 0;
+      phase_ = options_.acquisition_iterations > 0 ? Phase::kIterateBuild : Phase::kFinalBuild;
+      return;
+    }
+    case Phase::kIterateBuild:
+      pass_ = build(window_at(vcount), job_theta_, job_scale_, kParameters);
+      phase_ = Phase::kIterateOrthogonalise;
+      return;
+    case Phase::kIterateOrthogonalise: {
+      orthogonalise(pass_);
+      if (!pass_.ok) {
+        phase_ = Phase::kFinalBuild;
+        break;
+      }
+      const double dof = static_cast<double>(pass_.used - kParameters);
+      next_scale_ = std::sqrt(pass_.clipped_ssq / (dof * beta_c_));
+      lambda_ = 1.0;
+      trial_ = job_theta_ + pass_.step;
+      halving_ = 0;
+      phase_ = Phase::kTrial;
+      return;
+    }
+    case Phase::kTrial: {
+      bool accepted = false;
+      if (in_range(trial_)) {
+        const Pass q = build(window_at(vcount), trial_, job_scale_, 0);
+        accepted = q.used >= kMinimumUsed && q.objective <= pass_.objective * (1.0 + 1e-12);
+      }
+      if (!accepted) {
+        lambda_ *= 0.5;
+        trial_ = job_theta_ + lambda_ * pass_.step;
+        if (++halving_ <= kMaximumHalvings) return;
+        phase_ = Phase::kFinalBuild;
+        break;
+      }
+      const double change = (trial_ - job_theta_).cwiseAbs().maxCoeff();
+      job_theta_ = trial_;
+      job_scale_ = next_scale_;
+      const bool converged = change <= 1e-12 * (job_theta_.cwiseAbs().maxCoeff() + 1e-300);
+      phase_ = !converged && ++iteration_ < options_.acquisition_iterations ? Phase::kIterateBuild
+                                                                            : Phase::kFinalBuild;
+      break;
+    }
+    case Phase::kFinalBuild:
+      pass_ = build(window_at(vcount), theta_, scale_, kParameters);
+      phase_ = Phase::kFinalOrthogonalise;
+      return;
+    case Phase::kFinalOrthogonalise:
+      orthogonalise(pass_);
+      if (!pass_.ok || !identified(pass_, theta_)) return finish_sample(Status::kRankDeficient);
+      phase_ = Phase::kFinalCovariance;
+      return;
+    case Phase::kFinalCovariance:
+      covariance(pass_, theta_, true, columns_.col(kResidualColumn));
+      started_ = true;
+      monitor_.reset();
+      return finish_sample(estimate(gap_ ? Status::kGap : Status::kOk));
+    case Phase::kTrackBuild:
+      pass_ = build(window_at(vcount), job_theta_, scale_, kParameters);
+      phase_ = Phase::kTrackOrthogonalise;
+      return;
+    case Phase::kTrackOrthogonalise: {
+      orthogonalise(pass_);
+      const Pass& p = pass_;
+      if (p.rank < 3) {
+        theta_ = job_theta_;
+        return finish_sample(estimate(Status::kRankDeficient));
+      }
+      const bool five = p.ok && identified(p, job_theta_);
+      Theta next = job_theta_;
       if (five) {
-        covariance(p, theta, true, columns_.col(kResidualColumn));
+        next += p.step;
+      } else {
+        // Three-parameter fit at the last identified mu, xi: the leading block of the same factorisation.
+        next.head(3) += solve(p, 3).head(3);
+      }
+      if (!in_range(next)) {
+        theta_ = job_theta_;
+        started_ = false;
+        next_acquisition_ = vcount + 1;
+        return finish_sample(estimate(Status::kNumericalFailure));
+      }
+      update_scale(p);
+      job_theta_ = next;
+      frozen_ = !five;
+      phase_ = ++iteration_ == options_.iterations ? Phase::kTrackCovariance : Phase::kTrackBuild;
+      return;
+    }
+    case Phase::kTrackCovariance: {
+      if (!frozen_) {
+        covariance(pass_, job_theta_, true, columns_.col(kResidualColumn));
       } else {
         // The three-parameter residual: the final column plus its parts along q_3, q_4 of the five.
         residual3_ = columns_.col(kResidualColumn);
-        for (int i = 3; i < p.rank; ++i) residual3_ += p.r(i, kResidualColumn) * columns_.col(i);
-        covariance(p, theta, false, residual3_);
+        for (int i = 3; i < pass_.rank; ++i) residual3_ += pass_.r(i, kResidualColumn) * columns_.col(i);
+        covariance(pass_, job_theta_, false, residual3_);
       }
+      theta_ = job_theta_;
+      Status status = status_;
+      if (status == Status::kOk && std::isfinite(nis_)) {
+        monitor_.push(nis_);
+        status = monitor_.apply(status);
+      }
+      return finish_sample(estimate(status));
     }
   }
-  theta_ = theta;
-  if (status == Status::kOk && std::isfinite(nis_)) {
-    monitor_.push(nis_);
-    status = monitor_.apply(status);
+  // The acquisition's converge() is over: commit it, as converge(..., true) does, and check it.
+  if (phase_ == Phase::kFinalBuild) {
+    theta_ = job_theta_;
+    scale_ = job_scale_;
+    if (!(in_range(theta_) && std::isfinite(scale_) && scale_ > 0.0)) finish_sample(Status::kRankDeficient);
   }
-  return estimate(status);
 }
 
 void WindowFit::extra_outputs(double t, const Estimate& /*estimate*/, std::span<double> out) const noexcept {

@@ -144,9 +144,11 @@ class AdaptiveFitter {
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const AdaptiveFitOptions& options() const noexcept { return options_; }
 
- private:
-  // The frequency search (steps 1-2) in pieces: the finite count, one trial rate per piece, the parabola's
-  // two neighbours, the start values.
+  /// search() in pieces, for a caller with a budget per call (the window fit's acquisition): the finite count,
+  /// one trial rate per piece, the parabola's two neighbours, the start values' rows one per piece.
+  /// search_begin() on `alpha` (which must stay valid until done), then search_step() until phase is kDone;
+  /// each returns the piece's work units (one per row of the search); start holds the result (search()'s,
+  /// bit for bit).
   struct SearchJob {
     enum class Phase { kCount, kGrid, kBelow, kAbove, kStartValues, kStartRows, kDone };
     Phase phase = Phase::kCount;
@@ -159,6 +161,10 @@ class AdaptiveFitter {
     adaptive::SinusoidRows rows;  // the start values' fit over every sample
     double rate = 0.0;
   };
+  SearchJob search_begin(std::span<const double> alpha) const noexcept;
+  long search_step(SearchJob& job) const noexcept;
+
+ private:
   // A march of the model from x over alpha[0, length), one sample per march_step().
   struct March {
     adaptive::State x;
@@ -192,9 +198,7 @@ class AdaptiveFitter {
     double limit = 0.0;
     AdaptiveFit result;
   };
-  SearchJob search_begin(std::span<const double> alpha) const noexcept;
   double search_ssq(const SearchJob& job, double log_ratio) const noexcept;
-  long search_step(SearchJob& job) const noexcept;
   adaptive::State start_values(std::span<const double> window, double rate,
                                const adaptive::SinusoidRows& rows) const noexcept;
   void march_begin(March& m, const adaptive::State& x0, std::size_t length, bool use_mask,

@@ -76,6 +76,26 @@
 // (consistency_monitor.hpp) on the one-step prediction error normalised by s^2 (1 + h^T (J^T W J)^{-1} h g),
 // g = max(1, alpha_P's averaged inflation below), with s estimated on K - 5 degrees of freedom (set_scale_dof).
 //
+// Bounded step (the default: Options::step_budget = 4 sweeps; 0 = unlimited). The acquisition is a resumable
+// job, and the estimator's rows come from a "virtual" copy of the unbudgeted estimator that runs behind the
+// samples: each step() stores its sample in the ring (which holds K + max_lag() samples) and then runs that
+// copy's work in indivisible pieces while the step's budget of step_budget * K work units lasts. A work unit is
+// one window row of one sweep: a piece is the build of a pass's rows (K units), their orthogonalisation (K),
+// the covariance (K, 2K when the Newey-West bias factor is refreshed), a trial pass of the step halving (K),
+// 64 rows of the acquisition's median residual, the median (K), a piece of the frequency search (one unit
+// per search row, AdaptiveFitter::search_step), one unit for a warmup or waiting sample. A piece starts only
+// while it fits in what is left of the budget, so
+//     step_work() <= step_work_bound() = step_budget K   (tests/window_fit_bounded_step_test.cpp).
+// A tracking step costs at most 2 iterations + 2 sweeps, so with no deferred work each sample completes in
+// its own step; after an acquisition the copy replays the samples that arrived meanwhile, at least one more
+// sweep per step than it needs, until it has caught up. Meanwhile the rows are kWarmup (NaN fields). The
+// rows, once caught up, are those of the unbudgeted estimator bit for bit: the same operations on the same
+// windows (a window stays in the ring while the lag is <= max_lag()). Only a lag beyond max_lag() (failed
+// acquisitions that each take longer than the retry interval, e.g. a sensor at rest with a short window)
+// drops the copy's backlog: it re-acquires on the newest window (drops() counts that), and its rows may then
+// differ from the unbudgeted ones by the later start. Deferral costs about (acquisition work / budget)
+// (1 + tracking sweeps / (budget - tracking sweeps)) warmup rows per acquisition.
+//
 // Real-time guarantees: the constructor validates and allocates everything (the doubled ring of K samples,
 // the K x 6 matrix, three K-vectors); step() is noexcept and allocates nothing (tests/no_allocation_test.cpp);
 // cost per sample: bench/window_fit_bench.cpp BM_WindowFitStep.
@@ -95,6 +115,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cassert>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -120,6 +141,10 @@ struct WindowFitOptions {
   /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
   /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
   NoiseModelKind noise_model = NoiseModelKind::kWhite;
+  /// Deferred work per step ("Bounded step" above), window sweeps of K work units; 0: unlimited (the
+  /// acquisition completes in the step that starts it, the rows of a fit without deferral), else
+  /// >= 2 iterations + 2 (the most a tracking step does), so that the replay outruns the samples.
+  int step_budget = 4;
   AdaptiveFitOptions search{};  ///< the acquisition's frequency search (its search_* fields)
 
   /// Throws std::invalid_argument naming the field and its valid range.
@@ -163,6 +188,17 @@ class WindowFit {
   /// Acquisitions since reset (the first one and one after each numerical failure).
   long acquisitions() const noexcept { return acquisitions_; }
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
+  /// Work units of the last step() and the largest since reset ("Bounded step"); step_work_bound(): the
+  /// documented bound of both (kUnlimitedWork with step_budget 0).
+  long step_work() const noexcept { return step_work_; }
+  long max_step_work() const noexcept { return max_step_work_; }
+  long step_work_bound() const noexcept { return budget_; }
+  static constexpr long kUnlimitedWork = std::numeric_limits<long>::max();
+  /// Samples the rows lag behind the input now (0: the last row was the newest sample's), and the most the
+  /// lag may reach before the backlog is dropped; drops(): backlogs dropped since reset.
+  long lag() const noexcept { return static_cast<long>(count_ - cursor_); }
+  long max_lag() const noexcept { return max_lag_; }
+  long drops() const noexcept { return drops_; }
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
 
@@ -182,13 +218,43 @@ class WindowFit {
     double clipped_ssq = 0.0;  // sum min(r^2, c^2 s^2)
     double objective = 0.0;  // Huber objective (scale fixed)
     long used = 0;  // finite samples
+    std::array<double, 5> norms{};  // the columns' norms before orthogonalisation, for the rank test
   };
-  // Builds [W^{1/2} J | W^{1/2} r] at theta (weights from `scale`) and orthogonalises its `columns` leading
-  // columns and the residual column (columns_ then holds [Q | e]).
+  // The phases of the deferred job: the copy's next sample, the acquisition's search, median residual, the
+  // Gauss-Newton iterations (build, orthogonalisation, trial passes), its final pass and covariance; the
+  // tracking step's build, orthogonalisation, covariance.
+  enum class Phase {
+    kSample,
+    kSearch,
+    kScaleRows,
+    kMedian,
+    kIterateBuild,
+    kIterateOrthogonalise,
+    kTrial,
+    kFinalBuild,
+    kFinalOrthogonalise,
+    kFinalCovariance,
+    kTrackBuild,
+    kTrackOrthogonalise,
+    kTrackCovariance
+  };
+  // Builds [W^{1/2} J | W^{1/2} r] at theta (weights from `scale`) on the window `y` and orthogonalises its
+  // `columns` leading columns and the residual column (columns_ then holds [Q | e]): build(), then
+  // orthogonalise() (two pieces of the bounded step).
   Pass pass(const Theta& theta, double scale, int columns) noexcept;
+  Pass build(const double* y, const Theta& theta, double scale, int columns) noexcept;
+  void orthogonalise(Pass& p) noexcept;
+  // The deferred job ("Bounded step"): the cost of the copy's next piece, and the piece.
+  long next_cost() const noexcept;
+  void run_piece() noexcept;
+  void finish_sample(Status status) noexcept;
+  void finish_sample(const Estimate& row) noexcept;
+  long acquisition_work_bound() const noexcept;
+  const double* window_at(long long end) const noexcept {
+    return ring_.data() + static_cast<std::size_t>((end - window_) % capacity_);
+  }
   static Theta solve(const Pass& p, int columns) noexcept;
   static Eigen::Matrix<double, 5, 5> upper_inverse(const Pass& p, int columns) noexcept;
-  bool acquire() noexcept;
   void update_scale(const Pass& p) noexcept;
   // The sandwich variance of the quantity whose influence weights on Q's columns are m (header).
   // The sandwich variance of quantity 0 (alpha_P), 1 (w0), 2 (xi) from its weights weights_.col(quantity).
@@ -205,8 +271,8 @@ class WindowFit {
   // var(prediction error of the next sample) / s^2 = 1 + h^T (J^T W J)^{-1} h.
   double prediction_factor(const Theta& theta) const noexcept;
   Estimate estimate(Status status) const noexcept;
-  // The window, oldest first (K contiguous samples; a gap is NaN).
-  const double* window_data() const noexcept { return ring_.data() + head_ + 1; }
+  // The window of the newest sample, oldest first (K contiguous samples; a gap is NaN).
+  const double* window_data() const noexcept { return window_at(count_); }
 
   OscillatorParameters first_guess_;
   Options options_;
@@ -215,9 +281,24 @@ class WindowFit {
   double beta_c_;  // E[min(Z^2, c^2)]
   AdaptiveFitter searcher_;
 
-  std::vector<double> ring_;  // doubled ring: sample n at p and p + K
-  int head_ = -1;  // slot of the newest sample
-  long long count_ = 0;
+  long budget_;  // work units per step (kUnlimitedWork: unlimited)
+  long max_lag_;
+  long long capacity_;  // ring slots: K + max_lag_ + 1
+  std::vector<double> ring_;  // doubled ring: sample n at n mod capacity_ and that + capacity_
+  long long count_ = 0;  // samples received
+  long long cursor_ = 0;  // samples the copy has processed (its count)
+  long step_work_ = 0, max_step_work_ = 0, drops_ = 0;
+  Estimate row_;  // the copy's last row
+  // The job's state between pieces.
+  Phase phase_ = Phase::kSample;
+  bool gap_ = false;
+  Status status_ = Status::kOk;
+  AdaptiveFitter::SearchJob search_job_;
+  Theta job_theta_ = Theta::Zero(), trial_ = Theta::Zero();
+  double job_scale_ = 0.0, next_scale_ = 0.0, lambda_ = 1.0;
+  int iteration_ = 0, halving_ = 0;
+  long rows_done_ = 0, rows_used_ = 0;
+  Pass pass_;
   long long next_acquisition_ = 0;  // count_ at which a failed acquisition is retried
   std::vector<double> search_copy_;  // the window for the frequency search (a copy: oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> columns_;  // [W^{1/2} J | W^{1/2} r], then [Q | e]

@@ -11,7 +11,7 @@
 
 namespace accelid {
 
-inline constexpr std::array<OptionRow<WindowFitOptions>, 10> kWindowFitOptionRows{{
+inline constexpr std::array<OptionRow<WindowFitOptions>, 11> kWindowFitOptionRows{{
     {.name = "window",
      .integer = &WindowFitOptions::window,
      .range = {.min = 16.0, .min_open = false, .zero_ok = true},
@@ -54,6 +54,12 @@ inline constexpr std::array<OptionRow<WindowFitOptions>, 10> kWindowFitOptionRow
      .requirement = "must be >= 0 periods (0: white residuals)",
      .doc = "Newey-West bandwidth of the std, damped periods (0: white residuals)",
      .flag = "--hac-lag-periods"},
+    {.name = "step_budget",
+     .integer = &WindowFitOptions::step_budget,
+     .range = {.min = 4.0, .min_open = false, .zero_ok = true},
+     .requirement = "must be 0 (unlimited) or >= 2 iterations + 2 window sweeps",
+     .doc = "Deferred acquisition work per step, window sweeps (0: unlimited; 4 bounds the worst step)",
+     .flag = "--step-budget"},
     alarm_rate_row<WindowFitOptions>(),
     consistency_window_row<WindowFitOptions>(),
     noise_model_row<WindowFitOptions>(),
