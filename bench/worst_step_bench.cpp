@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "accelid/estimate/registry.hpp"
+#include "accelid/estimate/window_fit/window_fit.hpp"
 #include "accelid/simulate/simulator.hpp"
 #include "worst_step_record.hpp"
 
@@ -75,7 +76,17 @@ void BM_WorstStepAdaptiveUnlimited(benchmark::State& state) {
   });
 }
 
-// BM_WorstStep/<method> for every method of the registry, and BM_WorstStep/adaptive-unlimited.
+// The window fit without the per-step budget (`--step-budget 0`): the acquisition in the step that fills the
+// window. The registry's (BM_WorstStep/window-fit) has the default budget.
+void BM_WorstStepWindowFitUnlimited(benchmark::State& state) {
+  time_every_step(state, [](const WorstStepRecord& record) {
+    accelid::WindowFit::Options options;
+    options.step_budget = 0;
+    return std::make_unique<accelid::WindowFit>(record.scenario.assumed_parameters(), options);
+  });
+}
+
+// BM_WorstStep/<method> for every method of the registry, and the two without a budget.
 [[maybe_unused]] const bool kRegistered = [] {
   for (const accelid::Method method : accelid::all_methods()) {
     const std::string name = "BM_WorstStep/" + std::string(accelid::to_string(method));
@@ -84,6 +95,9 @@ void BM_WorstStepAdaptiveUnlimited(benchmark::State& state) {
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("BM_WorstStep/adaptive-unlimited", BM_WorstStepAdaptiveUnlimited)
+      ->Iterations(3)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_WorstStep/window-fit-unlimited", BM_WorstStepWindowFitUnlimited)
       ->Iterations(3)
       ->Unit(benchmark::kMillisecond);
   return true;

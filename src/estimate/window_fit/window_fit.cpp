@@ -39,6 +39,10 @@ constexpr double kInflationWindows = 8.0;
 constexpr int kMaximumHalvings = 12;
 // Rows of the acquisition's median residual per piece of the bounded step (each an exp, a sin and a cos).
 constexpr long kScaleRowsPerPiece = 64;
+// Work units of a row of the frequency search and of the median residual: a unit is a window row of a
+// sweep, and these rows cost about 3 and 2 of those (BM_WorstStep/window-fit with the budget).
+constexpr long kSearchRowUnits = 3;
+constexpr long kScaleRowUnits = 3;
 
 const OscillatorParameters& validated(const OscillatorParameters& p) {
   p.validate();
@@ -74,9 +78,6 @@ double huber_beta(double c) noexcept {
 void WindowFitOptions::validate() const {
   validate_rows<WindowFitOptions>(*this, kWindowFitOptionRows);
   kWindowFitSearchNested.validate(*this);
-  require_parameter(step_budget == 0 || step_budget >= 2 * iterations + 2, "step_budget",
-                    static_cast<double>(step_budget),
-                    "must be 0 (unlimited) or >= 2 iterations + 2 sweeps (the most a tracking step does)");
 }
 
 WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& options)
@@ -86,8 +87,11 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       bandwidth_(1),
       beta_c_(huber_beta(options_.huber_k)),
       searcher_(first_guess_, options_.search, 0),
-      budget_(options_.step_budget == 0 ? kUnlimitedWork
-                                        : static_cast<long>(options_.step_budget) * (window_ + 1)),
+      // At least a tracking step's 2 iterations + 2 sweeps, so that the replay outruns the samples.
+      budget_(options_.step_budget == 0
+                  ? kUnlimitedWork
+                  : static_cast<long>(std::max(options_.step_budget, 2 * options_.iterations + 2)) *
+                      (window_ + 1)),
       max_lag_(0),
       capacity_(window_),
       search_copy_(static_cast<std::size_t>(window_)),
@@ -122,9 +126,10 @@ long WindowFit::acquisition_work_bound() const noexcept {
   const auto job = searcher_.search_begin(std::span<const double>(search_copy_));
   const long k = window_;
   const long rows = static_cast<long>((job.window.size() + job.stride - 1) / job.stride);
-  const long search = static_cast<long>(job.window.size()) * 2 + static_cast<long>(job.points + 2) * rows + 2;
+  const long search = static_cast<long>(job.window.size()) * (1 + kSearchRowUnits) +
+      kSearchRowUnits * (static_cast<long>(job.points + 2) * rows + 2);
   const long iteration = 2 * k + (kMaximumHalvings + 1) * k;
-  return search + 2 * k + options_.acquisition_iterations * iteration + 4 * k;
+  return search + (kScaleRowUnits + 1) * k + options_.acquisition_iterations * iteration + 4 * k;
 }
 
 void WindowFit::reset() noexcept {
@@ -558,10 +563,11 @@ long WindowFit::next_cost() const noexcept {
         case AdaptiveFitter::SearchJob::Phase::kGrid:
         case AdaptiveFitter::SearchJob::Phase::kBelow:
         case AdaptiveFitter::SearchJob::Phase::kAbove:
-          return static_cast<long>((search_job_.window.size() + search_job_.stride - 1) / search_job_.stride);
-        default: return 1;
+          return kSearchRowUnits *
+              static_cast<long>((search_job_.window.size() + search_job_.stride - 1) / search_job_.stride);
+        default: return kSearchRowUnits;
       }
-    case Phase::kScaleRows: return std::min<long>(kScaleRowsPerPiece, k - rows_done_);
+    case Phase::kScaleRows: return kScaleRowUnits * std::min<long>(kScaleRowsPerPiece, k - rows_done_);
     case Phase::kMedian: return k;
     case Phase::kTrial: return in_range(trial_) ? k : 1;
     case Phase::kFinalCovariance:

@@ -82,10 +82,12 @@
 // copy's work in indivisible pieces while the step's budget of step_budget * K work units lasts. A work unit is
 // one window row of one sweep: a piece is the build of a pass's rows (K units), their orthogonalisation (K),
 // the covariance (K, 2K when the Newey-West bias factor is refreshed), a trial pass of the step halving (K),
-// 64 rows of the acquisition's median residual, the median (K), a piece of the frequency search (one unit
-// per search row, AdaptiveFitter::search_step), one unit for a warmup or waiting sample. A piece starts only
+// 64 rows of the acquisition's median residual (3 units a row: an exp, a sin and a cos), the median (K), a
+// piece of the frequency search (3 units per search row, AdaptiveFitter::search_step: their measured cost),
+// one unit for a sample's bookkeeping. A piece starts only
 // while it fits in what is left of the budget, so
-//     step_work() <= step_work_bound() = step_budget K   (tests/window_fit_bounded_step_test.cpp).
+//     step_work() <= step_work_bound() = max(step_budget, 2 iterations + 2) (K + 1)
+// (tests/window_fit_bounded_step_test.cpp; the + 1: a unit per sample for its bookkeeping).
 // A tracking step costs at most 2 iterations + 2 sweeps, so with no deferred work each sample completes in
 // its own step; after an acquisition the copy replays the samples that arrived meanwhile, at least one more
 // sweep per step than it needs, until it has caught up. Meanwhile the rows are kWarmup (NaN fields). The
@@ -142,8 +144,9 @@ struct WindowFitOptions {
   /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
   NoiseModelKind noise_model = NoiseModelKind::kWhite;
   /// Deferred work per step ("Bounded step" above), window sweeps of K work units; 0: unlimited (the
-  /// acquisition completes in the step that starts it, the rows of a fit without deferral), else
-  /// >= 2 iterations + 2 (the most a tracking step does), so that the replay outruns the samples.
+  /// acquisition completes in the step that starts it, the rows of a fit without deferral), else >= 4; the
+  /// budget in use is at least 2 iterations + 2 (the most a tracking step does), so the replay outruns the
+  /// samples.
   int step_budget = 4;
   AdaptiveFitOptions search{};  ///< the acquisition's frequency search (its search_* fields)
 

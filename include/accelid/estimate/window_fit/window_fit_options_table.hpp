@@ -57,8 +57,9 @@ inline constexpr std::array<OptionRow<WindowFitOptions>, 11> kWindowFitOptionRow
     {.name = "step_budget",
      .integer = &WindowFitOptions::step_budget,
      .range = {.min = 4.0, .min_open = false, .zero_ok = true},
-     .requirement = "must be 0 (unlimited) or >= 2 iterations + 2 window sweeps",
-     .doc = "Deferred acquisition work per step, window sweeps (0: unlimited; 4 bounds the worst step)",
+     .requirement = "must be 0 (unlimited) or >= 4 window sweeps",
+     .doc = "Deferred acquisition work per step, window sweeps, at least 2 iterations + 2 (0: unlimited; 4 "
+            "bounds the worst step)",
      .flag = "--step-budget"},
     alarm_rate_row<WindowFitOptions>(),
     consistency_window_row<WindowFitOptions>(),
