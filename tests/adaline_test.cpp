@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -264,6 +267,58 @@ TEST(Adaline, RejectsBadConfigurationNamingTheParameter) {
     ADD_FAILURE() << "non-finite weights accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("weights"), std::string::npos);
+  }
+}
+
+// A ramp of alpha_P of 0.5" per period-long window against sigma 1" (the survey's anomaly flanks): the output
+// follows it with the weights' centroid delay and the consistency test's ramp term (consistency_monitor.hpp,
+// "Ramps") keeps the rows ok; its prediction variance is 1 + ||g||^2 with g = L^T h + kappa rho, checked against
+// the explicit weight vector; the same ramp with a 1" harmonic at 7.85 w0, which the model lacks, is flagged.
+TEST(Adaline, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
+  const std::uint64_t seed = test::test_seed(3107);
+  ACCELID_SEED_TRACE(seed);
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+  const int k = 629;
+  const double slope = 0.5 / (k * p.dt);
+  const LinearSignal clean = linear_signal(p, 30000, 100.0, 30.0, 0.4);
+  {
+    // The explicit g: L^T h plus kappa times the ramp's component orthogonal to the rows.
+    const AdalineWeights w = initial_weights(p, k, WeightInit::kLeastSquares);
+    const Vector2 b = oscillation_basis(p).at(p.dt);
+    const Vector3 h(1.0, b(0), b(1));
+    Eigen::VectorXd tau(k);
+    for (int j = 0; j < k; ++j) tau(j) = j - (k - 1);
+    const Eigen::MatrixXd lt = w.transpose();
+    const Eigen::VectorXd rho = tau - lt * lt.colPivHouseholderQr().solve(tau);
+    const double kappa = (1.0 - h.dot(w * tau)) / rho.dot(tau);
+    const Eigen::VectorXd g = lt * h + kappa * rho;
+    const Adaline a({.nominal = p, .window = k, .sigma = 1.0});
+    EXPECT_NEAR(a.prediction_variance_factor(), 1.0 + g.squaredNorm(), 1e-9);
+    EXPECT_NEAR(g.dot(tau), 1.0, 1e-9);  // exact on a ramp
+  }
+  for (const double harmonic : {0.0, 1.0}) {
+    Adaline adaline({.nominal = p, .window = k, .sigma = 1.0});
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    int tested = 0, flagged = 0;
+    for (std::size_t n = 0; n < clean.alpha.size(); ++n) {
+      const double t = static_cast<double>(n) * p.dt;
+      const double y = clean.alpha[n] + slope * t + harmonic * std::sin(7.85 * p.omega0 * t) + noise(rng);
+      const Estimate e = adaline.step(y);
+      if (e.status == Status::kWarmup) continue;
+      ++tested;
+      flagged += e.status == Status::kModelMismatch;
+    }
+    const double share = static_cast<double>(flagged) / tested;
+    std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
+    if (harmonic == 0.0) {
+      // Expected share 1e-4, alarms in runs of up to the whiteness window N = 1258: Var(share) <=
+      // a (2 N - 1) / M (consistency_monitor.hpp), Chebyshev at 1 %.
+      const double a = 1e-4;
+      EXPECT_LE(share, a + std::sqrt(a * (2.0 * 1258 - 1) / tested / 0.01));
+    } else {
+      EXPECT_GT(share, 0.5);
+    }
   }
 }
 

@@ -761,5 +761,87 @@ TEST(SlidingLsq, EqualsTheDiffuseKalmanFilterOnTheSameSamples) {
   EXPECT_NEAR(from_kalman.alpha_p, from_lsq.alpha_p, 1e-6);  // docs/theory.md 2.5: to 1e-6 arcsec
 }
 
+// The consistency test's prediction with the ramp term (consistency_monitor.hpp, "Ramps") is the one-step
+// prediction of the least-squares fit with a fourth column, the window's times: a second formulation by pivoted
+// QR of H4 = [H, tau] on the same windows, at the first tested sample and after the first moment has slid and
+// been recomputed, in both forms, with an offset of 1e5 (the survey's element reads ~1e5 arcsec).
+TEST(SlidingLsq, ConsistencyPredictionIsTheFitWithASlopeColumn) {
+  const std::uint64_t seed = accelid::test::test_seed(2011);
+  ACCELID_SEED_TRACE(seed);
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+  const int window = 629;
+  const OscillationBasis basis = oscillation_basis(p);
+  Eigen::MatrixXd h4(window, 4);
+  h4.leftCols<3>() = lsq_design_matrix(basis, p.dt, window);
+  for (int j = 0; j < window; ++j) h4(j, 3) = static_cast<double>(j - (window - 1));
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(h4);
+  Eigen::Vector4d next;
+  next << 1.0, basis.at(p.dt)(0), basis.at(p.dt)(1), 1.0;
+  // var(e) / sigma^2 = 1 + h4^T (H4^T H4)^{-1} h4 = 1 + ||R^{-T} P^T h4||^2.
+  Eigen::Vector4d v = qr.colsPermutation().transpose() * next;
+  qr.matrixR().topLeftCorner<4, 4>().triangularView<Eigen::Upper>().transpose().solveInPlace(v);
+  const double factor = 1.0 + v.squaredNorm();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const ModelSignal signal{basis, p.dt, 1e5, {40.0, -25.0}};
+  const int n_samples = 3 * window + 17;
+  std::vector<double> y(static_cast<std::size_t>(n_samples));
+  for (int n = 0; n < n_samples; ++n) y[static_cast<std::size_t>(n)] = signal.at(n) + 0.003 * n + noise(rng);
+  for (const LsqForm form : {LsqForm::kDirect, LsqForm::kRecursive}) {
+    SlidingLsq lsq(p, {.window = window, .form = form, .sigma = 2.0});
+    EXPECT_NEAR(lsq.prediction_variance_factor(), factor, 1e-12 * factor);
+    int checked = 0;
+    for (int n = 0; n < n_samples; ++n) {
+      const Estimate e = lsq.step(y[static_cast<std::size_t>(n)]);
+      if (n < window) continue;
+      const Eigen::Map<const Eigen::VectorXd> previous(y.data() + n - window, window);
+      const double predicted = next.dot(qr.solve(Eigen::VectorXd(previous)));
+      const double error = y[static_cast<std::size_t>(n)] - predicted;
+      // nis = e^2 / (sigma^2 factor); the error is O(1), the samples 1e5: agreement to ~1e-8 of the error.
+      ASSERT_NEAR(std::sqrt(e.nis * 4.0 * factor), std::abs(error), 1e-7) << "sample " << n;
+      ++checked;
+    }
+    EXPECT_EQ(checked, n_samples - window);
+  }
+}
+
+// A ramp of alpha_P of 0.5" per period-long window (the survey's anomaly flanks) against sigma 1": the estimate
+// follows it with the centroid's delay, as documented, so the rows stay ok (without the ramp term the prediction
+// sat 0.25" off and the whiteness test flagged them); the same ramp with a 1" harmonic at 7.85 w0, which the
+// model lacks, is still flagged.
+TEST(SlidingLsq, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
+  const std::uint64_t seed = accelid::test::test_seed(2012);
+  ACCELID_SEED_TRACE(seed);
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+  const int window = 629;
+  const double slope = 0.5 / (window * p.dt);  // arcsec/s
+  const ModelSignal signal{oscillation_basis(p), p.dt, 100.0, {30.0, -20.0}};
+  const int n_samples = 30000;
+  for (const double harmonic : {0.0, 1.0}) {
+    SlidingLsq lsq(p, {.window = window, .sigma = 1.0});
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    int tested = 0, flagged = 0;
+    for (int n = 0; n < n_samples; ++n) {
+      const double t = signal.time(n);
+      const double y = signal.at(n) + slope * t + harmonic * std::sin(7.85 * p.omega0 * t) + noise(rng);
+      const Estimate e = lsq.step(y);
+      if (e.status == Status::kWarmup) continue;
+      ++tested;
+      flagged += e.status == Status::kModelMismatch;
+    }
+    const double share = static_cast<double>(flagged) / tested;
+    std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
+    if (harmonic == 0.0) {
+      // Expected share 1e-4; alarms come in runs of up to the whiteness window N = 1258, Var(share) <=
+      // a (2 N - 1) / M (consistency_monitor.hpp), and Chebyshev at 1 %: share <= a + sqrt(Var / 0.01).
+      const double a = 1e-4;
+      EXPECT_LE(share, a + std::sqrt(a * (2.0 * 1258 - 1) / tested / 0.01));
+    } else {
+      EXPECT_GT(share, 0.5);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace accelid

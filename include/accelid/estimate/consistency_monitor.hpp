@@ -41,10 +41,28 @@
 // tests. While it is not (white, or auto on white innovations) v_i = u_i and the NIS test gets nis itself, so
 // the monitor is as without a model.
 //
+// Ramps (RampPrediction, WindowMoment below). A window estimator's alpha_P is a weighted mean over its window,
+// so while alpha_P ramps (a slope c per sample) the estimate refers to the window's centroid and the next
+// sample lies c (1 - l_P . tau) above it (tau_j = j - (K - 1), the sample times relative to the newest): a
+// prediction bias that the NIS and whiteness tests see as a misfit although the estimator tracks alpha_P as
+// its model says. The window estimators therefore predict the next sample with a ramp term,
+//     y_hat = h^T z + kappa rho^T x,   rho = tau - L^T d,   d = (L L^T)^{-1} L tau,
+//     kappa = (1 - h^T L tau) / (rho^T tau),
+// where z = L x are the outputs (rows L, 3 x K), h = (1, b_C(dt), b_S(dt)) and rho is the component of the
+// ramp orthogonal to the rows of L: rho^T x vanishes on every signal the rows reproduce (for the least-squares
+// rows L = (H^T H)^{-1} H^T, d = H^T tau and rho is the ramp's residual off the columns of H), so the prediction
+// is unchanged on the model, and it is exact on a ramp (h^T L tau + kappa rho^T tau = 1). That is the one-step
+// prediction of the least-squares fit with a fourth column tau, the slope; alpha_P itself is not refitted. Its
+// error variance is sigma^2 (1 + ||g||^2), g = L^T h + kappa rho, and rho^T x = m - d^T z with the window's
+// first moment m = sum tau_j x_j, which slides in O(1) (WindowMoment). A curvature of alpha_P, a step, an
+// oscillation the model lacks or coloured noise still leave their residual: only the straight line is absorbed.
+//
 // Reference: Y. Bar-Shalom, X. R. Li, T. Kirubarajan, "Estimation with Applications to Tracking and
 // Navigation", Wiley 2001, sec. 5.4 (the time-average NIS test); theory in docs/consistency.md.
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -149,6 +167,105 @@ class ConsistencyMonitor {
   bool variance_alarm_ = false;
   WhitenessTest whiteness_;
   NoiseModel noise_;
+};
+
+/// The ramp term of a window estimator's one-step prediction (see "Ramps" above): y_hat = h^T z +
+/// kappa (m - d^T z), z the outputs, m the window's first moment (WindowMoment::moment()).
+struct RampPrediction {
+  Vector3 d = Vector3::Zero();  ///< (L L^T)^{-1} L tau
+  double kappa = 0.0;  ///< (1 - h^T L tau) / (rho^T tau); 0: no ramp term (the ramp lies in the rows' span)
+  double variance_factor = 1.0;  ///< var(y - y_hat) / sigma^2 = 1 + ||L^T h + kappa rho||^2
+
+  /// The prediction from the outputs z = L x and the first moment m of the same window.
+  double predict(const Vector3& h, const Vector3& z, double moment) const noexcept {
+    return h.dot(z) + kappa * (moment - d.dot(z));
+  }
+};
+
+/// d = (L L^T)^{-1} L tau for rows L (3 x K, column K - 1 the newest sample), by LDLT of the 3 x 3 L L^T (O(K),
+/// no allocation); zero when L L^T is not positive definite (e.g. zero weights).
+template <class Rows>
+Vector3 ramp_projection(const Rows& rows) noexcept {
+  const Eigen::Index k = rows.cols();
+  Matrix3 gram = Matrix3::Zero();
+  Vector3 lt = Vector3::Zero();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Vector3 l = rows.col(j);
+    gram.noalias() += l * l.transpose();
+    lt += static_cast<double>(j - (k - 1)) * l;
+  }
+  const Eigen::LDLT<Matrix3> ldlt(gram);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0.0))
+    return Vector3::Zero();
+  const Vector3 d = ldlt.solve(lt);
+  return d.allFinite() ? d : Vector3::Zero();
+}
+
+/// kappa and the variance factor for rows L, h and d (ramp_projection(), or H^T tau for least-squares rows).
+/// O(K), no allocation. kappa = 0 (the prediction h^T z alone) when rho^T tau <= 1e-12 tau^T tau: a window so
+/// short that the ramp is in the span of the rows.
+template <class Rows>
+RampPrediction ramp_prediction(const Rows& rows, const Vector3& h, const Vector3& d) noexcept {
+  const Eigen::Index k = rows.cols();
+  double lh2 = 0.0, lh_rho = 0.0, rho2 = 0.0, rho_tau = 0.0, tau2 = 0.0, h_lt = 0.0;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Vector3 l = rows.col(j);
+    const double tau = static_cast<double>(j - (k - 1));
+    const double lh = h.dot(l);
+    const double rho = tau - d.dot(l);
+    lh2 += lh * lh;
+    lh_rho += lh * rho;
+    rho2 += rho * rho;
+    rho_tau += rho * tau;
+    tau2 += tau * tau;
+    h_lt += lh * tau;
+  }
+  RampPrediction out;
+  out.d = d;
+  if (rho_tau > 1e-12 * tau2 && std::isfinite(rho_tau)) out.kappa = (1.0 - h_lt) / rho_tau;
+  else out.d = Vector3::Zero();
+  out.variance_factor = 1.0 + lh2 + 2.0 * out.kappa * lh_rho + out.kappa * out.kappa * rho2;
+  return out;
+}
+
+/// The first moment m = sum_j tau_j x_j (tau_j = j - (K - 1), j = 0 the oldest) and the sum of a sliding window
+/// of K values, slid in O(1) per value and recomputed from the window every K values (so that rounding cannot
+/// accumulate) or while it is not finite.
+class WindowMoment {
+ public:
+  WindowMoment() = default;
+  explicit WindowMoment(int window) : window_(window) {}
+  void reset() noexcept {
+    sum_ = 0.0;
+    moment_ = 0.0;
+    since_recompute_ = 0;
+  }
+  /// `entering` joined the window and `leaving` left it; `window` points at the K values after the slide,
+  /// oldest first (read only for the recompute).
+  void slide(double entering, double leaving, const double* window) noexcept {
+    // Every older value's tau drops by one: m' = m - (sum - leaving) - tau_0 leaving, tau_0 = -(K - 1).
+    moment_ += static_cast<double>(window_) * leaving - sum_;
+    sum_ += entering - leaving;
+    if (++since_recompute_ >= window_ || !std::isfinite(moment_) || !std::isfinite(sum_)) recompute(window);
+  }
+  void recompute(const double* window) noexcept {
+    double s = 0.0, m = 0.0;
+    for (int j = 0; j < window_; ++j) {
+      s += window[j];
+      m += static_cast<double>(j - (window_ - 1)) * window[j];
+    }
+    sum_ = s;
+    moment_ = m;
+    since_recompute_ = 0;
+  }
+  double moment() const noexcept { return moment_; }
+  double sum() const noexcept { return sum_; }
+
+ private:
+  int window_ = 0;
+  int since_recompute_ = 0;
+  double sum_ = 0.0;
+  double moment_ = 0.0;
 };
 
 }  // namespace accelid

@@ -77,6 +77,7 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
   initial_weights_ = weights;
   weights_ = weights;
   line_ = Eigen::VectorXd::Zero(2 * options_.window);
+  moment_ = WindowMoment(options_.window);
   next_basis_ = oscillation_basis(options_.nominal).at(options_.nominal.dt);
   if (!std::isnan(options_.sigma)) {
     const int w = options_.consistency_window > 0 ? options_.consistency_window
@@ -90,13 +91,11 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
 }
 
 void Adaline::update_prediction_factor() noexcept {
-  // ||L^T h||^2, h = (1, b_C(dt), b_S(dt)): one pass over the weights' columns.
-  double sum = 0.0;
-  for (Eigen::Index j = 0; j < weights_.cols(); ++j) {
-    const double c = weights_(0, j) + next_basis_(0) * weights_(1, j) + next_basis_(1) * weights_(2, j);
-    sum += c * c;
-  }
-  prediction_factor_ = 1.0 + sum;
+  // 1 + ||L^T h + kappa rho||^2, h = (1, b_C(dt), b_S(dt)), with the ramp term of the current weights
+  // (consistency_monitor.hpp, "Ramps"): two passes over the weights' columns.
+  const Vector3 h(1.0, next_basis_(0), next_basis_(1));
+  ramp_ = ramp_prediction(weights_, h, ramp_projection(weights_));
+  prediction_factor_ = ramp_.variance_factor;
 }
 
 Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept {
@@ -110,7 +109,9 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
   monitor_.push(out.nis, error);
   out.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
   // Only a window of measured samples has the white noise the variance assumes.
-  predicted_next_ = measured_run_ >= options_.window ? predicted_next_sample() : kNaN;
+  predicted_next_ = measured_run_ >= options_.window
+                        ? ramp_.predict(Vector3(1.0, next_basis_(0), next_basis_(1)), last_, moment_.moment())
+                        : kNaN;
   out.status = monitor_.apply(out.status);
   return out;
 }
@@ -133,6 +134,7 @@ void Adaline::reset() noexcept {
   have_last_ = false;
   adaptations_ = 0;
   monitor_.reset();
+  moment_.reset();
   predicted_next_ = kNaN;
   update_prediction_factor();
 }
@@ -150,6 +152,7 @@ void Adaline::push(double sample) noexcept {
     norm2_ = delay_line().squaredNorm();
     since_recompute_ = 0;
   }
+  if (monitor_.enabled()) moment_.slide(sample, oldest, line_.data() + head_);
 }
 
 double Adaline::predicted_next_sample() const noexcept {

@@ -104,8 +104,15 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   newest_map_ = direct.newest;
   qr_.setThreshold(options.rank_tolerance);
   next_basis_ = basis_.at(params.dt);
-  const Vector3 h(1.0, next_basis_(0), next_basis_(1));
-  prediction_factor_ = 1.0 + h.dot(gram_inverse_ * h);
+  next_h_ = Vector3(1.0, next_basis_(0), next_basis_(1));
+  // The ramp-aware prediction (consistency_monitor.hpp, "Ramps"): for the least-squares rows d = H^T tau.
+  if (coefficients_.separable()) {
+    Vector3 d = Vector3::Zero();
+    for (int j = 0; j < window_; ++j) d += static_cast<double>(j - (window_ - 1)) * design_.row(j).transpose();
+    ramp_ = ramp_prediction(coefficients_.rows, next_h_, d);
+  }
+  prediction_factor_ = ramp_.variance_factor;
+  moment_ = WindowMoment(window_);
   if (!std::isnan(options.sigma) && coefficients_.separable()) {
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
     const int w =
@@ -120,7 +127,10 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
 
 Estimate SlidingLsq::step(double alpha) noexcept {
   const double predicted = predicted_next_;
+  if (std::isnan(inverse_prediction_variance_)) return step_unchecked(alpha);  // no sigma: no test
+  const double leaving = values_[head_ + 1];  // the window's oldest sample, which this step replaces
   Estimate e = step_unchecked(alpha);
+  moment_.slide(values_[head_ + window_], leaving, window_values().data());  // as stored (a gap as 0)
   // Only a complete clean window (kOk) predicts the next sample; the test uses its error on the next one.
   if (e.status != Status::kOk) {
     predicted_next_ = kNaN;
@@ -130,7 +140,7 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   e.nis = error * error * inverse_prediction_variance_;
   monitor_.push(e.nis, error);
   e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
-  predicted_next_ = e.alpha_p + next_basis_(0) * e.alpha_c + next_basis_(1) * e.alpha_s;
+  predicted_next_ = ramp_.predict(next_h_, Vector3(e.alpha_p, e.alpha_c, e.alpha_s), moment_.moment());
   e.status = monitor_.apply(e.status);
   return e;
 }
@@ -169,6 +179,7 @@ void SlidingLsq::reset() noexcept {
   window_sum_.clear();
   wraps_since_sum_recompute_ = 0;
   monitor_.reset();
+  moment_.reset();
   predicted_next_ = kNaN;
 }
 

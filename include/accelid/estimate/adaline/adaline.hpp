@@ -28,9 +28,12 @@
 //
 // Consistency test (consistency_monitor.hpp, docs/consistency.md). After an output from a window of measured
 // samples, the next sample is predicted with the nominal basis, y_hat = alpha_P + alpha_C b_C(dt) +
-// alpha_S b_S(dt) = h^T L x, h = (1, b_C(dt), b_S(dt)). The new sample's noise is independent of the window's,
+// alpha_S b_S(dt) + kappa rho^T x = g^T x, g = L^T h + kappa rho, h = (1, b_C(dt), b_S(dt)), where the ramp
+// term (consistency_monitor.hpp, "Ramps": rho the component of the window's times orthogonal to the rows of L,
+// rho^T x from the line's first moment, O(1)) keeps a ramp of alpha_P, which the output follows with the
+// weights' centroid delay, from reading as a misfit. The new sample's noise is independent of the window's,
 // so for white noise and weights that are unbiased for the element
-//     var(y - y_hat) = sigma^2 (1 + ||L^T h||^2),   (y - y_hat)^2 / var ~ chi^2(1)
+//     var(y - y_hat) = sigma^2 (1 + ||g||^2),   (y - y_hat)^2 / var ~ chi^2(1)
 // (recomputed, O(K), after each online update of L). Consecutive errors are correlated by O(1/K) only (one
 // sample's weight); the window test treats them as independent (docs/consistency.md measures the resulting
 // false-alarm rate). Reported as `nis`; while the test alarms, rows that would be kOk are kModelMismatch.
@@ -178,7 +181,7 @@ class Adaline {
   long adaptation_count() const noexcept { return adaptations_; }
   /// The consistency test.
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
-  /// var(y - y_hat) / sigma^2 = 1 + ||L^T h||^2 of the one-step prediction error (header).
+  /// var(y - y_hat) / sigma^2 = 1 + ||L^T h + kappa rho||^2 of the one-step prediction error (header).
   double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
  private:
@@ -208,6 +211,8 @@ class Adaline {
   bool have_last_ = false;
   long adaptations_ = 0;
   ConsistencyMonitor monitor_;
+  RampPrediction ramp_;  // the prediction's ramp term for the current weights (consistency_monitor.hpp, "Ramps")
+  WindowMoment moment_;  // the delay line's first moment, slid while the consistency test is on
   double prediction_factor_ = 1.0;
   double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
 };

@@ -57,10 +57,13 @@
 // Status per output: kWarmup (fewer than K samples since reset; NaN fields), kGap, kRankDeficient, kOk.
 //
 // Consistency test (consistency_monitor.hpp, docs/consistency.md). After a complete clean window, the next
-// sample is predicted from that window's estimate, y_hat = alpha_P + alpha_C b_C(dt) + alpha_S b_S(dt), and
-// the prediction error e = y - y_hat is normalised: the new sample's noise is independent of the window's, so
-// under the model with white noise
-//     var(e) = sigma^2 (1 + h^T (H^T H)^{-1} h),   h = (1, b_C(dt), b_S(dt)),   e^2 / var(e) ~ chi^2(1)
+// sample is predicted from that window's estimate, y_hat = alpha_P + alpha_C b_C(dt) + alpha_S b_S(dt) plus
+// the ramp term kappa r^T y (consistency_monitor.hpp, "Ramps": r the residual of the window's times off the
+// columns of H, so that a ramp of alpha_P, which the estimate follows with its centroid's delay, does not read
+// as a misfit; r^T y from the window's first moment, O(1)), and the prediction error e = y - y_hat is
+// normalised: the new sample's noise is independent of the window's, so under the model with white noise
+//     var(e) = sigma^2 (1 + h^T (H^T H)^{-1} h + kappa^2 r^T r),   h = (1, b_C(dt), b_S(dt)),
+//     e^2 / var(e) ~ chi^2(1)
 // ((H^T H)^{-1} = L L^T, constant, computed at construction). Consecutive errors share K - 1 window samples and
 // are correlated only through the estimate, by O(1/K) (the weight h^T l_{K-1} of one sample); the window test
 // treats them as independent (docs/consistency.md measures the false-alarm rate this gives). The value is
@@ -180,7 +183,7 @@ class SlidingLsq {
   int gaps_in_window() const noexcept;
   /// The consistency test.
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
-  /// var(e) / sigma^2 = 1 + h^T (H^T H)^{-1} h of the one-step prediction error (header).
+  /// var(e) / sigma^2 = 1 + h^T (H^T H)^{-1} h + kappa^2 r^T r of the one-step prediction error (header).
   double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
  private:
@@ -266,6 +269,9 @@ class SlidingLsq {
   // Consistency test: the prediction of the next sample from the last complete window (NaN: none).
   ConsistencyMonitor monitor_;
   Vector2 next_basis_ = Vector2::Zero();  // b(dt)
+  Vector3 next_h_ = Vector3::Zero();  // h = (1, b_C(dt), b_S(dt))
+  RampPrediction ramp_;  // the prediction's ramp term (consistency_monitor.hpp, "Ramps")
+  WindowMoment moment_;  // the window's first moment, slid while the consistency test is on
   double prediction_factor_ = 1.0;
   double inverse_prediction_variance_ = kNaN;  // 1 / (sigma^2 prediction_factor_), NaN without sigma
   double predicted_next_ = kNaN;
