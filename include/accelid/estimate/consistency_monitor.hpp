@@ -222,8 +222,10 @@ RampPrediction ramp_prediction(const Rows& rows, const Vector3& h, const Vector3
   }
   RampPrediction out;
   out.d = d;
-  if (rho_tau > 1e-12 * tau2 && std::isfinite(rho_tau)) out.kappa = (1.0 - h_lt) / rho_tau;
-  else out.d = Vector3::Zero();
+  if (rho_tau > 1e-12 * tau2 && std::isfinite(rho_tau))
+    out.kappa = (1.0 - h_lt) / rho_tau;
+  else
+    out.d = Vector3::Zero();
   out.variance_factor = 1.0 + lh2 + 2.0 * out.kappa * lh_rho + out.kappa * out.kappa * rho2;
   return out;
 }

@@ -110,8 +110,8 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
   out.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
   // Only a window of measured samples has the white noise the variance assumes.
   predicted_next_ = measured_run_ >= options_.window
-                        ? ramp_.predict(Vector3(1.0, next_basis_(0), next_basis_(1)), last_, moment_.moment())
-                        : kNaN;
+      ? ramp_.predict(Vector3(1.0, next_basis_(0), next_basis_(1)), last_, moment_.moment())
+      : kNaN;
   out.status = monitor_.apply(out.status);
   return out;
 }

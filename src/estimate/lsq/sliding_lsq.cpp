@@ -108,7 +108,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   // The ramp-aware prediction (consistency_monitor.hpp, "Ramps"): for the least-squares rows d = H^T tau.
   if (coefficients_.separable()) {
     Vector3 d = Vector3::Zero();
-    for (int j = 0; j < window_; ++j) d += static_cast<double>(j - (window_ - 1)) * design_.row(j).transpose();
+    for (int j = 0; j < window_; ++j)
+      d += static_cast<double>(j - (window_ - 1)) * design_.row(j).transpose();
     ramp_ = ramp_prediction(coefficients_.rows, next_h_, d);
   }
   prediction_factor_ = ramp_.variance_factor;

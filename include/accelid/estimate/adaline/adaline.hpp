@@ -211,7 +211,8 @@ class Adaline {
   bool have_last_ = false;
   long adaptations_ = 0;
   ConsistencyMonitor monitor_;
-  RampPrediction ramp_;  // the prediction's ramp term for the current weights (consistency_monitor.hpp, "Ramps")
+  RampPrediction
+      ramp_;  // the prediction's ramp term for the current weights (consistency_monitor.hpp, "Ramps")
   WindowMoment moment_;  // the delay line's first moment, slid while the consistency test is on
   double prediction_factor_ = 1.0;
   double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
