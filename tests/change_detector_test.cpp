@@ -3,11 +3,12 @@
 // effect on AR(1)-correlated innovations (false alarms without it, at most one per 1e5 samples with it), with
 // f from the whiteness test and with f the detector identifies itself, that identification kept free of a
 // change's transient (a second step is found as fast as the first), and the adaptive estimator's false
-// detections on constant-alpha_P records with AR(1) noise.
+// detections on constant-alpha_P records with AR(1) noise, and the running-mean-NIS gate on its f.
 #include "accelid/estimate/adaptive/change_detector.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -200,6 +201,43 @@ TEST(ChangeDetector, AdaptiveEkfOnAr1RecordsAtMostOneFalseDetectionPer1e5Samples
     std::printf("tau %g s: %ld false detections in %ld samples (%.2f per 1e5)\n", tau, detections, samples,
                 1e5 * static_cast<double>(detections) / static_cast<double>(samples));
     EXPECT_LE(detections, samples / 100000);
+  }
+}
+
+// AdaptiveEkf::kCorrelationGate, the running mean NIS below which the detector applies the identified f: on
+// constant-alpha_P default records with 1" AR(1) sensor noise (5, 20, 40 s) it stays below the gate after the
+// start-up (f applied: the sensor noise's correlation is what it corrects for), on the hard scenario's records
+// (model error the filter absorbs: a resonant harmonic, drifting w0, forcing) it reaches the gate. A gate below
+// the first or above the second fails.
+TEST(ChangeDetector, AdaptiveEkfCorrelationGateSeparatesNoiseFromModelError) {
+  const std::uint64_t seed = test::test_seed(1);
+  ACCELID_SEED_TRACE(seed);
+  const auto largest_scale = [](const Scenario& s, std::uint64_t record_seed) {
+    const SimulatedRecord record = simulate(s, record_seed);
+    AdaptiveEkf ekf(s.assumed_parameters(), AdaptiveEkf::Options{});
+    double largest = 0.0;
+    for (std::size_t i = 0; i < record.size(); ++i) {
+      ekf.step(record.alpha[i]);
+      if (static_cast<double>(i) * s.dt >= 200.0) largest = std::max(largest, ekf.innovation_scale());
+    }
+    return largest;
+  };
+  for (const double tau : {5.0, 20.0, 40.0}) {
+    Scenario s = default_scenario();
+    s.ar1_sigma = 1.0;
+    s.ar1_tau = tau;
+    for (std::uint64_t r = 0; r < 3; ++r) {
+      const double largest = largest_scale(s, seed + r);
+      std::printf("AR(1) tau %g s, seed %llu: largest running mean NIS %.3f\n", tau,
+                  static_cast<unsigned long long>(seed + r), largest);
+      EXPECT_LT(largest, AdaptiveEkf::kCorrelationGate);
+    }
+  }
+  for (std::uint64_t r = 0; r < 3; ++r) {
+    const double largest = largest_scale(hard_scenario(), seed + r);
+    std::printf("hard, seed %llu: largest running mean NIS %.3f\n", static_cast<unsigned long long>(seed + r),
+                largest);
+    EXPECT_GE(largest, AdaptiveEkf::kCorrelationGate);
   }
 }
 

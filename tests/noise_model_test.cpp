@@ -131,6 +131,34 @@ TEST(NoiseModel, IdentifiesASimulatedAr1) {
   }
 }
 
+// auto on a coloured record stays on once on (noise_model.hpp, "When the model is in use"): white plus an AR(1)
+// of 200 samples' correlation time (tau 20 s at 10 Hz, half the variance), the default element's period. The
+// Ljung-Box statistic of the window dips below its threshold and the window's identification looks implausible
+// now and then; with the model off there, a row would get the white std, sqrt(s^2 f) ~ 14x too small. Every
+// row after the first one in use keeps a factor of at least sqrt(s^2) (s^2 the window's mean square).
+TEST(NoiseModel, AutoStaysOnOverACorrelatedRecord) {
+  const std::uint64_t seed = test::test_seed(2714);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  const double phi = std::exp(-1.0 / 200.0);
+  long off_after_on = 0, rows = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    NoiseModel model(NoiseModelKind::kAuto, 0.5e-4, 628);
+    bool on = false;
+    for (double x : white_plus_ar1(phi, 0.5, 6000, rng)) {
+      model.push(x);
+      on = on || model.active();
+      if (!on) continue;
+      ++rows;
+      off_after_on += !model.active() || !(model.std_factor() > 1.0);
+    }
+    EXPECT_TRUE(on) << trial;
+  }
+  std::printf("auto on white plus AR(1), 4 records: off on %ld of %ld rows after the first in use\n",
+              off_after_on, rows);
+  EXPECT_EQ(off_after_on, 0);
+}
+
 // auto on white values: the model is in use only on the rows the whiteness test alone would flag (expected
 // share alarm_rate, runs of up to a window: Chebyshev bound), and there the whitened value is the value itself.
 TEST(NoiseModel, AutoKeepsWhiteValuesBitForBit) {

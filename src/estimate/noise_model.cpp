@@ -65,7 +65,8 @@ namespace {
 // trapezoid stops there, and in a young window (lags up to n / 4) that tail is most of f. The tail's decay is
 // that of the last two positive lags, r_K phi_t / (1 - phi_t), phi_t = (r_K / r_{K'})^{1 / (K - K')}, added
 // while r_K is significant.
-double long_run_ratio_with_tail(const WhitenessTest& engine, double f) noexcept {
+// `span` gets the lags the estimate spans: the last positive lag, plus the tail's 2 / (1 - phi_t) when added.
+double long_run_ratio_with_tail(const WhitenessTest& engine, double f, double& span) noexcept {
   const int h = engine.lags_in_use();
   const std::vector<int>& lags = engine.lags();
   int last = -1;
@@ -73,6 +74,7 @@ double long_run_ratio_with_tail(const WhitenessTest& engine, double f) noexcept 
     if (!(engine.autocorrelation(j) > 0.0)) break;
     last = j;
   }
+  span = last >= 0 ? lags[static_cast<std::size_t>(last)] : 1.0;
   if (last < 1) return f;
   const double r_k = engine.autocorrelation(last);
   const double r_previous = engine.autocorrelation(last - 1);
@@ -81,6 +83,7 @@ double long_run_ratio_with_tail(const WhitenessTest& engine, double f) noexcept 
   const double phi_t =
       std::pow(r_k / r_previous,
                1.0 / (lags[static_cast<std::size_t>(last)] - lags[static_cast<std::size_t>(last - 1)]));
+  span += 2.0 / (1.0 - phi_t);
   return f + 2.0 * r_k * phi_t / (1.0 - phi_t);
 }
 
@@ -103,16 +106,32 @@ double NoiseModel::push(double u) noexcept {
   u = std::clamp(u, -WhitenessTest::kClamp, WhitenessTest::kClamp);
   const bool alarm = engine_.push(u);
   const bool tested = engine_.count() >= WhitenessTest::kMinCount;
-  active_ = kind_ == NoiseModelKind::kAr1 ? tested : alarm;
+  const bool was_active = active_;
+  // auto, once on, stays on while the engine tests: its Ljung-Box statistic on a coloured record dips below the
+  // threshold now and then, and a row there with the white std would be `ok` (the monitor's tests had the
+  // whitened values) and sqrt(s^2 f) too confident.
+  active_ = kind_ == NoiseModelKind::kAr1 ? tested : tested && (alarm || was_active);
   if (active_) {
-    const double f = long_run_ratio_with_tail(engine_, engine_.long_run_ratio());
-    model_ = from_moments(engine_.lag1(), f, engine_.mean_square());
-    std_factor_ = std::sqrt(model_.mean_square * model_.variance_ratio);
+    double span = 1.0;
+    const double f = long_run_ratio_with_tail(engine_, engine_.long_run_ratio(), span);
+    const NoiseParameters identified = from_moments(engine_.lag1(), f, engine_.mean_square());
     // auto takes the correlation for AR(1) noise only where it looks like it: no significantly negative
     // autocorrelation (a periodic residual of a model error has them near half a period), and a correlation
     // time 1 / (1 - phi) within a quarter of the window (a level error or a drift looks like an AR(1) slower
-    // than the window can measure). Otherwise the whiteness test goes on flagging the rows.
-    if (kind_ == NoiseModelKind::kAuto) active_ = plausible(engine_, model_);
+    // than the window can measure). An implausible window while the model is on keeps the last plausible
+    // model (correlation beyond it still alarms the tests on the values it whitens); before, the rows stay
+    // with the whiteness test. A window that finds no positive correlation at all (r_1 <= 0 or f <= 1, the
+    // white model) switches it off again.
+    if (kind_ != NoiseModelKind::kAuto || plausible(engine_, identified)) {
+      model_ = identified;
+      // f's own sampling error (header "The std"): relative variance 4 L / n for a sum over L lags of a
+      // window of n values; the factor uses f's upper kFactorConfidence bound.
+      const double relative_variance = 4.0 * span / static_cast<double>(engine_.count());
+      std_factor_ = std::sqrt(model_.mean_square * model_.variance_ratio *
+                              (1.0 + kFactorConfidence * std::sqrt(relative_variance)));
+    } else if (!was_active || identified.phi == 0.0) {
+      active_ = false;
+    }
   }
   return whitener_.push(u, parameters());
 }

@@ -24,6 +24,15 @@
 // size n / f, and the variance the std assumed corrected to s^2; for an AR(1) alone f = (1 + phi) / (1 - phi)).
 // The estimates themselves are unchanged.
 //
+// The std. f is identified from a window of up to four periods, and with a correlation time of tens of seconds
+// that window holds few correlation times: f's sampling error is large (a sum of the r_k over L lags of n
+// values has relative variance ~4 L / n, the truncated long-run-variance estimator's), and a row whose f came
+// out low is over-confident. So the factor uses f's upper kFactorConfidence-sigma bound,
+//     std_factor() = sqrt(s^2 f (1 + kFactorConfidence sqrt(4 L / n))),
+// L the lags the estimate spans (the last positive lag, plus the AR(1) tail's 2 / (1 - phi_t) when added):
+// about the inflation E[f / f_hat] ~ 1 + var(f_hat) / f^2 that makes the mean z^2 1, and it shrinks as the
+// window fills. Measured in docs/tracking.md ("Coloured noise").
+//
 // Prewhitening. The white-plus-AR(1) sum is an ARMA(1, 1): m_i = u_i - phi u_{i-1} is an MA(1) with lag-0 and
 // lag-1 covariances g0 = (1 - lambda)(1 + phi^2) + lambda (1 - phi^2), g1 = -phi (1 - lambda), so
 // m_i = eps_i + theta eps_{i-1} with theta / (1 + theta^2) = rho = g1 / g0 (the invertible root
@@ -34,11 +43,16 @@
 // fed its own whitened innovations (Whitener). With phi = theta = 0 (white), v_i = u_i exactly.
 //
 // When the model is in use. kWhite: never (the estimators as without a model). kAr1: as soon as the engine
-// tests (64 values). kAuto: while the engine's Ljung-Box test on the raw u (lags up to two periods, a window of
-// up to four, at the whiteness test's rate) finds correlation that raises their long-run variance, and the
-// correlation is one an AR(1) can have (noise_model.cpp: no significantly negative r_k, a correlation time
-// within a quarter of the window; a model error's periodic or level residual is not taken for noise). A white
-// record thus keeps its outputs bit for bit except on the rare rows where that test alarms.
+// tests (64 values). kAuto: from the first row where the engine's Ljung-Box test on the raw u (lags up to two
+// periods, a window of up to four, at the whiteness test's rate) finds correlation that raises their long-run
+// variance and the correlation is one an AR(1) can have (noise_model.cpp: no significantly negative r_k, a
+// correlation time within a quarter of the window; a model error's periodic or level residual is not taken
+// for noise). Once on it stays on until the window finds no positive correlation at all (r_1 <= 0 or
+// f <= 1): the Ljung-Box statistic of a coloured record dips below its threshold now and then, and an
+// identification window that looks implausible keeps the last plausible model. Either way a row with the white std would be `ok` (the monitor's tests were fed whitened values) and
+// sqrt(s^2 f) too confident; correlation beyond the model in use still alarms the tests on the values it
+// whitens. A white record thus keeps its outputs bit for bit except after a (rare) row where that test alarms
+// with a plausible AR(1), until its window's r_1 or f falls back.
 //
 // push() is O(|K|) (the engine, about 12 lags), noexcept, allocation-free.
 #pragma once
@@ -91,6 +105,9 @@ class Whitener {
 
 class NoiseModel {
  public:
+  /// z of the upper confidence bound of f that the std uses (header "The std").
+  static constexpr double kFactorConfidence = 1.0;
+
   /// White, never in use.
   NoiseModel() = default;
   /// alarm_rate in (0, 0.5) (the significance of the auto switch), period_samples >= 1 (the longest lag).

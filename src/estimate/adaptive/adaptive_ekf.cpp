@@ -207,7 +207,7 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   // and applies it only while the running mean NIS is below 1.5: above, the correlation is model error the
   // filter absorbs (a resonant harmonic, drift), not sensor noise, and scaling by it hid real changes.
   const double scale = std::sqrt(s * memory_.innovation_scale());
-  if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < 1.5)) {
+  if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < kCorrelationGate)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
     // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
     // at once, and the memory restarts short.

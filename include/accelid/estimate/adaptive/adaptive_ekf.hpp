@@ -193,6 +193,16 @@ class AdaptiveEkf {
   static constexpr long kUnlimitedBudget = std::numeric_limits<long>::max();
   /// The work of one filter step (a propagation with sensitivities and the covariance kernels), units.
   static constexpr long kFilterWork = 4;
+  /// The change detector applies the innovations' identified correlation (change_detector.hpp) only while the
+  /// running mean NIS over the memory N (innovation_scale()) is below this: above, the correlation is model
+  /// error the filter absorbs, not sensor noise. Under the model that mean is an exponential average of
+  /// chi^2(1) values, 2 N - 1 of them in effect (sd 0.028 at the default N = 1256, upper 1e-4 quantile 1.10);
+  /// correlated innovations divide that count by f_2 = 1 + 2 sum_k r_k^2 (squares of Gaussians correlate by
+  /// r_k^2), which AR(1) sensor noise of 5-40 s makes 10-100, so the mean's spread is several times wider and
+  /// f_2 would have to be identified too. Measured instead (change_detector_test,
+  /// ChangeDetector.AdaptiveEkfCorrelationGateSeparatesNoiseFromModelError): after the start-up its largest value on
+  /// default records with 1" AR(1) noise of 5, 20, 40 s is 1.35 (white: 1.24), on hard records 1.55-1.61.
+  static constexpr double kCorrelationGate = 1.5;
 
   /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
   Estimate step(double alpha) noexcept;
@@ -264,6 +274,8 @@ class AdaptiveEkf {
   /// The memory in use now, samples: N in steady state, shorter after a detected change (infinite with
   /// memory_whole).
   double effective_memory_samples() const noexcept;
+  /// The running mean NIS over the memory, floored at 1 (finite_memory.hpp): the change detector's gate.
+  double innovation_scale() const noexcept { return memory_.innovation_scale(); }
   /// Changes of alpha_P the detector has signalled since the last reset.
   long changes_detected() const noexcept { return changes_detected_; }
   /// Samples the start-up has passed over as not explained by the model (start-up check), since the last
