@@ -76,12 +76,12 @@ void BM_WorstStepAdaptiveUnlimited(benchmark::State& state) {
   });
 }
 
-// The window fit without the per-step budget (`--step-budget 0`): the acquisition in the step that fills the
+// The window fit without the per-step budget (`--sweep-budget 0`): the acquisition in the step that fills the
 // window. The registry's (BM_WorstStep/window-fit) has the default budget.
 void BM_WorstStepWindowFitUnlimited(benchmark::State& state) {
   time_every_step(state, [](const WorstStepRecord& record) {
     accelid::WindowFit::Options options;
-    options.step_budget = 0;
+    options.sweep_budget = 0;
     return std::make_unique<accelid::WindowFit>(record.scenario.assumed_parameters(), options);
   });
 }

@@ -198,10 +198,10 @@ TEST(CliSafety, AnOptionOfAnotherMethodIsRefusedNamingItsMethod) {
   const std::string input = (d / "in.csv").string();
   write_file(input, record(100));
   const std::map<std::string, std::string> values{
-      {"--equilibrium", "stable"},   {"--model", "ode"},     {"--phi", "closed"},
-      {"--form", "direct"},          {"--gaps", "flag"},     {"--weights", input},
-      {"--reference-cols", "a,b,c"}, {"--window", "100"},    {"--memory", "whole"},
-      {"--change-memory", "0.5"},    {"--step-budget", "64"}};
+      {"--equilibrium", "stable"},   {"--model", "ode"},      {"--phi", "closed"},
+      {"--form", "direct"},          {"--gaps", "flag"},      {"--weights", input},
+      {"--reference-cols", "a,b,c"}, {"--window", "100"},     {"--memory", "whole"},
+      {"--change-memory", "0.5"},    {"--step-budget", "64"}, {"--sweep-budget", "4"}};
   const std::set<std::string> switches{"--diffuse", "--smooth", "--adapt"};
   for (const cli::OptionOwner& row : cli::kEstimateOptionOwners) {
     std::string method;

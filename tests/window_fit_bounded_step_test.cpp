@@ -4,7 +4,7 @@
 //  * no step does more work (window rows of the deferred job and of the step itself, the estimator's work
 //    counter) than the documented bound, while the unbudgeted estimator does the acquisition in one step of
 //    many times that;
-//  * the rows of the budgeted estimator equal those of the unbudgeted one (step_budget 0) bit for bit wherever
+//  * the rows of the budgeted estimator equal those of the unbudgeted one (sweep_budget 0) bit for bit wherever
 //    both are estimates, with the same statuses, and the extra warmup rows per acquisition stay below the
 //    documented deferral.
 // Seeds fixed and printed.
@@ -50,7 +50,7 @@ struct Comparison {
 
 Comparison compare(const Scenario& s, const std::vector<double>& alpha, WindowFit::Options options) {
   WindowFit bounded(s.assumed_parameters(), options);
-  options.step_budget = 0;
+  options.sweep_budget = 0;
   WindowFit unbounded(s.assumed_parameters(), options);
   Comparison c;
   c.bound = bounded.step_work_bound();
@@ -93,9 +93,9 @@ TEST(WindowFitBoundedStep, DefaultBudgetBoundsEveryStepAndKeepsTheRows) {
   const std::vector<double> alpha = every_job_record(s);
   std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
   const WindowFit::Options options{};
-  ASSERT_EQ(options.step_budget, 4);
+  ASSERT_EQ(options.sweep_budget, 4);
   const Comparison c = compare(s, alpha, options);
-  const long window = c.bound / options.step_budget - 1;
+  const long window = c.bound / options.sweep_budget - 1;
   EXPECT_EQ(c.bound, 4 * (window + 1));
   EXPECT_LE(c.max_work, c.bound);
   // The deferral saves what the counter sees: the acquisition is tens of sweeps.
@@ -138,7 +138,7 @@ TEST(WindowFitBoundedStep, ShortWindowAndTheSmallestBudgetKeepTheRows) {
   for (std::size_t k = alpha.size() / 2; k < alpha.size(); ++k) alpha[k] = jump[k];
   WindowFit::Options options;
   options.iterations = 2;
-  options.step_budget = 4;  // raised to 2 iterations + 2 = 6
+  options.sweep_budget = 4;  // raised to 2 iterations + 2 = 6
   std::printf("seeds %u, %u, %zu samples\n", kSeed + 2, kSeed + 3, alpha.size());
   const Comparison c = compare(s, alpha, options);
   EXPECT_LE(c.max_work, c.bound);
@@ -149,12 +149,12 @@ TEST(WindowFitBoundedStep, ShortWindowAndTheSmallestBudgetKeepTheRows) {
 TEST(WindowFitBoundedStep, BudgetIsAtLeastATrackingStep) {
   WindowFit::Options options;
   options.iterations = 3;
-  options.step_budget = 4;
+  options.sweep_budget = 4;
   const WindowFit fit(default_scenario().assumed_parameters(), options);
   EXPECT_EQ(fit.step_work_bound(), (2 * 3 + 2) * static_cast<long>(fit.window() + 1));
-  options.step_budget = 3;
+  options.sweep_budget = 3;
   EXPECT_THROW(WindowFit(default_scenario().assumed_parameters(), options), std::invalid_argument);
-  options.step_budget = 0;
+  options.sweep_budget = 0;
   EXPECT_EQ(WindowFit(default_scenario().assumed_parameters(), options).step_work_bound(),
             WindowFit::kUnlimitedWork);
 }

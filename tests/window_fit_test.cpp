@@ -85,10 +85,10 @@ TEST(WindowFit, RejectsBadOptions) {
 }
 
 // The accuracy tests below read the rows from the first full window on: they run without the bounded step's
-// deferral (step_budget 0), whose rows equal these bit for bit once it has caught up
+// deferral (sweep_budget 0), whose rows equal these bit for bit once it has caught up
 // (tests/window_fit_bounded_step_test.cpp).
 WindowFitOptions unbudgeted(WindowFitOptions o = {}) {
-  o.step_budget = 0;
+  o.sweep_budget = 0;
   return o;
 }
 

@@ -88,9 +88,9 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       beta_c_(huber_beta(options_.huber_k)),
       searcher_(first_guess_, options_.search, 0),
       // At least a tracking step's 2 iterations + 2 sweeps, so that the replay outruns the samples.
-      budget_(options_.step_budget == 0
+      budget_(options_.sweep_budget == 0
                   ? kUnlimitedWork
-                  : static_cast<long>(std::max(options_.step_budget, 2 * options_.iterations + 2)) *
+                  : static_cast<long>(std::max(options_.sweep_budget, 2 * options_.iterations + 2)) *
                       (window_ + 1)),
       max_lag_(0),
       capacity_(window_),

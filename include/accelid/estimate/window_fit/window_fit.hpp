@@ -76,17 +76,17 @@
 // (consistency_monitor.hpp) on the one-step prediction error normalised by s^2 (1 + h^T (J^T W J)^{-1} h g),
 // g = max(1, alpha_P's averaged inflation below), with s estimated on K - 5 degrees of freedom (set_scale_dof).
 //
-// Bounded step (the default: Options::step_budget = 4 sweeps; 0 = unlimited). The acquisition is a resumable
+// Bounded step (the default: Options::sweep_budget = 4 sweeps; 0 = unlimited). The acquisition is a resumable
 // job, and the estimator's rows come from a "virtual" copy of the unbudgeted estimator that runs behind the
 // samples: each step() stores its sample in the ring (which holds K + max_lag() samples) and then runs that
-// copy's work in indivisible pieces while the step's budget of step_budget * K work units lasts. A work unit is
+// copy's work in indivisible pieces while the step's budget of sweep_budget * K work units lasts. A work unit is
 // one window row of one sweep: a piece is the build of a pass's rows (K units), their orthogonalisation (K),
 // the covariance (K, 2K when the Newey-West bias factor is refreshed), a trial pass of the step halving (K),
 // 64 rows of the acquisition's median residual (3 units a row: an exp, a sin and a cos), the median (K), a
 // piece of the frequency search (3 units per search row, AdaptiveFitter::search_step: their measured cost),
 // one unit for a sample's bookkeeping. A piece starts only
 // while it fits in what is left of the budget, so
-//     step_work() <= step_work_bound() = max(step_budget, 2 iterations + 2) (K + 1)
+//     step_work() <= step_work_bound() = max(sweep_budget, 2 iterations + 2) (K + 1)
 // (tests/window_fit_bounded_step_test.cpp; the + 1: a unit per sample for its bookkeeping).
 // A tracking step costs at most 2 iterations + 2 sweeps, so with no deferred work each sample completes in
 // its own step; after an acquisition the copy replays the samples that arrived meanwhile, at least one more
@@ -147,7 +147,7 @@ struct WindowFitOptions {
   /// acquisition completes in the step that starts it, the rows of a fit without deferral), else >= 4; the
   /// budget in use is at least 2 iterations + 2 (the most a tracking step does), so the replay outruns the
   /// samples.
-  int step_budget = 4;
+  int sweep_budget = 4;
   AdaptiveFitOptions search{};  ///< the acquisition's frequency search (its search_* fields)
 
   /// Throws std::invalid_argument naming the field and its valid range.
@@ -192,7 +192,7 @@ class WindowFit {
   long acquisitions() const noexcept { return acquisitions_; }
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
   /// Work units of the last step() and the largest since reset ("Bounded step"); step_work_bound(): the
-  /// documented bound of both (kUnlimitedWork with step_budget 0).
+  /// documented bound of both (kUnlimitedWork with sweep_budget 0).
   long step_work() const noexcept { return step_work_; }
   long max_step_work() const noexcept { return max_step_work_; }
   long step_work_bound() const noexcept { return budget_; }
