@@ -312,10 +312,8 @@ TEST(Adaline, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
     const double share = static_cast<double>(flagged) / tested;
     std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
     if (harmonic == 0.0) {
-      // Expected share 1e-4, alarms in runs of up to the whiteness window N = 1258: Var(share) <=
-      // a (2 N - 1) / M (consistency_monitor.hpp), Chebyshev at 1 %.
-      const double a = 1e-4;
-      EXPECT_LE(share, a + std::sqrt(a * (2.0 * 1258 - 1) / tested / 0.01));
+      // Expected share 1e-4 (the alarm rate), alarms in runs of up to the whiteness window N = 1258.
+      EXPECT_LE(share, test::chance_flag_share_bound(1e-4, 1258, tested));
     } else {
       EXPECT_GT(share, 0.5);
     }

@@ -26,24 +26,11 @@ namespace {
 
 constexpr unsigned kSeed = 20260712;
 
-std::vector<double> every_job_record(Scenario& s) {
-  s = test::wrong_guesses(default_scenario());
-  s.duration = 1000.0;
-  s.alpha_p_step = 10.0;
-  s.omega0_step = 0.08;
-  s.omega0_step_time = 400.0;
-  std::vector<double> alpha = simulate(s, kSeed).alpha;
-  // A burst of 30 samples 600" off: past max_consecutive_outliers, the gate's recovery.
-  const auto burst = static_cast<std::size_t>(700.0 / s.dt);
-  for (std::size_t k = burst; k < burst + 30; ++k) alpha[k] += 600.0;
-  return alpha;
-}
-
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(AdaptiveBoundedStep, NoStepExceedsTheDocumentedWorkBound) {
   Scenario s;
-  const std::vector<double> alpha = every_job_record(s);
+  const std::vector<double> alpha = test::every_job_record(s, kSeed);
   std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
   // The default (--step-budget 64), and no budget through the option (--step-budget 0).
   AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{});
@@ -75,7 +62,7 @@ TEST(AdaptiveBoundedStep, NoStepExceedsTheDocumentedWorkBound) {
 
 TEST(AdaptiveBoundedStep, RowsEqualTheUnbudgetedEstimatorsWhereBothEstimate) {
   Scenario s;
-  const std::vector<double> alpha = every_job_record(s);
+  const std::vector<double> alpha = test::every_job_record(s, kSeed);
   AdaptiveEkf bounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kStepBudget);
   AdaptiveEkf unbounded(s.assumed_parameters(), AdaptiveEkf::Options{}, AdaptiveEkf::kUnlimitedBudget);
   long both = 0, differ = 0, extra_warmup = 0, status_differ = 0;
@@ -115,7 +102,7 @@ TEST(AdaptiveBoundedStep, RowsEqualTheUnbudgetedEstimatorsWhereBothEstimate) {
 // at most two windows more warmup rows.
 TEST(AdaptiveBoundedStep, RowsAfterAQuietLeadAreWithinAQuarterStdOfTheUnbudgeted) {
   Scenario s;
-  const std::vector<double> swing = every_job_record(s);
+  const std::vector<double> swing = test::every_job_record(s, kSeed);
   std::mt19937_64 rng(kSeed + 1);
   std::normal_distribution<double> noise(0.0, s.sigma);
   std::vector<double> alpha;

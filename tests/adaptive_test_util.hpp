@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <vector>
 
 #include "accelid/estimate/adaptive/adaptive_ekf.hpp"
 #include "accelid/estimate/adaptive/adaptive_model.hpp"
 #include "accelid/simulate/scenario.hpp"
+#include "accelid/simulate/simulator.hpp"
 
 namespace accelid::test {
 
@@ -37,6 +39,21 @@ inline std::vector<Estimate> run(AdaptiveEkf& ekf, const std::vector<double>& al
   out.reserve(alpha.size());
   for (const double value : alpha) out.push_back(ekf.step(value));
   return out;
+}
+
+/// BM_WorstStep's record (bench/worst_step_record.hpp), which triggers every deferred job of a bounded step:
+/// the start-up or acquisition, an alpha_P step of 10", w0 +8 % at 400 s and a burst of 30 samples 600" off
+/// at 700 s (past max_consecutive_outliers: the gate's recovery).
+inline std::vector<double> every_job_record(Scenario& s, unsigned seed) {
+  s = wrong_guesses(default_scenario());
+  s.duration = 1000.0;
+  s.alpha_p_step = 10.0;
+  s.omega0_step = 0.08;
+  s.omega0_step_time = 400.0;
+  std::vector<double> alpha = simulate(s, seed).alpha;
+  const auto burst = static_cast<std::size_t>(700.0 / s.dt);
+  for (std::size_t k = burst; k < burst + 30; ++k) alpha[k] += 600.0;
+  return alpha;
 }
 
 }  // namespace accelid::test

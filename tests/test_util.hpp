@@ -44,6 +44,13 @@ inline constexpr bool kSanitizerBuild = false;
 /// memory and UB checks of the same code paths. Bounds derived from the run count stay valid either way.
 constexpr int monte_carlo_runs(int runs, int reduced) { return kSanitizerBuild ? reduced : runs; }
 
+/// The largest share of flagged rows a consistency monitor at alarm rate `a` can show by chance over `rows`
+/// rows: alarms come in runs of up to its whiteness window `window`, so Var(share) <= a (2 window - 1) / rows
+/// (consistency_monitor.hpp), and Chebyshev at 1 %: share <= a + sqrt(Var / 0.01).
+inline double chance_flag_share_bound(double a, int window, int rows) {
+  return a + std::sqrt(a * (2.0 * window - 1.0) / rows / 0.01);
+}
+
 }  // namespace accelid::test
 
 #define ACCELID_SEED_TRACE(seed) SCOPED_TRACE("seed = " + std::to_string(seed) + " (override: ACCELID_SEED)")

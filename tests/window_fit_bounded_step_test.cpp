@@ -27,20 +27,6 @@ namespace {
 
 constexpr unsigned kSeed = 20260712;
 
-// BM_WorstStep's record (bench/worst_step_record.hpp): the acquisition, an alpha_P step, w0 +8 % at 400 s and
-// a burst of 30 samples 600" off at 700 s.
-std::vector<double> every_job_record(Scenario& s) {
-  s = test::wrong_guesses(default_scenario());
-  s.duration = 1000.0;
-  s.alpha_p_step = 10.0;
-  s.omega0_step = 0.08;
-  s.omega0_step_time = 400.0;
-  std::vector<double> alpha = simulate(s, kSeed).alpha;
-  const auto burst = static_cast<std::size_t>(700.0 / s.dt);
-  for (std::size_t k = burst; k < burst + 30; ++k) alpha[k] += 600.0;
-  return alpha;
-}
-
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 struct Comparison {
@@ -90,7 +76,7 @@ void expect_rows_equal(const Comparison& c, long samples) {
 
 TEST(WindowFitBoundedStep, DefaultBudgetBoundsEveryStepAndKeepsTheRows) {
   Scenario s;
-  const std::vector<double> alpha = every_job_record(s);
+  const std::vector<double> alpha = test::every_job_record(s, kSeed);
   std::printf("seed %u, %zu samples\n", kSeed, alpha.size());
   const WindowFit::Options options{};
   ASSERT_EQ(options.sweep_budget, 4);
@@ -110,7 +96,7 @@ TEST(WindowFitBoundedStep, DefaultBudgetBoundsEveryStepAndKeepsTheRows) {
 // that fail (kRankDeficient) and are retried every eighth of a window; the budgeted copy replays them too.
 TEST(WindowFitBoundedStep, FailedAcquisitionsAndRetriesKeepTheRows) {
   Scenario s;
-  const std::vector<double> swing = every_job_record(s);
+  const std::vector<double> swing = test::every_job_record(s, kSeed);
   std::mt19937_64 rng(kSeed + 1);
   std::normal_distribution<double> noise(0.0, s.sigma);
   std::vector<double> alpha;
