@@ -312,7 +312,8 @@ void AdaptiveEkf::predict(double dt) noexcept {
     q_timed = process_noise_of(actual, options_, radians_per_signal_unit_);
     // Sub-steps no longer than the nominal ones (the RK4 accuracy the nominal grid was sized for).
     // At most kMaxBridgedSubsteps (step(alpha, dt) restarts beyond max_bridged_step()).
-    const int substeps = propagator_.substeps() * static_cast<int>(std::max(1.0, std::ceil(ratio)));
+    const double factor = std::clamp(std::ceil(ratio), 1.0, static_cast<double>(kMaxBridgedSubsteps));
+    const int substeps = propagator_.substeps() * static_cast<int>(factor);
     x_predicted_ =
         adaptive::OscillatorPropagator(first_guess_.equilibrium, dt, substeps).propagate(x_, transition_);
   } else {
@@ -458,9 +459,9 @@ Estimate AdaptiveEkf::step(double alpha, double dt) noexcept {
     ++long_gaps_;
     return step(alpha);
   }
-  if (!started() && startup_.phase() != adaptive::StartupController::Phase::kCollect &&
-      dt > max_bridged_step()) [[unlikely]] {
-    // The same while the start-up's work is deferred (its later samples are re-read on their own grid).
+  if (!started() && dt > max_bridged_step()) [[unlikely]] {
+    // The same before the start: while the window is collected (a start-up window is one stretch of the
+    // grid) and while the start-up's work is deferred (its later samples are re-read on their own steps).
     startup_.restart();
     ++long_gaps_;
     replaying_ = false;
