@@ -200,6 +200,32 @@ TEST(EvaluateMonteCarlo, KalmanMeanNisIsOne) {
   EXPECT_NEAR(lsq.mean_nis, 1.0, 5.0 * std::sqrt(2.0 / static_cast<double>(lsq.nis_count)));
 }
 
+TEST(EvaluateMonteCarlo, HonestyComparesWithTheTruthAtTheTimeTheEstimateRefersTo) {
+  // A slow ramp of alpha_P (a tanh change 4000 s wide, slope c = 0.01 "/s at its centre): the LSQ row at t
+  // estimates alpha_P(t_ref), t_ref the window's centroid (K - 1) dt / 2 = 62.75 s back, so against the truth
+  // at t it is off by c (t - t_ref) ~ 0.63", about 6 of its std (sigma sqrt(4 / K) ~ 0.13" for 2 periods of
+  // the damped oscillation, K = 252): mean z^2 ~ 37 at t. Against the truth at t_ref its error is the window
+  // mean's: the ramp's curvature (at most 0.77 x 80 / (2 W^2) = 2e-6 "/s^2) biases a window mean by half of it
+  // times the window's time variance (126^2 / 12 s^2), about 1e-3", far below the noise. So mean z^2 = 1,
+  // tested against [0.5, 2] (the honesty target) widened by the result's own Monte Carlo half-width.
+  const std::uint64_t seed = test::test_seed(2412);
+  ACCELID_SEED_TRACE(seed);
+  Scenario s = small_scenario(900.0);
+  s.alpha_p_step = 80.0;
+  s.step_time = 450.0;
+  s.step_width = 4000.0;
+  const MethodFactory factory(s, {Method::kLsq});
+  MonteCarloOptions o;
+  o.runs = 4;
+  o.base_seed = seed;
+  o.keep_curves = false;
+  const MonteCarloResult r = run_monte_carlo(factory, o);
+  const MethodMetrics& lsq = *r.find(Method::kLsq);
+  ASSERT_GT(lsq.ok_share, 0.9) << "a ramp the window follows is no model mismatch";
+  EXPECT_GT(lsq.z_var, 0.5 - lsq.z_var_bound);
+  EXPECT_LT(lsq.z_var, 2.0 + lsq.z_var_bound);
+}
+
 TEST(EvaluateMonteCarlo, SettlingTimesOfTheSlidingWindowAreBracketed) {
   // LSQ, window K dt = 126 s (K = 252), sigma = 1", threshold 3 CRLB ~ 0.19" on the ensemble RMSE of 8 runs.
   //  * start: the first estimate (t = (K - 1) dt) already has RMSE ~ CRLB (8 RMSE^2/CRLB^2 ~ chi^2_8, which

@@ -43,9 +43,40 @@ SpanIndices span_indices(const std::vector<double>& t, double begin, double end)
   return s;
 }
 
-/// Adds the estimates of samples [first, first + out.size()) to the run's statistics.
+/// The true alpha_P at time `time` (linear between samples, held beyond the record's ends). `near` is the
+/// sample index to search back from: the time an estimate refers to is at or before its own sample.
+double alpha_p_true_at(const SimulatedRecord& record, double time, std::size_t near) {
+  const std::vector<double>& t = record.t;
+  std::size_t i = std::min(near, t.size() - 1);
+  while (i > 0 && t[i] > time) --i;
+  if (i + 1 >= t.size() || t[i] >= time) return record.alpha_p_true[i];
+  const double w = (time - t[i]) / (t[i + 1] - t[i]);
+  return (1.0 - w) * record.alpha_p_true[i] + w * record.alpha_p_true[i + 1];
+}
+
+/// Where an estimator's `t_ref` extra output is (the time its alpha_P refers to), if it has one.
+struct TimeReference {
+  std::ptrdiff_t index = -1;
+  std::vector<double> extra;
+};
+
+TimeReference time_reference(const Estimator& estimator) {
+  const auto names = estimator.extra_output_names();
+  TimeReference ref;
+  const auto at = std::find(names.begin(), names.end(), "t_ref");
+  if (at == names.end()) return ref;
+  ref.index = at - names.begin();
+  ref.extra.resize(names.size());
+  return ref;
+}
+
+/// Adds the estimates of samples [first, first + out.size()) to the run's statistics. The normalised error of
+/// an `ok` row compares alpha_P with the truth at the time it refers to (`t_ref` where the estimator has one:
+/// its std is that of alpha_P(t_ref), docs/cli.md); the RMSE columns compare at the sample's own time, the
+/// error a real-time user sees.
 void add_estimates(MethodRun& run, const SimulatedRecord& record, const SpanIndices& span, std::size_t first,
-                   std::span<const Estimate> out, bool keep_estimate) {
+                   std::span<const Estimate> out, bool keep_estimate, const Estimator& estimator,
+                   TimeReference& ref) {
   for (std::size_t j = 0; j < out.size(); ++j) {
     const std::size_t i = first + j;
     const Estimate& e = out[j];
@@ -64,7 +95,13 @@ void add_estimates(MethodRun& run, const SimulatedRecord& record, const SpanIndi
     if (!std::isfinite(e.alpha_p)) continue;
     ++run.span_rows;
     if (e.status == Status::kOk && e.alpha_p_std > 0.0 && std::isfinite(e.alpha_p_std)) {
-      const double z = (e.alpha_p - record.alpha_p_true[i]) / e.alpha_p_std;
+      double truth = record.alpha_p_true[i];
+      if (ref.index >= 0) {
+        estimator.extra_outputs(record.t[i], e, ref.extra);
+        const double t_ref = ref.extra[static_cast<std::size_t>(ref.index)];
+        if (std::isfinite(t_ref)) truth = alpha_p_true_at(record, t_ref, i);
+      }
+      const double z = (e.alpha_p - truth) / e.alpha_p_std;
       run.z_ok.add_error(z);
       run.ok_beyond3 += std::abs(z) > 3.0 ? 1 : 0;
     }
@@ -83,13 +120,15 @@ MethodRun run_method(Estimator& estimator, const SimulatedRecord& record, const 
   run.alpha_p_error.resize(n);
   if (keep_estimate) run.alpha_p_estimate.resize(n);
   std::array<Estimate, kChunk> out;
+  TimeReference ref = time_reference(estimator);
   Clock::duration stepping{};
   for (std::size_t first = 0; first < n; first += kChunk) {
     const std::size_t count = std::min(kChunk, n - first);
     const auto start = Clock::now();
     for (std::size_t j = 0; j < count; ++j) out[j] = estimator.step(record.alpha[first + j]);
     stepping += Clock::now() - start;
-    add_estimates(run, record, span, first, std::span<const Estimate>(out.data(), count), keep_estimate);
+    add_estimates(run, record, span, first, std::span<const Estimate>(out.data(), count), keep_estimate,
+                  estimator, ref);
   }
   run.step_ns = std::chrono::duration<double, std::nano>(stepping).count();
   return run;
