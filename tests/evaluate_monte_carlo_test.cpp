@@ -205,8 +205,8 @@ TEST(EvaluateMonteCarlo, HonestyComparesWithTheTruthAtTheTimeTheEstimateRefersTo
   // estimates alpha_P(t_ref), t_ref the window's centroid (K - 1) dt / 2 = 62.75 s back, so against the truth
   // at t it is off by c (t - t_ref) ~ 0.63", several times its std (a K = 252 window mean of 1" noise is of
   // order 0.1"), so mean z^2 against the truth at t is far above 2. Against the truth at t_ref its error is
-  // the window mean's: the ramp's curvature (at most 0.77 x 80 / (2 W^2) = 2e-6 "/s^2) biases a window mean by half of it
-  // times the window's time variance (126^2 / 12 s^2), about 1e-3", far below the noise. So mean z^2 = 1,
+  // the window mean's: the ramp's curvature (at most 0.77 x 80 / (2 W^2) = 2e-6 "/s^2) biases a window mean
+  // by half of it times the window's time variance (126^2 / 12 s^2), about 1e-3", far below the noise. So mean z^2 = 1,
   // tested against [0.5, 2] (the honesty target) widened by the result's own Monte Carlo half-width.
   const std::uint64_t seed = test::test_seed(2412);
   ACCELID_SEED_TRACE(seed);
