@@ -296,28 +296,10 @@ TEST(Adaline, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
     EXPECT_NEAR(a.prediction_variance_factor(), 1.0 + g.squaredNorm(), 1e-9);
     EXPECT_NEAR(g.dot(tau), 1.0, 1e-9);  // exact on a ramp
   }
-  for (const double harmonic : {0.0, 1.0}) {
-    Adaline adaline({.nominal = p, .window = k, .sigma = 1.0});
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> noise(0.0, 1.0);
-    int tested = 0, flagged = 0;
-    for (std::size_t n = 0; n < clean.alpha.size(); ++n) {
-      const double t = static_cast<double>(n) * p.dt;
-      const double y = clean.alpha[n] + slope * t + harmonic * std::sin(7.85 * p.omega0 * t) + noise(rng);
-      const Estimate e = adaline.step(y);
-      if (e.status == Status::kWarmup) continue;
-      ++tested;
-      flagged += e.status == Status::kModelMismatch;
-    }
-    const double share = static_cast<double>(flagged) / tested;
-    std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
-    if (harmonic == 0.0) {
-      // Expected share 1e-4 (the alarm rate), alarms in runs of up to the whiteness window N = 1258.
-      EXPECT_LE(share, test::chance_flag_share_bound(1e-4, 1258, tested));
-    } else {
-      EXPECT_GT(share, 0.5);
-    }
-  }
+  test::expect_ramp_passes_and_harmonic_is_flagged(
+      [&] { return Adaline({.nominal = p, .window = k, .sigma = 1.0}); },
+      [&](int n) { return clean.alpha[static_cast<std::size_t>(n)]; }, p.dt, p.omega0, slope,
+      static_cast<int>(clean.alpha.size()), 1258, seed);
 }
 
 #ifdef EIGEN_RUNTIME_NO_MALLOC

@@ -817,28 +817,9 @@ TEST(SlidingLsq, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
   const double slope = 0.5 / (window * p.dt);  // arcsec/s
   const ModelSignal signal{oscillation_basis(p), p.dt, 100.0, {30.0, -20.0}};
   const int n_samples = 30000;
-  for (const double harmonic : {0.0, 1.0}) {
-    SlidingLsq lsq(p, {.window = window, .sigma = 1.0});
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> noise(0.0, 1.0);
-    int tested = 0, flagged = 0;
-    for (int n = 0; n < n_samples; ++n) {
-      const double t = signal.time(n);
-      const double y = signal.at(n) + slope * t + harmonic * std::sin(7.85 * p.omega0 * t) + noise(rng);
-      const Estimate e = lsq.step(y);
-      if (e.status == Status::kWarmup) continue;
-      ++tested;
-      flagged += e.status == Status::kModelMismatch;
-    }
-    const double share = static_cast<double>(flagged) / tested;
-    std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
-    if (harmonic == 0.0) {
-      // Expected share 1e-4 (the alarm rate), alarms in runs of up to the whiteness window N = 1258.
-      EXPECT_LE(share, test::chance_flag_share_bound(1e-4, 1258, tested));
-    } else {
-      EXPECT_GT(share, 0.5);
-    }
-  }
+  test::expect_ramp_passes_and_harmonic_is_flagged(
+      [&] { return SlidingLsq(p, {.window = window, .sigma = 1.0}); }, [&](int n) { return signal.at(n); },
+      p.dt, p.omega0, slope, n_samples, 1258, seed);
 }
 
 }  // namespace

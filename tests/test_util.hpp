@@ -6,8 +6,12 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
+
+#include "accelid/types.hpp"
 
 namespace accelid::test {
 
@@ -49,6 +53,38 @@ constexpr int monte_carlo_runs(int runs, int reduced) { return kSanitizerBuild ?
 /// (consistency_monitor.hpp), and Chebyshev at 1 %: share <= a + sqrt(Var / 0.01).
 inline double chance_flag_share_bound(double a, int window, int rows) {
   return a + std::sqrt(a * (2.0 * window - 1.0) / rows / 0.01);
+}
+
+/// The ramp check of a windowed estimator's consistency test: `make()` gives a fresh estimator (alarm rate
+/// 1e-4, whiteness window `whiteness_window`), stepped over `samples` values `clean(n) + slope t + h sin(7.85 w0
+/// t)` plus unit white noise (seed `seed`), t = n dt. With h = 0 (a ramp the window follows) the flagged share is
+/// at most chance; with a 1" harmonic far from the model's frequency most rows are flagged.
+template <typename Make, typename Clean>
+void expect_ramp_passes_and_harmonic_is_flagged(Make make, Clean clean, double dt, double omega0,
+                                                double slope, int samples, int whiteness_window,
+                                                std::uint64_t seed) {
+  for (const double harmonic : {0.0, 1.0}) {
+    auto estimator = make();
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    int tested = 0, flagged = 0;
+    for (int n = 0; n < samples; ++n) {
+      const double t = static_cast<double>(n) * dt;
+      const double y = clean(n) + slope * t + harmonic * std::sin(7.85 * omega0 * t) + noise(rng);
+      const Estimate e = estimator.step(y);
+      if (e.status == Status::kWarmup) continue;
+      ++tested;
+      flagged += e.status == Status::kModelMismatch;
+    }
+    const double share = static_cast<double>(flagged) / tested;
+    std::printf("harmonic %g: flagged %d of %d rows\n", harmonic, flagged, tested);
+    if (harmonic == 0.0) {
+      // Expected share 1e-4 (the alarm rate), alarms in runs of up to the whiteness window.
+      EXPECT_LE(share, chance_flag_share_bound(1e-4, whiteness_window, tested));
+    } else {
+      EXPECT_GT(share, 0.5);
+    }
+  }
 }
 
 }  // namespace accelid::test
