@@ -243,13 +243,16 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--filter", f->filter,
                   "--scenario survey: the survey filter, blackman:S|gaussian:S|none (as accelid gravity; "
                   "default: from --resolution)");
-  cmd->add_option("--resolution", f->resolution,
-                  "--scenario survey: half-wavelength resolution, m: a Blackman filter of 2 x this / the "
-                  "line's median speed, and the lsq/adaline window from it (unless --filter)")
+  cmd->add_option(
+         "--resolution", f->resolution,
+         "--scenario survey: half-wavelength resolution, m: a Blackman filter of 2 x this / the "
+         "line's median speed, and from it the lsq/adaline window, kalman's q_r and adaptive's memory "
+         "(unless --filter)")
       ->capture_default_str();
-  cmd->add_option("--estimator-delay", f->estimator_delay,
-                  "--scenario survey: auto (t - t_ref, or the measured step delay) | S: the row at t is "
-                  "reduced at t - S")
+  cmd->add_option(
+         "--estimator-delay", f->estimator_delay,
+         "--scenario survey: auto (t - t_ref, or the measured response's centroid) | S: the row at t is "
+         "reduced at t - S")
       ->capture_default_str();
   cmd->callback([f] { run_evaluate(*f); });
 }

@@ -26,7 +26,8 @@ Scenario short_survey() {
 
 TEST(GravitySurvey, TheEstimatorAddsAtMostTwentyPercentToTheFiltersOwnError) {
   // As `accelid evaluate --scenario survey` configures it: the filter from the default resolution (1440 m),
-  // the LSQ window from the filter, each row reduced at its t_ref (no navigation lag given).
+  // the LSQ window, kalman's q_r and adaptive's memory from the filter, each row reduced at its t_ref or at
+  // the centroid of the method's measured response (no navigation lag given).
   const Scenario s = short_survey();
   SurveyEvaluationOptions o;
   o.runs = test::monte_carlo_runs(4, 2);
@@ -34,24 +35,84 @@ TEST(GravitySurvey, TheEstimatorAddsAtMostTwentyPercentToTheFiltersOwnError) {
   o.resolution = 1440.0;
   const double speed = survey_line_median_speed(s);
   MethodOptions mo;
-  mo.window_periods = survey_window_periods(filter_for_resolution(o.resolution, speed).length_s,
-                                            s.assumed_parameters().period());
+  apply_survey_choices(mo, s, filter_for_resolution(o.resolution, speed).length_s);
   EXPECT_EQ(mo.window_periods, 1.0);
-  const MethodFactory factory(s, {Method::kLsq}, mo);
+  const MethodFactory factory(s, {Method::kLsq, Method::kKalman, Method::kAdaptive}, mo);
   const SurveyEvaluation r = evaluate_survey(factory, o);
-  const SurveyMethodResult& m = r.methods.front();
-  // The delay found from t_ref is the window's centroid, (K - 1) dt / 2 for the LSQ's near-uniform l_P.
-  EXPECT_NEAR(m.estimator_delay, 0.5 * static_cast<double>(factory.window() - 1) * s.dt,
-              0.05 * 0.5 * factory.window() * s.dt);
   EXPECT_NEAR(r.half_wavelength, o.resolution, 0.01 * o.resolution);
-  // The per-run ratio scatters; the pooled ratio's uncertainty is about its std over sqrt(runs).
-  const double se = m.ratio_std / std::sqrt(static_cast<double>(o.runs));
-  std::cout << "seeds " << o.base_seed << ".." << o.base_seed + o.runs - 1 << ": rmse " << m.rmse
-            << " mGal, reference " << m.reference_rmse << " mGal, ratio " << m.ratio << " +- " << se
-            << ", half-wavelength " << r.half_wavelength << " m\n";
-  ASSERT_GT(m.rows, 1000u);
-  // Within 20 % of the filter's own error, both ways.
-  EXPECT_LE(std::abs(m.ratio - 1.0), 0.2 + 3.0 * se);
+  // The LSQ's delay found from t_ref is the window's centroid, (K - 1) dt / 2 for its near-uniform l_P.
+  EXPECT_NEAR(r.methods[0].estimator_delay, 0.5 * static_cast<double>(factory.window() - 1) * s.dt,
+              0.05 * 0.5 * factory.window() * s.dt);
+  // The Kalman filter's is its exponential smoother's centroid, (1 - K) / K samples.
+  const double lambda = mo.kalman_q_r / (factory.sigma() * factory.sigma());
+  const double gain = 0.5 * (std::sqrt(lambda * lambda + 4.0 * lambda) - lambda);
+  EXPECT_NEAR(r.methods[1].estimator_delay, (1.0 - gain) / gain * s.dt, 0.05 * (1.0 - gain) / gain * s.dt);
+  for (const SurveyMethodResult& m : r.methods) {
+    // The per-run ratio scatters; the pooled ratio's uncertainty is about its std over sqrt(runs).
+    const double se = m.ratio_std / std::sqrt(static_cast<double>(o.runs));
+    std::cout << to_string(m.method) << ", seeds " << o.base_seed << ".." << o.base_seed + o.runs - 1
+              << ": rmse " << m.rmse << " mGal, reference " << m.reference_rmse << " mGal, ratio " << m.ratio
+              << " +- " << se << ", delay " << m.estimator_delay << " s, rows " << m.rows
+              << ", half-wavelength " << r.half_wavelength << " m\n";
+    // Most rows compared: a method whose flags or memory took the bumps out would be measured off them.
+    EXPECT_GT(m.rows, s.sample_count() * static_cast<std::size_t>(o.runs) / 2) << to_string(m.method);
+    // Within 20 % of the filter's own error, both ways.
+    EXPECT_LE(std::abs(m.ratio - 1.0), 0.2 + 3.0 * se) << to_string(m.method);
+  }
+}
+
+/// The response from alpha_P to the output of `method` configured for the survey at 1440 m, on the survey's
+/// element (its angles: the acceleration model only sets alpha_P's level), a step of sigma / 10.
+EstimatorResponse survey_response(Method method, int runs, MethodOptions* chosen = nullptr) {
+  Scenario element = survey_scenario();
+  element.accel_model = "none";
+  MethodOptions mo;
+  apply_survey_choices(mo, element,
+                       filter_for_resolution(1440.0, survey_line_median_speed(survey_scenario())).length_s);
+  if (chosen != nullptr) *chosen = mo;
+  const MethodFactory factory(element, {method}, mo);
+  ResponseOptions ro;
+  ro.runs = runs;
+  ro.step = 0.1 * factory.sigma();
+  return measure_response(
+      element, [&factory, method] { return factory.make(method); }, ro);
+}
+
+TEST(GravitySurvey, KalmanQrFromTheResolutionHasTheBoxcarsSpreadAndTheDerivedStepDelay) {
+  // The Kalman filter is linear: the paired response is exact with one run.
+  MethodOptions mo;
+  const EstimatorResponse r = survey_response(Method::kKalman, 1, &mo);
+  const Scenario s = survey_scenario();
+  const double boxcar = mo.window_periods * s.assumed_parameters().period();
+  const double sigma = arcsec_to_units(s.sigma, s.units);
+  EXPECT_DOUBLE_EQ(mo.kalman_q_r, survey_kalman_q_r(boxcar, sigma, s.dt));
+  EXPECT_NEAR(mo.kalman_q_r, 12.0 * sigma * sigma / ((boxcar / s.dt) * (boxcar / s.dt)), 1e-15);
+  const double delay = kalman_step_delay(mo.kalman_q_r, sigma, s.dt);
+  std::cout << "q_r " << mo.kalman_q_r << ": step delay " << r.step_delay << " s (derived " << delay
+            << " s), spread " << response_spread(r) << " s (boxcar " << boxcar / std::sqrt(12.0)
+            << " s), centroid " << response_centroid(r) << " s\n";
+  EXPECT_LE(std::abs(r.step_delay - delay), 0.05 * delay);
+  EXPECT_LE(std::abs(response_spread(r) - boxcar / std::sqrt(12.0)), 0.05 * boxcar / std::sqrt(12.0));
+  EXPECT_NEAR(r.final_value, 1.0, 1e-3);
+  // The derivation's step delay: ln 2 / -ln(1 - K) samples, K^2 / (1 - K) = q_r / sigma^2.
+  EXPECT_NEAR(kalman_step_delay(1e-4, 1.0, 0.1), std::log(2.0) / -std::log1p(-0.00995012) * 0.1, 1e-3);
+  EXPECT_THROW((void)survey_kalman_q_r(0.0, 1.0, 0.1), std::invalid_argument);
+}
+
+TEST(GravitySurvey, AdaptiveMemoryFromTheResolutionHasTheBoxcarsSpread) {
+  // The adaptive estimator is not linear: its paired response scatters over the runs, and its spread per
+  // second of memory (kAdaptiveSpreadPerMemory) is a measured one, 0.75-0.80 over memories of 15-35 s: 10 %.
+  MethodOptions mo;
+  const EstimatorResponse r = survey_response(Method::kAdaptive, test::monte_carlo_runs(4, 2), &mo);
+  const Scenario s = survey_scenario();
+  const double boxcar = mo.window_periods * s.assumed_parameters().period();
+  EXPECT_NEAR(mo.adaptive.memory_periods * s.assumed_parameters().period(), survey_adaptive_memory_s(boxcar),
+              1e-9);
+  std::cout << "memory " << survey_adaptive_memory_s(boxcar) << " s: spread " << response_spread(r)
+            << " s (boxcar " << boxcar / std::sqrt(12.0) << " s), centroid " << response_centroid(r)
+            << " s, step delay " << r.step_delay << " s\n";
+  EXPECT_LE(std::abs(response_spread(r) - boxcar / std::sqrt(12.0)), 0.1 * boxcar / std::sqrt(12.0));
+  EXPECT_NEAR(r.final_value, 1.0, 0.05);
 }
 
 TEST(GravitySurvey, TheReferenceIsTheFilterAppliedToTheTrueAnomaly) {

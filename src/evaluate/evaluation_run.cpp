@@ -28,10 +28,21 @@ void refuse_keys_of_other_methods(const std::vector<std::string>& assignments,
   }
 }
 
+namespace {
+
+/// An assignment of a setting the survey evaluation chooses from the filter length.
+bool sets_a_survey_choice(const std::string& assignment) {
+  const std::string key(trim(assignment.substr(0, assignment.find('='))));
+  return key == "window_periods" || key == "kalman_q_r" || key == "kalman.q_r" ||
+      key == "adaptive.memory_periods";
+}
+
+}  // namespace
+
 std::string survey_evaluation_markdown(const SurveyRequest& q) {
   EvaluationSetup setup{load_scenario(q.scenario), MethodOptions{}};
   for (const auto& assignment : q.assignments) {
-    if (assignment.rfind("window_periods=", 0) != 0) apply_assignment(setup, assignment, "--set");
+    if (!sets_a_survey_choice(assignment)) apply_assignment(setup, assignment, "--set");
   }
   setup.scenario.validate();
   SurveyEvaluationOptions options;
@@ -41,10 +52,10 @@ std::string survey_evaluation_markdown(const SurveyRequest& q) {
   } else {
     options.filter = parse_survey_filter(q.filter, "--filter");
   }
-  setup.methods.window_periods =
-      survey_window_periods(options.filter.length_s, setup.scenario.assumed_parameters().period());
+  // Each method's smoothing from the filter length (survey.hpp), unless an assignment gives it.
+  apply_survey_choices(setup.methods, setup.scenario, options.filter.length_s);
   for (const auto& assignment : q.assignments) {
-    if (assignment.rfind("window_periods=", 0) == 0) apply_assignment(setup, assignment, "--set");
+    if (sets_a_survey_choice(assignment)) apply_assignment(setup, assignment, "--set");
   }
   const std::vector<Method> methods = parse_method_list(q.methods, "--methods");
   refuse_keys_of_other_methods(q.assignments, methods);
@@ -59,6 +70,11 @@ std::string survey_evaluation_markdown(const SurveyRequest& q) {
       << "Filtered free-air anomaly against the truth along the line; filter " << to_string(r.options.filter)
       << (q.filter.empty() ? " (from --resolution " + format_metric(q.resolution) + " m)" : std::string())
       << ", lsq/adaline window " << format_metric(setup.methods.window_periods) << " periods"
+      << ", kalman q_r " << format_metric(setup.methods.kalman_q_r) << ", adaptive memory "
+      << format_metric(setup.methods.adaptive.memory_s > 0.0 ? setup.methods.adaptive.memory_s
+                                                             : setup.methods.adaptive.memory_periods *
+                               setup.scenario.assumed_parameters().period())
+      << " s"
       << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
       << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"
       << "| method | anomaly RMSE (mGal) | reference RMSE (mGal) | ratio | ratio std over runs | nav lag (s) "

@@ -131,6 +131,62 @@ double survey_window_periods(double filter_length, double period) {
   return std::max(1.0, std::floor(filter_length / 8.0 / period));
 }
 
+double survey_kalman_q_r(double boxcar, double sigma, double dt) {
+  require_parameter(boxcar > 0.0 && std::isfinite(boxcar), "boxcar", boxcar, "must be > 0 s");
+  require_parameter(sigma > 0.0 && std::isfinite(sigma), "sigma", sigma, "must be > 0");
+  require_parameter(dt > 0.0 && std::isfinite(dt), "dt", dt, "must be > 0 s");
+  const double samples = boxcar / dt;
+  return 12.0 * sigma * sigma / (samples * samples);
+}
+
+double kalman_step_delay(double q_r, double sigma, double dt) {
+  require_parameter(q_r > 0.0 && std::isfinite(q_r), "q_r", q_r, "must be > 0");
+  require_parameter(sigma > 0.0 && std::isfinite(sigma), "sigma", sigma, "must be > 0");
+  require_parameter(dt > 0.0 && std::isfinite(dt), "dt", dt, "must be > 0 s");
+  const double lambda = q_r / (sigma * sigma);
+  const double gain = 0.5 * (std::sqrt(lambda * lambda + 4.0 * lambda) - lambda);
+  return std::log(2.0) / -std::log1p(-gain) * dt;
+}
+
+double survey_adaptive_memory_s(double boxcar) {
+  require_parameter(boxcar > 0.0 && std::isfinite(boxcar), "boxcar", boxcar, "must be > 0 s");
+  return boxcar / std::sqrt(12.0) / kAdaptiveSpreadPerMemory;
+}
+
+void apply_survey_choices(MethodOptions& options, const Scenario& scenario, double filter_length) {
+  const double period = scenario.assumed_parameters().period();
+  const double sigma_arcsec = scenario.sigma > 0.0 ? scenario.sigma : kNoiseFreeSigmaArcsec;
+  options.window_periods = survey_window_periods(filter_length, period);
+  const double boxcar = options.window_periods * period;
+  options.kalman_q_r = survey_kalman_q_r(boxcar, arcsec_to_units(sigma_arcsec, scenario.units), scenario.dt);
+  options.adaptive.memory_periods = survey_adaptive_memory_s(boxcar) / period;
+}
+
+namespace {
+
+/// sum h_k t_k^p of the impulse response h_0 = s_0, h_k = s_k - s_(k-1), with the remainder to the DC gain 1
+/// (1 - s at the last sample) at the last sample's time: every method's gain at 0 Hz is 1, and a small slow
+/// tail left at the record's end (1 - s ~ 1e-3 at 400 s for the Kalman filter) would otherwise be dropped from
+/// the second moment, where its weight grows with t^2.
+double impulse_moment(const EstimatorResponse& r, int power) {
+  if (r.t.empty()) return kNaN;
+  double sum = 0.0, previous = 0.0;
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    sum += (r.step_response[k] - previous) * std::pow(r.t[k], power);
+    previous = r.step_response[k];
+  }
+  return sum + (1.0 - previous) * std::pow(r.t.back(), power);
+}
+
+}  // namespace
+
+double response_centroid(const EstimatorResponse& response) { return impulse_moment(response, 1); }
+
+double response_spread(const EstimatorResponse& response) {
+  const double c = impulse_moment(response, 1);
+  return std::sqrt(std::max(0.0, impulse_moment(response, 2) - c * c));
+}
+
 namespace {
 
 /// D for `method`: the median of t - t_ref over ok rows when the estimator has a t_ref output, else NaN.
@@ -161,7 +217,7 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
   if (options.resolution > 0.0)
     gravity.filter = filter_for_resolution(options.resolution, survey_line_median_speed(scenario, line));
   result.options.filter = gravity.filter;
-  // The step delay of the methods without a t_ref (measured once, on the scenario's element).
+  // The mean delay of the methods without a t_ref (measured once, on the scenario's element).
   std::vector<double> step_delay(factory.methods().size(), kNaN);
   if (std::isnan(options.estimator_delay)) {
     for (std::size_t m = 0; m < factory.methods().size(); ++m) {
@@ -170,13 +226,15 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
       if (std::find(names.begin(), names.end(), "t_ref") != names.end()) continue;
       ResponseOptions ro;
       ro.runs = 4;
-      ro.step = arcsec_to_units(1.0, scenario.units);
+      // A step well inside the noise: the small-signal response that the anomaly's slow changes see (a
+      // larger step's own innovations broaden the adaptive estimator's; the linear methods do not care).
+      ro.step = 0.1 * factory.sigma();
       // The response from alpha_P to the output, on the element's angles (the acceleration model only sets
       // alpha_P's level).
       Scenario element = scenario;
       element.accel_model = "none";
       const auto make = [&factory, method] { return factory.make(method); };
-      step_delay[m] = measure_response(element, make, ro).step_delay;
+      step_delay[m] = response_centroid(measure_response(element, make, ro));
     }
   }
   struct Sums {

@@ -32,8 +32,9 @@ struct SurveyRequest {
   double estimator_delay = std::numeric_limits<double>::quiet_NaN();  ///< NaN: found per method
 };
 
-/// Runs the survey evaluation: the estimators' window from the filter (survey_window_periods) unless an
-/// assignment window_periods= gives it. Returns its Markdown report.
+/// Runs the survey evaluation: the LSQ/ADALINE window, kalman's q_r and adaptive's memory from the filter
+/// (survey_window_periods, survey_kalman_q_r, survey_adaptive_memory_s) unless an assignment (window_periods,
+/// kalman_q_r or kalman.q_r, adaptive.memory_periods or adaptive.memory_s) gives them. Returns its Markdown.
 std::string survey_evaluation_markdown(const SurveyRequest& request);
 
 /// The Markdown of a Monte Carlo evaluation (and its sweep of `sweep_key`, when the report has one).

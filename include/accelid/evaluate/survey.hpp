@@ -15,12 +15,17 @@
 // scenario's acceleration model gives `accel`, which reduce_gravity() turns into the filtered anomaly with the
 // simulated navigation, each row reduced at the time its alpha_P refers to, t - D (D: the estimator's delay,
 // GravityOptions::estimator_delay): for an estimator with a t_ref output (the LSQ, the window fit) the median
-// of t - t_ref over its ok rows, else the 50 % step delay measure_response() finds for it on the scenario
-// (4 paired runs). The reference is reduce_gravity() of the true f with the same filter, delay 0. Both are
+// of t - t_ref over its ok rows, else the centroid of the impulse response measure_response() finds for it
+// on the scenario (4 paired runs, a step of sigma / 10; response_centroid(): the mean delay, as t_ref is the LSQ window's centroid,
+// where the 50 % step delay of a skewed response would leave a first-order error on the anomaly's slopes).
+// The reference is reduce_gravity() of the true f with the same filter, delay 0. Both are
 // compared with the true anomaly at each row's navigation time, over the rows ok in both.
 // The filter: `filter`, or (resolution > 0) the Blackman filter of that half-wavelength resolution at the
-// line's median speed (filter_for_resolution). survey_window_periods() is the estimator window the CLI
-// chooses for a filter length: short beside the filter, so that its smoothing adds little to the filter's.
+// line's median speed (filter_for_resolution). survey_window_periods(), survey_kalman_q_r() and
+// survey_adaptive_memory_s() are the estimator settings the CLI chooses for a filter length
+// (apply_survey_choices): the LSQ window about L / 8, a boxcar of second moment W^2 / 12, short beside the
+// filter, so that its smoothing adds little (5 %) to the filter's; kalman's and adaptive's alpha_P responses
+// as spread as that boxcar.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "accelid/evaluate/methods.hpp"
+#include "accelid/evaluate/response.hpp"
 #include "accelid/gravity/reduction.hpp"
 #include "accelid/simulate/simulator.hpp"
 
@@ -108,6 +114,41 @@ double survey_line_median_speed(const Scenario& scenario, const SurveyLine& line
 /// W^2 / 12 in series with the filter; at W = L / 8 it adds 5 % to a Blackman filter's (0.0254 L^2), which
 /// is what the filter's own error on a smooth anomaly scales with.
 double survey_window_periods(double filter_length, double period);
+
+/// The Kalman filter's random walk q_r of alpha_P per step (signal units^2) whose alpha_P response has the
+/// spread of a boxcar of `boxcar` s, for noise std `sigma` (signal units) and step `dt` (s):
+/// q_r = 12 sigma^2 / W^2, W = boxcar / dt samples. For q_r << sigma^2 the filter's alpha_P is the steady
+/// scalar random walk plus white noise: the exponential smoother of gain K, K^2 / (1 - K) = q_r / sigma^2,
+/// whose impulse response K (1 - K)^k has the second moment (1 - K) / K^2 = sigma^2 / q_r samples^2, the
+/// boxcar's W^2 / 12; its centroid is (1 - K) / K samples, its 50 % step delay kalman_step_delay().
+double survey_kalman_q_r(double boxcar, double sigma, double dt);
+
+/// The 50 % step delay (s) of that scalar smoother for q_r (signal units^2 per step), sigma and dt:
+/// ln 2 / -ln(1 - K) samples after the step's sample, K^2 / (1 - K) = q_r / sigma^2.
+double kalman_step_delay(double q_r, double sigma, double dt);
+
+/// The adaptive estimator's spread (the std of its impulse response) per second of its finite memory, as
+/// `accelid response --method adaptive --memory-s S` measures it on the default element for S of 15-35 s (the
+/// scalar random walk q_R = 4 sigma^2 / N^2 alone would give 0.5: its identification of w0, xi and the
+/// model-error walks broaden it; GravitySurvey.AdaptiveMemoryFromTheResolutionHasTheBoxcarsSpread checks it).
+inline constexpr double kAdaptiveSpreadPerMemory = 0.79;
+
+/// The adaptive estimator's memory_s whose response has the spread of a boxcar of `boxcar` s:
+/// boxcar / sqrt(12) / kAdaptiveSpreadPerMemory.
+double survey_adaptive_memory_s(double boxcar);
+
+/// Sets the settings above in `options` for a survey filter of `filter_length` s on `scenario`'s element
+/// (its assumed period, dt and sigma as MethodFactory gives them): window_periods, and kalman_q_r and
+/// adaptive.memory_periods for the spread of that window's boxcar (adaptive.memory_s, when > 0, still takes
+/// precedence).
+void apply_survey_choices(MethodOptions& options, const Scenario& scenario, double filter_length);
+
+/// The centroid of a measured response's impulse response h_k (response.hpp), s after the step: sum h_k t_k,
+/// the mean delay (the group delay at 0 Hz), with the DC gain taken as 1 (the remainder 1 - s at the
+/// record's end counted at its last sample); equal to the integral of 1 - s over the record.
+double response_centroid(const EstimatorResponse& response);
+/// The std of that impulse response about its centroid, s.
+double response_spread(const EstimatorResponse& response);
 
 /// The evaluation above for each method of `factory` (its scenario is the line's element).
 SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
