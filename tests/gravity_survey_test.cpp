@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -62,10 +63,13 @@ TEST(GravitySurvey, TheEstimatorAddsAtMostTwentyPercentToTheFiltersOwnError) {
 }
 
 /// The response from alpha_P to the output of `method` configured for the survey at 1440 m, on the survey's
-/// element (its angles: the acceleration model only sets alpha_P's level), a step of sigma / 10.
-EstimatorResponse survey_response(Method method, int runs, MethodOptions* chosen = nullptr) {
+/// element (its angles: the acceleration model only sets alpha_P's level), a step of sigma / 10 at
+/// `step_time` (s; NaN: the scenario's).
+EstimatorResponse survey_response(Method method, int runs, MethodOptions* chosen = nullptr,
+                                  double step_time = std::numeric_limits<double>::quiet_NaN()) {
   Scenario element = survey_scenario();
   element.accel_model = "none";
+  if (!std::isnan(step_time)) element.step_time = step_time;
   MethodOptions mo;
   apply_survey_choices(mo, element,
                        filter_for_resolution(1440.0, survey_line_median_speed(survey_scenario())).length_s);
@@ -113,6 +117,16 @@ TEST(GravitySurvey, AdaptiveMemoryFromTheResolutionHasTheBoxcarsSpread) {
             << " s, step delay " << r.step_delay << " s\n";
   EXPECT_LE(std::abs(response_spread(r) - boxcar / std::sqrt(12.0)), 0.1 * boxcar / std::sqrt(12.0));
   EXPECT_NEAR(r.final_value, 1.0, 0.05);
+  // In the record's middle, where the evaluation measures its delay, the swing has decayed below the noise and
+  // w0, xi are held: the response is faster, between the finite memory's own spread (N / 2) and the boxcar's.
+  const EstimatorResponse mid =
+      survey_response(Method::kAdaptive, test::monte_carlo_runs(4, 2), nullptr, 0.5 * s.duration);
+  const double memory = survey_adaptive_memory_s(boxcar);
+  std::cout << "at " << 0.5 * s.duration << " s: spread " << response_spread(mid) << " s, centroid "
+            << response_centroid(mid) << " s\n";
+  const double low = 0.5 * memory, high = boxcar / std::sqrt(12.0);
+  EXPECT_LE(std::abs(response_spread(mid) - 0.5 * (low + high)), 0.5 * (high - low));
+  EXPECT_LT(response_centroid(mid), response_centroid(r));
 }
 
 TEST(GravitySurvey, TheReferenceIsTheFilterAppliedToTheTrueAnomaly) {

@@ -233,6 +233,10 @@ SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvalu
       // alpha_P's level).
       Scenario element = scenario;
       element.accel_model = "none";
+      // The step at the record's middle: the adaptive estimator's response changes along the record (slower
+      // while it identifies w0 and xi on the visible swing, faster once it holds them, parameter_hold.hpp),
+      // and the anomaly lies along the whole line; the linear methods have converged long before.
+      element.step_time = 0.5 * scenario.duration;
       const auto make = [&factory, method] { return factory.make(method); };
       step_delay[m] = response_centroid(measure_response(element, make, ro));
     }

@@ -16,7 +16,7 @@
 // simulated navigation, each row reduced at the time its alpha_P refers to, t - D (D: the estimator's delay,
 // GravityOptions::estimator_delay): for an estimator with a t_ref output (the LSQ, the window fit) the median
 // of t - t_ref over its ok rows, else the centroid of the impulse response measure_response() finds for it
-// on the scenario (4 paired runs, a step of sigma / 10; response_centroid(): the mean delay, as t_ref is the LSQ window's centroid,
+// on the scenario (4 paired runs, a step of sigma / 10 at the record's middle; response_centroid(): the mean delay, as t_ref is the LSQ window's centroid,
 // where the 50 % step delay of a skewed response would leave a first-order error on the anomaly's slopes).
 // The reference is reduce_gravity() of the true f with the same filter, delay 0. Both are
 // compared with the true anomaly at each row's navigation time, over the rows ok in both.
