@@ -3,15 +3,18 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "accelid/evaluate/checkpoint.hpp"
+#include "accelid/evaluate/evaluation_run.hpp"
 #include "accelid/evaluate/methods.hpp"
 #include "accelid/evaluate/metrics.hpp"
 #include "accelid/evaluate/monte_carlo.hpp"
 #include "accelid/evaluate/report.hpp"
 #include "accelid/evaluate/sweep.hpp"
+#include "accelid/io/csv_writer.hpp"
 #include "bindings.hpp"
 
 namespace accelid::python {
@@ -293,6 +296,80 @@ void bind_evaluation(py::module_& m) {
           "values, axis, axis_label, crlb_known, crlb_unknown and methods[name] = {bias, abs_bias, rmse, "
           "max, "
           "rmse_second_half, ratio_known} arrays.")
+      .def(
+          "evaluate_survey",
+          [](const Scenario& scenario, const py::object& methods, int runs, std::uint64_t base_seed,
+             double resolution, const std::string& filter, const py::object& nav_lag,
+             const py::object& estimator_delay, const py::object& settings) {
+            SurveyRequest q;
+            std::string names;
+            for (const Method method : methods_from(methods))
+              names += (names.empty() ? "" : ",") + std::string(to_string(method));
+            q.methods = names;
+            q.runs = runs;
+            q.seed = base_seed;
+            q.resolution = resolution;
+            q.filter = filter;
+            // "auto" (or None): found from the data, as --nav-lag auto / --estimator-delay auto.
+            const auto seconds_or_auto = [](const py::object& v, const char* name) {
+              if (v.is_none() || (py::isinstance<py::str>(v) && v.cast<std::string>() == "auto"))
+                return std::numeric_limits<double>::quiet_NaN();
+              if (py::isinstance<py::str>(v))
+                throw py::value_error(std::string(name) + ": give seconds or \"auto\"");
+              return v.cast<double>();
+            };
+            q.nav_lag = seconds_or_auto(nav_lag, "nav_lag");
+            q.estimator_delay = seconds_or_auto(estimator_delay, "estimator_delay");
+            if (!settings.is_none()) {
+              for (const auto& [key, value] : settings.cast<py::dict>()) {
+                const std::string text = py::isinstance<py::str>(value) ? value.cast<std::string>()
+                                                                        : format_number(value.cast<double>());
+                q.assignments.push_back(py::str(key).cast<std::string>() + "=" + text);
+              }
+            }
+            SurveyRun run;
+            {
+              py::gil_scoped_release release;
+              run = run_survey_request(scenario, q);
+            }
+            const SurveyEvaluation& r = run.evaluation;
+            py::dict out, per_method;
+            out["filter"] = to_string(r.options.filter);
+            out["half_wavelength"] = r.half_wavelength;
+            out["median_speed"] = r.median_speed;
+            out["window_periods"] = run.methods.window_periods;
+            out["kalman_q_r"] = run.methods.kalman_q_r;
+            out["adaptive_memory_s"] = run.methods.adaptive.memory_s > 0.0
+                ? run.methods.adaptive.memory_s
+                : run.methods.adaptive.memory_periods * r.scenario.assumed_parameters().period();
+            for (const SurveyMethodResult& result : r.methods) {
+              py::dict d;
+              d["rmse"] = result.rmse;
+              d["reference_rmse"] = result.reference_rmse;
+              d["ratio"] = result.ratio;
+              d["ratio_std"] = result.ratio_std;
+              d["nav_lag"] = result.mean_lag;
+              d["estimator_delay"] = result.estimator_delay;
+              d["rows"] = result.rows;
+              d["run_ratio"] = result.run_ratio;
+              per_method[py::str(std::string(to_string(result.method)))] = d;
+            }
+            out["methods"] = per_method;
+            return out;
+          },
+          py::arg("scenario"), py::arg("methods") = "all", py::arg("runs") = 20, py::arg("base_seed") = 1,
+          py::arg("resolution") = 1440.0, py::arg("filter") = "", py::arg("nav_lag") = 0.0,
+          py::arg("estimator_delay") = "auto", py::arg("settings") = py::none(),
+          "`accelid evaluate --scenario survey` from Python (docs/gravity.md): the filtered anomaly of each "
+          "method "
+          "against the truth along the simulated line of `scenario` (accelid.Scenario.survey()), with the "
+          "same "
+          "defaults (filter from `resolution` m unless `filter` is given, e.g. \"blackman:480\"; each "
+          "method's "
+          "smoothing from the filter length unless `settings` gives it). Returns a dict: filter, "
+          "half_wavelength, "
+          "median_speed, window_periods, kalman_q_r, adaptive_memory_s and methods[name] = {rmse, "
+          "reference_rmse, ratio, ratio_std, nav_lag, estimator_delay, rows, run_ratio}.")
       .def("numeric_evaluation_keys", &numeric_evaluation_keys)
       .def(
           "error_stats",

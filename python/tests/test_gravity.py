@@ -96,3 +96,30 @@ def test_simulate_survey_matches_the_cli_and_gives_back_the_filtered_anomaly(tmp
     gamma = accelid.normal_gravity_at_height(r["lat"], r["h"]) / 1e-5
     back = r["specific_force_true"] - gamma - r["vert_accel_true"] + r["eotvos_true"]
     assert np.max(np.abs(back - r["anomaly_true"])) <= 1e-6
+
+
+def test_evaluate_survey_equals_the_cli_and_chooses_the_smoothing_from_the_resolution(cli):
+    """accelid.evaluate_survey is `accelid evaluate --scenario survey`: the same numbers (the CLI prints them in
+    their shortest form, so they are compared to the printed digits), each method's smoothing from the filter."""
+    import subprocess
+
+    s = accelid.Scenario.survey()
+    s.duration = 1800.0
+    py = accelid.evaluate_survey(s, "lsq,kalman", runs=2, base_seed=5, settings={"duration": 1800.0})
+    text = subprocess.run(
+        [cli, "evaluate", "--scenario", "survey", "--methods", "lsq,kalman", "--runs", "2", "--seed", "5",
+         "--set", "duration=1800"], check=True, capture_output=True, text=True).stdout
+    rows = {line.split("|")[1].strip(): line.split("|")[2:-1] for line in text.splitlines()
+            if line.startswith("| lsq") or line.startswith("| kalman")}
+    assert set(rows) == {"lsq", "kalman"} == set(py["methods"])
+    for name, cells in rows.items():
+        m = py["methods"][name]
+        for cell, value in zip(cells, [m["rmse"], m["reference_rmse"], m["ratio"], m["ratio_std"]]):
+            printed = float(cell)
+            digits = len(cell.strip().replace("-", "").replace(".", "").lstrip("0").split("e")[0])
+            assert abs(value - printed) <= 0.5 * 10 ** (math.floor(math.log10(abs(printed))) - digits + 1)
+        assert int(cells[-1]) == m["rows"]
+    assert py["filter"] in text and py["window_periods"] >= 1.0
+    # the kalman q_r is the boxcar's spread (survey_kalman_q_r): q_r = 12 sigma^2 / W^2, W the window in samples
+    window_samples = py["window_periods"] * s.assumed_parameters().period() / s.dt
+    assert py["kalman_q_r"] == pytest.approx(12.0 * s.sigma**2 / window_samples**2, rel=1e-9)

@@ -39,8 +39,12 @@ bool sets_a_survey_choice(const std::string& assignment) {
 
 }  // namespace
 
-std::string survey_evaluation_markdown(const SurveyRequest& q) {
-  EvaluationSetup setup{load_scenario(q.scenario), MethodOptions{}};
+SurveyRun run_survey_request(const SurveyRequest& q) {
+  return run_survey_request(load_scenario(q.scenario), q);
+}
+
+SurveyRun run_survey_request(const Scenario& scenario, const SurveyRequest& q) {
+  EvaluationSetup setup{scenario, MethodOptions{}};
   for (const auto& assignment : q.assignments) {
     if (!sets_a_survey_choice(assignment)) apply_assignment(setup, assignment, "--set");
   }
@@ -64,16 +68,22 @@ std::string survey_evaluation_markdown(const SurveyRequest& q) {
   options.estimator_delay = q.estimator_delay;
   options.nav_lag = q.nav_lag;
   const MethodFactory factory(setup.scenario, methods, setup.methods);
-  const SurveyEvaluation r = evaluate_survey(factory, options);
+  return {evaluate_survey(factory, options), setup.methods};
+}
+
+std::string survey_evaluation_markdown(const SurveyRequest& q) {
+  const SurveyRun run = run_survey_request(q);
+  const SurveyEvaluation& r = run.evaluation;
+  const MethodOptions& methods = run.methods;
   std::ostringstream out;
   out << "## accelid evaluate: scenario `survey`, " << q.runs << " runs, seed " << q.seed << "\n\n"
       << "Filtered free-air anomaly against the truth along the line; filter " << to_string(r.options.filter)
       << (q.filter.empty() ? " (from --resolution " + format_metric(q.resolution) + " m)" : std::string())
-      << ", lsq/adaline window " << format_metric(setup.methods.window_periods) << " periods"
-      << ", kalman q_r " << format_metric(setup.methods.kalman_q_r) << ", adaptive memory "
-      << format_metric(setup.methods.adaptive.memory_s > 0.0 ? setup.methods.adaptive.memory_s
-                                                             : setup.methods.adaptive.memory_periods *
-                               setup.scenario.assumed_parameters().period())
+      << ", lsq/adaline window " << format_metric(methods.window_periods) << " periods"
+      << ", kalman q_r " << format_metric(methods.kalman_q_r) << ", adaptive memory "
+      << format_metric(methods.adaptive.memory_s > 0.0
+                           ? methods.adaptive.memory_s
+                           : methods.adaptive.memory_periods * r.scenario.assumed_parameters().period())
       << " s"
       << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
       << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"

@@ -32,9 +32,20 @@ struct SurveyRequest {
   double estimator_delay = std::numeric_limits<double>::quiet_NaN();  ///< NaN: found per method
 };
 
+/// A survey evaluation and the method settings it ran with.
+struct SurveyRun {
+  SurveyEvaluation evaluation;
+  MethodOptions methods;
+};
+
 /// Runs the survey evaluation: the LSQ/ADALINE window, kalman's q_r and adaptive's memory from the filter
 /// (survey_window_periods, survey_kalman_q_r, survey_adaptive_memory_s) unless an assignment (window_periods,
-/// kalman_q_r or kalman.q_r, adaptive.memory_periods or adaptive.memory_s) gives them. Returns its Markdown.
+/// kalman_q_r or kalman.q_r, adaptive.memory_periods or adaptive.memory_s) gives them. `accelid evaluate
+/// --scenario survey` and Python's evaluate_survey.
+SurveyRun run_survey_request(const SurveyRequest& request);
+/// The same with `scenario` in place of request.scenario (Python passes a Scenario).
+SurveyRun run_survey_request(const Scenario& scenario, const SurveyRequest& request);
+/// The Markdown report of run_survey_request(request).
 std::string survey_evaluation_markdown(const SurveyRequest& request);
 
 /// The Markdown of a Monte Carlo evaluation (and its sweep of `sweep_key`, when the report has one).
