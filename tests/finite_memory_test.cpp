@@ -133,3 +133,63 @@ TEST(FiniteMemory, InnovationScaleIsTheRunningMeanNisFlooredAtOne) {
 
 }  // namespace
 }  // namespace accelid::adaptive
+
+namespace accelid::adaptive {
+namespace {
+
+// The coloured memory (finite_memory.hpp, "Coloured sensor noise") against the dense quadratic form: with the
+// error written as e_n = C v (v the noise values, C built from the same F and gains), its covariance is
+// C Sigma C^T with Sigma = r I + q phi^|i-j| (AR(1) stationary from the start), and the prior innovation
+// y_n = H e-_n + v_n has variance H F C Sigma C^T F^T H^T + 2 H F C Sigma_{:, n} + Sigma_nn.
+TEST(FiniteMemory, ColouredCovarianceIsTheDenseQuadraticForm) {
+  const std::uint64_t seed = test::test_seed(611);
+  ACCELID_SEED_TRACE(seed);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  constexpr int kSamples = 120;
+  const double r = 0.7, q = 1.3, phi = 0.93;
+  Jacobian f = Jacobian::Identity();
+  f(kAngle, kAngle) = std::cos(0.2);
+  f(kAngle, kRate) = std::sin(0.2);
+  f(kRate, kAngle) = -std::sin(0.2);
+  f(kRate, kRate) = std::cos(0.2);
+  f(kOmega0, kDrift) = 0.1;
+  State gain;
+  for (int i = 0; i < kStateSize; ++i) gain(i) = 0.1 * normal(rng);
+  gain(kOffset) = 0.05;
+  const MeasurementRow h = measurement_row();
+
+  FiniteMemory memory(1000.0, 0.1);
+  memory.start(Covariance::Zero());
+  memory.set_coloured_noise(phi);
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kStateSize, kSamples);  // e = C v, columns: v_1..v_n
+  Eigen::MatrixXd sigma(kSamples, kSamples);
+  for (int i = 0; i < kSamples; ++i) {
+    for (int j = 0; j < kSamples; ++j) sigma(i, j) = q * std::pow(phi, std::abs(i - j)) + (i == j ? r : 0.0);
+  }
+  const Jacobian a = Jacobian::Identity() - gain * h;
+  for (int n = 0; n < kSamples; ++n) {
+    memory.predict(f, Covariance::Zero(), 1.0, r);
+    memory.update(gain, r);
+    // Dense: the prior error F C, then e_n = A F C - K v_n.
+    const Eigen::MatrixXd prior = f * c;
+    const Eigen::RowVectorXd hp = h * prior;
+    const double y_variance =
+        (hp * sigma * hp.transpose())(0, 0) + 2.0 * (hp * sigma.col(n))(0, 0) + sigma(n, n);
+    const double y_model = memory.white_innovation_variance() + q * memory.unit_innovation_variance();
+    EXPECT_NEAR(y_model, y_variance, 1e-12 * y_variance) << "sample " << n;
+    c = a * prior;
+    c.col(n) -= gain;
+    const Eigen::MatrixXd dense = c * sigma * c.transpose();
+    const Covariance model = memory.covariance() + q * memory.unit_covariance();
+    const double scale = dense.cwiseAbs().maxCoeff();
+    EXPECT_LE((model - dense).cwiseAbs().maxCoeff(), 1e-12 * scale) << "sample " << n;
+  }
+  // White again: the unit part is dropped and the covariance is the white form's.
+  memory.set_coloured_noise(0.0);
+  EXPECT_FALSE(memory.coloured());
+  EXPECT_EQ(memory.unit_covariance().cwiseAbs().maxCoeff(), 0.0);
+}
+
+}  // namespace
+}  // namespace accelid::adaptive

@@ -109,11 +109,18 @@ TEST_P(NoiseHonesty, Lsq) {
 TEST_P(NoiseHonesty, Adaptive) {
   const std::uint64_t seed = test::test_seed(3300);
   ACCELID_SEED_TRACE(seed);
-  expect_scaled_honest(honesty("adaptive", GetParam(), kRuns, seed, [](const Scenario& sc) {
+  const Honesty h = honesty("adaptive", GetParam(), kRuns, seed, [](const Scenario& sc) {
     AdaptiveEkf::Options o;
     o.noise_model = NoiseModelKind::kAuto;
     return AdaptiveEkf(sc.assumed_parameters(), o);
-  }));
+  });
+  expect_scaled_honest(h);
+  // With sigma_DK from the start-up fit (noise_std 0, the library's default): var(z) within 2x of the target's
+  // upper end up to the runs' bound, and at most 10 % of the ok rows beyond 3 std (measured on these seeds:
+  // 2.15 +- 0.68 and 3.0 % at tau 5 s, 3.15 +- 2.83 and 4.5 % at 20 s; the same before the coloured memory,
+  // whose std there stays below the scaled one).
+  EXPECT_LE(h.z_var - h.z_var_bound, 2.0 * 2.0);
+  EXPECT_LE(h.beyond, 0.10);
 }
 
 TEST_P(NoiseHonesty, WindowFit) {

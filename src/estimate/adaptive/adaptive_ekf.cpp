@@ -217,6 +217,26 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   }
 }
 
+void AdaptiveEkf::set_coloured_noise() noexcept {
+  const NoiseModel& noise = monitor_.noise();
+  memory_.set_coloured_noise(noise.active() ? noise.parameters().phi : 0.0);
+}
+
+double AdaptiveEkf::coloured_std() const noexcept {
+  const NoiseParameters& m = monitor_.noise().parameters();
+  // q: the AR(1) variance whose predicted innovation variance (finite_memory.hpp) is the measured one.
+  const double measured = m.mean_square * last_innovation_variance_;
+  const double unit = memory_.unit_innovation_variance();
+  const double q = unit > 0.0 ? std::max(0.0, (measured - memory_.white_innovation_variance()) / unit) : 0.0;
+  const double variance =
+      memory_.covariance()(kOffset, kOffset) + q * memory_.unit_covariance()(kOffset, kOffset);
+  // f's sampling error (noise_model.hpp, "The std"): the monitor's inflation of s^2 f.
+  const double f = m.mean_square * m.variance_ratio;
+  const double factor = monitor_.std_factor();
+  const double inflation = f > 0.0 ? std::max(1.0, factor / std::sqrt(f)) : 1.0;
+  return std::sqrt(std::max(variance, 0.0)) * inflation / radians_per_signal_unit_;
+}
+
 double AdaptiveEkf::difference_noise(std::span<const double> window) noexcept {
   // Used only when the start-up fit failed (there is no residual to take the scale of). The third
   // difference alpha_{k+2} - 3 alpha_{k+1} + 3 alpha_k - alpha_{k-1} holds (w0 dt)^3 A of the oscillation
@@ -365,6 +385,7 @@ Status AdaptiveEkf::update(double z) noexcept {
   double s = p_ht(kAngle) + p_ht(kOffset) + r_;
   if (!(std::isfinite(s) && s > 0.0) || !std::isfinite(innovation)) return Status::kNumericalFailure;
   nis_ = innovation * innovation / s;
+  last_innovation_variance_ = s;
   if (!options_.memory_whole) {
     if (std::isfinite(options_.change_threshold)) detect_change(innovation, s);
     memory_.observe(nis_, std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0);

@@ -35,6 +35,23 @@
 // covariance without the memory's walk and the model-error walks (the error covariance when alpha_P is
 // constant and the model holds).
 //
+// Coloured noise (noise_model ar1, or auto while it identifies AR(1) noise; the finite memory only). alpha_P's
+// error is the memory weights' quadratic form with the noise's covariance, not the white variance times the
+// innovations' long-run ratio s^2 f: the filter absorbs the noise's low-frequency power into its states (the
+// phase plane's model-error walk most, alpha_P's memory too), so its innovations see a fraction of it, and f
+// and s^2 identified from them are biased low. So the memory's covariance carries the AR(1) as an augmented
+// state with the filter's own F and gains (finite_memory.hpp, "Coloured sensor noise"; exact for any gains,
+// checked against the dense quadratic form), phi from the noise model, and its variance q (sensor noise, rad^2)
+// is the one whose predicted prior innovation variance under this model equals the measured one,
+//     q = (s^2 S - (H P- H^T + r)) / (H P_u- H^T + v_u + 2 H c_u),
+// s^2 the noise model's mean square of y / sqrt(S): the absorption is thus accounted for in q. phi is still
+// the innovations' (biased low: the identified correlation time is 1.5-3x short at 5-20 s), which the augmented
+// form cannot correct, so alpha_p_std is the larger of sqrt(P_RR + q P_u,RR) (times the noise model's
+// sampling-error inflation of f) and the white std times sqrt(s^2 f): each is low in its own way, neither
+// exceeds the truth in measured runs (docs/tracking.md, "Coloured noise: the adaptive estimator"). An
+// augmented EKF state was not chosen: the estimates would change with an identification that is biased, and
+// the fixed 6-state kernels would grow for every method user. The estimates are unchanged either way.
+//
 // Robustness. |y| > outlier_gate sqrt(S) is kOutlier (predict only); after max_consecutive_outliers in a row
 // the sample is used with P_aa += y^2 - S and P_a'a' += w0^2 (y^2 - S) (covariance matching: a 1-sigma
 // innovation; the parameters untouched). NaN/Inf input is kGap (predict only). A non-positive S or a
@@ -305,11 +322,22 @@ class AdaptiveEkf {
   // The consistency test of step()'s output (consistency_monitor.hpp).
   Estimate checked(Estimate e) noexcept {
     if (e.status != Status::kOk) return e;
+    const bool coloured = memory_.coloured() && monitor_.noise().active();
     monitor_.push(nis_, last_innovation_);
-    e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
+    if (coloured) {
+      e.alpha_p_std = std::max(coloured_std(), e.alpha_p_std * monitor_.std_factor());
+    } else {
+      e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(s^2 f) (1 when white)
+    }
     e.status = monitor_.apply(e.status);
+    if (!options_.memory_whole) set_coloured_noise();
     return e;
   }
+  // The noise model's AR(1) part, mapped to the sensor noise, into the memory's covariance for the next
+  // samples (header "Coloured noise"); white while the model is not in use.
+  void set_coloured_noise() noexcept;
+  // alpha_p_std from the memory's coloured covariance (header "Coloured noise"), signal units.
+  double coloured_std() const noexcept;
   static Estimate warmup() noexcept {
     Estimate e;
     e.status = Status::kWarmup;
@@ -362,6 +390,7 @@ class AdaptiveEkf {
       std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0};
   long changes_detected_ = 0;
   double last_innovation_ = kNaN;  // rad
+  double last_innovation_variance_ = kNaN;  // S of the last update, rad^2
   long long_gaps_ = 0;
   adaptive::ParameterHold hold_;
   double hold_decay_rate_ = 0.0;  // 1 / tau of d while held, 1/s

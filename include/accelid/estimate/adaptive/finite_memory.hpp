@@ -14,6 +14,21 @@
 // inflation (a real uncertainty about the new level). The filter's own P describes a walking truth; it drives
 // the gains.
 //
+// Coloured sensor noise (set_coloured_noise()): with an AR(1) part a_i = phi a_{i-1} + e_i of the sensor noise
+// (stationary variance q) besides the white part r, the same gains weigh correlated samples, and the error of
+// the estimate has the weights' quadratic form sum_ij w_i w_j cov(v_i, v_j) of the AR(1)-plus-white
+// covariance, not r sum w_i^2 scaled by a long-run ratio. It is built up recursively as the covariance of an
+// augmented model (error e, AR(1) state a) in the filter's own terms. Everything is linear in q, so a unit-q
+// part is carried (P_u, c_u = cov(e, a) / q, v_u = var(a) / q) beside the white covariance P:
+//     predict:  P_u- = F P_u F^T,   c_u- = phi F c_u,   v_u- = phi^2 v_u + 1 - phi^2
+//     update:   e = A e- - K a - K w,  A = I - K H:
+//               P_u = A P_u- A^T + K v_u- K^T - d K^T - K d^T,  d = A c_u-,   c_u = d - K v_u-
+// and the error covariance is P + q P_u. The prior innovation's variance under the model is
+//     E[y^2] = (H P- H^T + r) + q (H P_u- H^T + v_u- + 2 H c_u-)   (white_innovation_variance(),
+// unit_innovation_variance()), which the estimator matches to the measured mean square to find q
+// (adaptive_ekf.hpp, "Coloured noise"). White (set_coloured_noise(0)): P_u is not carried; P is bit for bit
+// that of the white form above.
+//
 // innovation_scale(): the running mean over N of the NIS clipped at gate^2, floored at 1; its excess over 1
 // sizes the filter's model-error walks and scales the change detector's input.
 //
@@ -25,6 +40,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "accelid/estimate/adaptive/adaptive_model.hpp"
@@ -45,6 +61,9 @@ class FiniteMemory {
     since_change_ = std::numeric_limits<double>::infinity();
     pending_inflation_ = 0.0;
     innovation_scale_ = 1.0;
+    unit_.setZero();
+    unit_cross_.setZero();
+    unit_variance_ = coloured_ ? 1.0 : 0.0;
   }
   /// Back to the state after construction (covariance NaN).
   void reset() noexcept { start(Covariance::Constant(kNaN)); }
@@ -65,7 +84,33 @@ class FiniteMemory {
   void decay_drift(double decay) noexcept {
     covariance_.row(kDrift) *= decay;
     covariance_.col(kDrift) *= decay;
+    unit_.row(kDrift) *= decay;
+    unit_.col(kDrift) *= decay;
+    unit_cross_(kDrift) *= decay;
   }
+  /// The sensor noise's AR(1) part (header "Coloured sensor noise"): coefficient phi in (0, 1) per nominal
+  /// sample for the next predictions and updates; phi <= 0: white (the unit-q part is dropped, and starts
+  /// from 0 when set again).
+  void set_coloured_noise(double phi) noexcept {
+    if (!(phi > 0.0)) {
+      if (coloured_) {
+        unit_.setZero();
+        unit_cross_.setZero();
+        unit_variance_ = 0.0;
+      }
+      coloured_ = false;
+      return;
+    }
+    if (!coloured_) unit_variance_ = 1.0;  // the AR(1) state starts stationary, uncorrelated with the error
+    coloured_ = true;
+    ar_phi_ = std::min(phi, 1.0 - 1e-12);
+  }
+  bool coloured() const noexcept { return coloured_; }
+  /// The unit-q part P_u of the error covariance (0 while white).
+  const Covariance& unit_covariance() const noexcept { return unit_; }
+  /// Of the last update's prior: H P- H^T + r and H P_u- H^T + v_u- + 2 H c_u- (header).
+  double white_innovation_variance() const noexcept { return white_innovation_variance_; }
+  double unit_innovation_variance() const noexcept { return unit_innovation_variance_; }
   /// A detected change of alpha_P whose size squared is `inflation` (rad^2): added to the variance of R at
   /// the next prediction, and the memory restarts short.
   void restart(double inflation) noexcept {
@@ -78,7 +123,13 @@ class FiniteMemory {
     innovation_scale_ = std::max(innovation_scale_, 1.0);
   }
   /// The memory's covariance replaced (the filter's rollback after a numerical failure).
-  void restore(const Covariance& p) noexcept { covariance_ = p; }
+  void restore(const Covariance& p) noexcept {
+    covariance_ = p;
+    if (coloured_) {
+      unit_ = saved_unit_;
+      unit_cross_ = saved_unit_cross_;
+    }
+  }
 
   double memory_samples() const noexcept { return memory_samples_; }
   /// The memory in use now, samples: N in steady state, shorter after a change.
@@ -102,6 +153,16 @@ class FiniteMemory {
   double since_change_ = std::numeric_limits<double>::infinity();
   double pending_inflation_ = 0.0;  // rad^2, added to the variance of R at the next prediction
   double innovation_scale_ = 1.0;
+  // The unit-q part of the coloured noise (header "Coloured sensor noise").
+  bool coloured_ = false;
+  double ar_phi_ = 0.0;
+  Covariance unit_ = Covariance::Zero();  // P_u
+  State unit_cross_ = State::Zero();  // c_u
+  double unit_variance_ = 0.0;  // v_u
+  Covariance saved_unit_ = Covariance::Zero();  // before the last update (restore())
+  State saved_unit_cross_ = State::Zero();
+  double white_innovation_variance_ = kNaN;
+  double unit_innovation_variance_ = 0.0;
 };
 
 }  // namespace accelid::adaptive
