@@ -63,6 +63,7 @@ set(ACCELID_SOURCES
   estimate/lsq/lsq_analysis.cpp
   estimate/lsq/lsq_coefficients.cpp
   estimate/lsq/sliding_lsq.cpp
+  estimate/lsq/window_noise_variance.cpp
   estimate/option_table.cpp
   estimate/registry.cpp
   estimate/window_fit/window_fit.cpp

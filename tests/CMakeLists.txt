@@ -89,6 +89,7 @@ set(ACCELID_TESTS
   transition_test
   weights_json_test
   whiteness_test
+  window_noise_variance_test
   window_fit_bounded_step_test
   window_fit_test)
 list(TRANSFORM ACCELID_TESTS APPEND .cpp OUTPUT_VARIABLE ACCELID_TEST_SOURCES)

@@ -39,6 +39,15 @@ void NoiseModel::reset() noexcept {
   model_ = NoiseParameters{};
   std_factor_ = 1.0;
   active_ = false;
+  primed_ = false;
+}
+
+void NoiseModel::prime(const NoiseParameters& model) noexcept {
+  if (kind_ == NoiseModelKind::kWhite || !(model.phi > 0.0)) return;
+  model_ = model;
+  std_factor_ = std::sqrt(model.mean_square * model.variance_ratio);
+  active_ = true;
+  primed_ = true;
 }
 
 NoiseParameters NoiseModel::from_moments(double r1, double f, double mean_square) noexcept {
@@ -110,7 +119,10 @@ double NoiseModel::push(double u) noexcept {
   // auto, once on, stays on while the engine tests: its Ljung-Box statistic on a coloured record dips below the
   // threshold now and then, and a row there with the white std would be `ok` (the monitor's tests had the
   // whitened values) and sqrt(s^2 f) too confident.
+  // A primed model (prime()) is in use before the engine tests, and counts as on once it does.
+  if (primed_ && !tested) return whitener_.push(u, model_);
   active_ = kind_ == NoiseModelKind::kAr1 ? tested : tested && (alarm || was_active);
+  if (!active_) primed_ = false;
   if (active_) {
     double span = 1.0;
     const double f = long_run_ratio_with_tail(engine_, engine_.long_run_ratio(), span);
@@ -129,8 +141,11 @@ double NoiseModel::push(double u) noexcept {
       const double relative_variance = 4.0 * span / static_cast<double>(engine_.count());
       std_factor_ = std::sqrt(model_.mean_square * model_.variance_ratio *
                               (1.0 + kFactorConfidence * std::sqrt(relative_variance)));
-    } else if (!was_active || identified.phi == 0.0) {
+      primed_ = false;
+    } else if (!was_active || identified.phi == 0.0 || (primed_ && 4 * engine_.count() >= engine_.window())) {
+      // A primed model the engine has not found plausible within a quarter of its window is not kept.
       active_ = false;
+      primed_ = false;
     }
   }
   return whitener_.push(u, parameters());

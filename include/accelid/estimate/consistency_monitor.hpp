@@ -124,6 +124,8 @@ class ConsistencyMonitor {
   const WhitenessTest& whiteness() const noexcept { return whiteness_; }
   /// The noise model (white unless constructed with a period and a noise_model other than white).
   const NoiseModel& noise() const noexcept { return noise_; }
+  /// Puts an identification made elsewhere in use before the noise model's engine tests (NoiseModel::prime()).
+  void prime_noise(const NoiseParameters& model) noexcept { noise_.prime(model); }
   /// The factor on alpha_p_std of the latest tested row: sqrt(s^2 f) while the AR(1) model is in use, else 1.
   double std_factor() const noexcept { return noise_.std_factor(); }
   /// True while the current window's statistic exceeds its threshold.

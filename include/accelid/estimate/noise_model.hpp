@@ -54,6 +54,10 @@
 // whitens. A white record thus keeps its outputs bit for bit except after a (rare) row where that test alarms
 // with a plausible AR(1), until its window's r_1 or f falls back.
 //
+// A window estimator (window_noise_variance.hpp, "The first window") may prime() the model with an
+// identification from its first complete window: in use from then on, and the last plausible model once the
+// engine tests.
+//
 // push() is O(|K|) (the engine, about 12 lags), noexcept, allocation-free.
 #pragma once
 
@@ -129,6 +133,11 @@ class NoiseModel {
   /// The engine on the raw innovations.
   const WhitenessTest& engine() const noexcept { return engine_; }
 
+  /// An identification made elsewhere (a window estimator's first window, window_noise_variance.hpp) puts the
+  /// model in use before the engine tests: kept while the engine holds fewer than kMinCount values, then
+  /// treated as the last plausible model (header "When the model is in use"). No effect while white.
+  void prime(const NoiseParameters& model) noexcept;
+
   /// Closed form (header "The model"): the white-plus-AR(1) parameters with lag-1 autocorrelation r1 and long-run
   /// variance ratio f, and their prewhitening.
   static NoiseParameters from_moments(double r1, double f, double mean_square = 1.0) noexcept;
@@ -141,6 +150,7 @@ class NoiseModel {
   double std_factor_ = 1.0;
   NoiseModelKind kind_ = NoiseModelKind::kWhite;
   bool active_ = false;
+  bool primed_ = false;
 };
 
 }  // namespace accelid

@@ -88,6 +88,14 @@ Adaline::Adaline(const Options& options, const AdalineWeights& weights) : option
                                   w, whiteness_period(options_.nominal));
   }
   reset();
+  if (monitor_.enabled() && monitor_.noise().kind() != NoiseModelKind::kWhite) {
+    // The exact alpha_P variance of the weights at construction (window_noise_variance.hpp).
+    const Vector3 h(1.0, next_basis_(0), next_basis_(1));
+    window_noise_ = WindowNoiseVariance(
+        weights_.row(0).transpose(), prediction_weights(weights_, h, ramp_),
+        lsq_design_matrix(oscillation_basis(options_.nominal), options_.nominal.dt, options_.window),
+        monitor_.noise().engine().lags());
+  }
 }
 
 void Adaline::update_prediction_factor() noexcept {
@@ -104,10 +112,15 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
     return out;
   }
   if (!monitor_.enabled()) return out;
+  // The first measured window (no prediction yet) seeds the noise model from its residuals
+  // (window_noise_variance.hpp, "The first window").
+  if (std::isnan(predicted) && measured_run_ >= options_.window && window_noise_.enabled() &&
+      !monitor_.noise().active() && window_noise_.seed(delay_line().data(), last_, options_.sigma))
+    monitor_.prime_noise(window_noise_.seed_model());
   const double error = alpha - predicted;  // NaN without a prediction: not a test
   out.nis = error * error / (options_.sigma * options_.sigma * prediction_factor_);
   monitor_.push(out.nis, error);
-  out.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
+  out.alpha_p_std *= noise_std_factor(out);
   // Only a window of measured samples has the white noise the variance assumes.
   predicted_next_ = measured_run_ >= options_.window
       ? ramp_.predict(Vector3(1.0, next_basis_(0), next_basis_(1)), last_, moment_.moment())
@@ -119,6 +132,21 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
 Estimate Adaline::step(double alpha) noexcept {
   const double predicted = predicted_next_;
   return checked(step_unchecked(alpha), alpha, predicted);
+}
+
+double Adaline::noise_std_factor(const Estimate& out) noexcept {
+  // As SlidingLsq's: the sandwich variance under the identified AR(1) while the noise model is in use.
+  static_cast<void>(out);
+  const bool active = monitor_.noise().active();
+  const bool fresh = active && !noise_active_;
+  noise_active_ = active;
+  if (!active) return 1.0;
+  if (!window_noise_.enabled()) return monitor_.std_factor();
+  const WhitenessTest& engine = monitor_.noise().engine();
+  if (engine.count() < WhitenessTest::kMinCount) return window_noise_.seed_factor();  // 1 unless seeded
+  const double f = window_noise_.update(engine, fresh);
+  return window_noise_.seeded() && engine.count() < options_.window ? std::max(f, window_noise_.seed_factor())
+                                                                    : f;
 }
 
 void Adaline::reset() noexcept {
@@ -136,6 +164,8 @@ void Adaline::reset() noexcept {
   monitor_.reset();
   moment_.reset();
   predicted_next_ = kNaN;
+  window_noise_.reset();
+  noise_active_ = false;
   update_prediction_factor();
 }
 

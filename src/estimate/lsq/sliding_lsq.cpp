@@ -122,6 +122,11 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
                                    .window = options.consistency_window,
                                    .noise_model = options.noise_model},
                                   w, whiteness_period(params));
+    if (monitor_.noise().kind() != NoiseModelKind::kWhite) {
+      window_noise_ = WindowNoiseVariance(coefficients_.rows.row(0).transpose(),
+                                          prediction_weights(coefficients_.rows, next_h_, ramp_), design_,
+                                          monitor_.noise().engine().lags());
+    }
   }
   reset();
 }
@@ -137,10 +142,15 @@ Estimate SlidingLsq::step(double alpha) noexcept {
     predicted_next_ = kNaN;
     return e;
   }
+  // The first complete window (no prediction yet) seeds the noise model from its residuals
+  // (window_noise_variance.hpp, "The first window").
+  if (std::isnan(predicted) && window_noise_.enabled() && !monitor_.noise().active() &&
+      window_noise_.seed(window_values().data(), Vector3(e.alpha_p, e.alpha_c, e.alpha_s), options_.sigma))
+    monitor_.prime_noise(window_noise_.seed_model());
   const double error = alpha - predicted;  // NaN when there was no prediction: not a test
   e.nis = error * error * inverse_prediction_variance_;
   monitor_.push(e.nis, error);
-  e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(f) (1 when white)
+  e.alpha_p_std *= noise_std_factor();
   predicted_next_ = ramp_.predict(next_h_, Vector3(e.alpha_p, e.alpha_c, e.alpha_s), moment_.moment());
   e.status = monitor_.apply(e.status);
   return e;
@@ -182,6 +192,22 @@ void SlidingLsq::reset() noexcept {
   monitor_.reset();
   moment_.reset();
   predicted_next_ = kNaN;
+  window_noise_.reset();
+  noise_active_ = false;
+}
+
+double SlidingLsq::noise_std_factor() noexcept {
+  // While the noise model is in use: the sandwich variance of alpha_P under the AR(1) it identifies
+  // (window_noise_variance.hpp); 1 (the white std) otherwise, so a white record keeps its outputs.
+  const bool active = monitor_.noise().active();
+  const bool fresh = active && !noise_active_;
+  noise_active_ = active;
+  if (!active) return 1.0;
+  if (!window_noise_.enabled()) return monitor_.std_factor();
+  const WhitenessTest& engine = monitor_.noise().engine();
+  if (engine.count() < WhitenessTest::kMinCount) return window_noise_.seed_factor();  // 1 unless seeded
+  const double f = window_noise_.update(engine, fresh);
+  return window_noise_.seeded() && engine.count() < window_ ? std::max(f, window_noise_.seed_factor()) : f;
 }
 
 // advance(), record_gap(), store(), store_sample(), update_sums(), direct_dots(), direct_solution() and

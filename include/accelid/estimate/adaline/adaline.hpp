@@ -57,6 +57,7 @@
 #include <string_view>
 
 #include "accelid/estimate/consistency_monitor.hpp"
+#include "accelid/estimate/lsq/window_noise_variance.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
@@ -195,6 +196,8 @@ class Adaline {
   void update_prediction_factor() noexcept;
   void push(double sample) noexcept;
   double predicted_next_sample() const noexcept;
+  // The factor on alpha_p_std from the noise model (window_noise_variance.hpp; 1 while white).
+  double noise_std_factor(const Estimate& out) noexcept;
 
   Options options_;
   AdalineWeights initial_weights_;
@@ -216,6 +219,9 @@ class Adaline {
   WindowMoment moment_;  // the delay line's first moment, slid while the consistency test is on
   double prediction_factor_ = 1.0;
   double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
+  // The exact alpha_P variance under the identified AR(1) noise, of the weights at construction.
+  WindowNoiseVariance window_noise_;
+  bool noise_active_ = false;
 };
 
 }  // namespace accelid

@@ -92,6 +92,7 @@
 
 #include "accelid/estimate/kernels/compensated_sum.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
+#include "accelid/estimate/lsq/window_noise_variance.hpp"
 #include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
@@ -188,6 +189,7 @@ class SlidingLsq {
 
  private:
   Estimate step_unchecked(double alpha) noexcept;
+  double noise_std_factor() noexcept;
   // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
   Eigen::Map<const Eigen::VectorXd> window_values() const noexcept {
     return {values_.data() + head_ + 1, window_};
@@ -275,6 +277,10 @@ class SlidingLsq {
   double prediction_factor_ = 1.0;
   double inverse_prediction_variance_ = kNaN;  // 1 / (sigma^2 prediction_factor_), NaN without sigma
   double predicted_next_ = kNaN;
+  // The exact alpha_P variance under the identified AR(1) noise (window_noise_variance.hpp), while the noise
+  // model is in use.
+  WindowNoiseVariance window_noise_;
+  bool noise_active_ = false;
 };
 
 }  // namespace accelid
