@@ -33,6 +33,9 @@
 // A and B tabulated at construction) (a, b) >= 0 is the least-squares fit of those lags in use, and phi the
 // grid point of least squared error: once by a full scan when the model turns on, then by moving at most one
 // grid point per sample (the window slides by one value, so the optimum moves slowly), O(|lags|) per sample.
+// Only correlation times up to half the longest lag are searched: slower noise is absorbed by the window's fit
+// before it reaches the errors, so there a huge slow b and none fit alike (noise_model.hpp's plausibility
+// rule has the same bound).
 //
 // Why moments of the prediction errors rather than the window's residuals or a likelihood: the whiteness
 // engine already keeps their lagged sums (no second pass over the window per sample), and the errors' filter v
@@ -46,11 +49,14 @@
 // per lag and grid point through W = T(phi) U (residual_lagged_sum()), tabulated at construction. The same fit
 // of (a, b, phi) to the residuals' lagged sums (lags with 4 k <= K) gives the rows' factor until the engine's
 // own identification takes over, and primes the noise model (NoiseModel::prime()) so these rows are tested on
-// whitened values; only when the residuals' r_1 exceeds kSeedThreshold / sqrt(K) (a white window: r_1 ~
-// N(0, 1 / K)), so a white record keeps its outputs. One O(|lags| K) pass at the first complete window.
+// whitened values; only when the sum of the residuals' r_k over those h lags exceeds kSeedThreshold times its
+// white-window sd sqrt(h / K) (each r_k ~ N(0, 1 / K), nearly independent; an AR(1) raises all of them; r_1
+// alone missed slow AR(1) noise, whose lag-1 share the white part dilutes), so a white record keeps its
+// outputs. One O(|lags| K) pass at the first complete window.
 //
 // The std. a and b come from a window of a few correlation times; the factor is the point estimate times
-// f's upper kConfidence-sigma bound (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
+// f's upper kConfidence-sigma bound (kConfidence = 2: with 1, 1.9 % of the ok rows at tau 20 s were beyond
+// 3 std) (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
 // correlation spans, here 2 / (1 - phi) + 1), so a row whose b came out low is not over-confident; while the
 // engine holds fewer values than the window, the larger of its factor and the first window's. Measured in
 // docs/consistency.md ("Window estimators under AR(1) noise").
@@ -91,8 +97,8 @@ class WindowNoiseVariance {
   static constexpr int kGridSize = 97;
   /// z of the upper confidence bound the factor uses (header "The std").
   static const double kConfidence;
-  /// The first window's residuals seed the model when their lag-1 autocorrelation exceeds this many of its
-  /// white-noise standard errors 1 / sqrt(K) (header "The first window").
+  /// The first window's residuals seed the model when the sum of their autocorrelations over the lags exceeds
+  /// this many of its white-noise standard errors sqrt(h / K) (header "The first window").
   static const double kSeedThreshold;
 
   /// Off: factor 1.
