@@ -132,7 +132,7 @@ class Adaline {
     /// Consistency test window W, samples; 0 = one nominal period (<= 100), else >= 1.
     int consistency_window = 0;
     /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
-    /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+    /// innovations' correlation is significant); the std is alpha_P's variance under it (window_noise_variance.hpp).
     NoiseModelKind noise_model = NoiseModelKind::kWhite;
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;

@@ -122,7 +122,7 @@ struct SlidingLsqOptions {
   double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
   int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
   /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
-  /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+  /// innovations' correlation is significant); the std is alpha_P's variance under it (window_noise_variance.hpp).
   NoiseModelKind noise_model = NoiseModelKind::kWhite;
 
   /// Throws std::invalid_argument naming the field and its valid range.
