@@ -57,6 +57,7 @@
 #include <string_view>
 
 #include "accelid/estimate/consistency_monitor.hpp"
+#include "accelid/estimate/lsq/window_noise_variance.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
 #include "accelid/types.hpp"
@@ -131,7 +132,7 @@ class Adaline {
     /// Consistency test window W, samples; 0 = one nominal period (<= 100), else >= 1.
     int consistency_window = 0;
     /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
-    /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+    /// innovations' correlation is significant); the std is alpha_P's variance under it (window_noise_variance.hpp).
     NoiseModelKind noise_model = NoiseModelKind::kWhite;
     /// Throws std::invalid_argument naming the field and its valid range.
     void validate() const;
@@ -195,6 +196,8 @@ class Adaline {
   void update_prediction_factor() noexcept;
   void push(double sample) noexcept;
   double predicted_next_sample() const noexcept;
+  // The factor on alpha_p_std from the noise model (window_noise_variance.hpp; 1 while white).
+  double noise_std_factor(const Estimate& out) noexcept;
 
   Options options_;
   AdalineWeights initial_weights_;
@@ -216,6 +219,9 @@ class Adaline {
   WindowMoment moment_;  // the delay line's first moment, slid while the consistency test is on
   double prediction_factor_ = 1.0;
   double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
+  // The exact alpha_P variance under the identified AR(1) noise, of the weights at construction.
+  WindowNoiseVariance window_noise_;
+  bool noise_active_ = false;
 };
 
 }  // namespace accelid

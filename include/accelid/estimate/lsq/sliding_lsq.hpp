@@ -92,6 +92,7 @@
 
 #include "accelid/estimate/kernels/compensated_sum.hpp"
 #include "accelid/estimate/consistency_monitor.hpp"
+#include "accelid/estimate/lsq/window_noise_variance.hpp"
 #include "accelid/estimate/lsq/lsq_coefficients.hpp"
 #include "accelid/model/oscillation.hpp"
 #include "accelid/model/parameters.hpp"
@@ -121,7 +122,7 @@ struct SlidingLsqOptions {
   double alarm_rate = 1e-4;  ///< consistency test: share of clean rows flagged; 0 = off, else (0, 0.5)
   int consistency_window = 0;  ///< consistency test window W, samples; 0 = one period (<= 100), else >= 1
   /// Noise model of the consistency test and the std (noise_model.hpp): white, ar1 or auto (AR(1) while the
-  /// innovations' correlation is significant); the AR(1) model scales alpha_p_std by sqrt(s^2 f).
+  /// innovations' correlation is significant); the std is alpha_P's variance under it (window_noise_variance.hpp).
   NoiseModelKind noise_model = NoiseModelKind::kWhite;
 
   /// Throws std::invalid_argument naming the field and its valid range.
@@ -188,6 +189,7 @@ class SlidingLsq {
 
  private:
   Estimate step_unchecked(double alpha) noexcept;
+  double noise_std_factor() noexcept;
   // The window, oldest first: K contiguous values (a gap reads as 0) starting at values_[head_ + 1].
   Eigen::Map<const Eigen::VectorXd> window_values() const noexcept {
     return {values_.data() + head_ + 1, window_};
@@ -275,6 +277,10 @@ class SlidingLsq {
   double prediction_factor_ = 1.0;
   double inverse_prediction_variance_ = kNaN;  // 1 / (sigma^2 prediction_factor_), NaN without sigma
   double predicted_next_ = kNaN;
+  // The exact alpha_P variance under the identified AR(1) noise (window_noise_variance.hpp), while the noise
+  // model is in use.
+  WindowNoiseVariance window_noise_;
+  bool noise_active_ = false;
 };
 
 }  // namespace accelid
