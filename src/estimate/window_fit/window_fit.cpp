@@ -172,12 +172,6 @@ bool WindowFit::in_range(const Theta& theta) const noexcept {
       std::abs(theta(4)) < theta(3);
 }
 
-WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) noexcept {
-  Pass out = build(window_data(), theta, scale, columns);
-  orthogonalise(out);
-  return out;
-}
-
 WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double scale, int columns) noexcept {
   Pass out;
   out.columns = columns;
@@ -446,41 +440,6 @@ bool WindowFit::identified(const Pass& p, const Theta& theta) const noexcept {
   return std::sqrt(var_w0) < kMaximumRelativeStd * w0 && std::sqrt(var_xi) < kMaximumDampingStd * w0;
 }
 
-WindowFit::Theta WindowFit::converge(const Theta& start, int max_iterations, bool commit) noexcept {
-  Theta theta = start;
-  double scale = scale_;
-  for (int it = 0; it < max_iterations; ++it) {
-    Pass p = pass(theta, scale, kParameters);
-    if (!p.ok) break;
-    const double dof = static_cast<double>(p.used - kParameters);
-    const double next_scale = std::sqrt(p.clipped_ssq / (dof * beta_c_));
-    double lambda = 1.0;
-    Theta trial = theta + p.step;
-    bool accepted = false;
-    for (int h = 0; h <= kMaximumHalvings; ++h) {
-      if (in_range(trial)) {
-        const Pass q = pass(trial, scale, 0);
-        if (q.used >= kMinimumUsed && q.objective <= p.objective * (1.0 + 1e-12)) {
-          accepted = true;
-          break;
-        }
-      }
-      lambda *= 0.5;
-      trial = theta + lambda * p.step;
-    }
-    if (!accepted) break;
-    const double change = (trial - theta).cwiseAbs().maxCoeff();
-    theta = trial;
-    scale = next_scale;
-    if (change <= 1e-12 * (theta.cwiseAbs().maxCoeff() + 1e-300)) break;
-  }
-  if (commit) {
-    theta_ = theta;
-    scale_ = scale;
-  }
-  return theta;
-}
-
 double WindowFit::prediction_factor(const Theta& theta) const noexcept {
   // h of the model at tau = dt in the frame of `theta`'s window.
   const double dt = first_guess_.dt;
@@ -657,7 +616,7 @@ void WindowFit::run_piece() noexcept {
       std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
       scale_ = adaptive::kMadToStd * *middle;
       if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
-      // converge(start, acquisition_iterations, commit) in pieces.
+      // The acquisition's Gauss-Newton iterations with step halving, in pieces.
       job_scale_ = scale_;
       iteration_ = 0;
       phase_ = options_.acquisition_iterations > 0 ? Phase::kIterateBuild : Phase::kFinalBuild;
@@ -765,7 +724,7 @@ void WindowFit::run_piece() noexcept {
       return finish_sample(estimate(status));
     }
   }
-  // The acquisition's converge() is over: commit it, as converge(..., true) does, and check it.
+  // The acquisition's iterations are over: commit their fit and scale, and check them.
   if (phase_ == Phase::kFinalBuild) {
     theta_ = job_theta_;
     scale_ = job_scale_;

@@ -205,10 +205,6 @@ class WindowFit {
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
 
-  /// Solves the current window to convergence from `start` (at most `max_iterations` steps; stops when the
-  /// step is below 1e-12 of the parameters) and returns the result; for tests and the acquisition. Allocation
-  /// free; updates theta() and scale() only when `commit`.
-  Theta converge(const Theta& start, int max_iterations, bool commit) noexcept;
 
  private:
   // Result of one pass over the window at theta: the factorisation and the step.
@@ -244,7 +240,6 @@ class WindowFit {
   // Builds [W^{1/2} J | W^{1/2} r] at theta (weights from `scale`) on the window `y` and orthogonalises its
   // `columns` leading columns and the residual column (columns_ then holds [Q | e]): build(), then
   // orthogonalise() (two pieces of the bounded step).
-  Pass pass(const Theta& theta, double scale, int columns) noexcept;
   Pass build(const double* y, const Theta& theta, double scale, int columns) noexcept;
   void orthogonalise(Pass& p) noexcept;
   // The deferred job ("Bounded step"): the cost of the copy's next piece, and the piece.
@@ -274,8 +269,6 @@ class WindowFit {
   // var(prediction error of the next sample) / s^2 = 1 + h^T (J^T W J)^{-1} h.
   double prediction_factor(const Theta& theta) const noexcept;
   Estimate estimate(Status status) const noexcept;
-  // The window of the newest sample, oldest first (K contiguous samples; a gap is NaN).
-  const double* window_data() const noexcept { return window_at(count_); }
 
   OscillatorParameters first_guess_;
   Options options_;
