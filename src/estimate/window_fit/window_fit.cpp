@@ -97,7 +97,7 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       search_copy_(static_cast<std::size_t>(window_)),
       columns_(window_, 6),
       weights_(window_, 3),
-      prefix_(window_ + 1),
+      prefix_(window_ + 1, 3),
       abs_residuals_(static_cast<std::size_t>(window_)),
       monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate,
                                   .window = options_.consistency_window,
@@ -309,78 +309,118 @@ Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns)
   return inv;
 }
 
-double WindowFit::bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
-                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-  // (1/B) sum_i H_i^2, H_i the sum of g = a .* b over [i, i + B) within the window: the Bartlett-weighted
-  // sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_(n) = sum_{j<n} g_j, built as four interleaved partial
-  // prefixes (independent chains), then offset.
-  const int k = window_;
+namespace {
+
+// (1/B) sum_i H_i^2 for N series g_q = a_q .* b_q at once, H_i the sum of g over [i, i + B) within the window:
+// the Bartlett-weighted sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_q(n) = sum_{j<n} g_j, built as four
+// interleaved partial prefixes (independent chains), then offset. The series share the loops but not their
+// sums, so each result is what a pass of its own gives, with N times the independent chains.
+template <int N>
+void bartlett_sums(int k, int width, const std::array<const double*, N>& a,
+                   const std::array<const double*, N>& b, const std::array<double*, N>& prefix,
+                   std::array<double, N>& out) noexcept {
   const int quarter = k / 4;
-  double* p = prefix_.data();
-  p[0] = 0.0;
-  {
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    for (int j = 0; j < quarter; ++j) {
-      s0 += a(j) * b(j);
-      s1 += a(j + quarter) * b(j + quarter);
-      s2 += a(j + 2 * quarter) * b(j + 2 * quarter);
-      s3 += a(j + 3 * quarter) * b(j + 3 * quarter);
-      p[j + 1] = s0;
-      p[j + 1 + quarter] = s1;
-      p[j + 1 + 2 * quarter] = s2;
-      p[j + 1 + 3 * quarter] = s3;
+  std::array<double, N> s0{}, s1{}, s2{}, s3{};
+  for (int q = 0; q < N; ++q) prefix[q][0] = 0.0;
+  for (int j = 0; j < quarter; ++j) {
+    for (int q = 0; q < N; ++q) {
+      const double* x = a[q];
+      const double* y = b[q];
+      double* p = prefix[q];
+      s0[q] += x[j] * y[j];
+      s1[q] += x[j + quarter] * y[j + quarter];
+      s2[q] += x[j + 2 * quarter] * y[j + 2 * quarter];
+      s3[q] += x[j + 3 * quarter] * y[j + 3 * quarter];
+      p[j + 1] = s0[q];
+      p[j + 1 + quarter] = s1[q];
+      p[j + 1 + 2 * quarter] = s2[q];
+      p[j + 1 + 3 * quarter] = s3[q];
     }
+  }
+  for (int q = 0; q < N; ++q) {
+    const double* x = a[q];
+    const double* y = b[q];
+    double* p = prefix[q];
     for (int j = 4 * quarter; j < k; ++j) {
-      s3 += a(j) * b(j);
-      p[j + 1] = s3;
+      s3[q] += x[j] * y[j];
+      p[j + 1] = s3[q];
     }
     const double o1 = p[quarter], o2 = o1 + p[2 * quarter], o3 = o2 + p[3 * quarter];
     for (int j = quarter + 1; j <= 2 * quarter; ++j) p[j] += o1;
     for (int j = 2 * quarter + 1; j <= 3 * quarter; ++j) p[j] += o2;
     for (int j = 3 * quarter + 1; j <= k; ++j) p[j] += o3;
   }
-  const int width = bandwidth_;
-  double blocks = 0.0;
+  std::array<double, N> blocks{};
   // Blocks starting before the window ([i, i + B) with i < 0: p[i + B] - p[0]), inside it, and running past
   // its end (p[K] - p[i]).
-  for (int n = 1; n < width; ++n) blocks += p[n] * p[n];
+  for (int n = 1; n < width; ++n) {
+    for (int q = 0; q < N; ++q) blocks[q] += prefix[q][n] * prefix[q][n];
+  }
   for (int i = 0; i + width <= k; ++i) {
-    const double block = p[i + width] - p[i];
-    blocks += block * block;
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][i + width] - prefix[q][i];
+      blocks[q] += block * block;
+    }
   }
   for (int i = std::max(k - width + 1, 0); i < k; ++i) {
-    const double block = p[k] - p[i];
-    blocks += block * block;
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][k] - prefix[q][i];
+      blocks[q] += block * block;
+    }
   }
-  return blocks / static_cast<double>(width);
+  for (int q = 0; q < N; ++q) out[q] = blocks[q] / static_cast<double>(width);
 }
 
-double WindowFit::long_run_variance(int quantity, int columns,
-                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used,
-                                    bool refresh) noexcept {
-  const auto weights = weights_.col(quantity);  // L: the quantity's weights of the (weighted) samples
-  double white = 0.0;
-  for (int j = 0; j < window_; ++j) {
-    const double h = weights(j) * residual(j);  // the influence series h_j = L_j e_j
-    white += h * h;
+}  // namespace
+
+template <int N>
+void WindowFit::long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept {
+  std::array<const double*, N> weights, res;
+  std::array<double*, N> prefix;
+  for (int q = 0; q < N; ++q) {
+    weights[q] = weights_.col(q).data();  // L: the quantity's weights of the (weighted) samples
+    res[q] = residual;
+    prefix[q] = prefix_.col(q).data();
   }
-  white *= used / std::max(used - columns, 1.0);
-  if (bandwidth_ <= 1) return white;
+  std::array<double, N> white{};
+  for (int j = 0; j < window_; ++j) {
+    for (int q = 0; q < N; ++q) {
+      const double h = weights[q][j] * residual[j];  // the influence series h_j = L_j e_j
+      white[q] += h * h;
+    }
+  }
+  for (int q = 0; q < N; ++q) {
+    white[q] *= used / std::max(used - columns, 1.0);
+    if (bandwidth_ <= 1) stds_(q) = std::sqrt(white[q]);
+  }
+  if (bandwidth_ <= 1) return;
+  std::array<double, N> sums;
   if (refresh) {
     // E[V_NW] / truth for noise whose spectrum is flat over the fitted band: tr(D K_B D M) / tr(D^2),
     // D = diag(L), M = I - Q Q^T, K_B the Bartlett weights; = 1 - sum_c (L .* q_c)^T K_B (L .* q_c) / |L|^2.
-    double removed = 0.0;
-    for (int c = 0; c < columns; ++c) removed += bartlett(weights, columns_.col(c));
-    bias_[static_cast<std::size_t>(quantity)] = std::max(1.0 - removed / weights.squaredNorm(), kMinimumBias);
+    std::array<double, N> removed{};
+    for (int c = 0; c < columns; ++c) {
+      std::array<const double*, N> column;
+      column.fill(columns_.col(c).data());
+      bartlett_sums<N>(window_, bandwidth_, weights, column, prefix, sums);
+      for (int q = 0; q < N; ++q) removed[q] += sums[q];
+    }
+    for (int q = 0; q < N; ++q) {
+      bias_[static_cast<std::size_t>(q)] =
+          std::max(1.0 - removed[q] / weights_.col(q).squaredNorm(), kMinimumBias);
+    }
   }
-  const double newey_west = bartlett(weights, residual) / bias_[static_cast<std::size_t>(quantity)];
+  bartlett_sums<N>(window_, bandwidth_, weights, res, prefix, sums);
   // The inflation V_NW / V_0 is a property of the noise's correlation, which one window measures with only a
   // few degrees of freedom: it is averaged over the last kInflationWindows windows (exponentially).
-  double& inflation = inflation_[static_cast<std::size_t>(quantity)];
-  const double ratio = white > 0.0 ? newey_west / white : 1.0;
   const double memory = std::min(static_cast<double>(inflation_count_), kInflationWindows * window_);
-  inflation += (ratio - inflation) / memory;
-  return white * std::max(1.0, inflation);
+  for (int q = 0; q < N; ++q) {
+    const double newey_west = sums[q] / bias_[static_cast<std::size_t>(q)];
+    double& inflation = inflation_[static_cast<std::size_t>(q)];
+    const double ratio = white[q] > 0.0 ? newey_west / white[q] : 1.0;
+    inflation += (ratio - inflation) / memory;
+    stds_(q) = std::sqrt(white[q] * std::max(1.0, inflation));
+  }
 }
 
 void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
@@ -400,30 +440,20 @@ void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
     m.col(1) = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
     m.col(2) = inv.row(4).transpose();
   }
-  // L = Q m in one pass over Q (the columns beyond `columns` are finite and weigh 0).
-  const double* q[kParameters];
-  for (int c = 0; c < kParameters; ++c) q[c] = columns_.col(c).data();
-  double* l0 = weights_.col(0).data();
-  double* l1 = weights_.col(1).data();
-  double* l2 = weights_.col(2).data();
-  for (int j = 0; j < window_; ++j) {
-    double a = 0.0, b = 0.0, c = 0.0;
-    for (int k = 0; k < kParameters; ++k) {
-      const double v = q[k][j];
-      a += m(k, 0) * v;
-      b += m(k, 1) * v;
-      c += m(k, 2) * v;
-    }
-    l0[j] = a;
-    l1[j] = b;
-    l2[j] = c;
+  // L = Q m, each row's sum over Q's columns in their order (vectorised over the rows; the columns beyond
+  // `columns` are finite and weigh 0).
+  for (int quantity = 0; quantity < 3; ++quantity) {
+    weights_.col(quantity) = m(0, quantity) * columns_.col(0) + m(1, quantity) * columns_.col(1) +
+        m(2, quantity) * columns_.col(2) + m(3, quantity) * columns_.col(3) +
+        m(4, quantity) * columns_.col(4);
   }
   const double used = static_cast<double>(p.used);
   ++inflation_count_;
-  stds_(0) = std::sqrt(long_run_variance(0, columns, residual, used, refresh));
+  // alpha_P's std, and w0's and xi's when they are fitted (else they keep their last values).
   if (five) {
-    stds_(1) = std::sqrt(long_run_variance(1, columns, residual, used, refresh));
-    stds_(2) = std::sqrt(long_run_variance(2, columns, residual, used, refresh));
+    long_run_variances<3>(columns, residual.data(), used, refresh);
+  } else {
+    long_run_variances<1>(columns, residual.data(), used, refresh);
   }
 }
 

@@ -205,7 +205,6 @@ class WindowFit {
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
 
-
  private:
   // Result of one pass over the window at theta: the factorisation and the step.
   struct Pass {
@@ -254,12 +253,10 @@ class WindowFit {
   static Theta solve(const Pass& p, int columns) noexcept;
   static Eigen::Matrix<double, 5, 5> upper_inverse(const Pass& p, int columns) noexcept;
   void update_scale(const Pass& p) noexcept;
-  // The sandwich variance of the quantity whose influence weights on Q's columns are m (header).
-  // The sandwich variance of quantity 0 (alpha_P), 1 (w0), 2 (xi) from its weights weights_.col(quantity).
-  double long_run_variance(int quantity, int columns, const Eigen::Ref<const Eigen::VectorXd>& residual,
-                           double used, bool refresh) noexcept;
-  double bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
-                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  // stds_ of alpha_P (and of w0, xi for N = 3) from their weights weights_.col(0, ...): the sandwich variance
+  // with its Newey-West inflation (header), the N quantities in shared passes.
+  template <int N>
+  void long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept;
   // stds_ (and gram_inverse_) from a pass: five parameters, or the three-parameter fit.
   void covariance(const Pass& p, const Theta& theta, bool five,
                   const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept;
@@ -299,7 +296,7 @@ class WindowFit {
   std::vector<double> search_copy_;  // the window for the frequency search (a copy: oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> columns_;  // [W^{1/2} J | W^{1/2} r], then [Q | e]
   Eigen::Matrix<double, Eigen::Dynamic, 3> weights_;  // L = Q m of alpha_P, w0, xi
-  Eigen::VectorXd prefix_;  // its prefix sums (K + 1)
+  Eigen::Matrix<double, Eigen::Dynamic, 3> prefix_;  // their prefix sums (K + 1 rows)
   Eigen::VectorXd residual3_;  // the three-parameter fit's weighted residual
   std::vector<double> abs_residuals_;  // acquisition: |r| for the median
 
