@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -225,6 +227,41 @@ TEST(WindowFit, StdIsHonestOnWhiteAndAr1Noise) {
   EXPECT_GE(ar1, 0.5);
   EXPECT_LE(ar1, 3.5);
   EXPECT_LE(ar1, 0.25 * ar1_white);
+}
+
+// The rows within rounding of themselves: the tracking step's sums are not evaluated in one fixed order (shared
+// passes, a rank-one Gram-Schmidt update, the basis recurrence), so the rows are defined to rounding only.
+// A perturbation of every sample by one rounding (a relative 2^-52) must move alpha_P by <= 1e-8 of its std and
+// alpha_p_std by <= 1e-8 relative, with every status unchanged, on default, hard and adverse records with the
+// defaults: the fit amplifies rounding by far less than the 1e8 this allows (docs/performance.md gives the
+// measured difference to an earlier summation order, about 1e-10 of a std).
+TEST(WindowFit, RowsAreStableUnderRounding) {
+  const std::uint64_t seed = test::test_seed(29);
+  ACCELID_SEED_TRACE(seed);
+  const Scenario scenarios[] = {default_scenario(), hard_scenario(), adverse_scenario()};
+  for (const Scenario& s : scenarios) {
+    const SimulatedRecord record = simulate(s, seed);
+    WindowFit a(s.assumed_parameters(), {});
+    WindowFit b(s.assumed_parameters(), {});
+    const double relative = std::ldexp(1.0, -52);
+    long compared = 0;
+    double worst_p = 0.0, worst_std = 0.0;
+    for (std::size_t i = 0; i < record.size(); ++i) {
+      const double y = record.alpha[i];
+      const Estimate ea = a.step(y);
+      const Estimate eb = b.step(y * (1.0 + relative));
+      ASSERT_EQ(ea.status, eb.status) << s.name << " row " << i;
+      if (!std::isfinite(ea.alpha_p_std) || !(ea.alpha_p_std > 0.0)) continue;
+      worst_p = std::max(worst_p, std::abs(ea.alpha_p - eb.alpha_p) / ea.alpha_p_std);
+      worst_std = std::max(worst_std, std::abs(ea.alpha_p_std - eb.alpha_p_std) / ea.alpha_p_std);
+      ++compared;
+    }
+    std::printf("window-fit %s: %ld rows, max |d alpha_p| / std = %.2e, max |d std| / std = %.2e\n",
+                s.name.c_str(), compared, worst_p, worst_std);
+    EXPECT_GT(compared, static_cast<long>(record.size() / 2)) << s.name;
+    EXPECT_LE(worst_p, 1e-8) << s.name;
+    EXPECT_LE(worst_std, 1e-8) << s.name;
+  }
 }
 
 }  // namespace

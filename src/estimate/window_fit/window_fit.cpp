@@ -39,10 +39,12 @@ constexpr double kInflationWindows = 8.0;
 constexpr int kMaximumHalvings = 12;
 // Rows of the acquisition's median residual per piece of the bounded step (each an exp, a sin and a cos).
 constexpr long kScaleRowsPerPiece = 64;
-// Work units of a row of the frequency search and of the median residual: a unit is a window row of a
-// sweep, and these rows cost about 3 and 2 of those (BM_WorstStep/window-fit with the budget).
-constexpr long kSearchRowUnits = 3;
-constexpr long kScaleRowUnits = 3;
+// Work units of a row of the frequency search's grid, of its start values' fit (an exp, a sin, a cos and a
+// row of a QR update) and of the median residual: a unit is a window row of a tracking sweep, and these rows
+// cost about 5, 10 and 4 of those (BM_WorstStep/window-fit with the budget).
+constexpr long kSearchRowUnits = 5;
+constexpr long kStartRowUnits = 10;
+constexpr long kScaleRowUnits = 4;
 
 const OscillatorParameters& validated(const OscillatorParameters& p) {
   p.validate();
@@ -126,8 +128,8 @@ long WindowFit::acquisition_work_bound() const noexcept {
   const auto job = searcher_.search_begin(std::span<const double>(search_copy_));
   const long k = window_;
   const long rows = static_cast<long>((job.window.size() + job.stride - 1) / job.stride);
-  const long search = static_cast<long>(job.window.size()) * (1 + kSearchRowUnits) +
-      kSearchRowUnits * (static_cast<long>(job.points + 2) * rows + 2);
+  const long search = static_cast<long>(job.window.size()) * (1 + kStartRowUnits) +
+      kSearchRowUnits * (static_cast<long>(job.points + 2) * rows + 1) + kStartRowUnits;
   const long iteration = 2 * k + (kMaximumHalvings + 1) * k;
   return search + (kScaleRowUnits + 1) * k + options_.acquisition_iterations * iteration + 4 * k;
 }
@@ -183,7 +185,6 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   const double sd = std::sin(mu * dt);
   const double clip = std::isfinite(scale) ? options_.huber_k * scale : kInf;
   double clipped = 0.0, objective = 0.0;
-  double n0 = 0.0, n1 = 0.0, n2 = 0.0, n3 = 0.0, n4 = 0.0;  // squared column norms, for the rank test
   long used = 0;
   double* col0 = columns_.col(0).data();
   double* col1 = columns_.col(1).data();
@@ -194,10 +195,11 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   {
     // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
     // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
-    // independent chains, so the loop is not bound by one multiply-add chain's latency.
+    // independent chains, so the loop is not bound by one multiply-add chain's latency. The growth is
+    // folded into the rotation (e^{2 xi dt} R(-2 mu dt), three operations a value).
     const double growth2 = growth * growth;
-    const double cd2 = cd * cd - sd * sd;
-    const double sd2 = 2.0 * sd * cd;
+    const double cd2 = growth2 * (cd * cd - sd * sd);
+    const double sd2 = growth2 * (2.0 * sd * cd);
     double a_c = 0.0, a_s = 1.0;  // tau = 0
     double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
     int j = window_ - 1;
@@ -206,10 +208,10 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col2[j] = a_s;
       col1[j - 1] = b_c;
       col2[j - 1] = b_s;
-      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
-      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
-      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
-      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
+      const double next_ac = a_c * cd2 - a_s * sd2;
+      const double next_as = a_s * cd2 + a_c * sd2;
+      const double next_bc = b_c * cd2 - b_s * sd2;
+      const double next_bs = b_s * cd2 + b_c * sd2;
       a_c = next_ac;
       a_s = next_as;
       b_c = next_bc;
@@ -243,11 +245,6 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
       col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
       col5[j] = sw * r;
-      n0 += col0[j] * col0[j];
-      n1 += col1[j] * col1[j];
-      n2 += col2[j] * col2[j];
-      n3 += col3[j] * col3[j];
-      n4 += col4[j] * col4[j];
       ++used;
     } else {
       col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
@@ -256,21 +253,34 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   out.clipped_ssq = clipped;
   out.objective = objective;
   out.used = used;
-  out.norms = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3), std::sqrt(n4)};
   return out;
 }
 
 void WindowFit::orthogonalise(Pass& out) noexcept {
   if (out.used < kMinimumUsed || !std::isfinite(out.objective)) return;
-  // Modified Gram-Schmidt on the columns in order, then the residual column.
+  // Modified Gram-Schmidt on the columns in order, then the residual column. The columns' norms before
+  // orthogonalisation are the scale of the rank test.
   const int columns = out.columns;
-  const auto& norms = out.norms;
+  std::array<double, kParameters> norms{};
+  for (int i = 0; i < columns; ++i) norms[static_cast<std::size_t>(i)] = columns_.col(i).norm();
   out.rank = 0;
   for (int i = 0; i < columns; ++i) {
     const double norm = columns_.col(i).norm();
     if (!(norm > kRankTolerance * norms[static_cast<std::size_t>(i)])) break;
-    columns_.col(i) /= norm;
+    columns_.col(i) *= 1.0 / norm;
     out.r(i, i) = norm;
+    if (columns == kParameters) {
+      // The later columns and the residual column are contiguous: their projections on q_i in one
+      // matrix-vector product, and their update in one rank-one update (one pass over each, q_i read once).
+      const int later = kResidualColumn - i;
+      auto rest = columns_.middleCols(i + 1, later);
+      Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 6> proj(later);
+      proj.noalias() = columns_.col(i).transpose() * rest;
+      out.r.block(i, i + 1, 1, later) = proj;
+      rest.noalias() -= columns_.col(i) * proj;
+      out.rank = i + 1;
+      continue;
+    }
     for (int k = i + 1; k < columns; ++k) {
       const double proj = columns_.col(i).dot(columns_.col(k));
       out.r(i, k) = proj;
@@ -554,6 +564,7 @@ long WindowFit::next_cost() const noexcept {
         case AdaptiveFitter::SearchJob::Phase::kAbove:
           return kSearchRowUnits *
               static_cast<long>((search_job_.window.size() + search_job_.stride - 1) / search_job_.stride);
+        case AdaptiveFitter::SearchJob::Phase::kStartRows: return kStartRowUnits;
         default: return kSearchRowUnits;
       }
     case Phase::kScaleRows: return kScaleRowUnits * std::min<long>(kScaleRowsPerPiece, k - rows_done_);

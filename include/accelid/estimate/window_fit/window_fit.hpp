@@ -216,7 +216,6 @@ class WindowFit {
     double clipped_ssq = 0.0;  // sum min(r^2, c^2 s^2)
     double objective = 0.0;  // Huber objective (scale fixed)
     long used = 0;  // finite samples
-    std::array<double, 5> norms{};  // the columns' norms before orthogonalisation, for the rank test
   };
   // The phases of the deferred job: the copy's next sample, the acquisition's search, median residual, the
   // Gauss-Newton iterations (build, orthogonalisation, trial passes), its final pass and covariance; the
