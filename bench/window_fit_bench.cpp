@@ -3,6 +3,7 @@
 // BM_WindowFitRecord with the default window (2 damped periods of the first guess).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdint>
 
 #include "accelid/estimate/window_fit/window_fit.hpp"
@@ -12,18 +13,35 @@ namespace {
 
 constexpr std::uint64_t kSeed = 20260701;
 
-// Steady-state cost per sample: the window is full and the fit acquired before the timed loop, which then
-// feeds the record over and over. Counter window: K.
+// Steady-state cost of the tracking step: the window is full, the fit acquired and the deferred replay caught
+// up before the timed loop, which then steps a record long enough (3000 s) that the timed samples rarely reach
+// its end; there (a jump back to the record's start) the fit is reset and re-acquired outside the timing.
+// Counter window: K.
+void catch_up(accelid::WindowFit& fit, const accelid::SimulatedRecord& record, std::size_t& i) {
+  fit.reset();
+  i = 0;
+  while (
+      i < record.size() &&
+      (i < static_cast<std::size_t>(fit.window()) + 1 || fit.lag() > 0 || !std::isfinite(fit.theta()(0)))) {
+    benchmark::DoNotOptimize(fit.step(record.alpha[i++]));
+  }
+}
+
 void BM_WindowFitStep(benchmark::State& state) {
-  const accelid::Scenario s = accelid::default_scenario();
+  accelid::Scenario s = accelid::default_scenario();
+  s.duration = 3000.0;
   const accelid::SimulatedRecord record = accelid::simulate(s, kSeed);
   accelid::WindowFit fit(s.assumed_parameters(),
                          {.window = 1257, .iterations = static_cast<int>(state.range(0))});
   std::size_t i = 0;
-  for (; i < static_cast<std::size_t>(fit.window()); ++i) benchmark::DoNotOptimize(fit.step(record.alpha[i]));
+  catch_up(fit, record, i);
   for (auto _ : state) {
     benchmark::DoNotOptimize(fit.step(record.alpha[i]));
-    if (++i == record.size()) i = 0;
+    if (++i == record.size()) {
+      state.PauseTiming();
+      catch_up(fit, record, i);
+      state.ResumeTiming();
+    }
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["window"] = fit.window();

@@ -242,8 +242,9 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col0[j] = sw;
       col1[j] = sw * b_c;
       col2[j] = sw * b_s;
-      col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
-      col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
+      const double sw_tau = sw * tau;
+      col3[j] = sw_tau * (c0 * b_s - s0 * b_c);
+      col4[j] = -sw_tau * (c0 * b_c + s0 * b_s);
       col5[j] = sw * r;
       ++used;
     } else {

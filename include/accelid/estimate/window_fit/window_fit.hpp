@@ -25,7 +25,10 @@
 // Solve: QR, by modified Gram-Schmidt on the augmented weighted matrix [W^{1/2} J | W^{1/2} r] (K x 6, columns
 // contiguous, preallocated). For least squares MGS on the augmented matrix is backward stable, like Householder
 // QR (Bjorck 1967; Bjorck & Paige 1992); its last column becomes the weighted residual after the step.
-// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||.
+// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||. Each MGS step projects all later
+// columns at once (one matrix-vector product, one rank-one update), and the covariance's sums of alpha_P, w0
+// and xi share their passes: the rows are defined to rounding (a perturbation of the samples by one rounding
+// moves alpha_P by ~1e-10 of its std: tests/window_fit_test.cpp, RowsAreStableUnderRounding).
 //
 // Streaming (bounded work per sample). When the window first fills (and after a numerical failure) the fit is
 // acquired: the variable-projection frequency search of the adaptive start-up fit (adaptive_fit.hpp,
@@ -82,9 +85,10 @@
 // copy's work in indivisible pieces while the step's budget of sweep_budget * K work units lasts. A work unit is
 // one window row of one sweep: a piece is the build of a pass's rows (K units), their orthogonalisation (K),
 // the covariance (K, 2K when the Newey-West bias factor is refreshed), a trial pass of the step halving (K),
-// 64 rows of the acquisition's median residual (3 units a row: an exp, a sin and a cos), the median (K), a
-// piece of the frequency search (3 units per search row, AdaptiveFitter::search_step: their measured cost),
-// one unit for a sample's bookkeeping. A piece starts only
+// 64 rows of the acquisition's median residual (4 units a row: an exp, a sin and a cos), the median (K), a
+// piece of the frequency search (5 units per grid row, 10 per row of its start values' fit,
+// AdaptiveFitter::search_step: their measured cost against a tracking sweep's row), one unit for a sample's
+// bookkeeping. A piece starts only
 // while it fits in what is left of the budget, so
 //     step_work() <= step_work_bound() = max(sweep_budget, 2 iterations + 2) (K + 1)
 // (tests/window_fit_bounded_step_test.cpp; the + 1: a unit per sample for its bookkeeping).
