@@ -35,11 +35,16 @@ void BM_WindowFitStep(benchmark::State& state) {
                          {.window = 1257, .iterations = static_cast<int>(state.range(0))});
   std::size_t i = 0;
   catch_up(fit, record, i);
+  if (i >= record.size()) {
+    state.SkipWithError("the window fit acquired no fit on the record");
+    return;
+  }
   for (auto _ : state) {
     benchmark::DoNotOptimize(fit.step(record.alpha[i]));
     if (++i == record.size()) {
       state.PauseTiming();
       catch_up(fit, record, i);
+      if (i >= record.size()) i = 0;  // (the same record acquired before: not reached)
       state.ResumeTiming();
     }
   }
