@@ -39,10 +39,14 @@ constexpr double kInflationWindows = 8.0;
 constexpr int kMaximumHalvings = 12;
 // Rows of the acquisition's median residual per piece of the bounded step (each an exp, a sin and a cos).
 constexpr long kScaleRowsPerPiece = 64;
-// Work units of a row of the frequency search and of the median residual: a unit is a window row of a
-// sweep, and these rows cost about 3 and 2 of those (BM_WorstStep/window-fit with the budget).
+// Work units of a row of the frequency search's grid, of its start values' fit (an exp, a sin, a cos and a
+// row of a QR update) and of the median residual: a unit is a window row of a tracking sweep, and these rows
+// cost about 5, 10 and 4 of those (BM_WorstStep/window-fit with the budget). A grid row counts 3: a grid
+// point is one piece of up to K rows, which must fit in the smallest budget, 4 (K + 1) units (its steps
+// then take 5/3 of the budget's time, still below a tracking step's worst).
 constexpr long kSearchRowUnits = 3;
-constexpr long kScaleRowUnits = 3;
+constexpr long kStartRowUnits = 10;
+constexpr long kScaleRowUnits = 4;
 
 const OscillatorParameters& validated(const OscillatorParameters& p) {
   p.validate();
@@ -97,7 +101,7 @@ WindowFit::WindowFit(const OscillatorParameters& first_guess, const Options& opt
       search_copy_(static_cast<std::size_t>(window_)),
       columns_(window_, 6),
       weights_(window_, 3),
-      prefix_(window_ + 1),
+      prefix_(window_ + 1, 3),
       abs_residuals_(static_cast<std::size_t>(window_)),
       monitor_(ConsistencyOptions{.alarm_rate = options_.alarm_rate,
                                   .window = options_.consistency_window,
@@ -126,8 +130,8 @@ long WindowFit::acquisition_work_bound() const noexcept {
   const auto job = searcher_.search_begin(std::span<const double>(search_copy_));
   const long k = window_;
   const long rows = static_cast<long>((job.window.size() + job.stride - 1) / job.stride);
-  const long search = static_cast<long>(job.window.size()) * (1 + kSearchRowUnits) +
-      kSearchRowUnits * (static_cast<long>(job.points + 2) * rows + 2);
+  const long search = static_cast<long>(job.window.size()) * (1 + kStartRowUnits) +
+      kSearchRowUnits * (static_cast<long>(job.points + 2) * rows + 1) + kStartRowUnits;
   const long iteration = 2 * k + (kMaximumHalvings + 1) * k;
   return search + (kScaleRowUnits + 1) * k + options_.acquisition_iterations * iteration + 4 * k;
 }
@@ -172,12 +176,6 @@ bool WindowFit::in_range(const Theta& theta) const noexcept {
       std::abs(theta(4)) < theta(3);
 }
 
-WindowFit::Pass WindowFit::pass(const Theta& theta, double scale, int columns) noexcept {
-  Pass out = build(window_data(), theta, scale, columns);
-  orthogonalise(out);
-  return out;
-}
-
 WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double scale, int columns) noexcept {
   Pass out;
   out.columns = columns;
@@ -189,7 +187,6 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   const double sd = std::sin(mu * dt);
   const double clip = std::isfinite(scale) ? options_.huber_k * scale : kInf;
   double clipped = 0.0, objective = 0.0;
-  double n0 = 0.0, n1 = 0.0, n2 = 0.0, n3 = 0.0, n4 = 0.0;  // squared column norms, for the rank test
   long used = 0;
   double* col0 = columns_.col(0).data();
   double* col1 = columns_.col(1).data();
@@ -200,10 +197,11 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   {
     // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
     // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
-    // independent chains, so the loop is not bound by one multiply-add chain's latency.
+    // independent chains, so the loop is not bound by one multiply-add chain's latency. The growth is
+    // folded into the rotation (e^{2 xi dt} R(-2 mu dt), three operations a value).
     const double growth2 = growth * growth;
-    const double cd2 = cd * cd - sd * sd;
-    const double sd2 = 2.0 * sd * cd;
+    const double cd2 = growth2 * (cd * cd - sd * sd);
+    const double sd2 = growth2 * (2.0 * sd * cd);
     double a_c = 0.0, a_s = 1.0;  // tau = 0
     double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
     int j = window_ - 1;
@@ -212,10 +210,10 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col2[j] = a_s;
       col1[j - 1] = b_c;
       col2[j - 1] = b_s;
-      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
-      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
-      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
-      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
+      const double next_ac = a_c * cd2 - a_s * sd2;
+      const double next_as = a_s * cd2 + a_c * sd2;
+      const double next_bc = b_c * cd2 - b_s * sd2;
+      const double next_bs = b_s * cd2 + b_c * sd2;
       a_c = next_ac;
       a_s = next_as;
       b_c = next_bc;
@@ -246,14 +244,10 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col0[j] = sw;
       col1[j] = sw * b_c;
       col2[j] = sw * b_s;
-      col3[j] = sw * tau * (c0 * b_s - s0 * b_c);
-      col4[j] = -sw * tau * (c0 * b_c + s0 * b_s);
+      const double sw_tau = sw * tau;
+      col3[j] = sw_tau * (c0 * b_s - s0 * b_c);
+      col4[j] = -sw_tau * (c0 * b_c + s0 * b_s);
       col5[j] = sw * r;
-      n0 += col0[j] * col0[j];
-      n1 += col1[j] * col1[j];
-      n2 += col2[j] * col2[j];
-      n3 += col3[j] * col3[j];
-      n4 += col4[j] * col4[j];
       ++used;
     } else {
       col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
@@ -262,21 +256,34 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   out.clipped_ssq = clipped;
   out.objective = objective;
   out.used = used;
-  out.norms = {std::sqrt(n0), std::sqrt(n1), std::sqrt(n2), std::sqrt(n3), std::sqrt(n4)};
   return out;
 }
 
 void WindowFit::orthogonalise(Pass& out) noexcept {
   if (out.used < kMinimumUsed || !std::isfinite(out.objective)) return;
-  // Modified Gram-Schmidt on the columns in order, then the residual column.
+  // Modified Gram-Schmidt on the columns in order, then the residual column. The columns' norms before
+  // orthogonalisation are the scale of the rank test.
   const int columns = out.columns;
-  const auto& norms = out.norms;
+  std::array<double, kParameters> norms{};
+  for (int i = 0; i < columns; ++i) norms[static_cast<std::size_t>(i)] = columns_.col(i).norm();
   out.rank = 0;
   for (int i = 0; i < columns; ++i) {
     const double norm = columns_.col(i).norm();
     if (!(norm > kRankTolerance * norms[static_cast<std::size_t>(i)])) break;
-    columns_.col(i) /= norm;
+    columns_.col(i) *= 1.0 / norm;
     out.r(i, i) = norm;
+    if (columns == kParameters) {
+      // The later columns and the residual column are contiguous: their projections on q_i in one
+      // matrix-vector product, and their update in one rank-one update (one pass over each, q_i read once).
+      const int later = kResidualColumn - i;
+      auto rest = columns_.middleCols(i + 1, later);
+      Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 6> proj(later);
+      proj.noalias() = columns_.col(i).transpose() * rest;
+      out.r.block(i, i + 1, 1, later) = proj;
+      rest.noalias() -= columns_.col(i) * proj;
+      out.rank = i + 1;
+      continue;
+    }
     for (int k = i + 1; k < columns; ++k) {
       const double proj = columns_.col(i).dot(columns_.col(k));
       out.r(i, k) = proj;
@@ -315,78 +322,118 @@ Eigen::Matrix<double, 5, 5> WindowFit::upper_inverse(const Pass& p, int columns)
   return inv;
 }
 
-double WindowFit::bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
-                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-  // (1/B) sum_i H_i^2, H_i the sum of g = a .* b over [i, i + B) within the window: the Bartlett-weighted
-  // sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_(n) = sum_{j<n} g_j, built as four interleaved partial
-  // prefixes (independent chains), then offset.
-  const int k = window_;
+namespace {
+
+// (1/B) sum_i H_i^2 for N series g_q = a_q .* b_q at once, H_i the sum of g over [i, i + B) within the window:
+// the Bartlett-weighted sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_q(n) = sum_{j<n} g_j, built as four
+// interleaved partial prefixes (independent chains), then offset. The series share the loops but not their
+// sums, so each result is what a pass of its own gives, with N times the independent chains.
+template <int N>
+void bartlett_sums(int k, int width, const std::array<const double*, N>& a,
+                   const std::array<const double*, N>& b, const std::array<double*, N>& prefix,
+                   std::array<double, N>& out) noexcept {
   const int quarter = k / 4;
-  double* p = prefix_.data();
-  p[0] = 0.0;
-  {
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    for (int j = 0; j < quarter; ++j) {
-      s0 += a(j) * b(j);
-      s1 += a(j + quarter) * b(j + quarter);
-      s2 += a(j + 2 * quarter) * b(j + 2 * quarter);
-      s3 += a(j + 3 * quarter) * b(j + 3 * quarter);
-      p[j + 1] = s0;
-      p[j + 1 + quarter] = s1;
-      p[j + 1 + 2 * quarter] = s2;
-      p[j + 1 + 3 * quarter] = s3;
+  std::array<double, N> s0{}, s1{}, s2{}, s3{};
+  for (int q = 0; q < N; ++q) prefix[q][0] = 0.0;
+  for (int j = 0; j < quarter; ++j) {
+    for (int q = 0; q < N; ++q) {
+      const double* x = a[q];
+      const double* y = b[q];
+      double* p = prefix[q];
+      s0[q] += x[j] * y[j];
+      s1[q] += x[j + quarter] * y[j + quarter];
+      s2[q] += x[j + 2 * quarter] * y[j + 2 * quarter];
+      s3[q] += x[j + 3 * quarter] * y[j + 3 * quarter];
+      p[j + 1] = s0[q];
+      p[j + 1 + quarter] = s1[q];
+      p[j + 1 + 2 * quarter] = s2[q];
+      p[j + 1 + 3 * quarter] = s3[q];
     }
+  }
+  for (int q = 0; q < N; ++q) {
+    const double* x = a[q];
+    const double* y = b[q];
+    double* p = prefix[q];
     for (int j = 4 * quarter; j < k; ++j) {
-      s3 += a(j) * b(j);
-      p[j + 1] = s3;
+      s3[q] += x[j] * y[j];
+      p[j + 1] = s3[q];
     }
     const double o1 = p[quarter], o2 = o1 + p[2 * quarter], o3 = o2 + p[3 * quarter];
     for (int j = quarter + 1; j <= 2 * quarter; ++j) p[j] += o1;
     for (int j = 2 * quarter + 1; j <= 3 * quarter; ++j) p[j] += o2;
     for (int j = 3 * quarter + 1; j <= k; ++j) p[j] += o3;
   }
-  const int width = bandwidth_;
-  double blocks = 0.0;
+  std::array<double, N> blocks{};
   // Blocks starting before the window ([i, i + B) with i < 0: p[i + B] - p[0]), inside it, and running past
   // its end (p[K] - p[i]).
-  for (int n = 1; n < width; ++n) blocks += p[n] * p[n];
+  for (int n = 1; n < width; ++n) {
+    for (int q = 0; q < N; ++q) blocks[q] += prefix[q][n] * prefix[q][n];
+  }
   for (int i = 0; i + width <= k; ++i) {
-    const double block = p[i + width] - p[i];
-    blocks += block * block;
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][i + width] - prefix[q][i];
+      blocks[q] += block * block;
+    }
   }
   for (int i = std::max(k - width + 1, 0); i < k; ++i) {
-    const double block = p[k] - p[i];
-    blocks += block * block;
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][k] - prefix[q][i];
+      blocks[q] += block * block;
+    }
   }
-  return blocks / static_cast<double>(width);
+  for (int q = 0; q < N; ++q) out[q] = blocks[q] / static_cast<double>(width);
 }
 
-double WindowFit::long_run_variance(int quantity, int columns,
-                                    const Eigen::Ref<const Eigen::VectorXd>& residual, double used,
-                                    bool refresh) noexcept {
-  const auto weights = weights_.col(quantity);  // L: the quantity's weights of the (weighted) samples
-  double white = 0.0;
-  for (int j = 0; j < window_; ++j) {
-    const double h = weights(j) * residual(j);  // the influence series h_j = L_j e_j
-    white += h * h;
+}  // namespace
+
+template <int N>
+void WindowFit::long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept {
+  std::array<const double*, N> weights, res;
+  std::array<double*, N> prefix;
+  for (int q = 0; q < N; ++q) {
+    weights[q] = weights_.col(q).data();  // L: the quantity's weights of the (weighted) samples
+    res[q] = residual;
+    prefix[q] = prefix_.col(q).data();
   }
-  white *= used / std::max(used - columns, 1.0);
-  if (bandwidth_ <= 1) return white;
+  std::array<double, N> white{};
+  for (int j = 0; j < window_; ++j) {
+    for (int q = 0; q < N; ++q) {
+      const double h = weights[q][j] * residual[j];  // the influence series h_j = L_j e_j
+      white[q] += h * h;
+    }
+  }
+  for (int q = 0; q < N; ++q) {
+    white[q] *= used / std::max(used - columns, 1.0);
+    if (bandwidth_ <= 1) stds_(q) = std::sqrt(white[q]);
+  }
+  if (bandwidth_ <= 1) return;
+  std::array<double, N> sums;
   if (refresh) {
     // E[V_NW] / truth for noise whose spectrum is flat over the fitted band: tr(D K_B D M) / tr(D^2),
     // D = diag(L), M = I - Q Q^T, K_B the Bartlett weights; = 1 - sum_c (L .* q_c)^T K_B (L .* q_c) / |L|^2.
-    double removed = 0.0;
-    for (int c = 0; c < columns; ++c) removed += bartlett(weights, columns_.col(c));
-    bias_[static_cast<std::size_t>(quantity)] = std::max(1.0 - removed / weights.squaredNorm(), kMinimumBias);
+    std::array<double, N> removed{};
+    for (int c = 0; c < columns; ++c) {
+      std::array<const double*, N> column;
+      column.fill(columns_.col(c).data());
+      bartlett_sums<N>(window_, bandwidth_, weights, column, prefix, sums);
+      for (int q = 0; q < N; ++q) removed[q] += sums[q];
+    }
+    for (int q = 0; q < N; ++q) {
+      bias_[static_cast<std::size_t>(q)] =
+          std::max(1.0 - removed[q] / weights_.col(q).squaredNorm(), kMinimumBias);
+    }
   }
-  const double newey_west = bartlett(weights, residual) / bias_[static_cast<std::size_t>(quantity)];
+  bartlett_sums<N>(window_, bandwidth_, weights, res, prefix, sums);
   // The inflation V_NW / V_0 is a property of the noise's correlation, which one window measures with only a
   // few degrees of freedom: it is averaged over the last kInflationWindows windows (exponentially).
-  double& inflation = inflation_[static_cast<std::size_t>(quantity)];
-  const double ratio = white > 0.0 ? newey_west / white : 1.0;
   const double memory = std::min(static_cast<double>(inflation_count_), kInflationWindows * window_);
-  inflation += (ratio - inflation) / memory;
-  return white * std::max(1.0, inflation);
+  for (int q = 0; q < N; ++q) {
+    const double newey_west = sums[q] / bias_[static_cast<std::size_t>(q)];
+    double& inflation = inflation_[static_cast<std::size_t>(q)];
+    const double ratio = white[q] > 0.0 ? newey_west / white[q] : 1.0;
+    inflation += (ratio - inflation) / memory;
+    stds_(q) = std::sqrt(white[q] * std::max(1.0, inflation));
+  }
 }
 
 void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
@@ -406,30 +453,20 @@ void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
     m.col(1) = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
     m.col(2) = inv.row(4).transpose();
   }
-  // L = Q m in one pass over Q (the columns beyond `columns` are finite and weigh 0).
-  const double* q[kParameters];
-  for (int c = 0; c < kParameters; ++c) q[c] = columns_.col(c).data();
-  double* l0 = weights_.col(0).data();
-  double* l1 = weights_.col(1).data();
-  double* l2 = weights_.col(2).data();
-  for (int j = 0; j < window_; ++j) {
-    double a = 0.0, b = 0.0, c = 0.0;
-    for (int k = 0; k < kParameters; ++k) {
-      const double v = q[k][j];
-      a += m(k, 0) * v;
-      b += m(k, 1) * v;
-      c += m(k, 2) * v;
-    }
-    l0[j] = a;
-    l1[j] = b;
-    l2[j] = c;
+  // L = Q m, each row's sum over Q's columns in their order (vectorised over the rows; the columns beyond
+  // `columns` are finite and weigh 0).
+  for (int quantity = 0; quantity < 3; ++quantity) {
+    weights_.col(quantity) = m(0, quantity) * columns_.col(0) + m(1, quantity) * columns_.col(1) +
+        m(2, quantity) * columns_.col(2) + m(3, quantity) * columns_.col(3) +
+        m(4, quantity) * columns_.col(4);
   }
   const double used = static_cast<double>(p.used);
   ++inflation_count_;
-  stds_(0) = std::sqrt(long_run_variance(0, columns, residual, used, refresh));
+  // alpha_P's std, and w0's and xi's when they are fitted (else they keep their last values).
   if (five) {
-    stds_(1) = std::sqrt(long_run_variance(1, columns, residual, used, refresh));
-    stds_(2) = std::sqrt(long_run_variance(2, columns, residual, used, refresh));
+    long_run_variances<3>(columns, residual.data(), used, refresh);
+  } else {
+    long_run_variances<1>(columns, residual.data(), used, refresh);
   }
 }
 
@@ -444,41 +481,6 @@ bool WindowFit::identified(const Pass& p, const Theta& theta) const noexcept {
   const double var_w0 = s2 * (mu * mu * g(3, 3) + 2.0 * mu * xi * g(3, 4) + xi * xi * g(4, 4)) / (w0 * w0);
   const double var_xi = s2 * g(4, 4);
   return std::sqrt(var_w0) < kMaximumRelativeStd * w0 && std::sqrt(var_xi) < kMaximumDampingStd * w0;
-}
-
-WindowFit::Theta WindowFit::converge(const Theta& start, int max_iterations, bool commit) noexcept {
-  Theta theta = start;
-  double scale = scale_;
-  for (int it = 0; it < max_iterations; ++it) {
-    Pass p = pass(theta, scale, kParameters);
-    if (!p.ok) break;
-    const double dof = static_cast<double>(p.used - kParameters);
-    const double next_scale = std::sqrt(p.clipped_ssq / (dof * beta_c_));
-    double lambda = 1.0;
-    Theta trial = theta + p.step;
-    bool accepted = false;
-    for (int h = 0; h <= kMaximumHalvings; ++h) {
-      if (in_range(trial)) {
-        const Pass q = pass(trial, scale, 0);
-        if (q.used >= kMinimumUsed && q.objective <= p.objective * (1.0 + 1e-12)) {
-          accepted = true;
-          break;
-        }
-      }
-      lambda *= 0.5;
-      trial = theta + lambda * p.step;
-    }
-    if (!accepted) break;
-    const double change = (trial - theta).cwiseAbs().maxCoeff();
-    theta = trial;
-    scale = next_scale;
-    if (change <= 1e-12 * (theta.cwiseAbs().maxCoeff() + 1e-300)) break;
-  }
-  if (commit) {
-    theta_ = theta;
-    scale_ = scale;
-  }
-  return theta;
 }
 
 double WindowFit::prediction_factor(const Theta& theta) const noexcept {
@@ -565,6 +567,7 @@ long WindowFit::next_cost() const noexcept {
         case AdaptiveFitter::SearchJob::Phase::kAbove:
           return kSearchRowUnits *
               static_cast<long>((search_job_.window.size() + search_job_.stride - 1) / search_job_.stride);
+        case AdaptiveFitter::SearchJob::Phase::kStartRows: return kStartRowUnits;
         default: return kSearchRowUnits;
       }
     case Phase::kScaleRows: return kScaleRowUnits * std::min<long>(kScaleRowsPerPiece, k - rows_done_);
@@ -657,7 +660,7 @@ void WindowFit::run_piece() noexcept {
       std::nth_element(abs_residuals_.begin(), middle, abs_residuals_.begin() + n);
       scale_ = adaptive::kMadToStd * *middle;
       if (!(scale_ > 0.0)) scale_ = kInf;  // noise-free data: no clipping until the scale is estimated
-      // converge(start, acquisition_iterations, commit) in pieces.
+      // The acquisition's Gauss-Newton iterations with step halving, in pieces.
       job_scale_ = scale_;
       iteration_ = 0;
       phase_ = options_.acquisition_iterations > 0 ? Phase::kIterateBuild : Phase::kFinalBuild;
@@ -765,7 +768,7 @@ void WindowFit::run_piece() noexcept {
       return finish_sample(estimate(status));
     }
   }
-  // The acquisition's converge() is over: commit it, as converge(..., true) does, and check it.
+  // The acquisition's iterations are over: commit their fit and scale, and check them.
   if (phase_ == Phase::kFinalBuild) {
     theta_ = job_theta_;
     scale_ = job_scale_;

@@ -25,7 +25,10 @@
 // Solve: QR, by modified Gram-Schmidt on the augmented weighted matrix [W^{1/2} J | W^{1/2} r] (K x 6, columns
 // contiguous, preallocated). For least squares MGS on the augmented matrix is backward stable, like Householder
 // QR (Bjorck 1967; Bjorck & Paige 1992); its last column becomes the weighted residual after the step.
-// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||.
+// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||. Each MGS step projects all later
+// columns at once (one matrix-vector product, one rank-one update), and the covariance's sums of alpha_P, w0
+// and xi share their passes: the rows are defined to rounding (a perturbation of the samples by one rounding
+// moves alpha_P by ~1e-10 of its std: tests/window_fit_test.cpp, RowsAreStableUnderRounding).
 //
 // Streaming (bounded work per sample). When the window first fills (and after a numerical failure) the fit is
 // acquired: the variable-projection frequency search of the adaptive start-up fit (adaptive_fit.hpp,
@@ -82,9 +85,10 @@
 // copy's work in indivisible pieces while the step's budget of sweep_budget * K work units lasts. A work unit is
 // one window row of one sweep: a piece is the build of a pass's rows (K units), their orthogonalisation (K),
 // the covariance (K, 2K when the Newey-West bias factor is refreshed), a trial pass of the step halving (K),
-// 64 rows of the acquisition's median residual (3 units a row: an exp, a sin and a cos), the median (K), a
-// piece of the frequency search (3 units per search row, AdaptiveFitter::search_step: their measured cost),
-// one unit for a sample's bookkeeping. A piece starts only
+// 64 rows of the acquisition's median residual (4 units a row: an exp, a sin and a cos), the median (K), a
+// piece of the frequency search (5 units per grid row, 10 per row of its start values' fit,
+// AdaptiveFitter::search_step: their measured cost against a tracking sweep's row), one unit for a sample's
+// bookkeeping. A piece starts only
 // while it fits in what is left of the budget, so
 //     step_work() <= step_work_bound() = max(sweep_budget, 2 iterations + 2) (K + 1)
 // (tests/window_fit_bounded_step_test.cpp; the + 1: a unit per sample for its bookkeeping).
@@ -205,11 +209,6 @@ class WindowFit {
   const OscillatorParameters& first_guess() const noexcept { return first_guess_; }
   const Options& options() const noexcept { return options_; }
 
-  /// Solves the current window to convergence from `start` (at most `max_iterations` steps; stops when the
-  /// step is below 1e-12 of the parameters) and returns the result; for tests and the acquisition. Allocation
-  /// free; updates theta() and scale() only when `commit`.
-  Theta converge(const Theta& start, int max_iterations, bool commit) noexcept;
-
  private:
   // Result of one pass over the window at theta: the factorisation and the step.
   struct Pass {
@@ -221,7 +220,6 @@ class WindowFit {
     double clipped_ssq = 0.0;  // sum min(r^2, c^2 s^2)
     double objective = 0.0;  // Huber objective (scale fixed)
     long used = 0;  // finite samples
-    std::array<double, 5> norms{};  // the columns' norms before orthogonalisation, for the rank test
   };
   // The phases of the deferred job: the copy's next sample, the acquisition's search, median residual, the
   // Gauss-Newton iterations (build, orthogonalisation, trial passes), its final pass and covariance; the
@@ -244,7 +242,6 @@ class WindowFit {
   // Builds [W^{1/2} J | W^{1/2} r] at theta (weights from `scale`) on the window `y` and orthogonalises its
   // `columns` leading columns and the residual column (columns_ then holds [Q | e]): build(), then
   // orthogonalise() (two pieces of the bounded step).
-  Pass pass(const Theta& theta, double scale, int columns) noexcept;
   Pass build(const double* y, const Theta& theta, double scale, int columns) noexcept;
   void orthogonalise(Pass& p) noexcept;
   // The deferred job ("Bounded step"): the cost of the copy's next piece, and the piece.
@@ -259,12 +256,10 @@ class WindowFit {
   static Theta solve(const Pass& p, int columns) noexcept;
   static Eigen::Matrix<double, 5, 5> upper_inverse(const Pass& p, int columns) noexcept;
   void update_scale(const Pass& p) noexcept;
-  // The sandwich variance of the quantity whose influence weights on Q's columns are m (header).
-  // The sandwich variance of quantity 0 (alpha_P), 1 (w0), 2 (xi) from its weights weights_.col(quantity).
-  double long_run_variance(int quantity, int columns, const Eigen::Ref<const Eigen::VectorXd>& residual,
-                           double used, bool refresh) noexcept;
-  double bartlett(const Eigen::Ref<const Eigen::VectorXd>& a,
-                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  // stds_ of alpha_P (and of w0, xi for N = 3) from their weights weights_.col(0, ...): the sandwich variance
+  // with its Newey-West inflation (header), the N quantities in shared passes.
+  template <int N>
+  void long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept;
   // stds_ (and gram_inverse_) from a pass: five parameters, or the three-parameter fit.
   void covariance(const Pass& p, const Theta& theta, bool five,
                   const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept;
@@ -274,8 +269,6 @@ class WindowFit {
   // var(prediction error of the next sample) / s^2 = 1 + h^T (J^T W J)^{-1} h.
   double prediction_factor(const Theta& theta) const noexcept;
   Estimate estimate(Status status) const noexcept;
-  // The window of the newest sample, oldest first (K contiguous samples; a gap is NaN).
-  const double* window_data() const noexcept { return window_at(count_); }
 
   OscillatorParameters first_guess_;
   Options options_;
@@ -306,7 +299,7 @@ class WindowFit {
   std::vector<double> search_copy_;  // the window for the frequency search (a copy: oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> columns_;  // [W^{1/2} J | W^{1/2} r], then [Q | e]
   Eigen::Matrix<double, Eigen::Dynamic, 3> weights_;  // L = Q m of alpha_P, w0, xi
-  Eigen::VectorXd prefix_;  // its prefix sums (K + 1)
+  Eigen::Matrix<double, Eigen::Dynamic, 3> prefix_;  // their prefix sums (K + 1 rows)
   Eigen::VectorXd residual3_;  // the three-parameter fit's weighted residual
   std::vector<double> abs_residuals_;  // acquisition: |r| for the median
 
