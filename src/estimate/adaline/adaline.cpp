@@ -137,16 +137,7 @@ Estimate Adaline::step(double alpha) noexcept {
 double Adaline::noise_std_factor(const Estimate& out) noexcept {
   // As SlidingLsq's: the sandwich variance under the identified AR(1) while the noise model is in use.
   static_cast<void>(out);
-  const bool active = monitor_.noise().active();
-  const bool fresh = active && !noise_active_;
-  noise_active_ = active;
-  if (!active) return 1.0;
-  if (!window_noise_.enabled()) return monitor_.std_factor();
-  const WhitenessTest& engine = monitor_.noise().engine();
-  if (engine.count() < WhitenessTest::kMinCount) return window_noise_.seed_factor();  // 1 unless seeded
-  const double f = window_noise_.update(engine, fresh);
-  return window_noise_.seeded() && engine.count() < options_.window ? std::max(f, window_noise_.seed_factor())
-                                                                    : f;
+  return window_noise_.row_factor(monitor_, options_.window);
 }
 
 void Adaline::reset() noexcept {
@@ -165,7 +156,6 @@ void Adaline::reset() noexcept {
   moment_.reset();
   predicted_next_ = kNaN;
   window_noise_.reset();
-  noise_active_ = false;
   update_prediction_factor();
 }
 

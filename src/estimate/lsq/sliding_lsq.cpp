@@ -193,21 +193,12 @@ void SlidingLsq::reset() noexcept {
   moment_.reset();
   predicted_next_ = kNaN;
   window_noise_.reset();
-  noise_active_ = false;
 }
 
 double SlidingLsq::noise_std_factor() noexcept {
   // While the noise model is in use: the sandwich variance of alpha_P under the AR(1) it identifies
   // (window_noise_variance.hpp); 1 (the white std) otherwise, so a white record keeps its outputs.
-  const bool active = monitor_.noise().active();
-  const bool fresh = active && !noise_active_;
-  noise_active_ = active;
-  if (!active) return 1.0;
-  if (!window_noise_.enabled()) return monitor_.std_factor();
-  const WhitenessTest& engine = monitor_.noise().engine();
-  if (engine.count() < WhitenessTest::kMinCount) return window_noise_.seed_factor();  // 1 unless seeded
-  const double f = window_noise_.update(engine, fresh);
-  return window_noise_.seeded() && engine.count() < window_ ? std::max(f, window_noise_.seed_factor()) : f;
+  return window_noise_.row_factor(monitor_, window_);
 }
 
 // advance(), record_gap(), store(), store_sample(), update_sums(), direct_dots(), direct_solution() and

@@ -147,6 +147,19 @@ void WindowNoiseVariance::reset() noexcept {
   factor_ = 1.0;
   seed_factor_ = 1.0;
   seeded_ = false;
+  model_active_ = false;
+}
+
+double WindowNoiseVariance::row_factor(const ConsistencyMonitor& monitor, int window) noexcept {
+  const bool active = monitor.noise().active();
+  const bool fresh = active && !model_active_;
+  model_active_ = active;
+  if (!active) return 1.0;
+  if (!enabled()) return monitor.std_factor();
+  const WhitenessTest& engine = monitor.noise().engine();
+  if (engine.count() < WhitenessTest::kMinCount) return seed_factor_;  // 1 unless seeded
+  const double f = update(engine, fresh);
+  return seeded_ && engine.count() < window ? std::max(f, seed_factor_) : f;
 }
 
 double WindowNoiseVariance::fit(const double* alpha, const double* beta, int lags, const double* observed,

@@ -221,7 +221,6 @@ class Adaline {
   double predicted_next_ = kNaN;  // prediction of the next sample from a measured window, NaN: none
   // The exact alpha_P variance under the identified AR(1) noise, of the weights at construction.
   WindowNoiseVariance window_noise_;
-  bool noise_active_ = false;
 };
 
 }  // namespace accelid

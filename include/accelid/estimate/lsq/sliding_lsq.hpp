@@ -280,7 +280,6 @@ class SlidingLsq {
   // The exact alpha_P variance under the identified AR(1) noise (window_noise_variance.hpp), while the noise
   // model is in use.
   WindowNoiseVariance window_noise_;
-  bool noise_active_ = false;
 };
 
 }  // namespace accelid

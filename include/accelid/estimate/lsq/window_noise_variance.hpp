@@ -128,6 +128,11 @@ class WindowNoiseVariance {
   double white_share() const noexcept { return a_; }  ///< a
   double ar1_share() const noexcept { return b_; }  ///< b
   double phi() const noexcept { return grid_index_ >= 0 ? phi_[static_cast<std::size_t>(grid_index_)] : 0.0; }
+  /// The std factor of a window estimator's row (SlidingLsq, Adaline) with `monitor`'s noise model and a
+  /// window of `window` samples: 1 (the white std) while the model is off, so a white record keeps its
+  /// outputs; the monitor's own factor when this is not enabled(); else the sandwich variance's update(), held
+  /// at least at the first window's seed until the engine has a window of its own.
+  double row_factor(const ConsistencyMonitor& monitor, int window) noexcept;
   void reset() noexcept;
 
   /// sum_{i,j} p_i q_j phi^|k + j - i| (p, q of equal length N, 0 <= phi < 1, k >= 0), O(N); `work` holds
@@ -166,6 +171,7 @@ class WindowNoiseVariance {
   double factor_ = 1.0;
   double seed_factor_ = 1.0;
   bool seeded_ = false;
+  bool model_active_ = false;  // the noise model was in use at the last row_factor()
 };
 
 }  // namespace accelid
