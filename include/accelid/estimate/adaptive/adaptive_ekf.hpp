@@ -45,8 +45,8 @@
 // is the one whose predicted prior innovation variance under this model equals the measured one,
 //     q = (s^2 S - (H P- H^T + r)) / (H P_u- H^T + v_u + 2 H c_u),
 // s^2 the noise model's mean square of y / sqrt(S): the absorption is thus accounted for in q. phi is still
-// the innovations' (biased low: the identified correlation time is 1.5-3x short at 5-20 s), which the augmented
-// form cannot correct, so alpha_p_std is the larger of sqrt(P_RR + q P_u,RR) (times the noise model's
+// the innovations' (biased low: the identified correlation time is short, measured in docs/tracking.md), which
+// the augmented form cannot correct, so alpha_p_std is the larger of sqrt(P_RR + q P_u,RR) (times the noise model's
 // sampling-error inflation of f) and the white std times sqrt(s^2 f): each is low in its own way, neither
 // exceeds the truth in measured runs (docs/tracking.md, "Coloured noise: the adaptive estimator"). An
 // augmented EKF state was not chosen: the estimates would change with an identification that is biased, and

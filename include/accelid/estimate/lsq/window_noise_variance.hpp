@@ -55,8 +55,8 @@
 // outputs. One O(|lags| K) pass at the first complete window.
 //
 // The std. a and b come from a window of a few correlation times; the factor is the point estimate times
-// f's upper kConfidence-sigma bound (kConfidence = 2: with 1, 1.9 % of the ok rows at tau 20 s were beyond
-// 3 std) (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
+// f's upper kConfidence-sigma bound (kConfidence = 2: a one-sigma bound left too many ok rows beyond 3 std,
+// docs/consistency.md) (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
 // correlation spans, here 2 / (1 - phi) + 1), so a row whose b came out low is not over-confident; while the
 // engine holds fewer values than the window, the larger of its factor and the first window's. Measured in
 // docs/consistency.md ("Window estimators under AR(1) noise").
