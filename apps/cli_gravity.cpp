@@ -46,13 +46,14 @@ EstimateRows read_estimate(const std::string& path, double unit) {
 }
 
 EstimatorResponseTable read_response(const std::string& path) {
-  EstimatorResponseTable r{path, {}, {}, kNaN};
+  EstimatorResponseTable r{path, {}, {}, kNaN, kNaN};
   if (path.empty()) return r;
   {
     InputFile file(path);
     std::string first;
     std::getline(file.stream(), first);
     r.step_delay = response_step_delay(first, path);
+    r.mean_delay = response_mean_delay(first);
   }
   InputFile file(path);
   CsvReader reader(file.stream(), file.name());

@@ -31,6 +31,12 @@ TEST(EstimatorResponse, LsqStepAndFrequencyResponseAreThoseOfItsCoefficients) {
     ASSERT_NEAR(r.step_response[k], cumulative, 1e-8) << "k " << k;
   }
   EXPECT_NEAR(r.final_value, 1.0, 1e-8);
+  // The mean delay (centroid) is the coefficients' centroid, the LSQ's t - t_ref: sum_k l_P,(K-1-k) k dt after
+  // the first sample past the step.
+  double centroid = 0.0;
+  for (int k = 0; k < window; ++k) centroid += c.rows(0, window - 1 - k) * static_cast<double>(k) * s.dt;
+  EXPECT_NEAR(r.centroid, r.t.front() + centroid, 1e-6);
+  EXPECT_DOUBLE_EQ(r.centroid, response_centroid(r));
   for (const FrequencyPoint& p : r.frequency) {
     const double expected = std::abs(lsq_frequency_response(c, s.dt, 2.0 * std::numbers::pi * p.frequency));
     EXPECT_NEAR(p.magnitude, expected, 1e-7) << p.frequency << " Hz";

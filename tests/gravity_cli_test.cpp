@@ -225,6 +225,17 @@ TEST_F(CliGravity, AResponseTableGivesTheDelayAndTheResolutionTogether) {
   ASSERT_NE(together, std::string::npos) << r.err;
   const double f_own = std::stod(r.err.substr(own + 23)), f_together = std::stod(r.err.substr(together + 22));
   EXPECT_NEAR(f_together, f_own, 1e-6 * f_own);
+  // A table that states the mean delay (centroid) gives it: the row refers to its response's centroid.
+  test::write_file(
+      dir_ / "skewed.csv",
+      "# accelid response --method kalman: step delay (50 %) 12.5 s, mean delay (centroid) 17.5 s, "
+      "rise (10-90 %) 40 s\n"
+      "frequency,magnitude,magnitude_db,phase_deg,group_delay\n0.001,1,0,0,0\n1,1,0,0,0\n");
+  const auto skewed = run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") +
+                                  " --accel-units mGal --response " + path("skewed.csv"));
+  ASSERT_EQ(skewed.exit_code, 0) << skewed.err;
+  EXPECT_NE(skewed.err.find("estimator delay 17.5 s (the mean delay (centroid) of"), std::string::npos)
+      << skewed.err;
   test::write_file(dir_ / "not_response.csv", "frequency,magnitude\n0.001,1\n");
   EXPECT_EQ(run_accelid("gravity --nav " + path("nav.csv") + " " + path("est.csv") + " --response " +
                         path("not_response.csv"))

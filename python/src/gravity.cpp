@@ -229,6 +229,7 @@ void bind_gravity(py::module_& m) {
         out["phase"] = take_vector(std::move(phase));
         out["group_delay"] = take_vector(std::move(delay));
         out["step_delay"] = r.step_delay;
+        out["mean_delay"] = r.centroid;
         out["rise"] = r.rise;
         out["t10"] = r.t10;
         out["t90"] = r.t90;

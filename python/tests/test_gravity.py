@@ -83,6 +83,10 @@ def test_measure_response_lsq_settles_within_its_window():
     assert abs(r["final_value"] - 1.0) <= 1e-8
     assert 0.0 < r["step_delay"] < 125.7
     assert r["f_3db"] < r["f_6db"]
+    # the mean delay is the impulse response's centroid: summed by parts, t_0 + sum (1 - s_k) (t_(k+1) - t_k)
+    t, step = r["t"], r["step_response"]
+    assert r["mean_delay"] == pytest.approx(t[0] + np.sum((1.0 - step[:-1]) * np.diff(t)), rel=1e-9)
+    assert 0.0 < r["mean_delay"] < 125.7
 
 
 def test_simulate_survey_matches_the_cli_and_gives_back_the_filtered_anomaly(tmp_path):

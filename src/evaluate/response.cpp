@@ -1,5 +1,6 @@
 #include "accelid/evaluate/response.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -111,7 +112,33 @@ EstimatorResponse measure_response(const Scenario& scenario,
   }
   r.f_3db = level_crossing(r.frequency, std::sqrt(0.5));
   r.f_6db = level_crossing(r.frequency, 0.5);
+  r.centroid = response_centroid(r);
   return r;
+}
+
+namespace {
+
+/// sum h_k t_k^p of the impulse response h_0 = s_0, h_k = s_k - s_(k-1), with the remainder to the DC gain 1
+/// (1 - s at the last sample) at the last sample's time: every method's gain at 0 Hz is 1, and a small slow
+/// tail left at the record's end (1 - s ~ 1e-3 at 400 s for the Kalman filter) would otherwise be dropped from
+/// the second moment, where its weight grows with t^2.
+double impulse_moment(const EstimatorResponse& r, int power) {
+  if (r.t.empty()) return kNaN;
+  double sum = 0.0, previous = 0.0;
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    sum += (r.step_response[k] - previous) * std::pow(r.t[k], power);
+    previous = r.step_response[k];
+  }
+  return sum + (1.0 - previous) * std::pow(r.t.back(), power);
+}
+
+}  // namespace
+
+double response_centroid(const EstimatorResponse& response) { return impulse_moment(response, 1); }
+
+double response_spread(const EstimatorResponse& response) {
+  const double c = impulse_moment(response, 1);
+  return std::sqrt(std::max(0.0, impulse_moment(response, 2) - c * c));
 }
 
 }  // namespace accelid

@@ -8,9 +8,9 @@ namespace accelid {
 std::string response_summary(const EstimatorResponse& r) {
   std::ostringstream s;
   s.precision(4);
-  s << "step delay (50 %) " << r.step_delay << " s, rise (10-90 %) " << r.rise << " s (10 % at " << r.t10
-    << " s, 90 % at " << r.t90 << " s), final " << r.final_value << "; -3 dB at " << r.f_3db
-    << " Hz, -6 dB at " << r.f_6db << " Hz";
+  s << "step delay (50 %) " << r.step_delay << " s, mean delay (centroid) " << r.centroid
+    << " s, rise (10-90 %) " << r.rise << " s (10 % at " << r.t10 << " s, 90 % at " << r.t90 << " s), final "
+    << r.final_value << "; -3 dB at " << r.f_3db << " Hz, -6 dB at " << r.f_6db << " Hz";
   return s.str();
 }
 

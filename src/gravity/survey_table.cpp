@@ -107,6 +107,15 @@ double response_step_delay(const std::string& first_line, const std::string& pat
   return std::strtod(first_line.c_str() + at + key.size(), nullptr);
 }
 
+double response_mean_delay(const std::string& first_line) {
+  const std::string key = "mean delay (centroid) ";
+  const auto at = first_line.find(key);
+  if (at == std::string::npos) return kNaN;
+  char* end = nullptr;
+  const double value = std::strtod(first_line.c_str() + at + key.size(), &end);
+  return end != first_line.c_str() + at + key.size() && std::isfinite(value) ? value : kNaN;
+}
+
 void read_response_rows(CsvReader& reader, EstimatorResponseTable& r) {
   reader.select({reader.require_column("frequency"), reader.require_column("magnitude")});
   while (reader.read_row()) {
@@ -179,6 +188,12 @@ std::pair<double, std::string> estimator_delay(std::optional<double> given, cons
   for (std::size_t i = 0; i < est.t_ref.size(); ++i) {
     if (est.ok[i] && std::isfinite(est.t_ref[i])) d.push_back(est.t[i] - est.t_ref[i]);
   }
+  // Without a t_ref, the row refers to its alpha_P response's centroid (the mean delay, the group delay at
+  // 0 Hz, as t_ref is the LSQ window's centroid): for the skewed responses of kalman and adaptive the 50 %
+  // step delay falls short of it. A table without the centroid gives its step delay.
+  if (d.empty() && std::isfinite(response.mean_delay)) {
+    return {response.mean_delay, "the mean delay (centroid) of " + response.path};
+  }
   if (d.empty() && std::isfinite(response.step_delay)) {
     return {response.step_delay, "the step delay of " + response.path};
   }
@@ -186,7 +201,7 @@ std::pair<double, std::string> estimator_delay(std::optional<double> given, cons
     return {0.0,
             est.t_ref.empty()
                 ? "the estimate has no t_ref column: give --estimator-delay S or --response, e.g. "
-                  "the step delay of accelid response"
+                  "the mean delay of accelid response"
                 : "no ok row has a t_ref"};
   }
   const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);

@@ -57,6 +57,7 @@ struct EstimatorResponse {
   double step_delay = 0.0;  ///< t50
   double rise = 0.0;  ///< t90 - t10
   double final_value = 0.0;  ///< s at the last sample (1 once settled)
+  double centroid = 0.0;  ///< response_centroid(): the mean delay, s after the step
   std::vector<FrequencyPoint> frequency;
   double f_3db = 0.0, f_6db = 0.0;  ///< Hz (NaN if |H| stays above the level)
 };
@@ -64,6 +65,13 @@ struct EstimatorResponse {
 /// Measures the response of the estimators `make` builds (a fresh one per record) on `scenario`; its
 /// alpha_p_step, step_width and step_count are replaced (one step). Throws std::invalid_argument on bad
 /// options or a scenario whose step_time leaves no samples after the step.
+/// The centroid of a measured response's impulse response h_k (above), s after the step: sum h_k t_k,
+/// the mean delay (the group delay at 0 Hz), with the DC gain taken as 1 (the remainder 1 - s at the
+/// record's end counted at its last sample); equal to the integral of 1 - s over the record.
+double response_centroid(const EstimatorResponse& response);
+/// The std of that impulse response about its centroid, s.
+double response_spread(const EstimatorResponse& response);
+
 EstimatorResponse measure_response(const Scenario& scenario,
                                    const std::function<std::unique_ptr<Estimator>()>& make,
                                    const ResponseOptions& options = {});

@@ -143,13 +143,6 @@ double survey_adaptive_memory_s(double boxcar);
 /// precedence).
 void apply_survey_choices(MethodOptions& options, const Scenario& scenario, double filter_length);
 
-/// The centroid of a measured response's impulse response h_k (response.hpp), s after the step: sum h_k t_k,
-/// the mean delay (the group delay at 0 Hz), with the DC gain taken as 1 (the remainder 1 - s at the
-/// record's end counted at its last sample); equal to the integral of 1 - s over the record.
-double response_centroid(const EstimatorResponse& response);
-/// The std of that impulse response about its centroid, s.
-double response_spread(const EstimatorResponse& response);
-
 /// The evaluation above for each method of `factory` (its scenario is the line's element).
 SurveyEvaluation evaluate_survey(const MethodFactory& factory, const SurveyEvaluationOptions& options,
                                  const SurveyLine& line = {});

@@ -43,15 +43,19 @@ struct EstimateRows {
 /// Reads t, accel (and accel_std, t_ref, status); `unit` converts accel to m/s2. At least 2 rows.
 EstimateRows read_estimate_rows(CsvReader& reader, double unit, const GravityWarning& warn);
 
-/// The table `accelid response` writes (frequency, magnitude) and the step delay its first line states.
+/// The table `accelid response` writes (frequency, magnitude) and the delays its first line states.
 struct EstimatorResponseTable {
   std::string path;
   std::vector<double> frequency, magnitude;
   double step_delay = std::numeric_limits<double>::quiet_NaN();
+  /// The impulse response's centroid (NaN in a table written before the first line stated it).
+  double mean_delay = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The step delay from the table's first line (CsvError naming `path` when it is not such a table).
 double response_step_delay(const std::string& first_line, const std::string& path);
+/// The mean delay (centroid) from the table's first line, NaN when the line does not state it.
+double response_mean_delay(const std::string& first_line);
 /// The frequency and magnitude rows into `table`.
 void read_response_rows(CsvReader& reader, EstimatorResponseTable& table);
 
