@@ -197,11 +197,12 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   {
     // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
     // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
-    // independent chains, so the loop is not bound by one multiply-add chain's latency. The growth is
-    // folded into the rotation (e^{2 xi dt} R(-2 mu dt), three operations a value).
+    // independent chains, so the loop is not bound by one multiply-add chain's latency. The growth is not
+    // folded into the rotation: that product carries the last-bit differences of the platforms' exp, sin and
+    // cos into every value, and the ARM builds' rows would leave the 1e-12 agreement (scripts/cross-test).
     const double growth2 = growth * growth;
-    const double cd2 = growth2 * (cd * cd - sd * sd);
-    const double sd2 = growth2 * (2.0 * sd * cd);
+    const double cd2 = cd * cd - sd * sd;
+    const double sd2 = 2.0 * sd * cd;
     double a_c = 0.0, a_s = 1.0;  // tau = 0
     double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
     int j = window_ - 1;
@@ -210,10 +211,10 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
       col2[j] = a_s;
       col1[j - 1] = b_c;
       col2[j - 1] = b_s;
-      const double next_ac = a_c * cd2 - a_s * sd2;
-      const double next_as = a_s * cd2 + a_c * sd2;
-      const double next_bc = b_c * cd2 - b_s * sd2;
-      const double next_bs = b_s * cd2 + b_c * sd2;
+      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
+      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
+      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
+      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
       a_c = next_ac;
       a_s = next_as;
       b_c = next_bc;
