@@ -66,9 +66,6 @@ int max_grid_index(int longest_lag) noexcept {
 
 }  // namespace
 
-const double WindowNoiseVariance::kConfidence = 2.0;
-const double WindowNoiseVariance::kSeedThreshold = 4.5;
-
 double WindowNoiseVariance::residual_lagged_sum(const Eigen::MatrixXd& u, const Eigen::MatrixXd& w,
                                                 double phi, int k) {
   // tr(J_k^T (T - P T - T P + P T P)), P = U U^T, W = T U, G = U^T W.

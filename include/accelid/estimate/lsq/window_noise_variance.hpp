@@ -96,10 +96,10 @@ class WindowNoiseVariance {
   /// Grid points.
   static constexpr int kGridSize = 97;
   /// z of the upper confidence bound the factor uses (header "The std").
-  static const double kConfidence;
+  static constexpr double kConfidence = 2.0;
   /// The first window's residuals seed the model when the sum of their autocorrelations over the lags exceeds
   /// this many of its white-noise standard errors sqrt(h / K) (header "The first window").
-  static const double kSeedThreshold;
+  static constexpr double kSeedThreshold = 4.5;
 
   /// Off: factor 1.
   WindowNoiseVariance() = default;
