@@ -339,9 +339,7 @@ void bind_evaluation(py::module_& m) {
             out["median_speed"] = r.median_speed;
             out["window_periods"] = run.methods.window_periods;
             out["kalman_q_r"] = run.methods.kalman_q_r;
-            out["adaptive_memory_s"] = run.methods.adaptive.memory_s > 0.0
-                ? run.methods.adaptive.memory_s
-                : run.methods.adaptive.memory_periods * r.scenario.assumed_parameters().period();
+            out["adaptive_memory_s"] = run.adaptive_memory_s;
             for (const SurveyMethodResult& result : r.methods) {
               py::dict d;
               d["rmse"] = result.rmse;

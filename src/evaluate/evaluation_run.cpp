@@ -68,7 +68,10 @@ SurveyRun run_survey_request(const Scenario& scenario, const SurveyRequest& q) {
   options.estimator_delay = q.estimator_delay;
   options.nav_lag = q.nav_lag;
   const MethodFactory factory(setup.scenario, methods, setup.methods);
-  return {evaluate_survey(factory, options), setup.methods};
+  const double memory_s = setup.methods.adaptive.memory_s > 0.0
+      ? setup.methods.adaptive.memory_s
+      : setup.methods.adaptive.memory_periods * setup.scenario.assumed_parameters().period();
+  return {evaluate_survey(factory, options), setup.methods, memory_s};
 }
 
 std::string survey_evaluation_markdown(const SurveyRequest& q) {
@@ -81,10 +84,7 @@ std::string survey_evaluation_markdown(const SurveyRequest& q) {
       << (q.filter.empty() ? " (from --resolution " + format_metric(q.resolution) + " m)" : std::string())
       << ", lsq/adaline window " << format_metric(methods.window_periods) << " periods"
       << ", kalman q_r " << format_metric(methods.kalman_q_r) << ", adaptive memory "
-      << format_metric(methods.adaptive.memory_s > 0.0
-                           ? methods.adaptive.memory_s
-                           : methods.adaptive.memory_periods * r.scenario.assumed_parameters().period())
-      << " s"
+      << format_metric(run.adaptive_memory_s) << " s"
       << ", median speed " << format_metric(r.median_speed) << " m/s, half-wavelength resolution "
       << format_metric(r.half_wavelength) << " m. Reference: the same filter on the true specific force.\n\n"
       << "| method | anomaly RMSE (mGal) | reference RMSE (mGal) | ratio | ratio std over runs | nav lag (s) "

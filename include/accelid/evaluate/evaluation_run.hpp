@@ -36,6 +36,7 @@ struct SurveyRequest {
 struct SurveyRun {
   SurveyEvaluation evaluation;
   MethodOptions methods;
+  double adaptive_memory_s = 0.0;  ///< the adaptive memory the run used, s (memory_s, else memory_periods)
 };
 
 /// Runs the survey evaluation: the LSQ/ADALINE window, kalman's q_r and adaptive's memory from the filter
