@@ -40,6 +40,7 @@ void NoiseModel::reset() noexcept {
   std_factor_ = 1.0;
   active_ = false;
   primed_ = false;
+  seed_hold_ = false;
 }
 
 void NoiseModel::prime(const NoiseParameters& model) noexcept {
@@ -48,6 +49,7 @@ void NoiseModel::prime(const NoiseParameters& model) noexcept {
   std_factor_ = std::sqrt(model.mean_square * model.variance_ratio);
   active_ = true;
   primed_ = true;
+  seed_hold_ = true;
 }
 
 NoiseParameters NoiseModel::from_moments(double r1, double f, double mean_square) noexcept {
@@ -122,7 +124,11 @@ double NoiseModel::push(double u) noexcept {
   // A primed model (prime()) is in use before the engine tests, and counts as on once it does.
   if (primed_ && !tested) return whitener_.push(u, model_);
   active_ = kind_ == NoiseModelKind::kAr1 ? tested : tested && (alarm || was_active);
-  if (!active_) primed_ = false;
+  if (!active_) primed_ = seed_hold_ = false;
+  // A primed model came from a significant test on a whole window of samples: a young engine window that
+  // finds no positive correlation (its r_1 of a few dozen values, of errors whose slow noise the window's fit
+  // took) is no evidence against it, so it is kept until the engine holds a quarter of its window.
+  if (seed_hold_ && 4 * engine_.count() >= engine_.window()) seed_hold_ = false;
   if (active_) {
     double span = 1.0;
     const double f = long_run_ratio_with_tail(engine_, engine_.long_run_ratio(), span);
@@ -142,10 +148,11 @@ double NoiseModel::push(double u) noexcept {
       std_factor_ = std::sqrt(model_.mean_square * model_.variance_ratio *
                               (1.0 + kFactorConfidence * std::sqrt(relative_variance)));
       primed_ = false;
-    } else if (!was_active || identified.phi == 0.0 || (primed_ && 4 * engine_.count() >= engine_.window())) {
+    } else if (!was_active || (identified.phi == 0.0 && !seed_hold_) ||
+               (primed_ && 4 * engine_.count() >= engine_.window())) {
       // A primed model the engine has not found plausible within a quarter of its window is not kept.
       active_ = false;
-      primed_ = false;
+      primed_ = seed_hold_ = false;
     }
   }
   return whitener_.push(u, parameters());

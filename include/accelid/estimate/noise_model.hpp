@@ -151,6 +151,7 @@ class NoiseModel {
   NoiseModelKind kind_ = NoiseModelKind::kWhite;
   bool active_ = false;
   bool primed_ = false;
+  bool seed_hold_ = false;  // a primed model is not switched off before the engine holds a quarter window
 };
 
 }  // namespace accelid

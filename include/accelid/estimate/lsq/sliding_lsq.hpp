@@ -184,6 +184,8 @@ class SlidingLsq {
   int gaps_in_window() const noexcept;
   /// The consistency test.
   const ConsistencyMonitor& monitor() const noexcept { return monitor_; }
+  /// The alpha_P variance under the identified noise (window_noise_variance.hpp; off with a white model).
+  const WindowNoiseVariance& window_noise() const noexcept { return window_noise_; }
   /// var(e) / sigma^2 = 1 + h^T (H^T H)^{-1} h + kappa^2 r^T r of the one-step prediction error (header).
   double prediction_variance_factor() const noexcept { return prediction_factor_; }
 
