@@ -103,7 +103,7 @@ TEST(WindowNoiseVariance, ItRecoversTheAr1OfSimulatedPredictionErrors) {
   // 1 white + 1 AR(1) of 20 s: the identified a, b near 1, 1 and the factor near the exact sqrt(1 + Q).
   const double phi = std::exp(-p.dt / 20.0);
   double ar = normal(rng);
-  double sum_f2 = 0.0;
+  double sum_f2 = 0.0, sum_inflation = 0.0;
   int count = 0;
   const int samples = 40000;
   for (int i = 0; i < samples; ++i) {
@@ -112,6 +112,11 @@ TEST(WindowNoiseVariance, ItRecoversTheAr1OfSimulatedPredictionErrors) {
     if (i > 4 * window && i % 500 == 0 && e.status != Status::kWarmup) {
       sum_f2 +=
           e.alpha_p_std * e.alpha_p_std / (lsq.coefficients().noise_gain() * lsq.coefficients().noise_gain());
+      // n: the identification memory's weight after this many errors (window_noise_variance.hpp, "The memory").
+      const double m = WindowNoiseVariance::kMemory;
+      const double n =
+          m * (1.0 - std::pow(1.0 - 1.0 / m, static_cast<double>(lsq.window_noise().observed())));
+      sum_inflation += 1.0 + WindowNoiseVariance::kConfidence * std::sqrt(4.0 * 401.0 / n);
       ++count;
     }
   }
@@ -120,10 +125,10 @@ TEST(WindowNoiseVariance, ItRecoversTheAr1OfSimulatedPredictionErrors) {
   const Eigen::VectorXd l = lsq.coefficients().rows.row(0).transpose();
   const double exact = 1.0 + WindowNoiseVariance::cross_form(l, l, phi, 0, work) / l.squaredNorm();
   // The mean of the rows' squared factor: the point estimate's mean (within its sampling error, ~30 % at 10
-  // correlation times per identification window) times the confidence inflation 1 + kConfidence sqrt(4 L / n)
-  // (L = 401 lags, n = 2048 values).
+  // correlation times per identification window) times the mean confidence inflation
+  // 1 + kConfidence sqrt(4 L / n) (L = 401 lags, n the memory's weight).
   const double mean = sum_f2 / count;
-  const double inflation = 1.0 + WindowNoiseVariance::kConfidence * std::sqrt(4.0 * 401.0 / 2048.0);
+  const double inflation = sum_inflation / count;
   std::printf("exact factor^2 %.2f, mean row factor^2 %.2f (%d rows), inflation %.2f\n", exact, mean, count,
               inflation);
   EXPECT_GT(mean, 0.7 * exact * inflation);

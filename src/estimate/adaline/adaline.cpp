@@ -120,6 +120,7 @@ Estimate Adaline::checked(Estimate out, double alpha, double predicted) noexcept
   const double error = alpha - predicted;  // NaN without a prediction: not a test
   out.nis = error * error / (options_.sigma * options_.sigma * prediction_factor_);
   monitor_.push(out.nis, error);
+  window_noise_.observe(out.nis, error);
   out.alpha_p_std *= noise_std_factor(out);
   // Only a window of measured samples has the white noise the variance assumes.
   predicted_next_ = measured_run_ >= options_.window

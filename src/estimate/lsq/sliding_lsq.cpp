@@ -150,6 +150,7 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   const double error = alpha - predicted;  // NaN when there was no prediction: not a test
   e.nis = error * error * inverse_prediction_variance_;
   monitor_.push(e.nis, error);
+  window_noise_.observe(e.nis, error);
   e.alpha_p_std *= noise_std_factor();
   predicted_next_ = ramp_.predict(next_h_, Vector3(e.alpha_p, e.alpha_c, e.alpha_s), moment_.moment());
   e.status = monitor_.apply(e.status);

@@ -135,6 +135,30 @@ WindowNoiseVariance::WindowNoiseVariance(const Eigen::Ref<const Eigen::VectorXd>
   }
   observed_.resize(rows);
   residual_.resize(window);
+  sums_.assign(rows, 0.0);
+  weights_.assign(rows, 0.0);
+  int ring = 1;
+  while (ring <= lags_.back()) ring *= 2;
+  ring_.assign(static_cast<std::size_t>(ring), 0.0);
+  ring_mask_ = ring - 1;
+}
+
+void WindowNoiseVariance::observe(double nis, double error) noexcept {
+  if (!enabled() || !(nis >= 0.0) || std::isnan(error)) return;
+  const double u =
+      std::clamp(std::copysign(std::sqrt(nis), error), -WhitenessTest::kClamp, WhitenessTest::kClamp);
+  constexpr double lambda = 1.0 - 1.0 / kMemory;
+  sums_[0] = lambda * sums_[0] + u * u;
+  weights_[0] = lambda * weights_[0] + 1.0;
+  for (std::size_t j = 0; j < lags_.size(); ++j) {
+    const int k = lags_[j];
+    if (total_ < k) break;  // lags ascend
+    sums_[j + 1] = lambda * sums_[j + 1] + u * ring_[static_cast<std::size_t>((ring_head_ - k) & ring_mask_)];
+    weights_[j + 1] = lambda * weights_[j + 1] + 1.0;
+  }
+  ring_[static_cast<std::size_t>(ring_head_)] = u;
+  ring_head_ = (ring_head_ + 1) & ring_mask_;
+  ++total_;
 }
 
 void WindowNoiseVariance::reset() noexcept {
@@ -145,6 +169,11 @@ void WindowNoiseVariance::reset() noexcept {
   seed_factor_ = 1.0;
   seeded_ = false;
   model_active_ = false;
+  std::fill(sums_.begin(), sums_.end(), 0.0);
+  std::fill(weights_.begin(), weights_.end(), 0.0);
+  std::fill(ring_.begin(), ring_.end(), 0.0);
+  ring_head_ = 0;
+  total_ = 0;
 }
 
 double WindowNoiseVariance::row_factor(const ConsistencyMonitor& monitor, int window) noexcept {
@@ -225,14 +254,15 @@ double WindowNoiseVariance::factor_of(int g, double a, double b, double n) const
 
 double WindowNoiseVariance::update(const WhitenessTest& engine, bool fresh) noexcept {
   if (!enabled() || engine.count() < WhitenessTest::kMinCount) return factor_;
-  const int h = std::min(engine.lags_in_use(), static_cast<int>(lags_.size()));
-  const double n = static_cast<double>(engine.count());
-  const double ms = engine.mean_square();
+  const double n = weights_[0];
+  if (!(n >= WhitenessTest::kMinCount) || !(sums_[0] > 0.0)) return factor_;
+  // The lags the engine's rule would use for this many values (4 k <= n).
+  int h = 0;
+  while (h < static_cast<int>(lags_.size()) && 4.0 * lags_[static_cast<std::size_t>(h)] <= n) ++h;
   double* const observed = observed_.data();
-  observed[0] = ms;
-  // C_k sums n - k pairs: R_u(k) = r_k C_0 / (n - k).
-  for (int j = 0; j < h; ++j)
-    observed[j + 1] = engine.autocorrelation(j) * ms * n / (n - lags_[static_cast<std::size_t>(j)]);
+  observed[0] = sums_[0] / n;
+  for (int j = 1; j <= h; ++j)
+    observed[j] = sums_[static_cast<std::size_t>(j)] / weights_[static_cast<std::size_t>(j)];
   double a = 1.0, b = 0.0;
   const int g = best_fit(alpha_.data(), beta_, h, observed, fresh ? -1 : grid_index_, a, b);
   if (!std::isfinite(a) || !std::isfinite(b)) return factor_;
@@ -240,7 +270,34 @@ double WindowNoiseVariance::update(const WhitenessTest& engine, bool fresh) noex
   a_ = a;
   b_ = b;
   factor_ = factor_of(g, a, b, n);
+  if (n < static_cast<double>(design_.rows())) factor_ = std::max(factor_, profile_bound(g, h, observed, n));
   return factor_;
+}
+
+double WindowNoiseVariance::profile_bound(int best, int h, const double* observed, double n) const noexcept {
+  const std::size_t rows = 1 + lags_.size();
+  double a = 1.0, b = 0.0;
+  const double e_best =
+      fit(alpha_.data(), beta_.data() + static_cast<std::size_t>(best) * rows, h, observed, a, b);
+  // The sampling variance of one R_u(k): R_u(0)^2 f_u / n (Bartlett), f_u the errors' own long-run ratio.
+  double f_u = 1.0, previous = 1.0;
+  for (int j = 1; j <= h; ++j) {
+    const double r = observed[j] / observed[0];
+    if (!(r > 0.0)) break;
+    const int width =
+        lags_[static_cast<std::size_t>(j - 1)] - (j > 1 ? lags_[static_cast<std::size_t>(j - 2)] : 0);
+    f_u += (j == 1 ? 2.0 * r : (previous + r) * width);
+    previous = r;
+  }
+  const double tolerance = kProfileZ * kProfileZ * observed[0] * observed[0] * f_u / n;
+  const int last = max_grid_index(lags_.back());
+  double bound = 0.0;
+  for (int g = best + 1; g <= last; ++g) {
+    const double e = fit(alpha_.data(), beta_.data() + static_cast<std::size_t>(g) * rows, h, observed, a, b);
+    if (!(e <= e_best + tolerance)) break;
+    bound = std::max(bound, std::sqrt(std::max(0.0, a + b * q_[static_cast<std::size_t>(g)])));
+  }
+  return bound;
 }
 
 bool WindowNoiseVariance::seed(const double* y, const Vector3& z, double sigma) noexcept {

@@ -54,16 +54,31 @@
 // alone missed slow AR(1) noise, whose lag-1 share the white part dilutes), so a white record keeps its
 // outputs. One O(|lags| K) pass at the first complete window.
 //
-// The std. a and b come from a window of a few correlation times; the factor is the point estimate times
-// f's upper kConfidence-sigma bound (kConfidence = 2: a one-sigma bound left too many ok rows beyond 3 std,
-// docs/consistency.md) (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
-// correlation spans, here 2 / (1 - phi) + 1), so a row whose b came out low is not over-confident; while the
-// engine holds fewer values than the window, the larger of its factor and the first window's. Measured in
-// docs/consistency.md ("Window estimators under AR(1) noise").
+// The memory. The noise is stationary, and with a correlation time of a third of the window the engine's
+// window (four periods) holds only five correlation times: (a, b, phi) identified from it wandered by a factor
+// of ten in the variance from one window to the next, and the rows of a window whose b or phi came out low
+// were over-confident. So the lagged sums the fit reads are this object's own, of every raw normalised
+// prediction error observe()d, with an exponential memory of kMemory values (on a record of a few thousand
+// samples all of them): C_k = lambda C_k + u_n u_{n-k}, and their weights W_k alike (R_u(k) = C_k / W_k), O(|lags|)
+// per sample from a ring of the last longest-lag values. A model break's residuals stay in them for about
+// kMemory values and make the factor larger, never smaller; whether a row is `ok` is still the monitor's
+// (engine's) decision.
+//
+// The std. a and b come from a record of a few correlation times; the factor is the point estimate times
+// f's upper kConfidence-sigma bound (noise_model.hpp, "The std": relative variance 4 L / n, L the lags the
+// correlation spans, here 2 / (1 - phi) + 1), so a row whose b came out low is not over-confident. A young
+// identification (fewer observed errors than the window has samples) underestimates phi as often as b, and a
+// shorter correlation time also shrinks its own L: there the factor is at least the largest sqrt(a + b Q) of
+// the slower grid points whose fit is within kProfileZ^2 sampling variances of one R_u(k) (R_u(0)^2 f_u / n,
+// Bartlett, f_u the errors' own long-run ratio) of the best fit's error, a profile over the correlation time
+// (scanned upward from the best point while within it); while the engine holds fewer values than the window,
+// also at least the first window's factor. kConfidence = 1.5 and kProfileZ = 2, measured in docs/consistency.md
+// ("Window estimators under AR(1) noise").
 //
 // Limits. The tables are those of the weights at construction; ADALINE's online adaptation moves them by its
 // small steps, and its factor keeps the construction's Q. Construction is O(G |lags| K) for the G grid points.
-// update() is noexcept, allocation-free and O(|lags|) per sample (O(G |lags|) on the sample the model turns on).
+// observe() and update() are noexcept, allocation-free and O(|lags|) per sample (update(): O(G |lags|) on the
+// sample the model turns on).
 #pragma once
 
 #include <Eigen/Core>
@@ -96,10 +111,14 @@ class WindowNoiseVariance {
   /// Grid points.
   static constexpr int kGridSize = 97;
   /// z of the upper confidence bound the factor uses (header "The std").
-  static constexpr double kConfidence = 2.0;
+  static constexpr double kConfidence = 1.5;
   /// The first window's residuals seed the model when the sum of their autocorrelations over the lags exceeds
   /// this many of its white-noise standard errors sqrt(h / K) (header "The first window").
   static constexpr double kSeedThreshold = 4.5;
+  /// Values of the exponential memory of the identification's lagged sums (header "The memory").
+  static constexpr double kMemory = 16384.0;
+  /// z of the young identification's profile over the correlation time (header "The std").
+  static constexpr double kProfileZ = 2.0;
 
   /// Off: factor 1.
   WindowNoiseVariance() = default;
@@ -111,8 +130,14 @@ class WindowNoiseVariance {
                       const std::vector<int>& lags);
 
   bool enabled() const noexcept { return !q_.empty(); }
-  /// Refits (a, b, phi) to the engine's current window (the raw normalised prediction errors) and returns
-  /// std_factor(). `fresh`: the model has just turned on (full scan of the grid).
+  /// One prediction error the monitor tested: its NIS and sign (the raw normalised error u = sign sqrt(nis), as
+  /// the monitor's noise model gets it; NaN: none) enters the lagged sums (header "The memory").
+  void observe(double nis, double error) noexcept;
+  /// Values observe()d since construction or reset().
+  long long observed() const noexcept { return total_; }
+  /// Refits (a, b, phi) to the lagged sums of the observed errors (header "The memory") and returns
+  /// std_factor(); `engine` only says whether there are enough. `fresh`: the model has just turned on (full
+  /// scan of the grid).
   double update(const WhitenessTest& engine, bool fresh) noexcept;
   /// Identification from one complete window y (K values, oldest first) and its fit z, sigma the white noise
   /// (header "The first window"): O(|lags| K), allocation-free. Returns seeded().
@@ -153,6 +178,8 @@ class WindowNoiseVariance {
   int best_fit(const double* alpha, const std::vector<double>& beta, int lags, const double* observed,
                int around, double& a, double& b) const noexcept;
   double factor_of(int g, double a, double b, double n) const noexcept;
+  // The largest factor of the slower correlation times whose fit is within the profile's tolerance of the best.
+  double profile_bound(int best, int h, const double* observed, double n) const noexcept;
 
   std::vector<double> phi_;  // the grid
   std::vector<double> q_;  // Q(phi_g)
@@ -161,6 +188,12 @@ class WindowNoiseVariance {
   std::vector<double> residual_alpha_;  // E[R_r(k)] of white unit noise, k = 0 and each lag
   std::vector<double> residual_beta_;  // the same of T(phi_g), kGridSize rows
   std::vector<double> observed_;  // R_u(0), R_u(k) of the current window
+  std::vector<double> sums_;  // C_0, C_k of the memory (header "The memory")
+  std::vector<double> weights_;  // W_0, W_k
+  std::vector<double> ring_;  // the last observed values, a power of two > the longest lag
+  int ring_mask_ = 0;
+  int ring_head_ = 0;  // slot of the next value
+  long long total_ = 0;
   std::vector<int> lags_;
   Eigen::MatrixXd design_;  // H, K x 3
   Eigen::VectorXd residual_;  // K, the seed's workspace
