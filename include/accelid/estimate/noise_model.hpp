@@ -56,7 +56,8 @@
 //
 // A window estimator (window_noise_variance.hpp, "The first window") may prime() the model with an
 // identification from its first complete window: in use from then on, and the last plausible model once the
-// engine tests.
+// engine tests; a young engine window that finds no positive correlation does not switch it off before the
+// engine holds a quarter of its window (its few dozen errors are no evidence against a whole window's test).
 //
 // push() is O(|K|) (the engine, about 12 lags), noexcept, allocation-free.
 #pragma once
