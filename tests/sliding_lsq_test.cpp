@@ -822,5 +822,41 @@ TEST(SlidingLsq, ARampOfAlphaPIsNotAMismatchButAHarmonicStillIs) {
       p.dt, p.omega0, slope, n_samples, 1258, seed);
 }
 
+// The first complete window has no prediction to test it: its own residuals do, r^T r / sigma^2 ~ chi^2(K - 3)
+// under the model. At alarm_rate a the share of runs whose first row is flagged is binomial(runs, a) on
+// model records (bound: 4 sd); a frequency 5 % off, which the window's fit cannot absorb, is flagged in every run.
+TEST(SlidingLsq, TheFirstWindowIsTestedByItsResiduals) {
+  const std::uint64_t seed = accelid::test::test_seed(2013);
+  ACCELID_SEED_TRACE(seed);
+  const OscillatorParameters p{.omega0 = 0.1, .xi = 0.005, .dt = 0.1};
+  const int window = 629;
+  const double rate = 0.05;
+  const int runs = 400;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const ModelSignal signal{oscillation_basis(p), p.dt, 3.0, {30.0, -20.0}};
+  const ModelSignal detuned{
+      oscillation_basis({.omega0 = 0.105, .xi = 0.005, .dt = 0.1}), p.dt, 3.0, {30.0, -20.0}};
+  int flagged = 0, detuned_flagged = 0;
+  for (int run = 0; run < runs; ++run) {
+    SlidingLsq lsq(p, {.window = window, .sigma = 1.0, .alarm_rate = rate});
+    SlidingLsq off(p, {.window = window, .sigma = 1.0, .alarm_rate = rate});
+    Estimate e, d;
+    for (int n = 0; n < window; ++n) {
+      e = lsq.step(signal.at(n) + noise(rng));
+      d = off.step(detuned.at(n) + noise(rng));
+    }
+    ASSERT_TRUE(e.status == Status::kOk || e.status == Status::kModelMismatch) << to_string(e.status);
+    ASSERT_TRUE(std::isnan(e.nis)) << "the first row has no prediction";
+    flagged += e.status == Status::kModelMismatch;
+    detuned_flagged += d.status == Status::kModelMismatch;
+  }
+  const double sd = std::sqrt(runs * rate * (1.0 - rate));
+  std::cout << "first rows flagged: " << flagged << " of " << runs << " (expected " << runs * rate << " +- "
+            << sd << "); detuned: " << detuned_flagged << "\n";
+  EXPECT_NEAR(flagged, runs * rate, 4.0 * sd);
+  EXPECT_EQ(detuned_flagged, runs);
+}
+
 }  // namespace
 }  // namespace accelid

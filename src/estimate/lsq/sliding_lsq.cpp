@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include <boost/math/distributions/chi_squared.hpp>
+
 #include "accelid/estimate/kernels/compensated_sum.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/kernels/window_dots.hpp"
@@ -116,6 +118,12 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   moment_ = WindowMoment(window_);
   if (!std::isnan(options.sigma) && coefficients_.separable()) {
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
+    if (options.alarm_rate > 0.0 && window_ > 3) {
+      // Valid arguments (dof >= 1, 0 < a < 0.5, validated): Boost.Math does not throw here.
+      const boost::math::chi_squared residual_law(static_cast<double>(window_ - 3));
+      first_window_threshold_ = options.sigma * options.sigma *
+          boost::math::quantile(boost::math::complement(residual_law, options.alarm_rate));
+    }
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
     monitor_ = ConsistencyMonitor({.alarm_rate = options.alarm_rate,
@@ -147,14 +155,28 @@ Estimate SlidingLsq::step(double alpha) noexcept {
   if (std::isnan(predicted) && window_noise_.enabled() && !monitor_.noise().active() &&
       window_noise_.seed(window_values().data(), Vector3(e.alpha_p, e.alpha_c, e.alpha_s), options_.sigma))
     monitor_.prime_noise(window_noise_.seed_model());
+  // Untested by a prediction: the window's own residuals test it (header, "Consistency test").
+  const bool untested_misfit = std::isnan(predicted) && !monitor_.noise().active() &&
+      first_window_misfit(Vector3(e.alpha_p, e.alpha_c, e.alpha_s));
   const double error = alpha - predicted;  // NaN when there was no prediction: not a test
   e.nis = error * error * inverse_prediction_variance_;
   monitor_.push(e.nis, error);
   window_noise_.observe(e.nis, error);
   e.alpha_p_std *= noise_std_factor();
   predicted_next_ = ramp_.predict(next_h_, Vector3(e.alpha_p, e.alpha_c, e.alpha_s), moment_.moment());
-  e.status = monitor_.apply(e.status);
+  e.status = untested_misfit ? Status::kModelMismatch : monitor_.apply(e.status);
   return e;
+}
+
+bool SlidingLsq::first_window_misfit(const Vector3& z) const noexcept {
+  if (!std::isfinite(first_window_threshold_)) return false;
+  const double* const y = values_.data() + head_ + 1;
+  double rss = 0.0;
+  for (int j = 0; j < window_; ++j) {
+    const double r = y[j] - (design_(j, 0) * z(0) + design_(j, 1) * z(1) + design_(j, 2) * z(2));
+    rss += r * r;
+  }
+  return !(rss <= first_window_threshold_);  // a NaN residual is a misfit too
 }
 
 void SlidingLsqOptions::validate() const {

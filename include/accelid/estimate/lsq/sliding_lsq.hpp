@@ -68,7 +68,10 @@
 // are correlated only through the estimate, by O(1/K) (the weight h^T l_{K-1} of one sample); the window test
 // treats them as independent (docs/consistency.md measures the false-alarm rate this gives). The value is
 // reported as `nis`; while the test alarms rows that would be kOk are kModelMismatch. Needs sigma; O(1) per
-// sample, nothing allocated.
+// sample, nothing allocated. The first complete clean window after a reset or a gap has no prediction yet; its
+// own residuals test it instead, so that no row is kOk untested: r = y - H Z, r^T r / sigma^2 ~ chi^2(K - 3)
+// under the model, and the row is kModelMismatch when that exceeds the upper alarm_rate quantile (one O(K) pass
+// per window start; skipped while the noise model, seeded from the same residuals, is in use).
 //
 // Stability conditions. K >= 3; the full window must have rank 3 (else every full window reports
 // kRankDeficient: e.g. w dt a multiple of pi aliases the oscillation onto the offset); windows shorter than one
@@ -279,6 +282,9 @@ class SlidingLsq {
   double prediction_factor_ = 1.0;
   double inverse_prediction_variance_ = kNaN;  // 1 / (sigma^2 prediction_factor_), NaN without sigma
   double predicted_next_ = kNaN;
+  // sigma^2 Q_{chi^2(K - 3)}(1 - alarm_rate): the first window's residual test (header); infinite when off.
+  double first_window_threshold_ = std::numeric_limits<double>::infinity();
+  bool first_window_misfit(const Vector3& z) const noexcept;
   // The exact alpha_P variance under the identified AR(1) noise (window_noise_variance.hpp), while the noise
   // model is in use.
   WindowNoiseVariance window_noise_;
