@@ -135,7 +135,9 @@ TEST(AdaptiveBoundedStep, RowsAfterAQuietLeadAreWithinAQuarterStdOfTheUnbudgeted
       kSeed, both, status_differ, both_ok, identical, worst_alpha_p, worst_omega0, extra_warmup,
       bounded.startup_skipped(), unbounded.startup_skipped(), bounded.reacquisitions(),
       unbounded.reacquisitions());
-  EXPECT_GT(both_ok, static_cast<long>((alpha.size() - from) / 2));
+  // Enough rows compared: the w0 step's and the burst's rows are model_mismatch while the model-error evidence
+  // is up (adaptive_ekf.hpp, "Robustness").
+  EXPECT_GT(both_ok, static_cast<long>((alpha.size() - from) / 3));
   EXPECT_LE(status_differ, both / 100);
   EXPECT_LT(worst_alpha_p, 0.25);
   EXPECT_LT(worst_omega0, 0.25);

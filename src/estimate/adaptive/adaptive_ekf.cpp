@@ -10,6 +10,9 @@
 #include <limits>
 #include <numbers>
 
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/fisher_f.hpp>
+
 namespace accelid {
 namespace {
 
@@ -131,13 +134,20 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       step_budget_(step_budget) {
   require_parameter(step_budget >= kFilterWork, "step_budget", static_cast<double>(step_budget),
                     "must be >= one filter step of work");
+  // A CUSUM sum of drift k on white unit innovations exceeds c with probability ~e^{-2 k c}: each side at a
+  // quarter of the alarm rate.
+  cusum_gate_ = std::log(4.0 / (options_.alarm_rate > 0.0 ? options_.alarm_rate : Options{}.alarm_rate)) /
+      (2.0 * options_.change_drift);
   reset();
   // The consistency thresholds for a start-up window without gaps, computed here rather than in the step that
   // starts the filter: noise_for() finds them in place (a window with gaps computes its own, a one-off).
   if (options_.noise_std == 0.0) {
-    monitor_.set_scale_dof(
-        kMadEfficiency *
-        std::max<double>(static_cast<double>(startup_.window_samples()) - adaptive::kStateSize, 1.0));
+    const double dof = kMadEfficiency *
+        std::max<double>(static_cast<double>(startup_.window_samples()) - adaptive::kStateSize, 1.0);
+    monitor_.set_scale_dof(dof);
+    set_model_error_gate(dof);
+  } else {
+    set_model_error_gate(0.0);
   }
 }
 
@@ -163,6 +173,8 @@ void AdaptiveEkf::reset() noexcept {
   memory_.reset();
   change_detector_.reset();
   changes_detected_ = 0;
+  absorbed_up_.setZero();
+  absorbed_down_.setZero();
   last_innovation_ = kNaN;
   long_gaps_ = 0;
   hold_.reset();
@@ -190,6 +202,10 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   // The start (a fit of the start-up window, or a prior) is a level over the whole memory.
   memory_.start(p_);
   change_detector_.reset();
+  absorbed_up_.setZero();
+  absorbed_down_.setZero();
+  scale_before_up_ = scale_before_down_ = 1.0;
+  model_evidence_ = 1.0;
 }
 
 double AdaptiveEkf::max_bridged_step() const noexcept {
@@ -207,14 +223,69 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   // and applies it only while the running mean NIS is below 1.5: above, the correlation is model error the
   // filter absorbs (a resonant harmonic, drift), not sensor noise, and scaling by it hid real changes.
   const double scale = std::sqrt(s * memory_.innovation_scale());
+  // A run starts at this sample where its sum is 0.
+  if (change_detector_.up() == 0.0) {
+    absorbed_up_.setZero();
+    scale_before_up_ = model_evidence_;
+  }
+  if (change_detector_.down() == 0.0) {
+    absorbed_down_.setZero();
+    scale_before_down_ = model_evidence_;
+  }
   if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < kCorrelationGate)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
     // square is added to the variance of alpha_P at the next prediction, so the filter moves to the new level
     // at once, and the memory restarts short.
     const double shift = change_detector_.shift() * scale;
+    const bool up = shift > 0.0;
+    // What the run's innovations put into the oscillation (the gate's recovery most: a step looks like a lost
+    // phase) and into the parameters belongs to alpha_P: a moves into R (the prediction a + R unchanged), a',
+    // w0, xi, d are set back. Left in the phase plane it separates from R only over the memory, with a std
+    // that does not know of it.
+    const double scale_before = up ? scale_before_up_ : scale_before_down_;
+    if (scale_before <= model_error_gate_) {
+      const adaptive::State& moved = up ? absorbed_up_ : absorbed_down_;
+      x_(kOffset) += moved(kAngle);
+      x_(kAngle) -= moved(kAngle);
+      x_(kRate) -= moved(kRate);
+    }
+    // The run's innovations are the change's, not model error: the evidence of model error as before the run.
+    // (The filter's own running mean, which sizes its model-error walks, keeps them: a change of w0 is
+    // signalled too, and its walks are needed.)
+    model_evidence_ = scale_before;
+    absorbed_up_.setZero();
+    absorbed_down_.setZero();
     memory_.restart(shift * shift);
     ++changes_detected_;
   }
+}
+
+Estimate AdaptiveEkf::gated(Estimate e) const noexcept {
+  if (e.status != Status::kOk || !(options_.alarm_rate > 0.0) || options_.memory_whole) return e;
+  // The model-error walks are not in memory_covariance(): while they are sizeable, alpha_p_std is the model's
+  // and the model does not hold. A CUSUM sum on its way to an alarm: the level has likely moved already.
+  // Under the AR(1) noise model the NIS's excess is the noise's (its own std and tests account for it).
+  const bool coloured = memory_.coloured() && monitor_.noise().active();
+  const double cusum = std::max(change_detector_.up(), change_detector_.down());
+  if ((!coloured && model_evidence_ > model_error_gate_) || cusum > cusum_gate_) {
+    e.status = Status::kModelMismatch;
+  }
+  return e;
+}
+
+void AdaptiveEkf::set_model_error_gate(double scale_dof) noexcept {
+  if (options_.memory_whole) return;  // no model-error walk, no detector
+  if (scale_dof == model_error_gate_dof_) return;
+  model_error_gate_dof_ = scale_dof;
+  // innovation_scale() is an exponential mean over N of NIS values, chi^2(1) under the model: chi^2(nu) / nu
+  // with nu = 2 N - 1 (the weights' 1 / sum w^2), divided by the scale's chi^2(dof) / dof when it was
+  // estimated. At half the alarm rate, as each of the monitor's two tests (Bonferroni). Valid arguments (nu >= 1,
+  // dof > 0, 0 < a < 0.5): Boost.Math does not throw here.
+  const double nu = 2.0 * memory_.memory_samples() - 1.0;
+  const double a = 0.5 * (options_.alarm_rate > 0.0 ? options_.alarm_rate : Options{}.alarm_rate);
+  model_error_gate_ = scale_dof > 0.0
+      ? boost::math::quantile(boost::math::complement(boost::math::fisher_f(nu, scale_dof), a))
+      : boost::math::quantile(boost::math::complement(boost::math::chi_squared(nu), a)) / nu;
 }
 
 void AdaptiveEkf::set_coloured_noise() noexcept {
@@ -298,8 +369,10 @@ double AdaptiveEkf::noise_for(std::span<const double> window) noexcept {
   // noise scale"): a median-based scale of n residuals of a fit of kStateSize parameters has the variance of
   // a chi-square estimate with kMadEfficiency (n - kStateSize) degrees of freedom.
   const auto finite = std::count_if(window.begin(), window.end(), [](double v) { return std::isfinite(v); });
-  monitor_.set_scale_dof(kMadEfficiency *
-                         std::max<double>(static_cast<double>(finite) - adaptive::kStateSize, 1.0));
+  const double dof =
+      kMadEfficiency * std::max<double>(static_cast<double>(finite) - adaptive::kStateSize, 1.0);
+  monitor_.set_scale_dof(dof);
+  set_model_error_gate(dof);
   const double floor = kMinimumNoise / radians_per_signal_unit_;
   return std::isfinite(sigma) ? std::max(sigma, floor) : floor;
 }
@@ -368,6 +441,10 @@ void AdaptiveEkf::predict(double dt) noexcept {
     p_predicted_.col(kDrift) *= decay;
     memory_.decay_drift(decay);
   }
+  if (!options_.memory_whole) {
+    absorbed_up_ = transition_ * absorbed_up_;
+    absorbed_down_ = transition_ * absorbed_down_;
+  }
   x_ = x_predicted_;
   p_ = p_predicted_;
 }
@@ -388,7 +465,11 @@ Status AdaptiveEkf::update(double z) noexcept {
   last_innovation_variance_ = s;
   if (!options_.memory_whole) {
     if (std::isfinite(options_.change_threshold)) detect_change(innovation, s);
-    memory_.observe(nis_, std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0);
+    const double gate = std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0;
+    memory_.observe(nis_, gate);
+    // The same mean for the model-error condition of kOk (gated()), without a detected change's run.
+    model_evidence_ += (std::min(nis_, gate * gate) - model_evidence_) / memory_.memory_samples();
+    model_evidence_ = std::max(model_evidence_, 1.0);
   }
   if (nis_ > options_.outlier_gate * options_.outlier_gate) {
     if (consecutive_outliers_ < options_.max_consecutive_outliers) {
@@ -419,6 +500,10 @@ Status AdaptiveEkf::update(double z) noexcept {
   const double amplitude = std::hypot(x_(kAngle), w0 > 0.0 ? x_(kRate) / w0 : 0.0);
   if (hold_.update(amplitude, std::sqrt(r_))) gain(kOmega0) = gain(kXi) = gain(kDrift) = 0.0;
   x_ += gain * innovation;
+  if (!options_.memory_whole) {
+    absorbed_up_ += gain * innovation;
+    absorbed_down_ += gain * innovation;
+  }
   // P = (I - K H) P- (I - K H)^T + K sigma^2 K^T (Joseph form)
   adaptive::joseph_update(gain, r_, p_);
   // The same gain applied to the error covariance without the memory's walk (finite_memory.hpp).
@@ -507,7 +592,7 @@ Estimate AdaptiveEkf::step_over(double alpha, double dt) noexcept {
     startup_.observe(e.status, last_innovation_);
     const bool restart = startup_.phase() == Phase::kRefit && startup_.advance(budget) == Outcome::kRestart;
     note_work(kFilterWork + (step_budget_ - budget));
-    if (!restart) return e;
+    if (!restart) return gated(e);
     // The start-up runs again on the samples since the mismatch began; warmup rows until it has started.
     monitor_.reset();
     started_ = false;
@@ -548,7 +633,7 @@ Estimate AdaptiveEkf::step_over(double alpha, double dt) noexcept {
       const Estimate e = checked(estimate(last));
       if (own_row) startup_.observe(e.status, last_innovation_);
       note_work(step_budget_ - budget);
-      return e;
+      return gated(e);
     }
   }
   note_work(step_budget_ - budget);

@@ -28,7 +28,11 @@
 // (or memory_s): the steady gain 2 / N of an N-sample box window. The change detector (change_detector.hpp:
 // a two-sided CUSUM on y / sqrt(S m), m the running mean NIS over N, clipped at the outlier gate, drift
 // change_drift, threshold change_threshold) adds the missed level squared to the variance of R once and
-// restarts the memory at change_memory N. Model error: the phase plane (a, a' / w0) walks by
+// restarts the memory at change_memory N. At the alarm, what the alarming run's updates K y put into a and a'
+// (propagated with F; the outlier gate's recovery puts most of a step there, as if the phase were lost) is
+// taken out of the phase plane and a's part added to R (a + R unchanged): left there, it separates from R
+// only over the memory while the std does not know of it. Not where the model-error evidence (below) was
+// already up before the run: there the updates partly follow unmodelled motion. Model error: the phase plane (a, a' / w0) walks by
 // amplitude_walk_sigma sigma_DK per period times max(0, m - 1), and xi by damping_walk_sigma w0 per period
 // times the same excess (dry friction's equivalent damping 2 c / (pi w0 A)); both vanish where the model
 // fits. alpha_p_std, omega0_std, xi_std come from memory_covariance(): the same gains applied to a
@@ -57,7 +61,14 @@
 // innovation; the parameters untouched). NaN/Inf input is kGap (predict only). A non-positive S or a
 // negative diagonal is kNumericalFailure with the state of before the update kept. The consistency monitor
 // (consistency_monitor.hpp) tests each NIS y^2 / S, chi^2(1), over a window of one period; while it alarms,
-// rows that would be kOk are kModelMismatch. Parameter hold (parameter_hold.hpp): below hold_amplitude
+// rows that would be kOk are kModelMismatch. Two more conditions of kOk, each at half the alarm rate on data
+// the model explains: the model-error evidence, the running mean NIS over N without the runs of signalled
+// changes (a change is not model error), within its upper quantile under the model (chi^2(2N - 1) / (2N - 1),
+// F(2N - 1, dof) with an estimated noise scale; not under the AR(1) noise model, whose own tests cover it),
+// because memory_covariance() leaves the model-error walks out and the std is the model's; and both CUSUM sums
+// below ln(4 / alarm_rate) / (2 change_drift) (P(sum > c) ~ e^{-2 k c}): a sum on its way to an alarm means a
+// level that has likely moved. The rows before a change can be seen at all stay kOk (docs/tracking.md).
+// Parameter hold (parameter_hold.hpp): below hold_amplitude
 // sigma_DK of swing the gains of w0, xi, d are 0 (consider filter) and d decays with hold_drift_periods.
 //
 // Timed steps: step(alpha, dt) propagates over the actual step (RK4 sub-steps no longer than the nominal
@@ -351,6 +362,11 @@ class AdaptiveEkf {
   Estimate step_over(double alpha, double dt) noexcept;
   Status filter(double alpha, double dt) noexcept;
   void detect_change(double innovation, double innovation_variance) noexcept;
+  // The model-error condition of kOk (header "Robustness"): a checked row stays kOk only while the running
+  // mean NIS is within its quantile under the model.
+  Estimate gated(Estimate e) const noexcept;
+  // That quantile for a noise scale estimated with `scale_dof` degrees of freedom (0: told).
+  void set_model_error_gate(double scale_dof) noexcept;
   void predict(double dt) noexcept;
   Status update(double z_radians) noexcept;
   // The filter at the time of window[0], from `fit` (a broad prior unless fit.ok()).
@@ -389,6 +405,15 @@ class AdaptiveEkf {
       options_.change_threshold, options_.change_drift,
       std::isfinite(options_.outlier_gate) ? options_.outlier_gate : 10.0};
   long changes_detected_ = 0;
+  double model_error_gate_ = std::numeric_limits<double>::infinity();  // innovation_scale() bound of kOk
+  // Since each CUSUM sum last left 0 (upward, downward run): the filter's updates K y, propagated with F
+  // (what the run's innovations moved into the state), and the running mean NIS before the run.
+  adaptive::State absorbed_up_ = adaptive::State::Zero(), absorbed_down_ = adaptive::State::Zero();
+  double scale_before_up_ = 1.0, scale_before_down_ = 1.0;
+  // innovation_scale() without the runs of detected changes: the model-error evidence of gated().
+  double model_evidence_ = 1.0;
+  double model_error_gate_dof_ = -1.0;  // the scale dof it was computed for
+  double cusum_gate_ = std::numeric_limits<double>::infinity();  // CUSUM sum bound of kOk
   double last_innovation_ = kNaN;  // rad
   double last_innovation_variance_ = kNaN;  // S of the last update, rad^2
   long long_gaps_ = 0;
