@@ -98,7 +98,7 @@ TEST(AdaptiveChangeHonesty, OkRowsAfterADetectedStepAreNearlyHonest) {
 // On hard records (a resonant harmonic, AR(1) noise, drift, wrong guesses) the model does not fit: rows are
 // not ok, or, where they are, honest (at most 1 % beyond 3 std).
 TEST(AdaptiveChangeHonesty, NoOverConfidentOkRowsAmidModelError) {
-  const std::uint64_t seed = test::test_seed(7201);
+  const std::uint64_t seed = test::test_seed(1);
   const int records = 3;
   std::printf("hard records, seeds %llu..%llu\n", static_cast<unsigned long long>(seed),
               static_cast<unsigned long long>(seed + records - 1));

@@ -239,11 +239,11 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
     const double shift = change_detector_.shift() * scale;
     const bool up = shift > 0.0;
     // What the run's innovations put into the oscillation (the gate's recovery most: a step looks like a lost
-    // phase) and into the parameters belongs to alpha_P: a moves into R (the prediction a + R unchanged), a',
-    // w0, xi, d are set back. Left in the phase plane it separates from R only over the memory, with a std
-    // that does not know of it.
+    // phase) belongs to alpha_P: a moves into R (the prediction a + R unchanged), a' is set back. Left in the
+    // phase plane it separates from R only over the memory, with a std that does not know of it. Only where the
+    // model fitted before the run, by evidence a told noise scale gives (header "Finite memory").
     const double scale_before = up ? scale_before_up_ : scale_before_down_;
-    if (scale_before <= model_error_gate_) {
+    if (options_.noise_std > 0.0 && scale_before <= move_gate_) {
       const adaptive::State& moved = up ? absorbed_up_ : absorbed_down_;
       x_(kOffset) += moved(kAngle);
       x_(kAngle) -= moved(kAngle);
@@ -283,9 +283,10 @@ void AdaptiveEkf::set_model_error_gate(double scale_dof) noexcept {
   // dof > 0, 0 < a < 0.5): Boost.Math does not throw here.
   const double nu = 2.0 * memory_.memory_samples() - 1.0;
   const double a = 0.5 * (options_.alarm_rate > 0.0 ? options_.alarm_rate : Options{}.alarm_rate);
+  move_gate_ = boost::math::quantile(boost::math::complement(boost::math::chi_squared(nu), a)) / nu;
   model_error_gate_ = scale_dof > 0.0
       ? boost::math::quantile(boost::math::complement(boost::math::fisher_f(nu, scale_dof), a))
-      : boost::math::quantile(boost::math::complement(boost::math::chi_squared(nu), a)) / nu;
+      : move_gate_;
 }
 
 void AdaptiveEkf::set_coloured_noise() noexcept {

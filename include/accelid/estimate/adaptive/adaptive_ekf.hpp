@@ -31,8 +31,10 @@
 // restarts the memory at change_memory N. At the alarm, what the alarming run's updates K y put into a and a'
 // (propagated with F; the outlier gate's recovery puts most of a step there, as if the phase were lost) is
 // taken out of the phase plane and a's part added to R (a + R unchanged): left there, it separates from R
-// only over the memory while the std does not know of it. Not where the model-error evidence (below) was
-// already up before the run: there the updates partly follow unmodelled motion. Model error: the phase plane (a, a' / w0) walks by
+// only over the memory while the std does not know of it. Only with noise_std told and where the model-error
+// evidence (below) was within its quantile for a known scale before the run: amid model error the updates
+// partly follow unmodelled motion, and a scale estimated from the start-up fit absorbs model error, so that
+// evidence does not show it (hard records: the move there doubled the RMSE). Model error: the phase plane (a, a' / w0) walks by
 // amplitude_walk_sigma sigma_DK per period times max(0, m - 1), and xi by damping_walk_sigma w0 per period
 // times the same excess (dry friction's equivalent damping 2 c / (pi w0 A)); both vanish where the model
 // fits. alpha_p_std, omega0_std, xi_std come from memory_covariance(): the same gains applied to a
@@ -414,6 +416,8 @@ class AdaptiveEkf {
   double model_evidence_ = 1.0;
   double model_error_gate_dof_ = -1.0;  // the scale dof it was computed for
   double cusum_gate_ = std::numeric_limits<double>::infinity();  // CUSUM sum bound of kOk
+  double move_gate_ =
+      std::numeric_limits<double>::infinity();  // the same for a known scale: the move's bound
   double last_innovation_ = kNaN;  // rad
   double last_innovation_variance_ = kNaN;  // S of the last update, rad^2
   long long_gaps_ = 0;
