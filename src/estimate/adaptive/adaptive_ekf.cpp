@@ -135,8 +135,9 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
   require_parameter(step_budget >= kFilterWork, "step_budget", static_cast<double>(step_budget),
                     "must be >= one filter step of work");
   // A CUSUM sum of drift k on white unit innovations exceeds c with probability ~e^{-2 k c}: each side at a
-  // quarter of the alarm rate.
-  cusum_gate_ = std::log(4.0 / (options_.alarm_rate > 0.0 ? options_.alarm_rate : Options{}.alarm_rate)) /
+  // quarter of the alarm rate, at most of the default one (as the model-error gate below).
+  cusum_gate_ =
+      std::log(4.0 / std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate)) /
       (2.0 * options_.change_drift);
   reset();
   // The consistency thresholds for a start-up window without gaps, computed here rather than in the step that
@@ -279,10 +280,13 @@ void AdaptiveEkf::set_model_error_gate(double scale_dof) noexcept {
   model_error_gate_dof_ = scale_dof;
   // innovation_scale() is an exponential mean over N of NIS values, chi^2(1) under the model: chi^2(nu) / nu
   // with nu = 2 N - 1 (the weights' 1 / sum w^2), divided by the scale's chi^2(dof) / dof when it was
-  // estimated. At half the alarm rate, as each of the monitor's two tests (Bonferroni). Valid arguments (nu >= 1,
+  // estimated. At half the alarm rate, as each of the monitor's two tests (Bonferroni), but at most half the
+  // default rate: its excursions on clean records last a memory and the filter's NIS is chi^2(1) only nearly
+  // (w0, xi estimated), so at a rate of 1e-3 it flagged 10 times that (docs/consistency.md table). Valid arguments (nu >= 1,
   // dof > 0, 0 < a < 0.5): Boost.Math does not throw here.
   const double nu = 2.0 * memory_.memory_samples() - 1.0;
-  const double a = 0.5 * (options_.alarm_rate > 0.0 ? options_.alarm_rate : Options{}.alarm_rate);
+  const double a =
+      0.5 * std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate);
   move_gate_ = boost::math::quantile(boost::math::complement(boost::math::chi_squared(nu), a)) / nu;
   model_error_gate_ = scale_dof > 0.0
       ? boost::math::quantile(boost::math::complement(boost::math::fisher_f(nu, scale_dof), a))

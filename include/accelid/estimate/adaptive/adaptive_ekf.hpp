@@ -63,8 +63,8 @@
 // innovation; the parameters untouched). NaN/Inf input is kGap (predict only). A non-positive S or a
 // negative diagonal is kNumericalFailure with the state of before the update kept. The consistency monitor
 // (consistency_monitor.hpp) tests each NIS y^2 / S, chi^2(1), over a window of one period; while it alarms,
-// rows that would be kOk are kModelMismatch. Two more conditions of kOk, each at half the alarm rate on data
-// the model explains: the model-error evidence, the running mean NIS over N without the runs of signalled
+// rows that would be kOk are kModelMismatch. Two more conditions of kOk, each at half the alarm rate (at most
+// half the default rate) on data the model explains: the model-error evidence, the running mean NIS over N without the runs of signalled
 // changes (a change is not model error), within its upper quantile under the model (chi^2(2N - 1) / (2N - 1),
 // F(2N - 1, dof) with an estimated noise scale; not under the AR(1) noise model, whose own tests cover it),
 // because memory_covariance() leaves the model-error walks out and the std is the model's; and both CUSUM sums
