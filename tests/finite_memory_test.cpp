@@ -137,17 +137,19 @@ TEST(FiniteMemory, InnovationScaleIsTheRunningMeanNisFlooredAtOne) {
 namespace accelid::adaptive {
 namespace {
 
-// The coloured memory (finite_memory.hpp, "Coloured sensor noise") against the dense quadratic form: with the
-// error written as e_n = C v (v the noise values, C built from the same F and gains), its covariance is
-// C Sigma C^T with Sigma = r I + q phi^|i-j| (AR(1) stationary from the start), and the prior innovation
-// y_n = H e-_n + v_n has variance H F C Sigma C^T F^T H^T + 2 H F C Sigma_{:, n} + Sigma_nn.
-TEST(FiniteMemory, ColouredCovarianceIsTheDenseQuadraticForm) {
+// The coloured memory (finite_memory.hpp, "Coloured sensor noise") against the dense quadratic form, for every
+// candidate phi: with the error written as e_n = C v (v the noise values, C built from the same F and gains),
+// its covariance is C Sigma C^T with Sigma = r I + q phi^|i-j| (AR(1) stationary from the start), the prior
+// innovation y_n = H e-_n + v_n has variance H F C Sigma C^T F^T H^T + 2 H F C Sigma_{:, n} + Sigma_nn, and the
+// discounted lag sum g_n = sum_{m < n} beta^(n - m) y_m has E[y_n g_n] = sum_m beta^(n - m) cov(y_n, y_m).
+TEST(FiniteMemory, ColouredCandidatesAreTheDenseQuadraticForm) {
   const std::uint64_t seed = test::test_seed(611);
   ACCELID_SEED_TRACE(seed);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   constexpr int kSamples = 120;
-  const double r = 0.7, q = 1.3, phi = 0.93;
+  constexpr double kMemory = 200.0;
+  const double r = 0.7, q = 1.3;
   Jacobian f = Jacobian::Identity();
   f(kAngle, kAngle) = std::cos(0.2);
   f(kAngle, kRate) = std::sin(0.2);
@@ -158,37 +160,75 @@ TEST(FiniteMemory, ColouredCovarianceIsTheDenseQuadraticForm) {
   for (int i = 0; i < kStateSize; ++i) gain(i) = 0.1 * normal(rng);
   gain(kOffset) = 0.05;
   const MeasurementRow h = measurement_row();
-
-  FiniteMemory memory(1000.0, 0.1);
-  memory.start(Covariance::Zero());
-  memory.set_coloured_noise(phi);
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kStateSize, kSamples);  // e = C v, columns: v_1..v_n
-  Eigen::MatrixXd sigma(kSamples, kSamples);
-  for (int i = 0; i < kSamples; ++i) {
-    for (int j = 0; j < kSamples; ++j) sigma(i, j) = q * std::pow(phi, std::abs(i - j)) + (i == j ? r : 0.0);
-  }
+  const double beta = std::exp(-1.0 / (FiniteMemory::kLagTime * kMemory));
   const Jacobian a = Jacobian::Identity() - gain * h;
-  for (int n = 0; n < kSamples; ++n) {
-    memory.predict(f, Covariance::Zero(), 1.0, r);
-    memory.update(gain, r);
-    // Dense: the prior error F C, then e_n = A F C - K v_n.
-    const Eigen::MatrixXd prior = f * c;
-    const Eigen::RowVectorXd hp = h * prior;
-    const double y_variance =
-        (hp * sigma * hp.transpose())(0, 0) + 2.0 * (hp * sigma.col(n))(0, 0) + sigma(n, n);
-    const double y_model = memory.white_innovation_variance() + q * memory.unit_innovation_variance();
-    EXPECT_NEAR(y_model, y_variance, 1e-12 * y_variance) << "sample " << n;
-    c = a * prior;
-    c.col(n) -= gain;
-    const Eigen::MatrixXd dense = c * sigma * c.transpose();
-    const Covariance model = memory.covariance() + q * memory.unit_covariance();
-    const double scale = dense.cwiseAbs().maxCoeff();
-    EXPECT_LE((model - dense).cwiseAbs().maxCoeff(), 1e-12 * scale) << "sample " << n;
+
+  for (int k = 0; k < FiniteMemory::kCandidates; ++k) {
+    FiniteMemory memory(kMemory, 0.1);
+    memory.set_coloured(true);
+    memory.start(Covariance::Zero());
+    const double phi = memory.candidate_phi(k);
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kStateSize, kSamples);  // e = C v, columns: v_1..v_n
+    Eigen::MatrixXd y_rows = Eigen::MatrixXd::Zero(kSamples, kSamples);  // y_m = Y_m v
+    Eigen::MatrixXd sigma(kSamples, kSamples), sigma_white(kSamples, kSamples);
+    for (int i = 0; i < kSamples; ++i) {
+      for (int j = 0; j < kSamples; ++j) {
+        sigma(i, j) = std::pow(phi, std::abs(i - j));
+        sigma_white(i, j) = i == j ? r : 0.0;
+      }
+    }
+    for (int n = 0; n < kSamples; ++n) {
+      memory.predict(f, Covariance::Zero(), 1.0, r);
+      memory.update(gain, r, 0.0);
+      // Dense: the prior error F C, y_n = H F C v + v_n, then e_n = A F C - K v_n.
+      const Eigen::MatrixXd prior = f * c;
+      Eigen::RowVectorXd y = h * prior;
+      y(n) += 1.0;
+      y_rows.row(n) = y;
+      const double unit_y = (y * sigma * y.transpose())(0, 0);
+      const double white_y = (y * sigma_white * y.transpose())(0, 0);
+      EXPECT_NEAR(memory.unit_innovation_variance(k), unit_y, 1e-12 * unit_y)
+          << "candidate " << k << ", sample " << n;
+      EXPECT_NEAR(memory.white_innovation_variance(), white_y, 1e-12 * white_y) << "sample " << n;
+      double unit_lag = 0.0, white_lag = 0.0;
+      for (int m = 0; m < n; ++m) {
+        const double w = std::pow(beta, n - m);
+        unit_lag += w * (y * sigma * y_rows.row(m).transpose())(0, 0);
+        white_lag += w * (y * sigma_white * y_rows.row(m).transpose())(0, 0);
+      }
+      const double lag_scale = 1e-11 * std::max(1.0, std::abs(unit_lag));
+      EXPECT_NEAR(memory.unit_lag_sum(k), unit_lag, lag_scale) << "candidate " << k << ", sample " << n;
+      EXPECT_NEAR(memory.white_lag_sum(), white_lag, 1e-11 * std::max(1.0, std::abs(white_lag)));
+      c = a * prior;
+      c.col(n) -= gain;
+      const Eigen::MatrixXd dense = c * (sigma_white + q * sigma) * c.transpose();
+      const Covariance model = memory.covariance() + q * memory.unit_covariance(k);
+      const double scale = dense.cwiseAbs().maxCoeff();
+      EXPECT_LE((model - dense).cwiseAbs().maxCoeff(), 1e-12 * scale)
+          << "candidate " << k << ", sample " << n;
+    }
   }
-  // White again: the unit part is dropped and the covariance is the white form's.
-  memory.set_coloured_noise(0.0);
-  EXPECT_FALSE(memory.coloured());
-  EXPECT_EQ(memory.unit_covariance().cwiseAbs().maxCoeff(), 0.0);
+}
+
+// White (set_coloured(false)): no candidate is carried, the identification is empty, and the white covariance
+// equals that of a coloured memory fed the same gains (the coloured part never touches it).
+TEST(FiniteMemory, WhiteMemoryCarriesNoCandidates) {
+  FiniteMemory white(200.0, 0.1), coloured(200.0, 0.1);
+  coloured.set_coloured(true);
+  white.start(Covariance::Identity());
+  coloured.start(Covariance::Identity());
+  State gain = State::Constant(0.01);
+  for (int n = 0; n < 50; ++n) {
+    white.predict(Jacobian::Identity(), Covariance::Zero(), 1.0, 1.0);
+    coloured.predict(Jacobian::Identity(), Covariance::Zero(), 1.0, 1.0);
+    white.update(gain, 1.0, 0.5);
+    coloured.update(gain, 1.0, 0.5);
+  }
+  EXPECT_FALSE(white.coloured());
+  EXPECT_TRUE(std::isnan(white.coloured_fit().offset_variance));
+  EXPECT_EQ(white.unit_covariance(0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(white.covariance(), coloured.covariance());
+  EXPECT_TRUE(std::isfinite(coloured.coloured_fit().offset_variance));
 }
 
 }  // namespace

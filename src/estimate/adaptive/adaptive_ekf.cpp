@@ -131,6 +131,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
       step_budget_(step_budget) {
   require_parameter(step_budget >= kFilterWork, "step_budget", static_cast<double>(step_budget),
                     "must be >= one filter step of work");
+  // The coloured candidates are carried whenever the noise model may be in use (finite_memory.hpp).
+  memory_.set_coloured(options_.noise_model != NoiseModelKind::kWhite && !options_.memory_whole);
   reset();
   // The consistency thresholds for a start-up window without gaps, computed here rather than in the step that
   // starts the filter: noise_for() finds them in place (a window with gaps computes its own, a one-off).
@@ -217,20 +219,11 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   }
 }
 
-void AdaptiveEkf::set_coloured_noise() noexcept {
-  const NoiseModel& noise = monitor_.noise();
-  memory_.set_coloured_noise(noise.active() ? noise.parameters().phi : 0.0);
-}
-
 double AdaptiveEkf::coloured_std() const noexcept {
-  const NoiseParameters& m = monitor_.noise().parameters();
-  // q: the AR(1) variance whose predicted innovation variance (finite_memory.hpp) is the measured one.
-  const double measured = m.mean_square * last_innovation_variance_;
-  const double unit = memory_.unit_innovation_variance();
-  const double q = unit > 0.0 ? std::max(0.0, (measured - memory_.white_innovation_variance()) / unit) : 0.0;
-  const double variance =
-      memory_.covariance()(kOffset, kOffset) + q * memory_.unit_covariance()(kOffset, kOffset);
+  // alpha_P's variance under the AR(1) the coloured candidates identify (finite_memory.hpp).
+  const double variance = memory_.coloured_fit().offset_variance;
   // f's sampling error (noise_model.hpp, "The std"): the monitor's inflation of s^2 f.
+  const NoiseParameters& m = monitor_.noise().parameters();
   const double f = m.mean_square * m.variance_ratio;
   const double factor = monitor_.std_factor();
   const double inflation = f > 0.0 ? std::max(1.0, factor / std::sqrt(f)) : 1.0;
@@ -423,7 +416,7 @@ Status AdaptiveEkf::update(double z) noexcept {
   adaptive::joseph_update(gain, r_, p_);
   // The same gain applied to the error covariance without the memory's walk (finite_memory.hpp).
   const adaptive::Covariance p_memory_before = memory_.covariance();
-  if (!options_.memory_whole) memory_.update(gain, r_);
+  if (!options_.memory_whole) memory_.update(gain, r_, innovation);
   const auto valid = [](const adaptive::Covariance& p) {
     return p.allFinite() && !(p.diagonal().array() < 0.0).any();
   };

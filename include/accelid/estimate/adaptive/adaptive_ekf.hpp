@@ -41,16 +41,16 @@
 // phase plane's model-error walk most, alpha_P's memory too), so its innovations see a fraction of it, and f
 // and s^2 identified from them are biased low. So the memory's covariance carries the AR(1) as an augmented
 // state with the filter's own F and gains (finite_memory.hpp, "Coloured sensor noise"; exact for any gains,
-// checked against the dense quadratic form), phi from the noise model, and its variance q (sensor noise, rad^2)
-// is the one whose predicted prior innovation variance under this model equals the measured one,
-//     q = (s^2 S - (H P- H^T + r)) / (H P_u- H^T + v_u + 2 H c_u),
-// s^2 the noise model's mean square of y / sqrt(S): the absorption is thus accounted for in q. phi is still
-// the innovations' (biased low: the identified correlation time is short, measured in docs/tracking.md), which
-// the augmented form cannot correct, so alpha_p_std is the larger of sqrt(P_RR + q P_u,RR) (times the noise model's
-// sampling-error inflation of f) and the white std times sqrt(s^2 f): each is low in its own way, neither
-// exceeds the truth in measured runs (docs/tracking.md, "Coloured noise: the adaptive estimator"). An
-// augmented EKF state was not chosen: the estimates would change with an identification that is biased, and
-// the fixed 6-state kernels would grow for every method user. The estimates are unchanged either way.
+// checked against the dense quadratic form). phi and the AR(1) variance q are identified through that model,
+// not from the noise model's phi (which the absorption biases short, 1.5-3x): over kCandidates phi the memory
+// matches the innovations' predicted and measured mean square and discounted lag sum (finite_memory.hpp), and
+// alpha_p_std is the larger of sqrt(P_RR + q P_u,RR) (times the noise model's sampling-error inflation of f)
+// and the white std times sqrt(s^2 f). The candidates are carried from the start whenever noise_model is not
+// white, so the coloured part is complete when the model switches on; it is used while the noise model is in
+// use, or before that once the memory's own lag-sum test exceeds kColouredSignificance (the first rows after a
+// start, before the noise model's test has power). An augmented EKF state was not chosen: the estimates would
+// change with an identification, and the fixed 6-state kernels would grow for every method user. The estimates
+// are unchanged either way (docs/tracking.md, "Coloured noise: the adaptive estimator").
 //
 // Robustness. |y| > outlier_gate sqrt(S) is kOutlier (predict only); after max_consecutive_outliers in a row
 // the sample is used with P_aa += y^2 - S and P_a'a' += w0^2 (y^2 - S) (covariance matching: a 1-sigma
@@ -70,7 +70,8 @@
 //
 // Real-time. step() and filter() are noexcept and allocate nothing (the start-up buffer and the fit's
 // workspace are allocated by the constructor; tests/no_allocation_test.cpp). A running step costs one RK4
-// propagation with sensitivities and ~700 flops of covariance algebra (twice with the finite memory).
+// propagation with sensitivities and ~700 flops of covariance algebra (twice with the finite memory, and
+// FiniteMemory::kCandidates times more with a noise model other than white: the coloured candidates).
 //
 // Bounded step (the default: Options::step_budget = kStepBudget; 0 or AdaptiveEkf(first_guess, options,
 // kUnlimitedBudget) does every job in the step that starts it). The start-up's deferred work (the window's fit,
@@ -220,6 +221,9 @@ class AdaptiveEkf {
   /// ChangeDetector.AdaptiveEkfCorrelationGateSeparatesNoiseFromModelError): after the start-up its largest value on
   /// default records with 1" AR(1) noise of 5, 20, 40 s is 1.35 (white: 1.24), on hard records 1.55-1.61.
   static constexpr double kCorrelationGate = 1.5;
+  /// The coloured memory's own test (finite_memory.hpp, coloured_significance()) that puts its std in use
+  /// before the noise model is: the lag sum's excess in std of its mean.
+  static constexpr double kColouredSignificance = 5.0;
 
   /// One sample (signal units; NaN/Inf = gap), dt after the previous one: the estimate at that sample.
   Estimate step(double alpha) noexcept;
@@ -291,6 +295,8 @@ class AdaptiveEkf {
   /// The memory in use now, samples: N in steady state, shorter after a detected change (infinite with
   /// memory_whole).
   double effective_memory_samples() const noexcept;
+  /// The finite memory (finite_memory.hpp): its covariance and the coloured candidates' identification.
+  const adaptive::FiniteMemory& finite_memory() const noexcept { return memory_; }
   /// The running mean NIS over the memory, floored at 1 (finite_memory.hpp): the change detector's gate.
   double innovation_scale() const noexcept { return memory_.innovation_scale(); }
   /// Changes of alpha_P the detector has signalled since the last reset.
@@ -322,7 +328,8 @@ class AdaptiveEkf {
   // The consistency test of step()'s output (consistency_monitor.hpp).
   Estimate checked(Estimate e) noexcept {
     if (e.status != Status::kOk) return e;
-    const bool coloured = memory_.coloured() && monitor_.noise().active();
+    const bool coloured = memory_.coloured() &&
+        (monitor_.noise().active() || memory_.coloured_significance() > kColouredSignificance);
     monitor_.push(nis_, last_innovation_);
     if (coloured) {
       e.alpha_p_std = std::max(coloured_std(), e.alpha_p_std * monitor_.std_factor());
@@ -330,12 +337,8 @@ class AdaptiveEkf {
       e.alpha_p_std *= monitor_.std_factor();  // the noise model's sqrt(s^2 f) (1 when white)
     }
     e.status = monitor_.apply(e.status);
-    if (!options_.memory_whole) set_coloured_noise();
     return e;
   }
-  // The noise model's AR(1) part, mapped to the sensor noise, into the memory's covariance for the next
-  // samples (header "Coloured noise"); white while the model is not in use.
-  void set_coloured_noise() noexcept;
   // alpha_p_std from the memory's coloured covariance (header "Coloured noise"), signal units.
   double coloured_std() const noexcept;
   static Estimate warmup() noexcept {
