@@ -18,6 +18,7 @@ set(ACCELID_TESTS
   adaline_test
   adaline_training_test
   adaptive_bounded_step_test
+  adaptive_coloured_noise_test
   adaptive_ekf_test
   adaptive_fit_test
   adaptive_model_test
