@@ -14,7 +14,7 @@
 // inflation (a real uncertainty about the new level). The filter's own P describes a walking truth; it drives
 // the gains.
 //
-// Coloured sensor noise (set_coloured_noise()): with an AR(1) part a_i = phi a_{i-1} + e_i of the sensor noise
+// Coloured sensor noise (set_coloured(true)): with an AR(1) part a_i = phi a_{i-1} + e_i of the sensor noise
 // (stationary variance q) besides the white part r, the same gains weigh correlated samples, and the error of
 // the estimate has the weights' quadratic form sum_ij w_i w_j cov(v_i, v_j) of the AR(1)-plus-white
 // covariance, not r sum w_i^2 scaled by a long-run ratio. It is built up recursively as the covariance of an
