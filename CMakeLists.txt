@@ -58,6 +58,7 @@ set(ACCELID_SOURCES
   estimate/adaptive/finite_memory.cpp
   estimate/adaptive/startup_controller.cpp
   estimate/consistency_monitor.cpp
+  estimate/kernels/quantiles.cpp
   estimate/kernels/spectral_guess.cpp
   estimate/kalman/kalman_filter.cpp
   estimate/lsq/lsq_analysis.cpp

@@ -5,19 +5,9 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <istream>
 #include <numbers>
-#include <ostream>
 
-// Boost.Math's root finders include <iostream> for their optional instrumentation (off here), and with
-// libstdc++ every translation unit that includes it constructs iostream's objects at start-up. The core has no
-// iostream (ctest core.symbols): <iostream>'s include guard, set here, keeps it out of this file; what Boost
-// uses of it (<istream>, <ostream>) is included above.
-#if defined(__GLIBCXX__) && !defined(_GLIBCXX_IOSTREAM)
-#define _GLIBCXX_IOSTREAM 1
-#endif
-#include <boost/math/distributions/chi_squared.hpp>
-#include <boost/math/distributions/fisher_f.hpp>
+#include "accelid/estimate/kernels/quantiles.hpp"
 
 namespace accelid {
 
@@ -68,11 +58,9 @@ void ConsistencyMonitor::compute_thresholds() noexcept {
   for (int m = 1; m <= window; ++m) {
     double c = 0.0;
     if (scale_dof_ > 0.0 && std::isfinite(scale_dof_)) {
-      const boost::math::fisher_f f(m, scale_dof_);
-      c = m * boost::math::quantile(boost::math::complement(f, alarm_rate_));
+      c = m * fisher_f_upper_quantile(m, scale_dof_, alarm_rate_);
     } else {
-      const boost::math::chi_squared chi2(m);
-      c = boost::math::quantile(boost::math::complement(chi2, alarm_rate_));
+      c = chi_squared_upper_quantile(m, alarm_rate_);
     }
     thresholds_[static_cast<std::size_t>(m - 1)] = c;
   }

@@ -3,15 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <istream>
-#include <ostream>
 
-// Boost.Math includes <iostream> for its optional instrumentation; the core has none (ctest core.symbols), as in
-// consistency_monitor.cpp: <iostream>'s include guard keeps it out.
-#if defined(__GLIBCXX__) && !defined(_GLIBCXX_IOSTREAM)
-#define _GLIBCXX_IOSTREAM 1
-#endif
-#include <boost/math/distributions/chi_squared.hpp>
+#include "accelid/estimate/kernels/quantiles.hpp"
 
 namespace accelid {
 
@@ -28,8 +21,7 @@ WhitenessTest::WhitenessTest(double alarm_rate, int period_samples) {
   sums_.assign(lags_.size(), 0.0);
   thresholds_.resize(lags_.size());
   for (std::size_t h = 1; h <= lags_.size(); ++h) {
-    const boost::math::chi_squared chi2(static_cast<double>(h));
-    thresholds_[h - 1] = boost::math::quantile(boost::math::complement(chi2, alarm_rate));
+    thresholds_[h - 1] = chi_squared_upper_quantile(static_cast<double>(h), alarm_rate);
   }
 }
 

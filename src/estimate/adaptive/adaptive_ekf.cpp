@@ -10,8 +10,7 @@
 #include <limits>
 #include <numbers>
 
-#include <boost/math/distributions/chi_squared.hpp>
-#include <boost/math/distributions/fisher_f.hpp>
+#include "accelid/estimate/kernels/quantiles.hpp"
 
 namespace accelid {
 namespace {
@@ -139,6 +138,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
   cusum_gate_ =
       std::log(4.0 / std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate)) /
       (2.0 * options_.change_drift);
+  // The coloured candidates are carried whenever the noise model may be in use (finite_memory.hpp).
+  memory_.set_coloured(options_.noise_model != NoiseModelKind::kWhite && !options_.memory_whole);
   reset();
   // The consistency thresholds for a start-up window without gaps, computed here rather than in the step that
   // starts the filter: noise_for() finds them in place (a window with gaps computes its own, a one-off).
@@ -206,6 +207,7 @@ void AdaptiveEkf::reset(const adaptive::State& x0, const adaptive::Covariance& p
   absorbed_up_.setZero();
   absorbed_down_.setZero();
   scale_before_up_ = scale_before_down_ = 1.0;
+  fitted_before_up_ = fitted_before_down_ = true;
   model_evidence_ = 1.0;
 }
 
@@ -228,10 +230,12 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
   if (change_detector_.up() == 0.0) {
     absorbed_up_.setZero();
     scale_before_up_ = model_evidence_;
+    fitted_before_up_ = !monitor_.variance_alarm();
   }
   if (change_detector_.down() == 0.0) {
     absorbed_down_.setZero();
     scale_before_down_ = model_evidence_;
+    fitted_before_down_ = !monitor_.variance_alarm();
   }
   if (change_detector_.push_identified(innovation / scale, memory_.innovation_scale() < kCorrelationGate)) {
     // The change's size: the mean innovation since the CUSUM left 0, the level the filter has missed. Its
@@ -242,10 +246,13 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
     // What the run's innovations put into the oscillation (the gate's recovery most: a step looks like a lost
     // phase) belongs to alpha_P: a moves into R (the prediction a + R unchanged), a' is set back. Left in the
     // phase plane it separates from R only over the memory, with a std that does not know of it. Only where the
-    // model fitted before the run, by evidence a told noise scale gives (header "Finite memory").
+    // model fitted before the run, by evidence a told noise scale gives and the NIS test passing, and where the
+    // part is a step's: of the detected shift's sign and at most its size (header "Finite memory").
     const double scale_before = up ? scale_before_up_ : scale_before_down_;
-    if (options_.noise_std > 0.0 && scale_before <= move_gate_) {
-      const adaptive::State& moved = up ? absorbed_up_ : absorbed_down_;
+    const bool fitted_before = up ? fitted_before_up_ : fitted_before_down_;
+    const adaptive::State& moved = up ? absorbed_up_ : absorbed_down_;
+    if (options_.noise_std > 0.0 && fitted_before && scale_before <= move_gate_ &&
+        moved(kAngle) * shift > 0.0 && std::abs(moved(kAngle)) <= std::abs(shift)) {
       x_(kOffset) += moved(kAngle);
       x_(kAngle) -= moved(kAngle);
       x_(kRate) -= moved(kRate);
@@ -266,7 +273,7 @@ Estimate AdaptiveEkf::gated(Estimate e) const noexcept {
   // The model-error walks are not in memory_covariance(): while they are sizeable, alpha_p_std is the model's
   // and the model does not hold. A CUSUM sum on its way to an alarm: the level has likely moved already.
   // Under the AR(1) noise model the NIS's excess is the noise's (its own std and tests account for it).
-  const bool coloured = memory_.coloured() && monitor_.noise().active();
+  const bool coloured = coloured_in_use();
   const double cusum = std::max(change_detector_.up(), change_detector_.down());
   if ((!coloured && model_evidence_ > model_error_gate_) || cusum > cusum_gate_) {
     e.status = Status::kModelMismatch;
@@ -282,31 +289,19 @@ void AdaptiveEkf::set_model_error_gate(double scale_dof) noexcept {
   // with nu = 2 N - 1 (the weights' 1 / sum w^2), divided by the scale's chi^2(dof) / dof when it was
   // estimated. At half the alarm rate, as each of the monitor's two tests (Bonferroni), but at most half the
   // default rate: its excursions on clean records last a memory and the filter's NIS is chi^2(1) only nearly
-  // (w0, xi estimated), so at a rate of 1e-3 it flagged 10 times that (docs/consistency.md table). Valid arguments (nu >= 1,
-  // dof > 0, 0 < a < 0.5): Boost.Math does not throw here.
+  // (w0, xi estimated), so at a rate of 1e-3 it flagged 10 times that (docs/consistency.md table).
   const double nu = 2.0 * memory_.memory_samples() - 1.0;
   const double a =
       0.5 * std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate);
-  move_gate_ = boost::math::quantile(boost::math::complement(boost::math::chi_squared(nu), a)) / nu;
-  model_error_gate_ = scale_dof > 0.0
-      ? boost::math::quantile(boost::math::complement(boost::math::fisher_f(nu, scale_dof), a))
-      : move_gate_;
-}
-
-void AdaptiveEkf::set_coloured_noise() noexcept {
-  const NoiseModel& noise = monitor_.noise();
-  memory_.set_coloured_noise(noise.active() ? noise.parameters().phi : 0.0);
+  move_gate_ = chi_squared_upper_quantile(nu, a) / nu;
+  model_error_gate_ = scale_dof > 0.0 ? fisher_f_upper_quantile(nu, scale_dof, a) : move_gate_;
 }
 
 double AdaptiveEkf::coloured_std() const noexcept {
-  const NoiseParameters& m = monitor_.noise().parameters();
-  // q: the AR(1) variance whose predicted innovation variance (finite_memory.hpp) is the measured one.
-  const double measured = m.mean_square * last_innovation_variance_;
-  const double unit = memory_.unit_innovation_variance();
-  const double q = unit > 0.0 ? std::max(0.0, (measured - memory_.white_innovation_variance()) / unit) : 0.0;
-  const double variance =
-      memory_.covariance()(kOffset, kOffset) + q * memory_.unit_covariance()(kOffset, kOffset);
+  // alpha_P's variance under the AR(1) the coloured candidates identify (finite_memory.hpp).
+  const double variance = memory_.coloured_fit().offset_variance;
   // f's sampling error (noise_model.hpp, "The std"): the monitor's inflation of s^2 f.
+  const NoiseParameters& m = monitor_.noise().parameters();
   const double f = m.mean_square * m.variance_ratio;
   const double factor = monitor_.std_factor();
   const double inflation = f > 0.0 ? std::max(1.0, factor / std::sqrt(f)) : 1.0;
@@ -513,7 +508,7 @@ Status AdaptiveEkf::update(double z) noexcept {
   adaptive::joseph_update(gain, r_, p_);
   // The same gain applied to the error covariance without the memory's walk (finite_memory.hpp).
   const adaptive::Covariance p_memory_before = memory_.covariance();
-  if (!options_.memory_whole) memory_.update(gain, r_);
+  if (!options_.memory_whole) memory_.update(gain, r_, innovation);
   const auto valid = [](const adaptive::Covariance& p) {
     return p.allFinite() && !(p.diagonal().array() < 0.0).any();
   };

@@ -9,9 +9,8 @@
 #include <string>
 #include <utility>
 
-#include <boost/math/distributions/chi_squared.hpp>
-
 #include "accelid/estimate/kernels/compensated_sum.hpp"
+#include "accelid/estimate/kernels/quantiles.hpp"
 #include "accelid/estimate/lsq/lsq_analysis.hpp"
 #include "accelid/estimate/kernels/window_dots.hpp"
 
@@ -119,10 +118,8 @@ SlidingLsq::SlidingLsq(const OscillatorParameters& params, const Options& option
   if (!std::isnan(options.sigma) && coefficients_.separable()) {
     inverse_prediction_variance_ = 1.0 / (options.sigma * options.sigma * prediction_factor_);
     if (options.alarm_rate > 0.0 && window_ > 3) {
-      // Valid arguments (dof >= 1, 0 < a < 0.5, validated): Boost.Math does not throw here.
-      const boost::math::chi_squared residual_law(static_cast<double>(window_ - 3));
       first_window_threshold_ = options.sigma * options.sigma *
-          boost::math::quantile(boost::math::complement(residual_law, options.alarm_rate));
+          chi_squared_upper_quantile(static_cast<double>(window_ - 3), options.alarm_rate);
     }
     const int w =
         options.consistency_window > 0 ? options.consistency_window : default_consistency_window(params);
