@@ -23,8 +23,8 @@ struct Honesty {
 };
 
 Honesty honesty(double tau, int runs, std::uint64_t seed) {
-  long tested = 0, ok = 0, beyond = 0;
-  double sum = 0.0, sum_sq = 0.0, log_sum = 0.0, log_sum_sq = 0.0;
+  test::HonestyTally tally;
+  double log_sum = 0.0, log_sum_sq = 0.0;
   for (int r = 0; r < runs; ++r) {
     Scenario sc = default_scenario();
     sc.ar1_sigma = 1.0;
@@ -34,22 +34,9 @@ Honesty honesty(double tau, int runs, std::uint64_t seed) {
     o.noise_std = sc.sigma;
     o.noise_model = NoiseModelKind::kAuto;
     AdaptiveEkf ekf(sc.assumed_parameters(), o);
-    double run_z2 = 0.0;
-    long run_ok = 0;
-    for (std::size_t i = 0; i < record.size(); ++i) {
-      const Estimate e = ekf.step(record.alpha[i]);
-      if (e.status != Status::kOk && e.status != Status::kModelMismatch) continue;
-      ++tested;
-      if (e.status != Status::kOk) continue;
-      ++ok;
-      ++run_ok;
-      const double z = (e.alpha_p - record.alpha_p_true[i]) / e.alpha_p_std;
-      run_z2 += z * z;
-      beyond += std::abs(z) > 3.0;
-    }
-    const double m = run_ok > 0 ? run_z2 / static_cast<double>(run_ok) : 0.0;
-    sum += m;
-    sum_sq += m * m;
+    for (std::size_t i = 0; i < record.size(); ++i)
+      tally.row(ekf.step(record.alpha[i]), record.alpha_p_true[i]);
+    tally.end_run();
     const double phi = ekf.finite_memory().coloured_fit().phi;
     const double identified = -sc.dt / std::log(phi);
     const double log_ratio = std::log(identified / tau);
@@ -57,11 +44,10 @@ Honesty honesty(double tau, int runs, std::uint64_t seed) {
     log_sum_sq += log_ratio * log_ratio;
   }
   Honesty h;
-  h.ok_share = static_cast<double>(ok) / static_cast<double>(tested);
-  h.beyond = ok > 0 ? static_cast<double>(beyond) / static_cast<double>(ok) : 0.0;
-  h.z_var = sum / runs;
-  const double sd = std::sqrt(std::max(0.0, (sum_sq - runs * h.z_var * h.z_var) / (runs - 1)));
-  h.z_var_bound = 2.0 * sd / std::sqrt(static_cast<double>(runs));
+  h.ok_share = tally.ok_share();
+  h.beyond = tally.beyond();
+  h.z_var = tally.z_var();
+  h.z_var_bound = tally.z_var_bound();
   h.log_tau_mean = log_sum / runs;
   const double log_sd =
       std::sqrt(std::max(0.0, (log_sum_sq - runs * h.log_tau_mean * h.log_tau_mean) / (runs - 1)));

@@ -29,37 +29,22 @@ struct Honesty {
 
 template <typename Make>
 Honesty honesty(const char* name, double tau, int runs, std::uint64_t seed, Make make) {
-  long tested = 0, ok = 0, beyond = 0;
-  double sum = 0.0, sum_sq = 0.0;
+  test::HonestyTally tally;
   for (int r = 0; r < runs; ++r) {
     Scenario sc = default_scenario();
     sc.ar1_sigma = 1.0;
     sc.ar1_tau = tau;
     const SimulatedRecord record = simulate(sc, seed + static_cast<std::uint64_t>(r));
     auto estimator = make(sc);
-    double run_z2 = 0.0;
-    long run_ok = 0;
-    for (std::size_t i = 0; i < record.size(); ++i) {
-      const Estimate e = estimator.step(record.alpha[i]);
-      if (e.status != Status::kOk && e.status != Status::kModelMismatch) continue;
-      ++tested;
-      if (e.status != Status::kOk) continue;
-      ++ok;
-      ++run_ok;
-      const double z = (e.alpha_p - record.alpha_p_true[i]) / e.alpha_p_std;
-      run_z2 += z * z;
-      beyond += std::abs(z) > 3.0;
-    }
-    const double m = run_ok > 0 ? run_z2 / run_ok : 0.0;
-    sum += m;
-    sum_sq += m * m;
+    for (std::size_t i = 0; i < record.size(); ++i)
+      tally.row(estimator.step(record.alpha[i]), record.alpha_p_true[i]);
+    tally.end_run();
   }
   Honesty h;
-  h.ok_share = static_cast<double>(ok) / static_cast<double>(tested);
-  h.beyond = ok > 0 ? static_cast<double>(beyond) / static_cast<double>(ok) : 0.0;
-  h.z_var = sum / runs;
-  const double sd = std::sqrt(std::max(0.0, (sum_sq - runs * h.z_var * h.z_var) / (runs - 1)));
-  h.z_var_bound = 2.0 * sd / std::sqrt(static_cast<double>(runs));
+  h.ok_share = tally.ok_share();
+  h.beyond = tally.beyond();
+  h.z_var = tally.z_var();
+  h.z_var_bound = tally.z_var_bound();
   std::printf("%-10s tau %4.1f s, %d runs from seed %llu: ok %.3f, beyond 3 std %.4f, var(z) %.2f +- %.2f\n",
               name, tau, runs, static_cast<unsigned long long>(seed), h.ok_share, h.beyond, h.z_var,
               h.z_var_bound);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -86,6 +87,45 @@ void expect_ramp_passes_and_harmonic_is_flagged(Make make, Clean clean, double d
     }
   }
 }
+
+/// Monte Carlo honesty of alpha_p_std over runs: the share of tested rows (ok or model_mismatch) that are ok,
+/// the share of ok rows beyond 3 std, and var(z) = mean z^2 of the ok rows, z = (alpha_P - truth) / std, with
+/// its bound 2 sd_r / sqrt(R) from the R runs' own mean z^2 (one run's rows are strongly correlated, so the runs
+/// set the bound). row() per output, end_run() after each run.
+class HonestyTally {
+ public:
+  void row(const Estimate& e, double truth) {
+    if (e.status != Status::kOk && e.status != Status::kModelMismatch) return;
+    ++tested_;
+    if (e.status != Status::kOk) return;
+    ++ok_;
+    ++run_ok_;
+    const double z = (e.alpha_p - truth) / e.alpha_p_std;
+    run_z2_ += z * z;
+    beyond_ += std::abs(z) > 3.0;
+  }
+  void end_run() {
+    const double m = run_ok_ > 0 ? run_z2_ / static_cast<double>(run_ok_) : 0.0;
+    sum_ += m;
+    sum_sq_ += m * m;
+    ++runs_;
+    run_z2_ = 0.0;
+    run_ok_ = 0;
+  }
+  double ok_share() const { return static_cast<double>(ok_) / static_cast<double>(tested_); }
+  double beyond() const { return ok_ > 0 ? static_cast<double>(beyond_) / static_cast<double>(ok_) : 0.0; }
+  double z_var() const { return sum_ / runs_; }
+  double z_var_bound() const {
+    const double v = z_var();
+    const double sd = std::sqrt(std::max(0.0, (sum_sq_ - runs_ * v * v) / (runs_ - 1)));
+    return 2.0 * sd / std::sqrt(static_cast<double>(runs_));
+  }
+
+ private:
+  long tested_ = 0, ok_ = 0, beyond_ = 0, run_ok_ = 0;
+  int runs_ = 0;
+  double run_z2_ = 0.0, sum_ = 0.0, sum_sq_ = 0.0;
+};
 
 }  // namespace accelid::test
 
