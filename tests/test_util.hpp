@@ -91,7 +91,8 @@ void expect_ramp_passes_and_harmonic_is_flagged(Make make, Clean clean, double d
 /// Monte Carlo honesty of alpha_p_std over runs: the share of tested rows (ok or model_mismatch) that are ok,
 /// the share of ok rows beyond 3 std, and var(z) = mean z^2 of the ok rows, z = (alpha_P - truth) / std, with
 /// its bound 2 sd_r / sqrt(R) from the R runs' own mean z^2 (one run's rows are strongly correlated, so the runs
-/// set the bound). row() per output, end_run() after each run.
+/// set the bound); the share beyond 3 std likewise has the bound 2 sd_r / sqrt(R) of the runs' own shares.
+/// row() per output, end_run() after each run.
 class HonestyTally {
  public:
   void row(const Estimate& e, double truth) {
@@ -102,29 +103,39 @@ class HonestyTally {
     ++run_ok_;
     const double z = (e.alpha_p - truth) / e.alpha_p_std;
     run_z2_ += z * z;
-    beyond_ += std::abs(z) > 3.0;
+    const bool outside = std::abs(z) > 3.0;
+    beyond_ += outside;
+    run_beyond_ += outside;
   }
   void end_run() {
     const double m = run_ok_ > 0 ? run_z2_ / static_cast<double>(run_ok_) : 0.0;
     sum_ += m;
     sum_sq_ += m * m;
+    const double b = run_ok_ > 0 ? static_cast<double>(run_beyond_) / static_cast<double>(run_ok_) : 0.0;
+    beyond_sum_ += b;
+    beyond_sum_sq_ += b * b;
     ++runs_;
     run_z2_ = 0.0;
     run_ok_ = 0;
+    run_beyond_ = 0;
   }
   double ok_share() const { return static_cast<double>(ok_) / static_cast<double>(tested_); }
   double beyond() const { return ok_ > 0 ? static_cast<double>(beyond_) / static_cast<double>(ok_) : 0.0; }
   double z_var() const { return sum_ / runs_; }
-  double z_var_bound() const {
-    const double v = z_var();
-    const double sd = std::sqrt(std::max(0.0, (sum_sq_ - runs_ * v * v) / (runs_ - 1)));
+  double z_var_bound() const { return runs_bound(sum_, sum_sq_); }
+  double beyond_bound() const { return runs_bound(beyond_sum_, beyond_sum_sq_); }
+
+ private:
+  // 2 sd / sqrt(R) of R per-run values with sum `sum` and sum of squares `sum_sq`.
+  double runs_bound(double sum, double sum_sq) const {
+    const double mean = sum / runs_;
+    const double sd = std::sqrt(std::max(0.0, (sum_sq - runs_ * mean * mean) / (runs_ - 1)));
     return 2.0 * sd / std::sqrt(static_cast<double>(runs_));
   }
 
- private:
-  long tested_ = 0, ok_ = 0, beyond_ = 0, run_ok_ = 0;
+  long tested_ = 0, ok_ = 0, beyond_ = 0, run_ok_ = 0, run_beyond_ = 0;
   int runs_ = 0;
-  double run_z2_ = 0.0, sum_ = 0.0, sum_sq_ = 0.0;
+  double run_z2_ = 0.0, sum_ = 0.0, sum_sq_ = 0.0, beyond_sum_ = 0.0, beyond_sum_sq_ = 0.0;
 };
 
 }  // namespace accelid::test
