@@ -41,9 +41,9 @@ constexpr int kMaximumHalvings = 12;
 constexpr long kScaleRowsPerPiece = 64;
 // Work units of a row of the frequency search's grid, of its start values' fit (an exp, a sin, a cos and a
 // row of a QR update) and of the median residual: a unit is a window row of a tracking sweep, and these rows
-// cost several of those (BM_WorstStep/window-fit with the budget). A grid row counts 3, less than it costs: a
-// grid point is one piece of up to K rows, which must fit in the smallest budget, 4 (K + 1) units, so the
-// grid's steps take longer than the budget's sweeps (the slowest steps of BM_WorstStep/window-fit).
+// cost about 5, 10 and 4 of those (BM_WorstStep/window-fit with the budget). A grid row counts 3: a grid
+// point is one piece of up to K rows, which must fit in the smallest budget, 4 (K + 1) units (its steps
+// then take 5/3 of the budget's time, still below a tracking step's worst).
 constexpr long kSearchRowUnits = 3;
 constexpr long kStartRowUnits = 10;
 constexpr long kScaleRowUnits = 4;
