@@ -25,13 +25,10 @@
 // Solve: QR, by modified Gram-Schmidt on the augmented weighted matrix [W^{1/2} J | W^{1/2} r] (K x 6, columns
 // contiguous, preallocated). For least squares MGS on the augmented matrix is backward stable, like Householder
 // QR (Bjorck 1967; Bjorck & Paige 1992); its last column becomes the weighted residual after the step.
-// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||. Each MGS step is one pass over
-// the later columns: it normalises q_i, subtracts its projections and forms the next column's products with
-// the updated later columns, from which the next step's norm and projections follow (the first step's come
-// with the norms of the rank test in one pass). The rows are built in the basis recurrence's loop (two rows
-// per vector), and the covariance's weights and sums of alpha_P, w0 and xi share their passes. The sums run
-// as interleaved partial sums, so the rows are defined to rounding (a perturbation of the samples by one
-// rounding moves alpha_P by ~1e-10 of its std: tests/window_fit_test.cpp, RowsAreStableUnderRounding).
+// step = R^{-1} Q^T W^{1/2} r. The rank test is |R_ii| > 1e-8 ||column i||. Each MGS step projects all later
+// columns at once (one matrix-vector product, one rank-one update), and the covariance's sums of alpha_P, w0
+// and xi share their passes: the rows are defined to rounding (a perturbation of the samples by one rounding
+// moves alpha_P by ~1e-10 of its std: tests/window_fit_test.cpp, RowsAreStableUnderRounding).
 //
 // Streaming (bounded work per sample). When the window first fills (and after a numerical failure) the fit is
 // acquired: the variable-projection frequency search of the adaptive start-up fit (adaptive_fit.hpp,
