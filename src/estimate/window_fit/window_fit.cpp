@@ -419,27 +419,6 @@ namespace {
 // the Bartlett-weighted sum_l (1 - |l|/B) sum_j g_j g_{j+l}. prefix_q(n) = sum_{j<n} g_j, built as four
 // interleaved partial prefixes (independent chains), then offset. The series share the loops but not their
 // sums, so each result is what a pass of its own gives, with N times the independent chains.
-// sum_{i<n} (x_i - y_i)^2, x or y null: the constant `other` in its place; four interleaved partial sums.
-double squared_differences(const double* x, const double* y, double other, int n) noexcept {
-  const Pair constant = Pair::Constant(other);
-  Pair s0 = Pair::Zero(), s1 = Pair::Zero();
-  const auto term = [&](int i) noexcept -> Pair {
-    const Pair d = (x != nullptr ? load(x + i) : constant) - (y != nullptr ? load(y + i) : constant);
-    return d * d;
-  };
-  int i = 0;
-  for (; i + 3 < n; i += 4) {
-    s0 += term(i);
-    s1 += term(i + 2);
-  }
-  double tail = 0.0;
-  for (; i < n; ++i) {
-    const double d = (x != nullptr ? x[i] : other) - (y != nullptr ? y[i] : other);
-    tail += d * d;
-  }
-  return ((s0(0) + s1(0)) + (s0(1) + s1(1))) + tail;
-}
-
 template <int N>
 void bartlett_sums(int k, int width, const std::array<const double*, N>& a,
                    const std::array<const double*, N>& b, const std::array<double*, N>& prefix,
@@ -475,15 +454,25 @@ void bartlett_sums(int k, int width, const std::array<const double*, N>& a,
     for (int j = 2 * quarter + 1; j <= 3 * quarter; ++j) p[j] += o2;
     for (int j = 3 * quarter + 1; j <= k; ++j) p[j] += o3;
   }
+  std::array<double, N> blocks{};
   // Blocks starting before the window ([i, i + B) with i < 0: p[i + B] - p[0]), inside it, and running past
   // its end (p[K] - p[i]).
-  for (int q = 0; q < N; ++q) {
-    const double* p = prefix[q];
-    const double blocks = squared_differences(p + 1, nullptr, 0.0, width - 1) +
-        squared_differences(p + width, p, 0.0, std::max(k - width + 1, 0)) +
-        squared_differences(nullptr, p + std::max(k - width + 1, 0), p[k], std::min(width - 1, k));
-    out[q] = blocks / static_cast<double>(width);
+  for (int n = 1; n < width; ++n) {
+    for (int q = 0; q < N; ++q) blocks[q] += prefix[q][n] * prefix[q][n];
   }
+  for (int i = 0; i + width <= k; ++i) {
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][i + width] - prefix[q][i];
+      blocks[q] += block * block;
+    }
+  }
+  for (int i = std::max(k - width + 1, 0); i < k; ++i) {
+    for (int q = 0; q < N; ++q) {
+      const double block = prefix[q][k] - prefix[q][i];
+      blocks[q] += block * block;
+    }
+  }
+  for (int q = 0; q < N; ++q) out[q] = blocks[q] / static_cast<double>(width);
 }
 
 }  // namespace
