@@ -478,8 +478,7 @@ void bartlett_sums(int k, int width, const std::array<const double*, N>& a,
 }  // namespace
 
 template <int N>
-void WindowFit::long_run_variances(int columns, const double* residual, double used, bool refresh,
-                                   const std::array<double, 3>& squares) noexcept {
+void WindowFit::long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept {
   std::array<const double*, N> weights, res;
   std::array<double*, N> prefix;
   for (int q = 0; q < N; ++q) {
@@ -488,8 +487,14 @@ void WindowFit::long_run_variances(int columns, const double* residual, double u
     prefix[q] = prefix_.col(q).data();
   }
   std::array<double, N> white{};
+  for (int j = 0; j < window_; ++j) {
+    for (int q = 0; q < N; ++q) {
+      const double h = weights[q][j] * residual[j];  // the influence series h_j = L_j e_j
+      white[q] += h * h;
+    }
+  }
   for (int q = 0; q < N; ++q) {
-    white[q] = squares[static_cast<std::size_t>(q)] * (used / std::max(used - columns, 1.0));
+    white[q] *= used / std::max(used - columns, 1.0);
     if (bandwidth_ <= 1) stds_(q) = std::sqrt(white[q]);
   }
   if (bandwidth_ <= 1) return;
@@ -539,43 +544,20 @@ void WindowFit::covariance(const Pass& p, const Theta& theta, bool five,
     m.col(1) = (mu * inv.row(3) + xi * inv.row(4)).transpose() / w0;
     m.col(2) = inv.row(4).transpose();
   }
-  // L = Q m, each row's sum over Q's columns in their order (the columns beyond `columns` are finite and
-  // weigh 0), and the sums of squares of the influence series h = L .* e, in one pass over Q.
-  const double* e = residual.data();
-  const long stride = columns_.outerStride();
-  const double* q0 = columns_.data();
-  std::array<Pair, 3> squares2;
-  for (auto& x : squares2) x.setZero();
-  std::array<double, 3> squares{};
-  int j = 0;
-  for (; j + 1 < window_; j += 2) {
-    const Pair c0 = load(q0 + j), c1 = load(q0 + stride + j), c2 = load(q0 + 2 * stride + j),
-               c3 = load(q0 + 3 * stride + j), c4 = load(q0 + 4 * stride + j);
-    const Pair residual_j = load(e + j);
-    for (int q = 0; q < 3; ++q) {
-      const Pair l = m(0, q) * c0 + m(1, q) * c1 + m(2, q) * c2 + m(3, q) * c3 + m(4, q) * c4;
-      store(weights_.col(q).data() + j, l);
-      const Pair h = l * residual_j;
-      squares2[static_cast<std::size_t>(q)] += h * h;
-    }
+  // L = Q m, each row's sum over Q's columns in their order (vectorised over the rows; the columns beyond
+  // `columns` are finite and weigh 0).
+  for (int quantity = 0; quantity < 3; ++quantity) {
+    weights_.col(quantity) = m(0, quantity) * columns_.col(0) + m(1, quantity) * columns_.col(1) +
+        m(2, quantity) * columns_.col(2) + m(3, quantity) * columns_.col(3) +
+        m(4, quantity) * columns_.col(4);
   }
-  if (j < window_) {
-    for (int q = 0; q < 3; ++q) {
-      const double l = m(0, q) * q0[j] + m(1, q) * q0[stride + j] + m(2, q) * q0[2 * stride + j] +
-          m(3, q) * q0[3 * stride + j] + m(4, q) * q0[4 * stride + j];
-      weights_(j, q) = l;
-      const double h = l * e[j];
-      squares[static_cast<std::size_t>(q)] = h * h;
-    }
-  }
-  for (std::size_t q = 0; q < 3; ++q) squares[q] = (squares2[q](0) + squares[q]) + squares2[q](1);
   const double used = static_cast<double>(p.used);
   ++inflation_count_;
   // alpha_P's std, and w0's and xi's when they are fitted (else they keep their last values).
   if (five) {
-    long_run_variances<3>(columns, e, used, refresh, squares);
+    long_run_variances<3>(columns, residual.data(), used, refresh);
   } else {
-    long_run_variances<1>(columns, e, used, refresh, squares);
+    long_run_variances<1>(columns, residual.data(), used, refresh);
   }
 }
 

@@ -256,12 +256,10 @@ class WindowFit {
   static Theta solve(const Pass& p, int columns) noexcept;
   static Eigen::Matrix<double, 5, 5> upper_inverse(const Pass& p, int columns) noexcept;
   void update_scale(const Pass& p) noexcept;
-  // stds_ of alpha_P (and of w0, xi for N = 3) from their weights weights_.col(0, ...) and the sums of
-  // squares of their influence series (`squares`): the sandwich variance with its Newey-West inflation
-  // (header), the N quantities in shared passes.
+  // stds_ of alpha_P (and of w0, xi for N = 3) from their weights weights_.col(0, ...): the sandwich variance
+  // with its Newey-West inflation (header), the N quantities in shared passes.
   template <int N>
-  void long_run_variances(int columns, const double* residual, double used, bool refresh,
-                          const std::array<double, 3>& squares) noexcept;
+  void long_run_variances(int columns, const double* residual, double used, bool refresh) noexcept;
   // stds_ (and gram_inverse_) from a pass: five parameters, or the three-parameter fit.
   void covariance(const Pass& p, const Theta& theta, bool five,
                   const Eigen::Ref<const Eigen::VectorXd>& residual) noexcept;
