@@ -48,12 +48,6 @@ constexpr long kSearchRowUnits = 3;
 constexpr long kStartRowUnits = 10;
 constexpr long kScaleRowUnits = 4;
 
-// Two rows at a time (a 16-byte vector where the target has one; the same per-element arithmetic where not):
-// each sum below runs as two interleaved partial sums, even and odd rows.
-using Pair = Eigen::Array2d;
-Pair load(const double* x) noexcept { return Eigen::Map<const Pair>(x); }
-void store(double* x, const Pair& value) noexcept { Eigen::Map<Pair>{x} = value; }
-
 const OscillatorParameters& validated(const OscillatorParameters& p) {
   p.validate();
   if (p.equilibrium != Equilibrium::kStable) {
@@ -200,10 +194,42 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   double* col3 = columns_.col(3).data();
   double* col4 = columns_.col(4).data();
   double* col5 = columns_.col(kResidualColumn).data();
-  // Row j of the weighted Jacobian and residual from its basis values.
-  const auto row = [&](int j, double b_c, double b_s) noexcept {
+  {
+    // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) into columns 1, 2 by two
+    // interleaved rotation recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back:
+    // independent chains, so the loop is not bound by one multiply-add chain's latency. The growth is not
+    // folded into the rotation: that product carries the last-bit differences of the platforms' exp, sin and
+    // cos into every value, and the ARM builds' rows would leave the 1e-12 agreement (scripts/cross-test).
+    const double growth2 = growth * growth;
+    const double cd2 = cd * cd - sd * sd;
+    const double sd2 = 2.0 * sd * cd;
+    double a_c = 0.0, a_s = 1.0;  // tau = 0
+    double b_c = -growth * sd, b_s = growth * cd;  // tau = -dt
+    int j = window_ - 1;
+    for (; j >= 1; j -= 2) {
+      col1[j] = a_c;
+      col2[j] = a_s;
+      col1[j - 1] = b_c;
+      col2[j - 1] = b_s;
+      const double next_ac = growth2 * (a_c * cd2 - a_s * sd2);
+      const double next_as = growth2 * (a_s * cd2 + a_c * sd2);
+      const double next_bc = growth2 * (b_c * cd2 - b_s * sd2);
+      const double next_bs = growth2 * (b_s * cd2 + b_c * sd2);
+      a_c = next_ac;
+      a_s = next_as;
+      b_c = next_bc;
+      b_s = next_bs;
+    }
+    if (j == 0) {
+      col1[0] = a_c;
+      col2[0] = a_s;
+    }
+  }
+  for (int j = window_ - 1; j >= 0; --j) {
     const double tau = -static_cast<double>(window_ - 1 - j) * dt;
     const double value = y[j];
+    const double b_c = col1[j];
+    const double b_s = col2[j];
     if (std::isfinite(value)) {
       const double r = value - (p0 + c0 * b_c + s0 * b_s);
       const double a = std::abs(r);
@@ -227,54 +253,20 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
     } else {
       col0[j] = col1[j] = col2[j] = col3[j] = col4[j] = col5[j] = 0.0;
     }
-  };
-  // The basis b_C = e^{-xi tau} sin(mu tau), b_S = e^{-xi tau} cos(mu tau) by two interleaved rotation
-  // recurrences (rows K-1, K-3, ... and K-2, K-4, ...), each stepping 2 dt back: independent chains, the
-  // pair of rows (j - 1, j) one vector. The rows are built in the same loop, whose work hides the chains'
-  // latency. The growth is not folded into the rotation: that product carries the last-bit differences of
-  // the platforms' exp, sin and cos into every value, and the ARM builds' rows would leave the 1e-12
-  // agreement (scripts/cross-test).
-  const double growth2 = growth * growth;
-  const double cd2 = cd * cd - sd * sd;
-  const double sd2 = 2.0 * sd * cd;
-  Pair basis_c(-growth * sd, 0.0), basis_s(growth * cd, 1.0);  // rows (j - 1, j): tau = -dt, 0
-  Pair clipped2 = Pair::Zero(), objective2 = Pair::Zero();
-  int j = window_ - 1;
-  for (; j >= 1; j -= 2) {
-    const int i = j - 1;
-    const Pair value = load(y + i);
-    const Pair r = value - (p0 + c0 * basis_c + s0 * basis_s);
-    const Pair a = r.abs();
-    if ((a <= clip).all()) {
-      // Both rows finite (a NaN compares false) and inside the clip: weight 1.
-      clipped2 += r * r;
-      objective2 += 0.5 * r * r;
-      const double n = static_cast<double>(window_ - 1 - j);
-      const Pair tau(-(n + 1.0) * dt, -n * dt);
-      store(col0 + i, Pair::Ones());
-      store(col1 + i, basis_c);
-      store(col2 + i, basis_s);
-      store(col3 + i, tau * (c0 * basis_s - s0 * basis_c));
-      store(col4 + i, -tau * (c0 * basis_c + s0 * basis_s));
-      store(col5 + i, r);
-      used += 2;
-    } else {
-      row(j, basis_c(1), basis_s(1));
-      row(i, basis_c(0), basis_s(0));
-    }
-    const Pair next_c = growth2 * (basis_c * cd2 - basis_s * sd2);
-    const Pair next_s = growth2 * (basis_s * cd2 + basis_c * sd2);
-    basis_c = next_c;
-    basis_s = next_s;
   }
-  if (j == 0) row(0, basis_c(1), basis_s(1));
-  out.clipped_ssq = clipped + (clipped2(0) + clipped2(1));
-  out.objective = objective + (objective2(0) + objective2(1));
+  out.clipped_ssq = clipped;
+  out.objective = objective;
   out.used = used;
   return out;
 }
 
 namespace {
+
+// Two rows at a time (a 16-byte vector where the target has one; the same per-element arithmetic where not):
+// each sum below runs as two interleaved partial sums, even and odd rows.
+using Pair = Eigen::Array2d;
+Pair load(const double* x) noexcept { return Eigen::Map<const Pair>(x); }
+void store(double* x, const Pair& value) noexcept { Eigen::Map<Pair>{x} = value; }
 
 // Squared norms of the first five columns of [W^{1/2} J | W^{1/2} r] (K rows each, `stride` apart) and the
 // first column's products with all six: the first step of the Gram-Schmidt below, in one pass.
