@@ -260,125 +260,43 @@ WindowFit::Pass WindowFit::build(const double* y, const Theta& theta, double sca
   return out;
 }
 
-namespace {
-
-// Two rows at a time (a 16-byte vector where the target has one; the same per-element arithmetic where not):
-// each sum below runs as two interleaved partial sums, even and odd rows.
-using Pair = Eigen::Array2d;
-Pair load(const double* x) noexcept { return Eigen::Map<const Pair>(x); }
-void store(double* x, const Pair& value) noexcept { Eigen::Map<Pair>{x} = value; }
-
-// Squared norms of the first five columns of [W^{1/2} J | W^{1/2} r] (K rows each, `stride` apart) and the
-// first column's products with all six: the first step of the Gram-Schmidt below, in one pass.
-void first_products(const double* columns, long stride, int k, std::array<double, kParameters>& norms,
-                    std::array<double, 6>& products) noexcept {
-  std::array<Pair, kParameters> n;
-  std::array<Pair, 6> p;
-  for (auto& x : n) x.setZero();
-  for (auto& x : p) x.setZero();
-  int j = 0;
-  for (; j + 1 < k; j += 2) {
-    const Pair a0 = load(columns + j);
-    p[0] += a0 * a0;
-    for (int c = 1; c < 6; ++c) {
-      const Pair a = load(columns + c * stride + j);
-      p[static_cast<std::size_t>(c)] += a0 * a;
-      if (c < kParameters) n[static_cast<std::size_t>(c)] += a * a;
-    }
-  }
-  std::array<double, 6> tail{};
-  std::array<double, kParameters> tail_norms{};
-  if (j < k) {
-    const double a0 = columns[j];
-    tail[0] = a0 * a0;
-    for (int c = 1; c < 6; ++c) {
-      const double a = columns[c * stride + j];
-      tail[static_cast<std::size_t>(c)] = a0 * a;
-      if (c < kParameters) tail_norms[static_cast<std::size_t>(c)] = a * a;
-    }
-  }
-  for (std::size_t c = 0; c < 6; ++c) products[c] = (p[c](0) + tail[c]) + p[c](1);
-  norms[0] = products[0];
-  for (std::size_t c = 1; c < kParameters; ++c) norms[c] = (n[c](0) + tail_norms[c]) + n[c](1);
-}
-
-// One step of modified Gram-Schmidt in a single pass: q_i = v_i / |v_i| in place, each of the Later later
-// columns v_c -= q_i proj_c, and (Later >= 2) the first later column's products with all later ones (its
-// squared norm and the next step's projections times its norm), accumulated from the updated values as the
-// pass writes them. Columns `stride` apart.
-template <int Later>
-void sweep(double* v, long stride, int k, double inv_norm, const std::array<double, 6>& proj,
-           std::array<double, 6>& products) noexcept {
-  std::array<Pair, Later> s;
-  for (auto& x : s) x.setZero();
-  int j = 0;
-  for (; j + 1 < k; j += 2) {
-    const Pair q = load(v + j) * inv_norm;
-    store(v + j, q);
-    const Pair a0 = load(v + stride + j) - q * proj[0];
-    store(v + stride + j, a0);
-    if constexpr (Later >= 2) s[0] += a0 * a0;
-    for (int c = 1; c < Later; ++c) {
-      double* x = v + (c + 1) * stride + j;
-      const Pair a = load(x) - q * proj[static_cast<std::size_t>(c)];
-      store(x, a);
-      s[static_cast<std::size_t>(c)] += a0 * a;
-    }
-  }
-  std::array<double, Later> tail{};
-  if (j < k) {
-    const double q = v[j] * inv_norm;
-    v[j] = q;
-    const double a0 = v[stride + j] - q * proj[0];
-    v[stride + j] = a0;
-    tail[0] = a0 * a0;
-    for (int c = 1; c < Later; ++c) {
-      double& x = v[(c + 1) * stride + j];
-      x -= q * proj[static_cast<std::size_t>(c)];
-      tail[static_cast<std::size_t>(c)] = a0 * x;
-    }
-  }
-  products.fill(0.0);
-  if constexpr (Later >= 2) {
-    for (std::size_t c = 0; c < Later; ++c) products[c] = (s[c](0) + tail[c]) + s[c](1);
-  }
-}
-
-}  // namespace
-
 void WindowFit::orthogonalise(Pass& out) noexcept {
   if (out.used < kMinimumUsed || !std::isfinite(out.objective)) return;
-  assert(out.columns == kParameters && "WindowFit::orthogonalise: the five-parameter pass");
-  // Modified Gram-Schmidt on the columns in order, then the residual column; each step is one pass that
-  // also forms the next column's products with the later ones, so the columns are read once per step. The
-  // columns' norms before orthogonalisation are the scale of the rank test.
-  const long stride = columns_.outerStride();
-  const int k = window_;
+  // Modified Gram-Schmidt on the columns in order, then the residual column. The columns' norms before
+  // orthogonalisation are the scale of the rank test.
+  const int columns = out.columns;
   std::array<double, kParameters> norms{};
-  std::array<double, 6> products{};  // v_i . v_c, c = i, ..., 5 (from index 0)
-  first_products(columns_.data(), stride, k, norms, products);
+  for (int i = 0; i < columns; ++i) norms[static_cast<std::size_t>(i)] = columns_.col(i).norm();
   out.rank = 0;
-  for (int i = 0; i < kParameters; ++i) {
-    const double norm = std::sqrt(products[0]);
-    if (!(norm > kRankTolerance * std::sqrt(norms[static_cast<std::size_t>(i)]))) break;
-    const double inv_norm = 1.0 / norm;
-    std::array<double, 6> proj{};
-    const int later = kResidualColumn - i;
-    for (int c = 0; c < later; ++c) proj[c] = products[c + 1] * inv_norm;
+  for (int i = 0; i < columns; ++i) {
+    const double norm = columns_.col(i).norm();
+    if (!(norm > kRankTolerance * norms[static_cast<std::size_t>(i)])) break;
+    columns_.col(i) *= 1.0 / norm;
     out.r(i, i) = norm;
-    for (int c = 0; c < later; ++c) out.r(i, i + 1 + c) = proj[c];
-    double* v = columns_.col(i).data();
-    switch (later) {
-      case 5: sweep<5>(v, stride, k, inv_norm, proj, products); break;
-      case 4: sweep<4>(v, stride, k, inv_norm, proj, products); break;
-      case 3: sweep<3>(v, stride, k, inv_norm, proj, products); break;
-      case 2: sweep<2>(v, stride, k, inv_norm, proj, products); break;
-      default: sweep<1>(v, stride, k, inv_norm, proj, products); break;
+    if (columns == kParameters) {
+      // The later columns and the residual column are contiguous: their projections on q_i in one
+      // matrix-vector product, and their update in one rank-one update (one pass over each, q_i read once).
+      const int later = kResidualColumn - i;
+      auto rest = columns_.middleCols(i + 1, later);
+      Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 6> proj(later);
+      proj.noalias() = columns_.col(i).transpose() * rest;
+      out.r.block(i, i + 1, 1, later) = proj;
+      rest.noalias() -= columns_.col(i) * proj;
+      out.rank = i + 1;
+      continue;
     }
+    for (int k = i + 1; k < columns; ++k) {
+      const double proj = columns_.col(i).dot(columns_.col(k));
+      out.r(i, k) = proj;
+      columns_.col(k) -= proj * columns_.col(i);
+    }
+    const double proj = columns_.col(i).dot(columns_.col(kResidualColumn));
+    out.r(i, kResidualColumn) = proj;
+    columns_.col(kResidualColumn) -= proj * columns_.col(i);
     out.rank = i + 1;
   }
-  out.ok = out.rank == kParameters;
-  if (out.ok) out.step = solve(out, kParameters);
+  out.ok = out.rank == columns;
+  if (out.ok) out.step = solve(out, columns);
 }
 
 WindowFit::Theta WindowFit::solve(const Pass& p, int columns) noexcept {
