@@ -114,7 +114,7 @@ bool ConsistencyMonitor::push(double nis) noexcept {
 bool ConsistencyMonitor::push(double nis, double error) noexcept {
   if (thresholds_.empty() || std::isnan(nis)) return alarm_;
   if (!whiteness_.enabled()) return push(nis);
-  const double v = noise_.push(std::copysign(std::sqrt(nis), error));
+  const double v = noise_.push(WhitenessTest::signed_value(nis, error));
   whiteness_.push(v);
   return push(noise_.active() ? v * v : nis);
 }

@@ -40,10 +40,7 @@ void WhitenessTest::reset() noexcept {
 }
 
 int WhitenessTest::lags_in_use() const noexcept {
-  if (count_ < kMinCount) return 0;
-  int h = 0;
-  for (const int k : lags_) h += 4 * k <= count_ ? 1 : 0;
-  return h;
+  return count_ < kMinCount ? 0 : lags_within(lags_, count_);
 }
 
 double WhitenessTest::autocorrelation(int j) const noexcept {

@@ -34,6 +34,8 @@
 // to the sums.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -70,6 +72,17 @@ class WhitenessTest {
   const std::vector<int>& lags() const noexcept { return lags_; }
   /// Lags in the statistic now (those with 4 k <= count()).
   int lags_in_use() const noexcept;
+  /// How many of the ascending `lags` have 4 k <= `values`: the lags whose r_k a window of that many values
+  /// estimates well enough to test (the rule of lags_in_use()).
+  static int lags_within(const std::vector<int>& lags, double values) noexcept {
+    int h = 0;
+    while (h < static_cast<int>(lags.size()) && 4.0 * lags[static_cast<std::size_t>(h)] <= values) ++h;
+    return h;
+  }
+  /// The signed normalised innovation u = sign(error) sqrt(nis) that the tests take, clamped as push() clamps.
+  static double signed_value(double nis, double error) noexcept {
+    return std::clamp(std::copysign(std::sqrt(nis), error), -kClamp, kClamp);
+  }
   /// Q of the current window (0 before kMinCount values).
   double statistic() const noexcept { return statistic_; }
   /// The threshold for `h` lags (1..lags().size()).

@@ -145,8 +145,7 @@ WindowNoiseVariance::WindowNoiseVariance(const Eigen::Ref<const Eigen::VectorXd>
 
 void WindowNoiseVariance::observe(double nis, double error) noexcept {
   if (!enabled() || !(nis >= 0.0) || std::isnan(error)) return;
-  const double u =
-      std::clamp(std::copysign(std::sqrt(nis), error), -WhitenessTest::kClamp, WhitenessTest::kClamp);
+  const double u = WhitenessTest::signed_value(nis, error);
   constexpr double lambda = 1.0 - 1.0 / kMemory;
   sums_[0] = lambda * sums_[0] + u * u;
   weights_[0] = lambda * weights_[0] + 1.0;
@@ -256,9 +255,8 @@ double WindowNoiseVariance::update(const WhitenessTest& engine, bool fresh) noex
   if (!enabled() || engine.count() < WhitenessTest::kMinCount) return factor_;
   const double n = weights_[0];
   if (!(n >= WhitenessTest::kMinCount) || !(sums_[0] > 0.0)) return factor_;
-  // The lags the engine's rule would use for this many values (4 k <= n).
-  int h = 0;
-  while (h < static_cast<int>(lags_.size()) && 4.0 * lags_[static_cast<std::size_t>(h)] <= n) ++h;
+  // The lags the engine's rule would use for this many values.
+  const int h = WhitenessTest::lags_within(lags_, n);
   double* const observed = observed_.data();
   observed[0] = sums_[0] / n;
   for (int j = 1; j <= h; ++j)
@@ -310,11 +308,9 @@ bool WindowNoiseVariance::seed(const double* y, const Vector3& z, double sigma) 
   const double kd = static_cast<double>(window);
   double* const observed = observed_.data();
   observed[0] = residual_.squaredNorm() / kd;
-  int h = 0;
-  while (h < static_cast<int>(lags_.size()) && 4 * lags_[static_cast<std::size_t>(h)] <= window) {
-    observed[h + 1] = shifted_dot(residual_, residual_, lags_[static_cast<std::size_t>(h)]) / kd;
-    ++h;
-  }
+  const int h = WhitenessTest::lags_within(lags_, kd);
+  for (int j = 0; j < h; ++j)
+    observed[j + 1] = shifted_dot(residual_, residual_, lags_[static_cast<std::size_t>(j)]) / kd;
   if (h == 0 || lags_[0] != 1 || !(observed[0] > 0.0)) return false;
   // Under white residuals the r_k of the lag set are nearly independent N(0, 1 / K): their sum, in units of
   // its sd sqrt(h / K), is the seed's one-sided test (the AR(1) raises every r_k).
