@@ -134,10 +134,8 @@ AdaptiveEkf::AdaptiveEkf(const OscillatorParameters& first_guess, const Options&
   require_parameter(step_budget >= kFilterWork, "step_budget", static_cast<double>(step_budget),
                     "must be >= one filter step of work");
   // A CUSUM sum of drift k on white unit innovations exceeds c with probability ~e^{-2 k c}: each side at a
-  // quarter of the alarm rate, at most of the default one (as the model-error gate below).
-  cusum_gate_ =
-      std::log(4.0 / std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate)) /
-      (2.0 * options_.change_drift);
+  // quarter of the rate.
+  cusum_gate_ = std::log(4.0 / ok_condition_rate()) / (2.0 * options_.change_drift);
   // The coloured candidates are carried whenever the noise model may be in use (finite_memory.hpp).
   memory_.set_coloured(options_.noise_model != NoiseModelKind::kWhite && !options_.memory_whole);
   reset();
@@ -251,8 +249,8 @@ void AdaptiveEkf::detect_change(double innovation, double s) noexcept {
     const double scale_before = up ? scale_before_up_ : scale_before_down_;
     const bool fitted_before = up ? fitted_before_up_ : fitted_before_down_;
     const adaptive::State& moved = up ? absorbed_up_ : absorbed_down_;
-    if (options_.noise_std > 0.0 && fitted_before && scale_before <= move_gate_ &&
-        moved(kAngle) * shift > 0.0 && std::abs(moved(kAngle)) <= std::abs(shift)) {
+    if (tracks_change_runs() && fitted_before && scale_before <= move_gate_ && moved(kAngle) * shift > 0.0 &&
+        std::abs(moved(kAngle)) <= std::abs(shift)) {
       x_(kOffset) += moved(kAngle);
       x_(kAngle) -= moved(kAngle);
       x_(kRate) -= moved(kRate);
@@ -287,12 +285,9 @@ void AdaptiveEkf::set_model_error_gate(double scale_dof) noexcept {
   model_error_gate_dof_ = scale_dof;
   // innovation_scale() is an exponential mean over N of NIS values, chi^2(1) under the model: chi^2(nu) / nu
   // with nu = 2 N - 1 (the weights' 1 / sum w^2), divided by the scale's chi^2(dof) / dof when it was
-  // estimated. At half the alarm rate, as each of the monitor's two tests (Bonferroni), but at most half the
-  // default rate: its excursions on clean records last a memory and the filter's NIS is chi^2(1) only nearly
-  // (w0, xi estimated), so at a rate of 1e-3 it flagged 10 times that (docs/consistency.md table).
+  // estimated. At half the rate, as each of the monitor's two tests (Bonferroni).
   const double nu = 2.0 * memory_.memory_samples() - 1.0;
-  const double a =
-      0.5 * std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate);
+  const double a = 0.5 * ok_condition_rate();
   move_gate_ = chi_squared_upper_quantile(nu, a) / nu;
   model_error_gate_ = scale_dof > 0.0 ? fisher_f_upper_quantile(nu, scale_dof, a) : move_gate_;
 }
@@ -441,7 +436,7 @@ void AdaptiveEkf::predict(double dt) noexcept {
     p_predicted_.col(kDrift) *= decay;
     memory_.decay_drift(decay);
   }
-  if (!options_.memory_whole) {
+  if (tracks_change_runs()) {
     absorbed_up_ = transition_ * absorbed_up_;
     absorbed_down_ = transition_ * absorbed_down_;
   }
@@ -500,7 +495,7 @@ Status AdaptiveEkf::update(double z) noexcept {
   const double amplitude = std::hypot(x_(kAngle), w0 > 0.0 ? x_(kRate) / w0 : 0.0);
   if (hold_.update(amplitude, std::sqrt(r_))) gain(kOmega0) = gain(kXi) = gain(kDrift) = 0.0;
   x_ += gain * innovation;
-  if (!options_.memory_whole) {
+  if (tracks_change_runs()) {
     absorbed_up_ += gain * innovation;
     absorbed_down_ += gain * innovation;
   }

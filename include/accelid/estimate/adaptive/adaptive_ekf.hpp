@@ -34,9 +34,9 @@
 // only over the memory while the std does not know of it. Only with noise_std told and where the model-error
 // evidence (below) was within its quantile for a known scale before the run: amid model error the updates
 // partly follow unmodelled motion, and a scale estimated from the start-up fit absorbs model error, so that
-// evidence does not show it (hard records: the move there doubled the RMSE). Also only where the NIS test passed
-// at the run's start and a's part has the detected shift's sign and at most its size, as a step's has: on a real
-// record with dry friction a false alarm's part is neither, and moving it shifted w0 there (docs/tracking.md).
+// evidence does not show it (on hard records the move raised the RMSE, docs/tracking.md). Also only where the NIS
+// test passed at the run's start and a's part has the detected shift's sign and at most its size, as a step's
+// has: on a real record with dry friction a false alarm's part is neither, and moving it shifted w0 there.
 // Model error: the phase plane (a, a' / w0) walks by
 // amplitude_walk_sigma sigma_DK per period times max(0, m - 1), and xi by damping_walk_sigma w0 per period
 // times the same excess (dry friction's equivalent damping 2 c / (pi w0 A)); both vanish where the model
@@ -67,7 +67,9 @@
 // negative diagonal is kNumericalFailure with the state of before the update kept. The consistency monitor
 // (consistency_monitor.hpp) tests each NIS y^2 / S, chi^2(1), over a window of one period; while it alarms,
 // rows that would be kOk are kModelMismatch. Two more conditions of kOk, each at half the alarm rate (at most
-// half the default rate) on data the model explains: the model-error evidence, the running mean NIS over N without the runs of signalled
+// half the default rate: their excursions on clean records last a memory and the NIS is chi^2(1) only nearly,
+// w0 and xi estimated, so at higher rates they flagged more than the rate, docs/consistency.md) on data the model
+// explains: the model-error evidence, the running mean NIS over N without the runs of signalled
 // changes (a change is not model error), within its upper quantile under the model (chi^2(2N - 1) / (2N - 1),
 // F(2N - 1, dof) with an estimated noise scale; not under the AR(1) noise model, whose own tests cover it),
 // because memory_covariance() leaves the model-error walks out and the std is the model's; and both CUSUM sums
@@ -379,6 +381,14 @@ class AdaptiveEkf {
   Estimate gated(Estimate e) const noexcept;
   // That quantile for a noise scale estimated with `scale_dof` degrees of freedom (0: told).
   void set_model_error_gate(double scale_dof) noexcept;
+  // The rate of the extra conditions of kOk (header "Robustness"): the alarm rate (1 when off), at most the
+  // default one.
+  double ok_condition_rate() const noexcept {
+    return std::min(options_.alarm_rate > 0.0 ? options_.alarm_rate : 1.0, Options{}.alarm_rate);
+  }
+  // What a detected change's run moved into the state is tracked only where it can be moved into alpha_P
+  // (noise_std told; header "Finite memory").
+  bool tracks_change_runs() const noexcept { return !options_.memory_whole && options_.noise_std > 0.0; }
   void predict(double dt) noexcept;
   Status update(double z_radians) noexcept;
   // The filter at the time of window[0], from `fit` (a broad prior unless fit.ok()).
@@ -422,7 +432,7 @@ class AdaptiveEkf {
   // (what the run's innovations moved into the state), and the running mean NIS before the run.
   adaptive::State absorbed_up_ = adaptive::State::Zero(), absorbed_down_ = adaptive::State::Zero();
   double scale_before_up_ = 1.0, scale_before_down_ = 1.0;
-  bool fitted_before_up_ = true, fitted_before_down_ = true;  // no consistency alarm at the run's start
+  bool fitted_before_up_ = true, fitted_before_down_ = true;  // no NIS-test alarm at the run's start
   // innovation_scale() without the runs of detected changes: the model-error evidence of gated().
   double model_evidence_ = 1.0;
   double model_error_gate_dof_ = -1.0;  // the scale dof it was computed for
